@@ -1,0 +1,93 @@
+"""Exceptions raised by planar_redundant.
+
+Every error a user can cause derives from :class:`PlanarRedundantError`. Each
+subclass keeps the offending value on the instance and formats its message from
+it, so that a message always names what was given and what was expected.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = [
+    "InvalidPathError",
+    "NotPlanarError",
+    "OptionsError",
+    "PlanarRedundantError",
+    "URDFError",
+    "UnreachableError",
+]
+
+
+class PlanarRedundantError(Exception):
+    """Root of every error raised by planar_redundant on bad input."""
+
+
+class OptionsError(PlanarRedundantError, ValueError):
+    """An option, argument or parameter has a value outside its allowed range.
+
+    Attributes:
+        name: Name of the parameter.
+        value: The value that was given.
+        expected: What would have been accepted.
+    """
+
+    def __init__(self, name: str, value: Any, expected: str) -> None:
+        self.name = name
+        self.value = value
+        self.expected = expected
+        super().__init__(f"{name}={_short(value)}: expected {expected}")
+
+
+class URDFError(PlanarRedundantError, ValueError):
+    """A URDF cannot be used: missing file, malformed XML, no movable joint..."""
+
+    def __init__(self, message: str, source: str | None = None) -> None:
+        self.source = source
+        super().__init__(f"{source}: {message}" if source else message)
+
+
+class NotPlanarError(PlanarRedundantError, ValueError):
+    """The kinematic chain does not keep its tip in one plane.
+
+    Attributes:
+        joint: Name of the joint that breaks planarity.
+        axis: Its axis in world coordinates, shape (3,).
+    """
+
+    def __init__(self, joint: str, axis: Any, reason: str) -> None:
+        self.joint = joint
+        self.axis = axis
+        super().__init__(f"joint {joint!r} with world axis {_short(axis)}: {reason}")
+
+
+class UnreachableError(PlanarRedundantError, ValueError):
+    """Via points lie outside what the arm can reach.
+
+    Attributes:
+        indices: Indices of the offending via points.
+    """
+
+    def __init__(self, message: str, indices: Any = ()) -> None:
+        self.indices = tuple(int(i) for i in indices)
+        super().__init__(message)
+
+
+class InvalidPathError(PlanarRedundantError, ValueError):
+    """A path is malformed: NaN or inf, wrong shape, too few points, bad duration."""
+
+
+def _short(value: Any) -> str:
+    """repr of ``value`` rounded for messages, at most ~80 characters."""
+    try:
+        import numpy as np
+
+        if isinstance(value, np.ndarray) or (
+            isinstance(value, (list, tuple)) and value and all(isinstance(v, (int, float)) for v in value)
+        ):
+            text = np.array2string(np.asarray(value, dtype=float), precision=4, separator=", ")
+        else:
+            text = repr(value)
+    except Exception:  # pragma: no cover - repr of exotic objects
+        text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."

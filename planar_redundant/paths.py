@@ -1,0 +1,259 @@
+"""Cartesian paths through via points, and the paper's cubic orientation profile.
+
+Conventions
+-----------
+* A :class:`Path` holds ``points`` (n, 2) [m] in the arm's plane coordinates and
+  ``times`` (n,) [s], ``times[0] = 0`` and ``times[-1] = duration``.
+* Times follow arc length: the paper divides the trajectory "into equal
+  lengths", so the tip moves at constant speed along the polyline through the
+  via points, ``t_i = duration * s_i / s_n`` with ``s_i`` the cumulative length.
+* :func:`line` places ``n`` points from ``start`` to ``end`` inclusive.
+* :func:`circle` starts at ``start_angle`` (default 0: the point
+  ``center + (radius, 0)``), runs counter-clockwise (``clockwise=False``) and,
+  by default (``closed=True``), ends on its first point, so the ``n`` points
+  span ``n - 1`` equal arcs of ``2 pi / (n - 1)`` and the tip returns to where
+  it started. ``loops=k`` goes round ``k`` times (``k (n - 1) + 1`` points,
+  shared end points not repeated).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planar_redundant.errors import InvalidPathError
+
+__all__ = ["Path", "circle", "cubic_rest_to_rest", "from_points", "line"]
+
+
+def _finite(value: float, name: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InvalidPathError(f"{name}={value!r}: expected a real number") from None
+    if not np.isfinite(v):
+        raise InvalidPathError(f"{name}={value!r}: expected a finite number")
+    return v
+
+
+def _point(value: Sequence[float], name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float) if _is_numeric(value) else None
+    if arr is None or arr.shape != (2,):
+        raise InvalidPathError(f"{name}={value!r}: expected a plane point (x, y) [m]")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidPathError(f"{name}={value!r}: expected finite coordinates")
+    return arr
+
+
+def _is_numeric(value: object) -> bool:
+    try:
+        np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def _count(n: object, minimum: int = 2) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < minimum:
+        raise InvalidPathError(f"n={n!r}: expected an integer number of via points >= {minimum}")
+    return int(n)
+
+
+@dataclass(frozen=True)
+class Path:
+    """Via points in the arm's plane and the times the tip should pass them.
+
+    Attributes:
+        points: (n, 2) plane coordinates [m], n >= 2.
+        times: (n,) strictly increasing times [s], from 0 to ``duration``.
+        name: A label for tables and figures.
+    """
+
+    points: np.ndarray
+    times: np.ndarray
+    name: str = "path"
+    meta: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        points = np.array(self.points, dtype=float, copy=True) if _is_numeric(self.points) else None
+        if points is None or points.ndim != 2 or points.shape[1] != 2:
+            shape = None if points is None else points.shape
+            raise InvalidPathError(f"points of shape {shape}: expected an (n, 2) array of plane coordinates [m]")
+        if points.shape[0] < 2:
+            raise InvalidPathError(f"{points.shape[0]} via point(s): a path needs at least 2")
+        bad = np.flatnonzero(~np.all(np.isfinite(points), axis=1))
+        if bad.size:
+            raise InvalidPathError(f"via points {bad[:10].tolist()} contain NaN or inf: expected finite coordinates")
+        times = np.array(self.times, dtype=float, copy=True) if _is_numeric(self.times) else None
+        if times is None or times.shape != (points.shape[0],):
+            raise InvalidPathError(f"times of shape {None if times is None else times.shape}: expected ({points.shape[0]},), one per via point")
+        if not np.all(np.isfinite(times)):
+            raise InvalidPathError("times contain NaN or inf: expected finite times [s]")
+        if times[0] != 0.0:
+            raise InvalidPathError(f"times[0]={times[0]}: expected 0")
+        steps = np.diff(times)
+        if np.any(steps <= 0):
+            i = int(np.argmax(steps <= 0))
+            raise InvalidPathError(f"times[{i + 1}]={times[i + 1]} <= times[{i}]={times[i]}: expected strictly increasing times")
+        points.setflags(write=False)
+        times.setflags(write=False)
+        object.__setattr__(self, "points", points)
+        object.__setattr__(self, "times", times)
+
+    @property
+    def n(self) -> int:
+        """Number of via points."""
+        return int(self.points.shape[0])
+
+    @property
+    def duration(self) -> float:
+        """Time of the last via point [s]."""
+        return float(self.times[-1])
+
+    @property
+    def step_lengths(self) -> np.ndarray:
+        """Distances between successive via points, (n - 1,) [m]."""
+        return np.linalg.norm(np.diff(self.points, axis=0), axis=1)
+
+    @property
+    def length(self) -> float:
+        """Length of the polyline through the via points [m]."""
+        return float(self.step_lengths.sum())
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (floats are kept exactly by :mod:`json`'s repr)."""
+        return {"name": self.name, "points": self.points.tolist(), "times": self.times.tolist(), "meta": dict(self.meta)}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Path:
+        """Inverse of :meth:`to_dict`."""
+        return cls(np.asarray(data["points"], dtype=float), np.asarray(data["times"], dtype=float), data.get("name", "path"), dict(data.get("meta", {})))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Path):
+            return NotImplemented
+        return self.name == other.name and np.array_equal(self.points, other.points) and np.array_equal(self.times, other.times)
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def _arclength_times(points: np.ndarray, duration: float) -> np.ndarray:
+    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    zero = np.flatnonzero(steps <= 1e-15 * max(1.0, float(np.abs(points).max())))
+    if zero.size:
+        raise InvalidPathError(
+            f"via points {zero[0]} and {zero[0] + 1} coincide at {points[zero[0]].tolist()}: times follow arc length, "
+            "so remove duplicates or pass times= explicitly (a pause)"
+        )
+    s = np.concatenate([[0.0], np.cumsum(steps)])
+    return duration * s / s[-1]
+
+
+def _duration(duration: float) -> float:
+    d = _finite(duration, "duration")
+    if d <= 0:
+        raise InvalidPathError(f"duration={duration!r}: expected a positive time [s]")
+    return d
+
+
+def from_points(points: np.ndarray | Sequence[Sequence[float]], duration: float = 5.0, *, times: Sequence[float] | None = None, name: str = "points") -> Path:
+    """A path through arbitrary via points.
+
+    Args:
+        points: (n, 2) plane coordinates [m], n >= 2.
+        duration: Total time [s] when ``times`` is omitted; times then follow arc length.
+        times: Explicit (n,) strictly increasing times [s] starting at 0
+            (needed when consecutive points repeat, i.e. the tip pauses).
+        name: Label.
+    """
+    if times is not None:
+        return Path(points, times, name)  # type: ignore[arg-type]
+    d = _duration(duration)
+    n = len(points) if _is_numeric(points) and np.ndim(points) >= 1 else 0
+    probe = Path(points, np.arange(n, dtype=float), name)  # type: ignore[arg-type]  # validates the points
+    return Path(probe.points, _arclength_times(probe.points, d), name)
+
+
+def line(start: Sequence[float], end: Sequence[float], n: int = 20, duration: float = 5.0, *, name: str = "line") -> Path:
+    """``n`` equally spaced via points from ``start`` to ``end`` inclusive [m], over ``duration`` [s]."""
+    a, b = _point(start, "start"), _point(end, "end")
+    n = _count(n)
+    d = _duration(duration)
+    if np.linalg.norm(b - a) == 0:
+        raise InvalidPathError(f"start={a.tolist()} equals end: expected a line of positive length")
+    s = np.linspace(0.0, 1.0, n)
+    return Path(a + s[:, None] * (b - a), d * s, name, {"kind": "line", "start": a.tolist(), "end": b.tolist()})
+
+
+def circle(
+    center: Sequence[float],
+    radius: float,
+    n: int = 20,
+    duration: float = 5.0,
+    *,
+    start_angle: float = 0.0,
+    clockwise: bool = False,
+    closed: bool = True,
+    loops: int = 1,
+    name: str = "circle",
+) -> Path:
+    """Via points on a circle, equally spaced in angle (so in arc length).
+
+    Args:
+        center: Centre (x, y) [m].
+        radius: Radius [m], > 0.
+        n: Via points per loop (including the repeated first point when ``closed``).
+        duration: Time for all loops [s].
+        start_angle: Angle of the first point from the +e1 axis [rad].
+        clockwise: Direction of travel.
+        closed: The last point of a loop repeats its first (``n - 1`` arcs);
+            otherwise ``n`` arcs of ``2 pi / n`` with the start not repeated.
+        loops: Number of times round.
+        name: Label.
+    """
+    c = _point(center, "center")
+    r = _finite(radius, "radius")
+    if r <= 0:
+        raise InvalidPathError(f"radius={radius!r}: expected a positive radius [m]")
+    n = _count(n, 3 if closed else 2)
+    d = _duration(duration)
+    if isinstance(loops, bool) or not isinstance(loops, (int, np.integer)) or loops < 1:
+        raise InvalidPathError(f"loops={loops!r}: expected an integer >= 1")
+    a0 = _finite(start_angle, "start_angle")
+    arcs = n - 1 if closed else n
+    count = loops * arcs + 1 if closed else loops * n
+    k = np.arange(count)
+    sign = -1.0 if clockwise else 1.0
+    angle = a0 + sign * 2 * np.pi * k / arcs
+    points = c + r * np.stack([np.cos(angle), np.sin(angle)], axis=1)
+    if closed:
+        # Exactly the first point again at the end of each loop (no rounding drift).
+        points[arcs::arcs] = points[0]
+    times = d * k / (count - 1)
+    meta = {"kind": "circle", "center": c.tolist(), "radius": r, "closed": closed, "loops": int(loops), "clockwise": bool(clockwise), "start_angle": a0}
+    return Path(points, times, name, meta)
+
+
+def cubic_rest_to_rest(start: float, end: float, times: np.ndarray | Sequence[float]) -> np.ndarray:
+    """The paper's cubic profile, eq. (4), with zero rate at both ends.
+
+    ``phi(t) = C0 + C1 t + C2 t^2 + C3 t^3`` with ``phi(0) = start``,
+    ``phi(T) = end``, ``phi'(0) = phi'(T) = 0`` gives ``C0 = start``, ``C1 = 0``,
+    ``C2 = 3 (end - start) / T^2``, ``C3 = -2 (end - start) / T^3``, i.e.
+    ``phi = start + (end - start) (3 tau^2 - 2 tau^3)`` with ``tau = t / T``.
+
+    Args:
+        start, end: Values at ``times[0]`` and ``times[-1]`` (e.g. [rad]).
+        times: (n,) increasing times [s].
+
+    Returns:
+        (n,) profile values.
+    """
+    t = np.asarray(times, dtype=float)
+    s0, s1 = _finite(start, "start"), _finite(end, "end")
+    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or t[-1] <= t[0]:
+        raise InvalidPathError(f"times of shape {t.shape}: expected (n,) finite increasing times, n >= 2")
+    tau = (t - t[0]) / (t[-1] - t[0])
+    return s0 + (s1 - s0) * (3 * tau**2 - 2 * tau**3)

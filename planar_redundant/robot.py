@@ -1,0 +1,515 @@
+"""A planar serial arm loaded from URDF through Pinocchio, with batched kinematics.
+
+Plane convention
+----------------
+All revolute axes of a planar arm are parallel to one world direction ``a``.
+The arm's plane is spanned by two unit vectors ``e1, e2`` taken from the world
+axes: drop the world axis along which ``a`` has its largest component and keep
+the other two in the order x, y, z, Gram-Schmidt-projected onto the plane::
+
+    a ~ Z  ->  (e1, e2) = (X, Y)      world (x, y), normal +Z
+    a ~ Y  ->  (e1, e2) = (X, Z)      world (x, z), normal -Y
+    a ~ X  ->  (e1, e2) = (Y, Z)      world (y, z), normal +X
+
+The plane normal is ``normal = e1 x e2`` (right-handed in-plane frame); a joint
+whose axis points along ``-normal`` turns clockwise in plane coordinates for a
+positive angle (``axis_signs``). A world point ``X`` has plane coordinates
+``(X.e1, X.e2)``; :meth:`PlanarRobot.to_world` adds back the tip's constant
+offset along the normal.
+
+Kinematics (product of exponentials in the plane)
+-------------------------------------------------
+With joint ``k`` at plane point ``c_k`` (revolute) or sliding along ``d_k``
+(prismatic) when ``q = 0``, and tip ``p0`` at ``q = 0``, each joint is a planar
+rigid motion ``g_k``; the tip is ``p(q) = g_1(g_2(...g_n(p0)))``. Writing points
+as complex numbers and ``Phi_k = sum_{j<=k} s_j q_j`` (revolute joints only,
+``s_j`` the axis sign), ``E_k = exp(i Phi_k)``, ``E_0 = 1``::
+
+    p(q) = E_n p0 + sum_rev (E_{k-1} - E_k) c_k + sum_pri E_{k-1} q_k d_k
+
+which numpy evaluates for any batch of configurations at once.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path as FsPath
+
+import numpy as np
+import pinocchio as pin
+
+from planar_redundant.errors import NotPlanarError, OptionsError, UnreachableError, URDFError
+from planar_redundant.urdf import leaf_links, read_urdf, validate_urdf
+
+__all__ = ["PlanarRobot", "default_urdf_path"]
+
+#: Parallel / perpendicular tolerance on unit axes.
+_AXIS_TOL = 1e-9
+#: Limits beyond this magnitude are treated as absent.
+_NO_LIMIT = 1e10
+
+
+def default_urdf_path() -> FsPath:
+    """Path of the shipped ``planar_3r.urdf`` (package data, or the checkout's ``urdf/``)."""
+    try:
+        path = FsPath(str(resources.files("planar_redundant.urdf").joinpath("planar_3r.urdf")))
+        if path.is_file():
+            return path
+    except (ModuleNotFoundError, TypeError):  # pragma: no cover - not installed as a package
+        pass
+    return FsPath(__file__).resolve().parent.parent / "urdf" / "planar_3r.urdf"
+
+
+@contextlib.contextmanager
+def _quiet_stderr() -> Iterator[None]:
+    """Silence urdfdom's C++ messages on file descriptor 2 while Pinocchio parses."""
+    try:
+        fd = sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):
+        yield
+        return
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as devnull:
+            sys.stderr.flush()
+            os.dup2(devnull.fileno(), fd)
+            yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
+
+
+@dataclass(frozen=True)
+class _Joint:
+    name: str
+    kind: str  # "revolute" | "continuous" | "prismatic"
+    pin_id: int
+    idx_q: int
+
+
+class PlanarRobot:
+    """A serial planar arm: the Pinocchio model, its plane, tip and joint limits.
+
+    Use :meth:`default`, :meth:`from_urdf` or :meth:`from_model` to build one.
+
+    Attributes:
+        model: The Pinocchio model (reduced to the chain to the tip).
+        name: Robot name.
+        tip: Name of the tip frame.
+        joint_names: Joint names, in Pinocchio's order (the order of ``q``).
+        joint_types: ``"revolute"``, ``"continuous"`` or ``"prismatic"`` per joint.
+        lower, upper: Joint limits, shape (n_joints,) [rad or m]; continuous
+            joints have ``-inf`` / ``inf``.
+        e1, e2, normal: The plane's in-plane unit vectors and normal, (3,) world.
+        offset: Constant coordinate of the tip along ``normal`` [m].
+        axis_signs: +1 / -1 per joint: revolute axis along +/- ``normal``
+            (0 for prismatic joints).
+        urdf_xml: The URDF text, or None when built from a model.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        tip: str | None = None,
+        *,
+        urdf_xml: str | None = None,
+        package_dirs: Sequence[str] = (),
+        source: str | None = None,
+        leaves: Sequence[str] | None = None,
+    ) -> None:
+        self.source = source
+        self.urdf_xml = urdf_xml
+        self.package_dirs = list(package_dirs)
+        if model.njoints <= 1:
+            raise URDFError("no movable joint: a planar arm needs at least one revolute, continuous or prismatic joint", source)
+        tip = self._choose_tip(model, tip, leaves)
+        self.tip = tip
+        model = self._reduce_to_chain(model, tip)
+        self.model = model
+        self.data = model.createData()
+        self.name = model.name
+        self._tip_id = model.getFrameId(tip)
+        self._joints = [self._classify(model, j) for j in range(1, model.njoints)]
+        self.joint_names = [j.name for j in self._joints]
+        self.joint_types = [j.kind for j in self._joints]
+        self.n_joints = len(self._joints)
+        self.lower, self.upper = self._limits()
+        self._setup_plane()
+
+    # -- construction -------------------------------------------------------------------
+    @classmethod
+    def default(cls) -> PlanarRobot:
+        """The paper's arm: ``urdf/planar_3r.urdf``, links 0.4 / 0.3 / 0.3 m about world +Z."""
+        return cls.from_urdf(default_urdf_path(), tip="tool0")
+
+    @classmethod
+    def from_urdf(
+        cls, urdf: str | os.PathLike[str], tip: str | None = None, package_dirs: Sequence[str] | None = None
+    ) -> PlanarRobot:
+        """Load a planar serial arm from a URDF file (or a URDF string).
+
+        Args:
+            urdf: Path to a URDF file, or the URDF XML itself.
+            tip: Name of the tip frame (link or fixed-joint frame). When omitted,
+                the unique leaf link of the tree; a tree with several leaves is
+                refused with the candidates named.
+            package_dirs: Where ``package://`` meshes are looked up (viewer only);
+                defaults to the URDF's directory and its parents.
+
+        Raises:
+            URDFError: Missing file, malformed XML, not a tree, no movable joint,
+                unsupported joint type, unknown tip.
+            NotPlanarError: The joints do not keep the tip in one plane.
+        """
+        xml, path = read_urdf(urdf)
+        root = validate_urdf(xml, path)
+        if package_dirs is None:
+            package_dirs = []
+            if path is not None:
+                here = FsPath(path).resolve().parent
+                package_dirs = [str(here), *[str(p) for p in list(here.parents)[:3]]]
+        unsupported = [(j.get("name"), j.get("type")) for j in root.findall("joint") if j.get("type") in ("floating", "planar")]
+        if unsupported:
+            name, jtype = unsupported[0]
+            raise URDFError(f"joint {name!r} has type {jtype!r}; a planar arm supports revolute, continuous, prismatic and fixed joints", path)
+        try:
+            with _quiet_stderr():
+                model = pin.buildModelFromXML(xml)
+        except (ValueError, RuntimeError) as exc:
+            raise URDFError(f"Pinocchio cannot build a model from it: {exc}", path) from None
+        return cls(model, tip, urdf_xml=xml, package_dirs=package_dirs, source=path or "<urdf string>", leaves=leaf_links(root))
+
+    @classmethod
+    def from_model(cls, model: pin.Model, tip: str | None = None) -> PlanarRobot:
+        """Wrap an existing Pinocchio model (no URDF visuals; the viewer draws links as cylinders)."""
+        return cls(model.copy(), tip, source=f"<model {model.name}>")
+
+    @classmethod
+    def from_example_robot_data(cls, name: str, tip: str | None = None) -> PlanarRobot:
+        """Load a robot of the ``example-robot-data`` package by its loader name (e.g. ``"double_pendulum"``)."""
+        try:
+            from example_robot_data.robots_loader import ROBOTS
+        except ImportError as exc:  # pragma: no cover - optional dependency
+            raise URDFError(f"example-robot-data-loaders is not installed: {exc}") from None
+        if name not in ROBOTS:
+            raise OptionsError("name", name, f"one of example-robot-data's robots, e.g. {sorted(ROBOTS)[:6]}")
+        loader = ROBOTS[name]()
+        path = loader.df_path
+        return cls.from_urdf(path, tip=tip, package_dirs=[str(FsPath(loader.model_path).parent), loader.model_path])
+
+    @staticmethod
+    def _choose_tip(model: pin.Model, tip: str | None, leaves: Sequence[str] | None) -> str:
+        if tip is not None:
+            if not isinstance(tip, str) or not model.existFrame(tip):
+                names = [f.name for f in model.frames if f.name != "universe"]
+                raise URDFError(f"tip frame {tip!r} is not in the model; frames are {names}")
+            return tip
+        if leaves is None:
+            # Leaves of the frame tree: body frames that are no other frame's parent.
+            parents = {f.parentFrame for f in model.frames}
+            leaves = [f.name for i, f in enumerate(model.frames) if i not in parents and f.type == pin.FrameType.BODY]
+        if len(leaves) != 1:
+            raise URDFError(f"the model has {len(leaves)} leaf links {list(leaves)}; choose the tip with tip=<one of them>")
+        return leaves[0]
+
+    @staticmethod
+    def _reduce_to_chain(model: pin.Model, tip: str) -> pin.Model:
+        """Lock (at neutral) every joint that is not between the base and the tip."""
+        chain = set()
+        joint = model.frames[model.getFrameId(tip)].parentJoint
+        while joint > 0:
+            chain.add(joint)
+            joint = model.parents[joint]
+        locked = [j for j in range(1, model.njoints) if j not in chain]
+        if not locked:
+            return model
+        return pin.buildReducedModel(model, locked, pin.neutral(model))
+
+    def _classify(self, model: pin.Model, j: int) -> _Joint:
+        joint = model.joints[j]
+        short = joint.shortname()
+        name = model.names[j]
+        if short.startswith("JointModelRUB") or short == "JointModelRevoluteUnboundedUnaligned":
+            kind = "continuous"
+        elif short.startswith("JointModelR") and joint.nq == 1:
+            kind = "revolute"
+        elif short.startswith("JointModelP") and joint.nq == 1 and "Planar" not in short:
+            kind = "prismatic"
+        else:
+            raise URDFError(f"joint {name!r} is a {short}; supported: revolute, continuous, prismatic (fixed as frames)", self.source)
+        return _Joint(name, kind, j, joint.idx_q)
+
+    def _limits(self) -> tuple[np.ndarray, np.ndarray]:
+        lower = np.full(self.n_joints, -np.inf)
+        upper = np.full(self.n_joints, np.inf)
+        for k, j in enumerate(self._joints):
+            if j.kind == "continuous":
+                continue
+            lo, hi = float(self.model.lowerPositionLimit[j.idx_q]), float(self.model.upperPositionLimit[j.idx_q])
+            lower[k] = lo if abs(lo) < _NO_LIMIT else -np.inf
+            upper[k] = hi if abs(hi) < _NO_LIMIT else np.inf
+            if lower[k] > upper[k]:
+                raise URDFError(f"joint {j.name!r} has lower limit {lo} > upper limit {hi}", self.source)
+        return lower, upper
+
+    def _setup_plane(self) -> None:
+        """Find the common axis, the plane basis and the planar POE parameters at q = 0."""
+        q0 = self.pin_configuration(np.zeros(self.n_joints))
+        pin.forwardKinematics(self.model, self.data, q0)
+        pin.computeJointJacobians(self.model, self.data, q0)
+        pin.updateFramePlacements(self.model, self.data)
+        centers, axes = [], []
+        for j in self._joints:
+            # Spatial Jacobian column in WORLD: (v at the world origin, omega).
+            col = pin.getJointJacobian(self.model, self.data, j.pin_id, pin.WORLD)[:, self.model.joints[j.pin_id].idx_v]
+            omega, v = col[3:], col[:3]
+            axes.append(omega if j.kind != "prismatic" else v)
+            centers.append(self.data.oMi[j.pin_id].translation.copy())
+        axes_arr = np.array([a / np.linalg.norm(a) for a in axes])
+        revolute = np.array([k != "prismatic" for k in self.joint_types])
+        if revolute.any():
+            a = axes_arr[np.argmax(revolute)]
+        else:
+            prismatic_axes = axes_arr[~revolute]
+            crosses = [np.cross(prismatic_axes[0], d) for d in prismatic_axes[1:]]
+            crosses = [c for c in crosses if np.linalg.norm(c) > 1e-6]
+            # Parallel sliders only span a line: any plane through it will do; take the
+            # world axis most perpendicular to the slide direction as the normal.
+            a = crosses[0] if crosses else np.eye(3)[np.argmin(np.abs(prismatic_axes[0]))]
+            a = a / np.linalg.norm(a)
+        for k, name in enumerate(self.joint_names):
+            w = axes_arr[k]
+            if revolute[k] and np.linalg.norm(np.cross(w, a)) > _AXIS_TOL * 1e3:
+                raise NotPlanarError(name, np.round(w, 6), f"revolute axes must all be parallel (the first is {np.round(a, 6).tolist()})")
+            if not revolute[k] and abs(w @ a) > _AXIS_TOL * 1e3:
+                raise NotPlanarError(name, np.round(w, 6), f"prismatic axes must be perpendicular to the revolute axes {np.round(a, 6).tolist()}")
+        drop = int(np.argmax(np.abs(a)))
+        keep = [i for i in range(3) if i != drop]
+        e1 = np.eye(3)[keep[0]] - a[keep[0]] * a
+        e1 /= np.linalg.norm(e1)
+        e2 = np.eye(3)[keep[1]] - a[keep[1]] * a - (np.eye(3)[keep[1]] @ e1) * e1
+        e2 /= np.linalg.norm(e2)
+        self.e1, self.e2 = e1, e2
+        self.normal = np.cross(e1, e2)
+        self._basis = np.stack([e1, e2])  # (2, 3): world -> plane
+        self.axis_signs = np.where(revolute, np.sign(axes_arr @ self.normal), 0.0)
+        tip_world = self.data.oMf[self._tip_id].translation.copy()
+        self.offset = float(tip_world @ self.normal)
+        centers2 = np.array(centers) @ self._basis.T
+        dirs2 = axes_arr @ self._basis.T
+        self._revolute = revolute
+        self._c = (centers2[:, 0] + 1j * centers2[:, 1]) * revolute  # revolute centres
+        self._d = (dirs2[:, 0] + 1j * dirs2[:, 1]) * ~revolute  # prismatic directions
+        p0 = tip_world @ self._basis.T
+        self._p0 = complex(p0[0], p0[1])
+        self._centers_world0 = np.array(centers)
+
+    # -- configuration helpers ----------------------------------------------------------
+    def _check_q(self, q: np.ndarray | Sequence[float], name: str = "q") -> np.ndarray:
+        arr = np.asarray(q, dtype=float)
+        if arr.ndim == 0 or arr.shape[-1] != self.n_joints:
+            raise OptionsError(name, f"array of shape {arr.shape}", f"shape (..., {self.n_joints}) for {self.joint_names}")
+        if not np.all(np.isfinite(arr)):
+            raise OptionsError(name, "an array containing NaN or inf", "finite joint values [rad or m]")
+        return arr
+
+    def pin_configuration(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Pinocchio configuration vector (nq,) for one ``q`` (n_joints,): continuous joints become (cos, sin)."""
+        q = np.asarray(q, dtype=float)
+        qp = pin.neutral(self.model)
+        for k, j in enumerate(self._joints):
+            if j.kind == "continuous":
+                qp[j.idx_q : j.idx_q + 2] = np.cos(q[k]), np.sin(q[k])
+            else:
+                qp[j.idx_q] = q[k]
+        return qp
+
+    def neutral(self) -> np.ndarray:
+        """Zero configuration, moved to the middle of the limits where 0 is outside them, (n_joints,)."""
+        q = np.zeros(self.n_joints)
+        outside = (q < self.lower) | (q > self.upper)
+        q[outside] = np.where(
+            np.isfinite(self.lower + self.upper), 0.5 * (self.lower + self.upper), np.where(np.isfinite(self.lower), self.lower, self.upper)
+        )[outside]
+        return q
+
+    def within_limits(self, q: np.ndarray, tol: float = 1e-12) -> np.ndarray:
+        """Boolean (...,) mask: every joint of ``q`` (..., n_joints) inside its limits."""
+        q = self._check_q(q)
+        return np.all((q >= self.lower - tol) & (q <= self.upper + tol), axis=-1)
+
+    # -- kinematics ---------------------------------------------------------------------
+    def _poe(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """E_{k-1}, E_k (..., n) and tip (...,) as complex numbers (see module docstring)."""
+        theta = q * self.axis_signs  # prismatic joints contribute no rotation
+        E = np.exp(1j * np.cumsum(theta, axis=-1))
+        E_prev = np.empty_like(E)
+        E_prev[..., 0] = 1.0
+        E_prev[..., 1:] = E[..., :-1]
+        tip = E[..., -1] * self._p0 + ((E_prev - E) @ self._c) + ((E_prev * q) @ self._d)
+        return E_prev, E, tip
+
+    def fk(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Tip position in plane coordinates.
+
+        Args:
+            q: Joint values, shape (..., n_joints) [rad or m].
+
+        Returns:
+            Tip positions, shape (..., 2) [m].
+        """
+        q = self._check_q(q)
+        tip = self._poe(q)[2]
+        return np.stack([tip.real, tip.imag], axis=-1)
+
+    def fk_unchecked(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`fk` without input checks, for optimizer hot loops; q (..., n_joints) float."""
+        tip = self._poe(q)[2]
+        return np.stack([tip.real, tip.imag], axis=-1)
+
+    def joint_positions(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Plane positions of every joint origin and of the tip, shape (..., n_joints + 1, 2) [m].
+
+        A prismatic joint's entry is where its slider starts (its origin).
+        """
+        q = self._check_q(q)
+        E_prev, E, tip = self._poe(q)
+        # G_{k-1} applied to joint k's q=0 origin: centres c_k for revolute joints,
+        # the slider origin (the point itself) for prismatic ones.
+        origins0 = self._centers_world0 @ self._basis.T
+        o = origins0[:, 0] + 1j * origins0[:, 1]
+        contrib = np.where(self._revolute, (E_prev - E) * self._c, E_prev * q * self._d)
+        t = np.cumsum(contrib, axis=-1)
+        t_prev = np.concatenate([np.zeros(t.shape[:-1] + (1,)), t[..., :-1]], axis=-1)
+        pts = np.concatenate([E_prev * o + t_prev, tip[..., None]], axis=-1)
+        return np.stack([pts.real, pts.imag], axis=-1)
+
+    def orientation(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Angle of the end effector in the plane, ``sum_k s_k q_k`` over revolute joints, shape (...,) [rad].
+
+        For the paper's arm this is ``phi = theta1 + theta2 + theta3`` (eq. 3).
+        """
+        q = self._check_q(q)
+        return q @ self.axis_signs
+
+    def jacobian(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Planar position Jacobian of the tip from Pinocchio, shape (2, n_joints) [m/rad or m/m].
+
+        Pinocchio's frame Jacobian in LOCAL_WORLD_ALIGNED, linear rows, projected on (e1, e2).
+        """
+        q = self._check_q(q)
+        if q.ndim != 1:
+            raise OptionsError("q", f"array of shape {q.shape}", f"one configuration of shape ({self.n_joints},); use jacobian_batch")
+        qp = self.pin_configuration(q)
+        J6 = pin.computeFrameJacobian(self.model, self.data, qp, self._tip_id, pin.LOCAL_WORLD_ALIGNED)
+        return self._basis @ J6[:3, :]
+
+    def jacobian_batch(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Vectorised planar Jacobian, shape (..., 2, n_joints); tested against :meth:`jacobian`.
+
+        Revolute joint k: ``dp/dq_k = s_k * i * (p - o_k(q))`` with ``o_k`` its current
+        centre; prismatic joint k: ``dp/dq_k = E_{k-1} d_k``.
+        """
+        q = self._check_q(q)
+        return self._jacobian_unchecked(q)
+
+    def _jacobian_unchecked(self, q: np.ndarray) -> np.ndarray:
+        E_prev, E, tip = self._poe(q)
+        contrib = (E_prev - E) * self._c + E_prev * q * self._d
+        t = np.cumsum(contrib, axis=-1)
+        t_prev = np.concatenate([np.zeros(t.shape[:-1] + (1,)), t[..., :-1]], axis=-1)
+        centre = E_prev * self._c + t_prev  # current position of revolute centres
+        col = np.where(self._revolute, 1j * self.axis_signs * (tip[..., None] - centre), E_prev * self._d)
+        return np.stack([col.real, col.imag], axis=-2)
+
+    def fk_pinocchio(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Reference FK: Pinocchio's frame placement, one configuration at a time, (..., 2) [m]."""
+        q = self._check_q(q)
+        flat = q.reshape(-1, self.n_joints)
+        out = np.empty((flat.shape[0], 2))
+        for i, qi in enumerate(flat):
+            pin.framesForwardKinematics(self.model, self.data, self.pin_configuration(qi))
+            out[i] = self._basis @ self.data.oMf[self._tip_id].translation
+        return out.reshape(q.shape[:-1] + (2,))
+
+    def fk_world_pinocchio(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Pinocchio's world position of the tip for one configuration, (3,) [m]."""
+        q = self._check_q(q)
+        pin.framesForwardKinematics(self.model, self.data, self.pin_configuration(q))
+        return self.data.oMf[self._tip_id].translation.copy()
+
+    # -- plane <-> world ----------------------------------------------------------------
+    def to_world(self, p: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Plane coordinates (..., 2) [m] -> world coordinates (..., 3) [m] on the tip's plane."""
+        p = np.asarray(p, dtype=float)
+        if p.ndim == 0 or p.shape[-1] != 2:
+            raise OptionsError("p", f"array of shape {p.shape}", "shape (..., 2) plane coordinates [m]")
+        return p[..., :1] * self.e1 + p[..., 1:] * self.e2 + self.offset * self.normal
+
+    def to_plane(self, x: np.ndarray | Sequence[float]) -> np.ndarray:
+        """World coordinates (..., 3) [m] -> plane coordinates (..., 2) [m]."""
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 0 or x.shape[-1] != 3:
+            raise OptionsError("x", f"array of shape {x.shape}", "shape (..., 3) world coordinates [m]")
+        return x @ self._basis.T
+
+    # -- workspace ----------------------------------------------------------------------
+    @property
+    def base(self) -> np.ndarray:
+        """Plane position of the first joint's origin, (2,) [m]: the centre of :meth:`reach`."""
+        return self._centers_world0[0] @ self._basis.T
+
+    def link_lengths(self) -> np.ndarray:
+        """Distances between successive joint origins and from the last to the tip at q = 0, (n_joints,) [m]."""
+        return np.linalg.norm(np.diff(self.joint_positions(np.zeros(self.n_joints)), axis=0), axis=-1)
+
+    def reach(self) -> tuple[float, float]:
+        """Inner and outer radius [m] of the workspace annulus around :attr:`base`, limits ignored.
+
+        For revolute chains with link vectors ``v_k`` (between successive joint
+        centres, then to the tip) the reachable set is the annulus
+        ``max(0, 2 max|v_k| - sum|v_k|) <= r <= sum|v_k|``. With prismatic joints
+        the outer radius adds each slider's largest travel (a bound by the
+        triangle inequality; infinite for an unlimited slider) and the inner
+        radius is 0.
+        """
+        E_prev, E, tip = self._poe(np.zeros(self.n_joints))
+        pts = self.joint_positions(np.zeros(self.n_joints))
+        lengths = np.linalg.norm(np.diff(pts, axis=0), axis=-1)
+        if self._revolute.all():
+            # Vectors between revolute centres: joint origins lie on their axes.
+            total = float(lengths.sum())
+            return max(0.0, 2 * float(lengths.max()) - total), total
+        travel = np.maximum(np.abs(self.lower), np.abs(self.upper))[~self._revolute]
+        return 0.0, float(lengths.sum() + travel.sum())
+
+    def check_reachable(self, points: np.ndarray, tol: float = 1e-9) -> None:
+        """Raise :class:`UnreachableError` naming every via point outside :meth:`reach`.
+
+        Args:
+            points: (n, 2) plane coordinates [m].
+            tol: Slack [m] so that points exactly on the boundary pass.
+        """
+        inner, outer = self.reach()
+        r = np.linalg.norm(np.asarray(points, dtype=float) - self.base, axis=-1)
+        bad = np.flatnonzero((r > outer + tol) | (r < inner - tol))
+        if bad.size:
+            shown = ", ".join(f"#{i} at r={r[i]:.4f} m" for i in bad[:8]) + (" ..." if bad.size > 8 else "")
+            raise UnreachableError(
+                f"{bad.size} via point(s) outside the workspace {inner:.4f} m <= r <= {outer:.4f} m around the base "
+                f"{np.round(self.base, 4).tolist()}: {shown}",
+                bad,
+            )
+
+    def __repr__(self) -> str:
+        inner, outer = self.reach()
+        joints = ", ".join(f"{n} ({t}, [{lo:.4g}, {hi:.4g}])" for n, t, lo, hi in zip(self.joint_names, self.joint_types, self.lower, self.upper, strict=True))
+        return (
+            f"PlanarRobot({self.name!r}, {self.n_joints} joints: {joints}; tip {self.tip!r}; "
+            f"plane normal {np.round(self.normal, 6).tolist()}, reach {inner:.4g}..{outer:.4g} m)"
+        )

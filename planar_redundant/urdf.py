@@ -1,0 +1,339 @@
+"""URDF as data: validation before Pinocchio parses it, and generated planar chains.
+
+Pinocchio's URDF parser (urdfdom) reports many defects only as a generic
+``ValueError`` and a C++ trace on stderr, and accepts some that make no
+kinematic sense (NaN origins, zero-length axes). :func:`validate_urdf` checks a
+document first and raises :class:`~planar_redundant.errors.URDFError` with a
+message naming the element and the value. yourdfpy is used as the URDF data
+model: :func:`planar_chain_urdf` builds N-link arms with it for tests,
+benchmarks and notebooks, and :func:`describe_urdf` inspects a file for the
+``info`` command.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from pathlib import Path as FsPath
+
+import numpy as np
+
+from planar_redundant.errors import OptionsError, URDFError
+
+__all__ = ["describe_urdf", "leaf_links", "planar_chain_urdf", "read_urdf", "validate_urdf"]
+
+#: Joint types of the URDF specification.
+URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+#: The ones a planar serial arm may use (fixed joints become frames).
+SUPPORTED_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
+
+
+def read_urdf(source: str | FsPath) -> tuple[str, str | None]:
+    """Return ``(xml_text, path_or_None)`` for a file path or an XML string.
+
+    Args:
+        source: Path to a ``.urdf`` file, or the XML itself (anything that
+            starts with ``<`` after leading whitespace is taken as XML).
+
+    Raises:
+        URDFError: The file does not exist or cannot be read.
+    """
+    if isinstance(source, str) and source.lstrip().startswith("<"):
+        return source, None
+    path = FsPath(source)
+    if not path.is_file():
+        raise URDFError(f"URDF file not found (expected an existing .urdf file, cwd {FsPath.cwd()})", str(path))
+    try:
+        return path.read_text(encoding="utf-8"), str(path)
+    except (OSError, UnicodeDecodeError) as exc:
+        raise URDFError(f"cannot read URDF file: {exc}", str(path)) from exc
+
+
+def _floats(element: ET.Element, attribute: str, count: int, where: str, default: str | None) -> np.ndarray:
+    text = element.get(attribute, default)
+    if text is None:
+        raise URDFError(f"{where}: missing attribute {attribute!r}")
+    try:
+        values = np.array([float(v) for v in text.split()], dtype=float)
+    except ValueError:
+        raise URDFError(f"{where}: {attribute}={text!r} is not {count} numbers") from None
+    if values.size != count:
+        raise URDFError(f"{where}: {attribute}={text!r} has {values.size} numbers, expected {count}")
+    if not np.all(np.isfinite(values)) or np.any(np.abs(values) > 1e6):
+        raise URDFError(f"{where}: {attribute}={text!r} must be finite numbers of magnitude <= 1e6")
+    return values
+
+
+def validate_urdf(xml: str, source: str | None = None) -> ET.Element:
+    """Check that ``xml`` is a well-formed URDF describing a kinematic tree.
+
+    Checks, in order: XML syntax; a ``<robot>`` root; unique, named links and
+    joints; known joint types; parent and child links that exist; finite
+    origins, axes and limits of sane magnitude; non-zero axes for moving joints;
+    ``lower <= upper``; exactly one root link and no cycles (every link has at
+    most one parent joint).
+
+    Args:
+        xml: The URDF document.
+        source: Where it came from, used to prefix messages.
+
+    Returns:
+        The parsed ``<robot>`` element.
+
+    Raises:
+        URDFError: The first defect found, naming the element and the value.
+    """
+    try:
+        root = ET.fromstring(xml)
+    except ET.ParseError as exc:
+        raise URDFError(f"malformed XML ({exc})", source) from None
+    if root.tag != "robot":
+        raise URDFError(f"root element is <{root.tag}>, expected <robot>", source)
+    try:
+        _check_tree(root)
+    except URDFError as exc:
+        raise URDFError(str(exc), source) from None
+    # yourdfpy parses the same document into its data model; anything it
+    # refuses that we did not catch above is reported in its words.
+    try:
+        import yourdfpy
+
+        yourdfpy.URDF.load(io.BytesIO(xml.encode("utf-8")), build_scene_graph=False, load_meshes=False)
+    except Exception as exc:
+        raise URDFError(f"yourdfpy cannot parse it: {type(exc).__name__}: {exc}", source) from None
+    return root
+
+
+def _check_tree(root: ET.Element) -> None:
+    links = [link.get("name") for link in root.findall("link")]
+    if not links:
+        raise URDFError("no <link> element: a URDF needs at least one link")
+    for name in links:
+        if not name:
+            raise URDFError("a <link> has no name attribute")
+    duplicated = sorted({n for n in links if links.count(n) > 1})
+    if duplicated:
+        raise URDFError(f"duplicate link names {duplicated}: each link name must be unique")
+    link_set = set(links)
+    parent_of: dict[str, str] = {}
+    joint_names: list[str] = []
+    for joint in root.findall("joint"):
+        name = joint.get("name")
+        if not name:
+            raise URDFError("a <joint> has no name attribute")
+        where = f"joint {name!r}"
+        if name in joint_names:
+            raise URDFError(f"duplicate joint name {name!r}: each joint name must be unique")
+        joint_names.append(name)
+        jtype = joint.get("type")
+        if jtype not in URDF_JOINT_TYPES:
+            raise URDFError(f"{where}: type={jtype!r}, expected one of {list(URDF_JOINT_TYPES)}")
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is None or child is None:
+            raise URDFError(f"{where}: needs both <parent link=...> and <child link=...>")
+        p, c = parent.get("link"), child.get("link")
+        for role, link in (("parent", p), ("child", c)):
+            if link not in link_set:
+                raise URDFError(f"{where}: {role} link {link!r} is not a <link> of this robot")
+        if p == c:
+            raise URDFError(f"{where}: parent and child are the same link {p!r}")
+        if c in parent_of:
+            raise URDFError(f"{where}: link {c!r} already has parent joint into it; a URDF must be a tree")
+        parent_of[c] = p
+        origin = joint.find("origin")
+        if origin is not None:
+            _floats(origin, "xyz", 3, f"{where} <origin>", "0 0 0")
+            _floats(origin, "rpy", 3, f"{where} <origin>", "0 0 0")
+        axis_el = joint.find("axis")
+        if jtype in ("revolute", "continuous", "prismatic"):
+            axis = _floats(axis_el, "xyz", 3, f"{where} <axis>", "1 0 0") if axis_el is not None else np.ones(1)
+            if np.linalg.norm(axis) < 1e-9:
+                raise URDFError(f"{where}: axis xyz={axis_el.get('xyz')!r} has zero length, expected a direction")
+        limit = joint.find("limit")
+        if jtype in ("revolute", "prismatic"):
+            if limit is None:
+                raise URDFError(f"{where}: a {jtype} joint needs <limit lower=... upper=...>")
+        if limit is not None:
+            lo = _floats(limit, "lower", 1, f"{where} <limit>", "0")[0]
+            hi = _floats(limit, "upper", 1, f"{where} <limit>", "0")[0]
+            for attribute in ("effort", "velocity"):
+                if limit.get(attribute) is not None:
+                    _floats(limit, attribute, 1, f"{where} <limit>", None)
+            if jtype in ("revolute", "prismatic") and lo > hi:
+                raise URDFError(f"{where}: limit lower={lo} > upper={hi}, expected lower <= upper")
+    for link in root.findall("link"):
+        for visual in link.findall("visual"):
+            origin = visual.find("origin")
+            if origin is not None:
+                _floats(origin, "xyz", 3, f"link {link.get('name')!r} <visual><origin>", "0 0 0")
+                _floats(origin, "rpy", 3, f"link {link.get('name')!r} <visual><origin>", "0 0 0")
+    roots = [name for name in links if name not in parent_of]
+    if len(roots) != 1:
+        # With one parent per link, n links and no single root means a cycle
+        # (or a forest): either way Pinocchio cannot build one tree from it.
+        kind = "a cycle" if not roots else "several trees"
+        raise URDFError(f"links form {kind} (root links {roots}); a URDF needs exactly one root link")
+    # Every link must reach the root: a cycle detached from the root would not.
+    for name in links:
+        seen = set()
+        while name in parent_of:
+            if name in seen:
+                raise URDFError(f"joints form a cycle through link {name!r}; a URDF must be a tree")
+            seen.add(name)
+            name = parent_of[name]
+
+
+def leaf_links(root: ET.Element) -> list[str]:
+    """Links that are no joint's parent, in document order (tip candidates)."""
+    parents = {j.find("parent").get("link") for j in root.findall("joint")}  # type: ignore[union-attr]
+    return [link.get("name", "") for link in root.findall("link") if link.get("name") not in parents]
+
+
+def describe_urdf(source: str | FsPath) -> dict[str, object]:
+    """Inspect a URDF with yourdfpy: joints (type, axis, limits), links and leaves.
+
+    Returns:
+        A dict with ``name``, ``joints`` (list of dicts), ``links`` and ``leaves``.
+    """
+    import yourdfpy
+
+    xml, path = read_urdf(source)
+    root = validate_urdf(xml, path)
+    urdf = yourdfpy.URDF.load(io.BytesIO(xml.encode("utf-8")), build_scene_graph=False, load_meshes=False)
+    joints = []
+    for joint in urdf.robot.joints:
+        limit = joint.limit
+        joints.append(
+            {
+                "name": joint.name,
+                "type": joint.type,
+                "parent": joint.parent,
+                "child": joint.child,
+                "axis": None if joint.axis is None else [float(v) for v in joint.axis],
+                "lower": None if limit is None or limit.lower is None else float(limit.lower),
+                "upper": None if limit is None or limit.upper is None else float(limit.upper),
+            }
+        )
+    return {
+        "name": urdf.robot.name,
+        "joints": joints,
+        "links": [link.name for link in urdf.robot.links],
+        "leaves": leaf_links(root),
+    }
+
+
+def _origin(xyz: Sequence[float], rpy: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
+    """4x4 homogeneous transform from URDF xyz / rpy (extrinsic X-Y-Z)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    T = np.eye(4)
+    T[:3, :3] = [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+    T[:3, 3] = xyz
+    return T
+
+
+_COLOURS = ((0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56), (0.93, 0.69, 0.13))
+
+
+def planar_chain_urdf(
+    lengths: Sequence[float],
+    *,
+    joint_types: Sequence[str] | None = None,
+    axis: Sequence[float] = (0.0, 0.0, 1.0),
+    limits: Sequence[tuple[float, float]] | None = None,
+    base_xyz: Sequence[float] = (0.0, 0.0, 0.0),
+    base_rpy: Sequence[float] = (0.0, 0.0, 0.0),
+    name: str = "planar_arm",
+    tip: str = "tool0",
+    visuals: bool = True,
+    link_radius: float = 0.02,
+) -> str:
+    """Write the URDF of a serial planar arm with yourdfpy.
+
+    Link ``i`` extends ``lengths[i]`` [m] along the link frame's in-plane
+    direction ``u`` (world X projected off ``axis``, or Y when ``axis`` is X);
+    joint ``i`` sits at the start of link ``i``. Revolute and continuous joints
+    turn about ``axis``; prismatic joints slide along ``u``. A fixed joint puts
+    the ``tip`` frame at the end of the last link.
+
+    Args:
+        lengths: Link lengths [m], one per joint, each > 0.
+        joint_types: ``"revolute"``, ``"continuous"`` or ``"prismatic"`` per
+            joint; all revolute when omitted.
+        axis: Common joint axis in the base frame (any non-zero 3-vector).
+        limits: ``(lower, upper)`` per joint [rad or m]; ``(-pi, pi)`` for
+            revolute and ``(0, length)`` for prismatic joints when omitted.
+        base_xyz, base_rpy: Placement of the first joint in the world [m, rad].
+        name: Robot name.
+        tip: Name of the end-effector link.
+        visuals: Give every link a cylinder of a distinct colour.
+        link_radius: Cylinder radius [m].
+
+    Returns:
+        The URDF document as a string.
+    """
+    import yourdfpy as y
+
+    lengths = [float(v) for v in lengths]
+    n = len(lengths)
+    if n < 1 or not all(math.isfinite(v) and v > 0 for v in lengths):
+        raise OptionsError("lengths", lengths, "one or more finite link lengths > 0 [m]")
+    types = list(joint_types) if joint_types is not None else ["revolute"] * n
+    if len(types) != n or any(t not in ("revolute", "continuous", "prismatic") for t in types):
+        raise OptionsError("joint_types", types, f"{n} of 'revolute', 'continuous', 'prismatic'")
+    a = np.asarray(axis, dtype=float)
+    if a.shape != (3,) or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
+        raise OptionsError("axis", axis, "a finite non-zero 3-vector")
+    a = a / np.linalg.norm(a)
+    ref = np.array([0.0, 1.0, 0.0]) if abs(a[0]) > 0.9 else np.array([1.0, 0.0, 0.0])
+    u = ref - ref.dot(a) * a
+    u /= np.linalg.norm(u)
+    # The cylinder of a link lies along its visual frame's z: rotate z onto u.
+    w = np.cross([0.0, 0.0, 1.0], u)
+    pitch = math.atan2(math.hypot(u[0], u[1]), u[2])
+    yaw = math.atan2(u[1], u[0])
+    visual_rpy = (0.0, pitch, yaw) if np.linalg.norm(w) > 1e-12 else (0.0, 0.0, 0.0)
+
+    links = [y.Link(name="base_link")]
+    joints = []
+    materials = []
+    for i, (length, jtype) in enumerate(zip(lengths, types, strict=True)):
+        lo, hi = limits[i] if limits is not None else ((-math.pi, math.pi) if jtype != "prismatic" else (0.0, length))
+        visual_list = []
+        if visuals:
+            material = y.Material(name=f"colour_{i + 1}", color=y.Color(rgba=np.array([*_COLOURS[i % 5], 1.0])))
+            materials.append(material)
+            visual_list.append(
+                y.Visual(
+                    name=f"link_{i + 1}_visual",
+                    origin=_origin(u * length / 2, visual_rpy),
+                    geometry=y.Geometry(cylinder=y.Cylinder(radius=link_radius, length=length)),
+                    material=y.Material(name=material.name),
+                )
+            )
+        links.append(y.Link(name=f"link_{i + 1}", visuals=visual_list))
+        origin = _origin(base_xyz, base_rpy) if i == 0 else _origin(u * lengths[i - 1])
+        joints.append(
+            y.Joint(
+                name=f"joint_{i + 1}",
+                type=jtype,
+                parent="base_link" if i == 0 else f"link_{i}",
+                child=f"link_{i + 1}",
+                origin=origin,
+                axis=u.copy() if jtype == "prismatic" else a.copy(),
+                limit=None if jtype == "continuous" else y.Limit(effort=10.0, velocity=10.0, lower=lo, upper=hi),
+            )
+        )
+    links.append(y.Link(name=tip))
+    joints.append(y.Joint(name=f"{tip}_joint", type="fixed", parent=f"link_{n}", child=tip, origin=_origin(u * lengths[-1])))
+    robot = y.Robot(name=name, links=links, joints=joints, materials=materials)
+    text = y.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml_string().decode()
+    element = ET.fromstring(text.split("?>", 1)[-1])
+    ET.indent(element)
+    return ET.tostring(element, encoding="unicode") + "\n"
