@@ -1,0 +1,151 @@
+"""The paper's weighted fitness, eq. (8), vectorised over populations.
+
+For joint configurations ``q_1 .. q_n`` at the via points, a start
+configuration ``q_0 = q_init``, reached tip positions ``p_i = fk(q_i)`` and
+targets ``t_i``::
+
+    E_e = sum_{i=1..n} |p_i - t_i|                                       eq. (9)   [m]
+    D_j = sum_{i=1..n} sum_k (q_i,k - q_{i-1},k)^2                       eq. (10)  [rad^2]
+    V_e = sum_{i=1..n-1} (|p_{i+1} - p_i| - |t_{i+1} - t_i|)^2            eq. (11)  [m^2]
+    V_j = sum_{i=2..n} (a_i - a_{i-1})^2,   a_i = sum_k |q_i,k - q_{i-1},k|  eq. (12)  [rad^2]
+    F   = C1 E_e + C2 D_j + C3 V_e + C4 V_j                              eq. (8)
+
+Eqs. (11)-(12) only ask that the tip and joint steps be "-> const". We make
+that precise as above: the tip's step lengths should equal the path's (equal
+lengths, so constant speed) and each via point's total joint step should equal
+the previous one (constant joint speed). Both are sums of squares, zero exactly
+when the motion is uniform.
+
+Every term is a sum over via points of a part that involves only ``q_i`` and
+``q_{i-1}``; :meth:`Fitness.point` evaluates via point ``i``'s share for the
+"sequential" formulation, and the shares add up to the "trajectory" ``F``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from planar_redundant.errors import OptionsError
+from planar_redundant.robot import PlanarRobot
+
+__all__ = ["TERMS", "Fitness", "Weights", "check_weights"]
+
+#: Names of the terms, in the order of eq. (8).
+TERMS = ("E_e", "D_j", "V_e", "V_j")
+
+
+@dataclass(frozen=True)
+class Weights:
+    """The weighting factors C1..C4 of eq. (8): non-negative, summing to 1."""
+
+    C1: float
+    C2: float
+    C3: float
+    C4: float
+
+    def __post_init__(self) -> None:
+        values = np.array(self.as_tuple(), dtype=float)
+        if not np.all(np.isfinite(values)) or np.any(values < 0):
+            raise OptionsError("weights", self.as_tuple(), "four finite non-negative numbers (C1, C2, C3, C4)")
+        if abs(values.sum() - 1.0) > 1e-9:
+            raise OptionsError("weights", self.as_tuple(), f"C1 + C2 + C3 + C4 = 1 as the paper requires (they sum to {values.sum():.6g})")
+
+    def as_tuple(self) -> tuple[float, float, float, float]:
+        return (self.C1, self.C2, self.C3, self.C4)
+
+
+def check_weights(weights: Weights | Sequence[float]) -> Weights:
+    """Accept a :class:`Weights` or a sequence of 4 numbers."""
+    if isinstance(weights, Weights):
+        return weights
+    try:
+        values = [float(w) for w in weights]
+    except (TypeError, ValueError):
+        raise OptionsError("weights", weights, "four numbers (C1, C2, C3, C4)") from None
+    if len(values) != 4:
+        raise OptionsError("weights", weights, "four numbers (C1, C2, C3, C4)")
+    return Weights(*values)
+
+
+class Fitness:
+    """Eq. (8) for one robot, one path and one start configuration.
+
+    Args:
+        robot: The arm.
+        targets: (n, 2) via points [m].
+        q_init: (n_joints,) configuration before the first via point [rad or m].
+        weights: C1..C4.
+    """
+
+    def __init__(self, robot: PlanarRobot, targets: np.ndarray, q_init: np.ndarray, weights: Weights) -> None:
+        self.robot = robot
+        self.targets = np.asarray(targets, dtype=float)
+        self.q_init = np.asarray(q_init, dtype=float)
+        self.weights = weights
+        self.n_points, self.n_joints = self.targets.shape[0], robot.n_joints
+        self.desired_steps = np.linalg.norm(np.diff(self.targets, axis=0), axis=1)
+        self._c = np.array(weights.as_tuple())
+
+    # -- whole trajectory ---------------------------------------------------------------
+    def terms(self, Q: np.ndarray) -> dict[str, np.ndarray]:
+        """The four terms and F for a batch of trajectories.
+
+        Args:
+            Q: (..., n, n_joints) joints at the via points.
+
+        Returns:
+            Dict of (...,) arrays: ``E_e``, ``D_j``, ``V_e``, ``V_j``, ``F``.
+        """
+        P = self.robot.fk_unchecked(Q)
+        E_e = np.sqrt(np.sum((P - self.targets) ** 2, axis=-1)).sum(axis=-1)
+        steps = np.diff(Q, axis=-2, prepend=np.broadcast_to(self.q_init, Q.shape[:-2] + (1, self.n_joints)))
+        D_j = np.sum(steps**2, axis=(-1, -2))
+        tip_steps = np.sqrt(np.sum(np.diff(P, axis=-2) ** 2, axis=-1))
+        V_e = np.sum((tip_steps - self.desired_steps) ** 2, axis=-1)
+        a = np.abs(steps).sum(axis=-1)
+        V_j = np.sum(np.diff(a, axis=-1) ** 2, axis=-1)
+        F = self._c[0] * E_e + self._c[1] * D_j + self._c[2] * V_e + self._c[3] * V_j
+        return {"E_e": E_e, "D_j": D_j, "V_e": V_e, "V_j": V_j, "F": F}
+
+    def trajectory(self, X: np.ndarray) -> np.ndarray:
+        """F for flat decision vectors X (m, n * n_joints) -> (m,): the "trajectory" formulation."""
+        return self.terms(X.reshape(X.shape[0], self.n_points, self.n_joints))["F"]
+
+    # -- one via point ------------------------------------------------------------------
+    def point(self, i: int, q_prev: np.ndarray, p_prev: np.ndarray | None, a_prev: float | None) -> callable:
+        """Via point ``i``'s share of F as a function of its joints, for the "sequential" formulation.
+
+        Args:
+            i: Via point index (0-based).
+            q_prev: (n_joints,) the previous via point's solution (``q_init`` for i = 0).
+            p_prev: (2,) the previous solution's tip, None for i = 0 (no tip step yet).
+            a_prev: Previous total joint step ``a_{i-1}``, None for i = 0.
+
+        Returns:
+            ``f(X: (m, n_joints)) -> (m,)``.
+        """
+        target = self.targets[i]
+        c1, c2, c3, c4 = self._c
+        desired = self.desired_steps[i - 1] if i > 0 else 0.0
+
+        def share(X: np.ndarray) -> np.ndarray:
+            P = self.robot.fk_unchecked(X)
+            f = c1 * np.sqrt(np.sum((P - target) ** 2, axis=-1))
+            step = X - q_prev
+            f = f + c2 * np.sum(step**2, axis=-1)
+            if p_prev is not None:
+                f = f + c3 * (np.sqrt(np.sum((P - p_prev) ** 2, axis=-1)) - desired) ** 2
+            if a_prev is not None:
+                f = f + c4 * (np.abs(step).sum(axis=-1) - a_prev) ** 2
+            return f
+
+        return share
+
+    # -- position error only (pattern search stage, eq. 13) ----------------------------
+    def point_errors(self, X: np.ndarray) -> np.ndarray:
+        """Per-via-point position error for batched trial points X (n, k, n_joints) -> (n, k) [m]."""
+        P = self.robot.fk_unchecked(X)
+        return np.sqrt(np.sum((P - self.targets[:, None, :]) ** 2, axis=-1))

@@ -1,0 +1,142 @@
+"""The paper's set-up (Ata & Myo) and its reproduction table.
+
+Presets: the straight line from (0.8, 0.4) to (0.1, 0.9) and the circle of
+radius 0.15 m about (-0.05, 0.76), 20 via points over 5 s each; the weights of
+eq. (8) for each; the start configuration (60, -30, -30) degrees; the GA
+options of Table 1 (:data:`planar_redundant.planner.DEFAULT_GA_OPTIONS`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planar_redundant.errors import PlanarRedundantError
+from planar_redundant.fitness import Weights
+from planar_redundant.paths import Path, circle, line
+from planar_redundant.plan import Plan
+from planar_redundant.planner import DEFAULT_GA_OPTIONS, plan
+from planar_redundant.robot import PlanarRobot
+
+__all__ = [
+    "CIRCLE_WEIGHTS",
+    "GA_OPTIONS",
+    "LINE_WEIGHTS",
+    "PHI",
+    "Q_INIT",
+    "ReproductionTable",
+    "circle_path",
+    "line_path",
+    "reproduce",
+    "weights_for",
+]
+
+#: Eq. (8) weights C1..C4 for the line and for the circle.
+LINE_WEIGHTS = Weights(0.4, 0.1, 0.3, 0.2)
+CIRCLE_WEIGHTS = Weights(0.7, 0.1, 0.1, 0.1)
+#: theta_1 = 60, theta_2 = -30, theta_3 = -30 degrees, in radians.
+Q_INIT = np.deg2rad([60.0, -30.0, -30.0])
+Q_INIT.setflags(write=False)
+#: The analytic reference's phi: cubic rest-to-rest from 30 to 70 degrees, eq. (4).
+PHI = (float(np.deg2rad(30.0)), float(np.deg2rad(70.0)))
+#: Table 1.
+GA_OPTIONS = DEFAULT_GA_OPTIONS
+
+
+def line_path(n: int = 20, duration: float = 5.0) -> Path:
+    """The paper's straight line: (0.8, 0.4) -> (0.1, 0.9) [m]."""
+    return line((0.8, 0.4), (0.1, 0.9), n=n, duration=duration, name="line")
+
+
+def circle_path(n: int = 20, duration: float = 5.0, loops: int = 1) -> Path:
+    """The paper's circle: centre (-0.05, 0.76), radius 0.15 m, closed, counter-clockwise from angle 0."""
+    return circle((-0.05, 0.76), 0.15, n=n, duration=duration, loops=loops, name="circle")
+
+
+def weights_for(path: Path) -> Weights:
+    """The paper's weights for a path named ``"circle"`` or anything else (the line's)."""
+    return CIRCLE_WEIGHTS if path.name.startswith("circle") else LINE_WEIGHTS
+
+
+@dataclass
+class ReproductionTable:
+    """Rows of (path, method, formulation) with their plans and measured numbers."""
+
+    rows: list[dict] = field(default_factory=list)
+    plans: dict[tuple[str, str, str], Plan] = field(default_factory=dict)
+
+    def plan(self, path: str, method: str, formulation: str = "") -> Plan:
+        return self.plans[(path, method, formulation)]
+
+    def to_markdown(self) -> str:
+        head = "| path | method | formulation | E_e [m] | max error [m] | D_j [rad^2] | V_j [rad^2] | F | time [ms] | note |"
+        lines = [head, "|" + "---|" * 10]
+        for r in self.rows:
+            if r.get("error"):
+                lines.append(f"| {r['path']} | {r['method']} | {r['formulation'] or '-'} | - | - | - | - | - | - | {r['error']} |")
+                continue
+            lines.append(
+                f"| {r['path']} | {r['method']} | {r['formulation'] or '-'} | {r['E_e']:.2e} | {r['max_error']:.2e} | {r['D_j']:.4f} | "
+                f"{r['V_j']:.4f} | {r['F']:.4e} | {r['time_ms']:.1f} | {r.get('note', '')} |"
+            )
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.to_markdown()
+
+
+DEFAULT_RUNS: tuple[tuple[str, str], ...] = (
+    ("analytic", ""),
+    ("pinv", ""),
+    ("ga", "sequential"),
+    ("ga", "trajectory"),
+    ("gps", "sequential"),
+    ("gps", "trajectory"),
+    ("gps+smooth", "sequential"),
+)
+
+
+def reproduce(
+    seed: int = 0,
+    robot: PlanarRobot | None = None,
+    runs: Sequence[tuple[str, str]] = DEFAULT_RUNS,
+    paths: Sequence[Path] | None = None,
+    progress=None,
+) -> ReproductionTable:
+    """Plan the paper's line and circle with every method and formulation.
+
+    Args:
+        seed: Seed of every GA run (one seed, one table).
+        robot: The arm; the shipped ``planar_3r`` by default.
+        runs: (method, formulation) pairs.
+        paths: The paths; the paper's line and circle by default.
+        progress: Passed to :func:`planar_redundant.plan`.
+
+    Returns:
+        The table; ``print(table)`` shows it in Markdown.
+    """
+    robot = PlanarRobot.default() if robot is None else robot
+    paths = [line_path(), circle_path()] if paths is None else list(paths)
+    table = ReproductionTable()
+    for path in paths:
+        for method, formulation in runs:
+            row = {"path": path.name, "method": method, "formulation": formulation}
+            start = time.perf_counter()
+            try:
+                p = plan(robot, path, method, formulation=formulation or "sequential", weights=weights_for(path),
+                         q_init=Q_INIT, seed=seed, phi=PHI, progress=progress)
+            except PlanarRedundantError as exc:
+                row["error"] = f"{type(exc).__name__}: {str(exc)[:90]}"
+                table.rows.append(row)
+                continue
+            if not formulation:
+                p.formulation = ""
+            elapsed = time.perf_counter() - start
+            row.update(p.terms)
+            row.update(max_error=float(p.errors.max()), time_ms=elapsed * 1e3, success=p.success, note="" if p.success else "above tolerance")
+            table.rows.append(row)
+            table.plans[(path.name, method, formulation)] = p
+    return table

@@ -1,0 +1,267 @@
+"""The result of planning: joints at every via point, their errors and how they were found.
+
+A :class:`Plan` is plain data: it saves to JSON and loads back bit for bit
+(floats are written with ``repr``, which round-trips every IEEE double; NaN and
+inf are written as strings). Saving is atomic: the file is written beside its
+destination and renamed over it, so a reader never sees half a plan.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path as FsPath
+from typing import Any
+
+import numpy as np
+
+from planar_redundant.errors import PlanarRedundantError
+from planar_redundant.paths import Path
+
+__all__ = ["Plan", "Stage", "atomic_write_text"]
+
+FORMAT = "planar_redundant.plan/1"
+
+
+@dataclass
+class Stage:
+    """One optimisation or solver stage of a plan.
+
+    Attributes:
+        method: ``"ga"``, ``"gps"``, ``"pinv"``, ``"analytic"``, ``"smooth"`` ...
+        nfev: Objective evaluations (configurations evaluated, summed over problems).
+        nit: Iterations or generations.
+        wall_time: Seconds spent in the stage.
+        exit_reason: Why it stopped.
+        history: Small per-iteration arrays (e.g. best and mean fitness).
+        info: Anything else worth keeping (options, per-problem counts).
+    """
+
+    method: str
+    nfev: int = 0
+    nit: int = 0
+    wall_time: float = 0.0
+    exit_reason: str = ""
+    history: dict[str, np.ndarray] = field(default_factory=dict)
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "method": self.method,
+            "nfev": int(self.nfev),
+            "nit": int(self.nit),
+            "wall_time": float(self.wall_time),
+            "exit_reason": self.exit_reason,
+            "history": {k: _encode(np.asarray(v)) for k, v in self.history.items()},
+            "info": _encode(self.info),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Stage:
+        return cls(
+            d["method"], int(d["nfev"]), int(d["nit"]), float(d["wall_time"]), d["exit_reason"],
+            {k: np.asarray(_decode(v), dtype=float) for k, v in d["history"].items()}, _decode(d["info"]),
+        )
+
+
+@dataclass
+class Plan:
+    """Joint configurations at the via points of a path.
+
+    Attributes:
+        robot_name: Name of the robot.
+        joint_names: Order of the columns of ``q``.
+        method: Planning method (``"analytic"``, ``"ga"``, ``"gps"``, ``"pinv"``, ``"gps+smooth"``).
+        path: The path that was tracked.
+        q: (n, n_joints) joints at the via points [rad or m].
+        positions: (n, 2) tip positions reached [m].
+        q_init: (n_joints,) configuration before the first via point.
+        terms: ``E_e``, ``D_j``, ``V_e``, ``V_j`` and the weighted ``F`` of eq. (8).
+        weights: (C1, C2, C3, C4).
+        formulation: ``"trajectory"``, ``"sequential"`` or ``""`` for non-GA methods.
+        stages: What each stage did.
+        success: Every via point tracked to within ``tolerance``.
+        message: Why not, when not.
+        seed: The seed used (None when not random).
+        interrupted: The run was stopped early (Ctrl-C); ``q`` is the best so far.
+        tolerance: Per-plan tracking tolerance on E_e [m] used for ``success``.
+    """
+
+    robot_name: str
+    joint_names: list[str]
+    method: str
+    path: Path
+    q: np.ndarray
+    positions: np.ndarray
+    q_init: np.ndarray
+    terms: dict[str, float]
+    weights: tuple[float, float, float, float]
+    formulation: str = ""
+    stages: list[Stage] = field(default_factory=list)
+    success: bool = True
+    message: str = ""
+    seed: int | None = None
+    interrupted: bool = False
+    tolerance: float = 1e-9
+
+    @property
+    def targets(self) -> np.ndarray:
+        """(n, 2) desired via points [m]."""
+        return self.path.points
+
+    @property
+    def times(self) -> np.ndarray:
+        """(n,) via point times [s]."""
+        return self.path.times
+
+    @property
+    def errors(self) -> np.ndarray:
+        """(n,) distance between reached and desired tip at each via point [m]."""
+        return np.sqrt(np.sum((self.positions - self.path.points) ** 2, axis=1))
+
+    @property
+    def total_error(self) -> float:
+        """E_e of eq. (9): the summed position error [m]."""
+        return float(self.errors.sum())
+
+    @property
+    def wall_time(self) -> float:
+        """Seconds over all stages."""
+        return float(sum(s.wall_time for s in self.stages))
+
+    @property
+    def nfev(self) -> int:
+        """Objective evaluations over all stages."""
+        return int(sum(s.nfev for s in self.stages))
+
+    def summary(self) -> str:
+        t = self.terms
+        flag = "ok" if self.success else f"FAILED ({self.message})"
+        return (
+            f"{self.method:<11} {self.formulation or '-':<11} E_e={t['E_e']:.3e} m  D_j={t['D_j']:.4f}  "
+            f"F={t['F']:.4e}  {self.wall_time * 1e3:8.1f} ms  {flag}"
+        )
+
+    # -- JSON -----------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "format": FORMAT,
+            "robot_name": self.robot_name,
+            "joint_names": list(self.joint_names),
+            "method": self.method,
+            "formulation": self.formulation,
+            "path": _encode(self.path.to_dict()),
+            "q": _encode(self.q),
+            "positions": _encode(self.positions),
+            "q_init": _encode(self.q_init),
+            "terms": _encode(self.terms),
+            "weights": _encode(list(self.weights)),
+            "stages": [s.to_dict() for s in self.stages],
+            "success": bool(self.success),
+            "message": self.message,
+            "seed": self.seed,
+            "interrupted": bool(self.interrupted),
+            "tolerance": _encode(self.tolerance),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Plan:
+        if not isinstance(d, dict) or d.get("format") != FORMAT:
+            raise PlanarRedundantError(f"not a plan file: format={d.get('format') if isinstance(d, dict) else None!r}, expected {FORMAT!r}")
+        try:
+            return cls(
+                robot_name=d["robot_name"],
+                joint_names=list(d["joint_names"]),
+                method=d["method"],
+                formulation=d["formulation"],
+                path=Path.from_dict(_decode(d["path"])),
+                q=np.asarray(_decode(d["q"]), dtype=float),
+                positions=np.asarray(_decode(d["positions"]), dtype=float),
+                q_init=np.asarray(_decode(d["q_init"]), dtype=float),
+                terms={k: float(v) for k, v in _decode(d["terms"]).items()},
+                weights=tuple(float(w) for w in _decode(d["weights"])),  # type: ignore[arg-type]
+                stages=[Stage.from_dict(s) for s in d["stages"]],
+                success=bool(d["success"]),
+                message=d["message"],
+                seed=d["seed"],
+                interrupted=bool(d["interrupted"]),
+                tolerance=float(_decode(d["tolerance"])),
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise PlanarRedundantError(f"malformed plan file: {type(exc).__name__}: {exc}") from None
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=1, allow_nan=False)
+
+    def save(self, filename: str | os.PathLike[str]) -> FsPath:
+        """Write the plan as JSON, atomically. Returns the path written."""
+        return atomic_write_text(filename, self.to_json())
+
+    @classmethod
+    def load(cls, filename: str | os.PathLike[str]) -> Plan:
+        """Read a plan written by :meth:`save`."""
+        path = FsPath(filename)
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise PlanarRedundantError(f"{path}: plan file not found") from None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise PlanarRedundantError(f"{path}: not a readable plan JSON file ({exc})") from None
+        return cls.from_dict(data)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Plan):
+            return NotImplemented
+        return self.to_json() == other.to_json()
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def atomic_write_text(filename: str | os.PathLike[str], text: str) -> FsPath:
+    """Write ``text`` to ``filename`` via a temporary file in the same directory and ``os.replace``."""
+    path = FsPath(filename)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def _encode(value: Any) -> Any:
+    """JSON-safe copy: arrays to lists, non-finite floats to strings."""
+    if isinstance(value, np.ndarray):
+        return _encode(value.tolist())
+    if isinstance(value, dict):
+        return {str(k): _encode(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_encode(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if math.isfinite(v) else repr(v)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def _decode(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _decode(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_decode(v) for v in value]
+    if value in ("nan", "inf", "-inf"):
+        return float(value)
+    return value

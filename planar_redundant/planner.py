@@ -1,0 +1,394 @@
+"""``plan()``: joints at every via point of a path, by the paper's GA + pattern search or a baseline.
+
+Methods
+-------
+``"analytic"``  closed form for 2R / 3R arms (eqs. 5-7) with the paper's cubic
+                phi from 30 to 70 degrees (eq. 4), or ``phi=(start, end)``.
+``"ga"``        the genetic algorithm on the weighted fitness F of eq. (8).
+``"gps"``       GA, then generalized pattern search on the summed position
+                error (eq. 13) from the GA's best: the paper's method.
+``"pinv"``      damped pseudo-inverse resolved-rate tracking (Whitney), the
+                classical baseline, see :mod:`planar_redundant.pinv`.
+``"gps+smooth"`` GA + GPS, then least joint motion on the self-motion
+                manifold, see :mod:`planar_redundant.smooth`.
+
+Formulations of the GA stage
+----------------------------
+``"trajectory"``  one decision vector holding every via point's joints
+                  (n * n_joints variables, 60 for the paper); F of eq. (8) over
+                  the whole path.
+``"sequential"``  one GA per via point, in order, on that point's share of F
+                  (its error, its displacement from the previous via point's
+                  solution, its tip and joint step uniformity); the shares sum
+                  to the trajectory F. This is the default: at the paper's
+                  budget it reaches a lower F (see ``pr.paper.reproduce``).
+
+Pattern search stage
+--------------------
+E_e is a sum of per-via-point errors, so its minimisation separates into n
+independent problems of n_joints variables, solved in one batched pattern
+search. A revolute joint whose limits span a full turn (the paper's +-pi) is
+searched without bounds and wrapped back into its limits afterwards: on the
+circle, a bounded search can stall at +-pi, although one turn around the same
+configuration reaches the target. Via points still off target after the search
+are restarted from their neighbours' solutions and from seeded random
+configurations, up to ``restarts`` rounds.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from planar_redundant import analytic
+from planar_redundant.errors import OptionsError, PlanarRedundantError
+from planar_redundant.fitness import Fitness, Weights, check_weights
+from planar_redundant.optim import GAOptions, PatternSearchOptions, ga, pattern_search
+from planar_redundant.paths import Path, cubic_rest_to_rest
+from planar_redundant.pinv import track
+from planar_redundant.plan import Plan, Stage
+from planar_redundant.robot import PlanarRobot
+
+__all__ = ["DEFAULT_GA_OPTIONS", "DEFAULT_PS_OPTIONS", "FORMULATIONS", "METHODS", "PlanInterrupted", "plan"]
+
+METHODS = ("analytic", "ga", "gps", "pinv", "gps+smooth")
+FORMULATIONS = ("sequential", "trajectory")
+
+#: Table 1 of the paper. "Crossover rate 1.2" cannot be MATLAB's CrossoverFraction
+#: (it must lie in [0, 1]); we keep MATLAB's default fraction 0.8 with the
+#: scattered crossover the table names. Migration (forward, 0.2, every 20) is
+#: kept although, with a single population of 100, MATLAB's migration does nothing.
+DEFAULT_GA_OPTIONS = GAOptions(
+    population_size=100,
+    elite_count=2,
+    crossover_fraction=0.8,
+    max_generations=200,
+    scaling="rank",
+    selection="stochastic_uniform",
+    crossover="scattered",
+    mutation_scale=1.0,
+    mutation_shrink=1.0,
+    migration_direction="forward",
+    migration_fraction=0.2,
+    migration_interval=20,
+)
+
+#: The paper's poll settings (complete poll, consecutive order, complete search)
+#: with tolerances tightened from MATLAB's 1e-6 to near machine precision, since
+#: the goal is "zero" tracking error.
+DEFAULT_PS_OPTIONS = PatternSearchOptions(
+    poll_method="2N",
+    complete_poll=True,
+    polling_order="consecutive",
+    complete_search=True,
+    initial_mesh_size=1.0,
+    scale_mesh=False,
+    mesh_tolerance=1e-15,
+    step_tolerance=1e-16,
+    function_tolerance=1e-18,
+    max_iterations=2000,
+    max_function_evaluations=40000,
+)
+
+#: Per-via-point error [m] below which the pattern search result counts as on target.
+POINT_TOL = 1e-13
+
+
+class PlanInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a search; ``.plan`` holds the best plan found so far (``interrupted=True``)."""
+
+    def __init__(self, plan: Plan) -> None:
+        super().__init__("planning interrupted")
+        self.plan = plan
+
+
+ProgressFn = Callable[[dict[str, Any]], None]
+
+
+def _ga_bounds(robot: PlanarRobot, q_init: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Finite search box per joint: URDF limits; one turn around q_init for continuous
+    joints; for unlimited sliders, q_init +- (arm length + distance to the farthest target)."""
+    lower, upper = robot.lower.copy(), robot.upper.copy()
+    continuous = np.array([t == "continuous" for t in robot.joint_types])
+    lower[continuous] = q_init[continuous] - np.pi
+    upper[continuous] = q_init[continuous] + np.pi
+    span = float(robot.link_lengths().sum() + np.linalg.norm(targets - robot.base, axis=1).max())
+    lower = np.where(np.isfinite(lower), lower, q_init - span)
+    upper = np.where(np.isfinite(upper), upper, q_init + span)
+    return lower, upper
+
+
+def _periodic(robot: PlanarRobot, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Joints searched without bounds by GPS: rotations whose range is a full turn or more."""
+    rotary = np.array([t != "prismatic" for t in robot.joint_types])
+    return rotary & (upper - lower >= 2 * np.pi - 1e-9)
+
+
+def _wrap(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, periodic: np.ndarray) -> np.ndarray:
+    """Shift periodic joints by whole turns into [lower, upper] (unchanged if already inside)."""
+    turns = np.where(q < lower, np.ceil((lower - q) / (2 * np.pi)), np.where(q > upper, -np.ceil((q - upper) / (2 * np.pi)), 0.0))
+    return np.where(periodic, q + turns * 2 * np.pi, q)
+
+
+def _check_q_init(robot: PlanarRobot, q_init: Any) -> np.ndarray:
+    if q_init is None:
+        return robot.neutral()
+    q = np.asarray(q_init, dtype=float) if np.ndim(q_init) == 1 else None
+    if q is None or q.shape != (robot.n_joints,):
+        raise OptionsError("q_init", q_init, f"({robot.n_joints},) joint values for {robot.joint_names}")
+    if not np.all(np.isfinite(q)):
+        raise OptionsError("q_init", q.tolist(), "finite joint values [rad or m]")
+    outside = np.flatnonzero((q < robot.lower - 1e-12) | (q > robot.upper + 1e-12))
+    if outside.size:
+        k = int(outside[0])
+        raise OptionsError(
+            "q_init", q.tolist(), f"a configuration inside the joint limits: {robot.joint_names[k]}={q[k]:.6g} is outside [{robot.lower[k]:.6g}, {robot.upper[k]:.6g}]"
+        )
+    return q
+
+
+def _make_plan(
+    robot: PlanarRobot, path: Path, method: str, formulation: str, q: np.ndarray, fitness: Fitness,
+    stages: list[Stage], seed: int | None, tolerance: float, interrupted: bool = False, note: str = "",
+) -> Plan:
+    # Positions through Pinocchio's model: the batched FK is tested against it to 1e-12.
+    positions = robot.fk(q)
+    terms = {k: float(v) for k, v in fitness.terms(q).items()}
+    errors = np.linalg.norm(positions - path.points, axis=1)
+    success = bool(np.all(np.isfinite(errors)) and errors.max() <= tolerance) and not interrupted
+    message = note
+    if not success and not interrupted:
+        worst = int(np.argmax(errors))
+        message = (note + "; " if note else "") + (
+            f"via point #{worst} is {errors[worst]:.3e} m off target (tolerance {tolerance:.1e} m); "
+            f"{int(np.sum(errors > tolerance))} of {len(errors)} via points off target"
+        )
+    elif interrupted:
+        message = "interrupted: best plan found so far"
+    return Plan(
+        robot_name=robot.name, joint_names=list(robot.joint_names), method=method, path=path, q=q, positions=positions,
+        q_init=fitness.q_init.copy(), terms=terms, weights=fitness.weights.as_tuple(), formulation=formulation,
+        stages=stages, success=success, message=message, seed=seed, interrupted=interrupted, tolerance=tolerance,
+    )
+
+
+def plan(
+    robot: PlanarRobot,
+    path: Path,
+    method: str = "gps",
+    *,
+    formulation: str = "sequential",
+    weights: Weights | Sequence[float] = (0.4, 0.1, 0.3, 0.2),
+    q_init: np.ndarray | Sequence[float] | None = None,
+    seed: int | np.random.Generator | None = None,
+    ga_options: GAOptions | None = None,
+    ps_options: PatternSearchOptions | None = None,
+    phi: tuple[float, float] = (np.deg2rad(30.0), np.deg2rad(70.0)),
+    elbow: str = "up",
+    tolerance: float = 1e-9,
+    restarts: int = 3,
+    progress: ProgressFn | None = None,
+) -> Plan:
+    """Plan the joints at every via point of ``path``.
+
+    Args:
+        robot: Any planar arm.
+        path: Via points and times (plane coordinates [m], [s]).
+        method: One of :data:`METHODS`.
+        formulation: ``"sequential"`` (default) or ``"trajectory"``, for GA-based methods.
+        weights: C1..C4 of eq. (8) (non-negative, sum 1); the paper's line weights by default.
+        q_init: (n_joints,) configuration before the first via point; the
+            robot's neutral configuration by default. Must respect the limits.
+        seed: int or Generator for the GA and restarts; one seed, one result.
+        ga_options: GA options; :data:`DEFAULT_GA_OPTIONS` (Table 1) by default.
+        ps_options: Pattern search options; :data:`DEFAULT_PS_OPTIONS` by default.
+        phi: ``(start, end)`` of the analytic method's cubic last-link angle [rad].
+        elbow: ``"up"`` or ``"down"`` for the analytic method.
+        tolerance: Largest per-via-point error [m] for ``plan.success``.
+        restarts: Rounds of pattern search restarts for via points left off target.
+        progress: Called with a dict (``stage``, ``generation``, ``best``, ``E_e``...) during searches.
+
+    Returns:
+        The :class:`~planar_redundant.plan.Plan`.
+
+    Raises:
+        UnreachableError: Via points outside the arm's reach (before any search),
+            or, for ``"analytic"``, outside the reach of the prescribed phi.
+        OptionsError: Unknown method / formulation, bad weights, q_init...
+        PlanInterrupted: Ctrl-C; its ``.plan`` is the best plan so far.
+    """
+    if not isinstance(robot, PlanarRobot):
+        raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
+    if not isinstance(path, Path):
+        raise OptionsError("path", type(path).__name__, "a planar_redundant.Path (see pr.paths)")
+    if method not in METHODS:
+        raise OptionsError("method", method, f"one of {list(METHODS)}")
+    if formulation not in FORMULATIONS:
+        raise OptionsError("formulation", formulation, f"one of {list(FORMULATIONS)}")
+    if not (isinstance(tolerance, (int, float)) and np.isfinite(tolerance) and tolerance > 0):
+        raise OptionsError("tolerance", tolerance, "a positive finite error [m]")
+    if isinstance(restarts, bool) or not isinstance(restarts, (int, np.integer)) or restarts < 0:
+        raise OptionsError("restarts", restarts, "an integer >= 0")
+    w = check_weights(weights)
+    q0 = _check_q_init(robot, q_init)
+    ga_opts = DEFAULT_GA_OPTIONS if ga_options is None else ga_options
+    ps_opts = DEFAULT_PS_OPTIONS if ps_options is None else ps_options
+    if not isinstance(ga_opts, GAOptions):
+        raise OptionsError("ga_options", type(ga_opts).__name__, "a GAOptions")
+    if not isinstance(ps_opts, PatternSearchOptions):
+        raise OptionsError("ps_options", type(ps_opts).__name__, "a PatternSearchOptions")
+    robot.check_reachable(path.points)
+    fitness = Fitness(robot, path.points, q0, w)
+    rng = np.random.default_rng(seed)
+    seed_value = seed if isinstance(seed, (int, np.integer)) else None
+
+    if method == "analytic":
+        start = time.perf_counter()
+        phi_arr = cubic_rest_to_rest(phi[0], phi[1], path.times) if robot.n_joints == 3 else None
+        q = analytic.solve(robot, path, phi_arr, elbow=elbow)
+        stage = Stage("analytic", nfev=path.n, nit=1, wall_time=time.perf_counter() - start, exit_reason="closed form",
+                      info={"phi_deg": [float(np.rad2deg(phi[0])), float(np.rad2deg(phi[1]))], "elbow": elbow})
+        return _make_plan(robot, path, method, "", q, fitness, [stage], None, tolerance)
+    if method == "pinv":
+        q, info = track(robot, path.points, q0)
+        stage = Stage("pinv", nfev=int(info["nfev"]), nit=int(info["nit"]), wall_time=float(info["wall_time"]),
+                      exit_reason="tracked every via point", info={"substeps": 10, "damping": 1e-4})
+        return _make_plan(robot, path, method, "", q, fitness, [stage], None, tolerance)
+
+    stages: list[Stage] = []
+    lower, upper = _ga_bounds(robot, q0, path.points)
+    holder: dict[str, Any] = {"q": np.tile(q0, (path.n, 1))}
+    try:
+        q = _ga_stage(fitness, formulation, lower, upper, ga_opts, rng, stages, holder, progress)
+        if method in ("gps", "gps+smooth"):
+            holder["q"] = q
+            q = _gps_stage(robot, fitness, q, lower, upper, ps_opts, rng, restarts, stages, holder, progress)
+        if method == "gps+smooth":
+            from planar_redundant.smooth import smooth_stage
+
+            holder["q"] = q
+            q = smooth_stage(robot, fitness, q, lower, upper, stages)
+    except KeyboardInterrupt:
+        partial = _make_plan(robot, path, method, formulation, np.asarray(holder["q"]), fitness, stages, seed_value, tolerance, interrupted=True)
+        raise PlanInterrupted(partial) from None
+    note = ""
+    if method == "ga":
+        note = "the GA alone does not track the path exactly; method='gps' refines it"
+    return _make_plan(robot, path, method, formulation, q, fitness, stages, seed_value, tolerance, note=note)
+
+
+# -- stages ---------------------------------------------------------------------------------
+def _ga_stage(
+    fitness: Fitness, formulation: str, lower: np.ndarray, upper: np.ndarray, options: GAOptions,
+    rng: np.random.Generator, stages: list[Stage], holder: dict[str, Any], progress: ProgressFn | None,
+) -> np.ndarray:
+    n, nj = fitness.n_points, fitness.n_joints
+    start = time.perf_counter()
+    if formulation == "trajectory":
+        def callback(state: Any) -> bool:
+            holder["q"] = np.asarray(state.best_x).reshape(n, nj)
+            if progress is not None:
+                progress({"stage": "ga", "generation": state.generation, "of": options.max_generations, "best": float(state.best_f),
+                          "E_e": float(fitness.terms(holder["q"])["E_e"])})
+            return False
+
+        res = ga(fitness.trajectory, np.tile(lower, n), np.tile(upper, n), options=options, seed=rng, callback=callback)
+        q = np.asarray(res.x).reshape(n, nj)
+        stages.append(Stage("ga", nfev=int(res.nfev), nit=int(res.nit), wall_time=time.perf_counter() - start,
+                            exit_reason=str(res.message), history={k: np.asarray(v) for k, v in res.history.items()},
+                            info={"formulation": "trajectory", "exit_flag": int(res.exit_flag), "n_variables": n * nj}))
+        return q
+
+    q = np.empty((n, nj))
+    q_prev, p_prev, a_prev = fitness.q_init, None, None
+    nfev = nit = 0
+    best_hist = []
+    exits = []
+    for i in range(n):
+        share = fitness.point(i, q_prev, p_prev, a_prev)
+
+        def callback(state: Any, i: int = i) -> bool:
+            if progress is not None:
+                progress({"stage": "ga", "point": i, "of_points": n, "generation": state.generation, "best": float(state.best_f)})
+            return False
+
+        res = ga(share, lower, upper, options=options, seed=rng, callback=callback if progress is not None else None)
+        q[i] = res.x
+        holder["q"] = np.concatenate([q[: i + 1], np.tile(q[i], (n - i - 1, 1))])
+        nfev += int(res.nfev)
+        nit += int(res.nit)
+        best_hist.append(float(res.fun))
+        exits.append(int(res.exit_flag))
+        p_prev = fitness.robot.fk_unchecked(q[i])
+        a_prev = float(np.abs(q[i] - q_prev).sum())
+        q_prev = q[i]
+    stages.append(Stage("ga", nfev=nfev, nit=nit, wall_time=time.perf_counter() - start,
+                        exit_reason=f"one GA per via point ({n}); exit flags {sorted(set(exits))}",
+                        history={"point_best": np.array(best_hist)},
+                        info={"formulation": "sequential", "exit_flags": exits, "n_variables": nj}))
+    return q
+
+
+def _gps_stage(
+    robot: PlanarRobot, fitness: Fitness, q_ga: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+    options: PatternSearchOptions, rng: np.random.Generator, restarts: int, stages: list[Stage],
+    holder: dict[str, Any], progress: ProgressFn | None,
+) -> np.ndarray:
+    start = time.perf_counter()
+    periodic = _periodic(robot, lower, upper)
+    ps_lower = np.where(periodic, -np.inf, robot.lower)
+    ps_upper = np.where(periodic, np.inf, robot.upper)
+    # Continuous and unlimited joints: the URDF gives no bounds, so neither does the search.
+    res = pattern_search(fitness.point_errors, q_ga, ps_lower, ps_upper, options=options)
+    q = _wrap(np.asarray(res.x), lower, upper, periodic)
+    err = np.asarray(res.fun, dtype=float)
+    nfev, nit = int(np.sum(res.nfev)), int(np.max(res.nit))
+    rounds = 0
+    n = q.shape[0]
+    while rounds < restarts:
+        off = np.flatnonzero(err > POINT_TOL)
+        if off.size == 0:
+            break
+        rounds += 1
+        # Candidate starts for each off-target via point: its neighbours' solutions
+        # (the arm moves little between via points) and two random configurations.
+        starts = []
+        for i in off:
+            neighbours = [q[j] for j in (i - 1, i + 1) if 0 <= j < n and err[j] <= POINT_TOL] or [q[i]]
+            starts.append(neighbours[0])
+            starts.append(rng.uniform(lower, upper))
+        X0 = np.array(starts)
+        idx = np.repeat(off, 2)
+
+        def errors_for(X: np.ndarray, idx: np.ndarray = idx) -> np.ndarray:
+            P = robot.fk_unchecked(X)
+            return np.sqrt(np.sum((P - fitness.targets[idx][:, None, :]) ** 2, axis=-1))
+
+        r2 = pattern_search(errors_for, X0, ps_lower, ps_upper, options=options)
+        nfev += int(np.sum(r2.nfev))
+        x2 = _wrap(np.asarray(r2.x), lower, upper, periodic)
+        f2 = np.asarray(r2.fun, dtype=float)
+        for k, i in enumerate(idx):
+            if f2[k] < err[i]:
+                q[i], err[i] = x2[k], f2[k]
+    holder["q"] = q
+    if progress is not None:
+        progress({"stage": "gps", "E_e": float(err.sum()), "iterations": nit})
+    stages.append(Stage("gps", nfev=nfev, nit=nit, wall_time=time.perf_counter() - start,
+                        exit_reason=str(res.message) + (f"; {rounds} restart round(s)" if rounds else ""),
+                        history={k: np.asarray(v) for k, v in getattr(res, "history", {}).items()},
+                        info={"exit_flags": np.asarray(res.exit_flag).tolist(), "restart_rounds": rounds,
+                              "periodic_joints": [robot.joint_names[k] for k in np.flatnonzero(periodic)]}))
+    return q
+
+
+def with_options(options: GAOptions, **changes: Any) -> GAOptions:
+    """A copy of GA options with fields changed (validated again)."""
+    try:
+        return replace(options, **changes)
+    except TypeError as exc:
+        raise PlanarRedundantError(str(exc)) from None

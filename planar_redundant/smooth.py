@@ -1,0 +1,163 @@
+"""Least joint motion with exact tracking: refinement on the self-motion manifold.
+
+Given a plan that tracks every via point (GA + GPS), find the joints ``Q``
+(n x n_joints) that minimise the joint displacement of eq. (10) while keeping
+every via point exactly on its target::
+
+    minimise   D_j(Q) = sum_i |q_i - q_{i-1}|^2        (q_0 = q_init fixed)
+    subject to c_i(Q) = fk(q_i) - t_i = 0,  i = 1..n   (2n equalities)
+               lower <= q_i <= upper
+
+D_j is a convex quadratic ``Q^T H Q / 2 + g^T Q + const`` with ``H`` twice the
+block-tridiagonal path Laplacian; the constraints separate by via point, with
+Jacobians ``J_i = J(q_i)`` (2 x n_joints) from the batched kinematics (tested
+against Pinocchio's). Each SQP iteration solves the sparse KKT system::
+
+    [ H   C^T ] [ dQ     ]   [ -(H Q + g) ]
+    [ C    0  ] [ lambda ] = [ -c(Q)      ]      C = blockdiag(J_1 .. J_n)
+
+then takes the step with a backtracking line search on the l1 merit
+``D_j + mu * sum |c_i|``. After convergence a few Gauss-Newton projections put
+every via point back on its target to machine precision. Joint limits: when
+the equality-constrained optimum leaves them, SciPy's SLSQP solves the same
+problem with the bounds (exact gradients), from the same start.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.optimize import minimize
+
+from planar_redundant.fitness import Fitness
+from planar_redundant.plan import Stage
+from planar_redundant.robot import PlanarRobot
+
+__all__ = ["minimise_displacement", "project_onto_targets", "smooth_stage"]
+
+
+def project_onto_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, iterations: int = 20, tol: float = 1e-15) -> np.ndarray:
+    """Minimum-norm Gauss-Newton corrections ``dq = J^+ (t - fk(q))`` per via point, all at once.
+
+    Args:
+        q: (n, n_joints); targets: (n, 2).
+
+    Returns:
+        (n, n_joints) with every via point on target to about 1e-16 m (where reachable).
+    """
+    q = q.copy()
+    for _ in range(iterations):
+        e = targets - robot.fk_unchecked(q)
+        if np.max(np.hypot(e[:, 0], e[:, 1])) <= tol:
+            break
+        J = robot._jacobian_unchecked(q)  # (n, 2, nj)
+        JJt = J @ np.swapaxes(J, 1, 2)
+        q = q + np.einsum("nji,nj->ni", J, np.linalg.solve(JJt, e[..., None])[..., 0])
+    return q
+
+
+def _laplacian(n: int, nj: int) -> sp.csr_matrix:
+    """H of D_j = sum |q_i - q_{i-1}|^2 (q_0 fixed): 2 * (L kron I), L tridiagonal (2 .. 2 1; -1 off)."""
+    main = np.full(n, 2.0)
+    main[-1] = 1.0
+    L = sp.diags([main, -np.ones(n - 1), -np.ones(n - 1)], [0, -1, 1], format="csr")
+    return 2.0 * sp.kron(L, sp.identity(nj), format="csr")
+
+
+def minimise_displacement(
+    robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, q_init: np.ndarray, max_iterations: int = 100, tol: float = 1e-13,
+) -> tuple[np.ndarray, dict[str, float]]:
+    """SQP on the self-motion manifold (see module docstring), ignoring joint limits.
+
+    Returns:
+        ``(q, info)`` with ``nit`` and the final constraint violation.
+    """
+    n, nj = q.shape
+    H = _laplacian(n, nj)
+    g = np.zeros(n * nj)
+    g[:nj] = -2.0 * q_init  # the first step is measured from q_init
+
+    def displacement(x: np.ndarray) -> float:
+        Q = x.reshape(n, nj)
+        steps = np.diff(Q, axis=0, prepend=q_init[None])
+        return float(np.sum(steps**2))
+
+    def violation(x: np.ndarray) -> np.ndarray:
+        return robot.fk_unchecked(x.reshape(n, nj)) - targets
+
+    x = q.reshape(-1).copy()
+    mu = 10.0
+    nit = 0
+    for nit in range(1, max_iterations + 1):
+        c = violation(x).reshape(-1)
+        J = robot._jacobian_unchecked(x.reshape(n, nj))
+        C = sp.block_diag(list(J), format="csr")
+        grad = H @ x + g
+        K = sp.bmat([[H, C.T], [C, None]], format="csc")
+        rhs = -np.concatenate([grad, c])
+        sol = spla.spsolve(K, rhs)
+        dx, lam = sol[: n * nj], sol[n * nj :]
+        mu = max(mu, 2.0 * float(np.max(np.abs(lam))) if lam.size else mu)
+        merit = displacement(x) + mu * np.abs(c).sum()
+        step = 1.0
+        while step > 1e-6:
+            trial = x + step * dx
+            if displacement(trial) + mu * np.abs(violation(trial)).sum() <= merit - 1e-4 * step * abs(dx @ grad):
+                break
+            step *= 0.5
+        x = x + step * dx
+        if np.max(np.abs(step * dx)) < tol and np.max(np.abs(c)) < 1e-14:
+            break
+    Q = project_onto_targets(robot, x.reshape(n, nj), targets)
+    return Q, {"nit": nit, "violation": float(np.max(np.abs(violation(Q.reshape(-1)))))}
+
+
+def _slsqp_with_limits(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, q_init: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    n, nj = q.shape
+
+    def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
+        Q = x.reshape(n, nj)
+        steps = np.diff(Q, axis=0, prepend=q_init[None])
+        grad = 2 * steps
+        grad[:-1] -= 2 * steps[1:]
+        return float(np.sum(steps**2)), grad.reshape(-1)
+
+    def cons(x: np.ndarray) -> np.ndarray:
+        return (robot.fk_unchecked(x.reshape(n, nj)) - targets).reshape(-1)
+
+    def cons_jac(x: np.ndarray) -> np.ndarray:
+        J = robot._jacobian_unchecked(x.reshape(n, nj))
+        return sp.block_diag(list(J)).toarray()
+
+    res = minimize(fun, np.clip(q, lower, upper).reshape(-1), jac=True, method="SLSQP", bounds=list(zip(np.tile(lower, n), np.tile(upper, n), strict=True)),
+                   constraints=[{"type": "eq", "fun": cons, "jac": cons_jac}], options={"maxiter": 300, "ftol": 1e-14})
+    return np.clip(res.x.reshape(n, nj), lower, upper)
+
+
+def smooth_stage(robot: PlanarRobot, fitness: Fitness, q: np.ndarray, lower: np.ndarray, upper: np.ndarray, stages: list[Stage]) -> np.ndarray:
+    """The ``"smooth"`` stage of ``method="gps+smooth"``: least D_j with every via point on target.
+
+    Keeps the input when the refinement would not lower D_j or would lose track.
+    """
+    start = time.perf_counter()
+    targets, q_init = fitness.targets, fitness.q_init
+    before = fitness.terms(q)
+    Q, info = minimise_displacement(robot, q, targets, q_init)
+    used = "sqp"
+    inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12))
+    if not inside:
+        Q = project_onto_targets(robot, _slsqp_with_limits(robot, q, targets, q_init, lower, upper), targets)
+        Q = np.clip(Q, robot.lower, robot.upper)
+        used = "slsqp (limits active)"
+    after = fitness.terms(Q)
+    kept = bool(after["D_j"] <= before["D_j"] and after["E_e"] <= max(before["E_e"], 1e-12))
+    if not kept:
+        Q = q
+        after = before
+    stages.append(Stage("smooth", nfev=int(info["nit"]), nit=int(info["nit"]), wall_time=time.perf_counter() - start,
+                        exit_reason=f"{used}: D_j {before['D_j']:.6g} -> {after['D_j']:.6g}" + ("" if kept else " (kept the input)"),
+                        info={"solver": used, "violation": info["violation"], "D_j_before": float(before["D_j"])}))
+    return Q
