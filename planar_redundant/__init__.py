@@ -8,14 +8,21 @@ refines them to near-zero tracking error.
 Typical use::
 
     import planar_redundant as pr
-    robot = pr.PlanarRobot.default()
-    path = pr.paths.line((0.8, 0.4), (0.1, 0.9), n=20, duration=5.0)
-    q = pr.analytic.solve(robot, path, pr.paths.cubic_rest_to_rest(0.52, 1.22, path.times))
+    robot = pr.PlanarRobot.default()                      # the paper's 0.4 / 0.3 / 0.3 m arm
+    path = pr.paper.line_path()                           # 20 via points over 5 s
+    plan = pr.plan(robot, path, method="gps", seed=0)     # GA + pattern search
+    plan.errors, plan.terms, plan.save("plan.json")
+
+``pr.viz`` (meshcat playback) and ``pr.plots`` (the paper's figures) are
+imported on first use.
 """
 
 from __future__ import annotations
 
-from planar_redundant import analytic, paths, urdf
+import importlib
+from typing import Any
+
+from planar_redundant import analytic, fitness, optim, paper, paths, urdf
 from planar_redundant.errors import (
     InvalidPathError,
     NotPlanarError,
@@ -24,22 +31,44 @@ from planar_redundant.errors import (
     UnreachableError,
     URDFError,
 )
+from planar_redundant.fitness import Weights
 from planar_redundant.paths import Path
+from planar_redundant.plan import Plan, Stage
+from planar_redundant.planner import FORMULATIONS, METHODS, PlanInterrupted, plan
 from planar_redundant.robot import PlanarRobot
 
 __version__ = "0.1.0"
 
+_LAZY = ("plots", "viz", "smooth", "drift")
+
 __all__ = [
+    "FORMULATIONS",
+    "METHODS",
     "InvalidPathError",
     "NotPlanarError",
     "OptionsError",
     "Path",
+    "Plan",
+    "PlanInterrupted",
     "PlanarRedundantError",
     "PlanarRobot",
+    "Stage",
     "URDFError",
     "UnreachableError",
+    "Weights",
     "__version__",
     "analytic",
+    "fitness",
+    "optim",
+    "paper",
     "paths",
+    "plan",
     "urdf",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # meshcat and matplotlib are slow to import: load pr.viz / pr.plots on first use.
+    if name in _LAZY:
+        return importlib.import_module(f"planar_redundant.{name}")
+    raise AttributeError(f"module 'planar_redundant' has no attribute {name!r}")
