@@ -101,7 +101,7 @@ class Fitness:
         """
         P = self.robot.fk_unchecked(Q)
         E_e = np.sqrt(np.sum((P - self.targets) ** 2, axis=-1)).sum(axis=-1)
-        steps = np.diff(Q, axis=-2, prepend=np.broadcast_to(self.q_init, Q.shape[:-2] + (1, self.n_joints)))
+        steps = np.diff(Q, axis=-2, prepend=np.broadcast_to(self.q_init, (*Q.shape[:-2], 1, self.n_joints)))
         D_j = np.sum(steps**2, axis=(-1, -2))
         tip_steps = np.sqrt(np.sum(np.diff(P, axis=-2) ** 2, axis=-1))
         V_e = np.sum((tip_steps - self.desired_steps) ** 2, axis=-1)

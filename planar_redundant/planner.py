@@ -146,7 +146,9 @@ def _check_q_init(robot: PlanarRobot, q_init: Any) -> np.ndarray:
     if outside.size:
         k = int(outside[0])
         raise OptionsError(
-            "q_init", q.tolist(), f"a configuration inside the joint limits: {robot.joint_names[k]}={q[k]:.6g} is outside [{robot.lower[k]:.6g}, {robot.upper[k]:.6g}]"
+            "q_init",
+            q.tolist(),
+            f"a configuration inside the joint limits: {robot.joint_names[k]}={q[k]:.6g} is outside [{robot.lower[k]:.6g}, {robot.upper[k]:.6g}]",
         )
     return q
 
@@ -191,6 +193,7 @@ def plan(
     elbow: str = "up",
     tolerance: float = 1e-9,
     restarts: int = 3,
+    cyclic: bool | None = None,
     progress: ProgressFn | None = None,
 ) -> Plan:
     """Plan the joints at every via point of ``path``.
@@ -210,6 +213,9 @@ def plan(
         elbow: ``"up"`` or ``"down"`` for the analytic method.
         tolerance: Largest per-via-point error [m] for ``plan.success``.
         restarts: Rounds of pattern search restarts for via points left off target.
+        cyclic: For ``"gps+smooth"``: tie the joints at the ends of every loop of a
+            cyclic path (no drift). None detects cyclic paths (a closed loop run
+            several times); False never ties; True requires a cyclic path.
         progress: Called with a dict (``stage``, ``generation``, ``best``, ``E_e``...) during searches.
 
     Returns:
@@ -271,7 +277,7 @@ def plan(
             from planar_redundant.smooth import smooth_stage
 
             holder["q"] = q
-            q = smooth_stage(robot, fitness, q, lower, upper, stages)
+            q = smooth_stage(robot, fitness, q, lower, upper, stages, cyclic=cyclic)
     except KeyboardInterrupt:
         partial = _make_plan(robot, path, method, formulation, np.asarray(holder["q"]), fitness, stages, seed_value, tolerance, interrupted=True)
         raise PlanInterrupted(partial) from None

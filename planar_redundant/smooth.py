@@ -67,16 +67,47 @@ def _laplacian(n: int, nj: int) -> sp.csr_matrix:
     return 2.0 * sp.kron(L, sp.identity(nj), format="csr")
 
 
+def loop_ties(points: np.ndarray, tol: float = 1e-12) -> list[tuple[int, int]]:
+    """Pairs of via points that close a loop of a cyclic path, e.g. [(0, 19), (19, 38), (38, 57)].
+
+    A path is cyclic when its first point recurs at regular indices and the
+    points in between repeat with that period (the paper's circle run ``k``
+    times). Empty for other paths.
+    """
+    n = points.shape[0]
+    again = np.flatnonzero(np.linalg.norm(points - points[0], axis=1) <= tol)
+    if again.size < 2 or again[1] < 2:
+        return []
+    period = int(again[1])
+    if not np.array_equal(again, np.arange(0, n, period)[: again.size]) or (n - 1) % period:
+        return []
+    if np.max(np.abs(points[period:] - points[:-period])) > tol:
+        return []
+    return [(int(a), int(a + period)) for a in range(0, n - 1, period)]
+
+
 def minimise_displacement(
     robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, q_init: np.ndarray, max_iterations: int = 100, tol: float = 1e-13,
+    ties: list[tuple[int, int]] | tuple = (),
 ) -> tuple[np.ndarray, dict[str, float]]:
     """SQP on the self-motion manifold (see module docstring), ignoring joint limits.
+
+    Args:
+        ties: Via point pairs ``(a, b)`` whose joints must be equal (``q_a = q_b``):
+            the ends of each loop of a cyclic path, so that the arm comes back to
+            the same configuration after every loop (no drift).
 
     Returns:
         ``(q, info)`` with ``nit`` and the final constraint violation.
     """
     n, nj = q.shape
     H = _laplacian(n, nj)
+    # Linear equalities q_a - q_b = 0, one row per joint and tie.
+    rows = [(k, a * nj + j, b * nj + j) for k, (a, b, j) in enumerate((a, b, j) for a, b in ties for j in range(nj))]
+    T = sp.csr_matrix(
+        (np.tile([1.0, -1.0], len(rows)), ([r[0] for r in rows for _ in (0, 1)], [c for r in rows for c in r[1:]])),
+        shape=(len(rows), n * nj),
+    )
     g = np.zeros(n * nj)
     g[:nj] = -2.0 * q_init  # the first step is measured from q_init
 
@@ -88,13 +119,21 @@ def minimise_displacement(
     def violation(x: np.ndarray) -> np.ndarray:
         return robot.fk_unchecked(x.reshape(n, nj)) - targets
 
+    # A tied point b is on target when q_b = q_a is: its position rows would make
+    # the KKT matrix singular, so only untied points carry position constraints.
+    free = np.setdiff1d(np.arange(n), [b for _, b in ties])
+    S = sp.kron(sp.identity(n, format="csr")[free], sp.identity(2), format="csr")  # selects their rows
+
+    def all_violations(x: np.ndarray) -> np.ndarray:
+        return np.concatenate([violation(x)[free].reshape(-1), T @ x])
+
     x = q.reshape(-1).copy()
     mu = 10.0
     nit = 0
-    for nit in range(1, max_iterations + 1):
-        c = violation(x).reshape(-1)
+    for nit in range(1, max_iterations + 1):  # noqa: B007 - nit is reported after the loop
+        c = all_violations(x)
         J = robot._jacobian_unchecked(x.reshape(n, nj))
-        C = sp.block_diag(list(J), format="csr")
+        C = sp.vstack([S @ sp.block_diag(list(J), format="csr"), T], format="csr")
         grad = H @ x + g
         K = sp.bmat([[H, C.T], [C, None]], format="csc")
         rhs = -np.concatenate([grad, c])
@@ -105,13 +144,15 @@ def minimise_displacement(
         step = 1.0
         while step > 1e-6:
             trial = x + step * dx
-            if displacement(trial) + mu * np.abs(violation(trial)).sum() <= merit - 1e-4 * step * abs(dx @ grad):
+            if displacement(trial) + mu * np.abs(all_violations(trial)).sum() <= merit - 1e-4 * step * abs(dx @ grad):
                 break
             step *= 0.5
         x = x + step * dx
         if np.max(np.abs(step * dx)) < tol and np.max(np.abs(c)) < 1e-14:
             break
     Q = project_onto_targets(robot, x.reshape(n, nj), targets)
+    for a, b in ties:  # the projection moves tied points identically; remove rounding
+        Q[b] = Q[a]
     return Q, {"nit": nit, "violation": float(np.max(np.abs(violation(Q.reshape(-1)))))}
 
 
@@ -137,15 +178,32 @@ def _slsqp_with_limits(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, q
     return np.clip(res.x.reshape(n, nj), lower, upper)
 
 
-def smooth_stage(robot: PlanarRobot, fitness: Fitness, q: np.ndarray, lower: np.ndarray, upper: np.ndarray, stages: list[Stage]) -> np.ndarray:
+def smooth_stage(
+    robot: PlanarRobot, fitness: Fitness, q: np.ndarray, lower: np.ndarray, upper: np.ndarray, stages: list[Stage], cyclic: bool | None = None,
+) -> np.ndarray:
     """The ``"smooth"`` stage of ``method="gps+smooth"``: least D_j with every via point on target.
 
-    Keeps the input when the refinement would not lower D_j or would lose track.
+    On a cyclic path (``cyclic=None`` detects it with :func:`loop_ties`), the
+    ends of every loop are also tied together, and the search starts from the
+    first loop of ``q`` repeated, so that the joints return exactly to where
+    each loop started. Keeps the input when the refinement would not lower D_j
+    (acyclic case) or would lose track.
     """
     start = time.perf_counter()
     targets, q_init = fitness.targets, fitness.q_init
     before = fitness.terms(q)
-    Q, info = minimise_displacement(robot, q, targets, q_init)
+    ties = loop_ties(targets) if cyclic is None or cyclic else []
+    if cyclic and not ties:
+        from planar_redundant.errors import OptionsError
+
+        raise OptionsError("cyclic", cyclic, "a path whose via points repeat with a period (e.g. paths.circle(..., loops=3))")
+    q_start = q
+    if ties:
+        period = ties[0][1]
+        q_start = q.copy()
+        for a, _ in ties:
+            q_start[a : a + period + 1] = q[: period + 1]
+    Q, info = minimise_displacement(robot, q_start, targets, q_init, ties=ties)
     used = "sqp"
     inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12))
     if not inside:
@@ -153,11 +211,12 @@ def smooth_stage(robot: PlanarRobot, fitness: Fitness, q: np.ndarray, lower: np.
         Q = np.clip(Q, robot.lower, robot.upper)
         used = "slsqp (limits active)"
     after = fitness.terms(Q)
-    kept = bool(after["D_j"] <= before["D_j"] and after["E_e"] <= max(before["E_e"], 1e-12))
+    # A cyclic solution may cost more D_j than a drifting one: zero drift is what was asked.
+    kept = bool((ties or after["D_j"] <= before["D_j"]) and after["E_e"] <= max(before["E_e"], 1e-12))
     if not kept:
         Q = q
         after = before
     stages.append(Stage("smooth", nfev=int(info["nit"]), nit=int(info["nit"]), wall_time=time.perf_counter() - start,
                         exit_reason=f"{used}: D_j {before['D_j']:.6g} -> {after['D_j']:.6g}" + ("" if kept else " (kept the input)"),
-                        info={"solver": used, "violation": info["violation"], "D_j_before": float(before["D_j"])}))
+                        info={"solver": used, "violation": info["violation"], "D_j_before": float(before["D_j"]), "loop_ties": [list(t) for t in ties]}))
     return Q
