@@ -90,6 +90,7 @@ class ReproductionTable:
 
 DEFAULT_RUNS: tuple[tuple[str, str], ...] = (
     ("analytic", ""),
+    ("analytic", "radial"),
     ("pinv", ""),
     ("ga", "sequential"),
     ("ga", "trajectory"),
@@ -125,15 +126,19 @@ def reproduce(
         for method, formulation in runs:
             row = {"path": path.name, "method": method, "formulation": formulation}
             start = time.perf_counter()
+            # For "analytic", the formulation slot names the phi profile: "" is the
+            # paper's cubic 30 -> 70 deg, "radial" points the last link away from the base.
+            phi = "radial" if formulation == "radial" else PHI
+            form = formulation if formulation in ("sequential", "trajectory") else "sequential"
             try:
-                p = plan(robot, path, method, formulation=formulation or "sequential", weights=weights_for(path),
-                         q_init=Q_INIT, seed=seed, phi=PHI, progress=progress)
+                p = plan(robot, path, method, formulation=form, weights=weights_for(path),
+                         q_init=Q_INIT, seed=seed, phi=phi, progress=progress)
             except PlanarRedundantError as exc:
                 row["error"] = f"{type(exc).__name__}: {str(exc)[:90]}"
                 table.rows.append(row)
                 continue
-            if not formulation:
-                p.formulation = ""
+            if method in ("analytic", "pinv"):
+                p.formulation = formulation
             elapsed = time.perf_counter() - start
             row.update(p.terms)
             row.update(max_error=float(p.errors.max()), time_ms=elapsed * 1e3, success=p.success, note="" if p.success else "above tolerance")

@@ -94,6 +94,9 @@ DEFAULT_PS_OPTIONS = PatternSearchOptions(
     max_function_evaluations=40000,
 )
 
+#: The paper's phi for the analytic reference: cubic from 30 to 70 degrees [rad].
+PAPER_PHI = (float(np.deg2rad(30.0)), float(np.deg2rad(70.0)))
+
 #: Per-via-point error [m] below which the pattern search result counts as on target.
 POINT_TOL = 1e-13
 
@@ -189,7 +192,7 @@ def plan(
     seed: int | np.random.Generator | None = None,
     ga_options: GAOptions | None = None,
     ps_options: PatternSearchOptions | None = None,
-    phi: tuple[float, float] = (np.deg2rad(30.0), np.deg2rad(70.0)),
+    phi: tuple[float, float] | str | np.ndarray = PAPER_PHI,
     elbow: str = "up",
     tolerance: float = 1e-9,
     restarts: int = 3,
@@ -209,7 +212,10 @@ def plan(
         seed: int or Generator for the GA and restarts; one seed, one result.
         ga_options: GA options; :data:`DEFAULT_GA_OPTIONS` (Table 1) by default.
         ps_options: Pattern search options; :data:`DEFAULT_PS_OPTIONS` by default.
-        phi: ``(start, end)`` of the analytic method's cubic last-link angle [rad].
+        phi: The analytic method's last-link angle [rad]: ``(start, end)`` of the
+            paper's cubic (eq. 4), an (n,) array, or ``"radial"`` (pointing
+            from the base to each via point, which keeps the wrist inside the
+            reach of any path the arm can reach).
         elbow: ``"up"`` or ``"down"`` for the analytic method.
         tolerance: Largest per-via-point error [m] for ``plan.success``.
         restarts: Rounds of pattern search restarts for via points left off target.
@@ -254,10 +260,11 @@ def plan(
 
     if method == "analytic":
         start = time.perf_counter()
-        phi_arr = cubic_rest_to_rest(phi[0], phi[1], path.times) if robot.n_joints == 3 else None
+        phi_arr = _analytic_phi(robot, path, phi)
         q = analytic.solve(robot, path, phi_arr, elbow=elbow)
+        described = phi if isinstance(phi, str) else ("cubic" if np.ndim(phi) == 1 and np.size(phi) == 2 else "array")
         stage = Stage("analytic", nfev=path.n, nit=1, wall_time=time.perf_counter() - start, exit_reason="closed form",
-                      info={"phi_deg": [float(np.rad2deg(phi[0])), float(np.rad2deg(phi[1]))], "elbow": elbow})
+                      info={"phi": described, "phi_deg": [] if phi_arr is None else np.rad2deg(phi_arr).tolist(), "elbow": elbow})
         return _make_plan(robot, path, method, "", q, fitness, [stage], None, tolerance)
     if method == "pinv":
         q, info = track(robot, path.points, q0)
@@ -285,6 +292,22 @@ def plan(
     if method == "ga":
         note = "the GA alone does not track the path exactly; method='gps' refines it"
     return _make_plan(robot, path, method, formulation, q, fitness, stages, seed_value, tolerance, note=note)
+
+
+def _analytic_phi(robot: PlanarRobot, path: Path, phi: Any) -> np.ndarray | None:
+    if robot.n_joints != 3:
+        return None
+    if isinstance(phi, str):
+        if phi != "radial":
+            raise OptionsError("phi", phi, "(start, end) [rad], an (n,) array [rad] or 'radial'")
+        d = path.points - robot.base
+        return np.arctan2(d[:, 1], d[:, 0])
+    arr = np.asarray(phi, dtype=float) if np.ndim(phi) == 1 else None
+    if arr is not None and arr.shape == (2,) and path.n != 2:
+        return cubic_rest_to_rest(arr[0], arr[1], path.times)
+    if arr is None or arr.shape != (path.n,) or not np.all(np.isfinite(arr)):
+        raise OptionsError("phi", phi, f"(start, end) [rad], a finite ({path.n},) array [rad] or 'radial'")
+    return arr
 
 
 # -- stages ---------------------------------------------------------------------------------
