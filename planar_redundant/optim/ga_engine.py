@@ -1,0 +1,268 @@
+"""The generation loop of the genetic algorithm (MATLAB's gaunc / stepGA).
+
+One generation of a (sub)population of size ``P`` with ``E`` elites::
+
+    scores --scaling--> expectations --selection--> n_parents parent indices
+          --shuffle--> [ 2 * n_xover crossover parents | n_mutants mutation parents ]
+    next = [ E elites (best raw scores) ; n_xover crossover children ; n_mutants mutants ]
+
+Children are repaired into the bounds (see :func:`reflect_into_bounds`) and all
+children of all subpopulations are scored in one call of the objective; elites
+keep their scores (MATLAB does not re-evaluate them either).
+
+This module is the engine shared by :func:`~planar_redundant.optim.ga` and the
+GA search step of pattern search; it takes already validated inputs.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from planar_redundant.optim.bounds import reflect_into_bounds
+from planar_redundant.optim.crossover import arithmetic_crossover, heuristic_crossover, scattered_crossover
+from planar_redundant.optim.ga_options import GAOptions, ResolvedGA
+from planar_redundant.optim.mutation import gaussian_mutation, gaussian_mutation_sigma
+from planar_redundant.optim.objective import Objective, evaluate
+from planar_redundant.optim.population import migrate, uniform_creation
+from planar_redundant.optim.result import GA_EXIT_FLAGS, GAResult, GAState, History
+from planar_redundant.optim.scaling import proportional_scaling, rank_scaling
+from planar_redundant.optim.selection import (
+    roulette_selection,
+    stochastic_uniform_selection,
+    tournament_selection,
+)
+
+Callback = Callable[[GAState], "bool | None"]
+
+
+@dataclass(frozen=True)
+class _Block:
+    """One subpopulation: its rows, counts and bounds."""
+
+    start: int
+    stop: int
+    elites: int
+    n_xover: int
+    n_mutants: int
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return self.stop - self.start
+
+    @property
+    def n_parents(self) -> int:
+        return 2 * self.n_xover + self.n_mutants
+
+
+def run_ga(
+    fun: Objective,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    options: GAOptions,
+    resolved: ResolvedGA,
+    rng: np.random.Generator,
+    initial_population: np.ndarray | None = None,
+    callback: Callback | None = None,
+) -> GAResult:
+    """Run the GA on validated inputs.
+
+    Args:
+        fun: Objective ``(R, n) -> (R,)``; rows are ordered subpopulation by subpopulation.
+        lower, upper: Finite bounds per subpopulation, shape ``(S, n)``.
+        options: The options (operators, tolerances).
+        resolved: ``options.resolve(n)`` (possibly with other sizes, for the GA search).
+        rng: The run's generator.
+        initial_population: Optional first rows of the population, shape ``(k, n)``,
+            inside the bounds; the remaining rows are created uniformly.
+        callback: Called after each generation with a :class:`GAState`; returning
+            ``True`` stops the run (exit flag -1).
+
+    Returns:
+        The result, without hybrid step.
+    """
+    started = time.perf_counter()
+    n = lower.shape[1]
+    offsets = np.concatenate(([0], np.cumsum(resolved.sizes)))
+    total = int(offsets[-1])
+    blocks = [
+        _Block(int(offsets[i]), int(offsets[i + 1]), e, x, m, lower[i], upper[i])
+        for i, (e, x, m) in enumerate(zip(resolved.elites, resolved.n_xover, resolved.n_mutants, strict=True))
+    ]
+    # Rows that hold children (not elites): scored in one call per generation.
+    if len(blocks) == 1:
+        child_rows: slice | np.ndarray = slice(blocks[0].elites, total)
+        n_children = total - blocks[0].elites
+    else:
+        child_rows = np.concatenate([np.arange(b.start + b.elites, b.stop) for b in blocks])
+        n_children = child_rows.shape[0]
+    row_lower = np.repeat(lower, resolved.sizes, axis=0)
+    row_upper = np.repeat(upper, resolved.sizes, axis=0)
+
+    population = uniform_creation(row_lower, row_upper, rng.random((total, n)))
+    if initial_population is not None:
+        population[: initial_population.shape[0]] = initial_population
+    scores = evaluate(fun, population, (total,))
+    nfev = total
+    spare_population = np.empty_like(population)  # ping-pong buffers
+    spare_scores = np.empty_like(scores)
+
+    max_generations = resolved.max_generations
+    history = History(("best", "mean"), min(max_generations, 100_000) + 1)
+    best_now = float(scores.min())
+    history.append(best_now, float(scores.mean()))
+    best_index = int(np.argmin(scores))
+    best_x, best_f = population[best_index].copy(), float(scores[best_index])
+    stall = options.max_stall_generations
+    last_improvement = 0
+    generation = 0
+    exit_flag, message = 0, ""
+
+    while True:
+        generation += 1
+        for block in blocks:
+            _breed(block, population, scores, spare_population, spare_scores, generation, max_generations, options, rng)
+        spare_scores[child_rows] = evaluate(fun, spare_population[child_rows], (n_children,))
+        nfev += n_children
+        population, spare_population = spare_population, population
+        scores, spare_scores = spare_scores, scores
+        if len(blocks) > 1 and generation % options.migration_interval == 0:
+            migrate(population, scores, resolved.sizes, options.migration_fraction, options.migration_direction)
+
+        index = int(np.argmin(scores))
+        previous, best_now = best_now, float(scores[index])
+        history.append(best_now, float(scores.mean()))
+        if best_now < previous:
+            last_improvement = generation
+        if best_now < best_f:
+            # Track the best ever seen: with elite_count = 0 MATLAB can lose it.
+            best_x, best_f = population[index].copy(), best_now
+        elapsed = time.perf_counter() - started
+
+        if callback is not None and callback(_state(generation, population, scores, index, nfev, elapsed)):
+            exit_flag, message = -1, f"stopped by the callback at generation {generation}"
+            break
+        reason = _stopping(generation, elapsed, last_improvement, best_now, history, options, max_generations, stall)
+        if reason is not None:
+            exit_flag, message = reason
+            break
+
+    return GAResult(
+        x=best_x,
+        fun=best_f,
+        nfev=nfev,
+        nit=generation,
+        exit_flag=exit_flag,
+        message=message,
+        success=exit_flag > 0,
+        history=history.to_dict(),
+        population=population,
+        scores=scores,
+    )
+
+
+def _breed(
+    block: _Block,
+    population: np.ndarray,
+    scores: np.ndarray,
+    next_population: np.ndarray,
+    next_scores: np.ndarray,
+    generation: int,
+    max_generations: int,
+    options: GAOptions,
+    rng: np.random.Generator,
+) -> None:
+    """Write the next generation of one subpopulation (elites with their scores)."""
+    pop = population[block.start : block.stop]
+    score = scores[block.start : block.stop]
+    out = next_population[block.start : block.stop]
+    n_parents, n_elites, n_xover = block.n_parents, block.elites, block.n_xover
+    order = np.argsort(score, kind="stable")
+
+    if options.scaling == "rank":
+        expectation = rank_scaling(score, n_parents, order)
+    else:
+        expectation = proportional_scaling(score, n_parents)
+    if options.selection == "stochastic_uniform":
+        parents = stochastic_uniform_selection(expectation, n_parents, rng.random() / n_parents)
+    elif options.selection == "roulette":
+        parents = roulette_selection(expectation, n_parents, rng.random(n_parents))
+    else:
+        contestants = rng.integers(0, block.size, (n_parents, options.tournament_size))
+        parents = tournament_selection(expectation, contestants)
+    # Shuffle so that crossover pairs and mutation parents are not ordered by
+    # fitness (SUS returns sorted picks); MATLAB's stepGA does the same.
+    parents = rng.permutation(parents)
+
+    elite_rows = order[:n_elites]
+    out[:n_elites] = pop[elite_rows]
+    next_scores[block.start : block.start + n_elites] = score[elite_rows]
+
+    if n_xover:
+        first_rows, second_rows = parents[0 : 2 * n_xover : 2], parents[1 : 2 * n_xover : 2]
+        first, second = pop[first_rows], pop[second_rows]
+        if options.crossover == "scattered":
+            children = scattered_crossover(first, second, random_bits(rng, first.shape))
+        elif options.crossover == "heuristic":
+            children = heuristic_crossover(first, second, score[first_rows], score[second_rows], options.crossover_ratio)
+        else:
+            children = arithmetic_crossover(first, second, rng.random((n_xover, 1)))
+        out[n_elites : n_elites + n_xover] = reflect_into_bounds(children, block.lower, block.upper)
+    if block.n_mutants:
+        sigma = gaussian_mutation_sigma(options.mutation_scale, options.mutation_shrink, generation, max_generations, block.lower, block.upper)
+        mutation_parents = pop[parents[2 * n_xover :]]
+        mutants = gaussian_mutation(mutation_parents, sigma, rng.standard_normal(mutation_parents.shape))
+        out[n_elites + n_xover :] = reflect_into_bounds(mutants, block.lower, block.upper)
+
+
+def random_bits(rng: np.random.Generator, shape: tuple[int, int]) -> np.ndarray:
+    """Fair coin flips of ``shape`` (bool): 64 per raw output of the bit generator.
+
+    Same distribution as MATLAB's ``rand > 0.5`` at a fraction of the cost of
+    drawing one double per gene.
+    """
+    count = shape[0] * shape[1]
+    raw = rng.bit_generator.random_raw((count + 63) // 64).view(np.uint8)
+    return np.unpackbits(raw, count=count).view(bool).reshape(shape)
+
+
+def _state(generation: int, population: np.ndarray, scores: np.ndarray, index: int, nfev: int, elapsed: float) -> GAState:
+    pop_view, score_view = population.view(), scores.view()
+    pop_view.flags.writeable = False
+    score_view.flags.writeable = False
+    # best_x is a copy (n floats) so that it can be kept; the big arrays are views.
+    return GAState(generation, population[index].copy(), float(scores[index]), pop_view, score_view, nfev, elapsed)
+
+
+def _stopping(
+    generation: int,
+    elapsed: float,
+    last_improvement: int,
+    best: float,
+    history: History,
+    options: GAOptions,
+    max_generations: int,
+    stall: int,
+) -> tuple[int, str] | None:
+    """MATLAB's gaisdone, tests in its order; ``None`` means go on."""
+    if generation >= max_generations:
+        return 0, f"{GA_EXIT_FLAGS[0]} ({max_generations})"
+    if elapsed > options.time_limit:
+        return -5, f"{GA_EXIT_FLAGS[-5]} ({elapsed:.3g} s > {options.time_limit:g} s)"
+    if generation - last_improvement > stall:
+        return 3, f"{GA_EXIT_FLAGS[3]} ({stall}); best {best:.6g}"
+    if best <= options.fitness_limit:
+        return 5, f"{GA_EXIT_FLAGS[5]}: best {best:.6g} <= {options.fitness_limit:g}"
+    if generation > stall:
+        # Relative change of the best score over the last S generations:
+        #   |best(G - S) - best(G)| / (S * max(1, |best(G)|)) <= FunctionTolerance
+        earlier = history.value("best", generation - stall)
+        change = abs(earlier - best) / (stall * max(1.0, abs(best)))
+        if change <= options.function_tolerance:
+            return 1, f"{GA_EXIT_FLAGS[1]} ({change:.3g} <= {options.function_tolerance:g})"
+    return None
