@@ -49,7 +49,7 @@ def as_box(
         except (TypeError, ValueError):
             raise OptionsError(name, value, f"an array of real numbers of {allowed}") from None
         if array.shape not in ((n,), shape):
-            raise OptionsError(f"{name}.shape", array.shape, allowed)
+            raise OptionsError(name, array, f"{allowed}, got shape {array.shape}")
         if np.isnan(array).any():
             raise OptionsError(name, array, "no NaN entries")
         if require_finite and not np.isfinite(array).all():
@@ -92,12 +92,12 @@ def reflect_into_bounds(points: np.ndarray, lower: np.ndarray, upper: np.ndarray
     if not outside.any():
         return points
     period = 2.0 * (upper - lower)
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         # t = (x - l) mod 2w via floor (np.mod is several times slower).
         cycles = (points - lower) / period
         phase = (cycles - np.floor(cycles)) * period
         folded = lower + np.minimum(phase, period - phase)
-    # fmax/fmin clip and also map the NaN of a zero-width coordinate (0 / 0) to l.
+    # fmax/fmin clip, and map the NaN of a zero (or subnormal) width coordinate to l.
     np.fmax(folded, lower, out=folded)
     np.fmin(folded, upper, out=folded)
     return np.where(outside, folded, points)

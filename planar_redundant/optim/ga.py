@@ -105,7 +105,7 @@ def ga(
 def _dimension(lower: Any) -> int:
     shape = np.shape(lower) if lower is not None else None
     if shape is None or len(shape) != 1 or shape[0] < 1:
-        raise OptionsError("lower.shape", shape, "(n,) with n >= 1 (ga needs finite bounds)")
+        raise OptionsError("lower", lower, f"finite bounds of shape (n,) with n >= 1, got shape {shape}")
     return int(shape[0])
 
 
@@ -118,7 +118,7 @@ def _initial_population(value: Any, total: int, lower: np.ndarray, upper: np.nda
     except (TypeError, ValueError):
         raise OptionsError("initial_population", value, f"an array of real numbers of shape (k, {n})") from None
     if population.ndim != 2 or population.shape[1] != n or not 1 <= population.shape[0] <= total:
-        raise OptionsError("initial_population.shape", population.shape, f"(k, {n}) with 1 <= k <= {total}")
+        raise OptionsError("initial_population", population, f"shape (k, {n}) with 1 <= k <= {total}, got shape {population.shape}")
     if not np.isfinite(population).all():
         raise OptionsError("initial_population", population, "finite entries")
     outside = (population < lower) | (population > upper)

@@ -59,7 +59,9 @@ def evaluate(fun: Objective, points: np.ndarray, out_shape: tuple[int, ...]) -> 
     view.flags.writeable = False
     raw = fun(view)
     try:
-        values = np.asarray(raw, dtype=float)
+        # Always a copy: the objective may return a view of its (read-only)
+        # input or a buffer of its own that it reuses on the next call.
+        values = np.array(raw, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ObjectiveError(
             f"objective returned {type(raw).__name__}, which is not an array of real numbers",
@@ -72,7 +74,5 @@ def evaluate(fun: Objective, points: np.ndarray, out_shape: tuple[int, ...]) -> 
             values.shape,
             out_shape,
         )
-    nan = np.isnan(values)
-    if nan.any():
-        values = np.where(nan, np.inf, values)
+    values[np.isnan(values)] = np.inf
     return values

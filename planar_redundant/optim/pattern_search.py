@@ -119,7 +119,7 @@ def pattern_search(
     except (TypeError, ValueError):
         raise OptionsError("x0", x0, "an array of real numbers of shape (n,) or (m, n)") from None
     if start.ndim not in (1, 2) or start.size == 0:
-        raise OptionsError("x0.shape", start.shape, "(n,) or (m, n) with m, n >= 1")
+        raise OptionsError("x0", start, f"shape (n,) or (m, n) with m, n >= 1, got shape {start.shape}")
     if not np.isfinite(start).all():
         raise OptionsError("x0", start, "finite entries")
     rng = as_generator(seed)
