@@ -28,7 +28,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planar_redundant.errors import NotPlanarError, OptionsError, UnreachableError
+from planar_redundant.errors import OptionsError, UnreachableError
 from planar_redundant.paths import Path
 from planar_redundant.robot import PlanarRobot
 
@@ -54,14 +54,15 @@ def solve_points(robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float
         robot: A planar arm with 2 or 3 revolute (or continuous) joints.
         points: (n, 2) plane targets [m].
         phi: For 3R arms, the last link's direction at each point, (n,) or a
-            scalar [rad]; ignored (must be None) for 2R arms.
+            scalar [rad]; must be None for 2R arms (they are not redundant).
         elbow: ``"up"`` or ``"down"`` (see module docstring).
 
     Returns:
         (n, n_joints) joint angles [rad], inside the joint limits.
 
     Raises:
-        NotPlanarError: The robot is not a 2R / 3R revolute chain.
+        OptionsError: The robot is not a 2R / 3R revolute chain, or a bad
+            ``elbow``, ``points`` or ``phi``.
         UnreachableError: Some wrist positions are out of reach (names the via
             points), or a solution violates a joint limit.
     """
@@ -69,10 +70,14 @@ def solve_points(robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float
         raise OptionsError("elbow", elbow, "'up' or 'down'")
     n_j = robot.n_joints
     if n_j not in (2, 3) or "prismatic" in robot.joint_types:
-        raise NotPlanarError(
-            robot.joint_names[0], robot.normal, f"the closed form needs a 2R or 3R revolute chain; this arm has joints {robot.joint_types}"
+        # The arm may well be planar: it is the closed form that only exists for 2R / 3R.
+        raise OptionsError(
+            "robot", f"{robot.name} with joints {robot.joint_types}", "a planar chain of 2 or 3 revolute or continuous joints (eqs. 5-7)"
         )
-    pts = np.asarray(points, dtype=float)
+    try:
+        pts = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise OptionsError("points", points, "a finite (n, 2) array [m]") from None
     if pts.ndim != 2 or pts.shape[1] != 2 or not np.all(np.isfinite(pts)):
         raise OptionsError("points", f"array of shape {pts.shape}", "a finite (n, 2) array [m]")
     rest = robot.joint_positions(np.zeros(n_j))
@@ -80,12 +85,15 @@ def solve_points(robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float
     lengths = np.hypot(v[:, 0], v[:, 1])
     alpha = np.arctan2(v[:, 1], v[:, 0])
     if np.any(lengths[:2] < 1e-12):
-        raise NotPlanarError(robot.joint_names[0], robot.normal, f"link lengths {lengths.tolist()}: the closed form needs l1, l2 > 0")
+        raise OptionsError("robot", f"{robot.name} with link lengths {np.round(lengths, 6).tolist()} [m]", "l1 > 0 and l2 > 0")
     w = pts - rest[0]
     if n_j == 3:
         if phi is None:
             raise OptionsError("phi", None, "the end-effector angle (n,) [rad] for a 3R arm")
-        phi_arr = np.broadcast_to(np.asarray(phi, dtype=float), (pts.shape[0],)) if np.ndim(phi) <= 1 else None
+        try:
+            phi_arr = np.broadcast_to(np.asarray(phi, dtype=float), (pts.shape[0],))
+        except (TypeError, ValueError):  # wrong length or not numbers
+            phi_arr = None
         if phi_arr is None or not np.all(np.isfinite(phi_arr)):
             raise OptionsError("phi", phi, f"a finite scalar or ({pts.shape[0]},) array [rad]")
         w = w - lengths[2] * np.stack([np.cos(phi_arr), np.sin(phi_arr)], axis=1)
@@ -118,11 +126,19 @@ def solve_points(robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float
     # psi_k = sum_{j<=k} s_j q_j + alpha_k  ->  s_k q_k = (psi_k - alpha_k) - (psi_{k-1} - alpha_{k-1})
     rotation = psi_arr - alpha
     step = np.diff(np.concatenate([np.zeros((pts.shape[0], 1)), rotation], axis=1), axis=1)
-    q = step * robot.axis_signs
-    q = _wrap_into_limits(q, robot.lower, robot.upper)
+    q_near = np.remainder(step * robot.axis_signs + np.pi, 2 * np.pi) - np.pi  # in [-pi, pi)
+    q = _wrap_into_limits(q_near, robot.lower, robot.upper)
     outside = np.flatnonzero(~robot.within_limits(q))
     if outside.size:
-        raise UnreachableError(f"the closed-form solution at via points {outside[:10].tolist()} violates the joint limits", outside)
+        # No 2 pi shift brings the angle inside: report it in [-pi, pi).
+        i = outside[0]
+        k = int(np.argmax((q[i] < robot.lower - 1e-12) | (q[i] > robot.upper + 1e-12)))
+        shown = str(outside[:10].tolist()) + (" ..." if outside.size > 10 else "")
+        raise UnreachableError(
+            f"the closed-form solution ({elbow} elbow) violates the joint limits at {outside.size} via point(s) {shown}: "
+            f"at #{i}, {robot.joint_names[k]}={q_near[i, k]:.4f} (mod 2 pi) outside [{robot.lower[k]:.4f}, {robot.upper[k]:.4f}]",
+            outside,
+        )
     return q
 
 

@@ -183,8 +183,9 @@ def line(start: Sequence[float], end: Sequence[float], n: int = 20, duration: fl
     d = _duration(duration)
     if np.linalg.norm(b - a) == 0:
         raise InvalidPathError(f"start={a.tolist()} equals end: expected a line of positive length")
-    s = np.linspace(0.0, 1.0, n)
-    return Path(a + s[:, None] * (b - a), d * s, name, {"kind": "line", "start": a.tolist(), "end": b.tolist()})
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    # (1 - s) a + s b, not a + s (b - a): the end points are then exactly start and end.
+    return Path((1.0 - s) * a + s * b, d * s[:, 0], name, {"kind": "line", "start": a.tolist(), "end": b.tolist()})
 
 
 def circle(

@@ -4,14 +4,18 @@ Plane convention
 ----------------
 All revolute axes of a planar arm are parallel to one world direction ``a``.
 The arm's plane is spanned by two unit vectors ``e1, e2`` taken from the world
-axes: drop the world axis along which ``a`` has its largest component and keep
+axes: drop the world axis along which ``a`` has its largest component (the first
+of x, y, z on ties) and keep
 the other two in the order x, y, z, Gram-Schmidt-projected onto the plane::
 
     a ~ Z  ->  (e1, e2) = (X, Y)      world (x, y), normal +Z
     a ~ Y  ->  (e1, e2) = (X, Z)      world (x, z), normal -Y
     a ~ X  ->  (e1, e2) = (Y, Z)      world (y, z), normal +X
 
-The plane normal is ``normal = e1 x e2`` (right-handed in-plane frame); a joint
+Only the direction of ``a`` matters, not its sign. Without revolute joints, ``a``
+is the cross product of the first two non-parallel slide directions, or for
+parallel sliders the world axis most perpendicular to them (Z, then Y, then X on
+ties). The plane normal is ``normal = e1 x e2`` (right-handed in-plane frame); a joint
 whose axis points along ``-normal`` turns clockwise in plane coordinates for a
 positive angle (``axis_signs``). A world point ``X`` has plane coordinates
 ``(X.e1, X.e2)``; :meth:`PlanarRobot.to_world` adds back the tip's constant
@@ -43,7 +47,7 @@ from pathlib import Path as FsPath
 import numpy as np
 import pinocchio as pin
 
-from planar_redundant.errors import NotPlanarError, OptionsError, UnreachableError, URDFError
+from planar_redundant.errors import InvalidPathError, NotPlanarError, OptionsError, PlanarRedundantError, UnreachableError, URDFError
 from planar_redundant.urdf import leaf_links, read_urdf, validate_urdf
 
 __all__ = ["PlanarRobot", "default_urdf_path"]
@@ -55,13 +59,17 @@ _NO_LIMIT = 1e10
 
 
 def default_urdf_path() -> FsPath:
-    """Path of the shipped ``planar_3r.urdf`` (package data, or the checkout's ``urdf/``)."""
-    try:
-        path = FsPath(str(resources.files("planar_redundant.urdf").joinpath("planar_3r.urdf")))
-        if path.is_file():
-            return path
-    except (ModuleNotFoundError, TypeError):  # pragma: no cover - not installed as a package
-        pass
+    """Path of the shipped ``planar_3r.urdf`` (package data, or the checkout's ``urdf/``).
+
+    The wheel maps the checkout's ``urdf/`` to the data directory
+    ``planar_redundant/urdf/``. That directory shares its import name with the module
+    :mod:`planar_redundant.urdf`, which wins on import, so the file is looked up as a
+    directory of the ``planar_redundant`` package rather than as a package of its own.
+    """
+    with contextlib.suppress(ModuleNotFoundError, TypeError, OSError):
+        data = resources.files("planar_redundant").joinpath("urdf").joinpath("planar_3r.urdf")
+        if data.is_file():
+            return FsPath(str(data))
     return FsPath(__file__).resolve().parent.parent / "urdf" / "planar_3r.urdf"
 
 
@@ -104,7 +112,8 @@ class PlanarRobot:
         joint_names: Joint names, in Pinocchio's order (the order of ``q``).
         joint_types: ``"revolute"``, ``"continuous"`` or ``"prismatic"`` per joint.
         lower, upper: Joint limits, shape (n_joints,) [rad or m]; continuous
-            joints have ``-inf`` / ``inf``.
+            joints, and joints whose URDF limits are ``lower == upper`` (URDF's
+            default when they are omitted), have ``-inf`` / ``inf``.
         e1, e2, normal: The plane's in-plane unit vectors and normal, (3,) world.
         offset: Constant coordinate of the tip along ``normal`` [m].
         axis_signs: +1 / -1 per joint: revolute axis along +/- ``normal``
@@ -202,20 +211,49 @@ class PlanarRobot:
         path = loader.df_path
         return cls.from_urdf(path, tip=tip, package_dirs=[str(FsPath(loader.model_path).parent), loader.model_path])
 
-    @staticmethod
-    def _choose_tip(model: pin.Model, tip: str | None, leaves: Sequence[str] | None) -> str:
+    def _choose_tip(self, model: pin.Model, tip: str | None, leaves: Sequence[str] | None) -> str:
+        """The tip frame: ``tip`` itself, else the unique leaf link that a joint moves.
+
+        Leaves fixed to the base (a UR5's ``base`` frame) cannot be an arm's tip and are
+        not candidates. With several candidates and no ``tip`` the model is refused with
+        the candidates named; when no candidate ends a planar chain, the error is the
+        :class:`NotPlanarError` of the first one, since no choice of tip would help.
+        """
         if tip is not None:
             if not isinstance(tip, str) or not model.existFrame(tip):
                 names = [f.name for f in model.frames if f.name != "universe"]
-                raise URDFError(f"tip frame {tip!r} is not in the model; frames are {names}")
+                raise URDFError(f"tip frame {tip!r} is not in the model; frames are {names}", self.source)
+            if model.frames[model.getFrameId(tip)].parentJoint == 0:
+                raise URDFError(
+                    f"tip frame {tip!r} is fixed to the base (no joint moves it); expected a frame at the end of the arm", self.source
+                )
             return tip
         if leaves is None:
             # Leaves of the frame tree: body frames that are no other frame's parent.
             parents = {f.parentFrame for f in model.frames}
             leaves = [f.name for i, f in enumerate(model.frames) if i not in parents and f.type == pin.FrameType.BODY]
-        if len(leaves) != 1:
-            raise URDFError(f"the model has {len(leaves)} leaf links {list(leaves)}; choose the tip with tip=<one of them>")
-        return leaves[0]
+        candidates = [
+            name for name in leaves if model.existFrame(name) and model.frames[model.getFrameId(name)].parentJoint > 0
+        ]
+        if len(candidates) == 1:
+            return candidates[0]
+        if not candidates:
+            raise URDFError(f"no leaf link {list(leaves)} is moved by a joint; expected an arm whose last link is a leaf", self.source)
+        usable, refusals = [], []
+        for name in candidates:
+            try:
+                type(self)(model, name, source=self.source)
+            except PlanarRedundantError as exc:
+                refusals.append(exc)
+            else:
+                usable.append(name)
+        if not usable:
+            raise refusals[0]
+        raise URDFError(
+            f"the model has {len(candidates)} leaf links {candidates} (planar chains end at {usable}); "
+            "choose the tip with tip=<one of them>",
+            self.source,
+        )
 
     @staticmethod
     def _reduce_to_chain(model: pin.Model, tip: str) -> pin.Model:
@@ -251,6 +289,10 @@ class PlanarRobot:
             if j.kind == "continuous":
                 continue
             lo, hi = float(self.model.lowerPositionLimit[j.idx_q]), float(self.model.upperPositionLimit[j.idx_q])
+            if lo == hi:
+                # URDF's lower and upper both default to 0: a moving joint with an empty range
+                # (example-robot-data's double pendulum) has no limits given, not a locked joint.
+                continue
             lower[k] = lo if abs(lo) < _NO_LIMIT else -np.inf
             upper[k] = hi if abs(hi) < _NO_LIMIT else np.inf
             if lower[k] > upper[k]:
@@ -266,7 +308,9 @@ class PlanarRobot:
         centers, axes = [], []
         for j in self._joints:
             # Spatial Jacobian column in WORLD: (v at the world origin, omega).
-            col = pin.getJointJacobian(self.model, self.data, j.pin_id, pin.WORLD)[:, self.model.joints[j.pin_id].idx_v]
+            # (eigenpy hands a 6 x 1 matrix back as a vector: reshape for one-joint arms)
+            J = np.asarray(pin.getJointJacobian(self.model, self.data, j.pin_id, pin.WORLD)).reshape(6, -1)
+            col = J[:, self.model.joints[j.pin_id].idx_v]
             omega, v = col[3:], col[:3]
             axes.append(omega if j.kind != "prismatic" else v)
             centers.append(self.data.oMi[j.pin_id].translation.copy())
@@ -279,8 +323,9 @@ class PlanarRobot:
             crosses = [np.cross(prismatic_axes[0], d) for d in prismatic_axes[1:]]
             crosses = [c for c in crosses if np.linalg.norm(c) > 1e-6]
             # Parallel sliders only span a line: any plane through it will do; take the
-            # world axis most perpendicular to the slide direction as the normal.
-            a = crosses[0] if crosses else np.eye(3)[np.argmin(np.abs(prismatic_axes[0]))]
+            # world axis most perpendicular to the slide direction as the normal,
+            # preferring Z, then Y, then X on ties (a slider along X moves in world XY).
+            a = crosses[0] if crosses else np.eye(3)[2 - int(np.argmin(np.abs(prismatic_axes[0])[::-1]))]
             a = a / np.linalg.norm(a)
         for k, name in enumerate(self.joint_names):
             w = axes_arr[k]
@@ -311,11 +356,15 @@ class PlanarRobot:
 
     # -- configuration helpers ----------------------------------------------------------
     def _check_q(self, q: np.ndarray | Sequence[float], name: str = "q") -> np.ndarray:
-        arr = np.asarray(q, dtype=float)
+        try:
+            arr = np.asarray(q, dtype=float)
+        except (TypeError, ValueError):
+            raise OptionsError(name, q, f"real joint values of shape (..., {self.n_joints}) [rad or m]") from None
         if arr.ndim == 0 or arr.shape[-1] != self.n_joints:
             raise OptionsError(name, f"array of shape {arr.shape}", f"shape (..., {self.n_joints}) for {self.joint_names}")
         if not np.all(np.isfinite(arr)):
-            raise OptionsError(name, "an array containing NaN or inf", "finite joint values [rad or m]")
+            first = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+            raise OptionsError(name, f"array with {arr[first]} at index {first}", "finite joint values [rad or m]")
         return arr
 
     def pin_configuration(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
@@ -332,10 +381,10 @@ class PlanarRobot:
     def neutral(self) -> np.ndarray:
         """Zero configuration, moved to the middle of the limits where 0 is outside them, (n_joints,)."""
         q = np.zeros(self.n_joints)
-        outside = (q < self.lower) | (q > self.upper)
-        q[outside] = np.where(
-            np.isfinite(self.lower + self.upper), 0.5 * (self.lower + self.upper), np.where(np.isfinite(self.lower), self.lower, self.upper)
-        )[outside]
+        # Only joints with 0 outside [lower, upper] move, so at least one bound is finite.
+        for k in np.flatnonzero((q < self.lower) | (q > self.upper)):
+            lo, hi = self.lower[k], self.upper[k]
+            q[k] = 0.5 * (lo + hi) if np.isfinite(lo) and np.isfinite(hi) else (lo if np.isfinite(lo) else hi)
         return q
 
     def within_limits(self, q: np.ndarray, tol: float = 1e-12) -> np.ndarray:
@@ -385,7 +434,7 @@ class PlanarRobot:
         o = origins0[:, 0] + 1j * origins0[:, 1]
         contrib = np.where(self._revolute, (E_prev - E) * self._c, E_prev * q * self._d)
         t = np.cumsum(contrib, axis=-1)
-        t_prev = np.concatenate([np.zeros(t.shape[:-1] + (1,)), t[..., :-1]], axis=-1)
+        t_prev = np.concatenate([np.zeros((*t.shape[:-1], 1)), t[..., :-1]], axis=-1)
         pts = np.concatenate([E_prev * o + t_prev, tip[..., None]], axis=-1)
         return np.stack([pts.real, pts.imag], axis=-1)
 
@@ -406,7 +455,7 @@ class PlanarRobot:
         if q.ndim != 1:
             raise OptionsError("q", f"array of shape {q.shape}", f"one configuration of shape ({self.n_joints},); use jacobian_batch")
         qp = self.pin_configuration(q)
-        J6 = pin.computeFrameJacobian(self.model, self.data, qp, self._tip_id, pin.LOCAL_WORLD_ALIGNED)
+        J6 = np.asarray(pin.computeFrameJacobian(self.model, self.data, qp, self._tip_id, pin.LOCAL_WORLD_ALIGNED)).reshape(6, -1)
         return self._basis @ J6[:3, :]
 
     def jacobian_batch(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
@@ -422,7 +471,7 @@ class PlanarRobot:
         E_prev, E, tip = self._poe(q)
         contrib = (E_prev - E) * self._c + E_prev * q * self._d
         t = np.cumsum(contrib, axis=-1)
-        t_prev = np.concatenate([np.zeros(t.shape[:-1] + (1,)), t[..., :-1]], axis=-1)
+        t_prev = np.concatenate([np.zeros((*t.shape[:-1], 1)), t[..., :-1]], axis=-1)
         centre = E_prev * self._c + t_prev  # current position of revolute centres
         col = np.where(self._revolute, 1j * self.axis_signs * (tip[..., None] - centre), E_prev * self._d)
         return np.stack([col.real, col.imag], axis=-2)
@@ -435,7 +484,7 @@ class PlanarRobot:
         for i, qi in enumerate(flat):
             pin.framesForwardKinematics(self.model, self.data, self.pin_configuration(qi))
             out[i] = self._basis @ self.data.oMf[self._tip_id].translation
-        return out.reshape(q.shape[:-1] + (2,))
+        return out.reshape((*q.shape[:-1], 2))
 
     def fk_world_pinocchio(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         """Pinocchio's world position of the tip for one configuration, (3,) [m]."""
@@ -478,7 +527,6 @@ class PlanarRobot:
         triangle inequality; infinite for an unlimited slider) and the inner
         radius is 0.
         """
-        E_prev, E, tip = self._poe(np.zeros(self.n_joints))
         pts = self.joint_positions(np.zeros(self.n_joints))
         lengths = np.linalg.norm(np.diff(pts, axis=0), axis=-1)
         if self._revolute.all():
@@ -494,9 +542,22 @@ class PlanarRobot:
         Args:
             points: (n, 2) plane coordinates [m].
             tol: Slack [m] so that points exactly on the boundary pass.
+
+        Raises:
+            InvalidPathError: ``points`` is not a finite (n, 2) array.
+            UnreachableError: Some points lie outside the annulus.
         """
+        try:
+            pts = np.asarray(points, dtype=float)
+        except (TypeError, ValueError):
+            pts = None
+        if pts is None or pts.ndim != 2 or pts.shape[1] != 2:
+            raise InvalidPathError(f"points of shape {None if pts is None else pts.shape}: expected an (n, 2) array of plane coordinates [m]")
+        if not np.all(np.isfinite(pts)):
+            bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))
+            raise InvalidPathError(f"via points {bad[:10].tolist()} contain NaN or inf: expected finite coordinates")
         inner, outer = self.reach()
-        r = np.linalg.norm(np.asarray(points, dtype=float) - self.base, axis=-1)
+        r = np.linalg.norm(pts - self.base, axis=-1)
         bad = np.flatnonzero((r > outer + tol) | (r < inner - tol))
         if bad.size:
             shown = ", ".join(f"#{i} at r={r[i]:.4f} m" for i in bad[:8]) + (" ..." if bad.size > 8 else "")

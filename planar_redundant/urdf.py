@@ -58,7 +58,7 @@ def _floats(element: ET.Element, attribute: str, count: int, where: str, default
     try:
         values = np.array([float(v) for v in text.split()], dtype=float)
     except ValueError:
-        raise URDFError(f"{where}: {attribute}={text!r} is not {count} numbers") from None
+        raise URDFError(f"{where}: {attribute}={text!r} is not {count} number{'s' if count > 1 else ''}") from None
     if values.size != count:
         raise URDFError(f"{where}: {attribute}={text!r} has {values.size} numbers, expected {count}")
     if not np.all(np.isfinite(values)) or np.any(np.abs(values) > 1e6):
@@ -140,7 +140,7 @@ def _check_tree(root: ET.Element) -> None:
         if p == c:
             raise URDFError(f"{where}: parent and child are the same link {p!r}")
         if c in parent_of:
-            raise URDFError(f"{where}: link {c!r} already has parent joint into it; a URDF must be a tree")
+            raise URDFError(f"{where}: link {c!r} already has a parent joint; a URDF must be a tree")
         parent_of[c] = p
         origin = joint.find("origin")
         if origin is not None:
@@ -186,7 +186,11 @@ def _check_tree(root: ET.Element) -> None:
 
 
 def leaf_links(root: ET.Element) -> list[str]:
-    """Links that are no joint's parent, in document order (tip candidates)."""
+    """Links that are no joint's parent, in document order.
+
+    :class:`~planar_redundant.robot.PlanarRobot` takes as tip candidates those of
+    them that some joint moves (a leaf fixed to the root link is no arm's tip).
+    """
     parents = {j.find("parent").get("link") for j in root.findall("joint")}  # type: ignore[union-attr]
     return [link.get("name", "") for link in root.findall("link") if link.get("name") not in parents]
 
@@ -211,7 +215,8 @@ def describe_urdf(source: str | FsPath) -> dict[str, object]:
                 "type": joint.type,
                 "parent": joint.parent,
                 "child": joint.child,
-                "axis": None if joint.axis is None else [float(v) for v in joint.axis],
+                # yourdfpy fills in (1, 0, 0) for every joint; a fixed joint has no axis.
+                "axis": None if joint.axis is None or joint.type == "fixed" else [float(v) for v in joint.axis],
                 "lower": None if limit is None or limit.lower is None else float(limit.lower),
                 "upper": None if limit is None or limit.upper is None else float(limit.upper),
             }

@@ -1,0 +1,34 @@
+"""Shared fixtures. Keep this small: add fixtures at the end, do not restructure."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from planar_redundant.robot import PlanarRobot
+
+
+@pytest.fixture(scope="session")
+def paper_robot() -> PlanarRobot:
+    """The paper's 3R arm, links 0.4 / 0.3 / 0.3 m about world +Z."""
+    return PlanarRobot.default()
+
+
+@pytest.fixture
+def random_q() -> Callable[..., np.ndarray]:
+    """``random_q(robot, shape, seed)``: seeded configurations of shape (*shape, n_joints).
+
+    Angles are drawn in [-2 pi, 2 pi] whatever the limits (kinematics must hold beyond
+    them); a prismatic joint travels within its limits, or [-0.5, 0.5] m where unlimited.
+    """
+
+    def draw(robot: PlanarRobot, shape: tuple[int, ...] = (64,), seed: int = 0) -> np.ndarray:
+        rng = np.random.default_rng(seed)
+        prismatic = np.array([t == "prismatic" for t in robot.joint_types])
+        lower = np.where(prismatic, np.where(np.isfinite(robot.lower), robot.lower, -0.5), -2 * np.pi)
+        upper = np.where(prismatic, np.where(np.isfinite(robot.upper), robot.upper, 0.5), 2 * np.pi)
+        return rng.uniform(lower, upper, (*shape, robot.n_joints))
+
+    return draw
