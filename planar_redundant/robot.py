@@ -62,12 +62,11 @@ def default_urdf_path() -> FsPath:
     """Path of the shipped ``planar_3r.urdf`` (package data, or the checkout's ``urdf/``).
 
     The wheel maps the checkout's ``urdf/`` to the data directory
-    ``planar_redundant/urdf/``. That directory shares its import name with the module
-    :mod:`planar_redundant.urdf`, which wins on import, so the file is looked up as a
-    directory of the ``planar_redundant`` package rather than as a package of its own.
+    ``planar_redundant/robots/`` (see ``pyproject.toml``); an editable install or a
+    checkout on ``sys.path`` finds the file in ``urdf/`` beside the package.
     """
     with contextlib.suppress(ModuleNotFoundError, TypeError, OSError):
-        data = resources.files("planar_redundant").joinpath("urdf").joinpath("planar_3r.urdf")
+        data = resources.files("planar_redundant").joinpath("robots").joinpath("planar_3r.urdf")
         if data.is_file():
             return FsPath(str(data))
     return FsPath(__file__).resolve().parent.parent / "urdf" / "planar_3r.urdf"
@@ -353,6 +352,19 @@ class PlanarRobot:
         p0 = tip_world @ self._basis.T
         self._p0 = complex(p0[0], p0[1])
         self._centers_world0 = np.array(centers)
+        # Real-valued form of the tip formula for the hot loop: collecting the
+        # coefficient of each E_k,  p = w_0 + sum_{k=1..n} E_k w_k + sum_pri E_{k-1} q_k d_k  with
+        # w_0 = c_1, w_k = c_{k+1} - c_k (k < n), w_n = p0 - c_n  (c_k = 0 for prismatic joints).
+        w = np.zeros(self.n_joints + 1, dtype=complex)
+        w[0] += self._c[0]
+        w[1:-1] += self._c[1:] - self._c[:-1]
+        w[-1] += self._p0 - self._c[-1]
+        self._w0 = np.array([w[0].real, w[0].imag])
+        # E_k w_k = (cos + i sin)(wx + i wy): x = cos wx - sin wy, y = sin wx + cos wy.
+        self._A_cos = np.stack([w[1:].real, w[1:].imag], axis=1)  # (n, 2)
+        self._A_sin = np.stack([-w[1:].imag, w[1:].real], axis=1)
+        self._has_prismatic = bool((~revolute).any())
+        self._cumulate = np.triu(np.ones((self.n_joints, self.n_joints))) * self.axis_signs[:, None]
 
     # -- configuration helpers ----------------------------------------------------------
     def _check_q(self, q: np.ndarray | Sequence[float], name: str = "q") -> np.ndarray:
@@ -412,14 +424,24 @@ class PlanarRobot:
         Returns:
             Tip positions, shape (..., 2) [m].
         """
-        q = self._check_q(q)
-        tip = self._poe(q)[2]
-        return np.stack([tip.real, tip.imag], axis=-1)
+        return self.fk_unchecked(self._check_q(q))
 
     def fk_unchecked(self, q: np.ndarray) -> np.ndarray:
-        """:meth:`fk` without input checks, for optimizer hot loops; q (..., n_joints) float."""
-        tip = self._poe(q)[2]
-        return np.stack([tip.real, tip.imag], axis=-1)
+        """:meth:`fk` without input checks, for optimizer hot loops; q (..., n_joints) float.
+
+        Real arithmetic on ``cos Phi_k`` and ``sin Phi_k`` with the coefficients
+        ``w_k`` precomputed in the constructor: two small matrix products.
+        """
+        if self._has_prismatic:
+            tip = self._poe(q)[2]
+            return np.stack([tip.real, tip.imag], axis=-1)
+        # Flatten the batch: numpy's stacked matmul is slow for tiny inner dimensions.
+        flat = q.reshape(-1, self.n_joints)
+        phi = flat @ self._cumulate  # Phi_k = sum_{j<=k} s_j q_j as one small matrix product
+        out = np.cos(phi) @ self._A_cos
+        out += np.sin(phi) @ self._A_sin
+        out += self._w0
+        return out.reshape((*q.shape[:-1], 2))
 
     def joint_positions(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         """Plane positions of every joint origin and of the tip, shape (..., n_joints + 1, 2) [m].
