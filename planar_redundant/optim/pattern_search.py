@@ -167,23 +167,27 @@ def _solve(
     decrease = np.zeros(m)  # f_{k-1} - f_k
     history = History(("best", "max_mesh_size"), min(max_iterations, 10_000) + 1)
     history.append(float(f.sum()), float(mesh.max()))
+    bounded = bool(np.isfinite(lower).any() or np.isfinite(upper).any())
+    lower3, upper3 = lower[:, None, :], upper[:, None, :]
+    codes = (_MESH, _STEP, _DECREASE, _ITERATIONS, _EVALUATIONS)
 
     while True:
-        # 1. Convergence, from the previous iteration's outcome.
+        # 1. Convergence, from the previous iteration's outcome (first true test wins).
         fine = succeeded & (mesh < options.step_tolerance)
-        for code, stops in (
-            (_MESH, mesh < options.mesh_tolerance),
-            (_STEP, fine & (step < options.step_tolerance)),
-            (_DECREASE, fine & (decrease < options.function_tolerance)),
-            (_ITERATIONS, running & (nit >= max_iterations)),
-            (_EVALUATIONS, running & (nfev >= max_evaluations)),
-        ):
-            stops &= running
-            why[stops] = code
+        tests = (
+            mesh < options.mesh_tolerance,
+            fine & (step < options.step_tolerance),
+            fine & (decrease < options.function_tolerance),
+            nit >= max_iterations,
+            nfev >= max_evaluations,
+        )
+        stops = running & (tests[0] | tests[1] | tests[2] | tests[3] | tests[4])
+        if stops.any():
+            why = np.where(stops, np.select(tests, codes, 0), why)
             running &= ~stops
-        if not running.any():
-            break
-        nit[running] += 1
+            if not running.any():
+                break
+        nit += running
         moved = np.zeros(m, dtype=bool)
 
         # 2. Search step.
@@ -192,7 +196,7 @@ def _solve(
             if searching.any():
                 reach_low, reach_high = search_box(x, mesh, scale, lower, upper)
                 if options.search == "latin_hypercube":
-                    points = np.clip(latin_hypercube(reach_low, reach_high, n_search, rng), lower[:, None], upper[:, None])
+                    points = np.clip(latin_hypercube(reach_low, reach_high, n_search, rng), lower3, upper3)
                     points = np.where(searching[:, None, None], points, x[:, None, :])
                     values = call(points)
                     candidate = np.broadcast_to(searching[:, None], values.shape)
@@ -206,39 +210,42 @@ def _solve(
                         return call(np.where(mask[:, None, None], points, here[:, None, :]))
 
                     new_x, new_f, used = ga_search(padded, x, reach_low, reach_high, n_search, options.search_generations, rng)
-                    nfev[searching] += used
+                    nfev += np.where(searching, used, 0)
                     found = new_f < f
-                moved = _move(searching & found, new_x, new_f, x, f, step, decrease)
+                moved = searching & found
+                x, f, step, decrease = _move(moved, new_x, new_f, x, f, step, decrease)
 
         # 3. Poll around x, for problems whose search did not improve.
         polling = running & ~moved
         if polling.any():
             if options.polling_order == "random":
                 order = np.argsort(rng.random(order.shape), axis=1)
-            if options.polling_order == "consecutive":
-                ordered = directions[None, :, :]
-            else:
-                ordered = directions[order]
+            ordered = directions[None, :, :] if options.polling_order == "consecutive" else directions[order]
+            # Trial points x + mesh * s * d, shape (m, k, n).
             trials = x[:, None, :] + (mesh[:, None] * scale)[:, None, :] * ordered
-            feasible = np.all((trials >= lower[:, None, :]) & (trials <= upper[:, None, :]), axis=2)
-            feasible &= polling[:, None]
-            values = call(np.where(feasible[:, :, None], trials, x[:, None, :]))
-            found, position, charged = accept_first_or_best(values, feasible, f, max_evaluations - nfev, options.complete_poll)
+            if bounded:
+                feasible = ((trials >= lower3) & (trials <= upper3)).all(axis=2)
+                feasible &= polling[:, None]
+            else:
+                feasible = np.broadcast_to(polling[:, None], trials.shape[:2])
+            # Dropped points (infeasible, or problem not polling) are replaced by x.
+            points = trials if feasible.all() else np.where(feasible[:, :, None], trials, x[:, None, :])
+            values = call(points)
+            accepted, position, charged = accept_first_or_best(values, feasible, f, max_evaluations - nfev, options.complete_poll)
             nfev += charged
-            accepted = polling & found
-            _move(accepted, trials[rows, position], values[rows, position], x, f, step, decrease)
-            if options.polling_order == "success":
-                move_to_front(order, rows[accepted], position[accepted])
-            moved |= accepted
+            if accepted.any():
+                x, f, step, decrease = _move(accepted, trials[rows, position], values[rows, position], x, f, step, decrease)
+                if options.polling_order == "success":
+                    move_to_front(order, rows[accepted], position[accepted])
+                moved |= accepted
 
-        # 4. Mesh update.
-        expand, contract = running & moved, running & ~moved
-        mesh[expand] = np.minimum(options.max_mesh_size, mesh[expand] * options.expansion_factor)
-        mesh[contract] *= options.contraction_factor
-        step[contract] = 0.0
-        decrease[contract] = 0.0
+        # 4. Mesh update: expand after a success, contract after a failure.
+        grown = np.minimum(mesh * options.expansion_factor, options.max_mesh_size)
+        mesh = np.where(running, np.where(moved, grown, mesh * options.contraction_factor), mesh)
+        step = np.where(moved, step, 0.0)
+        decrease = np.where(moved, decrease, 0.0)
         succeeded = moved
-        history.append(float(f.sum()), float(mesh[running].max()))
+        history.append(float(f.sum()), float(np.max(mesh, where=running, initial=0.0)))
 
     return {
         "x": x,
@@ -265,14 +272,12 @@ def _move(
     f: np.ndarray,
     step: np.ndarray,
     decrease: np.ndarray,
-) -> np.ndarray:
-    """Move the problems in ``mask`` to their new points (in place); return ``mask``."""
-    if mask.any():
-        step[mask] = np.linalg.norm(new_x[mask] - x[mask], axis=1)
-        decrease[mask] = f[mask] - new_f[mask]
-        x[mask] = new_x[mask]
-        f[mask] = new_f[mask]
-    return mask
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(x, f, step, decrease)`` after moving the problems in ``mask`` to their new points."""
+    delta = new_x - x
+    step = np.where(mask, np.sqrt(np.einsum("ij,ij->i", delta, delta)), step)
+    decrease = np.where(mask, f - new_f, decrease)
+    return np.where(mask[:, None], new_x, x), np.where(mask, new_f, f), step, decrease
 
 
 def _reason(code: int, limits: tuple[int, int], tolerances: dict[int, float]) -> str:

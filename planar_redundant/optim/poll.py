@@ -127,16 +127,15 @@ def accept_first_or_best(
         ``(success, position, charged)``: shape ``(m,)`` each; ``position`` is the
         accepted column (meaningful where ``success``).
     """
-    rank = np.cumsum(candidate, axis=1)  # 1-based index of each counted point
+    rows = np.arange(values.shape[0])
+    rank = np.cumsum(candidate, axis=1)  # 1-based index of each candidate in polling order
     counted = candidate & (rank <= budget[:, None])
-    n_counted = counted.sum(axis=1)
+    n_counted = np.minimum(rank[:, -1], np.maximum(budget, 0))
     if complete:
         masked = np.where(counted, values, np.inf)
-        position = np.argmin(masked, axis=1)
-        best = np.take_along_axis(masked, position[:, None], axis=1)[:, 0]
-        return best < current, position, n_counted
+        position = masked.argmin(axis=1)
+        return masked[rows, position] < current, position, n_counted
     improving = counted & (values < current[:, None])
-    success = improving.any(axis=1)
-    position = np.argmax(improving, axis=1)  # first True
-    charged = np.where(success, np.take_along_axis(rank, position[:, None], axis=1)[:, 0], n_counted)
-    return success, position, charged
+    position = improving.argmax(axis=1)  # the first True, or 0 if none
+    success = improving[rows, position]
+    return success, position, np.where(success, rank[rows, position], n_counted)
