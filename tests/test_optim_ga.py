@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from planar_redundant.errors import OptionsError
 from planar_redundant.optim import GAOptions, GAState, ObjectiveError, PatternSearchOptions, ga
@@ -347,3 +349,21 @@ def test_bad_initial_population_is_refused(population: np.ndarray, pattern: str)
 def test_objective_with_the_wrong_shape_is_refused() -> None:
     with pytest.raises(ObjectiveError, match=r"objective returned shape \(10, 1\) for points of shape \(10, 2\): expected \(10,\)"):
         ga(lambda x: sphere(x)[:, None], *box(2, 1.0), GAOptions(population_size=10))
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["scattered", "heuristic", "arithmetic"]), st.sampled_from(["stochastic_uniform", "roulette", "tournament"]))
+def test_random_boxes_are_never_left(seed: int, crossover: str, selection: str) -> None:
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 6))
+    lower = rng.uniform(-5.0, 5.0, n)
+    upper = lower + rng.choice([0.0, 1e-9, 1.0, 10.0], n)
+    target = rng.normal(scale=20.0, size=n)  # usually outside the box
+
+    def fun(x: np.ndarray) -> np.ndarray:
+        assert np.all((x >= lower) & (x <= upper))
+        return np.sum((x - target) ** 2, axis=-1)
+
+    options = GAOptions(population_size=12, max_generations=15, crossover=crossover, selection=selection, mutation_scale=2.0)
+    res = ga(fun, lower, upper, options, seed=seed)
+    assert np.all((res.population >= lower) & (res.population <= upper))

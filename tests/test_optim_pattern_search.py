@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from planar_redundant.errors import OptionsError
 from planar_redundant.optim import ObjectiveError, PatternSearchOptions, pattern_search
@@ -342,3 +344,23 @@ def test_objective_with_the_wrong_shape_is_refused() -> None:
         pattern_search(lambda x: np.sum(x), np.zeros(2))
     with pytest.raises(ObjectiveError, match=r"expected \(3, 1\)"):
         pattern_search(lambda x: np.zeros(x.shape[0]), np.zeros((3, 2)))
+
+
+# --- properties ---------------------------------------------------------------------------
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["2N", "N+1"]), st.booleans(), st.sampled_from(["consecutive", "success", "random"]))
+def test_result_is_feasible_and_never_worse_than_the_start(seed: int, method: str, complete: bool, order: str) -> None:
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 5))
+    lower = rng.uniform(-3.0, 0.0, n)
+    upper = lower + rng.uniform(0.0, 3.0, n)
+    x0 = rng.uniform(-4.0, 4.0, n)  # may start outside: projected
+    centre = rng.normal(size=n)
+    fun = lambda x: np.abs(x - centre).sum(axis=-1) + np.sin(5 * x).sum(axis=-1)  # noqa: E731
+    options = PatternSearchOptions(poll_method=method, complete_poll=complete, polling_order=order, max_iterations=50)
+    res = pattern_search(fun, x0, lower, upper, options, seed=seed)
+    assert np.all(res.x >= lower) and np.all(res.x <= upper)
+    assert res.fun <= fun(np.clip(x0, lower, upper)[None])[0]
+    assert res.fun == fun(res.x[None])[0]

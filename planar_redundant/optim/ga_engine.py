@@ -115,7 +115,7 @@ def run_ga(
     max_generations = resolved.max_generations
     history = History(("best", "mean"), min(max_generations, 100_000) + 1)
     best_now = float(scores.min())
-    history.append(best_now, float(scores.mean()))
+    history.append(best_now, float(scores.sum()) / total)
     best_index = int(np.argmin(scores))
     best_x, best_f = population[best_index].copy(), float(scores[best_index])
     stall = options.max_stall_generations
@@ -136,7 +136,7 @@ def run_ga(
 
         index = int(np.argmin(scores))
         previous, best_now = best_now, float(scores[index])
-        history.append(best_now, float(scores.mean()))
+        history.append(best_now, float(scores.sum()) / total)
         if best_now < previous:
             last_improvement = generation
         if best_now < best_f:
@@ -207,12 +207,14 @@ def _breed(
         first_rows, second_rows = parents[0 : 2 * n_xover : 2], parents[1 : 2 * n_xover : 2]
         first, second = pop[first_rows], pop[second_rows]
         if options.crossover == "scattered":
-            children = scattered_crossover(first, second, random_bits(rng, first.shape))
-        elif options.crossover == "heuristic":
-            children = heuristic_crossover(first, second, score[first_rows], score[second_rows], options.crossover_ratio)
+            # Every gene is copied from a parent inside the box: no repair needed.
+            out[n_elites : n_elites + n_xover] = scattered_crossover(first, second, random_bits(rng, first.shape))
         else:
-            children = arithmetic_crossover(first, second, rng.random((n_xover, 1)))
-        out[n_elites : n_elites + n_xover] = reflect_into_bounds(children, block.lower, block.upper)
+            if options.crossover == "heuristic":
+                children = heuristic_crossover(first, second, score[first_rows], score[second_rows], options.crossover_ratio)
+            else:  # arithmetic: inside in exact arithmetic, repaired against round-off
+                children = arithmetic_crossover(first, second, rng.random((n_xover, 1)))
+            out[n_elites : n_elites + n_xover] = reflect_into_bounds(children, block.lower, block.upper)
     if block.n_mutants:
         sigma = gaussian_mutation_sigma(options.mutation_scale, options.mutation_shrink, generation, max_generations, block.lower, block.upper)
         mutation_parents = pop[parents[2 * n_xover :]]

@@ -7,7 +7,19 @@ chosen ``e_i`` times as a parent by the selection step.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
+
+
+@lru_cache(maxsize=64)
+def _rank_expectations(count: int, n_parents: int) -> np.ndarray:
+    # n_parents * r^(-1/2) / sum_j j^(-1/2), r = 1..count: the same every
+    # generation, so computed once per (population size, n_parents).
+    raw = 1.0 / np.sqrt(np.arange(1, count + 1, dtype=float))
+    expectation = raw * (n_parents / raw.sum())
+    expectation.flags.writeable = False
+    return expectation
 
 
 def rank_scaling(scores: np.ndarray, n_parents: int, order: np.ndarray | None = None) -> np.ndarray:
@@ -33,9 +45,8 @@ def rank_scaling(scores: np.ndarray, n_parents: int, order: np.ndarray | None = 
     """
     if order is None:
         order = np.argsort(scores, kind="stable")
-    raw = 1.0 / np.sqrt(np.arange(1, scores.shape[0] + 1, dtype=float))
     expectation = np.empty(scores.shape[0])
-    expectation[order] = raw * (n_parents / raw.sum())
+    expectation[order] = _rank_expectations(scores.shape[0], n_parents)
     return expectation
 
 

@@ -6,7 +6,17 @@ draws them from its generator), so the picks are testable by hand.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
+
+
+@lru_cache(maxsize=64)
+def _pointer_offsets(n_parents: int) -> np.ndarray:
+    # i / n_parents for i = 0 .. n_parents - 1, reused every generation.
+    offsets = np.arange(n_parents) / n_parents
+    offsets.flags.writeable = False
+    return offsets
 
 
 def _wheel(expectation: np.ndarray, n_parents: int) -> np.ndarray:
@@ -46,7 +56,7 @@ def stochastic_uniform_selection(expectation: np.ndarray, n_parents: int, start:
     """
     # Pointers are start + i / n_parents (MATLAB accumulates the step, which
     # can differ from this in the last bits).
-    positions = start + np.arange(n_parents) / n_parents
+    positions = start + _pointer_offsets(n_parents)
     return _spin(_wheel(expectation, n_parents), positions)
 
 
