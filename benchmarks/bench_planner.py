@@ -1,0 +1,406 @@
+#!/usr/bin/env python
+"""Benchmark: our GA + GPS planner against pymoo and scipy fed the same fitness (issue 4).
+
+On the paper's line and circle (20 via points, the paper's weights, q_init = Q_INIT)
+this runs, with fixed seeds:
+
+* ours        ``pr.plan(robot, path, "gps")``: the sequential formulation (the
+              default) and the trajectory formulation;
+* pymoo       GA (pop 100, 200 generations, a vectorized ``Problem`` with
+              ``elementwise=False`` evaluating ``Fitness.trajectory`` over the 60
+              variables, joint-limit bounds), then pymoo's ``PatternSearch``
+              (Hooke-Jeeves) on E_e over the same 60 variables;
+* scipy       ``differential_evolution`` (an initial population of 100 points,
+              maxiter 200, ``vectorized=True``, ``polish=False``), then
+              ``minimize(method="Powell")`` on E_e over the 60 variables;
+* and, to be fair to the sequential formulation, the same two peers run the way
+  our default does: one GA / DE per via point on ``Fitness.point`` (3 variables,
+  chained through the previous via point's solution), then one PatternSearch /
+  Powell per via point on that point's position error.
+
+Benchmarks are not tests: nothing here asserts on time. Run from the checkout::
+
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_planner.py [--repeat 3] [--out benchmarks/results/bench_planner.md]
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_planner.py --quick      # tiny budgets (smoke test)
+
+See benchmarks/README.md for what is measured and how.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import datetime
+import hashlib
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+import warnings
+from collections.abc import Callable
+from pathlib import Path as FsPath
+from typing import Any
+
+import numpy as np
+
+ROOT = FsPath(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import planar_redundant as pr  # noqa: E402
+from planar_redundant import paper  # noqa: E402
+from planar_redundant.fitness import Fitness  # noqa: E402
+from planar_redundant.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS, _ga_bounds, with_options  # noqa: E402
+
+#: E_e [m] summed over the 20 via points that issue 4 asks of ``gps``.
+E_E_GOAL = 1e-12
+#: Issue 4's targets for our full GA + GPS plan of one path.
+TIME_GOAL_S = 0.2
+RATIO_GOAL = 20.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Budget:
+    """Search budgets shared by every solver."""
+
+    pop: int = 100  #: GA / DE population
+    gens: int = 200  #: GA generations / DE iterations
+    #: Evaluation cap of the peers' local refinement of the 60-variable E_e
+    #: (ours needs about 20k-45k evaluations there, see the stage table).
+    refine_evals_trajectory: int = 100_000
+    #: The same cap per via point for the peers' sequential variant (3 variables).
+    refine_evals_point: int = 5_000
+    #: Peers' PatternSearch stops after this many generations without improvement.
+    stall_period: int = 50
+
+
+FULL = Budget()
+QUICK = Budget(pop=10, gens=3, refine_evals_trajectory=300, refine_evals_point=60, stall_period=5)
+
+
+@dataclasses.dataclass
+class Case:
+    """One path with everything the solvers share."""
+
+    name: str
+    robot: pr.PlanarRobot
+    path: pr.Path
+    weights: pr.Weights
+    fitness: Fitness
+    lower: np.ndarray  # (nj,) search box of one via point
+    upper: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.path.n
+
+    @property
+    def nj(self) -> int:
+        return self.robot.n_joints
+
+    def e_e_flat(self, X: np.ndarray) -> np.ndarray:
+        """E_e for flat trajectories X (m, n * nj) -> (m,)."""
+        return self.fitness.terms(X.reshape(X.shape[0], self.n, self.nj))["E_e"]
+
+    def point_error(self, i: int) -> Callable[[np.ndarray], np.ndarray]:
+        """Via point i's position error for X (m, nj) -> (m,)."""
+        target = self.fitness.targets[i]
+
+        def err(X: np.ndarray) -> np.ndarray:
+            return np.sqrt(np.sum((self.robot.fk_unchecked(X) - target) ** 2, axis=-1))
+
+        return err
+
+
+def make_case(name: str, n: int = 20) -> Case:
+    robot = pr.PlanarRobot.default()
+    path = paper.line_path(n) if name == "line" else paper.circle_path(n)
+    weights = paper.weights_for(path)
+    fitness = Fitness(robot, path.points, np.asarray(paper.Q_INIT, dtype=float), weights)
+    lower, upper = _ga_bounds(robot, fitness.q_init, path.points)
+    return Case(name, robot, path, weights, fitness, lower, upper)
+
+
+# -- solvers: each returns {"q": (n, nj), "stages": [(name, nfev, seconds)]} ---------------------------
+def ours(case: Case, budget: Budget, seed: int, formulation: str) -> dict[str, Any]:
+    ga_options = ps_options = None
+    if budget != FULL:
+        ga_options = with_options(DEFAULT_GA_OPTIONS, population_size=budget.pop, max_generations=budget.gens, elite_count=1)
+        ps_options = dataclasses.replace(DEFAULT_PS_OPTIONS, max_iterations=50, max_function_evaluations=budget.refine_evals_point)
+    p = pr.plan(case.robot, case.path, "gps", formulation=formulation, weights=case.weights, q_init=case.fitness.q_init,
+                seed=seed, ga_options=ga_options, ps_options=ps_options, restarts=3 if budget == FULL else 0)
+    return {"q": p.q, "stages": [(s.method, s.nfev, s.wall_time, s.nit, s.exit_reason) for s in p.stages], "plan": p}
+
+
+def _pymoo_problem(f: Callable[[np.ndarray], np.ndarray], xl: np.ndarray, xu: np.ndarray) -> Any:
+    from pymoo.core.problem import Problem
+
+    class Vectorized(Problem):
+        """One call of ``f`` per population (``elementwise=False``)."""
+
+        def __init__(self) -> None:
+            super().__init__(n_var=len(xl), n_obj=1, xl=xl, xu=xu, elementwise=False)
+            self.nfev = 0
+
+        def _evaluate(self, x: np.ndarray, out: dict, *args: Any, **kwargs: Any) -> None:
+            self.nfev += x.shape[0]
+            out["F"] = f(x)
+
+    return Vectorized()
+
+
+def _pymoo_ga(f: Callable, xl: np.ndarray, xu: np.ndarray, budget: Budget, seed: int) -> tuple[np.ndarray, int]:
+    from pymoo.algorithms.soo.nonconvex.ga import GA
+    from pymoo.optimize import minimize
+
+    problem = _pymoo_problem(f, xl, xu)
+    res = minimize(problem, GA(pop_size=budget.pop), ("n_gen", budget.gens), seed=seed)
+    return np.asarray(res.X, dtype=float), problem.nfev
+
+
+def _pymoo_ps(f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, cap: int, budget: Budget, seed: int) -> tuple[np.ndarray, int]:
+    from pymoo.algorithms.soo.nonconvex.pattern import PatternSearch
+    from pymoo.optimize import minimize
+    from pymoo.termination.default import DefaultSingleObjectiveTermination
+
+    problem = _pymoo_problem(f, xl, xu)
+    # Tolerances off: run until no improvement at all for `stall_period` iterations, or the cap.
+    termination = DefaultSingleObjectiveTermination(xtol=0.0, cvtol=0.0, ftol=0.0, period=budget.stall_period, n_max_gen=10**9, n_max_evals=cap)
+    res = minimize(problem, PatternSearch(x0=x0), termination, seed=seed)
+    return np.asarray(res.X, dtype=float), problem.nfev
+
+
+def _scipy_de(f: Callable, xl: np.ndarray, xu: np.ndarray, budget: Budget, seed: int) -> tuple[np.ndarray, int]:
+    from scipy.optimize import differential_evolution
+
+    count = [0]
+
+    def vec(x: np.ndarray) -> np.ndarray:  # scipy passes (N, S): S candidates as columns
+        X = np.atleast_2d(np.asarray(x).T)
+        count[0] += X.shape[0]
+        return f(X)
+
+    # An explicit initial population of exactly `pop` points (popsize * N would be 120 for N = 60).
+    init = np.random.default_rng(seed).uniform(xl, xu, (budget.pop, len(xl)))
+    res = differential_evolution(vec, list(zip(xl, xu, strict=True)), maxiter=budget.gens, init=init, vectorized=True,
+                                 updating="deferred", polish=False, seed=seed)
+    return np.asarray(res.x, dtype=float), count[0]
+
+
+def _scipy_powell(f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, cap: int) -> tuple[np.ndarray, int]:
+    from scipy.optimize import Bounds, minimize
+
+    def scalar(x: np.ndarray) -> float:
+        return float(f(x[None, :])[0])
+
+    res = minimize(scalar, np.clip(x0, xl, xu), method="Powell", bounds=Bounds(xl, xu), options={"xtol": 1e-12, "ftol": 1e-15, "maxfev": cap})
+    return np.asarray(res.x, dtype=float), int(res.nfev)
+
+
+def peer_trajectory(case: Case, budget: Budget, seed: int, library: str) -> dict[str, Any]:
+    xl, xu = np.tile(case.lower, case.n), np.tile(case.upper, case.n)
+    t0 = time.perf_counter()
+    if library == "pymoo":
+        x, nfev_ga = _pymoo_ga(case.fitness.trajectory, xl, xu, budget, seed)
+    else:
+        x, nfev_ga = _scipy_de(case.fitness.trajectory, xl, xu, budget, seed)
+    t1 = time.perf_counter()
+    if library == "pymoo":
+        x, nfev_ref = _pymoo_ps(case.e_e_flat, x, xl, xu, budget.refine_evals_trajectory, budget, seed)
+    else:
+        x, nfev_ref = _scipy_powell(case.e_e_flat, x, xl, xu, budget.refine_evals_trajectory)
+    t2 = time.perf_counter()
+    names = ("GA", "PatternSearch") if library == "pymoo" else ("DE", "Powell")
+    return {"q": x.reshape(case.n, case.nj), "stages": [(names[0], nfev_ga, t1 - t0, None, ""), (names[1], nfev_ref, t2 - t1, None, "")]}
+
+
+def peer_sequential(case: Case, budget: Budget, seed: int, library: str) -> dict[str, Any]:
+    """Our default's formulation with the peer's solvers: one GA per via point, then one local search per point."""
+    q = np.empty((case.n, case.nj))
+    q_prev, p_prev, a_prev = case.fitness.q_init, None, None
+    nfev_ga = nfev_ref = 0
+    t0 = time.perf_counter()
+    for i in range(case.n):
+        share = case.fitness.point(i, q_prev, p_prev, a_prev)
+        if library == "pymoo":
+            x, k = _pymoo_ga(share, case.lower, case.upper, budget, seed + i)
+        else:
+            x, k = _scipy_de(share, case.lower, case.upper, budget, seed + i)
+        q[i], nfev_ga = x, nfev_ga + k
+        p_prev = case.robot.fk_unchecked(x)
+        a_prev = float(np.abs(x - q_prev).sum())
+        q_prev = x
+    t1 = time.perf_counter()
+    for i in range(case.n):
+        err = case.point_error(i)
+        if library == "pymoo":
+            x, k = _pymoo_ps(err, q[i], case.lower, case.upper, budget.refine_evals_point, budget, seed + i)
+        else:
+            x, k = _scipy_powell(err, q[i], case.lower, case.upper, budget.refine_evals_point)
+        q[i], nfev_ref = x, nfev_ref + k
+    t2 = time.perf_counter()
+    names = ("GA x n", "PatternSearch x n") if library == "pymoo" else ("DE x n", "Powell x n")
+    return {"q": q, "stages": [(names[0], nfev_ga, t1 - t0, None, ""), (names[1], nfev_ref, t2 - t1, None, "")]}
+
+
+#: (label, formulation, runner)
+SOLVERS: tuple[tuple[str, str, Callable[..., dict[str, Any]]], ...] = (
+    ("ours gps", "sequential", lambda c, b, s: ours(c, b, s, "sequential")),
+    ("ours gps", "trajectory", lambda c, b, s: ours(c, b, s, "trajectory")),
+    ("pymoo GA+PatternSearch", "trajectory", lambda c, b, s: peer_trajectory(c, b, s, "pymoo")),
+    ("scipy DE+Powell", "trajectory", lambda c, b, s: peer_trajectory(c, b, s, "scipy")),
+    ("pymoo GA+PatternSearch", "sequential", lambda c, b, s: peer_sequential(c, b, s, "pymoo")),
+    ("scipy DE+Powell", "sequential", lambda c, b, s: peer_sequential(c, b, s, "scipy")),
+)
+
+
+# -- provenance ------------------------------------------------------------------------------------
+def provenance() -> list[str]:
+    """Commit, whether the package differs from it, and a hash of the package sources as run."""
+
+    def git(*args: str) -> str:
+        try:
+            return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True, timeout=20).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return "?"
+
+    digest = hashlib.sha1()
+    for f in sorted((ROOT / "planar_redundant").rglob("*.py")):
+        digest.update(f.relative_to(ROOT).as_posix().encode())
+        digest.update(f.read_bytes())
+    dirty = git("status", "--porcelain", "--", "planar_redundant")
+    import pymoo
+    import scipy
+
+    return [
+        f"- date: {datetime.datetime.now().isoformat(timespec='seconds')}",
+        f"- git commit: {git('rev-parse', 'HEAD')} (planar_redundant/ {'has uncommitted changes' if dirty else 'clean'}); "
+        f"sha1 of planar_redundant/**/*.py as run: {digest.hexdigest()[:12]}",
+        f"- machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, numpy {np.__version__}, "
+        f"scipy {scipy.__version__}, pymoo {pymoo.__version__}",
+    ]
+
+
+def load() -> str:
+    return "/".join(f"{v:.2f}" for v in os.getloadavg())
+
+
+# -- run and report --------------------------------------------------------------------------------
+def fmt_time(t: float) -> str:
+    return f"{t:.3f}" if t < 10 else f"{t:.1f}"
+
+
+def run(args: argparse.Namespace) -> str:
+    budget = QUICK if args.quick else FULL
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
+    out: list[str] = []
+
+    def emit(line: str = "") -> None:
+        print(line, flush=True)
+        out.append(line)
+
+    emit("# Planner benchmark: ours (GA + GPS) vs pymoo GA + PatternSearch vs scipy DE + Powell")
+    emit()
+    for line in provenance():
+        emit(line)
+    emit(f"- budget: {'QUICK (smoke test) ' if args.quick else ''}{budget}; seed {args.seed}; median of {args.repeat} run(s) per solver")
+    emit(f"- load average (1/5/15 min) at start: {load()}")
+    emit()
+
+    # Warm-up (not timed): imports, caches and first-call costs of every solver.
+    warm = make_case("line", n=4)
+    for _, _, runner in SOLVERS:
+        runner(warm, QUICK, 0)
+
+    rows: list[dict[str, Any]] = []
+    for name in args.paths:
+        case = make_case(name)
+        for label, formulation, runner in SOLVERS:
+            if formulation == "sequential" and not label.startswith("ours") and args.no_sequential_peers:
+                continue
+            runs = []
+            for _ in range(args.repeat):
+                t = time.perf_counter()
+                res = runner(case, budget, args.seed)
+                res["time"] = time.perf_counter() - t
+                runs.append(res)
+            times = [r["time"] for r in runs]
+            med = sorted(runs, key=lambda r: r["time"])[(len(runs) - 1) // 2]
+            terms = case.fitness.terms(med["q"])
+            errors = np.linalg.norm(case.robot.fk_unchecked(med["q"]) - case.path.points, axis=1)
+            spread = max(float(case.fitness.terms(r["q"])["E_e"]) for r in runs) - min(float(case.fitness.terms(r["q"])["E_e"]) for r in runs)
+            rows.append({"path": name, "solver": label, "formulation": formulation, "E_e": float(terms["E_e"]),
+                         "max_err": float(errors.max()), "D_j": float(terms["D_j"]), "F": float(terms["F"]),
+                         "time": statistics.median(times), "times": times, "stages": med["stages"],
+                         "nfev": sum(s[1] for s in med["stages"]), "spread": spread, "load": load()})
+            print(f"  [{name} / {label} / {formulation}: {fmt_time(rows[-1]['time'])} s, E_e {rows[-1]['E_e']:.2e}, load {load()}]",
+                  file=sys.stderr, flush=True)
+
+    def ref(path: str, formulation: str) -> dict[str, Any]:
+        return next(r for r in rows if r["path"] == path and r["solver"] == "ours gps" and r["formulation"] == formulation)
+
+    emit("## Results")
+    emit()
+    emit("Ratios are peer time / our time: against our default (`gps`, sequential) and against ours with the same "
+         "formulation. \"E_e <= ours\" compares with our default's E_e on that path.")
+    emit()
+    emit("| path | solver | formulation | E_e [m] | max error [m] | D_j [rad^2] | F | evaluations | time [s] | ratio vs ours (seq.) "
+         "| ratio vs ours (same form.) | E_e <= ours | E_e <= 1e-12 |")
+    emit("|" + "---|" * 13)
+    for r in rows:
+        ours_seq, ours_same = ref(r["path"], "sequential"), ref(r["path"], r["formulation"])
+        emit(f"| {r['path']} | {r['solver']} | {r['formulation']} | {r['E_e']:.2e} | {r['max_err']:.2e} | {r['D_j']:.4f} | {r['F']:.4e} "
+             f"| {r['nfev']} | {fmt_time(r['time'])} | {r['time'] / ours_seq['time']:.1f} | {r['time'] / ours_same['time']:.1f} "
+             f"| {'yes' if r['E_e'] <= ours_seq['E_e'] else 'no'} | {'yes' if r['E_e'] <= E_E_GOAL else 'no'} |")
+    emit()
+    emit("## Stages (of the median run)")
+    emit()
+    emit("| path | solver | formulation | stage | evaluations | iterations | time [s] | exit |")
+    emit("|" + "---|" * 8)
+    for r in rows:
+        for stage, nfev, secs, nit, why in r["stages"]:
+            emit(f"| {r['path']} | {r['solver']} | {r['formulation']} | {stage} | {nfev} | {'-' if nit is None else nit} | {secs:.3f} | {why or '-'} |")
+    emit()
+    emit("## Against the targets of issue 4")
+    emit()
+    for name in args.paths:
+        o = ref(name, "sequential")
+        emit(f"- {name}: ours (sequential) {o['time']:.3f} s (target <= {TIME_GOAL_S} s: {'met' if o['time'] <= TIME_GOAL_S else 'NOT met'}), "
+             f"E_e {o['E_e']:.2e} m ({'<=' if o['E_e'] <= E_E_GOAL else '>'} 1e-12).")
+        for r in rows:
+            if r["path"] == name and r["solver"].startswith("pymoo"):
+                ratio = r["time"] / o["time"]
+                emit(f"  - vs pymoo GA+PatternSearch ({r['formulation']}): {ratio:.1f}x faster (target >= {RATIO_GOAL:.0f}x: "
+                     f"{'met' if ratio >= RATIO_GOAL else 'NOT met'}); pymoo reached E_e {r['E_e']:.2e} m, "
+                     f"{'so ours is equal or lower' if o['E_e'] <= r['E_e'] else 'LOWER than ours'}.")
+    if any(r["spread"] > 0 for r in rows):
+        emit("- note: E_e differed between repeats for " + ", ".join(f"{r['path']}/{r['solver']}/{r['formulation']}" for r in rows if r["spread"] > 0))
+    emit()
+    emit(f"- load average (1/5/15 min) at end: {load()}")
+    emit("- wall times of every repeat [s]: " + "; ".join(f"{r['path']}/{r['solver']}/{r['formulation']}: "
+                                                        + ", ".join(f"{t:.3f}" for t in r["times"]) for r in rows))
+    return "\n".join(out) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="tiny budgets (smoke test); the numbers mean nothing")
+    parser.add_argument("--repeat", type=int, default=1, metavar="N", help="median of N runs per solver (default 1)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of every solver (default 0)")
+    parser.add_argument("--paths", nargs="+", choices=("line", "circle"), default=["line", "circle"])
+    parser.add_argument("--no-sequential-peers", action="store_true", help="skip the peers' one-GA-per-via-point variant")
+    parser.add_argument("--out", type=FsPath, help="also write the report (Markdown) to this file")
+    args = parser.parse_args(argv)
+    if args.repeat < 1:
+        parser.error("--repeat must be >= 1")
+    text = run(args)
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,49 @@
+"""Smoke test of the benchmark scripts: each runs with a tiny ``--quick`` budget and prints its table.
+
+Benchmarks are not tests: nothing here looks at the times they measure.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+BENCH = ROOT / "benchmarks"
+
+
+def _run(script: str, *args: str) -> str:
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), "MPLBACKEND": "Agg"}
+    proc = subprocess.run([sys.executable, str(BENCH / script), "--quick", *args], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, f"{script} failed:\nstdout:\n{proc.stdout[-3000:]}\nstderr:\n{proc.stderr[-3000:]}"
+    return proc.stdout
+
+
+@pytest.mark.slow
+def test_bench_planner_quick_prints_its_table(tmp_path: Path) -> None:
+    out = tmp_path / "bench_planner.md"
+    text = _run("bench_planner.py", "--out", str(out))
+    assert "| path | solver | formulation | E_e [m] |" in text
+    for solver in ("ours gps", "pymoo GA+PatternSearch", "scipy DE+Powell"):
+        for path in ("line", "circle"):
+            assert any(line.startswith(f"| {path} | {solver} |") for line in text.splitlines()), (path, solver)
+    assert "| stage |" in text and "load average" in text
+    assert out.read_text() == text
+
+
+@pytest.mark.slow
+def test_bench_scaling_quick_prints_its_table(tmp_path: Path) -> None:
+    out, png = tmp_path / "scaling.md", tmp_path / "scaling.png"
+    text = _run("bench_scaling.py", "--out", str(out), "--plot", str(png))
+    assert "| sweep | n_points | n_joints | method | time [s] | time per via point [ms] | E_e [m] |" in text
+    for method in ("gps", "pinv", "gps+smooth"):
+        assert any(f"| {method} |" in line and line.startswith("| points |") for line in text.splitlines()), method
+        assert any(f"| {method} |" in line and line.startswith("| joints |") for line in text.splitlines()), method
+    assert "slope in via points" in text
+    assert png.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert out.read_text() == text
