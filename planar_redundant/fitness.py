@@ -131,15 +131,22 @@ class Fitness:
         c1, c2, c3, c4 = self._c
         desired = self.desired_steps[i - 1] if i > 0 else 0.0
 
+        tx, ty = float(target[0]), float(target[1])
+        fk = self.robot.fk_unchecked
+        if p_prev is not None:
+            px, py = float(p_prev[0]), float(p_prev[1])
+
         def share(X: np.ndarray) -> np.ndarray:
-            P = self.robot.fk_unchecked(X)
-            f = c1 * np.sqrt(np.sum((P - target) ** 2, axis=-1))
+            # Hot loop of the sequential GA: scalar coordinates, no (m, 2) temporaries.
+            P = fk(X)
+            x, y = P[:, 0], P[:, 1]
+            f = c1 * np.hypot(x - tx, y - ty)
             step = X - q_prev
-            f = f + c2 * np.sum(step**2, axis=-1)
+            f += c2 * np.einsum("ij,ij->i", step, step)
             if p_prev is not None:
-                f = f + c3 * (np.sqrt(np.sum((P - p_prev) ** 2, axis=-1)) - desired) ** 2
+                f += c3 * (np.hypot(x - px, y - py) - desired) ** 2
             if a_prev is not None:
-                f = f + c4 * (np.abs(step).sum(axis=-1) - a_prev) ** 2
+                f += c4 * (np.abs(step).sum(axis=1) - a_prev) ** 2
             return f
 
         return share
