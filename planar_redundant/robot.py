@@ -132,7 +132,9 @@ class PlanarRobot:
     ) -> None:
         self.source = source
         self.urdf_xml = urdf_xml
-        self.package_dirs = list(package_dirs)
+        if not isinstance(model, pin.Model):
+            raise OptionsError("model", type(model).__name__, "a pinocchio.Model")
+        self.package_dirs = _as_dirs(package_dirs)
         if model.njoints <= 1:
             raise URDFError("no movable joint: a planar arm needs at least one revolute, continuous or prismatic joint", source)
         tip = self._choose_tip(model, tip, leaves)
@@ -181,6 +183,7 @@ class PlanarRobot:
             if path is not None:
                 here = FsPath(path).resolve().parent
                 package_dirs = [str(here), *[str(p) for p in list(here.parents)[:3]]]
+        package_dirs = _as_dirs(package_dirs)
         unsupported = [(j.get("name"), j.get("type")) for j in root.findall("joint") if j.get("type") in ("floating", "planar")]
         if unsupported:
             name, jtype = unsupported[0]
@@ -188,13 +191,15 @@ class PlanarRobot:
         try:
             with _quiet_stderr():
                 model = pin.buildModelFromXML(xml)
-        except (ValueError, RuntimeError) as exc:
-            raise URDFError(f"Pinocchio cannot build a model from it: {exc}", path) from None
+        except Exception as exc:  # urdfdom / Pinocchio report defects as assorted C++ exceptions
+            raise URDFError(f"Pinocchio cannot build a model from it: {type(exc).__name__}: {exc}", path) from None
         return cls(model, tip, urdf_xml=xml, package_dirs=package_dirs, source=path or "<urdf string>", leaves=leaf_links(root))
 
     @classmethod
     def from_model(cls, model: pin.Model, tip: str | None = None) -> PlanarRobot:
         """Wrap an existing Pinocchio model (no URDF visuals; the viewer draws links as cylinders)."""
+        if not isinstance(model, pin.Model):
+            raise OptionsError("model", type(model).__name__, "a pinocchio.Model")
         return cls(model.copy(), tip, source=f"<model {model.name}>")
 
     @classmethod
@@ -204,7 +209,7 @@ class PlanarRobot:
             from example_robot_data.robots_loader import ROBOTS
         except ImportError as exc:  # pragma: no cover - optional dependency
             raise URDFError(f"example-robot-data-loaders is not installed: {exc}") from None
-        if name not in ROBOTS:
+        if not isinstance(name, str) or name not in ROBOTS:
             raise OptionsError("name", name, f"one of example-robot-data's robots, e.g. {sorted(ROBOTS)[:6]}")
         loader = ROBOTS[name]()
         path = loader.df_path
@@ -313,6 +318,13 @@ class PlanarRobot:
             omega, v = col[3:], col[:3]
             axes.append(omega if j.kind != "prismatic" else v)
             centers.append(self.data.oMi[j.pin_id].translation.copy())
+        for j, axis, centre in zip(self._joints, axes, centers, strict=True):
+            if not (np.all(np.isfinite(axis)) and np.all(np.isfinite(centre))):
+                raise URDFError(f"joint {j.name!r} has a non-finite placement or axis in the model ({axis}, {centre})", self.source)
+            if np.linalg.norm(axis) < _AXIS_TOL:
+                raise URDFError(f"joint {j.name!r} has a zero-length axis in the model; expected a direction", self.source)
+        if not np.all(np.isfinite(self.data.oMf[self._tip_id].translation)):
+            raise URDFError(f"tip frame {self.tip!r} has a non-finite placement in the model", self.source)
         axes_arr = np.array([a / np.linalg.norm(a) for a in axes])
         revolute = np.array([k != "prismatic" for k in self.joint_types])
         if revolute.any():
@@ -381,7 +393,7 @@ class PlanarRobot:
 
     def pin_configuration(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         """Pinocchio configuration vector (nq,) for one ``q`` (n_joints,): continuous joints become (cos, sin)."""
-        q = np.asarray(q, dtype=float)
+        q = self._check_one(q)
         qp = pin.neutral(self.model)
         for k, j in enumerate(self._joints):
             if j.kind == "continuous":
@@ -389,6 +401,13 @@ class PlanarRobot:
             else:
                 qp[j.idx_q] = q[k]
         return qp
+
+    def _check_one(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """One configuration, shape (n_joints,), finite."""
+        q = self._check_q(q)
+        if q.ndim != 1:
+            raise OptionsError("q", f"array of shape {q.shape}", f"one configuration of shape ({self.n_joints},) [rad or m]")
+        return q
 
     def neutral(self) -> np.ndarray:
         """Zero configuration, moved to the middle of the limits where 0 is outside them, (n_joints,)."""
@@ -400,8 +419,9 @@ class PlanarRobot:
         return q
 
     def within_limits(self, q: np.ndarray, tol: float = 1e-12) -> np.ndarray:
-        """Boolean (...,) mask: every joint of ``q`` (..., n_joints) inside its limits."""
+        """Boolean (...,) mask: every joint of ``q`` (..., n_joints) inside its limits (``tol`` >= 0 [rad or m])."""
         q = self._check_q(q)
+        tol = _check_tolerance(tol)
         return np.all((q >= self.lower - tol) & (q <= self.upper + tol), axis=-1)
 
     # -- kinematics ---------------------------------------------------------------------
@@ -509,24 +529,20 @@ class PlanarRobot:
         return out.reshape((*q.shape[:-1], 2))
 
     def fk_world_pinocchio(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
-        """Pinocchio's world position of the tip for one configuration, (3,) [m]."""
-        q = self._check_q(q)
+        """Pinocchio's world position of the tip for one configuration ``q`` (n_joints,), (3,) [m]."""
+        q = self._check_one(q)
         pin.framesForwardKinematics(self.model, self.data, self.pin_configuration(q))
         return self.data.oMf[self._tip_id].translation.copy()
 
     # -- plane <-> world ----------------------------------------------------------------
     def to_world(self, p: np.ndarray | Sequence[float]) -> np.ndarray:
         """Plane coordinates (..., 2) [m] -> world coordinates (..., 3) [m] on the tip's plane."""
-        p = np.asarray(p, dtype=float)
-        if p.ndim == 0 or p.shape[-1] != 2:
-            raise OptionsError("p", f"array of shape {p.shape}", "shape (..., 2) plane coordinates [m]")
+        p = _coordinates(p, "p", 2, "plane coordinates [m]")
         return p[..., :1] * self.e1 + p[..., 1:] * self.e2 + self.offset * self.normal
 
     def to_plane(self, x: np.ndarray | Sequence[float]) -> np.ndarray:
         """World coordinates (..., 3) [m] -> plane coordinates (..., 2) [m]."""
-        x = np.asarray(x, dtype=float)
-        if x.ndim == 0 or x.shape[-1] != 3:
-            raise OptionsError("x", f"array of shape {x.shape}", "shape (..., 3) world coordinates [m]")
+        x = _coordinates(x, "x", 3, "world coordinates [m]")
         return x @ self._basis.T
 
     # -- workspace ----------------------------------------------------------------------
@@ -578,6 +594,7 @@ class PlanarRobot:
         if not np.all(np.isfinite(pts)):
             bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))
             raise InvalidPathError(f"via points {bad[:10].tolist()} contain NaN or inf: expected finite coordinates")
+        tol = _check_tolerance(tol)
         inner, outer = self.reach()
         r = np.linalg.norm(pts - self.base, axis=-1)
         bad = np.flatnonzero((r > outer + tol) | (r < inner - tol))
@@ -596,3 +613,35 @@ class PlanarRobot:
             f"PlanarRobot({self.name!r}, {self.n_joints} joints: {joints}; tip {self.tip!r}; "
             f"plane normal {np.round(self.normal, 6).tolist()}, reach {inner:.4g}..{outer:.4g} m)"
         )
+
+
+def _as_dirs(package_dirs: object) -> list[str]:
+    """``package_dirs`` as a list of strings; one path (str or PathLike) is one directory, not its characters."""
+    if package_dirs is None:
+        return []
+    if isinstance(package_dirs, (str, os.PathLike)):
+        return [os.fspath(package_dirs)]
+    try:
+        dirs = [os.fspath(d) for d in package_dirs]  # type: ignore[union-attr]
+    except TypeError:
+        raise OptionsError("package_dirs", package_dirs, "a directory or a sequence of directories (str or os.PathLike)") from None
+    return [str(d) for d in dirs]
+
+
+def _check_tolerance(tol: object) -> float:
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, (int, float, np.integer, np.floating)) or not np.isfinite(tol) or tol < 0:
+        raise OptionsError("tol", tol, "a finite number >= 0 [m or rad]")
+    return float(tol)
+
+
+def _coordinates(value: object, name: str, width: int, what: str) -> np.ndarray:
+    """``value`` as a finite float array of shape (..., width), or OptionsError naming that shape."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise OptionsError(name, value, f"real numbers of shape (..., {width}), {what}") from None
+    if arr.ndim == 0 or arr.shape[-1] != width:
+        raise OptionsError(name, f"array of shape {arr.shape}", f"shape (..., {width}) {what}")
+    if not np.all(np.isfinite(arr)):
+        raise OptionsError(name, f"array with non-finite entries {arr[~np.isfinite(arr)][:3].tolist()}", f"finite {what}")
+    return arr

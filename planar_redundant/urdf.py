@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import io
 import math
+import os
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path as FsPath
@@ -35,20 +36,42 @@ def read_urdf(source: str | FsPath) -> tuple[str, str | None]:
 
     Args:
         source: Path to a ``.urdf`` file, or the XML itself (anything that
-            starts with ``<`` after leading whitespace is taken as XML).
+            starts with ``<`` after leading whitespace is taken as XML; UTF-8
+            ``bytes`` are decoded first).
 
     Raises:
-        URDFError: The file does not exist or cannot be read.
+        URDFError: The file does not exist or cannot be read, or ``source`` is
+            neither a path nor XML text.
     """
+    if isinstance(source, (bytes, bytearray)):
+        try:
+            source = bytes(source).decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise URDFError(f"URDF bytes are not UTF-8 text ({exc})") from None
     if isinstance(source, str) and source.lstrip().startswith("<"):
         return source, None
+    if isinstance(source, str) and not source.strip():
+        raise URDFError("empty URDF: expected a path to a .urdf file or the URDF XML")
+    if not isinstance(source, (str, os.PathLike)):
+        raise URDFError(f"urdf={type(source).__name__}: expected a path to a .urdf file or the URDF XML as a string")
     path = FsPath(source)
-    if not path.is_file():
-        raise URDFError(f"URDF file not found (expected an existing .urdf file, cwd {FsPath.cwd()})", str(path))
+    shown = _shorten(str(path))
+    try:
+        # A long string that is neither XML nor a path makes stat() fail (ENAMETOOLONG).
+        is_file = path.is_file()
+    except (OSError, ValueError):
+        is_file = False
+    if not is_file:
+        raise URDFError(f"URDF file not found (expected an existing .urdf file or XML text starting with '<', cwd {FsPath.cwd()})", shown)
     try:
         return path.read_text(encoding="utf-8"), str(path)
     except (OSError, UnicodeDecodeError) as exc:
-        raise URDFError(f"cannot read URDF file: {exc}", str(path)) from exc
+        raise URDFError(f"cannot read URDF file: {exc}", shown) from exc
+
+
+def _shorten(text: str, limit: int = 120) -> str:
+    """``text`` for a message: as is when short and printable, else the repr of its start."""
+    return text if len(text) <= limit and text.isprintable() else repr(text[:limit]) + ("..." if len(text) > limit else "")
 
 
 def _floats(element: ET.Element, attribute: str, count: int, where: str, default: str | None) -> np.ndarray:
@@ -85,9 +108,11 @@ def validate_urdf(xml: str, source: str | None = None) -> ET.Element:
     Raises:
         URDFError: The first defect found, naming the element and the value.
     """
+    if not isinstance(xml, str):
+        raise URDFError(f"xml={type(xml).__name__}: expected the URDF document as a string (read a file with read_urdf)", source)
     try:
         root = ET.fromstring(xml)
-    except ET.ParseError as exc:
+    except (ET.ParseError, ValueError) as exc:  # ValueError: e.g. an encoding declaration expat cannot use
         raise URDFError(f"malformed XML ({exc})", source) from None
     if root.tag != "robot":
         raise URDFError(f"root element is <{root.tag}>, expected <robot>", source)
@@ -147,8 +172,9 @@ def _check_tree(root: ET.Element) -> None:
             _floats(origin, "xyz", 3, f"{where} <origin>", "0 0 0")
             _floats(origin, "rpy", 3, f"{where} <origin>", "0 0 0")
         axis_el = joint.find("axis")
-        if jtype in ("revolute", "continuous", "prismatic"):
-            axis = _floats(axis_el, "xyz", 3, f"{where} <axis>", "1 0 0") if axis_el is not None else np.ones(1)
+        if jtype in ("revolute", "continuous", "prismatic") and axis_el is not None:
+            # No <axis> means (1, 0, 0), but urdfdom reads an <axis> without xyz as (0, 0, 0).
+            axis = _floats(axis_el, "xyz", 3, f"{where} <axis>", None)
             if np.linalg.norm(axis) < 1e-9:
                 raise URDFError(f"{where}: axis xyz={axis_el.get('xyz')!r} has zero length, expected a direction")
         limit = joint.find("limit")
