@@ -1,0 +1,5 @@
+"""``python -m planar_redundant``: the ``planar-redundant`` command line."""
+
+from planar_redundant.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,519 @@
+"""``planar-redundant``: the command line, a thin layer over the public API.
+
+Sub-commands::
+
+    planar-redundant reproduce --out results/     # the paper: table, plans, figures, playback HTML
+    planar-redundant plan --path circle --method gps --out out/
+    planar-redundant show out/plan.json           # live meshcat playback until Ctrl-C
+    planar-redundant info my_arm.urdf             # joints, limits, plane, tip candidates, reach
+
+Exit status: 0 done; 2 bad input (one line on stderr, e.g. a missing URDF, an
+unreachable path, a bad number); 130 interrupted (Ctrl-C; a search still writes
+its best plan so far, marked ``interrupted``); 1 a bug (traceback on stderr).
+Results are written into a temporary directory beside ``--out`` and moved in
+once complete, so a failed run leaves ``--out`` as it was.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime
+import json
+import math
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import traceback
+from collections.abc import Iterator, Sequence
+from dataclasses import replace
+from pathlib import Path as FsPath
+from typing import Any
+
+import numpy as np
+
+import planar_redundant as pr
+from planar_redundant.errors import InvalidPathError, PlanarRedundantError
+from planar_redundant.plan import atomic_write_text
+from planar_redundant.planner import DEFAULT_GA_OPTIONS as GA
+from planar_redundant.planner import DEFAULT_PS_OPTIONS as PS
+from planar_redundant.progress import ProgressBar
+
+__all__ = ["CommandLineError", "main", "read_points_csv"]
+
+PROG = "planar-redundant"
+RUN_FILE = "run.json"
+#: The paper's method (GA + GPS, sequential GA) whose plans the HTML playback shows.
+PLAYBACK_RUN = ("gps", "sequential")
+
+
+class CommandLineError(PlanarRedundantError):
+    """A command-line argument that the library cannot check by itself (conflicting flags, --out)."""
+
+
+# -- argument types ---------------------------------------------------------------------------
+def _real(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _positive(text: str) -> float:
+    value = _real(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def _integer(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+
+
+def _via_points(text: str) -> int:
+    value = _integer(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"expected at least 2 via points, got {text!r}")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors on one line (exit 2), as every other bad input."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {_one_line(message)} (see {self.prog} --help)\n")
+
+
+def _one_line(text: object) -> str:
+    return " ".join(str(text).split())
+
+
+# -- parser -----------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    """The ``planar-redundant`` argument parser with its four sub-commands."""
+    parser = _Parser(prog=PROG, description="Joint trajectories for redundant planar arms: GA + generalized pattern search (Ata & Myo).")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {pr.__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="{reproduce,plan,show,info}", required=True)
+
+    rep = sub.add_parser("reproduce", help="the paper's line and circle with every method: table, plans, figures, playback HTML",
+                         description="Plan the paper's line and circle with every method on the shipped arm; print the table (Markdown) "
+                         "and write table.md, table.json, plans/*.json, figures/ (PNG + SVG), line.html and circle.html into --out.")
+    rep.add_argument("--out", required=True, type=FsPath, metavar="DIR", help="output directory (created; its files are replaced only on success)")
+    rep.add_argument("--seed", type=_integer, default=0, help="seed of every GA run (default 0)")
+    rep.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    pl = sub.add_parser("plan", help="plan one path for any planar URDF: plan.json, figures, playback.html",
+                        description="Plan the joints along a path. '--path line' and '--path circle' without numbers are the paper's "
+                        "paths, weights and start configuration; any number given replaces the paper's.")
+    robot = pl.add_argument_group("robot")
+    robot.add_argument("--urdf", type=FsPath, metavar="FILE", help="planar arm URDF (default: the shipped 0.4/0.3/0.3 m 3R arm)")
+    robot.add_argument("--tip", metavar="NAME", help="tip frame (default: the URDF's only leaf link)")
+    path = pl.add_argument_group("path")
+    path.add_argument("--path", required=True, metavar="line|circle|FILE.csv", help="the paper's line or circle, or a CSV of x,y via points [m]")
+    path.add_argument("--start", nargs=2, type=_real, metavar=("X", "Y"), help="line start [m] (paper: 0.8 0.4)")
+    path.add_argument("--end", nargs=2, type=_real, metavar=("X", "Y"), help="line end [m] (paper: 0.1 0.9)")
+    path.add_argument("--center", nargs=2, type=_real, metavar=("X", "Y"), help="circle centre [m] (paper: -0.05 0.76)")
+    path.add_argument("--radius", type=_positive, metavar="R", help="circle radius [m] (paper: 0.15)")
+    path.add_argument("--points", type=_via_points, metavar="N", help="number of via points for line / circle (paper: 20)")
+    path.add_argument("--duration", type=_positive, default=5.0, metavar="S", help="time along the path [s] (default 5)")
+    method = pl.add_argument_group("method")
+    method.add_argument("--method", choices=pr.METHODS, default="gps", help="default gps: GA, then pattern search (the paper's)")
+    method.add_argument("--formulation", choices=pr.FORMULATIONS, default="sequential", help="GA stage: one GA per via point or one GA on the whole path")
+    method.add_argument("--seed", type=_integer, default=0, help="seed of the GA and restarts (default 0)")
+    method.add_argument("--weights", nargs=4, type=_real, metavar=("C1", "C2", "C3", "C4"),
+                        help="weights of eq. (8), summing to 1 (paper: line 0.4 0.1 0.3 0.2, circle 0.7 0.1 0.1 0.1)")
+    method.add_argument("--q-init", nargs="+", type=_real, metavar="Q",
+                        help="configuration before the first via point, one value per joint [deg; m for sliders] (paper: 60 -30 -30)")
+    method.add_argument("--tolerance", type=_positive, default=1e-9, metavar="M", help="largest per-via-point error [m] for success (default 1e-9)")
+    gao = pl.add_argument_group("genetic algorithm (defaults: Table 1 of the paper)")
+    gao.add_argument("--population", type=_integer, metavar="N", help=f"population size ({GA.population_size})")
+    gao.add_argument("--generations", type=_integer, metavar="N", help=f"generations ({GA.max_generations})")
+    gao.add_argument("--elite-count", type=_integer, metavar="N", help=f"elite individuals ({GA.elite_count})")
+    gao.add_argument("--crossover-fraction", type=_real, metavar="F",
+                     help=f"crossover fraction in [0, 1] ({GA.crossover_fraction}; the paper's 'crossover rate 1.2' cannot be a fraction)")
+    gao.add_argument("--stall-generations", type=_integer, metavar="N", help=f"stop after N generations without improvement ({GA.max_stall_generations})")
+    pso = pl.add_argument_group("pattern search")
+    pso.add_argument("--poll-method", choices=("2N", "N+1"), help=f"poll basis ({PS.poll_method})")
+    pso.add_argument("--complete-poll", action=argparse.BooleanOptionalAction, default=None,
+                     help=f"evaluate the whole poll (default: {PS.complete_poll}, as in the paper)")
+    pso.add_argument("--mesh-tolerance", type=_positive, metavar="T", help=f"stop when the mesh is below T ({PS.mesh_tolerance:g})")
+    pso.add_argument("--function-tolerance", type=_positive, metavar="T", help=f"pattern search function tolerance ({PS.function_tolerance:g})")
+    pso.add_argument("--max-iterations", type=_integer, metavar="N", help=f"pattern search iteration limit ({PS.max_iterations})")
+    out = pl.add_argument_group("output")
+    out.add_argument("--out", required=True, type=FsPath, metavar="DIR", help="output directory: plan.json, run.json, figures/, playback.html")
+    out.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    sh = sub.add_parser("show", help="live meshcat playback of a plan (prints the URL, runs until Ctrl-C)",
+                        description="Play a plan in the meshcat viewer in a loop; Ctrl-C stops it and closes the server.")
+    sh.add_argument("plan", type=FsPath, metavar="PLAN.json", help="a plan written by 'plan' or 'reproduce'")
+    sh.add_argument("--urdf", type=FsPath, metavar="FILE", help="the arm (default: the one recorded in run.json beside the plan, else the shipped arm)")
+    sh.add_argument("--tip", metavar="NAME", help="tip frame")
+    sh.add_argument("--once", action="store_true", help="play once and exit instead of looping until Ctrl-C")
+
+    inf = sub.add_parser("info", help="joints, limits, plane, tip candidates and reach of a URDF",
+                         description="Describe a URDF: its joints and limits, its leaf links (tip candidates), and for each usable tip "
+                         "the plane of motion and the reach.")
+    inf.add_argument("urdf", type=FsPath, metavar="FILE.urdf")
+    inf.add_argument("--tip", metavar="NAME", help="analyse this tip only")
+    return parser
+
+
+# -- main -------------------------------------------------------------------------------------
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    command = {"reproduce": _reproduce, "plan": _plan, "show": _show, "info": _info}[args.command]
+    try:
+        return command(args)
+    except PlanarRedundantError as exc:
+        print(f"{PROG} {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # e.g. `planar-redundant info arm.urdf | head`
+        with contextlib.suppress(OSError):
+            sys.stdout = open(os.devnull, "w")  # keep Python's flush at exit from raising again
+        return 0
+    except Exception:
+        traceback.print_exc()
+        print(f"{PROG} {args.command}: internal error: this is a bug in planar_redundant {pr.__version__}; "
+              "please report it with the command line and the traceback above", file=sys.stderr)
+        return 1
+
+
+# -- reproduce --------------------------------------------------------------------------------
+def _reproduce(args: argparse.Namespace) -> int:
+    _check_out(args.out)
+    robot = pr.PlanarRobot.default()
+    with ProgressBar(enabled=None if not args.quiet else False, generations=pr.paper.GA_OPTIONS.max_generations) as bar:
+        try:
+            table = pr.paper.reproduce(seed=args.seed, robot=robot, progress=bar)
+        except pr.PlanInterrupted as stop:
+            bar.close()
+            return _save_interrupted(stop.plan, args.out / "plans" / _plan_filename(stop.plan))
+    markdown = table.to_markdown()
+    print(markdown)
+    measured = _measured_on()
+    with _staged_output(args.out) as tmp:
+        atomic_write_text(tmp / "table.md", f"Measured {measured['date']} on {measured['machine']}, seed {args.seed}.\n\n{markdown}\n")
+        atomic_write_text(tmp / "table.json", json.dumps({"seed": args.seed, **measured, "rows": _jsonable(table.rows)}, indent=1) + "\n")
+        for (path, method, formulation), p in table.plans.items():
+            p.save(tmp / "plans" / _plan_filename(p, path, method, formulation))
+        figures = pr.plots.paper_figures(table, robot)
+        figures.save(tmp / "figures")
+        names = sorted({key[0] for key in table.plans})
+        for name in names:
+            best = table.plans.get((name, *PLAYBACK_RUN))
+            if best is not None:
+                pr.viz.export_html(robot, best, tmp / f"{name}.html")
+    print(f"\nwrote {args.out}/: table.md, table.json, plans/ ({len(table.plans)} plans), figures/ ({len(figures)} figures, PNG + SVG), "
+          + ", ".join(f"{n}.html" for n in names))
+    return 0
+
+
+def _plan_filename(p: pr.Plan, path: str | None = None, method: str | None = None, formulation: str | None = None) -> str:
+    path = p.path.name if path is None else path
+    method = p.method if method is None else method
+    formulation = p.formulation if formulation is None else formulation
+    return "_".join(x for x in (path, method.replace("+", "-"), formulation) if x) + ".json"
+
+
+# -- plan -------------------------------------------------------------------------------------
+def _plan(args: argparse.Namespace) -> int:
+    _check_out(args.out)
+    robot = _load_robot(args.urdf, args.tip)
+    path, default_weights = _build_path(args)
+    weights = args.weights if args.weights is not None else default_weights
+    q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if args.urdf is None else None)
+    ga_options, ps_options = _options(args)
+    print(f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
+          f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}", flush=True)
+    with ProgressBar(enabled=None if not args.quiet else False, generations=ga_options.max_generations) as bar:
+        try:
+            result = pr.plan(robot, path, args.method, formulation=args.formulation, weights=weights, q_init=q_init, seed=args.seed,
+                             ga_options=ga_options, ps_options=ps_options, tolerance=args.tolerance, progress=bar)
+        except pr.PlanInterrupted as stop:
+            bar.close()
+            code = _save_interrupted(stop.plan, args.out / "plan.json")
+            _write_run(args.out / RUN_FILE, args, robot)
+            return code
+    print(result.summary())
+    for stage in result.stages:
+        print(f"  {stage.method:<8} {stage.nfev:>9} evaluations  {stage.wall_time:8.3f} s  {stage.exit_reason}")
+    with _staged_output(args.out) as tmp:
+        result.save(tmp / "plan.json")
+        _write_run(tmp / RUN_FILE, args, robot)
+        pr.plots.paper_figures([result], robot).save(tmp / "figures")
+        pr.viz.export_html(robot, result, tmp / "playback.html")
+    print(f"wrote {args.out}/: plan.json, {RUN_FILE}, figures/, playback.html")
+    if not result.success:
+        print(f"note: {result.message}")
+    return 0
+
+
+def _load_robot(urdf: FsPath | None, tip: str | None) -> pr.PlanarRobot:
+    if urdf is None:
+        return pr.PlanarRobot.default() if tip is None else pr.PlanarRobot.from_urdf(_shipped_urdf(), tip=tip)
+    return pr.PlanarRobot.from_urdf(urdf, tip=tip)
+
+
+def _shipped_urdf() -> FsPath:
+    from planar_redundant.robot import default_urdf_path
+
+    return default_urdf_path()
+
+
+def _build_path(args: argparse.Namespace) -> tuple[pr.Path, pr.Weights]:
+    """The path of ``--path`` and the paper's weights for it (the line's for a CSV)."""
+    given = {flag for flag in ("start", "end", "center", "radius", "points") if getattr(args, flag) is not None}
+    allowed = {"line": {"start", "end", "points"}, "circle": {"center", "radius", "points"}}.get(args.path, set())
+    extra = sorted(given - allowed)
+    if extra:
+        kind = args.path if args.path in ("line", "circle") else "a CSV path"
+        raise CommandLineError(f"--{extra[0]} does not apply to {kind} (line: --start --end --points; circle: --center --radius --points)")
+    if args.path == "line":
+        paper = pr.paper.line_path().meta
+        path = pr.paths.line(args.start or paper["start"], args.end or paper["end"], n=args.points or 20, duration=args.duration, name="line")
+        return path, pr.paper.LINE_WEIGHTS
+    if args.path == "circle":
+        paper = pr.paper.circle_path().meta
+        radius = args.radius if args.radius is not None else paper["radius"]
+        path = pr.paths.circle(args.center or paper["center"], radius, n=args.points or 20, duration=args.duration, name="circle")
+        return path, pr.paper.CIRCLE_WEIGHTS
+    points = read_points_csv(args.path)
+    return pr.paths.from_points(points, args.duration, name=FsPath(args.path).stem or "points"), pr.paper.LINE_WEIGHTS
+
+
+def read_points_csv(filename: str | os.PathLike[str]) -> np.ndarray:
+    """Via points from a CSV file of two columns ``x,y`` [m], with an optional header line.
+
+    Blank lines and lines starting with ``#`` are skipped.
+
+    Returns:
+        (n, 2) array, n >= 2.
+
+    Raises:
+        InvalidPathError: Missing file, or a line that is not two finite numbers (named by number).
+    """
+    path = FsPath(filename)
+    if not path.is_file():
+        raise InvalidPathError(f"--path {str(path)!r}: expected 'line', 'circle' or an existing CSV file of x,y via points")
+    try:
+        lines = path.read_text(encoding="utf-8-sig").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InvalidPathError(f"{path}: cannot read the CSV file ({exc})") from None
+    points: list[tuple[float, float]] = []
+    header_allowed = True
+    for number, raw in enumerate(lines, start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        fields = [f.strip() for f in line.split(",")]
+        try:
+            values = [float(f) for f in fields]
+        except ValueError:
+            if header_allowed and len(fields) == 2:  # a header such as "x,y"
+                header_allowed = False
+                continue
+            raise InvalidPathError(f"{path} line {number}: expected two numbers x,y [m], got {raw.strip()!r}") from None
+        header_allowed = False
+        if len(values) != 2:
+            raise InvalidPathError(f"{path} line {number}: expected two columns x,y, got {len(values)} in {raw.strip()!r}")
+        if not all(math.isfinite(v) for v in values):
+            raise InvalidPathError(f"{path} line {number}: expected finite coordinates, got {raw.strip()!r}")
+        points.append((values[0], values[1]))
+    if len(points) < 2:
+        raise InvalidPathError(f"{path}: {len(points)} via point(s), a path needs at least 2 lines of x,y")
+    return np.array(points, dtype=float)
+
+
+def _q_init(robot: pr.PlanarRobot, values: list[float]) -> np.ndarray:
+    if len(values) != robot.n_joints:
+        raise CommandLineError(f"--q-init: expected {robot.n_joints} values for {robot.joint_names}, got {len(values)}")
+    rotary = np.array([t != "prismatic" for t in robot.joint_types])
+    return np.where(rotary, np.deg2rad(values), np.asarray(values, dtype=float))
+
+
+def _options(args: argparse.Namespace) -> tuple[pr.optim.GAOptions, pr.optim.PatternSearchOptions]:
+    """Table 1 / the planner's pattern search defaults with the flags given replaced (validated again)."""
+    ga_flags = {"population": "population_size", "generations": "max_generations", "elite_count": "elite_count",
+                "crossover_fraction": "crossover_fraction", "stall_generations": "max_stall_generations"}
+    ps_flags = {"poll_method": "poll_method", "complete_poll": "complete_poll", "mesh_tolerance": "mesh_tolerance",
+                "function_tolerance": "function_tolerance", "max_iterations": "max_iterations"}
+    ga = {field: getattr(args, flag) for flag, field in ga_flags.items() if getattr(args, flag) is not None}
+    ps = {field: getattr(args, flag) for flag, field in ps_flags.items() if getattr(args, flag) is not None}
+    return replace(GA, **ga), replace(PS, **ps)
+
+
+def _write_run(filename: FsPath, args: argparse.Namespace, robot: pr.PlanarRobot) -> None:
+    """run.json: how the plan was made, and which URDF and tip ``show`` should load."""
+    urdf = None if args.urdf is None else str(FsPath(args.urdf).resolve())
+    record = {"format": "planar_redundant.run/1", "command": [PROG, *sys.argv[1:]], "urdf": urdf, "tip": robot.tip,
+              "version": pr.__version__, **_measured_on()}
+    atomic_write_text(filename, json.dumps(record, indent=1) + "\n")
+
+
+def _save_interrupted(p: pr.Plan, filename: FsPath) -> int:
+    p.save(filename)
+    print(f"{PROG}: interrupted: the best plan so far (interrupted=true, E_e {p.total_error:.3e} m) is in {filename}", file=sys.stderr)
+    return 130
+
+
+# -- show -------------------------------------------------------------------------------------
+def _show(args: argparse.Namespace) -> int:
+    p = pr.Plan.load(args.plan)
+    urdf, tip = args.urdf, args.tip
+    run = args.plan.parent / RUN_FILE
+    if urdf is None and run.is_file():
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            record = json.loads(run.read_text(encoding="utf-8"))
+            urdf = FsPath(record["urdf"]) if record.get("urdf") else None
+            tip = tip or record.get("tip")
+    robot = _load_robot(urdf, tip)
+    if list(robot.joint_names) != list(p.joint_names):
+        raise CommandLineError(f"the plan moves joints {p.joint_names} but {robot.name} has {robot.joint_names}; pass the plan's arm with --urdf")
+    with pr.viz.Viewer(robot, quiet=True) as viewer:  # the server ends with the block, also on Ctrl-C
+        print(f"meshcat viewer at {viewer.url}", flush=True)
+        viewer.show(p)
+        if args.once:
+            print(f"playing once ({p.path.duration:g} s)", flush=True)
+            viewer.play(p, loop=False)
+            return 0
+        print(f"playing in a loop ({p.path.duration:g} s per pass); Ctrl-C to stop", flush=True)
+        try:
+            playback = viewer.play(p, loop=True)  # runs in a background thread
+            while not playback.wait(0.5):
+                pass
+            if playback.error is not None:
+                raise playback.error
+        except KeyboardInterrupt:
+            print("stopped", flush=True)
+    return 0
+
+
+# -- info -------------------------------------------------------------------------------------
+def _info(args: argparse.Namespace) -> int:
+    description = pr.urdf.describe_urdf(args.urdf)
+    print(f"URDF    {args.urdf}")
+    print(f"robot   {description['name']}")
+    joints = description["joints"]
+    moving = [j for j in joints if j["type"] != "fixed"]
+    print(f"joints  {len(moving)} moving, {len(joints) - len(moving)} fixed")
+    for j in joints:
+        print("  " + _joint_line(j))
+    leaves = list(description["leaves"])
+    print(f"leaves  {', '.join(leaves) or '-'} (tip candidates)")
+    tips = [args.tip] if args.tip else leaves
+    usable = 0
+    failures: list[str] = []
+    for tip in tips:
+        try:
+            robot = pr.PlanarRobot.from_urdf(args.urdf, tip=tip)
+        except PlanarRedundantError as exc:
+            failures.append(f"tip {tip!r}: {_one_line(exc)}")
+            if len(tips) > 1:
+                print(f"tip {tip}: not usable: {_one_line(exc)}")
+            continue
+        usable += 1
+        inner, outer = robot.reach()
+        print(f"tip {robot.tip}: planar chain of {robot.n_joints} joints ({', '.join(robot.joint_names)})")
+        print(f"  plane   normal {_vec(robot.normal)}, e1 {_vec(robot.e1)}, e2 {_vec(robot.e2)}, offset {robot.offset:.4g} m")
+        print(f"  base    {_vec(robot.base)} m (plane coordinates)")
+        print(f"  reach   {inner:.4g} m <= r <= {outer:.4g} m around the base (joint limits ignored)")
+    if not usable:
+        raise CommandLineError(failures[0] if failures else f"{args.urdf}: no leaf link to use as a tip")
+    return 0
+
+
+def _joint_line(j: dict[str, Any]) -> str:
+    text = f"{j['name']:<16} {j['type']:<10} {j['parent']} -> {j['child']}"
+    if j["type"] == "fixed":
+        return text
+    text += f"  axis {_vec(j['axis'])}"
+    if j["type"] == "continuous":
+        return text + "  no limits"
+    lo, hi = j["lower"], j["upper"]
+    if lo is None or hi is None:
+        return text + "  limits not given"
+    if lo == hi:  # URDF's default 0, 0 (example-robot-data's double pendulum): no limits, not a locked joint
+        return text + f"  limits [{lo:.4g}, {hi:.4g}]: empty, treated as none"
+    if j["type"] == "prismatic":
+        return text + f"  [{lo:.4g}, {hi:.4g}] m"
+    return text + f"  [{lo:.4g}, {hi:.4g}] rad = [{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg"
+
+
+def _vec(v: Any) -> str:
+    # + 0.0 turns -0.0 into 0.0 for display
+    return "(" + ", ".join(f"{x:.4g}" for x in np.asarray(v, dtype=float) + 0.0) + ")"
+
+
+# -- output -----------------------------------------------------------------------------------
+def _check_out(out: FsPath) -> None:
+    if out.exists() and not out.is_dir():
+        raise CommandLineError(f"--out {str(out)!r} exists and is not a directory")
+
+
+@contextlib.contextmanager
+def _staged_output(out: FsPath) -> Iterator[FsPath]:
+    """A temporary directory beside ``out``; its files are moved into ``out`` when the block succeeds.
+
+    On any exception (or Ctrl-C) inside the block the temporary directory is removed
+    and ``out`` is left exactly as it was.
+    """
+    _check_out(out)
+    parent = out.resolve().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        tmp = FsPath(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
+    except OSError as exc:
+        raise CommandLineError(f"cannot write into {str(out)!r}: {exc}") from None
+    try:
+        yield tmp
+        files = sorted(f for f in tmp.rglob("*") if f.is_file())
+        targets = [out / f.relative_to(tmp) for f in files]
+        for f, target in zip(files, targets, strict=True):  # check every target before moving any file
+            folders = [out / p for p in f.relative_to(tmp).parents if p != FsPath(".")]
+            blocking = [p for p in folders if p.exists() and not p.is_dir()] + ([target] if target.is_dir() else [])
+            if blocking:
+                raise CommandLineError(f"cannot write {str(target)!r}: {str(blocking[0])!r} is in the way")
+        try:
+            for f, target in zip(files, targets, strict=True):
+                target.parent.mkdir(parents=True, exist_ok=True)
+                os.replace(f, target)
+        except OSError as exc:
+            raise CommandLineError(f"cannot move the results into {str(out)!r}: {exc}") from None
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _measured_on() -> dict[str, str]:
+    machine = f"{platform.system()} {platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
+    return {"date": datetime.date.today().isoformat(), "machine": machine}
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else repr(float(value))
+    return value
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
+

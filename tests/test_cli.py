@@ -1,0 +1,375 @@
+"""The ``planar-redundant`` command line, run as a user runs it: ``python -m planar_redundant`` in a sub-process.
+
+Exit status 0 on success; 2 with exactly one line on stderr (no traceback) on bad input,
+with ``--out`` left byte for byte as it was; 130 on Ctrl-C with the best plan so far
+written and marked interrupted.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import planar_redundant as pr
+from planar_redundant import cli
+
+ROOT = Path(__file__).resolve().parent.parent
+#: A plan run that takes about a second: small GA, pattern search to the end.
+FAST = ["--population", "20", "--generations", "5", "--quiet"]
+
+NOT_PLANAR_URDF = """<?xml version="1.0"?>
+<robot name="twisted">
+  <link name="base_link"/><link name="link_1"/><link name="link_2"/><link name="tool0"/>
+  <joint name="joint_1" type="revolute"><parent link="base_link"/><child link="link_1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="joint_2" type="revolute"><parent link="link_1"/><child link="link_2"/>
+    <origin xyz="0.4 0 0"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="tool0_joint" type="fixed"><parent link="link_2"/><child link="tool0"/><origin xyz="0 0.3 0"/></joint>
+</robot>
+"""
+
+
+def run(*args: str, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess[str]:
+    """``python -m planar_redundant ARGS`` with this checkout importable."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    return subprocess.run([sys.executable, "-m", "planar_redundant", *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def snapshot(directory: Path) -> dict[str, str]:
+    """Relative path -> sha256 of every file and directory below ``directory`` (directories map to "dir")."""
+    return {
+        str(p.relative_to(directory)): "dir" if p.is_dir() else hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(directory.rglob("*"))
+    }
+
+
+@pytest.fixture
+def inputs(tmp_path: Path) -> Path:
+    """A directory of bad inputs: malformed and non-planar URDFs, bad CSVs."""
+    d = tmp_path / "inputs"
+    d.mkdir()
+    (d / "malformed.urdf").write_text('<robot name="x"><link name="a"></robot>\n')
+    (d / "twisted.urdf").write_text(NOT_PLANAR_URDF)
+    (d / "bad.csv").write_text("x,y\n0.5,0.5\n0.6,zero\n0.7,0.5\n")
+    (d / "three.csv").write_text("0.5,0.5,0\n0.6,0.5,0\n")
+    (d / "nan.csv").write_text("0.5,0.5\nnan,0.5\n")
+    (d / "one.csv").write_text("x,y\n0.5,0.5\n")
+    return d
+
+
+@pytest.fixture
+def existing_out(tmp_path: Path) -> Path:
+    """An --out directory that already holds results of an earlier run."""
+    out = tmp_path / "out"
+    (out / "figures").mkdir(parents=True)
+    (out / "plan.json").write_text('{"earlier": "run"}\n')
+    (out / "playback.html").write_text("<html>earlier</html>\n")
+    (out / "figures" / "earlier.png").write_bytes(b"\x89PNG earlier")
+    (out / "notes.txt").write_text("the user's own file\n")
+    return out
+
+
+# -- help --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("command", ["", "reproduce", "plan", "show", "info"], ids=lambda c: c or "top")
+def test_help_works_for_every_sub_command(command: str, tmp_path: Path) -> None:
+    """--help exits 0 and prints the usage of the (sub-)command."""
+    result = run(*([command] if command else []), "--help", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert f"usage: planar-redundant {command}".strip() in result.stdout
+    assert result.stderr == ""
+
+
+# -- plan: success -----------------------------------------------------------------------------
+def test_small_plan_writes_files_that_load(tmp_path: Path) -> None:
+    """A small GA + GPS run on the paper's circle exits 0, is quiet off a terminal, and writes a plan, figures and playback."""
+    out = tmp_path / "out"
+    result = run("plan", "--path", "circle", "--method", "gps", "--seed", "0", *FAST, "--out", str(out), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""  # no progress bar when stderr is not a terminal
+    plan = pr.Plan.load(out / "plan.json")
+    assert plan.method == "gps" and plan.success and not plan.interrupted
+    assert plan.path == pr.paper.circle_path()  # `--path circle` alone is the paper's circle
+    assert plan.weights == pr.paper.CIRCLE_WEIGHTS.as_tuple()
+    np.testing.assert_allclose(plan.q_init, pr.paper.Q_INIT)
+    assert plan.errors.max() < 1e-9
+    run_record = json.loads((out / "run.json").read_text())
+    assert run_record["tip"] == "tool0" and run_record["urdf"] is None
+    assert (out / "playback.html").stat().st_size > 1000
+    figures = list((out / "figures").iterdir())
+    assert any(f.suffix == ".png" for f in figures) and any(f.suffix == ".svg" for f in figures)
+    assert not list(tmp_path.glob(".out.*")), "the staging directory is removed"
+
+
+def test_plan_from_csv_with_header_on_a_urdf_in_the_xz_plane(tmp_path: Path) -> None:
+    """--path points.csv and --urdf of a generated 4-link arm moving in the world XZ plane."""
+    urdf = tmp_path / "arm_xz.urdf"
+    urdf.write_text(pr.urdf.planar_chain_urdf([0.3, 0.25, 0.2, 0.15], axis=(0, 1, 0), name="arm_xz"))
+    points = tmp_path / "points.csv"
+    points.write_text("x,y\n# a zig-zag\n0.5,0.2\n0.55,0.3\n0.5,0.4\n\n0.55,0.5\n")
+    out = tmp_path / "out"
+    result = run("plan", "--urdf", str(urdf), "--path", str(points), "--duration", "2", *FAST, "--out", str(out), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    plan = pr.Plan.load(out / "plan.json")
+    np.testing.assert_array_equal(plan.path.points, [[0.5, 0.2], [0.55, 0.3], [0.5, 0.4], [0.55, 0.5]])
+    assert plan.path.duration == 2.0 and plan.joint_names == ["joint_1", "joint_2", "joint_3", "joint_4"]
+    assert plan.errors.max() < 1e-9
+    assert json.loads((out / "run.json").read_text())["urdf"] == str(urdf.resolve())
+
+
+def test_plan_options_reach_the_optimizers(tmp_path: Path) -> None:
+    """GA flags change the GA's budget (3 generations of at most 20 evaluations per via point) and the paper's defaults."""
+    out = tmp_path / "out"
+    result = run("plan", "--path", "line", "--points", "5", "--method", "ga", "--population", "20", "--generations", "3",
+                 "--elite-count", "1", "--crossover-fraction", "0.5", "--weights", "0.7", "0.1", "0.1", "0.1",
+                 "--q-init", "60", "-30", "-30", "--quiet", "--out", str(out), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    plan = pr.Plan.load(out / "plan.json")
+    assert plan.weights == (0.7, 0.1, 0.1, 0.1) and plan.path.n == 5
+    (ga_stage,) = plan.stages
+    assert ga_stage.nit == 5 * 3 and 0 < ga_stage.nfev <= 5 * 20 * (3 + 1)
+    assert "note:" in result.stdout  # the GA alone does not reach the tolerance, and says so
+
+
+# -- bad input ---------------------------------------------------------------------------------
+BAD_INPUTS = {
+    "missing URDF": (["--urdf", "{inputs}/absent.urdf", "--path", "line"], "not found"),
+    "malformed URDF": (["--urdf", "{inputs}/malformed.urdf", "--path", "line"], "malformed XML"),
+    "non-planar URDF": (["--urdf", "{inputs}/twisted.urdf", "--path", "line"], "parallel"),
+    "unknown tip": (["--tip", "hand", "--path", "line"], "'hand'"),
+    "unreachable path": (["--path", "circle", "--center", "2", "2"], "outside the workspace"),
+    "negative radius": (["--path", "circle", "--radius", "-0.1"], "--radius"),
+    "one via point": (["--path", "line", "--points", "1"], "at least 2"),
+    "NaN coordinate": (["--path", "line", "--start", "nan", "0.4"], "finite"),
+    "not a number": (["--path", "line", "--duration", "soon"], "--duration"),
+    "zero duration": (["--path", "line", "--duration", "0"], "--duration"),
+    "bad CSV value": (["--path", "{inputs}/bad.csv"], "bad.csv line 3"),
+    "CSV with 3 columns": (["--path", "{inputs}/three.csv"], "line 1"),
+    "CSV with NaN": (["--path", "{inputs}/nan.csv"], "line 2"),
+    "CSV with one point": (["--path", "{inputs}/one.csv"], "at least 2"),
+    "missing CSV": (["--path", "{inputs}/absent.csv"], "absent.csv"),
+    "unknown method": (["--path", "line", "--method", "simplex"], "invalid choice"),
+    "flag of another path": (["--path", "line", "--radius", "0.2"], "--radius does not apply"),
+    "weights not summing to 1": (["--path", "line", "--weights", "0.5", "0.5", "0.5", "0.5"], "sum"),
+    "crossover rate 1.2": (["--path", "line", "--crossover-fraction", "1.2"], "heuristic"),
+    "elite count >= population": (["--path", "line", "--population", "4", "--elite-count", "4"], "elite_count"),
+    "q-init of the wrong length": (["--path", "line", "--q-init", "60", "-30"], "--q-init"),
+    "q-init outside the limits": (["--path", "line", "--q-init", "270", "0", "0"], "q_init"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_INPUTS), ids=list(BAD_INPUTS))
+def test_bad_input_exits_2_with_one_line_and_leaves_out_untouched(case: str, inputs: Path, existing_out: Path) -> None:
+    """Every kind of bad input: status 2, exactly one stderr line naming the problem, no traceback, --out unchanged."""
+    args, expected = BAD_INPUTS[case]
+    before = snapshot(existing_out)
+    result = run("plan", *[a.format(inputs=inputs) for a in args], "--quiet", "--out", str(existing_out), cwd=existing_out.parent)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1, result.stderr
+    assert "Traceback" not in result.stderr
+    assert lines[0].startswith("planar-redundant plan: error: ")
+    assert expected in lines[0]
+    assert snapshot(existing_out) == before
+    assert sorted(p.name for p in existing_out.parent.iterdir()) == ["inputs", "out"], "no staging directory left behind"
+
+
+@pytest.mark.parametrize("command", [["info", "{inputs}/malformed.urdf"], ["info", "{inputs}/twisted.urdf"], ["show", "{inputs}/bad.csv"],
+                                     ["reproduce"]], ids=["info malformed", "info non-planar", "show non-plan", "reproduce no --out"])
+def test_other_commands_report_bad_input_on_one_line(command: list[str], inputs: Path) -> None:
+    """info, show and reproduce follow the same rule: status 2 and one line."""
+    result = run(*[c.format(inputs=inputs) for c in command], cwd=inputs)
+    assert result.returncode == 2, result.stderr
+    assert len(result.stderr.splitlines()) == 1 and "Traceback" not in result.stderr
+
+
+def test_out_that_is_a_file_is_refused(tmp_path: Path) -> None:
+    """--out naming an existing file: status 2, the file untouched."""
+    target = tmp_path / "results"
+    target.write_text("keep me")
+    result = run("plan", "--path", "line", *FAST, "--out", str(target), cwd=tmp_path)
+    assert result.returncode == 2 and "not a directory" in result.stderr
+    assert target.read_text() == "keep me"
+
+
+def test_a_failure_while_writing_leaves_out_untouched(existing_out: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A bug after planning (here in the HTML export): status 1, traceback and hint, --out byte-identical, no staging left."""
+    import planar_redundant.viz
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("export exploded")
+
+    monkeypatch.setattr(planar_redundant.viz, "export_html", broken)
+    before = snapshot(existing_out)
+    code = cli.main(["plan", "--path", "line", "--points", "4", *FAST, "--out", str(existing_out)])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "Traceback" in err and "export exploded" in err and "bug" in err
+    assert snapshot(existing_out) == before
+    assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
+
+
+def test_successful_run_replaces_its_own_files_and_keeps_the_others(existing_out: Path) -> None:
+    """On success, plan.json and playback.html are replaced; files the run does not write stay."""
+    result = run("plan", "--path", "line", "--points", "4", *FAST, "--out", str(existing_out), cwd=existing_out.parent)
+    assert result.returncode == 0, result.stderr
+    assert pr.Plan.load(existing_out / "plan.json").path.n == 4
+    assert (existing_out / "notes.txt").read_text() == "the user's own file\n"
+    assert (existing_out / "figures" / "earlier.png").read_bytes() == b"\x89PNG earlier"
+
+
+# -- Ctrl-C ------------------------------------------------------------------------------------
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_ctrl_c_during_the_search_writes_the_best_plan_marked_interrupted(tmp_path: Path) -> None:
+    """SIGINT during a long GA: status 130, plan.json complete, loadable and marked interrupted."""
+    out = tmp_path / "out"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    cmd = [sys.executable, "-m", "planar_redundant", "plan", "--path", "line", "--formulation", "trajectory",
+           "--generations", "1000000", "--stall-generations", "1000000", "--quiet", "--out", str(out)]
+    # A shell's background job may inherit SIGINT ignored: restore the default so Python installs its handler.
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        assert proc.stdout is not None
+        assert proc.stdout.readline().startswith("planning line")  # printed just before the search starts
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and "interrupted" in stderr
+    plan = pr.Plan.load(out / "plan.json")
+    assert plan.interrupted and not plan.success
+    assert plan.q.shape == (20, 3) and np.all(np.isfinite(plan.q))
+    assert not list(out.glob(".*.tmp"))
+
+
+# -- progress on a terminal --------------------------------------------------------------------
+@pytest.mark.skipif(sys.platform == "win32", reason="pseudo-terminals")
+def test_progress_bar_is_drawn_on_a_terminal(tmp_path: Path) -> None:
+    """With stderr on a (pseudo-)terminal, the bar shows generations and best F; --quiet silences it."""
+    import pty
+
+    seen = {}
+    for quiet in (False, True):
+        master, slave = pty.openpty()
+        env = dict(os.environ, PYTHONPATH=str(ROOT))
+        cmd = [sys.executable, "-m", "planar_redundant", "plan", "--path", "line", "--points", "4", "--population", "20",
+               "--generations", "30", "--out", str(tmp_path / f"out{quiet}")] + (["--quiet"] if quiet else [])
+        proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=slave)
+        os.close(slave)
+        chunks = []
+        while True:
+            try:
+                data = os.read(master, 4096)
+            except OSError:  # the child closed the terminal
+                break
+            if not data:
+                break
+            chunks.append(data)
+        proc.wait(timeout=120)
+        os.close(master)
+        assert proc.returncode == 0
+        seen[quiet] = b"".join(chunks).decode(errors="replace")
+    assert "gen" in seen[False] and "best F" in seen[False] and "\r" in seen[False]
+    assert seen[True].strip() == ""
+
+
+# -- info and show -----------------------------------------------------------------------------
+def test_info_prints_joints_limits_plane_tips_and_reach(tmp_path: Path) -> None:
+    """info on the shipped arm names its joints, the plane normal, the tip and the 0..1 m reach."""
+    result = run("info", str(ROOT / "urdf" / "planar_3r.urdf"), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    for expected in ("joint_1", "joint_2", "joint_3", "revolute", "-180.0, 180.0", "normal (0, 0, 1)", "tool0", "0 m <= r <= 1 m"):
+        assert expected in result.stdout, expected
+
+
+def test_info_lists_every_tip_candidate_of_a_tree(tmp_path: Path) -> None:
+    """A tree with two leaves: both are listed; the planar one gets a plane and a reach, the other the reason."""
+    result = run("info", str(ROOT / "tests" / "data" / "branching.urdf"), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "tip_a, tip_b" in result.stdout
+    assert "tip tip_a: planar chain" in result.stdout and "tip tip_b: not usable" in result.stdout
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_show_prints_the_url_and_closes_the_server_on_ctrl_c(tmp_path: Path) -> None:
+    """show: a meshcat URL on stdout, looping playback, Ctrl-C -> status 0 and nothing listening any more."""
+    import socket
+    import urllib.parse
+
+    out = tmp_path / "out"
+    assert run("plan", "--path", "line", "--points", "4", *FAST, "--out", str(out), cwd=tmp_path).returncode == 0
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen([sys.executable, "-m", "planar_redundant", "show", str(out / "plan.json")], cwd=tmp_path, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        assert proc.stdout is not None
+        url = None
+        deadline = time.monotonic() + 60
+        while url is None and time.monotonic() < deadline:
+            line = proc.stdout.readline()
+            if not line:
+                break
+            if "http://" in line:
+                url = line[line.index("http://"):].split()[0]
+        assert url is not None, proc.stderr.read() if proc.stderr else ""
+        assert proc.stdout.readline().startswith("playing")
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, stderr
+    address = urllib.parse.urlparse(url)
+    with pytest.raises(OSError), socket.create_connection((address.hostname, address.port), timeout=2):
+        pass
+
+
+# -- CSV reader ----------------------------------------------------------------------------------
+def test_csv_reader_accepts_header_comments_blank_lines_and_spaces(tmp_path: Path) -> None:
+    """Header, # comments, blank lines and spaces around values are fine."""
+    f = tmp_path / "p.csv"
+    f.write_text("x [m], y [m]\n# start\n 0.1 , 0.2\n\n0.3,0.4\n")
+    np.testing.assert_array_equal(cli.read_points_csv(f), [[0.1, 0.2], [0.3, 0.4]])
+
+
+def test_csv_reader_names_the_bad_line(tmp_path: Path) -> None:
+    """A non-numeric line after the header is refused with its line number."""
+    f = tmp_path / "p.csv"
+    f.write_text("x,y\n0.1,0.2\nx,y\n")
+    with pytest.raises(pr.InvalidPathError, match=r"p\.csv line 3: expected two numbers"):
+        cli.read_points_csv(f)
+
+
+# -- reproduce -----------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_reproduce_end_to_end(tmp_path: Path) -> None:
+    """reproduce: the table on stdout and in table.md / table.json, every plan, figures for both paths, both playbacks."""
+    out = tmp_path / "results"
+    result = run("reproduce", "--out", str(out), "--quiet", cwd=tmp_path, timeout=900)
+    assert result.returncode == 0, result.stderr
+    assert "| path | method |" in result.stdout
+    table = json.loads((out / "table.json").read_text())
+    assert table["seed"] == 0
+    keys = {(r["path"], r["method"], r["formulation"]) for r in table["rows"]}
+    assert {("line", "gps", "sequential"), ("circle", "gps", "sequential"), ("line", "analytic", "")} <= keys
+    assert "| line | gps | sequential |" in (out / "table.md").read_text()
+    plans = sorted((out / "plans").glob("*.json"))
+    assert len(plans) == len([r for r in table["rows"] if not r.get("error")])
+    gps = pr.Plan.load(out / "plans" / "line_gps_sequential.json")
+    assert gps.success and gps.errors.max() < 1e-9
+    for name in ("line", "circle"):
+        assert (out / f"{name}.html").stat().st_size > 1000
+        for figure in (f"{name}_gps_sequential_configuration", f"{name}_gps_sequential_joint_angles", f"{name}_tracking_error"):
+            assert (out / "figures" / f"{figure}.png").stat().st_size > 0 and (out / "figures" / f"{figure}.svg").stat().st_size > 0
