@@ -17,8 +17,9 @@ objective evaluations, and is timed in the same run on the same machine:
   counted, so that it may overshoot the budget by its polish.
 
 Each (objective, method) is run with ``--repeat`` seeds; the table gives the
-median best value, the median evaluations and the median wall time, and the
-ratio of that time to our GA's on the same objective. A last line times the
+median best value, the median evaluations and the shortest wall time (the
+least disturbed by other load on the machine), and the ratio of that time to
+our GA's on the same objective. Times include the objective. A last line times the
 planner's shape of work with a free objective (GA 100 x 200 on 60 variables,
 then a batched GPS on 20 x 3-variable problems), i.e. our overhead alone.
 
@@ -192,7 +193,7 @@ METHODS: dict[str, Callable[..., tuple[float, int]]] = {
 
 
 def planner_shape_overhead(repeat: int) -> tuple[float, float]:
-    """Median seconds of GA 100 x 200 on 60 variables and of a batched GPS on 20 x 3 variables, free objectives."""
+    """Shortest seconds of GA 100 x 200 on 60 variables and of a batched GPS on 20 x 3 variables, free objectives."""
     lower, upper = -np.pi * np.ones(60), np.pi * np.ones(60)
     options = GAOptions(population_size=100, elite_count=2, max_generations=200, max_stall_generations=200)
     targets = np.random.default_rng(0).uniform(-1.0, 1.0, (20, 3))
@@ -206,7 +207,7 @@ def planner_shape_overhead(repeat: int) -> tuple[float, float]:
         # sum of |.| per problem: cheap, and it makes the search run its full course.
         pattern_search(lambda x: np.abs(x - targets[:, None, :]).sum(axis=-1), np.zeros((20, 3)), -np.pi * np.ones(3), np.pi * np.ones(3), ps_options)
         ps_times.append(time.perf_counter() - start)
-    return statistics.median(ga_times), statistics.median(ps_times)
+    return min(ga_times), min(ps_times)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -222,7 +223,7 @@ def main(argv: list[str] | None = None) -> None:
     import scipy
 
     print(f"python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, pymoo {pymoo.__version__}")
-    print(f"n = {N}, budget = {budget} evaluations, medians over {repeat} seed(s)\n")
+    print(f"n = {N}, budget = {budget} evaluations, {repeat} seed(s): median best f and nfev, shortest time\n")
     header = f"| {'objective':<12} | {'method':<22} | {'best f':>10} | {'nfev':>7} | {'time [s]':>8} | {'time / ours GA':>14} |"
     print(header)
     print("|" + "|".join("-" * (len(cell) + 0) for cell in header.split("|")[1:-1]) + "|")
@@ -238,13 +239,13 @@ def main(argv: list[str] | None = None) -> None:
                 times.append(time.perf_counter() - start)
                 values.append(value)
                 evaluations.append(nfev)
-            elapsed = statistics.median(times)
+            elapsed = min(times)
             reference = elapsed if reference is None else reference
             print(
                 f"| {name:<12} | {method:<22} | {statistics.median(values):>10.3g} | {int(statistics.median(evaluations)):>7} "
                 f"| {elapsed:>8.3f} | {elapsed / reference:>14.2f} |"
             )
-    ga_time, ps_time = planner_shape_overhead(max(repeat, 3))
+    ga_time, ps_time = planner_shape_overhead(max(repeat, 5))
     print(
         f"\nplanner shape, free objectives: GA 100 x 200 on 60 variables {ga_time * 1e3:.1f} ms, "
         f"batched GPS 20 x 3 variables {ps_time * 1e3:.1f} ms, total {(ga_time + ps_time) * 1e3:.1f} ms"

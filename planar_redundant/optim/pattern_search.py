@@ -173,16 +173,19 @@ def _solve(
 
     while True:
         # 1. Convergence, from the previous iteration's outcome (first true test wins).
+        stops = (mesh < options.mesh_tolerance) | (nit >= max_iterations) | (nfev >= max_evaluations)
         fine = succeeded & (mesh < options.step_tolerance)
-        tests = (
-            mesh < options.mesh_tolerance,
-            fine & (step < options.step_tolerance),
-            fine & (decrease < options.function_tolerance),
-            nit >= max_iterations,
-            nfev >= max_evaluations,
-        )
-        stops = running & (tests[0] | tests[1] | tests[2] | tests[3] | tests[4])
+        if fine.any():
+            stops |= fine & ((step < options.step_tolerance) | (decrease < options.function_tolerance))
+        stops &= running
         if stops.any():
+            tests = (
+                mesh < options.mesh_tolerance,
+                fine & (step < options.step_tolerance),
+                fine & (decrease < options.function_tolerance),
+                nit >= max_iterations,
+                nfev >= max_evaluations,
+            )
             why = np.where(stops, np.select(tests, codes, 0), why)
             running &= ~stops
             if not running.any():
