@@ -199,7 +199,7 @@ def _reproduce(args: argparse.Namespace) -> int:
             table = pr.paper.reproduce(seed=args.seed, robot=robot, progress=bar)
         except pr.PlanInterrupted as stop:
             bar.close()
-            return _save_interrupted(stop.plan, args.out / "plans" / _plan_filename(stop.plan))
+            return _save_interrupted(stop.plan, args.out / "plans" / _plan_filename(stop.plan), "reproduce")
     markdown = table.to_markdown()
     print(markdown)
     measured = _measured_on()
@@ -243,7 +243,7 @@ def _plan(args: argparse.Namespace) -> int:
                              ga_options=ga_options, ps_options=ps_options, tolerance=args.tolerance, progress=bar)
         except pr.PlanInterrupted as stop:
             bar.close()
-            code = _save_interrupted(stop.plan, args.out / "plan.json")
+            code = _save_interrupted(stop.plan, args.out / "plan.json", "plan")
             _write_run(args.out / RUN_FILE, args, robot)
             return code
     print(result.summary())
@@ -362,9 +362,9 @@ def _write_run(filename: FsPath, args: argparse.Namespace, robot: pr.PlanarRobot
     atomic_write_text(filename, json.dumps(record, indent=1) + "\n")
 
 
-def _save_interrupted(p: pr.Plan, filename: FsPath) -> int:
+def _save_interrupted(p: pr.Plan, filename: FsPath, command: str) -> int:
     p.save(filename)
-    print(f"{PROG}: interrupted: the best plan so far (interrupted=true, E_e {p.total_error:.3e} m) is in {filename}", file=sys.stderr)
+    print(f"{PROG} {command}: interrupted: the best plan so far (interrupted=true, E_e {p.total_error:.3e} m) is in {filename}", file=sys.stderr)
     return 130
 
 
