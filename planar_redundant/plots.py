@@ -1,0 +1,349 @@
+"""The paper's figures with matplotlib: configurations, joint angles, tracking errors.
+
+For every path (plans grouped by ``plan.path.name``) and every plan on it:
+
+- ``<path>_<method>_configuration`` (Figs. 2a, 3a, 4a, 5a, 6a): the arm drawn at the
+  via points over the desired path, coloured by time, with the tips it reached;
+- ``<path>_<method>_joint_angles`` (Figs. 2b, 3b, ...): each joint against time, the
+  clamped cubic spline of :mod:`planar_redundant.interpolate` through the via points
+  (marked). Periodic joints are unwrapped (whole turns added) so the curves are
+  continuous, as the arm moves; revolute joints in [deg], prismatic ones in [m] on a
+  second axis;
+
+and per path one ``<path>_tracking_error`` (Figs. 3c, 4c, 5c, 6c): the error at each
+via point on a log axis, one line per plan (analytic, GA, GA+GPS, pinv, ...). Errors
+below ``error_floor`` (1e-17 m by default; the paper's GA+GPS reaches exactly 0 at
+some points) are drawn at the floor, and the axes say so.
+
+The figures are :class:`matplotlib.figure.Figure` objects on the Agg canvas, made
+without pyplot: nothing is shown, no global figure list grows.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import re
+import tempfile
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path as FsPath
+from typing import Any
+
+import numpy as np
+from matplotlib import colormaps, colors
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
+
+from planar_redundant.errors import OptionsError
+from planar_redundant.interpolate import check_plan_robot, joint_spline, periodic_joints
+from planar_redundant.plan import Plan, atomic_write_text
+from planar_redundant.robot import PlanarRobot
+
+__all__ = [
+    "ERROR_FLOOR",
+    "METHOD_LABELS",
+    "PaperFigures",
+    "configuration_figure",
+    "joint_angles_figure",
+    "paper_figures",
+    "tracking_error_figure",
+]
+
+#: Errors below this [m] are drawn at it on the log axis (an exact 0 has no logarithm).
+ERROR_FLOOR = 1e-17
+#: Legend names of the planning methods, in the order the error figures list them.
+METHOD_LABELS = {"analytic": "analytic", "ga": "GA", "gps": "GA+GPS", "pinv": "pinv (DLS)", "gps+smooth": "GA+GPS+smooth"}
+_METHOD_COLOURS = {"analytic": "black", "ga": "tab:orange", "gps": "tab:blue", "pinv": "tab:green", "gps+smooth": "tab:purple"}
+_LINESTYLES = ("-", "--", ":", "-.")
+_MARKERS = ("o", "s", "^", "d")
+#: The paper's figure numbers of (path name, method).
+_PAPER_NUMBERS = {("line", "analytic"): 2, ("line", "ga"): 3, ("line", "gps"): 4, ("circle", "ga"): 5, ("circle", "gps"): 6}
+
+
+@dataclass
+class PaperFigures:
+    """Figures by name, and which of them are the paper's.
+
+    Attributes:
+        figures: Name -> figure, e.g. ``"line_gps_configuration"``.
+        paper: The paper's figure ids -> names, e.g. ``"4a" -> "line_gps_configuration"``
+            (only for the paper's paths, ``"line"`` and ``"circle"``).
+    """
+
+    figures: dict[str, Figure] = field(default_factory=dict)
+    paper: dict[str, str] = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> Figure:
+        return self.figures[self.paper.get(name, name)]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.figures)
+
+    def __len__(self) -> int:
+        return len(self.figures)
+
+    def save(self, directory: str | os.PathLike[str], formats: Iterable[str] = ("png", "svg"), dpi: float = 150) -> list[FsPath]:
+        """Write every figure as ``<directory>/<name>.<format>``, each file atomically.
+
+        Returns:
+            The paths written.
+        """
+        formats = tuple(formats)
+        bad = [f for f in formats if f not in ("png", "svg", "pdf")]
+        if bad or not formats:
+            raise OptionsError("formats", formats, "some of 'png', 'svg', 'pdf'")
+        out = []
+        for name, fig in self.figures.items():
+            for fmt in formats:
+                buffer = io.BytesIO()
+                fig.savefig(buffer, format=fmt, dpi=dpi)
+                target = FsPath(directory) / f"{name}.{fmt}"
+                if fmt == "svg":
+                    out.append(atomic_write_text(target, buffer.getvalue().decode("utf-8")))
+                else:
+                    out.append(_atomic_write_bytes(target, buffer.getvalue()))
+        return out
+
+
+def _atomic_write_bytes(filename: FsPath, data: bytes) -> FsPath:
+    """Binary twin of :func:`planar_redundant.plan.atomic_write_text`."""
+    filename.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{filename.name}.", suffix=".tmp", dir=filename.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, filename)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return filename
+
+
+def _new_figure(size: tuple[float, float]) -> Figure:
+    fig = Figure(figsize=size, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _axis_name(e: np.ndarray, fallback: str) -> str:
+    """``"x"``, ``"y"`` or ``"z"`` when the plane axis is a world axis, else ``fallback``."""
+    k = int(np.argmax(np.abs(e)))
+    return "xyz"[k] if abs(e[k]) > 1 - 1e-9 else fallback
+
+
+def method_label(plan: Plan) -> str:
+    """Legend name of a plan: its method, and its formulation when it has one."""
+    label = METHOD_LABELS.get(plan.method, plan.method)
+    return f"{label} ({plan.formulation})" if plan.formulation else label
+
+
+def _snapshot_indices(n: int, snapshots: int | None) -> np.ndarray:
+    if snapshots is None:
+        snapshots = n if n <= 25 else 20
+    if not (isinstance(snapshots, (int, np.integer)) and snapshots >= 1):
+        raise OptionsError("snapshots", snapshots, "a number of configurations >= 1")
+    return np.unique(np.round(np.linspace(0, n - 1, min(int(snapshots), n))).astype(int))
+
+
+def configuration_figure(robot: PlanarRobot, plan: Plan, *, snapshots: int | None = None, title: str | None = None) -> Figure:
+    """The arm at the via points over the desired path (the paper's Figs. 2a-6a).
+
+    Lines (``gid``): one ``"arm"`` per drawn configuration (joint origins to the tip),
+    ``"desired"`` (the desired polyline) and ``"reached"`` (tips reached, markers only).
+
+    Args:
+        robot: The arm of the plan.
+        plan: The plan.
+        snapshots: How many configurations to draw, evenly spread (all via points up to 25 by default).
+        title: Axes title.
+    """
+    check_plan_robot(robot, plan)
+    fig = _new_figure((6.0, 5.2))
+    ax = fig.add_subplot()
+    ax.set_label("configuration")
+    idx = _snapshot_indices(plan.path.n, snapshots)
+    # Time colours from the first 90 % of viridis: its last tenth is too pale on white.
+    cmap = colors.ListedColormap(colormaps["viridis"](np.linspace(0.0, 0.9, 256)))
+    t = plan.times
+    span = max(float(t[-1] - t[0]), 1e-12)
+    points = robot.joint_positions(plan.q[idx])  # (k, n_joints + 1, 2)
+    for k, pts in zip(idx, points, strict=True):
+        ax.plot(pts[:, 0], pts[:, 1], "-o", color=cmap((t[k] - t[0]) / span), lw=1.6, ms=3.0, alpha=0.85, gid="arm")
+    ax.plot(plan.targets[:, 0], plan.targets[:, 1], "--", color="tab:red", lw=1.2, marker="o", ms=3.5, mfc="none", label="desired path", gid="desired")
+    ax.plot(plan.positions[:, 0], plan.positions[:, 1], "x", color="black", ms=5, label="reached tip", gid="reached")
+    ax.scatter([robot.base[0]], [robot.base[1]], marker="s", s=40, color="dimgray", zorder=3, label="base")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(f"{_axis_name(robot.e1, 'e1')} [m]")
+    ax.set_ylabel(f"{_axis_name(robot.e2, 'e2')} [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    fig.colorbar(ScalarMappable(norm=colors.Normalize(t[0], t[0] + span), cmap=cmap), ax=ax, label="time [s]", shrink=0.8)
+    ax.set_title(title or f"{plan.path.name}: robot configurations, {method_label(plan)}")
+    return fig
+
+
+def joint_angles_figure(robot: PlanarRobot, plan: Plan, *, samples: int = 200, title: str | None = None) -> Figure:
+    """Joints against time (the paper's Figs. 2b-6b): the spline through the via points (marked).
+
+    One line per joint (``gid="joint:<name>"``); revolute joints in [deg] on the left
+    axis, prismatic joints in [m] on a right axis (on the left when all are prismatic).
+    """
+    check_plan_robot(robot, plan)
+    fig = _new_figure((6.4, 4.2))
+    ax = fig.add_subplot()
+    ax.set_label("joint_angles")
+    t = plan.times
+    dense = np.union1d(np.linspace(t[0], t[-1], max(int(samples), 2)), t)
+    marks = np.searchsorted(dense, t)
+    q = joint_spline(t, plan.q, periodic=periodic_joints(robot))(dense)
+    prismatic = np.array([kind == "prismatic" for kind in robot.joint_types])
+    # Revolute joints on ``ax`` in [deg]; prismatic ones on a twin axis in [m] (on ``ax`` when all are).
+    linear_ax = None
+    if prismatic.any():
+        linear_ax = ax if prismatic.all() else ax.twinx()
+        if linear_ax is not ax:
+            linear_ax.set_label("joint_positions")
+        linear_ax.set_ylabel("joint position [m]")
+    if not prismatic.all():
+        ax.set_ylabel("joint angle [deg]")
+    colours = colormaps["tab10"]
+    handles = []
+    for j, name in enumerate(robot.joint_names):
+        target = linear_ax if prismatic[j] and linear_ax is not None else ax
+        values = q[:, j] if prismatic[j] else np.rad2deg(q[:, j])
+        (line,) = target.plot(dense, values, "-", color=colours(j % 10), marker="o", ms=3.5, markevery=list(marks), label=name, gid=f"joint:{name}")
+        handles.append(line)
+    ax.set_xlabel("time [s]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(handles=handles, loc="best", fontsize="small", ncols=2 if len(handles) > 4 else 1)
+    ax.set_title(title or f"{plan.path.name}: joints, {method_label(plan)}")
+    return fig
+
+
+def tracking_error_figure(plans: Iterable[Plan], *, error_floor: float = ERROR_FLOOR, title: str | None = None) -> Figure:
+    """Tracking error per via point on a log axis, one line per plan (the paper's Figs. 3c-6c).
+
+    Errors below ``error_floor`` [m] are drawn at it, and a note on the axes says so.
+    Lines have ``gid="error:<label>"``.
+    """
+    plans = list(plans)
+    if not (np.isfinite(error_floor) and error_floor > 0):
+        raise OptionsError("error_floor", error_floor, "a positive error [m] for the log axis")
+    fig = _new_figure((6.4, 4.2))
+    ax = fig.add_subplot()
+    ax.set_label("tracking_error")
+    clipped = 0
+    seen: dict[str, int] = {}
+    for plan in plans:
+        errors = plan.errors
+        clipped += int(np.sum(errors < error_floor))
+        label = method_label(plan)
+        # One colour per method; its second, third... plan (other formulations) changes line and marker.
+        k = seen[plan.method] = seen.get(plan.method, -1) + 1
+        ax.plot(np.arange(1, plan.path.n + 1), np.maximum(errors, error_floor), linestyle=_LINESTYLES[k % 4], marker=_MARKERS[k % 4],
+                ms=3.5, color=_METHOD_COLOURS.get(plan.method), label=label, gid=f"error:{label}")
+    ax.set_yscale("log")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("via point [index]")
+    ax.set_ylabel("tracking error [m]")
+    ax.grid(True, which="both", alpha=0.3)
+    if plans:
+        ax.legend(loc="best", fontsize="small")
+    if clipped:
+        note = f"{clipped} error(s) below {error_floor:.0e} m drawn at {error_floor:.0e} m"
+        ax.text(0.01, 0.01, note, transform=ax.transAxes, fontsize="x-small", va="bottom", gid="floor_note")
+    name = plans[0].path.name if plans else ""
+    ax.set_title(title or f"{name}: tracking error per via point")
+    return fig
+
+
+def _collect(plans: Any) -> list[Plan]:
+    if isinstance(plans, Plan):
+        return [plans]
+    if hasattr(plans, "plans") and isinstance(plans.plans, Mapping):  # a paper.ReproductionTable
+        plans = plans.plans
+    items = list(plans.values()) if isinstance(plans, Mapping) else list(plans)
+    bad = [type(p).__name__ for p in items if not isinstance(p, Plan)]
+    if bad or not items:
+        given = f"{len(items)} items" + (f" ({', '.join(sorted(set(bad)))} not Plan)" if bad else "")
+        raise OptionsError("plans", given, "one or more Plan objects (a Plan, a list or a dict of them)")
+    return items
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_").lower() or "plan"
+
+
+def paper_figures(
+    plans: Plan | Mapping[Any, Plan] | Iterable[Plan],
+    robot: PlanarRobot | None = None,
+    *,
+    snapshots: int | None = None,
+    error_floor: float = ERROR_FLOOR,
+) -> PaperFigures:
+    """Every figure of the paper that ``plans`` allow, for any arm and any number of paths.
+
+    Args:
+        plans: Plans (a Plan, a list or dict of them, or a ``paper.ReproductionTable``),
+            for one or several paths (grouped by ``plan.path.name``).
+        robot: The arm of every plan; the paper's arm by default.
+        snapshots: Configurations per configuration figure (see :func:`configuration_figure`).
+        error_floor: Floor of the log error axis [m].
+
+    Returns:
+        The :class:`PaperFigures`; ``.save(dir)`` writes PNG and SVG.
+
+    Raises:
+        OptionsError: No plans, something that is not a Plan, or plans for other joints than ``robot``'s.
+    """
+    items = _collect(plans)
+    robot = PlanarRobot.default() if robot is None else robot
+    for plan in items:
+        check_plan_robot(robot, plan)
+    order = {m: i for i, m in enumerate(METHOD_LABELS)}
+    by_path: dict[str, list[Plan]] = {}
+    for plan in items:
+        by_path.setdefault(plan.path.name, []).append(plan)
+    out = PaperFigures()
+    for path_name, group in by_path.items():
+        group.sort(key=lambda p: order.get(p.method, len(order)))
+        methods = [p.method for p in group]
+        path_slug = _slug(path_name)
+        error_name = f"{path_slug}_tracking_error"
+        for plan in group:
+            label = method_label(plan)
+            stem = f"{path_slug}_{_slug(plan.method)}"
+            if methods.count(plan.method) > 1 and plan.formulation:
+                stem += f"_{_slug(plan.formulation)}"
+            stem = _unique(stem, out.figures)
+            number = _PAPER_NUMBERS.get((path_name, plan.method))
+            suffix = f" (Fig. {number}a)" if number else ""
+            out.figures[f"{stem}_configuration"] = configuration_figure(
+                robot, plan, snapshots=snapshots, title=f"{path_name}: robot configurations, {label}{suffix}"
+            )
+            out.figures[f"{stem}_joint_angles"] = joint_angles_figure(
+                robot, plan, title=f"{path_name}: joints, {label}" + (f" (Fig. {number}b)" if number else "")
+            )
+            if number and f"{number}a" not in out.paper:
+                out.paper[f"{number}a"] = f"{stem}_configuration"
+                out.paper[f"{number}b"] = f"{stem}_joint_angles"
+                if plan.method != "analytic":
+                    out.paper[f"{number}c"] = error_name
+        out.figures[error_name] = tracking_error_figure(group, error_floor=error_floor)
+    return out
+
+
+def _unique(stem: str, taken: Mapping[str, Any]) -> str:
+    if f"{stem}_configuration" not in taken:
+        return stem
+    k = 2
+    while f"{stem}_{k}_configuration" in taken:
+        k += 1
+    return f"{stem}_{k}"

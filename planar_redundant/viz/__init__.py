@@ -1,0 +1,26 @@
+"""Meshcat playback of plans: a live :class:`Viewer` and a self-contained HTML export.
+
+Typical use::
+
+    import planar_redundant as pr
+    robot = pr.PlanarRobot.default()
+    plan = pr.plan(robot, pr.paper.line_path(), "gps", seed=0)
+    with pr.viz.Viewer(robot) as viewer:      # starts a meshcat server, prints its URL
+        viewer.show(plan)                     # robot, desired path and via points, traced path
+        viewer.play(plan)                     # real time over plan.times
+    pr.viz.export_html(robot, plan, "line.html")   # plays by itself in any browser
+
+Modules: :mod:`~planar_redundant.viz.server` (the meshcat server process),
+:mod:`~planar_redundant.viz.scene` (what is drawn, the camera),
+:mod:`~planar_redundant.viz.viewer` (:class:`Viewer`, :class:`Playback`),
+:mod:`~planar_redundant.viz.export` (:func:`export_html`).
+"""
+
+from __future__ import annotations
+
+from planar_redundant.viz.export import export_html
+from planar_redundant.viz.scene import LINK_COLOURS, SceneStyle
+from planar_redundant.viz.server import MeshcatServer, ViewerError, live_servers
+from planar_redundant.viz.viewer import Playback, Viewer
+
+__all__ = ["LINK_COLOURS", "MeshcatServer", "Playback", "SceneStyle", "Viewer", "ViewerError", "export_html", "live_servers"]

@@ -1,0 +1,210 @@
+"""Tests of planar_redundant.plots: figures are rendered and read back, not just written.
+
+Each figure is drawn to PNG with the Agg canvas and loaded with matplotlib.image.imread;
+the axes must hold drawn pixels inside their box, the expected number of lines, log
+scales where the paper has them, and axis labels with units.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from dataclasses import replace
+
+import matplotlib.image
+import numpy as np
+import pytest
+
+import planar_redundant as pr
+from planar_redundant.plan import Plan
+from planar_redundant.planner import DEFAULT_GA_OPTIONS
+from planar_redundant.plots import ERROR_FLOOR, paper_figures
+from planar_redundant.urdf import planar_chain_urdf
+
+#: A small GA: the figures need plans of each method, not good ones.
+QUICK_GA = replace(DEFAULT_GA_OPTIONS, population_size=30, max_generations=8)
+UNITS = re.compile(r"\[[^\]]+\]")
+
+
+def render(fig, dpi: float = 72) -> np.ndarray:
+    """The figure as an (h, w, 3) float image, read back from PNG bytes."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi)
+    buffer.seek(0)
+    return matplotlib.image.imread(buffer, format="png")[..., :3]
+
+
+def drawn_fraction(fig, ax, image: np.ndarray) -> float:
+    """Share of non-white pixels inside ``ax``'s box (display pixels at the render dpi)."""
+    scale = image.shape[0] / fig.bbox.height
+    box = ax.get_window_extent()
+    x0, x1 = int(box.x0 * scale) + 2, int(box.x1 * scale) - 2
+    # Display y grows upwards, image rows downwards.
+    y0, y1 = int(image.shape[0] - box.y1 * scale) + 2, int(image.shape[0] - box.y0 * scale) - 2
+    inside = image[y0:y1, x0:x1]
+    return float(np.mean(np.any(inside < 0.9, axis=-1)))
+
+
+def main_axes(fig, label: str):
+    return next(ax for ax in fig.axes if ax.get_label() == label)
+
+
+def lines(fig, prefix: str) -> list:
+    return [line for ax in fig.axes for line in ax.get_lines() if (line.get_gid() or "").startswith(prefix)]
+
+
+def paper_arm_plans() -> dict[str, list[Plan]]:
+    robot = pr.PlanarRobot.default()
+    line, circle = pr.paper.line_path(), pr.paper.circle_path()
+    common = {"q_init": pr.paper.Q_INIT, "seed": 0, "ga_options": QUICK_GA}
+    plans = [pr.plan(robot, line, "analytic", phi=pr.paper.PHI)]
+    for path, weights in ((line, pr.paper.LINE_WEIGHTS), (circle, pr.paper.CIRCLE_WEIGHTS)):
+        plans += [pr.plan(robot, path, method, weights=weights, **common) for method in ("ga", "gps")]
+        plans.append(pr.plan(robot, path, "pinv", q_init=pr.paper.Q_INIT))
+    with pytest.raises(pr.UnreachableError):  # the circle has no analytic plan: figures must cope
+        pr.plan(robot, circle, "analytic", phi=pr.paper.PHI)
+    return {"robot": robot, "plans": plans}
+
+
+def five_link_plans() -> dict:
+    robot = pr.PlanarRobot.from_urdf(planar_chain_urdf([0.3] * 5))
+    path = pr.paths.line((1.0, 0.3), (0.3, 1.0), n=12, duration=4.0, name="diagonal")
+    q_init = np.deg2rad([60.0, -30.0, -30.0, 20.0, 20.0])
+    plans = [pr.plan(robot, path, m, q_init=q_init, seed=1, ga_options=QUICK_GA) for m in ("ga", "gps")]
+    plans.append(pr.plan(robot, path, "pinv", q_init=q_init))
+    return {"robot": robot, "plans": plans}
+
+
+@pytest.fixture(scope="module", params=["3 joints", "5 joints"])
+def case(request) -> dict:
+    data = paper_arm_plans() if request.param == "3 joints" else five_link_plans()
+    data["figures"] = paper_figures(data["plans"], data["robot"])
+    return data
+
+
+def test_every_plan_gets_configuration_and_joint_figures_and_every_path_an_error_figure(case):
+    names = set(case["figures"].figures)
+    for plan in case["plans"]:
+        stem = f"{plan.path.name}_{plan.method}"
+        assert {f"{stem}_configuration", f"{stem}_joint_angles", f"{plan.path.name}_tracking_error"} <= names
+    assert len(names) == 2 * len(case["plans"]) + len({p.path.name for p in case["plans"]})
+
+
+def test_configuration_figures_draw_one_arm_per_via_point_over_the_path(case):
+    for plan in case["plans"]:
+        fig = case["figures"].figures[f"{plan.path.name}_{plan.method}_configuration"]
+        ax = main_axes(fig, "configuration")
+        assert len(lines(fig, "arm")) == plan.path.n
+        assert len(lines(fig, "desired")) == len(lines(fig, "reached")) == 1
+        assert len(ax.get_lines()) == plan.path.n + 2
+        arm = lines(fig, "arm")[0]
+        assert len(arm.get_xdata()) == case["robot"].n_joints + 1  # joint origins and the tip
+        assert drawn_fraction(fig, ax, render(fig)) > 0.02
+
+
+def test_joint_angle_figures_have_one_line_per_joint_in_degrees(case):
+    robot = case["robot"]
+    for plan in case["plans"]:
+        fig = case["figures"].figures[f"{plan.path.name}_{plan.method}_joint_angles"]
+        ax = main_axes(fig, "joint_angles")
+        assert len(ax.get_lines()) == robot.n_joints
+        assert [line.get_label() for line in ax.get_lines()] == robot.joint_names
+        # Via points are marked on the spline: it passes through them (in degrees).
+        line = ax.get_lines()[0]
+        marked = np.asarray(line.get_ydata())[line.get_markevery()]
+        np.testing.assert_allclose(np.cos(np.deg2rad(marked)), np.cos(plan.q[:, 0]), atol=1e-9)
+        assert ax.get_ylabel() == "joint angle [deg]" and ax.get_xlabel() == "time [s]"
+        assert drawn_fraction(fig, ax, render(fig)) > 0.02
+
+
+def test_error_figures_compare_methods_on_a_log_axis(case):
+    for path_name in {p.path.name for p in case["plans"]}:
+        on_path = [p for p in case["plans"] if p.path.name == path_name]
+        fig = case["figures"].figures[f"{path_name}_tracking_error"]
+        ax = main_axes(fig, "tracking_error")
+        assert ax.get_yscale() == "log"
+        assert len(ax.get_lines()) == len(on_path)
+        assert all(np.min(line.get_ydata()) >= ERROR_FLOOR for line in ax.get_lines())
+        labels = {t.get_text() for t in ax.get_legend().get_texts()}
+        assert any(label.startswith("GA+GPS") for label in labels) and "pinv (DLS)" in labels
+        assert drawn_fraction(fig, ax, render(fig)) > 0.01
+
+
+def test_every_axis_is_labelled_with_units(case):
+    for name, fig in case["figures"].figures.items():
+        for ax in fig.axes:
+            if not ax.get_visible():
+                continue
+            for label in (ax.get_xlabel(), ax.get_ylabel()):
+                if label:
+                    assert UNITS.search(label), f"{name}: axis label {label!r} has no unit"
+            if ax.get_label() in ("configuration", "joint_angles", "tracking_error"):
+                assert ax.get_xlabel() and ax.get_ylabel(), f"{name}: unlabelled axis"
+
+
+def test_paper_numbers_point_at_the_paper_figures():
+    data = paper_arm_plans()
+    figures = paper_figures(data["plans"], data["robot"])
+    assert figures.paper["2a"] == "line_analytic_configuration" and figures.paper["2b"] == "line_analytic_joint_angles"
+    assert figures.paper["4a"] == "line_gps_configuration" and figures.paper["4c"] == "line_tracking_error"
+    assert figures.paper["6b"] == "circle_gps_joint_angles" and figures.paper["5c"] == figures.paper["6c"] == "circle_tracking_error"
+    assert figures["3a"] is figures.figures["line_ga_configuration"]
+    # The circle has no analytic plan: its error figure compares the other three.
+    assert len(main_axes(figures["6c"], "tracking_error").get_lines()) == 3
+
+
+def test_zero_errors_are_drawn_at_the_floor_and_noted():
+    robot = pr.PlanarRobot.default()
+    plan = pr.plan(robot, pr.paper.line_path(), "analytic", phi=pr.paper.PHI)
+    exact = replace(plan, positions=plan.path.points.copy(), method="gps")
+    assert np.all(exact.errors == 0)
+    fig = paper_figures([plan, exact], robot).figures["line_tracking_error"]
+    ax = main_axes(fig, "tracking_error")
+    zero_line = next(line for line in ax.get_lines() if line.get_gid().startswith("error:GA+GPS"))
+    np.testing.assert_array_equal(zero_line.get_ydata(), ERROR_FLOOR)
+    assert ax.get_ylim()[0] > 0
+    note = [t for t in ax.texts if t.get_gid() == "floor_note"]
+    assert note and "below 1e-17 m" in note[0].get_text()
+    assert drawn_fraction(fig, ax, render(fig)) > 0.01
+
+
+def test_prismatic_joints_get_a_metre_axis():
+    robot = pr.PlanarRobot.from_urdf(planar_chain_urdf([0.4, 0.3, 0.3], joint_types=["revolute", "prismatic", "revolute"]))
+    path = pr.paths.line((0.5, 0.3), (0.3, 0.6), n=8, duration=2.0, name="short")
+    plan = pr.plan(robot, path, "pinv", q_init=[0.3, 0.1, 0.5])
+    fig = paper_figures(plan, robot).figures["short_pinv_joint_angles"]
+    assert len(lines(fig, "joint:")) == 3
+    metres = main_axes(fig, "joint_positions")
+    assert metres.get_ylabel() == "joint position [m]" and [line.get_label() for line in metres.get_lines()] == ["joint_2"]
+    assert drawn_fraction(fig, main_axes(fig, "joint_angles"), render(fig)) > 0.02
+
+
+def test_save_writes_png_and_svg_for_every_figure(tmp_path):
+    robot = pr.PlanarRobot.default()
+    plans = {"analytic": pr.plan(robot, pr.paper.line_path(), "analytic", phi=pr.paper.PHI)}
+    figures = paper_figures(plans, robot)
+    written = figures.save(tmp_path / "figures")
+    assert len(written) == 2 * len(figures)
+    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == sorted(p.name for p in written)  # no temp files
+    for path in written:
+        if path.suffix == ".png":
+            image = matplotlib.image.imread(path)
+            assert image.ndim == 3 and image.shape[0] > 200 and np.mean(image[..., :3] < 0.9) > 0.01
+        else:
+            text = path.read_text(encoding="utf-8")
+            assert text.startswith("<?xml") and "<svg" in text
+    with pytest.raises(pr.OptionsError, match="formats"):
+        figures.save(tmp_path, formats=("gif",))
+
+
+def test_bad_inputs_are_refused_with_the_reason():
+    robot = pr.PlanarRobot.default()
+    plan = pr.plan(robot, pr.paper.line_path(), "analytic", phi=pr.paper.PHI)
+    with pytest.raises(pr.OptionsError, match="one or more Plan"):
+        paper_figures([], robot)
+    with pytest.raises(pr.OptionsError, match="str not Plan"):
+        paper_figures([plan, "plan.json"], robot)
+    with pytest.raises(pr.OptionsError, match="robot's joints"):
+        paper_figures(plan, pr.PlanarRobot.from_urdf(planar_chain_urdf([0.3] * 5)))
+    with pytest.raises(pr.OptionsError, match="error_floor"):
+        paper_figures(plan, robot, error_floor=0.0)
