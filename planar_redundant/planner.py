@@ -20,7 +20,8 @@ Formulations of the GA stage
 ``"sequential"``  one GA per via point, in order, on that point's share of F
                   (its error, its displacement from the previous via point's
                   solution, its tip and joint step uniformity); the shares sum
-                  to the trajectory F. This is the default: at the paper's
+                  to the trajectory F. The previous solution (``q_init`` for the
+                  first point) is one individual of each GA's first population. This is the default: at the paper's
                   budget it reaches a lower F (see ``pr.paper.reproduce``).
 
 Pattern search stage
@@ -335,6 +336,7 @@ def _ga_stage(
     q = np.empty((n, nj))
     q_prev, p_prev, a_prev = fitness.q_init, None, None
     nfev = nit = 0
+    solved_error = 0.0
     best_hist = []
     exits = []
     for i in range(n):
@@ -342,10 +344,16 @@ def _ga_stage(
 
         def callback(state: Any, i: int = i) -> bool:
             if progress is not None:
-                progress({"stage": "ga", "point": i, "of_points": n, "generation": state.generation, "best": float(state.best_f)})
+                # E_e of the via points solved so far plus this GA's current best.
+                err = float(np.linalg.norm(fitness.robot.fk_unchecked(state.best_x) - fitness.targets[i]))
+                progress({"stage": "ga", "point": i, "of_points": n, "generation": state.generation, "of": options.max_generations,
+                          "best": float(state.best_f), "E_e": solved_error + err})
             return False
 
-        res = ga(share, lower, upper, options=options, seed=rng, callback=callback if progress is not None else None)
+        # The previous via point's solution joins the uniform initial population
+        # (MATLAB's InitialPopulation): the arm moves little between via points.
+        res = ga(share, lower, upper, options=options, seed=rng, callback=callback if progress is not None else None,
+                 initial_population=np.clip(q_prev, lower, upper)[None])
         q[i] = res.x
         holder["q"] = np.concatenate([q[: i + 1], np.tile(q[i], (n - i - 1, 1))])
         nfev += int(res.nfev)
@@ -353,6 +361,7 @@ def _ga_stage(
         best_hist.append(float(res.fun))
         exits.append(int(res.exit_flag))
         p_prev = fitness.robot.fk_unchecked(q[i])
+        solved_error += float(np.linalg.norm(p_prev - fitness.targets[i]))
         a_prev = float(np.abs(q[i] - q_prev).sum())
         q_prev = q[i]
     stages.append(Stage("ga", nfev=nfev, nit=nit, wall_time=time.perf_counter() - start,
