@@ -15,9 +15,10 @@ the other two in the order x, y, z, Gram-Schmidt-projected onto the plane::
 Only the direction of ``a`` matters, not its sign. Without revolute joints, ``a``
 is the cross product of the first two non-parallel slide directions, or for
 parallel sliders the world axis most perpendicular to them (Z, then Y, then X on
-ties). The plane normal is ``normal = e1 x e2`` (right-handed in-plane frame); a joint
-whose axis points along ``-normal`` turns clockwise in plane coordinates for a
-positive angle (``axis_signs``). A world point ``X`` has plane coordinates
+ties), Gram-Schmidt-projected off the slide direction. The plane normal is
+``normal = e1 x e2`` (right-handed in-plane frame); a joint whose axis points
+along ``-normal`` turns clockwise in plane coordinates for a positive angle
+(``axis_signs``). A world point ``X`` has plane coordinates
 ``(X.e1, X.e2)``; :meth:`PlanarRobot.to_world` adds back the tip's constant
 offset along the normal.
 
@@ -213,7 +214,10 @@ class PlanarRobot:
             raise OptionsError("name", name, f"one of example-robot-data's robots, e.g. {sorted(ROBOTS)[:6]}")
         loader = ROBOTS[name]()
         path = loader.df_path
-        return cls.from_urdf(path, tip=tip, package_dirs=[str(FsPath(loader.model_path).parent), loader.model_path])
+        # Meshes are "package://example-robot-data/robots/...": Pinocchio needs the
+        # directory that holds example-robot-data/, i.e. share/.
+        robots = FsPath(loader.model_path).resolve()
+        return cls.from_urdf(path, tip=tip, package_dirs=[str(robots.parent.parent), str(robots.parent), str(robots)])
 
     def _choose_tip(self, model: pin.Model, tip: str | None, leaves: Sequence[str] | None) -> str:
         """The tip frame: ``tip`` itself, else the unique leaf link that a joint moves.
@@ -333,10 +337,16 @@ class PlanarRobot:
             prismatic_axes = axes_arr[~revolute]
             crosses = [np.cross(prismatic_axes[0], d) for d in prismatic_axes[1:]]
             crosses = [c for c in crosses if np.linalg.norm(c) > 1e-6]
-            # Parallel sliders only span a line: any plane through it will do; take the
-            # world axis most perpendicular to the slide direction as the normal,
-            # preferring Z, then Y, then X on ties (a slider along X moves in world XY).
-            a = crosses[0] if crosses else np.eye(3)[2 - int(np.argmin(np.abs(prismatic_axes[0])[::-1]))]
+            # Parallel sliders only span a line d: any plane through it will do; take the
+            # world axis w most perpendicular to d, preferring Z, then Y, then X on ties
+            # (a slider along X moves in world XY), made perpendicular to d:
+            # a = w - (w.d) d  (= w itself when d lies in a world coordinate plane).
+            if crosses:
+                a = crosses[0]
+            else:
+                d = prismatic_axes[0]
+                w = np.eye(3)[2 - int(np.argmin(np.abs(d)[::-1]))]
+                a = w - (w @ d) * d
             a = a / np.linalg.norm(a)
         for k, name in enumerate(self.joint_names):
             w = axes_arr[k]
