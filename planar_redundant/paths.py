@@ -77,6 +77,10 @@ class Path:
     meta: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise InvalidPathError(f"name={self.name!r}: expected a string label")
+        if not isinstance(self.meta, dict):
+            raise InvalidPathError(f"meta of type {type(self.meta).__name__}: expected a dict")
         points = np.array(self.points, dtype=float, copy=True) if _is_numeric(self.points) else None
         if points is None or points.ndim != 2 or points.shape[1] != 2:
             shape = None if points is None else points.shape
@@ -128,8 +132,18 @@ class Path:
 
     @classmethod
     def from_dict(cls, data: dict) -> Path:
-        """Inverse of :meth:`to_dict`."""
-        return cls(np.asarray(data["points"], dtype=float), np.asarray(data["times"], dtype=float), data.get("name", "path"), dict(data.get("meta", {})))
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            InvalidPathError: ``data`` is not such a dict, or its points and times are not a path.
+        """
+        if not isinstance(data, dict) or "points" not in data or "times" not in data:
+            keys = sorted(data) if isinstance(data, dict) else type(data).__name__
+            raise InvalidPathError(f"path data {keys}: expected a dict with 'points', 'times' and optionally 'name', 'meta'")
+        meta = data.get("meta", {})
+        if not isinstance(meta, dict):
+            raise InvalidPathError(f"path meta of type {type(meta).__name__}: expected a dict")
+        return cls(data["points"], data["times"], data.get("name", "path"), dict(meta))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Path):
@@ -148,7 +162,7 @@ def _arclength_times(points: np.ndarray, duration: float) -> np.ndarray:
             "so remove duplicates or pass times= explicitly (a pause)"
         )
     s = np.concatenate([[0.0], np.cumsum(steps)])
-    return duration * s / s[-1]
+    return duration * (s / s[-1])  # s / s[-1] ends on exactly 1.0, so times[-1] == duration
 
 
 def _duration(duration: float) -> float:
@@ -181,7 +195,8 @@ def line(start: Sequence[float], end: Sequence[float], n: int = 20, duration: fl
     a, b = _point(start, "start"), _point(end, "end")
     n = _count(n)
     d = _duration(duration)
-    if np.linalg.norm(b - a) == 0:
+    # The threshold of from_points for coinciding points: shorter lines have no direction worth the name.
+    if np.linalg.norm(b - a) <= 1e-15 * max(1.0, float(np.abs(a).max()), float(np.abs(b).max())):
         raise InvalidPathError(f"start={a.tolist()} equals end: expected a line of positive length")
     s = np.linspace(0.0, 1.0, n)[:, None]
     # (1 - s) a + s b, not a + s (b - a): the end points are then exactly start and end.
@@ -218,6 +233,9 @@ def circle(
     r = _finite(radius, "radius")
     if r <= 0:
         raise InvalidPathError(f"radius={radius!r}: expected a positive radius [m]")
+    for flag, value in (("clockwise", clockwise), ("closed", closed)):
+        if not isinstance(value, (bool, np.bool_)):
+            raise InvalidPathError(f"{flag}={value!r}: expected True or False")
     n = _count(n, 3 if closed else 2)
     d = _duration(duration)
     if isinstance(loops, bool) or not isinstance(loops, (int, np.integer)) or loops < 1:
@@ -232,7 +250,7 @@ def circle(
     if closed:
         # Exactly the first point again at the end of each loop (no rounding drift).
         points[arcs::arcs] = points[0]
-    times = d * k / (count - 1)
+    times = d * (k / (count - 1))  # k / (count - 1) ends on exactly 1.0, so times[-1] == duration
     meta = {"kind": "circle", "center": c.tolist(), "radius": r, "closed": closed, "loops": int(loops), "clockwise": bool(clockwise), "start_angle": a0}
     return Path(points, times, name, meta)
 
@@ -252,6 +270,8 @@ def cubic_rest_to_rest(start: float, end: float, times: np.ndarray | Sequence[fl
     Returns:
         (n,) profile values.
     """
+    if not _is_numeric(times):
+        raise InvalidPathError(f"times={times!r}: expected (n,) finite increasing times [s], n >= 2")
     t = np.asarray(times, dtype=float)
     s0, s1 = _finite(start, "start"), _finite(end, "end")
     if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or t[-1] <= t[0]:

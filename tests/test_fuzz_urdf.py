@@ -157,7 +157,7 @@ def _cycle(rng: random.Random, xml: str) -> str:
     root = _parse(xml)
     if root is None:
         return xml
-    links = [link.get("name") for link in root.findall("link")]
+    links = [link.get("name") for link in root.findall("link") if link.get("name") is not None]
     if len(links) < 2:
         return xml
     joint = ET.SubElement(root, "joint", name=f"back_{rng.randrange(1000)}", type=rng.choice(("fixed", "revolute", "continuous")))
