@@ -2,8 +2,11 @@
 
 A :class:`Plan` is plain data: it saves to JSON and loads back bit for bit
 (floats are written with ``repr``, which round-trips every IEEE double; NaN and
-inf are written as strings). Saving is atomic: the file is written beside its
-destination and renamed over it, so a reader never sees half a plan.
+inf are written as the strings ``"nan"``, ``"inf"``, ``"-inf"``, and a string that
+would read as one of those, or that starts with a backslash, is written with one
+more leading backslash). Saving is atomic: the file is written beside its
+destination, flushed to disk and renamed over it, so a reader never sees half a
+plan and an interrupted save leaves the previous file as it was.
 """
 
 from __future__ import annotations
@@ -56,15 +59,17 @@ class Stage:
             "nit": int(self.nit),
             "wall_time": float(self.wall_time),
             "exit_reason": self.exit_reason,
-            "history": {k: _encode(np.asarray(v)) for k, v in self.history.items()},
+            "history": {str(k): _encode(np.asarray(v)) for k, v in self.history.items()},
             "info": _encode(self.info),
         }
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Stage:
+        # History arrays keep the dtype JSON gives them (ints stay ints), except that
+        # lists holding "nan" / "inf" become floats.
         return cls(
             d["method"], int(d["nfev"]), int(d["nit"]), float(d["wall_time"]), d["exit_reason"],
-            {k: np.asarray(_decode(v), dtype=float) for k, v in d["history"].items()}, _decode(d["info"]),
+            {k: np.asarray(_decode(v)) for k, v in d["history"].items()}, _decode(d["info"]),
         )
 
 
@@ -155,17 +160,19 @@ class Plan:
             "method": self.method,
             "formulation": self.formulation,
             "path": _encode(self.path.to_dict()),
-            "q": _encode(self.q),
-            "positions": _encode(self.positions),
-            "q_init": _encode(self.q_init),
-            "terms": _encode(self.terms),
-            "weights": _encode(list(self.weights)),
+            # Numbers as floats whatever type they were given in, so that loading
+            # (which reads floats) gives back the same JSON.
+            "q": _encode(np.asarray(self.q, dtype=float)),
+            "positions": _encode(np.asarray(self.positions, dtype=float)),
+            "q_init": _encode(np.asarray(self.q_init, dtype=float)),
+            "terms": {str(k): _encode(float(v)) for k, v in self.terms.items()},
+            "weights": [_encode(float(w)) for w in self.weights],
             "stages": [s.to_dict() for s in self.stages],
             "success": bool(self.success),
             "message": self.message,
-            "seed": self.seed,
+            "seed": None if self.seed is None else int(self.seed),
             "interrupted": bool(self.interrupted),
-            "tolerance": _encode(self.tolerance),
+            "tolerance": _encode(float(self.tolerance)),
         }
 
     @classmethod
@@ -178,7 +185,7 @@ class Plan:
                 joint_names=list(d["joint_names"]),
                 method=d["method"],
                 formulation=d["formulation"],
-                path=Path.from_dict(_decode(d["path"])),
+                path=Path.from_dict(_decode(d["path"])),  # InvalidPathError is ours already
                 q=np.asarray(_decode(d["q"]), dtype=float),
                 positions=np.asarray(_decode(d["positions"]), dtype=float),
                 q_init=np.asarray(_decode(d["q_init"]), dtype=float),
@@ -187,29 +194,33 @@ class Plan:
                 stages=[Stage.from_dict(s) for s in d["stages"]],
                 success=bool(d["success"]),
                 message=d["message"],
-                seed=d["seed"],
+                seed=None if d["seed"] is None else int(d["seed"]),
                 interrupted=bool(d["interrupted"]),
                 tolerance=float(_decode(d["tolerance"])),
             )
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
             raise PlanarRedundantError(f"malformed plan file: {type(exc).__name__}: {exc}") from None
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=1, allow_nan=False)
 
     def save(self, filename: str | os.PathLike[str]) -> FsPath:
-        """Write the plan as JSON, atomically. Returns the path written."""
+        """Write the plan as JSON, atomically (see :func:`atomic_write_text`). Returns the path written."""
+        if not isinstance(filename, (str, os.PathLike)):
+            raise PlanarRedundantError(f"filename={filename!r}: expected a path (str or os.PathLike)")
         return atomic_write_text(filename, self.to_json())
 
     @classmethod
     def load(cls, filename: str | os.PathLike[str]) -> Plan:
         """Read a plan written by :meth:`save`."""
+        if not isinstance(filename, (str, os.PathLike)):
+            raise PlanarRedundantError(f"filename={filename!r}: expected a path (str or os.PathLike)")
         path = FsPath(filename)
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
             raise PlanarRedundantError(f"{path}: plan file not found") from None
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
             raise PlanarRedundantError(f"{path}: not a readable plan JSON file ({exc})") from None
         return cls.from_dict(data)
 
@@ -222,7 +233,15 @@ class Plan:
 
 
 def atomic_write_text(filename: str | os.PathLike[str], text: str) -> FsPath:
-    """Write ``text`` to ``filename`` via a temporary file in the same directory and ``os.replace``."""
+    """Write ``text`` to ``filename`` via a temporary file in the same directory and ``os.replace``.
+
+    The temporary file is flushed to disk before the rename and the directory
+    after it, so ``filename`` holds either its previous content or all of
+    ``text``, even across a crash; on any error (Ctrl-C included) the temporary
+    file is removed and ``filename`` is left untouched. The file gets the mode
+    of the file it replaces, or the usual ``0o666 & ~umask`` for a new file
+    (not ``mkstemp``'s private 0o600).
+    """
     path = FsPath(filename)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -231,16 +250,45 @@ def atomic_write_text(filename: str | os.PathLike[str], text: str) -> FsPath:
             handle.write(text)
             handle.flush()
             os.fsync(handle.fileno())
+            with contextlib.suppress(OSError):
+                os.fchmod(handle.fileno(), _mode_for(path))
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+    _fsync_directory(path.parent)
     return path
 
 
+def _mode_for(path: FsPath) -> int:
+    try:
+        return path.stat().st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0o022)  # reading the umask means setting it: put it straight back
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def _fsync_directory(directory: FsPath) -> None:
+    """Make the rename durable (POSIX); a no-op where directories cannot be opened."""
+    with contextlib.suppress(OSError, AttributeError):
+        fd = os.open(directory, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+#: Strings that stand for non-finite floats in the JSON.
+_NON_FINITE = ("nan", "inf", "-inf")
+_ESCAPE = "\\"
+
+
 def _encode(value: Any) -> Any:
-    """JSON-safe copy: arrays to lists, non-finite floats to strings."""
+    """JSON-safe copy: arrays to lists, non-finite floats to strings, strings escaped (see the module docstring)."""
+    if isinstance(value, str):
+        return _ESCAPE + value if value in _NON_FINITE or value.startswith(_ESCAPE) else value
     if isinstance(value, np.ndarray):
         return _encode(value.tolist())
     if isinstance(value, dict):
@@ -262,6 +310,8 @@ def _decode(value: Any) -> Any:
         return {k: _decode(v) for k, v in value.items()}
     if isinstance(value, list):
         return [_decode(v) for v in value]
-    if value in ("nan", "inf", "-inf"):
-        return float(value)
+    if isinstance(value, str):
+        if value in _NON_FINITE:
+            return float(value)
+        return value[1:] if value.startswith(_ESCAPE) else value
     return value
