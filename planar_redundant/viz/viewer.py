@@ -30,7 +30,7 @@ from planar_redundant.interpolate import SampledMotion, sample_plan
 from planar_redundant.plan import Plan, atomic_write_text
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat, zmq
-from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, apply_camera, camera_for, draw_paths
+from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, apply_camera, arm_length, camera_for, draw_paths
 from planar_redundant.viz.server import COMMAND_TIMEOUT, MeshcatServer, ViewerError
 
 __all__ = ["Playback", "Viewer", "build_animation"]
@@ -186,8 +186,9 @@ class Viewer:
                 self._root["paths"].delete()
                 q = self.robot.neutral() if q is None else q
                 outer = self.robot.reach()[1]
+                radius = outer if np.isfinite(outer) else arm_length(self.robot)  # an unlimited slider reaches anywhere
                 angles = np.linspace(0, 2 * np.pi, 65)
-                disk = self.robot.base + min(outer, 1e3) * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+                disk = self.robot.base + radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
                 apply_camera(self._vis, camera_for(self.robot, disk, self.style), self.style)
             else:
                 motion = sample_plan(self.robot, plan, self.fps)
