@@ -11,7 +11,12 @@ bounded near singularities for ``lambda > 0``. At each via point a few
 Gauss-Newton iterations of the same update (with ``dx = 0``) remove the
 remaining error. The Jacobian is Pinocchio's (:meth:`PlanarRobot.jacobian`).
 Joint limits are enforced by projection: after each update, ``q`` is clipped
-into ``[lower, upper]``.
+into ``[lower, upper]``. Each update is also scaled down, if needed, so that no
+joint moves by more than ``MAX_STEP`` (0.25 rad or m): near a singularity
+(the paper's arm stretched at ``q = 0``, its neutral configuration) the damped
+step along the nearly lost direction is about ``e / sigma_min``, and without a
+cap it throws the joints against their limits. Away from singularities the
+updates are far smaller, so the cap changes nothing there.
 
 Because the pseudo-inverse is not integrable (Klein and Huang, 1983), a closed
 Cartesian loop does not in general bring the joints back to where they
@@ -20,6 +25,7 @@ started: see the drift study.
 
 from __future__ import annotations
 
+import numbers
 import time
 
 import numpy as np
@@ -27,13 +33,22 @@ import numpy as np
 from planar_redundant.errors import OptionsError
 from planar_redundant.robot import PlanarRobot
 
-__all__ = ["track"]
+__all__ = ["MAX_STEP", "track"]
+
+#: Largest change of any joint in one update [rad or m] (see the module docstring).
+MAX_STEP = 0.25
 
 
 def _dls_step(J: np.ndarray, dx: np.ndarray, damping: float) -> np.ndarray:
-    # J^T (J J^T + l^2 I)^-1 dx : a 2x2 solve whatever the number of joints.
+    # J^T (J J^T + l^2 I)^-1 dx : a 2x2 solve whatever the number of joints
+    # (least squares when, undamped at a singularity, J J^T is singular).
     JJt = J @ J.T + damping**2 * np.eye(J.shape[0])
-    return J.T @ np.linalg.solve(JJt, dx)
+    try:
+        dq = J.T @ np.linalg.solve(JJt, dx)
+    except np.linalg.LinAlgError:
+        dq = J.T @ np.linalg.lstsq(JJt, dx, rcond=None)[0]
+    largest = float(np.max(np.abs(dq)))
+    return dq * (MAX_STEP / largest) if largest > MAX_STEP else dq
 
 
 def track(
@@ -61,14 +76,34 @@ def track(
     Returns:
         ``(q, info)``: (n, n_joints) joints and a dict with ``nfev`` (Jacobian
         evaluations), ``nit`` and ``wall_time``.
+
+    Raises:
+        OptionsError: A bad robot, ``targets`` not a finite (n, 2) array,
+            ``q_init`` not finite (n_joints,) values, or an option out of range.
     """
-    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
-        raise OptionsError("substeps", substeps, "an integer >= 1")
-    if not np.isfinite(damping) or damping < 0:
-        raise OptionsError("damping", damping, "a finite number >= 0 [m]")
+    if not isinstance(robot, PlanarRobot):
+        raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
+    for name, value, minimum in (("substeps", substeps, 1), ("max_newton", max_newton, 0)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < minimum:
+            raise OptionsError(name, value, f"an integer >= {minimum}")
+    for name, value in (("damping", damping), ("tolerance", tolerance)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not np.isfinite(value) or value < 0:
+            raise OptionsError(name, value, "a finite number >= 0 [m]")
+    try:
+        targets = np.asarray(targets, dtype=float)
+    except (TypeError, ValueError):
+        raise OptionsError("targets", targets, "a finite (n, 2) array of via points [m]") from None
+    if targets.ndim != 2 or targets.shape[1] != 2 or not np.all(np.isfinite(targets)):
+        raise OptionsError("targets", f"array of shape {targets.shape}", "a finite (n, 2) array of via points [m]")
+    try:
+        q_start = np.asarray(q_init, dtype=float)
+    except (TypeError, ValueError):
+        q_start = None
+    if q_start is None or q_start.shape != (robot.n_joints,) or not np.all(np.isfinite(q_start)):
+        raise OptionsError("q_init", q_init, f"finite ({robot.n_joints},) joint values for {robot.joint_names} [rad or m]")
     start = time.perf_counter()
     lower, upper = robot.lower, robot.upper
-    q = np.clip(np.asarray(q_init, dtype=float), lower, upper)
+    q = np.clip(q_start, lower, upper)
     x_prev = robot.fk(q)
     out = np.empty((targets.shape[0], robot.n_joints))
     n_jac = 0
