@@ -347,13 +347,13 @@ def run(args: argparse.Namespace) -> str:
          "formulation. \"E_e <= ours\" compares with our default's E_e on that path.")
     emit()
     emit("| path | solver | formulation | E_e [m] | max error [m] | D_j [rad^2] | F | evaluations | time [s] | ratio vs ours (seq.) "
-         "| ratio vs ours (same form.) | E_e <= ours | E_e <= 1e-12 |")
-    emit("|" + "---|" * 13)
+         "| ratio vs ours (same form.) | E_e <= ours | E_e <= 1e-12 | load after |")
+    emit("|" + "---|" * 14)
     for r in rows:
         ours_seq, ours_same = ref(r["path"], "sequential"), ref(r["path"], r["formulation"])
         emit(f"| {r['path']} | {r['solver']} | {r['formulation']} | {r['E_e']:.2e} | {r['max_err']:.2e} | {r['D_j']:.4f} | {r['F']:.4e} "
              f"| {r['nfev']} | {fmt_time(r['time'])} | {r['time'] / ours_seq['time']:.1f} | {r['time'] / ours_same['time']:.1f} "
-             f"| {'yes' if r['E_e'] <= ours_seq['E_e'] else 'no'} | {'yes' if r['E_e'] <= E_E_GOAL else 'no'} |")
+             f"| {'yes' if r['E_e'] <= ours_seq['E_e'] else 'no'} | {'yes' if r['E_e'] <= E_E_GOAL else 'no'} | {r['load'].split('/')[0]} |")
     emit()
     emit("## Stages (of the median run)")
     emit()

@@ -8,11 +8,8 @@ Two sweeps, each with fixed seeds:
 * joints: 3, 5, 10 and 20 revolute links of equal length summing to 1.0 m
   (URDFs generated with ``planar_chain_urdf``, limits +-pi), on the same line
   with 20 via points (its farthest point, 0.906 m from the base, is inside the
-  1.0 m reach), from q_init = 0.6 / n_joints rad at every joint (an arc of
-  0.6 rad in total, tip near the path's start). Not from the URDF's neutral
-  configuration: that is the arm stretched along +x, a singular configuration
-  from which ``pinv`` does not track the path for 3, 10 and 20 links; a small
-  extra table reports ``pinv`` from there;
+  1.0 m reach), from the planner's default q_init for a URDF arm, the neutral
+  configuration (q = 0: the arm stretched along +x, a singular Jacobian);
 
 for the methods ``gps`` (GA + pattern search, default sequential formulation),
 ``pinv`` (damped pseudo-inverse resolved rate) and ``gps+smooth``. It prints a
@@ -76,14 +73,6 @@ def chain_robot(n_joints: int) -> pr.PlanarRobot:
     return pr.PlanarRobot.from_urdf(xml)
 
 
-#: Total bend [rad] of the joints sweep's start configuration, spread evenly over the joints.
-BEND = 0.6
-
-
-def bent_q_init(n_joints: int) -> np.ndarray:
-    return np.full(n_joints, BEND / n_joints)
-
-
 def options(cfg: Config) -> dict[str, Any]:
     if not cfg.quick:
         return {}
@@ -100,7 +89,7 @@ def measure(robot: pr.PlanarRobot, path: pr.Path, method: str, q_init: np.ndarra
     assert plan is not None
     return {"time": statistics.median(times), "times": times, "E_e": float(plan.terms["E_e"]), "max_err": float(plan.errors.max()),
             "D_j": float(plan.terms["D_j"]), "success": bool(plan.success),
-            "stages": ", ".join(f"{s.method} {s.wall_time:.3f}" for s in plan.stages)}
+            "stages": ", ".join(f"{s.method} {s.wall_time:.3f}" for s in plan.stages), "load": f"{os.getloadavg()[0]:.2f}"}
 
 
 def slope(xs: list[float], ys: list[float]) -> float:
@@ -191,7 +180,6 @@ def run(args: argparse.Namespace) -> str:
         pr.plan(robot3, paper.line_path(5), method, weights=paper.LINE_WEIGHTS, q_init=paper.Q_INIT, seed=0, **options(QUICK))
 
     rows: list[dict[str, Any]] = []
-    neutral: list[dict[str, Any]] = []
     started = time.perf_counter()
     for n in cfg.points:
         path = paper.line_path(n)
@@ -203,12 +191,9 @@ def run(args: argparse.Namespace) -> str:
         robot = chain_robot(nj)
         path = pr.paths.line(START, END, n=cfg.joints_points, name="line")
         for method in methods:
-            r = measure(robot, path, method, bent_q_init(nj), cfg, args.seed, args.repeat)
+            r = measure(robot, path, method, None, cfg, args.seed, args.repeat)
             rows.append({"sweep": "joints", "n_points": cfg.joints_points, "n_joints": nj, "method": method, **r})
             print(f"  [{cfg.joints_points} points x {nj} joints / {method}: {r['time']:.3f} s, E_e {r['E_e']:.2e}, load {load()}]", file=sys.stderr, flush=True)
-        if "pinv" in methods:
-            # The URDF's neutral configuration (stretched arm, singular Jacobian) as the start.
-            neutral.append({"n_joints": nj, **measure(robot, path, "pinv", None, cfg, args.seed, 1)})
     total = time.perf_counter() - started
 
     emit("## Results")
@@ -216,13 +201,14 @@ def run(args: argparse.Namespace) -> str:
     emit("E_e is summed over all via points; \"on target\" means E_e <= 1e-12 m per 20 via points (issue 4's bar, scaled "
          "with the number of via points) and is the plan's own `success` otherwise (every via point within 1e-9 m).")
     emit()
-    emit("| sweep | n_points | n_joints | method | time [s] | time per via point [ms] | E_e [m] | max error [m] | D_j [rad^2] | on target | stages [s] |")
-    emit("|" + "---|" * 11)
+    emit("| sweep | n_points | n_joints | method | time [s] | time per via point [ms] | E_e [m] | max error [m] | D_j [rad^2] "
+         "| on target | stages [s] | load after |")
+    emit("|" + "---|" * 12)
     for r in rows:
         bar = E_E_GOAL_PER_20 * r["n_points"] / 20
         on = "yes" if r["E_e"] <= bar else ("no (success)" if r["success"] else "NO")
         emit(f"| {r['sweep']} | {r['n_points']} | {r['n_joints']} | {r['method']} | {r['time']:.3f} | {1e3 * r['time'] / r['n_points']:.2f} "
-             f"| {r['E_e']:.2e} | {r['max_err']:.2e} | {r['D_j']:.4g} | {on} | {r['stages']} |")
+             f"| {r['E_e']:.2e} | {r['max_err']:.2e} | {r['D_j']:.4g} | {on} | {r['stages']} | {r['load']} |")
     emit()
     fits: dict[str, float] = {}
     emit("## Log-log slopes")
@@ -241,14 +227,6 @@ def run(args: argparse.Namespace) -> str:
     if misses:
         emit("Not on target (E_e above 1e-12 m per 20 via points): " + "; ".join(
             f"{r['method']} at {r['n_points']} points x {r['n_joints']} joints (E_e {r['E_e']:.2e} m, max error {r['max_err']:.2e} m)" for r in misses))
-        emit()
-    if neutral:
-        emit(f"## pinv from the neutral configuration (q = 0: the arm stretched along +x, a singular Jacobian), {cfg.joints_points} via points")
-        emit()
-        emit("| n_joints | time [s] | E_e [m] | max error [m] | success |")
-        emit("|---|---|---|---|---|")
-        for r in neutral:
-            emit(f"| {r['n_joints']} | {r['time']:.3f} | {r['E_e']:.2e} | {r['max_err']:.2e} | {'yes' if r['success'] else 'NO'} |")
         emit()
     emit(f"- measured in {total:.0f} s; load average (1/5/15 min) at end: {load()}")
     if args.plot is not None:
