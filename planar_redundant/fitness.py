@@ -23,8 +23,10 @@ Every term is a sum over via points of a part that involves only ``q_i`` and
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -47,7 +49,12 @@ class Weights:
     C4: float
 
     def __post_init__(self) -> None:
-        values = np.array(self.as_tuple(), dtype=float)
+        given = self.as_tuple()
+        if any(isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) for v in given):
+            raise OptionsError("weights", given, "four real numbers (C1, C2, C3, C4)")
+        values = np.array(given, dtype=float)
+        for name, value in zip(("C1", "C2", "C3", "C4"), values, strict=True):
+            object.__setattr__(self, name, float(value))  # plain floats, whatever was given
         if not np.all(np.isfinite(values)) or np.any(values < 0):
             raise OptionsError("weights", self.as_tuple(), "four finite non-negative numbers (C1, C2, C3, C4)")
         if abs(values.sum() - 1.0) > 1e-9:
@@ -61,6 +68,8 @@ def check_weights(weights: Weights | Sequence[float]) -> Weights:
     """Accept a :class:`Weights` or a sequence of 4 numbers."""
     if isinstance(weights, Weights):
         return weights
+    if isinstance(weights, (str, bytes, dict)):
+        raise OptionsError("weights", weights, "four numbers (C1, C2, C3, C4), e.g. (0.4, 0.1, 0.3, 0.2)")
     try:
         values = [float(w) for w in weights]
     except (TypeError, ValueError):
@@ -77,17 +86,24 @@ class Fitness:
         robot: The arm.
         targets: (n, 2) via points [m].
         q_init: (n_joints,) configuration before the first via point [rad or m].
-        weights: C1..C4.
+        weights: C1..C4 (a :class:`Weights` or four numbers).
+
+    Raises:
+        OptionsError: A bad robot, ``targets`` not a finite (n, 2) array with
+            n >= 1, ``q_init`` not finite (n_joints,) values, or bad weights.
     """
 
-    def __init__(self, robot: PlanarRobot, targets: np.ndarray, q_init: np.ndarray, weights: Weights) -> None:
+    def __init__(self, robot: PlanarRobot, targets: np.ndarray, q_init: np.ndarray, weights: Weights | Sequence[float]) -> None:
+        if not isinstance(robot, PlanarRobot):
+            raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
         self.robot = robot
-        self.targets = np.asarray(targets, dtype=float)
-        self.q_init = np.asarray(q_init, dtype=float)
-        self.weights = weights
+        self.targets = _finite_array("targets", targets, (None, 2), "a finite (n, 2) array of via points [m], n >= 1")
+        self.q_init = _finite_array("q_init", q_init, (robot.n_joints,), f"finite ({robot.n_joints},) joint values [rad or m]")
+        self.weights = weights = check_weights(weights)
         self.n_points, self.n_joints = self.targets.shape[0], robot.n_joints
         self.desired_steps = np.linalg.norm(np.diff(self.targets, axis=0), axis=1)
         self._c = np.array(weights.as_tuple())
+        self._tx, self._ty = self.targets[:, :1].copy(), self.targets[:, 1:].copy()  # (n, 1) columns
 
     # -- whole trajectory ---------------------------------------------------------------
     def terms(self, Q: np.ndarray) -> dict[str, np.ndarray]:
@@ -99,6 +115,9 @@ class Fitness:
         Returns:
             Dict of (...,) arrays: ``E_e``, ``D_j``, ``V_e``, ``V_j``, ``F``.
         """
+        Q = np.asarray(Q, dtype=float)
+        if Q.ndim < 2 or Q.shape[-2:] != (self.n_points, self.n_joints):
+            raise OptionsError("Q", f"array of shape {Q.shape}", f"shape (..., {self.n_points}, {self.n_joints}): joints at every via point")
         P = self.robot.fk_unchecked(Q)
         E_e = np.sqrt(np.sum((P - self.targets) ** 2, axis=-1)).sum(axis=-1)
         steps = np.diff(Q, axis=-2, prepend=np.broadcast_to(self.q_init, (*Q.shape[:-2], 1, self.n_joints)))
@@ -112,6 +131,8 @@ class Fitness:
 
     def trajectory(self, X: np.ndarray) -> np.ndarray:
         """F for flat decision vectors X (m, n * n_joints) -> (m,): the "trajectory" formulation."""
+        if np.ndim(X) != 2 or np.shape(X)[1] != self.n_points * self.n_joints:
+            raise OptionsError("X", f"array of shape {np.shape(X)}", f"shape (m, {self.n_points * self.n_joints}): one trajectory per row")
         return self.terms(X.reshape(X.shape[0], self.n_points, self.n_joints))["F"]
 
     # -- one via point ------------------------------------------------------------------
@@ -127,6 +148,13 @@ class Fitness:
         Returns:
             ``f(X: (m, n_joints)) -> (m,)``.
         """
+        if isinstance(i, (bool, np.bool_)) or not isinstance(i, numbers.Integral) or not 0 <= i < self.n_points:
+            raise OptionsError("i", i, f"a via point index in [0, {self.n_points - 1}]")
+        q_prev = _finite_array("q_prev", q_prev, (self.n_joints,), f"finite ({self.n_joints},) joint values")
+        if (p_prev is None) != (i == 0) or (a_prev is None) != (i == 0):
+            raise OptionsError("p_prev, a_prev", (p_prev, a_prev), "None for the first via point (i = 0), given for the others")
+        if p_prev is not None:
+            p_prev = _finite_array("p_prev", p_prev, (2,), "the previous tip (2,) [m]")
         target = self.targets[i]
         c1, c2, c3, c4 = self._c
         desired = self.desired_steps[i - 1] if i > 0 else 0.0
@@ -154,5 +182,21 @@ class Fitness:
     # -- position error only (pattern search stage, eq. 13) ----------------------------
     def point_errors(self, X: np.ndarray) -> np.ndarray:
         """Per-via-point position error for batched trial points X (n, k, n_joints) -> (n, k) [m]."""
+        if np.ndim(X) != 3 or np.shape(X)[0] != self.n_points or np.shape(X)[2] != self.n_joints:
+            raise OptionsError("X", f"array of shape {np.shape(X)}", f"shape ({self.n_points}, k, {self.n_joints}): k trial points per via point")
         P = self.robot.fk_unchecked(X)
-        return np.sqrt(np.sum((P - self.targets[:, None, :]) ** 2, axis=-1))
+        return np.hypot(P[..., 0] - self._tx, P[..., 1] - self._ty)
+
+
+def _finite_array(name: str, value: Any, shape: tuple[int | None, ...], expected: str) -> np.ndarray:
+    """``value`` as a finite float array of ``shape`` (None: any length >= 1), or OptionsError."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise OptionsError(name, value, expected) from None
+    fits = arr.ndim == len(shape) and all((s is None and d >= 1) or d == s for d, s in zip(arr.shape, shape, strict=True))
+    if not fits:
+        raise OptionsError(name, f"array of shape {arr.shape}", expected)
+    if not np.all(np.isfinite(arr)):
+        raise OptionsError(name, arr, expected)
+    return arr
