@@ -66,6 +66,8 @@ def solve_points(robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float
         UnreachableError: Some wrist positions are out of reach (names the via
             points), or a solution violates a joint limit.
     """
+    if not isinstance(robot, PlanarRobot):
+        raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
     if elbow not in _ELBOWS:
         raise OptionsError("elbow", elbow, "'up' or 'down'")
     n_j = robot.n_joints

@@ -14,11 +14,13 @@ configuration) and leaves prismatic ones alone.
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from planar_redundant.errors import OptionsError
 from planar_redundant.paper import CIRCLE_WEIGHTS, Q_INIT, circle_path
 from planar_redundant.plan import Plan
 from planar_redundant.planner import plan
@@ -31,8 +33,21 @@ def loop_drift(robot: PlanarRobot, q: np.ndarray, points_per_loop: int, loops: i
     """Drift of each loop, (loops,) [rad], for joints ``q`` of shape (loops * (points_per_loop - 1) + 1, n_joints).
 
     ``points_per_loop`` counts the repeated first point of a closed loop.
+
+    Raises:
+        OptionsError: ``points_per_loop < 2``, ``loops < 1``, or ``q`` not of that shape.
     """
+    for name, value, minimum in (("points_per_loop", points_per_loop, 2), ("loops", loops, 1)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < minimum:
+            raise OptionsError(name, value, f"an integer >= {minimum}")
     arcs = points_per_loop - 1
+    rows = loops * arcs + 1
+    try:
+        q = np.asarray(q, dtype=float)
+    except (TypeError, ValueError):
+        raise OptionsError("q", q, f"a ({rows}, {robot.n_joints}) array of joints [rad or m]") from None
+    if q.shape != (rows, robot.n_joints):
+        raise OptionsError("q", f"array of shape {q.shape}", f"shape ({rows}, {robot.n_joints}): loops * (points_per_loop - 1) + 1 via points")
     starts = q[0 : loops * arcs : arcs]
     ends = q[arcs : loops * arcs + 1 : arcs]
     diff = ends - starts

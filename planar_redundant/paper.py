@@ -14,11 +14,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planar_redundant.errors import PlanarRedundantError
+from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.fitness import Weights
 from planar_redundant.paths import Path, circle, line
 from planar_redundant.plan import Plan
-from planar_redundant.planner import DEFAULT_GA_OPTIONS, plan
+from planar_redundant.planner import DEFAULT_GA_OPTIONS, FORMULATIONS, METHODS, plan
 from planar_redundant.robot import PlanarRobot
 
 __all__ = [
@@ -58,6 +58,8 @@ def circle_path(n: int = 20, duration: float = 5.0, loops: int = 1) -> Path:
 
 def weights_for(path: Path) -> Weights:
     """The paper's weights for a path named ``"circle"`` or anything else (the line's)."""
+    if not isinstance(path, Path):
+        raise OptionsError("path", type(path).__name__, "a planar_redundant.Path")
     return CIRCLE_WEIGHTS if path.name.startswith("circle") else LINE_WEIGHTS
 
 
@@ -69,7 +71,11 @@ class ReproductionTable:
     plans: dict[tuple[str, str, str], Plan] = field(default_factory=dict)
 
     def plan(self, path: str, method: str, formulation: str = "") -> Plan:
-        return self.plans[(path, method, formulation)]
+        """The plan of one row; OptionsError naming the rows that have one when there is none."""
+        try:
+            return self.plans[(path, method, formulation)]
+        except (KeyError, TypeError):
+            raise OptionsError("(path, method, formulation)", (path, method, formulation), f"one of {sorted(self.plans)}") from None
 
     def to_markdown(self) -> str:
         head = "| path | method | formulation | E_e [m] | max error [m] | D_j [rad^2] | V_j [rad^2] | F | time [ms] | note |"
@@ -118,7 +124,17 @@ def reproduce(
 
     Returns:
         The table; ``print(table)`` shows it in Markdown.
+
+    Raises:
+        OptionsError: A run that is not a (method, formulation) pair of
+            :data:`~planar_redundant.planner.METHODS` and ``""``, ``"radial"`` or
+            :data:`~planar_redundant.planner.FORMULATIONS` (checked before any planning).
     """
+    runs = list(runs)
+    for run in runs:
+        ok = isinstance(run, (tuple, list)) and len(run) == 2 and run[0] in METHODS and run[1] in ("", "radial", *FORMULATIONS)
+        if not ok:
+            raise OptionsError("runs", run, f"(method, formulation) pairs, method in {list(METHODS)}, formulation in {['', 'radial', *FORMULATIONS]}")
     robot = PlanarRobot.default() if robot is None else robot
     paths = [line_path(), circle_path()] if paths is None else list(paths)
     table = ReproductionTable()

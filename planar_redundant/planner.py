@@ -33,11 +33,17 @@ searched without bounds and wrapped back into its limits afterwards: on the
 circle, a bounded search can stall at +-pi, although one turn around the same
 configuration reaches the target. Via points still off target after the search
 are restarted from their neighbours' solutions and from seeded random
-configurations, up to ``restarts`` rounds.
+configurations, up to ``restarts`` rounds; a via point on (or within 0.1 % of)
+the boundary of a revolute arm's reach is also restarted from the boundary
+configuration aimed at it (every link along the target direction, or, on the
+inner boundary, the longest link along it and the others against it): there
+the solution is that singular configuration, which the coordinate polls
+approach only slowly.
 """
 
 from __future__ import annotations
 
+import numbers
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import replace
@@ -49,6 +55,7 @@ from planar_redundant import analytic
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.fitness import Fitness, Weights, check_weights
 from planar_redundant.optim import GAOptions, PatternSearchOptions, ga, pattern_search
+from planar_redundant.optim._rng import as_generator
 from planar_redundant.paths import Path, cubic_rest_to_rest
 from planar_redundant.pinv import track
 from planar_redundant.plan import Plan, Stage
@@ -141,7 +148,10 @@ def _wrap(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, periodic: np.ndar
 def _check_q_init(robot: PlanarRobot, q_init: Any) -> np.ndarray:
     if q_init is None:
         return robot.neutral()
-    q = np.asarray(q_init, dtype=float) if np.ndim(q_init) == 1 else None
+    try:
+        q = np.asarray(q_init, dtype=float)
+    except (TypeError, ValueError):  # ragged, strings, objects
+        q = None
     if q is None or q.shape != (robot.n_joints,):
         raise OptionsError("q_init", q_init, f"({robot.n_joints},) joint values for {robot.joint_names}")
     if not np.all(np.isfinite(q)):
@@ -210,7 +220,7 @@ def plan(
         weights: C1..C4 of eq. (8) (non-negative, sum 1); the paper's line weights by default.
         q_init: (n_joints,) configuration before the first via point; the
             robot's neutral configuration by default. Must respect the limits.
-        seed: int or Generator for the GA and restarts; one seed, one result.
+        seed: None (fresh entropy), an int >= 0 or a numpy Generator for the GA and restarts; one seed, one result.
         ga_options: GA options; :data:`DEFAULT_GA_OPTIONS` (Table 1) by default.
         ps_options: Pattern search options; :data:`DEFAULT_PS_OPTIONS` by default.
         phi: The analytic method's last-link angle [rad]: ``(start, end)`` of the
@@ -242,10 +252,17 @@ def plan(
         raise OptionsError("method", method, f"one of {list(METHODS)}")
     if formulation not in FORMULATIONS:
         raise OptionsError("formulation", formulation, f"one of {list(FORMULATIONS)}")
-    if not (isinstance(tolerance, (int, float)) and np.isfinite(tolerance) and tolerance > 0):
+    if isinstance(tolerance, (bool, np.bool_)) or not isinstance(tolerance, numbers.Real) or not (np.isfinite(tolerance) and tolerance > 0):
         raise OptionsError("tolerance", tolerance, "a positive finite error [m]")
+    tolerance = float(tolerance)
     if isinstance(restarts, bool) or not isinstance(restarts, (int, np.integer)) or restarts < 0:
         raise OptionsError("restarts", restarts, "an integer >= 0")
+    if elbow not in ("up", "down"):
+        raise OptionsError("elbow", elbow, "'up' or 'down'")
+    if cyclic is not None and not isinstance(cyclic, (bool, np.bool_)):
+        raise OptionsError("cyclic", cyclic, "True, False or None (detect)")
+    if progress is not None and not callable(progress):
+        raise OptionsError("progress", type(progress).__name__, "a callable taking a dict, or None")
     w = check_weights(weights)
     q0 = _check_q_init(robot, q_init)
     ga_opts = DEFAULT_GA_OPTIONS if ga_options is None else ga_options
@@ -256,8 +273,8 @@ def plan(
         raise OptionsError("ps_options", type(ps_opts).__name__, "a PatternSearchOptions")
     robot.check_reachable(path.points)
     fitness = Fitness(robot, path.points, q0, w)
-    rng = np.random.default_rng(seed)
-    seed_value = seed if isinstance(seed, (int, np.integer)) else None
+    rng = as_generator(seed)  # refuses what is not None, an int >= 0 or a Generator
+    seed_value = int(seed) if isinstance(seed, (int, np.integer)) else None
 
     if method == "analytic":
         start = time.perf_counter()
@@ -303,8 +320,11 @@ def _analytic_phi(robot: PlanarRobot, path: Path, phi: Any) -> np.ndarray | None
             raise OptionsError("phi", phi, "(start, end) [rad], an (n,) array [rad] or 'radial'")
         d = path.points - robot.base
         return np.arctan2(d[:, 1], d[:, 0])
-    arr = np.asarray(phi, dtype=float) if np.ndim(phi) == 1 else None
-    if arr is not None and arr.shape == (2,) and path.n != 2:
+    try:
+        arr = np.asarray(phi, dtype=float)
+    except (TypeError, ValueError):  # ragged, strings, objects
+        arr = None
+    if arr is not None and arr.shape == (2,) and path.n != 2 and np.all(np.isfinite(arr)):
         return cubic_rest_to_rest(arr[0], arr[1], path.times)
     if arr is None or arr.shape != (path.n,) or not np.all(np.isfinite(arr)):
         raise OptionsError("phi", phi, f"(start, end) [rad], a finite ({path.n},) array [rad] or 'radial'")
@@ -342,7 +362,7 @@ def _ga_stage(
     for i in range(n):
         share = fitness.point(i, q_prev, p_prev, a_prev)
 
-        def callback(state: Any, i: int = i) -> bool:
+        def callback(state: Any, i: int = i, solved_error: float = solved_error) -> bool:
             if progress is not None:
                 # E_e of the via points solved so far plus this GA's current best.
                 err = float(np.linalg.norm(fitness.robot.fk_unchecked(state.best_x) - fitness.targets[i]))
@@ -387,6 +407,7 @@ def _gps_stage(
     nfev, nit = int(np.sum(res.nfev)), int(np.max(res.nit))
     rounds = 0
     n = q.shape[0]
+    boundary = _boundary_configurations(robot, fitness.targets, lower, upper, periodic)
     while rounds < restarts:
         off = np.flatnonzero(err > POINT_TOL)
         if off.size == 0:
@@ -394,13 +415,16 @@ def _gps_stage(
         rounds += 1
         # Candidate starts for each off-target via point: its neighbours' solutions
         # (the arm moves little between via points) and two random configurations.
-        starts = []
+        starts, owners = [], []
         for i in off:
             neighbours = [q[j] for j in (i - 1, i + 1) if 0 <= j < n and err[j] <= POINT_TOL] or [q[i]]
-            starts.append(neighbours[0])
-            starts.append(rng.uniform(lower, upper))
+            starts += [neighbours[0], rng.uniform(lower, upper)]
+            owners += [i, i]
+            if boundary is not None and np.isfinite(boundary[i]).all():
+                starts.append(boundary[i])
+                owners.append(i)
         X0 = np.array(starts)
-        idx = np.repeat(off, 2)
+        idx = np.array(owners)
 
         def errors_for(X: np.ndarray, idx: np.ndarray = idx) -> np.ndarray:
             P = robot.fk_unchecked(X)
@@ -422,6 +446,35 @@ def _gps_stage(
                         info={"exit_flags": np.asarray(res.exit_flag).tolist(), "restart_rounds": rounds,
                               "periodic_joints": [robot.joint_names[k] for k in np.flatnonzero(periodic)]}))
     return q
+
+
+def _boundary_configurations(
+    robot: PlanarRobot, targets: np.ndarray, lower: np.ndarray, upper: np.ndarray, periodic: np.ndarray, rel_tol: float = 1e-3,
+) -> np.ndarray | None:
+    """For a revolute arm, the boundary configuration aimed at each via point near the edge of the reach (NaN rows elsewhere).
+
+    With link vectors ``v_k`` at rest (directions ``alpha_k``) the tip is
+    ``c_1 + sum_k |v_k| exp(i psi_k)``, ``psi_k = Phi_k + alpha_k``, ``Phi_k = sum_{j<=k} s_j q_j``.
+    On the outer boundary every ``psi_k`` is the target direction ``theta``; on
+    the inner one the longest link has ``psi = theta`` and the others ``theta + pi``.
+    Then ``s_k q_k = Phi_k - Phi_{k-1}``. None for arms with prismatic joints.
+    """
+    if "prismatic" in robot.joint_types:
+        return None
+    rest = robot.joint_positions(np.zeros(robot.n_joints))
+    v = np.diff(rest, axis=0)
+    lengths, alpha = np.hypot(v[:, 0], v[:, 1]), np.arctan2(v[:, 1], v[:, 0])
+    inner, outer = robot.reach()
+    d = targets - robot.base
+    r, theta = np.hypot(d[:, 0], d[:, 1]), np.arctan2(d[:, 1], d[:, 0])
+    against = np.where(np.arange(robot.n_joints) == int(np.argmax(lengths)), 0.0, np.pi)
+    psi = np.where((outer - r <= rel_tol * outer)[:, None], theta[:, None], np.nan)
+    if inner > 0:
+        psi = np.where((r - inner <= rel_tol * outer)[:, None], theta[:, None] + against, psi)
+    phi = psi - alpha
+    q = np.diff(phi, axis=1, prepend=0.0) * robot.axis_signs
+    q = np.remainder(q + np.pi, 2 * np.pi) - np.pi
+    return np.where(np.isnan(q), np.nan, _wrap(np.nan_to_num(q), lower, upper, periodic))
 
 
 def with_options(options: GAOptions, **changes: Any) -> GAOptions:

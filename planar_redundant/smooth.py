@@ -25,13 +25,16 @@ problem with the bounds (exact gradients), from the same start.
 
 from __future__ import annotations
 
+import numbers
 import time
+import warnings
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.optimize import minimize
 
+from planar_redundant.errors import OptionsError
 from planar_redundant.fitness import Fitness
 from planar_redundant.plan import Stage
 from planar_redundant.robot import PlanarRobot
@@ -42,21 +45,80 @@ __all__ = ["minimise_displacement", "project_onto_targets", "smooth_stage"]
 def project_onto_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, iterations: int = 20, tol: float = 1e-15) -> np.ndarray:
     """Minimum-norm Gauss-Newton corrections ``dq = J^+ (t - fk(q))`` per via point, all at once.
 
+    A via point keeps its configuration when the correction would not bring it
+    closer to its target (at a singularity, e.g. a point on the outer reach where
+    the arm is stretched, ``J J^T`` is singular: the pseudo-inverse is used there).
+
     Args:
         q: (n, n_joints); targets: (n, 2).
 
     Returns:
-        (n, n_joints) with every via point on target to about 1e-16 m (where reachable).
+        (n, n_joints) with every via point on target to about 1e-16 m (where reachable),
+        and no via point farther from its target than in ``q``.
+
+    Raises:
+        OptionsError: ``q`` or ``targets`` of the wrong shape, or not finite.
     """
+    q, targets = _check_q_targets(robot, q, targets)
     q = q.copy()
+    e = targets - robot.fk_unchecked(q)
+    err = np.hypot(e[:, 0], e[:, 1])
     for _ in range(iterations):
-        e = targets - robot.fk_unchecked(q)
-        if np.max(np.hypot(e[:, 0], e[:, 1])) <= tol:
+        if np.max(err) <= tol:
             break
         J = robot._jacobian_unchecked(q)  # (n, 2, nj)
-        JJt = J @ np.swapaxes(J, 1, 2)
-        q = q + np.einsum("nji,nj->ni", J, np.linalg.solve(JJt, e[..., None])[..., 0])
+        try:
+            JJt = J @ np.swapaxes(J, 1, 2)
+            step = np.einsum("nji,nj->ni", J, np.linalg.solve(JJt, e[..., None])[..., 0])
+        except np.linalg.LinAlgError:
+            step = np.einsum("nij,nj->ni", np.linalg.pinv(J), e)
+        trial = q + step
+        e_trial = targets - robot.fk_unchecked(trial)
+        err_trial = np.hypot(e_trial[:, 0], e_trial[:, 1])
+        better = err_trial < err  # False for NaN too
+        if not better.any():
+            break
+        q = np.where(better[:, None], trial, q)
+        e = np.where(better[:, None], e_trial, e)
+        err = np.where(better, err_trial, err)
     return q
+
+
+def _check_q_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``q`` (n, n_joints) and ``targets`` (n, 2), finite floats, or OptionsError naming the shapes."""
+    if not isinstance(robot, PlanarRobot):
+        raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
+    try:
+        q_arr, t_arr = np.asarray(q, dtype=float), np.asarray(targets, dtype=float)
+    except (TypeError, ValueError):
+        raise OptionsError("q, targets", (q, targets), "real arrays of shapes (n, n_joints) and (n, 2)") from None
+    if q_arr.ndim != 2 or q_arr.shape[1] != robot.n_joints or not np.all(np.isfinite(q_arr)):
+        raise OptionsError("q", f"array of shape {q_arr.shape}", f"a finite (n, {robot.n_joints}) array [rad or m]")
+    if t_arr.shape != (q_arr.shape[0], 2) or not np.all(np.isfinite(t_arr)):
+        raise OptionsError("targets", f"array of shape {t_arr.shape}", f"a finite ({q_arr.shape[0]}, 2) array, one via point per row of q [m]")
+    return q_arr, t_arr
+
+
+def _check_q_init(robot: PlanarRobot, q_init: np.ndarray) -> np.ndarray:
+    try:
+        arr = np.asarray(q_init, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.shape != (robot.n_joints,) or not np.all(np.isfinite(arr)):
+        raise OptionsError("q_init", q_init, f"finite ({robot.n_joints},) joint values [rad or m]")
+    return arr
+
+
+def _check_ties(ties: object, n: int) -> list[tuple[int, int]]:
+    try:
+        pairs = [(a, b) for a, b in ties]  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise OptionsError("ties", ties, "pairs (a, b) of via point indices") from None
+    for a, b in pairs:
+        for index in (a, b):
+            if isinstance(index, (bool, np.bool_)) or not isinstance(index, numbers.Integral) or not 0 <= index < n:
+                raise OptionsError("ties", ties, f"pairs (a, b) of via point indices in [0, {n - 1}]")
+    return [(int(a), int(b)) for a, b in pairs]
 
 
 def _laplacian(n: int, nj: int) -> sp.csr_matrix:
@@ -99,8 +161,15 @@ def minimise_displacement(
 
     Returns:
         ``(q, info)`` with ``nit`` and the final constraint violation.
+
+    Raises:
+        OptionsError: ``q``, ``targets`` or ``q_init`` of the wrong shape, or not finite,
+            or ties that are not pairs of via point indices.
     """
+    q, targets = _check_q_targets(robot, q, targets)
+    q_init = _check_q_init(robot, q_init)
     n, nj = q.shape
+    ties = _check_ties(ties, n)
     H = _laplacian(n, nj)
     # Linear equalities q_a - q_b = 0, one row per joint and tie.
     rows = [(k, a * nj + j, b * nj + j) for k, (a, b, j) in enumerate((a, b, j) for a, b in ties for j in range(nj))]
@@ -137,7 +206,12 @@ def minimise_displacement(
         grad = H @ x + g
         K = sp.bmat([[H, C.T], [C, None]], format="csc")
         rhs = -np.concatenate([grad, c])
-        sol = spla.spsolve(K, rhs)
+        with warnings.catch_warnings():
+            # Singular KKT (a via point where the arm is stretched): spsolve warns and returns NaN.
+            warnings.simplefilter("ignore", spla.MatrixRankWarning)
+            sol = spla.spsolve(K, rhs)
+        if not np.all(np.isfinite(sol)):
+            break
         dx, lam = sol[: n * nj], sol[n * nj :]
         mu = max(mu, 2.0 * float(np.max(np.abs(lam))) if lam.size else mu)
         merit = displacement(x) + mu * np.abs(c).sum()
