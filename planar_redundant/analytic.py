@@ -68,7 +68,7 @@ def solve_points(robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float
     """
     if not isinstance(robot, PlanarRobot):
         raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
-    if elbow not in _ELBOWS:
+    if not isinstance(elbow, str) or elbow not in _ELBOWS:
         raise OptionsError("elbow", elbow, "'up' or 'down'")
     n_j = robot.n_joints
     if n_j not in (2, 3) or "prismatic" in robot.joint_types:

@@ -37,6 +37,8 @@ def loop_drift(robot: PlanarRobot, q: np.ndarray, points_per_loop: int, loops: i
     Raises:
         OptionsError: ``points_per_loop < 2``, ``loops < 1``, or ``q`` not of that shape.
     """
+    if not isinstance(robot, PlanarRobot):
+        raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
     for name, value, minimum in (("points_per_loop", points_per_loop, 2), ("loops", loops, 1)):
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < minimum:
             raise OptionsError(name, value, f"an integer >= {minimum}")

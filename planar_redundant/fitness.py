@@ -115,7 +115,7 @@ class Fitness:
         Returns:
             Dict of (...,) arrays: ``E_e``, ``D_j``, ``V_e``, ``V_j``, ``F``.
         """
-        Q = np.asarray(Q, dtype=float)
+        Q = _as_floats("Q", Q, f"shape (..., {self.n_points}, {self.n_joints}): joints at every via point")
         if Q.ndim < 2 or Q.shape[-2:] != (self.n_points, self.n_joints):
             raise OptionsError("Q", f"array of shape {Q.shape}", f"shape (..., {self.n_points}, {self.n_joints}): joints at every via point")
         P = self.robot.fk_unchecked(Q)
@@ -131,8 +131,9 @@ class Fitness:
 
     def trajectory(self, X: np.ndarray) -> np.ndarray:
         """F for flat decision vectors X (m, n * n_joints) -> (m,): the "trajectory" formulation."""
-        if np.ndim(X) != 2 or np.shape(X)[1] != self.n_points * self.n_joints:
-            raise OptionsError("X", f"array of shape {np.shape(X)}", f"shape (m, {self.n_points * self.n_joints}): one trajectory per row")
+        X = _as_floats("X", X, f"shape (m, {self.n_points * self.n_joints}): one trajectory per row")
+        if X.ndim != 2 or X.shape[1] != self.n_points * self.n_joints:
+            raise OptionsError("X", f"array of shape {X.shape}", f"shape (m, {self.n_points * self.n_joints}): one trajectory per row")
         return self.terms(X.reshape(X.shape[0], self.n_points, self.n_joints))["F"]
 
     # -- one via point ------------------------------------------------------------------
@@ -155,6 +156,10 @@ class Fitness:
             raise OptionsError("p_prev, a_prev", (p_prev, a_prev), "None for the first via point (i = 0), given for the others")
         if p_prev is not None:
             p_prev = _finite_array("p_prev", p_prev, (2,), "the previous tip (2,) [m]")
+        if a_prev is not None:
+            if isinstance(a_prev, (bool, np.bool_)) or not isinstance(a_prev, numbers.Real) or not np.isfinite(a_prev):
+                raise OptionsError("a_prev", a_prev, "the previous total joint step, a finite number [rad or m]")
+            a_prev = float(a_prev)
         target = self.targets[i]
         c1, c2, c3, c4 = self._c
         desired = self.desired_steps[i - 1] if i > 0 else 0.0
@@ -182,10 +187,18 @@ class Fitness:
     # -- position error only (pattern search stage, eq. 13) ----------------------------
     def point_errors(self, X: np.ndarray) -> np.ndarray:
         """Per-via-point position error for batched trial points X (n, k, n_joints) -> (n, k) [m]."""
-        if np.ndim(X) != 3 or np.shape(X)[0] != self.n_points or np.shape(X)[2] != self.n_joints:
-            raise OptionsError("X", f"array of shape {np.shape(X)}", f"shape ({self.n_points}, k, {self.n_joints}): k trial points per via point")
+        X = _as_floats("X", X, f"shape ({self.n_points}, k, {self.n_joints}): k trial points per via point")
+        if X.ndim != 3 or X.shape[0] != self.n_points or X.shape[2] != self.n_joints:
+            raise OptionsError("X", f"array of shape {X.shape}", f"shape ({self.n_points}, k, {self.n_joints}): k trial points per via point")
         P = self.robot.fk_unchecked(X)
         return np.hypot(P[..., 0] - self._tx, P[..., 1] - self._ty)
+
+
+def _as_floats(name: str, value: Any, expected: str) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise OptionsError(name, value, expected) from None
 
 
 def _finite_array(name: str, value: Any, shape: tuple[int | None, ...], expected: str) -> np.ndarray:

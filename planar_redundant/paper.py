@@ -126,10 +126,18 @@ def reproduce(
         The table; ``print(table)`` shows it in Markdown.
 
     Raises:
-        OptionsError: A run that is not a (method, formulation) pair of
+        OptionsError: A bad seed, robot, paths or progress, or a run that is not a (method, formulation) pair of
             :data:`~planar_redundant.planner.METHODS` and ``""``, ``"radial"`` or
             :data:`~planar_redundant.planner.FORMULATIONS` (checked before any planning).
     """
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise OptionsError("seed", seed, "an integer >= 0 (one seed, one table)")
+    if robot is not None and not isinstance(robot, PlanarRobot):
+        raise OptionsError("robot", type(robot).__name__, "a PlanarRobot or None (the paper's arm)")
+    if paths is not None and (isinstance(paths, Path) or not all(isinstance(p, Path) for p in paths)):
+        raise OptionsError("paths", paths, "a sequence of planar_redundant.Path")
+    if progress is not None and not callable(progress):
+        raise OptionsError("progress", type(progress).__name__, "a callable or None")
     runs = list(runs)
     for run in runs:
         ok = isinstance(run, (tuple, list)) and len(run) == 2 and run[0] in METHODS and run[1] in ("", "radial", *FORMULATIONS)

@@ -231,7 +231,8 @@ def circle(
     """
     c = _point(center, "center")
     r = _finite(radius, "radius")
-    if r <= 0:
+    # Below the coinciding-points threshold of from_points the via points are all the centre.
+    if r <= 1e-15 * max(1.0, float(np.abs(c).max())):
         raise InvalidPathError(f"radius={radius!r}: expected a positive radius [m]")
     for flag, value in (("clockwise", clockwise), ("closed", closed)):
         if not isinstance(value, (bool, np.bool_)):

@@ -65,12 +65,16 @@ class Stage:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Stage:
+        """Inverse of :meth:`to_dict`; PlanarRedundantError for anything else."""
         # History arrays keep the dtype JSON gives them (ints stay ints), except that
         # lists holding "nan" / "inf" become floats.
-        return cls(
-            d["method"], int(d["nfev"]), int(d["nit"]), float(d["wall_time"]), d["exit_reason"],
-            {k: np.asarray(_decode(v)) for k, v in d["history"].items()}, _decode(d["info"]),
-        )
+        try:
+            return cls(
+                d["method"], int(d["nfev"]), int(d["nit"]), float(d["wall_time"]), d["exit_reason"],
+                {k: np.asarray(_decode(v)) for k, v in d["history"].items()}, _decode(d["info"]),
+            )
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+            raise PlanarRedundantError(f"malformed plan stage: {type(exc).__name__}: {exc}") from None
 
 
 @dataclass

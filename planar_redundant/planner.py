@@ -248,16 +248,16 @@ def plan(
         raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
     if not isinstance(path, Path):
         raise OptionsError("path", type(path).__name__, "a planar_redundant.Path (see pr.paths)")
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise OptionsError("method", method, f"one of {list(METHODS)}")
-    if formulation not in FORMULATIONS:
+    if not isinstance(formulation, str) or formulation not in FORMULATIONS:
         raise OptionsError("formulation", formulation, f"one of {list(FORMULATIONS)}")
     if isinstance(tolerance, (bool, np.bool_)) or not isinstance(tolerance, numbers.Real) or not (np.isfinite(tolerance) and tolerance > 0):
         raise OptionsError("tolerance", tolerance, "a positive finite error [m]")
     tolerance = float(tolerance)
     if isinstance(restarts, bool) or not isinstance(restarts, (int, np.integer)) or restarts < 0:
         raise OptionsError("restarts", restarts, "an integer >= 0")
-    if elbow not in ("up", "down"):
+    if not isinstance(elbow, str) or elbow not in ("up", "down"):
         raise OptionsError("elbow", elbow, "'up' or 'down'")
     if cyclic is not None and not isinstance(cyclic, (bool, np.bool_)):
         raise OptionsError("cyclic", cyclic, "True, False or None (detect)")

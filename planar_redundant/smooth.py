@@ -60,6 +60,7 @@ def project_onto_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray,
         OptionsError: ``q`` or ``targets`` of the wrong shape, or not finite.
     """
     q, targets = _check_q_targets(robot, q, targets)
+    iterations, tol = _check_count("iterations", iterations), _check_tol(tol)
     q = q.copy()
     e = targets - robot.fk_unchecked(q)
     err = np.hypot(e[:, 0], e[:, 1])
@@ -107,6 +108,18 @@ def _check_q_init(robot: PlanarRobot, q_init: np.ndarray) -> np.ndarray:
     if arr is None or arr.shape != (robot.n_joints,) or not np.all(np.isfinite(arr)):
         raise OptionsError("q_init", q_init, f"finite ({robot.n_joints},) joint values [rad or m]")
     return arr
+
+
+def _check_count(name: str, value: object) -> int:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < 0:
+        raise OptionsError(name, value, "an integer >= 0")
+    return int(value)
+
+
+def _check_tol(tol: object) -> float:
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real) or not np.isfinite(tol) or tol < 0:
+        raise OptionsError("tol", tol, "a finite number >= 0")
+    return float(tol)
 
 
 def _check_ties(ties: object, n: int) -> list[tuple[int, int]]:
@@ -170,6 +183,7 @@ def minimise_displacement(
     q_init = _check_q_init(robot, q_init)
     n, nj = q.shape
     ties = _check_ties(ties, n)
+    max_iterations, tol = _check_count("max_iterations", max_iterations), _check_tol(tol)
     H = _laplacian(n, nj)
     # Linear equalities q_a - q_b = 0, one row per joint and tie.
     rows = [(k, a * nj + j, b * nj + j) for k, (a, b, j) in enumerate((a, b, j) for a, b in ties for j in range(nj))]

@@ -217,7 +217,9 @@ def leaf_links(root: ET.Element) -> list[str]:
     :class:`~planar_redundant.robot.PlanarRobot` takes as tip candidates those of
     them that some joint moves (a leaf fixed to the root link is no arm's tip).
     """
-    parents = {j.find("parent").get("link") for j in root.findall("joint")}  # type: ignore[union-attr]
+    if not isinstance(root, ET.Element):
+        raise URDFError(f"root={type(root).__name__}: expected the <robot> element returned by validate_urdf")
+    parents = {j.find("parent").get("link") for j in root.findall("joint") if j.find("parent") is not None}  # type: ignore[union-attr]
     return [link.get("name", "") for link in root.findall("link") if link.get("name") not in parents]
 
 
@@ -269,6 +271,17 @@ def _origin(xyz: Sequence[float], rpy: Sequence[float] = (0.0, 0.0, 0.0)) -> np.
     return T
 
 
+def _reals(value: object, shape: tuple[int, ...] | None) -> np.ndarray | None:
+    """``value`` as a float array (of ``shape`` if given), or None when it is not numbers of that shape."""
+    if isinstance(value, (str, bytes, dict)) or (isinstance(value, (bool, np.bool_))):
+        return None
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return arr if shape is None or arr.shape == shape else None
+
+
 _COLOURS = ((0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56), (0.93, 0.69, 0.13))
 
 
@@ -311,16 +324,35 @@ def planar_chain_urdf(
     """
     import yourdfpy as y
 
-    lengths = [float(v) for v in lengths]
+    given = _reals(lengths, None)
+    if given is None or given.ndim != 1 or given.size < 1 or not np.all(np.isfinite(given) & (given > 0) & (given <= 1e6)):
+        raise OptionsError("lengths", lengths, "one or more finite link lengths > 0 [m] (at most 1e6)")
+    lengths = [float(v) for v in given]
     n = len(lengths)
-    if n < 1 or not all(math.isfinite(v) and v > 0 for v in lengths):
-        raise OptionsError("lengths", lengths, "one or more finite link lengths > 0 [m]")
-    types = list(joint_types) if joint_types is not None else ["revolute"] * n
-    if len(types) != n or any(t not in ("revolute", "continuous", "prismatic") for t in types):
-        raise OptionsError("joint_types", types, f"{n} of 'revolute', 'continuous', 'prismatic'")
-    a = np.asarray(axis, dtype=float)
-    if a.shape != (3,) or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
+    if isinstance(joint_types, str):
+        joint_types = [joint_types]  # one type name, not its letters
+    types = list(joint_types) if isinstance(joint_types, (list, tuple)) else ["revolute"] * n if joint_types is None else None
+    if types is None or len(types) != n or any(not isinstance(t, str) or t not in ("revolute", "continuous", "prismatic") for t in types):
+        raise OptionsError("joint_types", joint_types, f"{n} of 'revolute', 'continuous', 'prismatic'")
+    a = _reals(axis, (3,))
+    if a is None or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
         raise OptionsError("axis", axis, "a finite non-zero 3-vector")
+    bounds = None if limits is None else _reals(limits, (n, 2))
+    if limits is not None and (bounds is None or not np.all(np.isfinite(bounds)) or np.any(bounds[:, 0] > bounds[:, 1])):
+        raise OptionsError("limits", limits, f"{n} finite (lower, upper) pairs with lower <= upper [rad or m]")
+    for label, value in (("base_xyz", base_xyz), ("base_rpy", base_rpy)):
+        v = _reals(value, (3,))
+        if v is None or not np.all(np.isfinite(v)):
+            raise OptionsError(label, value, "three finite numbers [m or rad]")
+    base_xyz, base_rpy = tuple(float(v) for v in _reals(base_xyz, (3,))), tuple(float(v) for v in _reals(base_rpy, (3,)))
+    for label, value in (("name", name), ("tip", tip)):
+        if not isinstance(value, str) or not value.strip():
+            raise OptionsError(label, value, "a non-empty string")
+    if not isinstance(visuals, (bool, np.bool_)):
+        raise OptionsError("visuals", visuals, "True or False")
+    radius = _reals(link_radius, ())
+    if radius is None or not (np.isfinite(radius) and radius > 0):
+        raise OptionsError("link_radius", link_radius, "a finite radius > 0 [m]")
     a = a / np.linalg.norm(a)
     ref = np.array([0.0, 1.0, 0.0]) if abs(a[0]) > 0.9 else np.array([1.0, 0.0, 0.0])
     u = ref - ref.dot(a) * a
@@ -335,7 +367,7 @@ def planar_chain_urdf(
     joints = []
     materials = []
     for i, (length, jtype) in enumerate(zip(lengths, types, strict=True)):
-        lo, hi = limits[i] if limits is not None else ((-math.pi, math.pi) if jtype != "prismatic" else (0.0, length))
+        lo, hi = bounds[i] if bounds is not None else ((-math.pi, math.pi) if jtype != "prismatic" else (0.0, length))
         visual_list = []
         if visuals:
             material = y.Material(name=f"colour_{i + 1}", color=y.Color(rgba=np.array([*_COLOURS[i % 5], 1.0])))
