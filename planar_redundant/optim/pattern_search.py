@@ -279,7 +279,8 @@ def _move(
     """``(x, f, step, decrease)`` after moving the problems in ``mask`` to their new points."""
     delta = new_x - x
     step = np.where(mask, np.sqrt(np.einsum("ij,ij->i", delta, delta)), step)
-    decrease = np.where(mask, f - new_f, decrease)
+    with np.errstate(invalid="ignore"):  # inf - inf in rows that do not move (masked out)
+        decrease = np.where(mask, f - new_f, decrease)
     return np.where(mask[:, None], new_x, x), np.where(mask, new_f, f), step, decrease
 
 
