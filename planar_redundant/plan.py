@@ -25,7 +25,7 @@ import numpy as np
 from planar_redundant.errors import PlanarRedundantError
 from planar_redundant.paths import Path
 
-__all__ = ["Plan", "Stage", "atomic_write_text"]
+__all__ = ["Plan", "Stage", "atomic_write_bytes", "atomic_write_text"]
 
 FORMAT = "planar_redundant.plan/1"
 
@@ -237,11 +237,16 @@ class Plan:
 
 
 def atomic_write_text(filename: str | os.PathLike[str], text: str) -> FsPath:
-    """Write ``text`` to ``filename`` via a temporary file in the same directory and ``os.replace``.
+    """Write ``text`` (UTF-8) to ``filename`` atomically: see :func:`atomic_write_bytes`."""
+    return atomic_write_bytes(filename, text.encode("utf-8"))
+
+
+def atomic_write_bytes(filename: str | os.PathLike[str], data: bytes) -> FsPath:
+    """Write ``data`` to ``filename`` via a temporary file in the same directory and ``os.replace``.
 
     The temporary file is flushed to disk before the rename and the directory
     after it, so ``filename`` holds either its previous content or all of
-    ``text``, even across a crash; on any error (Ctrl-C included) the temporary
+    ``data``, even across a crash; on any error (Ctrl-C included) the temporary
     file is removed and ``filename`` is left untouched. The file gets the mode
     of the file it replaces, or the usual ``0o666 & ~umask`` for a new file
     (not ``mkstemp``'s private 0o600).
@@ -250,8 +255,8 @@ def atomic_write_text(filename: str | os.PathLike[str], text: str) -> FsPath:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
             with contextlib.suppress(OSError):

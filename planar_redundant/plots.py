@@ -21,11 +21,9 @@ without pyplot: nothing is shown, no global figure list grows.
 
 from __future__ import annotations
 
-import contextlib
 import io
 import os
 import re
-import tempfile
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path as FsPath
@@ -40,7 +38,7 @@ from matplotlib.ticker import MaxNLocator
 
 from planar_redundant.errors import OptionsError
 from planar_redundant.interpolate import check_plan_robot, joint_spline, periodic_joints
-from planar_redundant.plan import Plan, atomic_write_text
+from planar_redundant.plan import Plan, atomic_write_bytes
 from planar_redundant.robot import PlanarRobot
 
 __all__ = [
@@ -101,29 +99,8 @@ class PaperFigures:
             for fmt in formats:
                 buffer = io.BytesIO()
                 fig.savefig(buffer, format=fmt, dpi=dpi)
-                target = FsPath(directory) / f"{name}.{fmt}"
-                if fmt == "svg":
-                    out.append(atomic_write_text(target, buffer.getvalue().decode("utf-8")))
-                else:
-                    out.append(_atomic_write_bytes(target, buffer.getvalue()))
+                out.append(atomic_write_bytes(FsPath(directory) / f"{name}.{fmt}", buffer.getvalue()))
         return out
-
-
-def _atomic_write_bytes(filename: FsPath, data: bytes) -> FsPath:
-    """Binary twin of :func:`planar_redundant.plan.atomic_write_text`."""
-    filename.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{filename.name}.", suffix=".tmp", dir=filename.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, filename)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    return filename
 
 
 def _new_figure(size: tuple[float, float]) -> Figure:
