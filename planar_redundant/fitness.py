@@ -24,7 +24,7 @@ Every term is a sum over via points of a part that involves only ``q_i`` and
 from __future__ import annotations
 
 import numbers
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -137,7 +137,7 @@ class Fitness:
         return self.terms(X.reshape(X.shape[0], self.n_points, self.n_joints))["F"]
 
     # -- one via point ------------------------------------------------------------------
-    def point(self, i: int, q_prev: np.ndarray, p_prev: np.ndarray | None, a_prev: float | None) -> callable:
+    def point(self, i: int, q_prev: np.ndarray, p_prev: np.ndarray | None, a_prev: float | None) -> Callable[[np.ndarray], np.ndarray]:
         """Via point ``i``'s share of F as a function of its joints, for the "sequential" formulation.
 
         Args:

@@ -86,9 +86,9 @@ def track(
     for name, value, minimum in (("substeps", substeps, 1), ("max_newton", max_newton, 0)):
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < minimum:
             raise OptionsError(name, value, f"an integer >= {minimum}")
-    for name, value in (("damping", damping), ("tolerance", tolerance)):
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not np.isfinite(value) or value < 0:
-            raise OptionsError(name, value, "a finite number >= 0 [m]")
+    for label, number in (("damping", damping), ("tolerance", tolerance)):
+        if isinstance(number, (bool, np.bool_)) or not isinstance(number, numbers.Real) or not np.isfinite(number) or number < 0:
+            raise OptionsError(label, number, "a finite number >= 0 [m]")
     try:
         targets = np.asarray(targets, dtype=float)
     except (TypeError, ValueError):

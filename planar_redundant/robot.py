@@ -632,7 +632,7 @@ def _as_dirs(package_dirs: object) -> list[str]:
     if isinstance(package_dirs, (str, os.PathLike)):
         return [os.fspath(package_dirs)]
     try:
-        dirs = [os.fspath(d) for d in package_dirs]  # type: ignore[union-attr]
+        dirs = [os.fspath(d) for d in package_dirs]  # type: ignore[attr-defined]
     except TypeError:
         raise OptionsError("package_dirs", package_dirs, "a directory or a sequence of directories (str or os.PathLike)") from None
     return [str(d) for d in dirs]

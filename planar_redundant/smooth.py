@@ -117,19 +117,19 @@ def _check_count(name: str, value: object) -> int:
 
 
 def _check_tol(tol: object) -> float:
-    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real) or not np.isfinite(tol) or tol < 0:
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real) or not np.isfinite(float(tol)) or tol < 0:
         raise OptionsError("tol", tol, "a finite number >= 0")
     return float(tol)
 
 
 def _check_ties(ties: object, n: int) -> list[tuple[int, int]]:
     try:
-        pairs = [(a, b) for a, b in ties]  # type: ignore[union-attr]
+        pairs = [(a, b) for a, b in ties]  # type: ignore[attr-defined]
     except (TypeError, ValueError):
         raise OptionsError("ties", ties, "pairs (a, b) of via point indices") from None
     for a, b in pairs:
         for index in (a, b):
-            if isinstance(index, (bool, np.bool_)) or not isinstance(index, numbers.Integral) or not 0 <= index < n:
+            if isinstance(index, (bool, np.bool_)) or not isinstance(index, numbers.Integral) or not 0 <= int(index) < n:
                 raise OptionsError("ties", ties, f"pairs (a, b) of via point indices in [0, {n - 1}]")
     return [(int(a), int(b)) for a, b in pairs]
 

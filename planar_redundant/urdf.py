@@ -31,7 +31,7 @@ URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", 
 SUPPORTED_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
 
 
-def read_urdf(source: str | FsPath) -> tuple[str, str | None]:
+def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:
     """Return ``(xml_text, path_or_None)`` for a file path or an XML string.
 
     Args:
@@ -344,10 +344,11 @@ def planar_chain_urdf(
         v = _reals(value, (3,))
         if v is None or not np.all(np.isfinite(v)):
             raise OptionsError(label, value, "three finite numbers [m or rad]")
-    base_xyz, base_rpy = tuple(float(v) for v in _reals(base_xyz, (3,))), tuple(float(v) for v in _reals(base_rpy, (3,)))
-    for label, value in (("name", name), ("tip", tip)):
-        if not isinstance(value, str) or not value.strip():
-            raise OptionsError(label, value, "a non-empty string")
+    base_xyz = tuple(float(v) for v in np.asarray(base_xyz, dtype=float))
+    base_rpy = tuple(float(v) for v in np.asarray(base_rpy, dtype=float))
+    for label, text in (("name", name), ("tip", tip)):
+        if not isinstance(text, str) or not text.strip():
+            raise OptionsError(label, text, "a non-empty string")
     if not isinstance(visuals, (bool, np.bool_)):
         raise OptionsError("visuals", visuals, "True or False")
     radius = _reals(link_radius, ())
