@@ -219,7 +219,7 @@ def circle(
 
     Args:
         center: Centre (x, y) [m].
-        radius: Radius [m], > 0.
+        radius: Radius [m], > 0 (and above 1e-15 times the centre's magnitude, where the points would all be the centre).
         n: Via points per loop (including the repeated first point when ``closed``).
         duration: Time for all loops [s].
         start_angle: Angle of the first point from the +e1 axis [rad].
