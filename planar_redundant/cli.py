@@ -290,16 +290,21 @@ def _build_path(args: argparse.Namespace) -> tuple[pr.Path, pr.Weights]:
         path = pr.paths.circle(args.center or paper["center"], radius, n=args.points or 20, duration=args.duration, name="circle")
         return path, pr.paper.CIRCLE_WEIGHTS
     points = read_points_csv(args.path)
-    return pr.paths.from_points(points, args.duration, name=FsPath(args.path).stem or "points"), pr.paper.LINE_WEIGHTS
+    name = FsPath(args.path).stem or "points"
+    if points.shape[1] == 3:  # x, y, t: explicit times (a pause repeats a point)
+        return pr.paths.from_points(points[:, :2], times=points[:, 2], name=name), pr.paper.LINE_WEIGHTS
+    return pr.paths.from_points(points, args.duration, name=name), pr.paper.LINE_WEIGHTS
 
 
 def read_points_csv(filename: str | os.PathLike[str]) -> np.ndarray:
-    """Via points from a CSV file of two columns ``x,y`` [m], with an optional header line.
+    """Via points from a CSV file of columns ``x,y`` [m] or ``x,y,t`` [m, m, s], with an optional header line.
 
-    Blank lines and lines starting with ``#`` are skipped.
+    Blank lines and lines starting with ``#`` are skipped. With a third column the
+    times are explicit (strictly increasing from 0; a repeated point is a pause),
+    otherwise they follow arc length over ``--duration``.
 
     Returns:
-        (n, 2) array, n >= 2.
+        (n, 2) or (n, 3) array, n >= 2.
 
     Raises:
         InvalidPathError: Missing file, or a line that is not two finite numbers (named by number).
@@ -311,7 +316,8 @@ def read_points_csv(filename: str | os.PathLike[str]) -> np.ndarray:
         lines = path.read_text(encoding="utf-8-sig").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise InvalidPathError(f"{path}: cannot read the CSV file ({exc})") from None
-    points: list[tuple[float, float]] = []
+    points: list[list[float]] = []
+    columns: int | None = None
     header_allowed = True
     for number, raw in enumerate(lines, start=1):
         line = raw.strip()
@@ -321,16 +327,18 @@ def read_points_csv(filename: str | os.PathLike[str]) -> np.ndarray:
         try:
             values = [float(f) for f in fields]
         except ValueError:
-            if header_allowed and len(fields) == 2:  # a header such as "x,y"
+            if header_allowed and len(fields) in (2, 3):  # a header such as "x,y" or "x,y,t"
                 header_allowed = False
                 continue
-            raise InvalidPathError(f"{path} line {number}: expected two numbers x,y [m], got {raw.strip()!r}") from None
+            raise InvalidPathError(f"{path} line {number}: expected two numbers x,y [m] (or three: x,y,t [s]), got {raw.strip()!r}") from None
         header_allowed = False
-        if len(values) != 2:
-            raise InvalidPathError(f"{path} line {number}: expected two columns x,y, got {len(values)} in {raw.strip()!r}")
+        if len(values) not in (2, 3) or (columns is not None and len(values) != columns):
+            expected = f"{columns} columns like the first line" if columns else "two columns x,y or three x,y,t"
+            raise InvalidPathError(f"{path} line {number}: expected {expected}, got {len(values)} in {raw.strip()!r}")
+        columns = len(values)
         if not all(math.isfinite(v) for v in values):
-            raise InvalidPathError(f"{path} line {number}: expected finite coordinates, got {raw.strip()!r}")
-        points.append((values[0], values[1]))
+            raise InvalidPathError(f"{path} line {number}: expected finite numbers, got {raw.strip()!r}")
+        points.append(values)
     if len(points) < 2:
         raise InvalidPathError(f"{path}: {len(points)} via point(s), a path needs at least 2 lines of x,y")
     return np.array(points, dtype=float)

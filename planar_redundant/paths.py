@@ -159,7 +159,7 @@ def _arclength_times(points: np.ndarray, duration: float) -> np.ndarray:
     if zero.size:
         raise InvalidPathError(
             f"via points {zero[0]} and {zero[0] + 1} coincide at {points[zero[0]].tolist()}: times follow arc length, "
-            "so remove duplicates or pass times= explicitly (a pause)"
+            "so remove duplicates or give explicit times (times=, or a third CSV column t [s]) for a pause"
         )
     s = np.concatenate([[0.0], np.cumsum(steps)])
     return duration * (s / s[-1])  # s / s[-1] ends on exactly 1.0, so times[-1] == duration

@@ -60,7 +60,7 @@ def inputs(tmp_path: Path) -> Path:
     (d / "malformed.urdf").write_text('<robot name="x"><link name="a"></robot>\n')
     (d / "twisted.urdf").write_text(NOT_PLANAR_URDF)
     (d / "bad.csv").write_text("x,y\n0.5,0.5\n0.6,zero\n0.7,0.5\n")
-    (d / "three.csv").write_text("0.5,0.5,0\n0.6,0.5,0\n")
+    (d / "four.csv").write_text("0.5,0.5,0,1\n0.6,0.5,0,1\n")
     (d / "nan.csv").write_text("0.5,0.5\nnan,0.5\n")
     (d / "one.csv").write_text("x,y\n0.5,0.5\n")
     return d
@@ -152,7 +152,7 @@ BAD_INPUTS = {
     "not a number": (["--path", "line", "--duration", "soon"], "--duration"),
     "zero duration": (["--path", "line", "--duration", "0"], "--duration"),
     "bad CSV value": (["--path", "{inputs}/bad.csv"], "bad.csv line 3"),
-    "CSV with 3 columns": (["--path", "{inputs}/three.csv"], "line 1"),
+    "CSV with 4 columns": (["--path", "{inputs}/four.csv"], "line 1"),
     "CSV with NaN": (["--path", "{inputs}/nan.csv"], "line 2"),
     "CSV with one point": (["--path", "{inputs}/one.csv"], "at least 2"),
     "missing CSV": (["--path", "{inputs}/absent.csv"], "absent.csv"),
@@ -373,3 +373,14 @@ def test_reproduce_end_to_end(tmp_path: Path) -> None:
         assert (out / f"{name}.html").stat().st_size > 1000
         for figure in (f"{name}_gps_sequential_configuration", f"{name}_gps_sequential_joint_angles", f"{name}_tracking_error"):
             assert (out / "figures" / f"{figure}.png").stat().st_size > 0 and (out / "figures" / f"{figure}.svg").stat().st_size > 0
+
+
+def test_csv_with_a_time_column_allows_a_pause(tmp_path: Path) -> None:
+    """x,y,t rows: explicit times, so a repeated point (a pause) is accepted."""
+    f = tmp_path / "pause.csv"
+    f.write_text("x,y,t\n0.8,0.4,0\n0.5,0.6,1.0\n0.5,0.6,1.5\n0.1,0.9,3\n")
+    np.testing.assert_array_equal(cli.read_points_csv(f)[:, 2], [0.0, 1.0, 1.5, 3.0])
+    mixed = tmp_path / "mixed.csv"
+    mixed.write_text("0.8,0.4,0\n0.5,0.6\n")
+    with pytest.raises(pr.InvalidPathError, match=r"mixed\.csv line 2: expected 3 columns"):
+        cli.read_points_csv(mixed)

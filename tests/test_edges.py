@@ -122,7 +122,7 @@ def test_two_thousand_via_points(robot: pr.PlanarRobot, method: str) -> None:
 def test_duplicated_consecutive_points_need_explicit_times_and_then_plan(robot: pr.PlanarRobot) -> None:
     """A pause: refused with times following arc length (message tells what to do), planned with times."""
     pts = [[0.5, 0.2], [0.5, 0.2], [0.3, 0.5]]
-    with pytest.raises(InvalidPathError, match=r"via points 0 and 1 coincide at \[0\.5, 0\.2\]: .* pass times= explicitly \(a pause\)"):
+    with pytest.raises(InvalidPathError, match=r"via points 0 and 1 coincide at \[0\.5, 0\.2\]: .* give explicit times \(times=, or a third CSV column"):
         paths.from_points(pts)
     path = paths.from_points(pts, times=[0.0, 1.0, 2.0])
     for method in ("gps", "gps+smooth", "pinv"):

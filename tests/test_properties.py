@@ -259,7 +259,7 @@ def test_from_points_times_follow_arc_length(points: list, duration: float) -> N
     pts = np.array(points)
     steps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     if np.any(steps <= 1e-15 * max(1.0, np.abs(pts).max())):
-        with pytest.raises(pr.InvalidPathError, match=r"coincide .* pass times= explicitly"):
+        with pytest.raises(pr.InvalidPathError, match=r"coincide .* give explicit times"):
             paths.from_points(pts, duration)
         return
     path = paths.from_points(pts, duration)
