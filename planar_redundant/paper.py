@@ -82,7 +82,11 @@ class ReproductionTable:
         lines = [head, "|" + "---|" * 10]
         for r in self.rows:
             if r.get("error"):
-                lines.append(f"| {r['path']} | {r['method']} | {r['formulation'] or '-'} | - | - | - | - | - | - | {r['error']} |")
+                # The message without its list of offending via points, which is given compactly instead.
+                note = r["error"].split(": #")[0]
+                if r.get("indices"):
+                    note += f" (via points {', '.join(str(i) for i in r['indices'])})"
+                lines.append(f"| {r['path']} | {r['method']} | {r['formulation'] or '-'} | - | - | - | - | - | - | {note} |")
                 continue
             lines.append(
                 f"| {r['path']} | {r['method']} | {r['formulation'] or '-'} | {r['E_e']:.2e} | {r['max_error']:.2e} | {r['D_j']:.4f} | "
@@ -158,7 +162,8 @@ def reproduce(
                 p = plan(robot, path, method, formulation=form, weights=weights_for(path),
                          q_init=Q_INIT, seed=seed, phi=phi, progress=progress)
             except PlanarRedundantError as exc:
-                row["error"] = f"{type(exc).__name__}: {str(exc)[:90]}"
+                row["error"] = f"{type(exc).__name__}: {exc}"
+                row["indices"] = list(getattr(exc, "indices", ()))
                 table.rows.append(row)
                 continue
             if method in ("analytic", "pinv"):
