@@ -170,6 +170,7 @@ def _solve(
     bounded = bool(np.isfinite(lower).any() or np.isfinite(upper).any())
     lower3, upper3 = lower[:, None, :], upper[:, None, :]
     codes = (_MESH, _STEP, _DECREASE, _ITERATIONS, _EVALUATIONS)
+    all_feasible = np.ones((m, directions.shape[0]), dtype=bool)
 
     while True:
         # 1. Convergence, from the previous iteration's outcome (first true test wins).
@@ -229,6 +230,8 @@ def _solve(
             if bounded:
                 feasible = ((trials >= lower3) & (trials <= upper3)).all(axis=2)
                 feasible &= polling[:, None]
+            elif polling.all():
+                feasible = all_feasible  # the common case: skip broadcast_to's overhead
             else:
                 feasible = np.broadcast_to(polling[:, None], trials.shape[:2])
             # Dropped points (infeasible, or problem not polling) are replaced by x.
@@ -248,7 +251,7 @@ def _solve(
         step = np.where(moved, step, 0.0)
         decrease = np.where(moved, decrease, 0.0)
         succeeded = moved
-        history.append(float(f.sum()), float(np.max(mesh, where=running, initial=0.0)))
+        history.append(float(f.sum()), float(np.where(running, mesh, 0.0).max()))
 
     return {
         "x": x,
