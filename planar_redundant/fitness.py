@@ -118,14 +118,21 @@ class Fitness:
         Q = _as_floats("Q", Q, f"shape (..., {self.n_points}, {self.n_joints}): joints at every via point")
         if Q.ndim < 2 or Q.shape[-2:] != (self.n_points, self.n_joints):
             raise OptionsError("Q", f"array of shape {Q.shape}", f"shape (..., {self.n_points}, {self.n_joints}): joints at every via point")
+        return self._terms(Q)
+
+    def _terms(self, Q: np.ndarray) -> dict[str, np.ndarray]:
+        """:meth:`terms` without input checks: the trajectory GA's hot loop."""
         P = self.robot.fk_unchecked(Q)
-        E_e = np.sqrt(np.sum((P - self.targets) ** 2, axis=-1)).sum(axis=-1)
-        steps = np.diff(Q, axis=-2, prepend=np.broadcast_to(self.q_init, (*Q.shape[:-2], 1, self.n_joints)))
-        D_j = np.sum(steps**2, axis=(-1, -2))
-        tip_steps = np.sqrt(np.sum(np.diff(P, axis=-2) ** 2, axis=-1))
-        V_e = np.sum((tip_steps - self.desired_steps) ** 2, axis=-1)
+        x, y = P[..., 0], P[..., 1]
+        E_e = np.hypot(x - self._tx[:, 0], y - self._ty[:, 0]).sum(axis=-1)
+        steps = np.empty_like(Q)
+        np.subtract(Q[..., :1, :], self.q_init, out=steps[..., :1, :])
+        np.subtract(Q[..., 1:, :], Q[..., :-1, :], out=steps[..., 1:, :])
+        D_j = np.einsum("...ij,...ij->...", steps, steps)
+        tip_steps = np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1))
+        V_e = np.square(tip_steps - self.desired_steps).sum(axis=-1)
         a = np.abs(steps).sum(axis=-1)
-        V_j = np.sum(np.diff(a, axis=-1) ** 2, axis=-1)
+        V_j = np.square(np.diff(a, axis=-1)).sum(axis=-1)
         F = self._c[0] * E_e + self._c[1] * D_j + self._c[2] * V_e + self._c[3] * V_j
         return {"E_e": E_e, "D_j": D_j, "V_e": V_e, "V_j": V_j, "F": F}
 
@@ -134,7 +141,7 @@ class Fitness:
         X = _as_floats("X", X, f"shape (m, {self.n_points * self.n_joints}): one trajectory per row")
         if X.ndim != 2 or X.shape[1] != self.n_points * self.n_joints:
             raise OptionsError("X", f"array of shape {X.shape}", f"shape (m, {self.n_points * self.n_joints}): one trajectory per row")
-        return self.terms(X.reshape(X.shape[0], self.n_points, self.n_joints))["F"]
+        return self._terms(X.reshape(X.shape[0], self.n_points, self.n_joints))["F"]
 
     # -- one via point ------------------------------------------------------------------
     def point(self, i: int, q_prev: np.ndarray, p_prev: np.ndarray | None, a_prev: float | None) -> Callable[[np.ndarray], np.ndarray]:
