@@ -146,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"evaluate the whole poll (default: {PS.complete_poll}, as in the paper)")
     pso.add_argument("--mesh-tolerance", type=_positive, metavar="T", help=f"stop when the mesh is below T ({PS.mesh_tolerance:g})")
     pso.add_argument("--function-tolerance", type=_positive, metavar="T", help=f"pattern search function tolerance ({PS.function_tolerance:g})")
-    pso.add_argument("--max-iterations", type=_integer, metavar="N", help=f"pattern search iteration limit ({PS.max_iterations})")
+    pso.add_argument("--max-iterations", type=_integer, metavar="N", help="pattern search iteration limit per via point (default: max(2000, 1000 x joints))")
     out = pl.add_argument_group("output")
     out.add_argument("--out", required=True, type=FsPath, metavar="DIR", help="output directory: plan.json, run.json, figures/, playback.html")
     out.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -61,7 +61,7 @@ from planar_redundant.pinv import track
 from planar_redundant.plan import Plan, Stage
 from planar_redundant.robot import PlanarRobot
 
-__all__ = ["DEFAULT_GA_OPTIONS", "DEFAULT_PS_OPTIONS", "FORMULATIONS", "METHODS", "PlanInterrupted", "plan"]
+__all__ = ["DEFAULT_GA_OPTIONS", "DEFAULT_PS_OPTIONS", "FORMULATIONS", "METHODS", "PlanInterrupted", "plan", "ps_limits"]
 
 METHODS = ("analytic", "ga", "gps", "pinv", "gps+smooth")
 FORMULATIONS = ("sequential", "trajectory")
@@ -87,7 +87,9 @@ DEFAULT_GA_OPTIONS = GAOptions(
 
 #: The paper's poll settings (complete poll, consecutive order, complete search)
 #: with tolerances tightened from MATLAB's 1e-6 to near machine precision, since
-#: the goal is "zero" tracking error.
+#: the goal is "zero" tracking error. The iteration and evaluation limits are left
+#: to :func:`ps_limits` (MATLAB's 100 n iterations stop a 10-joint arm's search
+#: near 1e-10 m).
 DEFAULT_PS_OPTIONS = PatternSearchOptions(
     poll_method="2N",
     complete_poll=True,
@@ -98,9 +100,21 @@ DEFAULT_PS_OPTIONS = PatternSearchOptions(
     mesh_tolerance=1e-15,
     step_tolerance=1e-16,
     function_tolerance=1e-18,
-    max_iterations=2000,
-    max_function_evaluations=40000,
+    max_iterations=None,
+    max_function_evaluations=None,
 )
+
+
+def ps_limits(options: PatternSearchOptions, n_joints: int) -> PatternSearchOptions:
+    """The planner's limits for the per-via-point searches where ``options`` leaves them None.
+
+    Coordinate search on a position error converges linearly, more slowly with
+    more joints: ``max_iterations = max(2000, 1000 n)`` and
+    ``max_function_evaluations = 4 n max_iterations`` (room for every 2N poll).
+    """
+    iterations = options.max_iterations if options.max_iterations is not None else max(2000, 1000 * n_joints)
+    evaluations = options.max_function_evaluations if options.max_function_evaluations is not None else 4 * n_joints * iterations
+    return replace(options, max_iterations=iterations, max_function_evaluations=evaluations)
 
 #: The paper's phi for the analytic reference: cubic from 30 to 70 degrees [rad].
 PAPER_PHI = (float(np.deg2rad(30.0)), float(np.deg2rad(70.0)))
@@ -223,6 +237,7 @@ def plan(
         seed: None (fresh entropy), an int >= 0 or a numpy Generator for the GA and restarts; one seed, one result.
         ga_options: GA options; :data:`DEFAULT_GA_OPTIONS` (Table 1) by default.
         ps_options: Pattern search options; :data:`DEFAULT_PS_OPTIONS` by default.
+            Iteration and evaluation limits left None follow :func:`ps_limits`.
         phi: The analytic method's last-link angle [rad]: ``(start, end)`` of the
             paper's cubic (eq. 4), an (n,) array, or ``"radial"`` (pointing
             from the base to each via point, which keeps the wrist inside the
@@ -271,6 +286,7 @@ def plan(
         raise OptionsError("ga_options", type(ga_opts).__name__, "a GAOptions")
     if not isinstance(ps_opts, PatternSearchOptions):
         raise OptionsError("ps_options", type(ps_opts).__name__, "a PatternSearchOptions")
+    ps_opts = ps_limits(ps_opts, robot.n_joints)
     robot.check_reachable(path.points)
     fitness = Fitness(robot, path.points, q0, w)
     rng = as_generator(seed)  # refuses what is not None, an int >= 0 or a Generator

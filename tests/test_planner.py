@@ -230,3 +230,15 @@ def test_interrupt_returns_the_best_plan_so_far(robot: pr.PlanarRobot) -> None:
     partial = info.value.plan
     assert partial.interrupted and not partial.success and "interrupted" in partial.message
     assert partial.q.shape == (20, 3) and np.all(np.isfinite(partial.q))
+
+
+@pytest.mark.slow
+def test_many_joints_reach_1e12_with_the_default_search_limits() -> None:
+    """A 10-link arm: MATLAB's 100 n iterations would stop near 1e-10 m; ps_limits scales them with n."""
+    from planar_redundant.planner import DEFAULT_PS_OPTIONS, ps_limits
+
+    arm = _arm([0.1] * 10)
+    p = pr.plan(arm, pr.paper.line_path(), "gps", seed=0)
+    assert p.total_error <= 1e-12, p.message
+    assert ps_limits(DEFAULT_PS_OPTIONS, 10).max_iterations == 10000
+    assert ps_limits(DEFAULT_PS_OPTIONS, 3).max_iterations == 2000
