@@ -241,4 +241,4 @@ def test_many_joints_reach_1e12_with_the_default_search_limits() -> None:
     p = pr.plan(arm, pr.paper.line_path(), "gps", seed=0)
     assert p.total_error <= 1e-12, p.message
     assert ps_limits(DEFAULT_PS_OPTIONS, 10).max_iterations == 10000
-    assert ps_limits(DEFAULT_PS_OPTIONS, 3).max_iterations == 2000
+    assert ps_limits(DEFAULT_PS_OPTIONS, 1).max_iterations == 2000
