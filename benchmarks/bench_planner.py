@@ -160,15 +160,46 @@ def _pymoo_ga(f: Callable, xl: np.ndarray, xu: np.ndarray, budget: Budget, seed:
     return np.asarray(res.X, dtype=float), problem.nfev
 
 
+def _seeded_pattern_search() -> type:
+    """pymoo's PatternSearch, seeded.
+
+    pymoo 0.6.2's ``PatternSearch._next`` calls ``exploration_move`` without the
+    algorithm's ``random_state``, so the order in which it explores the variables
+    comes from a fresh unseeded generator and ``minimize(..., seed=...)`` does not
+    make it repeatable. This subclass is the same ``_next`` passing ``random_state``.
+    """
+    from pymoo.algorithms.soo.nonconvex.pattern import PatternSearch, calc_sign, exploration_move, pattern_move
+    from pymoo.core.population import Population
+    from pymoo.core.replacement import is_better
+
+    class SeededPatternSearch(PatternSearch):
+        def _next(self) -> Any:
+            has_improved = is_better(self._explr, self._center)
+            if not has_improved:
+                self.n_not_improved += 1
+                self._rho = self.init_rho**self.n_not_improved
+                self._explr = yield from exploration_move(self.problem, self._center, self._sign, self._delta, self._rho,
+                                                          random_state=self.random_state)
+            else:
+                self._direction = self._explr.X - self._center.X
+                self._center = self._explr
+                self._trial = yield pattern_move(self.problem, self._center, self._direction, self.step_size)
+                self._sign = calc_sign(self._direction)
+                self._explr = yield from exploration_move(self.problem, self._trial, self._sign, self._delta, self._rho,
+                                                          random_state=self.random_state)
+            self.pop = Population.create(self._center, self._explr)
+
+    return SeededPatternSearch
+
+
 def _pymoo_ps(f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, cap: int, budget: Budget, seed: int) -> tuple[np.ndarray, int]:
-    from pymoo.algorithms.soo.nonconvex.pattern import PatternSearch
     from pymoo.optimize import minimize
     from pymoo.termination.default import DefaultSingleObjectiveTermination
 
     problem = _pymoo_problem(f, xl, xu)
     # Tolerances off: run until no improvement at all for `stall_period` iterations, or the cap.
     termination = DefaultSingleObjectiveTermination(xtol=0.0, cvtol=0.0, ftol=0.0, period=budget.stall_period, n_max_gen=10**9, n_max_evals=cap)
-    res = minimize(problem, PatternSearch(x0=x0), termination, seed=seed)
+    res = minimize(problem, _seeded_pattern_search()(x0=x0), termination, seed=seed)
     return np.asarray(res.X, dtype=float), problem.nfev
 
 
@@ -287,6 +318,23 @@ def load() -> str:
     return "/".join(f"{v:.2f}" for v in os.getloadavg())
 
 
+def speed_probe() -> str:
+    """Milliseconds for a fixed workload of small numpy calls, like the optimizers' (best of 3).
+
+    On a shared virtual machine the same code runs up to 2x slower at times
+    while the load average stays the same; this shows how fast the machine was.
+    """
+    rng = np.random.default_rng(0)
+    X, A = rng.standard_normal((100, 3)), rng.standard_normal((3, 2))
+    best = float("inf")
+    for _ in range(3):
+        t = time.perf_counter()
+        for _ in range(5000):
+            np.cos(X) @ A
+        best = min(best, time.perf_counter() - t)
+    return f"{best * 1e3:.1f} ms"
+
+
 # -- run and report --------------------------------------------------------------------------------
 def fmt_time(t: float) -> str:
     return f"{t:.3f}" if t < 10 else f"{t:.1f}"
@@ -306,7 +354,7 @@ def run(args: argparse.Namespace) -> str:
     for line in provenance():
         emit(line)
     emit(f"- budget: {'QUICK (smoke test) ' if args.quick else ''}{budget}; seed {args.seed}; median of {args.repeat} run(s) per solver")
-    emit(f"- load average (1/5/15 min) at start: {load()}")
+    emit(f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}")
     emit()
 
     # Warm-up (not timed): imports, caches and first-call costs of every solver.
@@ -378,7 +426,7 @@ def run(args: argparse.Namespace) -> str:
     if any(r["spread"] > 0 for r in rows):
         emit("- note: E_e differed between repeats for " + ", ".join(f"{r['path']}/{r['solver']}/{r['formulation']}" for r in rows if r["spread"] > 0))
     emit()
-    emit(f"- load average (1/5/15 min) at end: {load()}")
+    emit(f"- load average (1/5/15 min) at end: {load()}; speed probe: {speed_probe()}")
     emit("- wall times of every repeat [s]: " + "; ".join(f"{r['path']}/{r['solver']}/{r['formulation']}: "
                                                         + ", ".join(f"{t:.3f}" for t in r["times"]) for r in rows))
     return "\n".join(out) + "\n"

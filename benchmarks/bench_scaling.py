@@ -81,12 +81,13 @@ def options(cfg: Config) -> dict[str, Any]:
 
 
 def measure(robot: pr.PlanarRobot, path: pr.Path, method: str, q_init: np.ndarray | None, cfg: Config, seed: int, repeat: int) -> dict[str, Any]:
-    times, plan = [], None
+    runs = []
     for _ in range(repeat):
         t = time.perf_counter()
-        plan = pr.plan(robot, path, method, weights=paper.LINE_WEIGHTS, q_init=q_init, seed=seed, **options(cfg))
-        times.append(time.perf_counter() - t)
-    assert plan is not None
+        p = pr.plan(robot, path, method, weights=paper.LINE_WEIGHTS, q_init=q_init, seed=seed, **options(cfg))
+        runs.append((time.perf_counter() - t, p))
+    times = [t for t, _ in runs]
+    plan = sorted(runs, key=lambda r: r[0])[(len(runs) - 1) // 2][1]  # the median run (its stages)
     return {"time": statistics.median(times), "times": times, "E_e": float(plan.terms["E_e"]), "max_err": float(plan.errors.max()),
             "D_j": float(plan.terms["D_j"]), "success": bool(plan.success),
             "stages": ", ".join(f"{s.method} {s.wall_time:.3f}" for s in plan.stages), "load": f"{os.getloadavg()[0]:.2f}"}
@@ -121,11 +122,29 @@ def load() -> str:
     return "/".join(f"{v:.2f}" for v in os.getloadavg())
 
 
+def speed_probe() -> str:
+    """Milliseconds for a fixed workload of small numpy calls, like the optimizers' (best of 3).
+
+    On a shared virtual machine the same code runs up to 2x slower at times
+    while the load average stays the same; this shows how fast the machine was.
+    """
+    rng = np.random.default_rng(0)
+    X, A = rng.standard_normal((100, 3)), rng.standard_normal((3, 2))
+    best = float("inf")
+    for _ in range(3):
+        t = time.perf_counter()
+        for _ in range(5000):
+            np.cos(X) @ A
+        best = min(best, time.perf_counter() - t)
+    return f"{best * 1e3:.1f} ms"
+
+
 def plot(rows: list[dict[str, Any]], cfg: Config, fits: dict[str, float], where: FsPath) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.2))
     for method in cfg.methods:
@@ -144,6 +163,7 @@ def plot(rows: list[dict[str, Any]], cfg: Config, fits: dict[str, float], where:
             ax1.loglog(xs, base["time"] * xs / xs[0], "k:", lw=1, label="linear (slope 1)")
     ax1.set(xlabel="via points", ylabel="plan time [s]", title="3R arm, paper's line")
     ax2.set(xlabel="joints", ylabel="plan time [s]", title=f"equal links, 1 m in total, {cfg.joints_points} via points")
+    ax2.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax2.set_xticks(list(cfg.joints), [str(j) for j in cfg.joints])
     for ax in (ax1, ax2):
         ax.grid(True, which="both", alpha=0.3)
@@ -171,7 +191,7 @@ def run(args: argparse.Namespace) -> str:
         emit(line)
     emit(f"- {'QUICK (smoke test: tiny budgets, the numbers mean nothing); ' if cfg.quick else ''}GA/GPS options: the planner's defaults "
          f"(Table 1: population 100, 200 generations, per via point); seed {args.seed}; median of {args.repeat} run(s)")
-    emit(f"- load average (1/5/15 min) at start: {load()}")
+    emit(f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}")
     emit()
 
     robot3 = pr.PlanarRobot.default()
@@ -190,6 +210,8 @@ def run(args: argparse.Namespace) -> str:
     for nj in cfg.joints:
         robot = chain_robot(nj)
         path = pr.paths.line(START, END, n=cfg.joints_points, name="line")
+        for method in methods:  # warm-up on this robot (not timed)
+            pr.plan(robot, pr.paths.line(START, END, n=3), method, weights=paper.LINE_WEIGHTS, seed=0, **options(QUICK))
         for method in methods:
             r = measure(robot, path, method, None, cfg, args.seed, args.repeat)
             rows.append({"sweep": "joints", "n_points": cfg.joints_points, "n_joints": nj, "method": method, **r})
@@ -228,7 +250,7 @@ def run(args: argparse.Namespace) -> str:
         emit("Not on target (E_e above 1e-12 m per 20 via points): " + "; ".join(
             f"{r['method']} at {r['n_points']} points x {r['n_joints']} joints (E_e {r['E_e']:.2e} m, max error {r['max_err']:.2e} m)" for r in misses))
         emit()
-    emit(f"- measured in {total:.0f} s; load average (1/5/15 min) at end: {load()}")
+    emit(f"- measured in {total:.0f} s; load average (1/5/15 min) at end: {load()}; speed probe: {speed_probe()}")
     if args.plot is not None:
         plot(rows, cfg, fits, args.plot)
         emit(f"- plot: {args.plot.name}")
