@@ -30,12 +30,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import datetime
-import hashlib
-import os
-import platform
 import statistics
-import subprocess
 import sys
 import time
 import warnings
@@ -48,6 +43,8 @@ import numpy as np
 ROOT = FsPath(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
+
+from _report import load, provenance, speed_probe  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 import planar_redundant as pr  # noqa: E402
 from planar_redundant import paper  # noqa: E402
@@ -288,53 +285,6 @@ SOLVERS: tuple[tuple[str, str, Callable[..., dict[str, Any]]], ...] = (
 
 
 # -- provenance ------------------------------------------------------------------------------------
-def provenance() -> list[str]:
-    """Commit, whether the package differs from it, and a hash of the package sources as run."""
-
-    def git(*args: str) -> str:
-        try:
-            return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True, timeout=20).stdout.strip()
-        except (OSError, subprocess.SubprocessError):
-            return "?"
-
-    digest = hashlib.sha1()
-    for f in sorted((ROOT / "planar_redundant").rglob("*.py")):
-        digest.update(f.relative_to(ROOT).as_posix().encode())
-        digest.update(f.read_bytes())
-    dirty = git("status", "--porcelain", "--", "planar_redundant")
-    import pymoo
-    import scipy
-
-    return [
-        f"- date: {datetime.datetime.now().isoformat(timespec='seconds')}",
-        f"- git commit: {git('rev-parse', 'HEAD')} (planar_redundant/ {'has uncommitted changes' if dirty else 'clean'}); "
-        f"sha1 of planar_redundant/**/*.py as run: {digest.hexdigest()[:12]}",
-        f"- machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, numpy {np.__version__}, "
-        f"scipy {scipy.__version__}, pymoo {pymoo.__version__}",
-    ]
-
-
-def load() -> str:
-    return "/".join(f"{v:.2f}" for v in os.getloadavg())
-
-
-def speed_probe() -> str:
-    """Milliseconds for a fixed workload of small numpy calls, like the optimizers' (best of 3).
-
-    On a shared virtual machine the same code runs up to 2x slower at times
-    while the load average stays the same; this shows how fast the machine was.
-    """
-    rng = np.random.default_rng(0)
-    X, A = rng.standard_normal((100, 3)), rng.standard_normal((3, 2))
-    best = float("inf")
-    for _ in range(3):
-        t = time.perf_counter()
-        for _ in range(5000):
-            np.cos(X) @ A
-        best = min(best, time.perf_counter() - t)
-    return f"{best * 1e3:.1f} ms"
-
-
 # -- run and report --------------------------------------------------------------------------------
 def fmt_time(t: float) -> str:
     return f"{t:.3f}" if t < 10 else f"{t:.1f}"
@@ -351,7 +301,10 @@ def run(args: argparse.Namespace) -> str:
 
     emit("# Planner benchmark: ours (GA + GPS) vs pymoo GA + PatternSearch vs scipy DE + Powell")
     emit()
-    for line in provenance():
+    import pymoo
+    import scipy
+
+    for line in provenance({"scipy": scipy.__version__, "pymoo": pymoo.__version__}):
         emit(line)
     emit(f"- budget: {'QUICK (smoke test) ' if args.quick else ''}{budget}; seed {args.seed}; median of {args.repeat} run(s) per solver")
     emit(f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}")
