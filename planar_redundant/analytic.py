@@ -28,6 +28,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from planar_redundant._checks import finite_array
 from planar_redundant.errors import OptionsError, UnreachableError
 from planar_redundant.paths import Path
 from planar_redundant.robot import PlanarRobot
@@ -76,12 +77,7 @@ def solve_points(robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float
         raise OptionsError(
             "robot", f"{robot.name} with joints {robot.joint_types}", "a planar chain of 2 or 3 revolute or continuous joints (eqs. 5-7)"
         )
-    try:
-        pts = np.asarray(points, dtype=float)
-    except (TypeError, ValueError):
-        raise OptionsError("points", points, "a finite (n, 2) array [m]") from None
-    if pts.ndim != 2 or pts.shape[1] != 2 or not np.all(np.isfinite(pts)):
-        raise OptionsError("points", f"array of shape {pts.shape}", "a finite (n, 2) array [m]")
+    pts = finite_array("points", points, (None, 2), "a finite (n, 2) array [m]")
     rest = robot.joint_positions(np.zeros(n_j))
     v = np.diff(rest, axis=0)
     lengths = np.hypot(v[:, 0], v[:, 1])

@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from planar_redundant._checks import finite_array
 from planar_redundant.errors import OptionsError
 from planar_redundant.robot import PlanarRobot
 
@@ -97,8 +98,8 @@ class Fitness:
         if not isinstance(robot, PlanarRobot):
             raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
         self.robot = robot
-        self.targets = _finite_array("targets", targets, (None, 2), "a finite (n, 2) array of via points [m], n >= 1")
-        self.q_init = _finite_array("q_init", q_init, (robot.n_joints,), f"finite ({robot.n_joints},) joint values [rad or m]")
+        self.targets = finite_array("targets", targets, (None, 2), "a finite (n, 2) array of via points [m], n >= 1")
+        self.q_init = finite_array("q_init", q_init, (robot.n_joints,), f"finite ({robot.n_joints},) joint values [rad or m]")
         self.weights = weights = check_weights(weights)
         self.n_points, self.n_joints = self.targets.shape[0], robot.n_joints
         self.desired_steps = np.linalg.norm(np.diff(self.targets, axis=0), axis=1)
@@ -158,11 +159,11 @@ class Fitness:
         """
         if isinstance(i, (bool, np.bool_)) or not isinstance(i, numbers.Integral) or not 0 <= i < self.n_points:
             raise OptionsError("i", i, f"a via point index in [0, {self.n_points - 1}]")
-        q_prev = _finite_array("q_prev", q_prev, (self.n_joints,), f"finite ({self.n_joints},) joint values")
+        q_prev = finite_array("q_prev", q_prev, (self.n_joints,), f"finite ({self.n_joints},) joint values")
         if (p_prev is None) != (i == 0) or (a_prev is None) != (i == 0):
             raise OptionsError("p_prev, a_prev", (p_prev, a_prev), "None for the first via point (i = 0), given for the others")
         if p_prev is not None:
-            p_prev = _finite_array("p_prev", p_prev, (2,), "the previous tip (2,) [m]")
+            p_prev = finite_array("p_prev", p_prev, (2,), "the previous tip (2,) [m]")
         if a_prev is not None:
             if isinstance(a_prev, (bool, np.bool_)) or not isinstance(a_prev, numbers.Real) or not np.isfinite(a_prev):
                 raise OptionsError("a_prev", a_prev, "the previous total joint step, a finite number [rad or m]")
@@ -206,17 +207,3 @@ def _as_floats(name: str, value: Any, expected: str) -> np.ndarray:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise OptionsError(name, value, expected) from None
-
-
-def _finite_array(name: str, value: Any, shape: tuple[int | None, ...], expected: str) -> np.ndarray:
-    """``value`` as a finite float array of ``shape`` (None: any length >= 1), or OptionsError."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise OptionsError(name, value, expected) from None
-    fits = arr.ndim == len(shape) and all((s is None and d >= 1) or d == s for d, s in zip(arr.shape, shape, strict=True))
-    if not fits:
-        raise OptionsError(name, f"array of shape {arr.shape}", expected)
-    if not np.all(np.isfinite(arr)):
-        raise OptionsError(name, arr, expected)
-    return arr

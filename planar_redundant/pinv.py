@@ -30,6 +30,7 @@ import time
 
 import numpy as np
 
+from planar_redundant._checks import finite_array
 from planar_redundant.errors import OptionsError
 from planar_redundant.robot import PlanarRobot
 
@@ -89,18 +90,8 @@ def track(
     for label, number in (("damping", damping), ("tolerance", tolerance)):
         if isinstance(number, (bool, np.bool_)) or not isinstance(number, numbers.Real) or not np.isfinite(number) or number < 0:
             raise OptionsError(label, number, "a finite number >= 0 [m]")
-    try:
-        targets = np.asarray(targets, dtype=float)
-    except (TypeError, ValueError):
-        raise OptionsError("targets", targets, "a finite (n, 2) array of via points [m]") from None
-    if targets.ndim != 2 or targets.shape[1] != 2 or not np.all(np.isfinite(targets)):
-        raise OptionsError("targets", f"array of shape {targets.shape}", "a finite (n, 2) array of via points [m]")
-    try:
-        q_start = np.asarray(q_init, dtype=float)
-    except (TypeError, ValueError):
-        q_start = None
-    if q_start is None or q_start.shape != (robot.n_joints,) or not np.all(np.isfinite(q_start)):
-        raise OptionsError("q_init", q_init, f"finite ({robot.n_joints},) joint values for {robot.joint_names} [rad or m]")
+    targets = finite_array("targets", targets, (None, 2), "a finite (n, 2) array of via points [m]")
+    q_start = finite_array("q_init", q_init, (robot.n_joints,), f"finite ({robot.n_joints},) joint values for {robot.joint_names} [rad or m]")
     start = time.perf_counter()
     lower, upper = robot.lower, robot.upper
     q = np.clip(q_start, lower, upper)

@@ -34,6 +34,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.optimize import minimize
 
+from planar_redundant._checks import finite_array
 from planar_redundant.errors import OptionsError
 from planar_redundant.fitness import Fitness
 from planar_redundant.plan import Stage
@@ -101,13 +102,7 @@ def _check_q_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray) -> 
 
 
 def _check_q_init(robot: PlanarRobot, q_init: np.ndarray) -> np.ndarray:
-    try:
-        arr = np.asarray(q_init, dtype=float)
-    except (TypeError, ValueError):
-        arr = None
-    if arr is None or arr.shape != (robot.n_joints,) or not np.all(np.isfinite(arr)):
-        raise OptionsError("q_init", q_init, f"finite ({robot.n_joints},) joint values [rad or m]")
-    return arr
+    return finite_array("q_init", q_init, (robot.n_joints,), f"finite ({robot.n_joints},) joint values [rad or m]")
 
 
 def _check_count(name: str, value: object) -> int:

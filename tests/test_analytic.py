@@ -181,7 +181,7 @@ def test_two_link_arm_refuses_phi():
 def test_bad_points_and_path(paper_robot):
     with pytest.raises(OptionsError, match=r"points='array of shape \(3,\)': expected a finite \(n, 2\) array"):
         analytic.solve_points(paper_robot, [0.1, 0.2, 0.3], 0.5)
-    with pytest.raises(OptionsError, match=r"points='array of shape \(1, 2\)'"):
+    with pytest.raises(OptionsError, match=r"points=\[\[nan, 0\.2\]\]: expected a finite"):
         analytic.solve_points(paper_robot, [[np.nan, 0.2]], 0.5)
     with pytest.raises(OptionsError, match=r"path='ndarray': expected a planar_redundant\.paths\.Path"):
         analytic.solve(paper_robot, np.zeros((3, 2)), 0.5)
