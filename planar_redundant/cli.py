@@ -199,6 +199,10 @@ def _reproduce(args: argparse.Namespace) -> int:
             table = pr.paper.reproduce(seed=args.seed, robot=robot, progress=bar)
         except pr.PlanInterrupted as stop:
             bar.close()
+            # Keep the runs that finished before Ctrl-C beside the interrupted one.
+            finished = getattr(stop, "table", None)
+            for (path, method, formulation), p in (finished.plans.items() if finished is not None else ()):
+                p.save(args.out / "plans" / _plan_filename(p, path, method, formulation))
             return _save_interrupted(stop.plan, args.out / "plans" / _plan_filename(stop.plan), "reproduce")
     markdown = table.to_markdown()
     print(markdown)

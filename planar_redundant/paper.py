@@ -18,7 +18,7 @@ from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.fitness import Weights
 from planar_redundant.paths import Path, circle, line
 from planar_redundant.plan import Plan
-from planar_redundant.planner import DEFAULT_GA_OPTIONS, FORMULATIONS, METHODS, plan
+from planar_redundant.planner import DEFAULT_GA_OPTIONS, FORMULATIONS, METHODS, PlanInterrupted, plan
 from planar_redundant.robot import PlanarRobot
 
 __all__ = [
@@ -161,6 +161,9 @@ def reproduce(
             try:
                 p = plan(robot, path, method, formulation=form, weights=weights_for(path),
                          q_init=Q_INIT, seed=seed, phi=phi, progress=progress)
+            except PlanInterrupted as stop:
+                stop.table = table  # the runs finished before Ctrl-C, for the caller to keep
+                raise
             except PlanarRedundantError as exc:
                 row["error"] = f"{type(exc).__name__}: {exc}"
                 row["indices"] = list(getattr(exc, "indices", ()))

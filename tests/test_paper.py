@@ -1,0 +1,38 @@
+"""pr.paper: the reproduction table, and Ctrl-C keeping the runs already finished."""
+
+from __future__ import annotations
+
+import pytest
+
+import planar_redundant as pr
+
+
+def test_interrupted_reproduction_keeps_the_finished_runs() -> None:
+    calls = {"n": 0}
+
+    def progress(info: dict) -> None:
+        calls["n"] += 1
+        if calls["n"] == 50:
+            raise KeyboardInterrupt
+
+    with pytest.raises(pr.PlanInterrupted) as info:
+        pr.paper.reproduce(progress=progress)
+    stop = info.value
+    assert stop.plan.interrupted and stop.plan.method == "ga"
+    # analytic (two phi profiles) and pinv ran before the first GA, which was interrupted.
+    assert sorted(stop.table.plans) == [("line", "analytic", ""), ("line", "analytic", "radial"), ("line", "pinv", "")]
+    assert all(p.success for p in stop.table.plans.values())
+
+
+@pytest.mark.slow
+def test_reproduction_table_has_every_run_and_gps_tracks_exactly() -> None:
+    table = pr.paper.reproduce(seed=0)
+    assert len(table.rows) == 2 * len(pr.paper.DEFAULT_RUNS)
+    circle_cubic = next(r for r in table.rows if r["path"] == "circle" and r["method"] == "analytic" and not r["formulation"])
+    assert circle_cubic["error"].startswith("UnreachableError") and circle_cubic["indices"] == [2, 3, 4, 5, 6, 7, 8]
+    for r in table.rows:
+        if r["method"] in ("gps", "gps+smooth"):
+            assert r["E_e"] <= 1e-12, r
+    markdown = table.to_markdown()
+    assert markdown.count("\n") == len(table.rows) + 1
+    assert "(via points 2, 3, 4, 5, 6, 7, 8)" in markdown
