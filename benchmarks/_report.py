@@ -58,3 +58,10 @@ def speed_probe() -> str:
             np.cos(X) @ A
         best = min(best, time.perf_counter() - t)
     return f"{best * 1e3:.1f} ms"
+
+
+def write_report(text: str, out: FsPath | None) -> None:
+    """Also write the printed report to ``out`` (Markdown), when given."""
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text)

@@ -40,7 +40,7 @@ ROOT = FsPath(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from _report import load, provenance, speed_probe  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+from _report import load, provenance, speed_probe, write_report  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 import planar_redundant as pr  # noqa: E402
 from planar_redundant import paper  # noqa: E402
@@ -225,10 +225,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.repeat < 1:
         parser.error("--repeat must be >= 1")
-    text = run(args)
-    if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(text)
+    write_report(run(args), args.out)
     return 0
 
 
