@@ -48,21 +48,13 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from planar_redundant.optim import GAOptions, PatternSearchOptions, ga, pattern_search  # noqa: E402
+from planar_redundant.optim.problems import rastrigin, rosenbrock, sphere  # noqa: E402
 
 N = 10
 TARGETS = np.random.default_rng(2024).uniform(-3.0, 3.0, (N // 2, 2))
 
 
-def sphere(x: np.ndarray) -> np.ndarray:
-    return np.sum(x**2, axis=-1)
 
-
-def rosenbrock(x: np.ndarray) -> np.ndarray:
-    return np.sum(100.0 * (x[..., 1:] - x[..., :-1] ** 2) ** 2 + (1.0 - x[..., :-1]) ** 2, axis=-1)
-
-
-def rastrigin(x: np.ndarray) -> np.ndarray:
-    return 10.0 * x.shape[-1] + np.sum(x**2 - 10.0 * np.cos(2.0 * np.pi * x), axis=-1)
 
 
 def sum_of_norms(x: np.ndarray) -> np.ndarray:

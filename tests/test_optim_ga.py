@@ -14,20 +14,12 @@ from hypothesis import strategies as st
 
 from planar_redundant.errors import OptionsError
 from planar_redundant.optim import GAOptions, GAState, ObjectiveError, PatternSearchOptions, ga
+from planar_redundant.optim.problems import rastrigin, rosenbrock, sphere
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def sphere(x: np.ndarray) -> np.ndarray:
-    return np.sum(x**2, axis=-1)
 
-
-def rosenbrock(x: np.ndarray) -> np.ndarray:
-    return np.sum(100.0 * (x[..., 1:] - x[..., :-1] ** 2) ** 2 + (1.0 - x[..., :-1]) ** 2, axis=-1)
-
-
-def rastrigin(x: np.ndarray) -> np.ndarray:
-    return 10.0 * x.shape[-1] + np.sum(x**2 - 10.0 * np.cos(2.0 * np.pi * x), axis=-1)
 
 
 def box(n: int, half_width: float) -> tuple[np.ndarray, np.ndarray]:
