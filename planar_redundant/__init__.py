@@ -22,7 +22,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from planar_redundant import analytic, fitness, optim, paper, paths, urdf
+from planar_redundant import analytic, fitness, optim, paper, paths, planner, urdf
 from planar_redundant.errors import (
     InvalidPathError,
     NotPlanarError,
@@ -32,9 +32,11 @@ from planar_redundant.errors import (
     URDFError,
 )
 from planar_redundant.fitness import Weights
+from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
 from planar_redundant.plan import Plan, Stage
 from planar_redundant.planner import FORMULATIONS, METHODS, PlanInterrupted, plan
+from planar_redundant.retime import InfeasibleLimitsError, retime
 from planar_redundant.robot import PlanarRobot
 
 __version__ = "0.1.0"
@@ -44,7 +46,9 @@ _LAZY = ("plots", "viz", "smooth", "drift")
 __all__ = [
     "FORMULATIONS",
     "METHODS",
+    "InfeasibleLimitsError",
     "InvalidPathError",
+    "Motion",
     "NotPlanarError",
     "OptionsError",
     "Path",
@@ -63,6 +67,8 @@ __all__ = [
     "paper",
     "paths",
     "plan",
+    "planner",
+    "retime",
     "urdf",
 ]
 

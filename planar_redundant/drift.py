@@ -122,7 +122,8 @@ def study(
     path = circle_path(n=points_per_loop, duration=duration_per_loop * loops, loops=loops)
     result = DriftStudy(loops, points_per_loop)
     for method in methods:
-        p = plan(robot, path, method, weights=CIRCLE_WEIGHTS, q_init=Q_INIT, seed=seed)
+        # The via points as the paper gives them (the drift is measured at the ends of each loop).
+        p = plan(robot, path, method, weights=CIRCLE_WEIGHTS, q_init=Q_INIT, seed=seed, deviation=None)
         result.plans[method] = p
         result.drift[method] = loop_drift(robot, p.q, points_per_loop, loops)
     return result

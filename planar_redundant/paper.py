@@ -160,7 +160,7 @@ def reproduce(
             form = formulation if formulation in ("sequential", "trajectory") else "sequential"
             try:
                 p = plan(robot, path, method, formulation=form, weights=weights_for(path),
-                         q_init=Q_INIT, seed=seed, phi=phi, progress=progress)
+                         q_init=Q_INIT, seed=seed, phi=phi, progress=progress, deviation=None)  # the paper's 20 via points
             except PlanInterrupted as stop:
                 stop.table = table  # the runs finished before Ctrl-C, for the caller to keep
                 raise

@@ -126,6 +126,96 @@ class Path:
         """Length of the polyline through the via points [m]."""
         return float(self.step_lengths.sum())
 
+    # -- geometry between via points ------------------------------------------------------
+    @property
+    def is_arc(self) -> bool:
+        """True when the via points lie on a circle (``meta["kind"] == "circle"``) and the path runs along its arcs."""
+        return self.meta.get("kind") == "circle" and "center" in self.meta and "radius" in self.meta
+
+    def _arc_angles(self, segment: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Start angle and signed sweep [rad] of the arcs ``segment`` (k,): the sweep follows the direction of travel."""
+        c = np.asarray(self.meta["center"], dtype=float)
+        a = self.points[segment] - c
+        b = self.points[segment + 1] - c
+        start = np.arctan2(a[:, 1], a[:, 0])
+        turn = np.arctan2(b[:, 1], b[:, 0]) - start
+        if self.meta.get("clockwise", False):
+            sweep = -np.mod(-turn, 2 * np.pi)
+        else:
+            sweep = np.mod(turn, 2 * np.pi)
+        # A repeated point (a pause) is no arc at all, not a full turn.
+        same = np.all(self.points[segment] == self.points[segment + 1], axis=1)
+        return start, np.where(same, 0.0, sweep)
+
+    def point_on_segment(self, segment: np.ndarray | int, u: np.ndarray | float) -> np.ndarray:
+        """Points of the desired path between via points ``segment`` and ``segment + 1`` at arc-length fractions ``u`` in [0, 1].
+
+        The straight segment for lines and point lists, the arc for a circle.
+
+        Args:
+            segment: (k,) segment indices in [0, n - 2] (or one index).
+            u: (k,) fractions (or one).
+
+        Returns:
+            (k, 2) plane coordinates [m]; ``u = 0`` and ``u = 1`` give the via points exactly.
+        """
+        k = np.atleast_1d(np.asarray(segment, dtype=int))
+        u = np.broadcast_to(np.asarray(u, dtype=float), k.shape)
+        a, b = self.points[k], self.points[k + 1]
+        if self.is_arc:
+            c, r = np.asarray(self.meta["center"], dtype=float), float(self.meta["radius"])
+            start, sweep = self._arc_angles(k)
+            angle = start + u * sweep
+            p = c + r * np.stack([np.cos(angle), np.sin(angle)], axis=1)
+        else:
+            p = (1.0 - u)[:, None] * a + u[:, None] * b
+        p = np.where((u == 0.0)[:, None], a, p)
+        return np.where((u == 1.0)[:, None], b, p)
+
+    def distance_to_segment(self, segment: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """Distance [m] from points ``p`` (k, 2) to the desired path between via points ``segment`` (k,) and the next.
+
+        For a straight segment: to the closest point of the segment. For an arc:
+        ``| |p - c| - r |`` where ``p`` lies in the arc's angular sector, else
+        the distance to the nearer end.
+        """
+        k = np.asarray(segment, dtype=int)
+        p = np.asarray(p, dtype=float)
+        a, b = self.points[k], self.points[k + 1]
+        ends = np.minimum(np.linalg.norm(p - a, axis=1), np.linalg.norm(p - b, axis=1))
+        if self.is_arc:
+            c, r = np.asarray(self.meta["center"], dtype=float), float(self.meta["radius"])
+            start, sweep = self._arc_angles(k)
+            d = p - c
+            # Angle of p measured from the arc's start in its direction of travel, in [0, 2 pi).
+            rel = np.mod((np.arctan2(d[:, 1], d[:, 0]) - start) * np.where(sweep < 0, -1.0, 1.0), 2 * np.pi)
+            inside = rel <= np.abs(sweep)
+            return np.where(inside, np.abs(np.hypot(d[:, 0], d[:, 1]) - r), ends)
+        ab = b - a
+        length2 = np.sum(ab * ab, axis=1)
+        w = np.where(length2 > 0, np.sum((p - a) * ab, axis=1) / np.where(length2 > 0, length2, 1.0), 0.0).clip(0.0, 1.0)
+        return np.linalg.norm(p - (a + w[:, None] * ab), axis=1)
+
+    def with_inserted(self, segment: np.ndarray, u: np.ndarray) -> tuple[Path, np.ndarray]:
+        """This path with new via points on segments ``segment`` (k,) at fractions ``u`` (k,) of their length.
+
+        An inserted point's time divides its segment's time in the same ratio
+        (times follow arc length within a segment). The kind of path (and with
+        it the geometry between via points) is kept.
+
+        Returns:
+            ``(path, inserted)``: the new path and a boolean (n + k,) mask of the new points.
+        """
+        k = np.asarray(segment, dtype=int)
+        u = np.asarray(u, dtype=float)
+        new_points = self.point_on_segment(k, u)
+        new_times = self.times[k] + u * (self.times[k + 1] - self.times[k])
+        order = np.argsort(np.concatenate([np.arange(self.n, dtype=float), k + u]), kind="stable")
+        points = np.concatenate([self.points, new_points])[order]
+        times = np.concatenate([self.times, new_times])[order]
+        inserted = np.concatenate([np.zeros(self.n, dtype=bool), np.ones(k.size, dtype=bool)])[order]
+        return Path(points, times, self.name, dict(self.meta)), inserted
+
     def to_dict(self) -> dict:
         """JSON-ready dict (floats are kept exactly by :mod:`json`'s repr)."""
         return {"name": self.name, "points": self.points.tolist(), "times": self.times.tolist(), "meta": dict(self.meta)}

@@ -22,12 +22,15 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant.errors import PlanarRedundantError
+from planar_redundant.errors import OptionsError, PlanarRedundantError
+from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
 
 __all__ = ["Plan", "Stage", "atomic_write_bytes", "atomic_write_text"]
 
-FORMAT = "planar_redundant.plan/1"
+FORMAT = "planar_redundant.plan/2"
+#: Formats :meth:`Plan.load` reads: version 1 files have no motion (it is rebuilt from the via points).
+READABLE_FORMATS = ("planar_redundant.plan/1", FORMAT)
 
 
 @dataclass
@@ -97,7 +100,16 @@ class Plan:
         message: Why not, when not.
         seed: The seed used (None when not random).
         interrupted: The run was stopped early (Ctrl-C); ``q`` is the best so far.
-        tolerance: Per-plan tracking tolerance on E_e [m] used for ``success``.
+        tolerance: Largest error [m] allowed at every via point for ``success`` (not a bound on the sum E_e).
+        motion: The motion the arm executes (see :mod:`planar_redundant.motion`); None for a
+            plan without one (version 1 files): the monotone cubic through the via points at
+            the path's times is used then.
+        inserted: (n,) True at the via points the planner inserted to bound the deviation; None if none.
+        deviation: Largest distance of the tip from the desired path along the motion [m], measured
+            at 1 kHz (None when not measured).
+        limits: The arm's joint limits when planned: ``lower``, ``upper`` [rad or m], ``velocity``
+            [rad/s or m/s] (inf where the URDF gives none), and after retiming the
+            ``retime_velocity`` / ``retime_acceleration`` limits used.
     """
 
     robot_name: str
@@ -116,6 +128,10 @@ class Plan:
     seed: int | None = None
     interrupted: bool = False
     tolerance: float = 1e-9
+    motion: Motion | None = None
+    inserted: np.ndarray | None = None
+    deviation: float | None = None
+    limits: dict[str, Any] = field(default_factory=dict)
 
     @property
     def targets(self) -> np.ndarray:
@@ -123,9 +139,80 @@ class Plan:
         return self.path.points
 
     @property
+    def trajectory(self) -> Motion:
+        """The motion :meth:`sample` evaluates (built from the via points when the plan has none stored)."""
+        if self.motion is not None:
+            return self.motion
+        return Motion.through(self.path.times, np.asarray(self.q, dtype=float))
+
+    @property
     def times(self) -> np.ndarray:
-        """(n,) via point times [s]."""
-        return self.path.times
+        """(n,) arrival times at the plan's via points [s] (the path's times unless the plan was retimed)."""
+        if self.motion is None:
+            return self.path.times
+        return self.motion.arrival_times
+
+    @property
+    def duration(self) -> float:
+        """Length of the motion [s]."""
+        return self.trajectory.duration
+
+    def sample(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The motion the arm executes at times ``t`` in [0, duration] [s].
+
+        Returns:
+            ``(q, qd, qdd)``, each (len(t), n_joints) [rad, rad/s, rad/s^2 or m, m/s, m/s^2].
+
+        Raises:
+            OptionsError: Times that are not finite or lie outside [0, duration].
+        """
+        arr = np.atleast_1d(np.asarray(t, dtype=float)) if _numeric(t) else None
+        duration = self.duration
+        if arr is None or arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr > duration * (1 + 1e-12)):
+            raise OptionsError("t", t, f"finite times [s] in [0, {duration:g}] (the plan's duration)")
+        return self.trajectory.sample(arr)
+
+    def export_trajectory(self, filename: str | os.PathLike[str], rate: float = 100.0) -> FsPath:
+        """Write the motion sampled at ``rate`` [1/s] for a controller, atomically; the format follows the extension.
+
+        ``.csv``: a header ``t,<joint>,...,<joint>_vel,...,<joint>_acc,...`` then one row per
+        sample (t [s], q, qd, qdd). ``.json``: the layout of ROS's
+        ``trajectory_msgs/JointTrajectory``: ``joint_names`` and ``points``, each with
+        ``positions``, ``velocities``, ``accelerations`` and ``time_from_start``
+        (``secs``, ``nsecs``). The samples include the last instant of the motion.
+
+        Raises:
+            OptionsError: A bad rate or an extension other than .csv / .json.
+        """
+        if not isinstance(filename, (str, os.PathLike)):
+            raise OptionsError("filename", filename, "a path ending in .csv or .json")
+        target = FsPath(filename)
+        if target.suffix.lower() not in (".csv", ".json"):
+            raise OptionsError("filename", str(target), "a path ending in .csv or .json (the format follows the extension)")
+        if isinstance(rate, bool) or not isinstance(rate, (int, float, np.integer, np.floating)) or not (np.isfinite(rate) and rate > 0):
+            raise OptionsError("rate", rate, "a sampling rate > 0 [1/s]")
+        duration = self.duration
+        count = int(np.floor(duration * rate + 1e-9))
+        t = np.arange(count + 1) / float(rate)
+        if t[-1] < duration - 1e-12:
+            t = np.append(t, duration)
+        t[-1] = min(t[-1], duration)
+        q, qd, qdd = self.sample(t)
+        if target.suffix.lower() == ".csv":
+            header = ["t", *self.joint_names, *(f"{j}_vel" for j in self.joint_names), *(f"{j}_acc" for j in self.joint_names)]
+            rows = np.hstack([t[:, None], q, qd, qdd])
+            lines = [",".join(header)] + [",".join(repr(float(v)) for v in row) for row in rows]
+            return atomic_write_text(target, "\n".join(lines) + "\n")
+        points = []
+        for k in range(t.size):
+            secs = int(np.floor(t[k]))
+            nsecs = int(round((t[k] - secs) * 1e9))
+            if nsecs >= 1_000_000_000:
+                secs, nsecs = secs + 1, nsecs - 1_000_000_000
+            points.append({"positions": q[k].tolist(), "velocities": qd[k].tolist(), "accelerations": qdd[k].tolist(),
+                           "effort": [], "time_from_start": {"secs": secs, "nsecs": nsecs}})
+        message = {"header": {"frame_id": ""}, "joint_names": list(self.joint_names), "points": points}
+        return atomic_write_text(target, json.dumps(message, indent=1) + "\n")
 
     @property
     def errors(self) -> np.ndarray:
@@ -177,12 +264,16 @@ class Plan:
             "seed": None if self.seed is None else int(self.seed),
             "interrupted": bool(self.interrupted),
             "tolerance": _encode(float(self.tolerance)),
+            "motion": None if self.motion is None else _encode(self.motion.to_dict()),
+            "inserted": None if self.inserted is None else [bool(v) for v in np.asarray(self.inserted)],
+            "deviation": None if self.deviation is None else _encode(float(self.deviation)),
+            "limits": _encode(self.limits),
         }
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Plan:
-        if not isinstance(d, dict) or d.get("format") != FORMAT:
-            raise PlanarRedundantError(f"not a plan file: format={d.get('format') if isinstance(d, dict) else None!r}, expected {FORMAT!r}")
+        if not isinstance(d, dict) or d.get("format") not in READABLE_FORMATS:
+            raise PlanarRedundantError(f"not a plan file: format={d.get('format') if isinstance(d, dict) else None!r}, expected one of {list(READABLE_FORMATS)}")
         try:
             return cls(
                 robot_name=d["robot_name"],
@@ -201,6 +292,10 @@ class Plan:
                 seed=None if d["seed"] is None else int(d["seed"]),
                 interrupted=bool(d["interrupted"]),
                 tolerance=float(_decode(d["tolerance"])),
+                motion=None if d.get("motion") is None else Motion.from_dict(_decode(d["motion"])),
+                inserted=None if d.get("inserted") is None else np.asarray(d["inserted"], dtype=bool),
+                deviation=None if d.get("deviation") is None else float(_decode(d["deviation"])),
+                limits=_decode(d.get("limits", {})),
             )
         except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
             raise PlanarRedundantError(f"malformed plan file: {type(exc).__name__}: {exc}") from None
@@ -234,6 +329,14 @@ class Plan:
         return self.to_json() == other.to_json()
 
     __hash__ = None  # type: ignore[assignment]
+
+
+def _numeric(value: Any) -> bool:
+    try:
+        np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True
 
 
 def atomic_write_text(filename: str | os.PathLike[str], text: str) -> FsPath:

@@ -52,16 +52,20 @@ from typing import Any
 import numpy as np
 
 from planar_redundant import analytic
+from planar_redundant.branches import least_motion_chain
+from planar_redundant.deviation import DEFAULT_DEVIATION, bound_deviation, deviation_profile
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.fitness import Fitness, Weights, check_weights
+from planar_redundant.motion import Motion
 from planar_redundant.optim import GAOptions, PatternSearchOptions, ga, pattern_search
 from planar_redundant.optim._rng import as_generator
 from planar_redundant.paths import Path, cubic_rest_to_rest
 from planar_redundant.pinv import track
 from planar_redundant.plan import Plan, Stage
+from planar_redundant.retime import retime_motion
 from planar_redundant.robot import PlanarRobot
 
-__all__ = ["DEFAULT_GA_OPTIONS", "DEFAULT_PS_OPTIONS", "FORMULATIONS", "METHODS", "PlanInterrupted", "plan", "ps_limits"]
+__all__ = ["DEFAULT_DEVIATION", "DEFAULT_GA_OPTIONS", "DEFAULT_PS_OPTIONS", "FORMULATIONS", "METHODS", "PlanInterrupted", "plan", "ps_limits"]
 
 METHODS = ("analytic", "ga", "gps", "pinv", "gps+smooth")
 FORMULATIONS = ("sequential", "trajectory")
@@ -209,7 +213,7 @@ def _make_plan(
 def plan(
     robot: PlanarRobot,
     path: Path,
-    method: str = "gps",
+    method: str = "gps+smooth",
     *,
     formulation: str = "sequential",
     weights: Weights | Sequence[float] = (0.4, 0.1, 0.3, 0.2),
@@ -222,6 +226,9 @@ def plan(
     tolerance: float = 1e-9,
     restarts: int = 3,
     cyclic: bool | None = None,
+    deviation: float | None = DEFAULT_DEVIATION,
+    velocity: float | Sequence[float] | None = None,
+    acceleration: float | Sequence[float] | None = None,
     progress: ProgressFn | None = None,
 ) -> Plan:
     """Plan the joints at every via point of ``path``.
@@ -229,7 +236,9 @@ def plan(
     Args:
         robot: Any planar arm.
         path: Via points and times (plane coordinates [m], [s]).
-        method: One of :data:`METHODS`.
+        method: One of :data:`METHODS`. The default ``"gps+smooth"`` is GA + GPS, then the
+            least-motion choice of solution branch over the whole path (no joint flips) and
+            least joint motion with exact tracking; ``"gps"`` is the paper's method as it defines it.
         formulation: ``"sequential"`` (default) or ``"trajectory"``, for GA-based methods.
         weights: C1..C4 of eq. (8) (non-negative, sum 1); the paper's line weights by default.
         q_init: (n_joints,) configuration before the first via point; the
@@ -248,6 +257,14 @@ def plan(
         cyclic: For ``"gps+smooth"``: tie the joints at the ends of every loop of a
             cyclic path (no drift). None detects cyclic paths (a closed loop run
             several times); False never ties; True requires a cyclic path.
+        deviation: Bound [m] on the tip's distance from the desired path (segment or arc) at every
+            instant between via points: via points are inserted where needed (``Plan.inserted``).
+            1 mm by default (MoveIt's default precision); None to keep the via points as given
+            (the paper's reproduction). Applied to plans that track every via point.
+        velocity: Joint velocity limits [rad/s or m/s] (one value or one per joint) for time-optimal
+            retiming (see :func:`planar_redundant.retime.retime`); None: the URDF's
+            ``<limit velocity>`` when ``acceleration`` is given, else no retiming.
+        acceleration: Joint acceleration limits [rad/s^2 or m/s^2] for retiming; None for none.
         progress: Called with a dict (``stage``, ``generation``, ``best``, ``E_e``...) during searches.
 
     Returns:
@@ -278,6 +295,10 @@ def plan(
         raise OptionsError("cyclic", cyclic, "True, False or None (detect)")
     if progress is not None and not callable(progress):
         raise OptionsError("progress", type(progress).__name__, "a callable taking a dict, or None")
+    if deviation is not None and (isinstance(deviation, (bool, np.bool_)) or not isinstance(deviation, numbers.Real)
+                                  or not (np.isfinite(deviation) and deviation > 0)):
+        raise OptionsError("deviation", deviation, "a positive finite distance [m] or None")
+    limits = _motion_limits(robot, velocity, acceleration)
     w = check_weights(weights)
     q0 = _check_q_init(robot, q_init)
     ga_opts = DEFAULT_GA_OPTIONS if ga_options is None else ga_options
@@ -299,12 +320,12 @@ def plan(
         described = phi if isinstance(phi, str) else ("cubic" if np.ndim(phi) == 1 and np.size(phi) == 2 else "array")
         stage = Stage("analytic", nfev=path.n, nit=1, wall_time=time.perf_counter() - start, exit_reason="closed form",
                       info={"phi": described, "phi_deg": [] if phi_arr is None else np.rad2deg(phi_arr).tolist(), "elbow": elbow})
-        return _make_plan(robot, path, method, "", q, fitness, [stage], None, tolerance)
+        return _finish(robot, path, method, "", q, q0, w, [stage], None, tolerance, "", deviation, limits)
     if method == "pinv":
         q, info = track(robot, path.points, q0)
         stage = Stage("pinv", nfev=int(info["nfev"]), nit=int(info["nit"]), wall_time=float(info["wall_time"]),
                       exit_reason="tracked every via point", info={"substeps": 10, "damping": 1e-4})
-        return _make_plan(robot, path, method, "", q, fitness, [stage], None, tolerance)
+        return _finish(robot, path, method, "", q, q0, w, [stage], None, tolerance, "", deviation, limits)
 
     stages: list[Stage] = []
     lower, upper = _ga_bounds(robot, q0, path.points)
@@ -318,6 +339,8 @@ def plan(
             from planar_redundant.smooth import smooth_stage
 
             holder["q"] = q
+            q = _branch_stage(robot, path, q0, q, stages)
+            holder["q"] = q
             q = smooth_stage(robot, fitness, q, lower, upper, stages, cyclic=cyclic)
     except KeyboardInterrupt:
         partial = _make_plan(robot, path, method, formulation, np.asarray(holder["q"]), fitness, stages, seed_value, tolerance, interrupted=True)
@@ -325,7 +348,81 @@ def plan(
     note = ""
     if method == "ga":
         note = "the GA alone does not track the path exactly; method='gps' refines it"
-    return _make_plan(robot, path, method, formulation, q, fitness, stages, seed_value, tolerance, note=note)
+    return _finish(robot, path, method, formulation, q, q0, w, stages, seed_value, tolerance, note, deviation, limits)
+
+
+def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any) -> dict[str, Any]:
+    """The arm's limits recorded in the plan, and the retiming limits asked for (checked here, before any search)."""
+    from planar_redundant.retime import _limit_array
+
+    limits: dict[str, Any] = {"lower": robot.lower.tolist(), "upper": robot.upper.tolist(), "velocity": urdf_velocity_limits(robot).tolist()}
+    if velocity is not None or acceleration is not None:
+        v = urdf_velocity_limits(robot) if velocity is None else _limit_array("velocity", velocity, robot.n_joints, list(robot.joint_names))
+        a = _limit_array("acceleration", acceleration, robot.n_joints, list(robot.joint_names))
+        limits.update(retime_velocity=v.tolist(), retime_acceleration=a.tolist())
+    return limits
+
+
+def urdf_velocity_limits(robot: PlanarRobot) -> np.ndarray:
+    """(n_joints,) the URDF's ``<limit velocity>`` per joint [rad/s or m/s]; inf where none is given.
+
+    URDF makes ``velocity`` a required attribute of ``<limit>``, so files without a real
+    limit write 0 (example-robot-data's double pendulum): 0 is read as "not given".
+    """
+    model = robot.model
+    values = np.full(robot.n_joints, np.inf)
+    for k, name in enumerate(robot.joint_names):
+        jid = model.getJointId(name)
+        if jid < model.njoints:
+            v = float(model.velocityLimit[model.joints[jid].idx_v])
+            values[k] = v if 0 < v < 1e300 else np.inf
+    return values
+
+
+def _finish(
+    robot: PlanarRobot, path: Path, method: str, formulation: str, q: np.ndarray, q0: np.ndarray, w: Weights, stages: list[Stage],
+    seed: int | None, tolerance: float, note: str, deviation: float | None, limits: dict[str, Any],
+) -> Plan:
+    """The plan with its motion: via points inserted for the deviation bound, then retimed when limits were given."""
+    continuous = np.array([t == "continuous" for t in robot.joint_types])
+    # A pause (a via point repeated, with its own time) holds the arm still: the
+    # same joints at both points, whatever a per-point solver found for the second.
+    q = np.array(q, dtype=float, copy=True)
+    for i in np.flatnonzero(np.all(path.points[1:] == path.points[:-1], axis=1)):
+        q[i + 1] = q[i]
+    errors = np.linalg.norm(robot.fk_unchecked(q) - path.points, axis=1)
+    exact = bool(np.all(np.isfinite(errors)) and errors.max() <= tolerance)
+    inserted = None
+    measured: float | None = None
+    if deviation is not None and exact:
+        start = time.perf_counter()
+        path, q, mask, measured = bound_deviation(robot, path, q, deviation, continuous, robot.lower, robot.upper)
+        inserted = mask if mask.any() else None
+        stages.append(Stage("deviation", nfev=int(mask.sum()), nit=int(mask.sum()), wall_time=time.perf_counter() - start,
+                            exit_reason=f"{int(mask.sum())} via point(s) inserted; deviation {measured:.3e} m <= {deviation:g} m",
+                            info={"bound": float(deviation), "inserted": int(mask.sum())}))
+    motion = Motion.through(path.times, q, continuous)
+    if measured is None:
+        measured = float(deviation_profile(robot, motion, path)[1].max())
+    if "retime_velocity" in limits:
+        start = time.perf_counter()
+        motion, info = retime_motion(motion, np.array(limits["retime_velocity"]), np.array(limits["retime_acceleration"]), list(robot.joint_names))
+        stages.append(Stage("retime", nfev=0, nit=1, wall_time=time.perf_counter() - start,
+                            exit_reason=f"time-optimal under the limits: {path.duration:g} s -> {motion.duration:.6g} s", info=info))
+    fitness = Fitness(robot, path.points, q0, w)
+    result = _make_plan(robot, path, method, formulation, q, fitness, stages, seed, tolerance, note=note)
+    result.motion, result.inserted, result.deviation, result.limits = motion, inserted, measured, limits
+    return result
+
+
+def _branch_stage(robot: PlanarRobot, path: Path, q0: np.ndarray, q: np.ndarray, stages: list[Stage]) -> np.ndarray:
+    """The least-motion choice of solution branch (see :mod:`planar_redundant.branches`), before the smoothing."""
+    start = time.perf_counter()
+    chain, info = least_motion_chain(robot, path, q0, q, robot.lower, robot.upper)
+    stages.append(Stage("branch", nfev=int(info["candidates"]), nit=path.n, wall_time=time.perf_counter() - start,
+                        exit_reason=f"least-motion chain over exact candidates; {info['switched']} of {path.n} via points changed branch",
+                        info=dict(info)))
+    return chain
 
 
 def _analytic_phi(robot: PlanarRobot, path: Path, phi: Any) -> np.ndarray | None:

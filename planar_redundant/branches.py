@@ -1,0 +1,107 @@
+"""A global choice of solution branch: the least-motion chain over several exact solutions per via point.
+
+A per-via-point solver (the paper's GA + GPS) picks, at every via point, *an*
+exact configuration; consecutive ones may lie on different branches (elbow up
+at one point, elbow down at the next), and the arm then flips between them. A
+local refinement (``smooth``) cannot undo a flip: it stays on the branches it
+is given. This module chooses the branches globally, by dynamic programming
+(a Viterbi pass) over a small set of exact candidates per via point::
+
+    cost_i(c) = min_p  cost_i-1(p) + |c - p|^2          (cost_-1 = 0 at q_init)
+
+The candidates at via point ``i`` are the per-point solution given, and every
+surviving candidate of via point ``i - 1`` *followed* to via point ``i`` along
+the desired path (resolved-rate tracking, :func:`planar_redundant.ik.follow`),
+which continues its branch. The first via point is also reached by following
+the straight line from the tip at ``q_init``. Only exact candidates (error
+<= 1e-12 m) count; near-duplicates are merged; the ``beam`` cheapest survive.
+One of the chains followed from ``q_init`` is the pseudo-inverse's, so the
+chosen chain moves the joints no more than that one whenever it survives the
+beam, and never jumps between branches when a continuous chain exists.
+Steps of continuous joints are measured modulo a full turn.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planar_redundant import ik
+from planar_redundant.paths import Path
+from planar_redundant.robot import PlanarRobot
+
+__all__ = ["least_motion_chain"]
+
+#: Exact: the planner's per-via-point tolerance for a candidate.
+EXACT = 1e-12
+
+
+def _steps(a: np.ndarray, b: np.ndarray, continuous: np.ndarray) -> np.ndarray:
+    """(len(a), len(b)) squared joint distances, continuous joints modulo 2 pi."""
+    d = b[None, :, :] - a[:, None, :]
+    d = np.where(continuous, np.remainder(d + np.pi, 2 * np.pi) - np.pi, d)
+    return np.sum(d * d, axis=-1)
+
+
+def least_motion_chain(
+    robot: PlanarRobot, path: Path, q_init: np.ndarray, q_points: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+    beam: int = 6, substeps: int = 8,
+) -> tuple[np.ndarray, dict[str, int]]:
+    """The chain of exact configurations with the least summed squared joint step (see the module docstring).
+
+    Args:
+        robot: The arm.
+        path: The desired path (n via points).
+        q_init: (n_joints,) configuration before the first via point.
+        q_points: (n, n_joints) exact per-via-point solutions (e.g. GA + GPS).
+        lower, upper: (n_joints,) joint limits.
+        beam: Candidates kept per via point.
+        substeps: Intermediate tip positions when following a candidate to the next via point.
+
+    Returns:
+        ``(q, info)``: (n, n_joints) joints (continuous joints unwrapped from
+        ``q_init``) and counts (``candidates``: evaluated, ``switched``: via
+        points whose configuration differs from ``q_points``).
+    """
+    continuous = np.array([t == "continuous" for t in robot.joint_types])
+    n = path.n
+    targets = path.points
+    u = np.linspace(0.0, 1.0, substeps + 1)[1:]
+    layers: list[np.ndarray] = []
+    parents: list[np.ndarray] = []
+    prev = q_init[None, :]
+    cost = np.zeros(1)
+    evaluated = 0
+    for i in range(n):
+        if i == 0:
+            start = robot.fk_unchecked(q_init)
+            waypoints = start + u[:, None] * (targets[0] - start)
+        else:
+            waypoints = path.point_on_segment(np.full(u.size, i - 1), u)
+        followed, err = ik.follow(robot, prev, waypoints, lower, upper)
+        cands = np.concatenate([q_points[i][None], followed[err <= EXACT]])
+        evaluated += cands.shape[0]
+        # Merge near-duplicates (same configuration reached twice), keeping the first.
+        keep = [0]
+        for k in range(1, cands.shape[0]):
+            if np.min(np.max(np.abs(cands[keep] - cands[k]), axis=1)) > 1e-9:
+                keep.append(k)
+        cands = cands[keep]
+        total = cost[:, None] + _steps(prev, cands, continuous)
+        parent = np.argmin(total, axis=0)
+        c_cost = total[parent, np.arange(cands.shape[0])]
+        order = np.argsort(c_cost, kind="stable")[:beam]
+        layers.append(cands[order])
+        parents.append(parent[order])
+        prev, cost = cands[order], c_cost[order]
+    # Back-track the cheapest chain.
+    chain = np.empty((n, robot.n_joints))
+    k = int(np.argmin(cost))
+    for i in range(n - 1, -1, -1):
+        chain[i] = layers[i][k]
+        k = int(parents[i][k])
+    if continuous.any():
+        full = np.vstack([q_init[None], chain])
+        full[:, continuous] = np.unwrap(full[:, continuous], axis=0)
+        chain = full[1:]
+    switched = int(np.sum(np.max(np.abs(chain - q_points), axis=1) > 1e-9))
+    return chain, {"candidates": evaluated, "switched": switched}
