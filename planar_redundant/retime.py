@@ -159,6 +159,7 @@ def retime_motion(
 
     grid_s: list[np.ndarray] = []
     grid_sd: list[np.ndarray] = []
+    pause_mids: list[float] = []
     i = 0
     m = knots.size
     while i < m - 1:
@@ -170,6 +171,7 @@ def retime_motion(
             s0, s1 = knots[i], knots[j]
             v = 2.0  # 2 ds / v = ds = s1 - s0, the pause's duration in the identity law (knots are the original times)
             grid_s.append(np.array([s0, 0.5 * (s0 + s1), s1]))
+            pause_mids.append(0.5 * (s0 + s1))
             grid_sd.append(np.array([0.0, v, 0.0]))
         else:
             while j < m - 1 and not flat[j]:
@@ -194,7 +196,9 @@ def retime_motion(
     rv, ra = _ratios(retimed, vmax, amax, verify_per_interval)
     scale = max(1.0, rv, float(np.sqrt(ra))) * (1.0 + 1e-9)
     if scale > 1.0 + 1e-9:
-        retimed = motion.retimed(s_all, sd_all / scale)
+        # Pauses keep their duration: their path velocity (the middle point; the ends are 0) is not scaled.
+        held = np.isin(s_all, pause_mids)
+        retimed = motion.retimed(s_all, np.where(held, sd_all, sd_all / scale))
         rv, ra = _ratios(retimed, vmax, amax, verify_per_interval)
     return retimed, {"duration": retimed.duration, "scale": float(scale), "velocity_ratio": rv, "acceleration_ratio": ra}
 
