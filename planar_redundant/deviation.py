@@ -64,7 +64,8 @@ def deviation_profile(robot: PlanarRobot, motion: Motion, path: Path, times: np.
 
 def bound_deviation(
     robot: PlanarRobot, path: Path, q: np.ndarray, limit: float, periodic: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-) -> tuple[Path, np.ndarray, np.ndarray, float]:
+    strict: bool = True,
+) -> tuple[Path, np.ndarray, np.ndarray, float, list[int]]:
     """Insert via points until the tip stays within ``limit`` [m] of ``path`` at every sample.
 
     Args:
@@ -73,30 +74,42 @@ def bound_deviation(
         periodic: (n_joints,) joints unwrapped by the motion (continuous joints).
         lower, upper: (n_joints,) joint limits for the inserted configurations.
 
+        strict: Raise when the bound cannot be kept; otherwise (best effort) give up
+            on those segments of the user's path and bound the others.
+
     Returns:
-        ``(path, q, inserted, deviation)``: the path with the inserted via points, their joints,
-        the boolean mask of inserted points and the largest deviation measured [m].
+        ``(path, q, inserted, deviation, missed)``: the path with the inserted via points, their joints,
+        the boolean mask of inserted points, the largest deviation measured [m] and the
+        user's segments (index of their first via point) where the bound is not kept.
 
     Raises:
-        UnreachableError: A segment whose middle cannot be reached exactly, or
+        UnreachableError: (``strict``) A segment whose middle cannot be reached exactly, or
             that still deviates after :data:`MAX_ROUNDS` halvings.
     """
     q = np.array(q, dtype=float, copy=True)
     inserted = np.zeros(path.n, dtype=bool)
     original = np.arange(path.n - 1)  # the user's segment each current segment belongs to
+    given_up: set[int] = set()
     for _ in range(MAX_ROUNDS + 1):
         motion = Motion.through(path.times, q, periodic)
         _, dev, segment = deviation_profile(robot, motion, path)
         worst = np.zeros(path.n - 1)
         np.maximum.at(worst, segment, dev)
-        bad = np.flatnonzero(worst > limit)
+        bad = np.flatnonzero((worst > limit) & ~np.isin(original, list(given_up)))
         if bad.size == 0:
-            return path, q, inserted, float(worst.max())
+            missed = sorted({int(k) for k in original[worst > limit]})
+            return path, q, inserted, float(worst.max()), missed
         mid_t = path.times[bad] + 0.5 * (path.times[bad + 1] - path.times[bad])
         guess = motion.sample(mid_t)[0]
         targets = path.point_on_segment(bad, 0.5)
         q_mid, err = ik.solve(robot, guess, targets, lower, upper)
-        if np.any(err > 1e-12):
+        if not strict and np.any(err > 1e-12):
+            given_up.update(int(k) for k in original[bad[err > 1e-12]])
+            keep = err <= 1e-12
+            bad, q_mid = bad[keep], q_mid[keep]
+            if bad.size == 0:
+                continue
+        if np.any(err > 1e-12) and strict:
             k = int(bad[np.argmax(err)])
             raise UnreachableError(
                 f"the desired path between via points {int(original[k])} and {int(original[k]) + 1} passes {targets[np.argmax(err)].round(6).tolist()}, "
@@ -114,6 +127,12 @@ def bound_deviation(
         old_of_new = np.cumsum(~mask)[:-1] - 1
         original_full[:] = original[np.clip(old_of_new, 0, original.size - 1)]
         q, inserted, original = q_full, inserted_full, original_full
+    if not strict:
+        motion = Motion.through(path.times, q, periodic)
+        _, dev, segment = deviation_profile(robot, motion, path)
+        worst = np.zeros(path.n - 1)
+        np.maximum.at(worst, segment, dev)
+        return path, q, inserted, float(worst.max()), sorted({int(k) for k in original[worst > limit]})
     k = int(original[bad[0]])
     raise UnreachableError(
         f"the tip still leaves the path between via points {k} and {k + 1} by {worst.max():.3e} m > deviation={limit:g} m "

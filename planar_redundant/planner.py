@@ -226,7 +226,7 @@ def plan(
     tolerance: float = 1e-9,
     restarts: int = 3,
     cyclic: bool | None = None,
-    deviation: float | None = DEFAULT_DEVIATION,
+    deviation: float | str | None = "auto",
     velocity: float | Sequence[float] | None = None,
     acceleration: float | Sequence[float] | None = None,
     progress: ProgressFn | None = None,
@@ -258,9 +258,13 @@ def plan(
             cyclic path (no drift). None detects cyclic paths (a closed loop run
             several times); False never ties; True requires a cyclic path.
         deviation: Bound [m] on the tip's distance from the desired path (segment or arc) at every
-            instant between via points: via points are inserted where needed (``Plan.inserted``).
-            1 mm by default (MoveIt's default precision); None to keep the via points as given
-            (the paper's reproduction). Applied to plans that track every via point.
+            instant between via points: via points are inserted where needed (``Plan.inserted``),
+            or UnreachableError when that cannot be done. ``"auto"`` (the default): 1 mm
+            (MoveIt's default precision), best effort: where the bound cannot be kept (a stretch of
+            the path outside the reach, a singularity) the plan keeps the via points as given there
+            and its ``message`` says so. None keeps the via points as given (the paper's
+            reproduction). Applied to plans that track every via point; ``Plan.deviation`` reports
+            the deviation measured in every case.
         velocity: Joint velocity limits [rad/s or m/s] (one value or one per joint) for time-optimal
             retiming (see :func:`planar_redundant.retime.retime`); None: the URDF's
             ``<limit velocity>`` when ``acceleration`` is given, else no retiming.
@@ -295,9 +299,9 @@ def plan(
         raise OptionsError("cyclic", cyclic, "True, False or None (detect)")
     if progress is not None and not callable(progress):
         raise OptionsError("progress", type(progress).__name__, "a callable taking a dict, or None")
-    if deviation is not None and (isinstance(deviation, (bool, np.bool_)) or not isinstance(deviation, numbers.Real)
-                                  or not (np.isfinite(deviation) and deviation > 0)):
-        raise OptionsError("deviation", deviation, "a positive finite distance [m] or None")
+    if deviation is not None and not (isinstance(deviation, str) and deviation == "auto") and (
+            isinstance(deviation, (bool, np.bool_, str)) or not isinstance(deviation, numbers.Real) or not (np.isfinite(deviation) and deviation > 0)):
+        raise OptionsError("deviation", deviation, "a positive finite distance [m], 'auto' (1 mm, best effort) or None")
     limits = _motion_limits(robot, velocity, acceleration)
     w = check_weights(weights)
     q0 = _check_q_init(robot, q_init)
@@ -381,7 +385,7 @@ def urdf_velocity_limits(robot: PlanarRobot) -> np.ndarray:
 
 def _finish(
     robot: PlanarRobot, path: Path, method: str, formulation: str, q: np.ndarray, q0: np.ndarray, w: Weights, stages: list[Stage],
-    seed: int | None, tolerance: float, note: str, deviation: float | None, limits: dict[str, Any],
+    seed: int | None, tolerance: float, note: str, deviation: float | str | None, limits: dict[str, Any],
 ) -> Plan:
     """The plan with its motion: via points inserted for the deviation bound, then retimed when limits were given."""
     continuous = np.array([t == "continuous" for t in robot.joint_types])
@@ -396,11 +400,19 @@ def _finish(
     measured: float | None = None
     if deviation is not None and exact:
         start = time.perf_counter()
-        path, q, mask, measured = bound_deviation(robot, path, q, deviation, continuous, robot.lower, robot.upper)
+        strict = deviation != "auto"
+        bound = DEFAULT_DEVIATION if deviation == "auto" else float(deviation)
+        path, q, mask, measured, missed = bound_deviation(robot, path, q, bound, continuous, robot.lower, robot.upper, strict=strict)
         inserted = mask if mask.any() else None
+        held = f"deviation {measured:.3e} m <= {bound:g} m" if not missed else (
+            f"deviation {measured:.3e} m: above {bound:g} m after via point(s) {missed[:10]} (best effort)")
         stages.append(Stage("deviation", nfev=int(mask.sum()), nit=int(mask.sum()), wall_time=time.perf_counter() - start,
-                            exit_reason=f"{int(mask.sum())} via point(s) inserted; deviation {measured:.3e} m <= {deviation:g} m",
-                            info={"bound": float(deviation), "inserted": int(mask.sum())}))
+                            exit_reason=f"{int(mask.sum())} via point(s) inserted; {held}",
+                            info={"bound": bound, "inserted": int(mask.sum()), "strict": strict, "missed_segments": missed}))
+        if missed:
+            note = (note + "; " if note else "") + (
+                f"the tip leaves the desired path by up to {measured:.3e} m between via points {missed[0]} and {missed[0] + 1}"
+                + (f" and {len(missed) - 1} more segment(s)" if len(missed) > 1 else "") + f" (deviation bound {bound:g} m not kept there)")
     motion = Motion.through(path.times, q, continuous)
     if measured is None:
         measured = float(deviation_profile(robot, motion, path)[1].max())

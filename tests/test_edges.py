@@ -39,6 +39,7 @@ def robot() -> pr.PlanarRobot:
 def _plan(robot: pr.PlanarRobot, path: pr.Path, method: str, **kw: Any) -> pr.Plan:
     kw.setdefault("seed", 0)
     kw.setdefault("ga_options", TINY_GA)
+    kw.setdefault("deviation", None)  # these tests are about the via points themselves
     return pr.plan(robot, path, method, **kw)
 
 
@@ -442,8 +443,10 @@ def _public_calls(robot: pr.PlanarRobot) -> list[tuple[str, Callable[..., Any], 
             "plan", pr.plan, [robot, line, "gps"],
             {"formulation": "sequential", "weights": (0.4, 0.1, 0.3, 0.2), "q_init": q3, "seed": 0, "ga_options": TINY_GA,
              "ps_options": PatternSearchOptions(max_iterations=20), "phi": (0.5, 0.7), "elbow": "up", "tolerance": 1e-9, "restarts": 0,
-             "cyclic": None, "progress": None},
+             "cyclic": None, "progress": None, "deviation": 1e-3, "velocity": 2.0, "acceleration": 5.0},
         ),
+        ("retime", pr.retime, [_tiny_plan(robot)], {"velocity": 1.0, "acceleration": 5.0}),
+        ("Plan.sample", _tiny_plan(robot).sample, [[0.0, 0.5]], {}),
     ]
 
 
@@ -452,7 +455,7 @@ _TINY: list[Plan] = []
 
 def _tiny_plan(robot: pr.PlanarRobot) -> Plan:
     if not _TINY:
-        _TINY.append(pr.plan(robot, paths.line((0.6, 0.2), (0.2, 0.6), 3), "gps", q_init=pr.paper.Q_INIT, seed=0, ga_options=TINY_GA))
+        _TINY.append(pr.plan(robot, paths.line((0.6, 0.2), (0.2, 0.6), 3), "gps", q_init=pr.paper.Q_INIT, seed=0, ga_options=TINY_GA, deviation=None))
     return _TINY[0]
 
 

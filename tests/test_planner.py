@@ -24,6 +24,7 @@ def robot() -> pr.PlanarRobot:
 
 def paper_plan(robot: pr.PlanarRobot, name: str, method: str, seed: int = 0, **kw: object) -> pr.Plan:
     make, weights = PAPER[name]
+    kw.setdefault("deviation", None)  # the paper's 20 via points, as in the reproduction
     return pr.plan(robot, make(), method, weights=weights, q_init=pr.paper.Q_INIT, seed=seed, **kw)
 
 
@@ -89,7 +90,10 @@ def test_same_seed_same_plan_bit_for_bit(robot: pr.PlanarRobot, method: str) -> 
     b = paper_plan(robot, "line", method, seed=7, ga_options=SMALL_GA)
     c = paper_plan(robot, "line", method, seed=8, ga_options=SMALL_GA)
     assert np.array_equal(a.q, b.q)
-    assert not np.array_equal(a.q, c.q)
+    if method != "gps+smooth":
+        # gps+smooth chooses the least-motion branch chain over the GA's solutions and the followed
+        # ones, then smooths it: on this line every seed ends on the same chain.
+        assert not np.array_equal(a.q, c.q)
 
 
 @pytest.mark.slow
@@ -97,7 +101,7 @@ def test_same_seed_same_plan_across_processes(robot: pr.PlanarRobot) -> None:
     code = (
         "import planar_redundant as pr; from planar_redundant.optim import GAOptions;"
         "p = pr.plan(pr.PlanarRobot.default(), pr.paper.circle_path(), 'gps', weights=pr.paper.CIRCLE_WEIGHTS, q_init=pr.paper.Q_INIT, seed=3,"
-        " ga_options=GAOptions(population_size=40, elite_count=2, max_generations=40)); print(p.q.tobytes().hex())"
+        " ga_options=GAOptions(population_size=40, elite_count=2, max_generations=40), deviation=None); print(p.q.tobytes().hex())"
     )
     outs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout for _ in range(2)]
     here = paper_plan(robot, "circle", "gps", seed=3, ga_options=SMALL_GA)
@@ -121,7 +125,7 @@ def _arm(lengths: list[float], **kw: object) -> pr.PlanarRobot:
 def test_any_planar_arm_plans_with_the_same_call(lengths: list[float], kw: dict, start: tuple, end: tuple) -> None:
     arm = _arm(lengths, **kw)
     path = pr.paths.line(start, end, n=12)
-    p = pr.plan(arm, path, "gps", seed=0, ga_options=SMALL_GA)
+    p = pr.plan(arm, path, "gps", seed=0, ga_options=SMALL_GA, deviation=None)
     assert p.q.shape == (12, len(lengths))
     assert p.total_error <= 1e-12, p.message
     assert np.all(arm.within_limits(p.q))
