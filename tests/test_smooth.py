@@ -20,7 +20,7 @@ def test_smooth_keeps_exact_tracking_and_lowers_joint_motion(robot: pr.PlanarRob
     """E_e <= 1e-12 m and D_j no larger than GA+GPS's nor the analytic reference's."""
     path = pr.paper.line_path() if name == "line" else pr.paper.circle_path()
     weights = pr.paper.weights_for(path)
-    common = {"weights": weights, "q_init": pr.paper.Q_INIT, "seed": 0}
+    common = {"weights": weights, "q_init": pr.paper.Q_INIT, "seed": 0, "deviation": None}
     smooth = pr.plan(robot, path, "gps+smooth", **common)
     gps = pr.plan(robot, path, "gps", **common)
     # On the circle the paper's cubic phi is out of reach: the radial phi is the analytic reference.
@@ -28,13 +28,13 @@ def test_smooth_keeps_exact_tracking_and_lowers_joint_motion(robot: pr.PlanarRob
     assert smooth.total_error <= 1e-12
     assert smooth.terms["D_j"] <= gps.terms["D_j"]
     assert smooth.terms["D_j"] <= analytic.terms["D_j"]
-    assert [s.method for s in smooth.stages] == ["ga", "gps", "smooth"]
+    assert [s.method for s in smooth.stages] == ["ga", "gps", "branch", "smooth"]
 
 
 def test_minimise_displacement_is_a_constrained_minimum(robot: pr.PlanarRobot) -> None:
     """First-order optimality: the gradient of D_j lies in the span of the constraint Jacobians."""
     path = pr.paper.line_path(n=8)
-    q0 = pr.plan(robot, path, "pinv", q_init=pr.paper.Q_INIT).q
+    q0 = pr.plan(robot, path, "pinv", q_init=pr.paper.Q_INIT, deviation=None).q
     Q, info = minimise_displacement(robot, q0 + 0.05, path.points, pr.paper.Q_INIT)
     assert info["violation"] < 1e-14
     steps = np.diff(Q, axis=0, prepend=pr.paper.Q_INIT[None])
@@ -48,7 +48,7 @@ def test_minimise_displacement_is_a_constrained_minimum(robot: pr.PlanarRobot) -
 
 def test_project_onto_targets_is_exact(robot: pr.PlanarRobot) -> None:
     path = pr.paper.circle_path()
-    q = pr.plan(robot, path, "pinv", q_init=pr.paper.Q_INIT).q + 0.01
+    q = pr.plan(robot, path, "pinv", q_init=pr.paper.Q_INIT, deviation=None).q + 0.01
     out = project_onto_targets(robot, q, path.points)
     assert np.max(np.linalg.norm(robot.fk_pinocchio(out) - path.points, axis=1)) < 1e-14
 
@@ -66,7 +66,7 @@ def test_cyclic_plan_returns_to_its_start_every_loop(robot: pr.PlanarRobot) -> N
 
     path = pr.paper.circle_path(n=10, loops=3)
     p = pr.plan(robot, path, "gps+smooth", weights=pr.paper.CIRCLE_WEIGHTS, q_init=pr.paper.Q_INIT, seed=0,
-                ga_options=GAOptions(population_size=40, elite_count=2, max_generations=30))
+                ga_options=GAOptions(population_size=40, elite_count=2, max_generations=30), deviation=None)
     assert p.total_error <= 1e-12
     assert np.array_equal(p.q[0], p.q[9]) and np.array_equal(p.q[9], p.q[18]) and np.array_equal(p.q[18], p.q[27])
     with pytest.raises(pr.OptionsError, match="cyclic"):
