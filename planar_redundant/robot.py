@@ -19,8 +19,23 @@ ties), Gram-Schmidt-projected off the slide direction. The plane normal is
 ``normal = e1 x e2`` (right-handed in-plane frame); a joint whose axis points
 along ``-normal`` turns clockwise in plane coordinates for a positive angle
 (``axis_signs``). A world point ``X`` has plane coordinates
-``(X.e1, X.e2)``; :meth:`PlanarRobot.to_world` adds back the tip's constant
-offset along the normal.
+``(X.e1, X.e2)``: its components along ``e1`` and ``e2``, so the origin of the
+plane coordinates is the world origin projected along the normal onto the tip's
+plane (the world point ``offset * normal``). :meth:`PlanarRobot.to_plane` drops the
+normal component; :meth:`PlanarRobot.to_world` adds back the tip's constant
+coordinate ``offset`` along the normal. The ``info`` command prints ``e1``, ``e2``,
+the normal and ``offset`` in world coordinates.
+
+Tip point
+---------
+The tracked point is the origin of the tip frame, or with ``tip_offset = (x, y, z)``
+the point fixed at ``(x, y, z)`` [m] in the tip frame. It is added to the Pinocchio
+model as an operational frame ``<tip>_offset`` placed at ``oMtip * translation(offset)``,
+so Pinocchio's frame placement and frame Jacobian are those of the point itself.
+An offset with a component along the tip frame's axis that maps to the normal
+leaves the plane: the point still moves in a plane parallel to the arm's, and its
+plane coordinates are still ``(p.e1, p.e2)``, with ``offset`` its constant normal
+coordinate.
 
 Kinematics (product of exponentials in the plane)
 -------------------------------------------------
@@ -49,14 +64,17 @@ import numpy as np
 import pinocchio as pin
 
 from planar_redundant.errors import InvalidPathError, NotPlanarError, OptionsError, PlanarRedundantError, UnreachableError, URDFError
-from planar_redundant.urdf import leaf_links, read_urdf, validate_urdf
+from planar_redundant.urdf import leaf_links, package_search_dirs, read_urdf, validate_urdf
 
-__all__ = ["PlanarRobot", "default_urdf_path"]
+__all__ = ["PlanarRobot", "default_urdf_path", "example_robot_data_urdf"]
 
 #: Parallel / perpendicular tolerance on unit axes.
 _AXIS_TOL = 1e-9
 #: Limits beyond this magnitude are treated as absent.
 _NO_LIMIT = 1e10
+#: A joint whose planar Jacobian column stays below this [m/rad or m/m], relative to the
+#: arm's size, at every test configuration does not move the tip (see ``idle_joints``).
+_IDLE_TOL = 1e-9
 
 
 def default_urdf_path() -> FsPath:
@@ -114,7 +132,14 @@ class PlanarRobot:
         lower, upper: Joint limits, shape (n_joints,) [rad or m]; continuous
             joints, and joints whose URDF limits are ``lower == upper`` (URDF's
             default when they are omitted), have ``-inf`` / ``inf``.
+        tip_offset: The tracked point in the tip frame, (3,) [m]; zeros for the
+            tip frame's origin.
+        tip_point_frame: Name of the model frame whose origin is the tracked point:
+            ``tip``, or the operational frame ``<tip>_offset`` added for ``tip_offset``.
+        idle_joints: Names of the joints whose motion never moves the tracked point
+            (a revolute joint whose axis passes through it), in joint order.
         e1, e2, normal: The plane's in-plane unit vectors and normal, (3,) world.
+            A world point ``p`` has plane coordinates ``(p . e1, p . e2)``.
         offset: Constant coordinate of the tip along ``normal`` [m].
         axis_signs: +1 / -1 per joint: revolute axis along +/- ``normal``
             (0 for prismatic joints).
@@ -130,21 +155,26 @@ class PlanarRobot:
         package_dirs: Sequence[str] = (),
         source: str | None = None,
         leaves: Sequence[str] | None = None,
+        tip_offset: Sequence[float] | np.ndarray | None = None,
     ) -> None:
         self.source = source
         self.urdf_xml = urdf_xml
         if not isinstance(model, pin.Model):
             raise OptionsError("model", type(model).__name__, "a pinocchio.Model")
+        self.tip_offset = _check_tip_offset(tip_offset)
         self.package_dirs = _as_dirs(package_dirs)
         if model.njoints <= 1:
             raise URDFError("no movable joint: a planar arm needs at least one revolute, continuous or prismatic joint", source)
         tip = self._choose_tip(model, tip, leaves)
         self.tip = tip
         model = self._reduce_to_chain(model, tip)
+        self.tip_point_frame = tip
+        if np.any(self.tip_offset != 0.0):
+            model, self.tip_point_frame = self._add_offset_frame(model, tip, self.tip_offset)
         self.model = model
         self.data = model.createData()
         self.name = model.name
-        self._tip_id = model.getFrameId(tip)
+        self._tip_id = model.getFrameId(self.tip_point_frame)
         self._joints = [self._classify(model, j) for j in range(1, model.njoints)]
         self.joint_names = [j.name for j in self._joints]
         self.joint_types = [j.kind for j in self._joints]
@@ -160,7 +190,12 @@ class PlanarRobot:
 
     @classmethod
     def from_urdf(
-        cls, urdf: str | os.PathLike[str], tip: str | None = None, package_dirs: Sequence[str] | None = None
+        cls,
+        urdf: str | os.PathLike[str],
+        tip: str | None = None,
+        package_dirs: str | os.PathLike[str] | Sequence[str | os.PathLike[str]] | None = None,
+        *,
+        tip_offset: Sequence[float] | np.ndarray | None = None,
     ) -> PlanarRobot:
         """Load a planar serial arm from a URDF file (or a URDF string).
 
@@ -169,22 +204,30 @@ class PlanarRobot:
             tip: Name of the tip frame (link or fixed-joint frame). When omitted,
                 the unique leaf link of the tree; a tree with several leaves is
                 refused with the candidates named.
-            package_dirs: Where ``package://`` meshes are looked up (viewer only);
-                defaults to the URDF's directory and its parents.
+            package_dirs: Directories where ``package://PKG/...`` meshes are looked
+                up first (viewer and HTML export only; one directory or several).
+                They are followed by the URDF's directory and its parents, the
+                parent of any enclosing directory named ``PKG``, ``ROS_PACKAGE_PATH``,
+                ``AMENT_PREFIX_PATH``'s ``share/`` and the installed example-robot-data
+                (see :func:`planar_redundant.urdf.package_search_dirs`); the result is
+                :attr:`package_dirs`.
+            tip_offset: The tracked point ``(x, y, z)`` [m] in the tip frame
+                (default: the tip frame's origin). Forward kinematics, Jacobians,
+                joint positions and reach all use this point.
 
         Raises:
-            URDFError: Missing file, malformed XML, not a tree, no movable joint,
-                unsupported joint type, unknown tip.
+            URDFError: Missing file, a directory, unreadable file, not XML, not a URDF,
+                malformed XML, not a tree, no movable joint, unsupported joint type,
+                unknown tip.
             NotPlanarError: The joints do not keep the tip in one plane.
+            OptionsError: ``tip_offset`` is not three finite numbers, or
+                ``package_dirs`` is not a directory or a sequence of them.
         """
+        tip_offset = _check_tip_offset(tip_offset)
+        given = _as_dirs(package_dirs)
         xml, path = read_urdf(urdf)
         root = validate_urdf(xml, path)
-        if package_dirs is None:
-            package_dirs = []
-            if path is not None:
-                here = FsPath(path).resolve().parent
-                package_dirs = [str(here), *[str(p) for p in list(here.parents)[:3]]]
-        package_dirs = _as_dirs(package_dirs)
+        package_dirs = package_search_dirs(xml, path, given)
         unsupported = [(j.get("name"), j.get("type")) for j in root.findall("joint") if j.get("type") in ("floating", "planar")]
         if unsupported:
             name, jtype = unsupported[0]
@@ -194,30 +237,44 @@ class PlanarRobot:
                 model = pin.buildModelFromXML(xml)
         except Exception as exc:  # urdfdom / Pinocchio report defects as assorted C++ exceptions
             raise URDFError(f"Pinocchio cannot build a model from it: {type(exc).__name__}: {exc}", path) from None
-        return cls(model, tip, urdf_xml=xml, package_dirs=package_dirs, source=path or "<urdf string>", leaves=leaf_links(root))
+        return cls(
+            model, tip, urdf_xml=xml, package_dirs=package_dirs, source=path or "<urdf string>", leaves=leaf_links(root), tip_offset=tip_offset
+        )
 
     @classmethod
-    def from_model(cls, model: pin.Model, tip: str | None = None) -> PlanarRobot:
-        """Wrap an existing Pinocchio model (no URDF visuals; the viewer draws links as cylinders)."""
+    def from_model(cls, model: pin.Model, tip: str | None = None, *, tip_offset: Sequence[float] | np.ndarray | None = None) -> PlanarRobot:
+        """Wrap an existing Pinocchio model (no URDF visuals; the viewer draws links as cylinders).
+
+        ``tip_offset`` (x, y, z) [m] is the tracked point in the tip frame, as in :meth:`from_urdf`;
+        the caller's model is copied, never changed.
+        """
         if not isinstance(model, pin.Model):
             raise OptionsError("model", type(model).__name__, "a pinocchio.Model")
-        return cls(model.copy(), tip, source=f"<model {model.name}>")
+        return cls(model.copy(), tip, source=f"<model {model.name}>", tip_offset=tip_offset)
 
     @classmethod
-    def from_example_robot_data(cls, name: str, tip: str | None = None) -> PlanarRobot:
-        """Load a robot of the ``example-robot-data`` package by its loader name (e.g. ``"double_pendulum"``)."""
-        try:
-            from example_robot_data.robots_loader import ROBOTS
-        except ImportError as exc:  # pragma: no cover - optional dependency
-            raise URDFError(f"example-robot-data-loaders is not installed: {exc}") from None
-        if not isinstance(name, str) or name not in ROBOTS:
-            raise OptionsError("name", name, f"one of example-robot-data's robots, e.g. {sorted(ROBOTS)[:6]}")
-        loader = ROBOTS[name]()
-        path = loader.df_path
-        # Meshes are "package://example-robot-data/robots/...": Pinocchio needs the
-        # directory that holds example-robot-data/, i.e. share/.
-        robots = FsPath(loader.model_path).resolve()
-        return cls.from_urdf(path, tip=tip, package_dirs=[str(robots.parent.parent), str(robots.parent), str(robots)])
+    def from_example_robot_data(
+        cls,
+        name: str,
+        tip: str | None = None,
+        *,
+        tip_offset: Sequence[float] | np.ndarray | None = None,
+        package_dirs: str | os.PathLike[str] | Sequence[str | os.PathLike[str]] | None = None,
+    ) -> PlanarRobot:
+        """Load a robot of the ``example-robot-data`` package by its loader name (e.g. ``"double_pendulum"``).
+
+        The URDF is the one example-robot-data's loader reads (:func:`example_robot_data_urdf`);
+        its ``package://example-robot-data/...`` meshes resolve in the installed data.
+        ``tip``, ``tip_offset`` and ``package_dirs`` are as in :meth:`from_urdf`.
+        example-robot-data's ``double_pendulum`` ends in ``link2``, whose frame sits on
+        ``joint2``'s axis (``idle_joints == ["joint2"]``): track a point along the link
+        instead, e.g. ``tip_offset=(0, 0, 0.2)`` [m] in ``link2``'s frame.
+
+        Raises:
+            OptionsError: ``name`` is not one of example-robot-data's robots.
+            URDFError: example-robot-data is not installed, or the robot has no URDF.
+        """
+        return cls.from_urdf(example_robot_data_urdf(name), tip=tip, package_dirs=package_dirs, tip_offset=tip_offset)
 
     def _choose_tip(self, model: pin.Model, tip: str | None, leaves: Sequence[str] | None) -> str:
         """The tip frame: ``tip`` itself, else the unique leaf link that a joint moves.
@@ -262,6 +319,25 @@ class PlanarRobot:
             "choose the tip with tip=<one of them>",
             self.source,
         )
+
+    @staticmethod
+    def _add_offset_frame(model: pin.Model, tip: str, offset: np.ndarray) -> tuple[pin.Model, str]:
+        """A copy of ``model`` with an operational frame at ``offset`` [m] in the ``tip`` frame; and its name.
+
+        Its placement in the parent joint is ``jMtip * translation(offset)``, so
+        ``oMf = oMtip * translation(offset)`` and ``oMf.translation = oMtip.act(offset)``:
+        Pinocchio's frame kinematics and Jacobians then describe the point itself.
+        """
+        model = model.copy()  # never add frames to a model the caller holds
+        tip_id = model.getFrameId(tip)
+        parent = model.frames[tip_id]
+        name, k = f"{tip}_offset", 1
+        while model.existFrame(name):
+            k += 1
+            name = f"{tip}_offset_{k}"
+        placement = parent.placement * pin.SE3(np.eye(3), np.asarray(offset, dtype=float))
+        model.addFrame(pin.Frame(name, parent.parentJoint, tip_id, placement, pin.FrameType.OP_FRAME))
+        return model, name
 
     @staticmethod
     def _reduce_to_chain(model: pin.Model, tip: str) -> pin.Model:
@@ -387,6 +463,24 @@ class PlanarRobot:
         self._A_sin = np.stack([-w[1:].imag, w[1:].real], axis=1)
         self._has_prismatic = bool((~revolute).any())
         self._cumulate = np.triu(np.ones((self.n_joints, self.n_joints))) * self.axis_signs[:, None]
+        self.idle_joints = self._find_idle_joints()
+
+    def _find_idle_joints(self) -> list[str]:
+        """Joints whose Jacobian column vanishes identically: their motion never moves the tip.
+
+        A prismatic column ``E_{k-1} d_k`` has unit length. A revolute column is
+        ``s_k i (p - o_k)``: zero exactly when the tip is on joint k's axis. Its length
+        is a trigonometric polynomial in the later joints, so it vanishes identically
+        iff it vanishes at a few generic configurations; these are fixed (seeded), so
+        the answer does not depend on any random state.
+        """
+        rng = np.random.default_rng(20240611)
+        q = rng.uniform(-np.pi, np.pi, (4, self.n_joints))
+        q[0] = 0.0
+        q[:, ~self._revolute] = rng.uniform(-0.5, 0.5, (4, int((~self._revolute).sum())))
+        norms = np.linalg.norm(self._jacobian_unchecked(q), axis=-2)  # (4, n_joints)
+        size = max(1.0, float(np.abs(self._A_cos).sum() + np.abs(self._d).sum()))
+        return [name for k, name in enumerate(self.joint_names) if np.all(norms[:, k] <= _IDLE_TOL * size)]
 
     # -- configuration helpers ----------------------------------------------------------
     def _check_q(self, q: np.ndarray | Sequence[float], name: str = "q") -> np.ndarray:
@@ -619,8 +713,9 @@ class PlanarRobot:
     def __repr__(self) -> str:
         inner, outer = self.reach()
         joints = ", ".join(f"{n} ({t}, [{lo:.4g}, {hi:.4g}])" for n, t, lo, hi in zip(self.joint_names, self.joint_types, self.lower, self.upper, strict=True))
+        at = f" at {np.round(self.tip_offset, 6).tolist()} m" if np.any(self.tip_offset != 0.0) else ""
         return (
-            f"PlanarRobot({self.name!r}, {self.n_joints} joints: {joints}; tip {self.tip!r}; "
+            f"PlanarRobot({self.name!r}, {self.n_joints} joints: {joints}; tip {self.tip!r}{at}; "
             f"plane normal {np.round(self.normal, 6).tolist()}, reach {inner:.4g}..{outer:.4g} m)"
         )
 
@@ -636,6 +731,57 @@ def _as_dirs(package_dirs: object) -> list[str]:
     except TypeError:
         raise OptionsError("package_dirs", package_dirs, "a directory or a sequence of directories (str or os.PathLike)") from None
     return [str(d) for d in dirs]
+
+
+def example_robot_data_urdf(name: str) -> FsPath:
+    """Path of the URDF that example-robot-data's loader ``name`` reads (e.g. ``"double_pendulum"``).
+
+    Found from the loader's class attributes and example-robot-data's ``getModelPath``,
+    without building the loader's model (which loads every mesh).
+
+    Raises:
+        OptionsError: ``name`` is not one of example-robot-data's robots (close names suggested).
+        URDFError: example-robot-data is not installed, or the robot has no URDF (SDF only) or it is missing.
+    """
+    try:
+        from example_robot_data.robots_loader import ROBOTS, getModelPath
+    except ImportError as exc:  # a runtime dependency, but a broken install can still lack it
+        raise URDFError(f"example-robot-data is not installed ({exc}): pip install example-robot-data-loaders") from None
+    if not isinstance(name, str) or name not in ROBOTS:
+        import difflib
+
+        close = difflib.get_close_matches(name, list(ROBOTS), n=3) if isinstance(name, str) else []
+        hint = f"did you mean {close}? " if close else ""
+        raise OptionsError("name", name, f"one of example-robot-data's robots, e.g. {sorted(ROBOTS)[:6]}; {hint}planar ones: {list(_PLANAR_EXAMPLES)}")
+    loader = ROBOTS[name]
+    filename = getattr(loader, "urdf_filename", "")
+    if not filename:
+        raise URDFError(f"example-robot-data's {name!r} has no URDF (an SDF model); expected a robot described by a URDF")
+    sub = os.path.join(loader.path, loader.urdf_subpath, filename)
+    try:
+        model_path = loader.model_path or getModelPath(sub)
+    except OSError as exc:
+        raise URDFError(f"example-robot-data's {name!r}: its URDF {sub} is not installed ({exc})") from None
+    return FsPath(model_path, sub).resolve()
+
+
+#: example-robot-data's robots that are planar arms (checked by the tests).
+_PLANAR_EXAMPLES = ("asr_twodof", "double_pendulum", "double_pendulum_continuous", "double_pendulum_simple")
+
+
+def _check_tip_offset(value: object) -> np.ndarray:
+    """``tip_offset`` as a finite (3,) float array [m]; None means the tip frame's origin."""
+    if value is None:
+        return np.zeros(3)
+    arr = None
+    if not isinstance(value, (str, bytes, dict, bool, np.bool_)):
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            arr = None
+    if arr is None or arr.shape != (3,) or not np.all(np.isfinite(arr)) or np.any(np.abs(arr) > 1e6):
+        raise OptionsError("tip_offset", value, "three finite numbers (x, y, z) [m] in the tip frame, of magnitude <= 1e6")
+    return arr + 0.0  # a fresh array; -0.0 -> 0.0
 
 
 def _check_tolerance(tol: object) -> float:

@@ -12,6 +12,7 @@ benchmarks and notebooks, and :func:`describe_urdf` inspects a file for the
 
 from __future__ import annotations
 
+import functools
 import io
 import math
 import os
@@ -23,7 +24,7 @@ import numpy as np
 
 from planar_redundant.errors import OptionsError, URDFError
 
-__all__ = ["describe_urdf", "leaf_links", "planar_chain_urdf", "read_urdf", "validate_urdf"]
+__all__ = ["describe_urdf", "leaf_links", "mesh_files", "missing_meshes", "package_search_dirs", "planar_chain_urdf", "read_urdf", "validate_urdf"]
 
 #: Joint types of the URDF specification.
 URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
@@ -62,11 +63,40 @@ def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:
     except (OSError, ValueError):
         is_file = False
     if not is_file:
+        try:
+            is_dir = path.is_dir()
+        except (OSError, ValueError):
+            is_dir = False
+        if is_dir:
+            found = _urdf_files_in(path)
+            inside = f"it holds {', '.join(found)}: pass one of them" if found else "it holds no .urdf file (nor does any sub-directory)"
+            raise URDFError(f"is a directory, not a URDF file; {inside}", shown)
+        try:
+            exists = path.exists()
+        except (OSError, ValueError):
+            exists = False
+        if exists:  # a FIFO, a device...
+            raise URDFError("is not a regular file: expected a .urdf file or XML text starting with '<'", shown)
         raise URDFError(f"URDF file not found (expected an existing .urdf file or XML text starting with '<', cwd {FsPath.cwd()})", shown)
     try:
-        return path.read_text(encoding="utf-8"), str(path)
-    except (OSError, UnicodeDecodeError) as exc:
-        raise URDFError(f"cannot read URDF file: {exc}", shown) from exc
+        data = path.read_bytes()
+    except OSError as exc:
+        raise URDFError(f"cannot read the URDF file ({exc.strerror or exc})", shown) from None
+    try:
+        return data.decode("utf-8"), str(path)
+    except UnicodeDecodeError as exc:
+        raise URDFError(f"is not UTF-8 text (byte {data[exc.start]:#04x} at offset {exc.start}): expected a URDF XML file", shown) from None
+
+
+def _urdf_files_in(directory: FsPath, limit: int = 8) -> list[str]:
+    """``*.urdf`` files in ``directory``, else in its sub-directories (a ROS package's ``urdf/``), as relative names."""
+    try:
+        found = sorted(p.name for p in directory.glob("*.urdf") if p.is_file())
+        if not found:
+            found = sorted(str(p.relative_to(directory)) for p in directory.glob("*/*.urdf") if p.is_file())
+    except OSError:
+        return []
+    return found[:limit] + (["..."] if len(found) > limit else [])
 
 
 def _shorten(text: str, limit: int = 120) -> str:
@@ -110,12 +140,18 @@ def validate_urdf(xml: str, source: str | None = None) -> ET.Element:
     """
     if not isinstance(xml, str):
         raise URDFError(f"xml={type(xml).__name__}: expected the URDF document as a string (read a file with read_urdf)", source)
+    start = xml.lstrip("\ufeff \t\r\n")
+    if start and not start.startswith("<"):
+        raise URDFError(f"not XML: it starts with {_shorten(start[:40].splitlines()[0], 40)!r}; expected a URDF document <robot name=...>", source)
     try:
         root = ET.fromstring(xml)
     except (ET.ParseError, ValueError) as exc:  # ValueError: e.g. an encoding declaration expat cannot use
         raise URDFError(f"malformed XML ({exc})", source) from None
     if root.tag != "robot":
-        raise URDFError(f"root element is <{root.tag}>, expected <robot>", source)
+        hint = {"sdf": " (an SDF model: convert it to URDF)", "html": " (an HTML page, not a URDF)"}.get(root.tag, "")
+        raise URDFError(f"root element is <{root.tag}>, expected <robot>{hint}", source)
+    if any(isinstance(e.tag, str) and e.tag.startswith("{") and "xacro" in e.tag for e in root.iter()):
+        raise URDFError("a xacro file (it has xacro: elements): expand it to plain URDF first, e.g. 'xacro arm.urdf.xacro > arm.urdf'", source)
     try:
         _check_tree(root)
     except URDFError as exc:
@@ -221,6 +257,117 @@ def leaf_links(root: ET.Element) -> list[str]:
         raise URDFError(f"root={type(root).__name__}: expected the <robot> element returned by validate_urdf")
     parents = {j.find("parent").get("link") for j in root.findall("joint") if j.find("parent") is not None}  # type: ignore[union-attr]
     return [link.get("name", "") for link in root.findall("link") if link.get("name") not in parents]
+
+
+#: Scheme of ROS resource URIs: ``package://PKG/rest`` is ``DIR/PKG/rest`` for the first package directory DIR holding it.
+PACKAGE_SCHEME = "package://"
+
+
+def mesh_files(xml: str, kind: str = "visual") -> list[str]:
+    """Mesh file names of the ``<visual>`` (or ``<collision>``) elements of a URDF, in document order, without repeats."""
+    if kind not in ("visual", "collision"):
+        raise OptionsError("kind", kind, "'visual' or 'collision'")
+    try:
+        root = ET.fromstring(xml)
+    except (ET.ParseError, ValueError, TypeError) as exc:
+        raise URDFError(f"malformed XML ({exc})") from None
+    names = [m.get("filename", "") for link in root.findall("link") for el in link.findall(kind) for m in el.iter("mesh")]
+    return list(dict.fromkeys(n for n in names if n))
+
+
+def _packages(xml: str) -> list[str]:
+    """Names of the ROS packages that ``package://`` URIs of ``xml`` refer to."""
+    found = []
+    start = xml.find(PACKAGE_SCHEME)
+    while start >= 0:
+        rest = xml[start + len(PACKAGE_SCHEME) :]
+        name = rest.split("/", 1)[0].split('"', 1)[0].split("'", 1)[0]
+        if name and name not in found:
+            found.append(name)
+        start = xml.find(PACKAGE_SCHEME, start + 1)
+    return found
+
+
+@functools.lru_cache(maxsize=1)
+def _example_robot_data_share() -> str | None:
+    """The ``share/`` directory holding the installed ``example-robot-data/robots/`` (None when not installed).
+
+    example-robot-data's own ``getModelPath`` finds the ``robots/`` directory (the
+    ``EXAMPLE_ROBOT_DATA_MODEL_DIR`` baked in at build time may point at the build
+    machine, so it is not trusted); its meshes are ``package://example-robot-data/robots/...``,
+    i.e. the package directory Pinocchio needs is two levels up.
+    """
+    try:
+        from example_robot_data.robots_loader import ROBOTS, getModelPath
+    except ImportError:
+        return None
+    for loader in ROBOTS.values():
+        sub = getattr(loader, "path", "")
+        if not sub:
+            continue
+        try:
+            robots = FsPath(getModelPath(sub)).resolve()
+        except OSError:
+            continue
+        return str(robots.parent.parent)
+    return None
+
+
+def package_search_dirs(xml: str, urdf_path: str | os.PathLike[str] | None = None, package_dirs: Sequence[str] = ()) -> list[str]:
+    """Directories in which ``package://PKG/...`` meshes of ``xml`` are looked up, in order, as Pinocchio users expect.
+
+    1. ``package_dirs``, as given (highest priority);
+    2. for a URDF read from a file: its directory and three parents (a mesh path relative
+       to the package root), and the parent of every ancestor directory named ``PKG``
+       (the URDF lives inside the package it names, as in a ROS workspace);
+    3. only when ``xml`` uses ``package://``: each entry of ``ROS_PACKAGE_PATH`` (and its
+       parent when the entry is itself a package ``PKG``), ``share/`` of each entry of
+       ``AMENT_PREFIX_PATH``, and the installed example-robot-data's ``share/`` directory.
+
+    Pinocchio resolves ``package://PKG/rest`` to ``DIR/PKG/rest`` for the first ``DIR`` of
+    this list where that file exists. Repeats are dropped.
+    """
+    dirs = [os.fspath(d) for d in package_dirs]
+    packages = _packages(xml) if isinstance(xml, str) else []
+    if urdf_path is not None:
+        here = FsPath(urdf_path).resolve().parent
+        dirs += [str(here), *[str(p) for p in list(here.parents)[:3]]]
+        dirs += [str(p.parent) for p in (here, *here.parents) if p.name in packages]
+    if packages:
+        for entry in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
+            if entry:
+                dirs.append(entry)
+                if FsPath(entry).name in packages:
+                    dirs.append(str(FsPath(entry).parent))
+        dirs += [str(FsPath(e) / "share") for e in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if e]
+        share = _example_robot_data_share()
+        if share is not None:
+            dirs.append(share)
+    return list(dict.fromkeys(dirs))
+
+
+def missing_meshes(xml: str, package_dirs: Sequence[str], urdf_path: str | os.PathLike[str] | None = None) -> list[str]:
+    """The ``<visual>`` meshes of ``xml`` that cannot be found, as written in the URDF.
+
+    ``package://PKG/rest`` is found when some ``DIR/PKG/rest`` exists for ``DIR`` in
+    ``package_dirs`` (Pinocchio's rule); ``file://`` and absolute paths must exist; a
+    relative path is looked up beside the URDF file and in ``package_dirs``.
+    """
+    missing = []
+    base = None if urdf_path is None else FsPath(urdf_path).resolve().parent
+    for name in mesh_files(xml):
+        if name.startswith(PACKAGE_SCHEME):
+            rest = name[len(PACKAGE_SCHEME) :]
+            candidates = [FsPath(d) / rest for d in package_dirs]
+        elif name.startswith("file://"):
+            candidates = [FsPath(name[len("file://") :])]
+        elif os.path.isabs(name):
+            candidates = [FsPath(name)]
+        else:
+            candidates = [FsPath(d) / name for d in ([str(base)] if base else []) + list(package_dirs)]
+        if not any(c.is_file() for c in candidates):
+            missing.append(name)
+    return missing
 
 
 def describe_urdf(source: str | FsPath) -> dict[str, object]:
