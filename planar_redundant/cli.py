@@ -6,6 +6,7 @@ Sub-commands::
     planar-redundant plan --path circle --method gps --out out/
     planar-redundant show out/plan.json           # live meshcat playback until Ctrl-C
     planar-redundant info my_arm.urdf             # joints, limits, plane, tip candidates, reach
+    planar-redundant info --robot double_pendulum --tip-offset 0 0 0.2   # an example-robot-data model
 
 Exit status: 0 done; 2 bad input (one line on stderr, e.g. a missing URDF, an
 unreachable path, a bad number); 130 interrupted (Ctrl-C; a search still writes
@@ -114,8 +115,9 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Plan the joints along a path. '--path line' and '--path circle' without numbers are the paper's "
                         "paths, weights and start configuration; any number given replaces the paper's.")
     robot = pl.add_argument_group("robot")
-    robot.add_argument("--urdf", type=FsPath, metavar="FILE", help="planar arm URDF (default: the shipped 0.4/0.3/0.3 m 3R arm)")
-    robot.add_argument("--tip", metavar="NAME", help="tip frame (default: the URDF's only leaf link)")
+    source = robot.add_mutually_exclusive_group()
+    source.add_argument("--urdf", type=FsPath, metavar="FILE", help="planar arm URDF (default: the shipped 0.4/0.3/0.3 m 3R arm)")
+    _add_robot_flags(robot, source)
     path = pl.add_argument_group("path")
     path.add_argument("--path", required=True, metavar="line|circle|FILE.csv", help="the paper's line or circle, or a CSV of x,y via points [m]")
     path.add_argument("--start", nargs=2, type=_real, metavar=("X", "Y"), help="line start [m] (paper: 0.8 0.4)")
@@ -154,16 +156,36 @@ def build_parser() -> argparse.ArgumentParser:
     sh = sub.add_parser("show", help="live meshcat playback of a plan (prints the URL, runs until Ctrl-C)",
                         description="Play a plan in the meshcat viewer in a loop; Ctrl-C stops it and closes the server.")
     sh.add_argument("plan", type=FsPath, metavar="PLAN.json", help="a plan written by 'plan' or 'reproduce'")
-    sh.add_argument("--urdf", type=FsPath, metavar="FILE", help="the arm (default: the one recorded in run.json beside the plan, else the shipped arm)")
-    sh.add_argument("--tip", metavar="NAME", help="tip frame")
+    source = sh.add_mutually_exclusive_group()
+    source.add_argument("--urdf", type=FsPath, metavar="FILE",
+                        help="the arm (default: the one recorded in run.json beside the plan, with its tip, tip offset and package dirs; "
+                        "else the shipped arm)")
+    _add_robot_flags(sh, source)
     sh.add_argument("--once", action="store_true", help="play once and exit instead of looping until Ctrl-C")
 
     inf = sub.add_parser("info", help="joints, limits, plane, tip candidates and reach of a URDF",
                          description="Describe a URDF: its joints and limits, its leaf links (tip candidates), and for each usable tip "
                          "the plane of motion and the reach.")
-    inf.add_argument("urdf", type=FsPath, metavar="FILE.urdf")
-    inf.add_argument("--tip", metavar="NAME", help="analyse this tip only")
+    source = inf.add_mutually_exclusive_group()
+    source.add_argument("urdf", type=FsPath, nargs="?", metavar="FILE.urdf", help="the URDF file (or use --robot NAME)")
+    _add_robot_flags(inf, source, tip_help="analyse this tip only (default: every leaf link)")
     return parser
+
+
+#: example-robot-data's planar arms, named in --robot's help.
+_PLANAR_EXAMPLES = "asr_twodof, double_pendulum, double_pendulum_continuous, double_pendulum_simple"
+
+
+def _add_robot_flags(group: Any, source: Any, tip_help: str = "tip frame (default: the URDF's only leaf link)") -> None:
+    """--robot (exclusive with the URDF in ``source``), --tip, --tip-offset and --package-dir, shared by plan, show and info."""
+    source.add_argument("--robot", metavar="NAME",
+                        help=f"an example-robot-data model by its loader name instead of a URDF file (planar ones: {_PLANAR_EXAMPLES})")
+    group.add_argument("--tip", metavar="NAME", help=tip_help)
+    group.add_argument("--tip-offset", nargs=3, type=_real, metavar=("X", "Y", "Z"),
+                       help="track the point (X, Y, Z) [m] fixed in the tip frame instead of the frame's origin (default 0 0 0)")
+    group.add_argument("--package-dir", action="append", type=FsPath, metavar="DIR",
+                       help="directory holding the packages of package://PKG/... meshes, searched first (repeatable); then the URDF's "
+                       "directories, ROS_PACKAGE_PATH, AMENT_PREFIX_PATH and the installed example-robot-data")
 
 
 # -- main -------------------------------------------------------------------------------------
@@ -234,10 +256,11 @@ def _plan_filename(p: pr.Plan, path: str | None = None, method: str | None = Non
 # -- plan -------------------------------------------------------------------------------------
 def _plan(args: argparse.Namespace) -> int:
     _check_out(args.out)
-    robot = _load_robot(args.urdf, args.tip)
+    robot = _load_robot(args.urdf, args.tip, robot=args.robot, tip_offset=args.tip_offset, package_dirs=args.package_dir, warn=True)
     path, default_weights = _build_path(args)
     weights = args.weights if args.weights is not None else default_weights
-    q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if args.urdf is None else None)
+    shipped = args.urdf is None and args.robot is None and args.tip_offset is None
+    q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if shipped else None)
     ga_options, ps_options = _options(args)
     print(f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
           f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}", flush=True)
@@ -264,10 +287,41 @@ def _plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def _load_robot(urdf: FsPath | None, tip: str | None) -> pr.PlanarRobot:
-    if urdf is None:
-        return pr.PlanarRobot.default() if tip is None else pr.PlanarRobot.from_urdf(_shipped_urdf(), tip=tip)
-    return pr.PlanarRobot.from_urdf(urdf, tip=tip)
+def _load_robot(urdf: FsPath | None, tip: str | None, *, robot: str | None = None, tip_offset: Sequence[float] | None = None,
+                package_dirs: Sequence[FsPath] | None = None, warn: bool = False) -> pr.PlanarRobot:
+    """The arm of --urdf FILE or --robot NAME (else the shipped one), with --tip, --tip-offset [m] and --package-dir.
+
+    With ``warn``, joints that do not move the tip are named on stderr (see :func:`_idle_warning`).
+    """
+    dirs = []
+    for d in package_dirs or ():
+        if not FsPath(d).is_dir():
+            raise CommandLineError(f"--package-dir {str(d)!r}: expected an existing directory (one that holds the package of package://PKG/...)")
+        dirs.append(str(FsPath(d).resolve()))
+    if robot is not None:
+        try:
+            arm = pr.PlanarRobot.from_example_robot_data(robot, tip=tip, tip_offset=tip_offset, package_dirs=dirs)
+        except pr.OptionsError as exc:
+            if exc.name != "name":
+                raise
+            raise CommandLineError(f"--robot {robot!r}: expected {exc.expected}") from None
+    elif urdf is None and tip is None and tip_offset is None and not dirs:
+        arm = pr.PlanarRobot.default()
+    else:
+        arm = pr.PlanarRobot.from_urdf(_shipped_urdf() if urdf is None else urdf, tip=tip or ("tool0" if urdf is None else None),
+                                       package_dirs=dirs, tip_offset=tip_offset)
+    if warn and arm.idle_joints:
+        print(f"{PROG}: warning: {_idle_warning(arm)}", file=sys.stderr, flush=True)
+    return arm
+
+
+def _idle_warning(robot: pr.PlanarRobot) -> str:
+    """Which joints cannot move the tip, and what to do about it."""
+    names = ", ".join(repr(n) for n in robot.idle_joints)
+    point = f"the point {_vec(robot.tip_offset)} m of {robot.tip!r}" if np.any(robot.tip_offset != 0) else f"the origin of {robot.tip!r}"
+    useful = robot.n_joints - len(robot.idle_joints)
+    return (f"joint {names} does not move the tip ({point} lies on its axis), so only {useful} of the {robot.n_joints} joints "
+            f"move it; track a point away from the axis with --tip-offset X Y Z [m, in the frame of {robot.tip}]")
 
 
 def _shipped_urdf() -> FsPath:
@@ -369,8 +423,9 @@ def _options(args: argparse.Namespace) -> tuple[pr.optim.GAOptions, pr.optim.Pat
 def _write_run(filename: FsPath, args: argparse.Namespace, robot: pr.PlanarRobot) -> None:
     """run.json: how the plan was made, and which URDF and tip ``show`` should load."""
     urdf = None if args.urdf is None else str(FsPath(args.urdf).resolve())
-    record = {"format": "planar_redundant.run/1", "command": [PROG, *sys.argv[1:]], "urdf": urdf, "tip": robot.tip,
-              "version": pr.__version__, **_measured_on()}
+    dirs = [str(FsPath(d).resolve()) for d in args.package_dir or ()]
+    record = {"format": "planar_redundant.run/1", "command": [PROG, *sys.argv[1:]], "urdf": urdf, "robot": args.robot, "tip": robot.tip,
+              "tip_offset": robot.tip_offset.tolist(), "package_dirs": dirs, "version": pr.__version__, **_measured_on()}
     atomic_write_text(filename, json.dumps(record, indent=1) + "\n")
 
 
@@ -383,16 +438,10 @@ def _save_interrupted(p: pr.Plan, filename: FsPath, command: str) -> int:
 # -- show -------------------------------------------------------------------------------------
 def _show(args: argparse.Namespace) -> int:
     p = pr.Plan.load(args.plan)
-    urdf, tip = args.urdf, args.tip
-    run = args.plan.parent / RUN_FILE
-    if urdf is None and run.is_file():
-        with contextlib.suppress(OSError, ValueError, AttributeError):
-            record = json.loads(run.read_text(encoding="utf-8"))
-            urdf = FsPath(record["urdf"]) if record.get("urdf") else None
-            tip = tip or record.get("tip")
-    robot = _load_robot(urdf, tip)
+    robot = _show_robot(args)
     if list(robot.joint_names) != list(p.joint_names):
-        raise CommandLineError(f"the plan moves joints {p.joint_names} but {robot.name} has {robot.joint_names}; pass the plan's arm with --urdf")
+        raise CommandLineError(f"the plan moves joints {p.joint_names} but {robot.name} has {robot.joint_names}; "
+                               "pass the plan's arm with --urdf FILE or --robot NAME")
     with pr.viz.Viewer(robot, quiet=True) as viewer:  # the server ends with the block, also on Ctrl-C
         print(f"meshcat viewer at {viewer.url}", flush=True)
         viewer.show(p)
@@ -412,16 +461,57 @@ def _show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _show_robot(args: argparse.Namespace) -> pr.PlanarRobot:
+    """show's arm: --urdf / --robot as given, else the one run.json beside the plan records (urdf or robot, tip, tip offset, package dirs)."""
+    urdf, tip, name, offset = args.urdf, args.tip, args.robot, args.tip_offset
+    dirs = list(args.package_dir or ())
+    run = args.plan.parent / RUN_FILE
+    if urdf is None and name is None and run.is_file():
+        with contextlib.suppress(OSError, ValueError, AttributeError, TypeError):
+            record = json.loads(run.read_text(encoding="utf-8"))
+            urdf = FsPath(record["urdf"]) if record.get("urdf") else None
+            name = record.get("robot") or None
+            tip = tip or record.get("tip")
+            if offset is None and record.get("tip_offset") is not None:
+                offset = [float(v) for v in record["tip_offset"]]
+            dirs += [FsPath(d) for d in record.get("package_dirs") or () if FsPath(d).is_dir()]
+    return _load_robot(urdf, tip, robot=name, tip_offset=offset, package_dirs=dirs)
+
+
 # -- info -------------------------------------------------------------------------------------
 def _info(args: argparse.Namespace) -> int:
-    description = pr.urdf.describe_urdf(args.urdf)
-    print(f"URDF    {args.urdf}")
+    if (args.urdf is None) == (args.robot is None):
+        raise CommandLineError("expected a URDF file (info FILE.urdf) or an example-robot-data name (info --robot NAME)")
+    if args.robot is not None:
+        from planar_redundant.robot import example_robot_data_urdf
+
+        try:
+            source = example_robot_data_urdf(args.robot)
+        except pr.OptionsError as exc:
+            raise CommandLineError(f"--robot {args.robot!r}: expected {exc.expected}") from None
+    else:
+        source = args.urdf
+    given = []
+    for d in args.package_dir or ():
+        if not FsPath(d).is_dir():
+            raise CommandLineError(f"--package-dir {str(d)!r}: expected an existing directory (one that holds the package of package://PKG/...)")
+        given.append(str(FsPath(d).resolve()))
+    description = pr.urdf.describe_urdf(source)
+    print(f"URDF    {source}" + (f" (example-robot-data's {args.robot})" if args.robot else ""))
     print(f"robot   {description['name']}")
     joints = description["joints"]
     moving = [j for j in joints if j["type"] != "fixed"]
     print(f"joints  {len(moving)} moving, {len(joints) - len(moving)} fixed")
     for j in joints:
         print("  " + _joint_line(j))
+    xml, path = pr.urdf.read_urdf(source)
+    meshes = pr.urdf.mesh_files(xml)
+    if meshes:
+        missing = pr.urdf.missing_meshes(xml, pr.urdf.package_search_dirs(xml, path, given), path)
+        found = "all found" if not missing else (
+            f"{len(missing)} not found ({', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''}): the viewer draws cylinders; "
+            "give the directory that holds the package with --package-dir DIR, or set ROS_PACKAGE_PATH")
+        print(f"meshes  {len(meshes)} visual mesh files, {found}")
     leaves = list(description["leaves"])
     print(f"leaves  {', '.join(leaves) or '-'} (tip candidates)")
     tips = [args.tip] if args.tip else leaves
@@ -429,7 +519,7 @@ def _info(args: argparse.Namespace) -> int:
     failures: list[str] = []
     for tip in tips:
         try:
-            robot = pr.PlanarRobot.from_urdf(args.urdf, tip=tip)
+            robot = pr.PlanarRobot.from_urdf(source, tip=tip, tip_offset=args.tip_offset, package_dirs=given)
         except PlanarRedundantError as exc:
             failures.append(f"tip {tip!r}: {_one_line(exc)}")
             if len(tips) > 1:
@@ -438,11 +528,17 @@ def _info(args: argparse.Namespace) -> int:
         usable += 1
         inner, outer = robot.reach()
         print(f"tip {robot.tip}: planar chain of {robot.n_joints} joints ({', '.join(robot.joint_names)})")
-        print(f"  plane   normal {_vec(robot.normal)}, e1 {_vec(robot.e1)}, e2 {_vec(robot.e2)}, offset {robot.offset:.4g} m")
+        if np.any(robot.tip_offset != 0):
+            print(f"  point   {_vec(robot.tip_offset)} m in {robot.tip}'s frame is the tracked tip")
+        print(f"  plane   normal {_vec(robot.normal)}, e1 {_vec(robot.e1)}, e2 {_vec(robot.e2)} (world), offset {robot.offset:.4g} m along the normal")
+        print("          a world point p has plane coordinates (p.e1, p.e2) [m], those of paths and --start/--end/--center;")
+        print(f"          their origin is the world origin projected onto the tip's plane ({robot.offset:.4g} m along the normal)")
         print(f"  base    {_vec(robot.base)} m (plane coordinates)")
         print(f"  reach   {inner:.4g} m <= r <= {outer:.4g} m around the base (joint limits ignored)")
+        if robot.idle_joints:
+            print(f"  warning {_idle_warning(robot)}")
     if not usable:
-        raise CommandLineError(failures[0] if failures else f"{args.urdf}: no leaf link to use as a tip")
+        raise CommandLineError(failures[0] if failures else f"{source}: no leaf link to use as a tip")
     return 0
 
 
@@ -457,7 +553,7 @@ def _joint_line(j: dict[str, Any]) -> str:
     if lo is None or hi is None:
         return text + "  limits not given"
     if lo == hi:  # URDF's default 0, 0 (example-robot-data's double pendulum): no limits, not a locked joint
-        return text + f"  limits [{lo:.4g}, {hi:.4g}]: empty, treated as none"
+        return text + f"  limits [{lo:.4g}, {hi:.4g}] {'m' if j['type'] == 'prismatic' else 'rad'}: empty, treated as none"
     if j["type"] == "prismatic":
         return text + f"  [{lo:.4g}, {hi:.4g}] m"
     return text + f"  [{lo:.4g}, {hi:.4g}] rad = [{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg"

@@ -752,7 +752,7 @@ def example_robot_data_urdf(name: str) -> FsPath:
 
         close = difflib.get_close_matches(name, list(ROBOTS), n=3) if isinstance(name, str) else []
         hint = f"did you mean {close}? " if close else ""
-        raise OptionsError("name", name, f"one of example-robot-data's robots, e.g. {sorted(ROBOTS)[:6]}; {hint}planar ones: {list(_PLANAR_EXAMPLES)}")
+        raise OptionsError("name", name, f"one of example-robot-data's robots ({len(ROBOTS)} names; {hint}the planar arms are {list(_PLANAR_EXAMPLES)})")
     loader = ROBOTS[name]
     filename = getattr(loader, "urdf_filename", "")
     if not filename:
