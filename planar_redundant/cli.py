@@ -164,8 +164,9 @@ def build_parser() -> argparse.ArgumentParser:
     sh.add_argument("--once", action="store_true", help="play once and exit instead of looping until Ctrl-C")
 
     inf = sub.add_parser("info", help="joints, limits, plane, tip candidates and reach of a URDF",
-                         description="Describe a URDF: its joints and limits, its leaf links (tip candidates), and for each usable tip "
-                         "the plane of motion and the reach.")
+                         description="Describe a URDF (a file, or an example-robot-data model with --robot NAME): its joints and "
+                         "limits, whether its meshes are found, its leaf links (tip candidates), and for each usable tip the plane of "
+                         "motion (plane coordinates of a world point p are (p.e1, p.e2) [m]), the reach, and joints that cannot move the tip.")
     source = inf.add_mutually_exclusive_group()
     source.add_argument("urdf", type=FsPath, nargs="?", metavar="FILE.urdf", help="the URDF file (or use --robot NAME)")
     _add_robot_flags(inf, source, tip_help="analyse this tip only (default: every leaf link)")

@@ -380,7 +380,8 @@ class PlanarRobot:
             lower[k] = lo if abs(lo) < _NO_LIMIT else -np.inf
             upper[k] = hi if abs(hi) < _NO_LIMIT else np.inf
             if lower[k] > upper[k]:
-                raise URDFError(f"joint {j.name!r} has lower limit {lo} > upper limit {hi}", self.source)
+                unit = "m" if j.kind == "prismatic" else "rad"
+                raise URDFError(f"joint {j.name!r} has lower limit {lo} {unit} > upper limit {hi} {unit}", self.source)
         return lower, upper
 
     def _setup_plane(self) -> None:

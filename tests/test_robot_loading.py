@@ -506,3 +506,15 @@ def test_show_once_plays_a_robot_plan_with_its_meshes(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "meshcat viewer at http://" in result.stdout
     assert "cylinder" not in result.stderr and "warning" not in result.stderr.lower()
+
+
+def test_inverted_model_limits_name_their_unit():
+    """A hand-built model with lower > upper: the message gives both limits with their unit."""
+    model = pin.buildModelFromXML(planar_chain_urdf([0.3, 0.2], joint_types=["revolute", "prismatic"]))
+    model.lowerPositionLimit[0], model.upperPositionLimit[0] = 1.0, 0.5
+    with pytest.raises(URDFError, match=r"joint 'joint_1' has lower limit 1\.0 rad > upper limit 0\.5 rad"):
+        PlanarRobot.from_model(model)
+    model = pin.buildModelFromXML(planar_chain_urdf([0.3, 0.2], joint_types=["revolute", "prismatic"]))
+    model.lowerPositionLimit[1], model.upperPositionLimit[1] = 0.2, 0.1
+    with pytest.raises(URDFError, match=r"joint 'joint_2' has lower limit 0\.2 m > upper limit 0\.1 m"):
+        PlanarRobot.from_model(model)
