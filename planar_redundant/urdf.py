@@ -77,7 +77,8 @@ def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:
             exists = False
         if exists:  # a FIFO, a device...
             raise URDFError("is not a regular file: expected a .urdf file or XML text starting with '<'", shown)
-        raise URDFError(f"URDF file not found (expected an existing .urdf file or XML text starting with '<', cwd {FsPath.cwd()})", shown)
+        hint = _not_found_hint(path)
+        raise URDFError(f"URDF file not found (expected an existing .urdf file or XML text starting with '<', cwd {FsPath.cwd()}){hint}", shown)
     try:
         data = path.read_bytes()
     except OSError as exc:
@@ -86,6 +87,32 @@ def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:
         return data.decode("utf-8"), str(path)
     except UnicodeDecodeError as exc:
         raise URDFError(f"is not UTF-8 text (byte {data[exc.start]:#04x} at offset {exc.start}): expected a URDF XML file", shown) from None
+
+
+def _not_found_hint(path: FsPath) -> str:
+    """What the user may have meant by a missing ``path``: a missing folder, a close .urdf name, or an example-robot-data model."""
+    text = str(path)
+    if len(text) > 1000 or not text.isprintable():
+        return ""
+    try:
+        folder = path.parent
+        if str(folder) not in ("", ".") and not folder.is_dir():
+            return f"; its directory {_shorten(str(folder))} does not exist"
+        if path.suffix == "" and "/" not in text and os.sep not in text:
+            from example_robot_data.robots_loader import ROBOTS
+
+            if text in ROBOTS:
+                return f"; {text!r} is an example-robot-data model: load it with --robot {text} or PlanarRobot.from_example_robot_data({text!r})"
+        import difflib
+
+        # Compare stems: the shared ".urdf" would make every name look close.
+        stems = {p.stem: p.name for p in folder.glob("*.urdf")}
+        close = difflib.get_close_matches(path.stem, list(stems), n=3, cutoff=0.75)
+        if close:
+            return f"; did you mean {', '.join(stems[c] for c in close)}?"
+    except (ImportError, OSError, ValueError):
+        pass
+    return ""
 
 
 def _urdf_files_in(directory: FsPath, limit: int = 8) -> list[str]:

@@ -337,6 +337,22 @@ def test_package_search_dirs_order_and_no_extras_without_package_uris(tmp_path, 
 
 
 # -- URDF path errors ----------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("given", "hint"),
+    [
+        (DATA_DIR / "prismatc.urdf", r"; did you mean prismatic\.urdf\?$"),
+        (Path("/nonexistent_dir_for_test/arm.urdf"), r"; its directory /nonexistent_dir_for_test does not exist$"),
+        ("double_pendulum", r"; 'double_pendulum' is an example-robot-data model: load it with --robot double_pendulum or "
+                            r"PlanarRobot\.from_example_robot_data\('double_pendulum'\)$"),
+        (DATA_DIR / "nowhere.urdf", r"cwd [^)]*\)$"),  # nothing close: no guess
+    ],
+    ids=["typo", "missing-folder", "robot-name", "no-guess"],
+)
+def test_a_missing_urdf_says_what_was_probably_meant(given, hint):
+    with pytest.raises(URDFError, match=r"URDF file not found \(expected an existing \.urdf file.*" + hint):
+        PlanarRobot.from_urdf(given)
+
+
 def test_a_directory_given_as_urdf_lists_the_urdf_files_inside(tmp_path):
     (tmp_path / "b.urdf").write_text("<robot/>")
     (tmp_path / "a.urdf").write_text("<robot/>")
