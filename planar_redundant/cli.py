@@ -41,6 +41,7 @@ from planar_redundant.plan import atomic_write_text
 from planar_redundant.planner import DEFAULT_GA_OPTIONS as GA
 from planar_redundant.planner import DEFAULT_PS_OPTIONS as PS
 from planar_redundant.progress import ProgressBar
+from planar_redundant.robot import PLANAR_EXAMPLE_ROBOTS
 
 __all__ = ["CommandLineError", "main", "read_points_csv"]
 
@@ -174,7 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: example-robot-data's planar arms, named in --robot's help.
-_PLANAR_EXAMPLES = "asr_twodof, double_pendulum, double_pendulum_continuous, double_pendulum_simple"
+_PLANAR_EXAMPLES = ", ".join(PLANAR_EXAMPLE_ROBOTS)
 
 
 def _add_robot_flags(group: Any, source: Any, tip_help: str = "tip frame (default: the URDF's only leaf link)") -> None:

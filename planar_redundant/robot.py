@@ -66,12 +66,14 @@ import pinocchio as pin
 from planar_redundant.errors import InvalidPathError, NotPlanarError, OptionsError, PlanarRedundantError, UnreachableError, URDFError
 from planar_redundant.urdf import leaf_links, package_search_dirs, read_urdf, validate_urdf
 
-__all__ = ["PlanarRobot", "default_urdf_path", "example_robot_data_urdf"]
+__all__ = ["PLANAR_EXAMPLE_ROBOTS", "PlanarRobot", "default_urdf_path", "example_robot_data_urdf"]
 
 #: Parallel / perpendicular tolerance on unit axes.
 _AXIS_TOL = 1e-9
 #: Limits beyond this magnitude are treated as absent.
 _NO_LIMIT = 1e10
+#: example-robot-data's robots that are planar arms (each loads as a PlanarRobot: checked by the tests).
+PLANAR_EXAMPLE_ROBOTS = ("asr_twodof", "double_pendulum", "double_pendulum_continuous", "double_pendulum_simple")
 #: A joint whose planar Jacobian column stays below this [m/rad or m/m], relative to the
 #: arm's size, at every test configuration does not move the tip (see ``idle_joints``).
 _IDLE_TOL = 1e-9
@@ -753,7 +755,7 @@ def example_robot_data_urdf(name: str) -> FsPath:
 
         close = difflib.get_close_matches(name, list(ROBOTS), n=3) if isinstance(name, str) else []
         hint = f"did you mean {close}? " if close else ""
-        raise OptionsError("name", name, f"one of example-robot-data's robots ({len(ROBOTS)} names; {hint}the planar arms are {list(_PLANAR_EXAMPLES)})")
+        raise OptionsError("name", name, f"one of example-robot-data's robots ({len(ROBOTS)} names; {hint}the planar arms are {list(PLANAR_EXAMPLE_ROBOTS)})")
     loader = ROBOTS[name]
     filename = getattr(loader, "urdf_filename", "")
     if not filename:
@@ -765,9 +767,6 @@ def example_robot_data_urdf(name: str) -> FsPath:
         raise URDFError(f"example-robot-data's {name!r}: its URDF {sub} is not installed ({exc})") from None
     return FsPath(model_path, sub).resolve()
 
-
-#: example-robot-data's robots that are planar arms (checked by the tests).
-_PLANAR_EXAMPLES = ("asr_twodof", "double_pendulum", "double_pendulum_continuous", "double_pendulum_simple")
 
 
 def _check_tip_offset(value: object) -> np.ndarray:

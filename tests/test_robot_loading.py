@@ -200,9 +200,9 @@ def test_example_robot_data_is_a_runtime_dependency():
 
 @pytest.mark.parametrize("name", ["asr_twodof", "double_pendulum", "double_pendulum_continuous", "double_pendulum_simple"])
 def test_the_planar_example_robots_named_in_messages_load(name):
-    from planar_redundant.robot import _PLANAR_EXAMPLES
+    from planar_redundant.robot import PLANAR_EXAMPLE_ROBOTS
 
-    assert name in _PLANAR_EXAMPLES and name in cli._PLANAR_EXAMPLES
+    assert name in PLANAR_EXAMPLE_ROBOTS and name in cli._PLANAR_EXAMPLES
     robot = PlanarRobot.from_example_robot_data(name)
     assert robot.n_joints >= 2
     assert example_robot_data_urdf(name).is_file()
