@@ -32,10 +32,11 @@ The tracked point is the origin of the tip frame, or with ``tip_offset = (x, y, 
 the point fixed at ``(x, y, z)`` [m] in the tip frame. It is added to the Pinocchio
 model as an operational frame ``<tip>_offset`` placed at ``oMtip * translation(offset)``,
 so Pinocchio's frame placement and frame Jacobian are those of the point itself.
-An offset with a component along the tip frame's axis that maps to the normal
-leaves the plane: the point still moves in a plane parallel to the arm's, and its
-plane coordinates are still ``(p.e1, p.e2)``, with ``offset`` its constant normal
-coordinate.
+An offset with a component along the normal (the joint axes) is accepted, not
+projected away: every point of the last link moves in a plane parallel to the
+arm's, so the point keeps one normal coordinate, which becomes ``offset``, and its
+plane coordinates are still ``(p.e1, p.e2)``. That is where the tool really is,
+and what Pinocchio reports for it.
 
 Kinematics (product of exponentials in the plane)
 -------------------------------------------------
