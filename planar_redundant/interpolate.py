@@ -139,7 +139,11 @@ class SampledMotion:
 
 
 def sample_plan(robot: PlanarRobot, plan: Plan, fps: float = 30.0, bc_type: str = "clamped") -> SampledMotion:
-    """Interpolate ``plan`` with :func:`joint_spline` and sample it at ``fps`` frames per second.
+    """Sample the plan's motion (:meth:`Plan.sample`) at ``fps`` frames per second.
+
+    ``bc_type="clamped"`` (the default) is the executed motion: the monotone cubic of
+    :mod:`planar_redundant.motion`, at rest at both ends, inside the joint limits.
+    ``"natural"`` samples the C2 natural spline of :func:`joint_spline` instead, for comparison.
 
     Args:
         robot: The arm the plan was made for (its joint names must match).
@@ -151,9 +155,12 @@ def sample_plan(robot: PlanarRobot, plan: Plan, fps: float = 30.0, bc_type: str 
         OptionsError: The plan's joints are not the robot's, or a bad ``fps`` / ``bc_type``.
     """
     check_plan_robot(robot, plan)
-    spline = joint_spline(plan.times, plan.q, periodic=periodic_joints(robot), bc_type=bc_type)
-    t = frame_times(float(plan.times[0]), float(plan.times[-1]), fps)
-    q = spline(t)
+    t = frame_times(0.0, plan.duration, fps)
+    if bc_type == "clamped":
+        # The motion the arm executes (Plan.sample): playback and figures show exactly it.
+        q = plan.sample(t)[0]
+    else:  # the natural spline, kept for comparison only
+        q = joint_spline(plan.times, plan.q, periodic=periodic_joints(robot), bc_type=bc_type)(t)
     return SampledMotion(times=t, q=q, tip=robot.fk(q), fps=float(fps), bc_type=bc_type)
 
 
