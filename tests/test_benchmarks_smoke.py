@@ -47,3 +47,12 @@ def test_bench_scaling_quick_prints_its_table(tmp_path: Path) -> None:
     assert "slope in via points" in text
     assert png.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert out.read_text() == text
+
+
+@pytest.mark.slow
+def test_bench_motion_quick_prints_its_tables(tmp_path: Path) -> None:
+    out = tmp_path / "bench_motion.md"
+    text = _run("bench_motion.py", "--out", str(out))
+    assert "| case | method | bound [mm] |" in text and "| case | via points | duration before [s] | retimed [s] |" in text
+    assert any(line.startswith("| paper line | gps+smooth | 1 |") for line in text.splitlines())
+    assert out.read_text() == text
