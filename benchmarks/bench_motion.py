@@ -94,7 +94,7 @@ def main() -> None:
               "| case | via points | duration before [s] | retimed [s] | max qd / v_max | max qdd / a_max | time with a limit >= 90 % | correction k | retime [ms] |",
               "|---|---|---|---|---|---|---|---|---|", *retime_rows]
     text = "\n".join(lines) + "\n"
-    print(text)
+    print(text, end="")
     write_report(text, args.out)
 
 
