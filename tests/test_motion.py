@@ -280,3 +280,14 @@ def test_export_trajectory_csv_and_ros_json(paper_arm: pr.PlanarRobot, tmp_path)
     assert set(last) >= {"positions", "velocities", "accelerations", "time_from_start"}
     with pytest.raises(pr.OptionsError, match=r"\.csv or \.json"):
         plan.export_trajectory(tmp_path / "traj.txt")
+
+
+def test_playback_frames_stay_inside_narrow_limits() -> None:
+    """The issue's case: the former playback spline left a wrist limit; the frames are Plan.sample now."""
+    from planar_redundant.interpolate import sample_plan
+
+    robot = ARMS["narrow_limits"]()
+    plan = pr.plan(robot, line_for(robot), "gps", seed=1, ga_options=QUICK_GA)
+    frames = sample_plan(robot, plan, fps=151 / plan.duration)
+    assert np.all(frames.q >= robot.lower - 1e-12) and np.all(frames.q <= robot.upper + 1e-12)
+    np.testing.assert_array_equal(frames.q, plan.sample(frames.times)[0])
