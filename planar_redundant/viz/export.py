@@ -1,23 +1,48 @@
 """One self-contained HTML file that plays a plan by itself, in any browser, offline.
 
-The scene is built on a private meshcat server, the motion is attached as a meshcat
+The scene is drawn into a :class:`~planar_redundant.viz.static.SceneRecorder`
+(a meshcat window kept in memory, no server), the motion is attached as a meshcat
 animation (``meshcat.animation.Animation`` and ``set_animation(play=True, ...)``),
-and the server's static export (``static_html()``) inlines meshcat's JavaScript and
-every scene command into one page. The server is ended before returning, also on
-errors; the file is written atomically.
+and the page inlines meshcat's JavaScript and every scene command, exactly as
+meshcat's server-side static export (``Visualizer.static_html()``) would. No process
+is started and no port is opened; the file is written atomically.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path as FsPath
 
-from planar_redundant.plan import Plan
+from planar_redundant.errors import OptionsError
+from planar_redundant.plan import Plan, atomic_write_text
 from planar_redundant.robot import PlanarRobot
-from planar_redundant.viz.scene import SceneStyle
-from planar_redundant.viz.viewer import Viewer
+from planar_redundant.viz._meshcat import meshcat
+from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, build_animation, css_colour, draw_plan, sample_motion
+from planar_redundant.viz.static import SceneRecorder
 
-__all__ = ["export_html"]
+__all__ = ["export_html", "static_html"]
+
+
+def static_html(robot: PlanarRobot, plan: Plan, *, loop: bool = True, fps: float = 30.0, style: SceneStyle | None = None) -> str:
+    """The HTML page of :func:`export_html`, as a string.
+
+    Raises:
+        OptionsError: The plan is not for this robot, or a bad ``fps``.
+    """
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
+        raise OptionsError("fps", fps, "a frame rate > 0 [1/s]")
+    style = style if style is not None else SceneStyle()
+    motion = sample_motion(robot, plan, float(fps))  # checks that the plan is for this robot
+    drawing = RobotDrawing(robot, style)
+    recorder = SceneRecorder(title=f"{robot.name}: {plan.path.name}, {plan.method}", background=css_colour(style.background))
+    vis = meshcat.Visualizer(window=recorder)
+    root = vis[ROOT]
+    drawing.load(root)
+    draw_plan(vis, robot, plan, motion, style)
+    drawing.display(root, plan.q[0])
+    vis.set_animation(build_animation(drawing, root, motion), play=True, repetitions=math.inf if loop else 1)
+    return vis.static_html()
 
 
 def export_html(
@@ -43,8 +68,6 @@ def export_html(
         The path written.
 
     Raises:
-        ViewerError: The meshcat server could not be started or did not answer.
         OptionsError: The plan is not for this robot, or a bad ``fps``.
     """
-    with Viewer(robot, style=style, fps=fps, quiet=True) as viewer:
-        return viewer.export_html(filename, plan, loop=loop)
+    return atomic_write_text(filename, static_html(robot, plan, loop=loop, fps=fps, style=style))

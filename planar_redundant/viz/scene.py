@@ -13,6 +13,15 @@ translated to put the centre of the framed area there, and the camera sits on th
 plane's normal through it. The framed area is everything drawn over the whole
 motion (the arm at every frame and both paths) plus a margin.
 
+Colours: the URDF's materials are kept; a visual without one (Pinocchio would draw
+it in its default light grey, which a light page swallows) takes the link colour of
+its joint from :attr:`SceneStyle.link_colours`, as the cylinder fallback does. The
+background is a dark slate, against which both light and saturated arms, the
+magenta desired path and the mint traced path read.
+
+The motion between via points comes from :func:`sample_motion`, the one place
+the viewer asks for the interpolated joints.
+
 Paths are flat ribbons in the tip's plane rather than WebGL lines, which are one
 pixel wide whatever their ``linewidth``. The traced ribbon is narrower and lies
 half a millimetre towards the camera, so that where both coincide (zero tracking
@@ -28,6 +37,8 @@ import numpy as np
 import pinocchio as pin
 
 from planar_redundant.errors import OptionsError
+from planar_redundant.interpolate import SampledMotion, sample_plan
+from planar_redundant.plan import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat, mg
 
@@ -40,13 +51,17 @@ __all__ = [
     "SceneStyle",
     "apply_camera",
     "arm_length",
+    "build_animation",
     "camera_for",
+    "css_colour",
     "draw_paths",
+    "draw_plan",
     "hex_colour",
     "ribbon",
+    "sample_motion",
 ]
 
-#: Link colours of the cylinder fallback (those of :func:`planar_redundant.urdf.planar_chain_urdf`).
+#: Link colours of the cylinder fallback and of URDF visuals without a material (those of :func:`planar_redundant.urdf.planar_chain_urdf`).
 LINK_COLOURS = ((0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56), (0.93, 0.69, 0.13))
 
 #: The meshcat node everything is drawn under.
@@ -68,15 +83,20 @@ def hex_colour(rgb: tuple[float, float, float]) -> int:
     return (r << 16) + (g << 8) + b
 
 
+def css_colour(rgb: tuple[float, float, float]) -> str:
+    """(r, g, b) in [0, 1] -> ``"#rrggbb"``."""
+    return f"#{hex_colour(rgb):06x}"
+
+
 @dataclass(frozen=True)
 class SceneStyle:
     """Colours and sizes of the scene; sizes are fractions of the arm's length (sum of link lengths).
 
     Attributes:
         desired_colour: Desired path and via points, (r, g, b) in [0, 1] (magenta).
-        traced_colour: Traced tip path (teal).
-        background: Background colour (white).
-        link_colours: Cylinder colours of the fallback drawing, cycled.
+        traced_colour: Traced tip path (mint).
+        background: Background colour (dark slate: light, white and saturated arms read against it).
+        link_colours: Colours of the fallback cylinders and of URDF visuals without a material, by joint, cycled.
         desired_width: Width of the desired path ribbon [arm lengths].
         traced_width: Width of the traced path ribbon [arm lengths].
         via_radius: Radius of the via point spheres [arm lengths].
@@ -85,8 +105,8 @@ class SceneStyle:
     """
 
     desired_colour: tuple[float, float, float] = (0.90, 0.00, 0.90)
-    traced_colour: tuple[float, float, float] = (0.00, 0.75, 0.60)
-    background: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    traced_colour: tuple[float, float, float] = (0.25, 0.95, 0.75)
+    background: tuple[float, float, float] = (0.16, 0.18, 0.22)
     link_colours: tuple[tuple[float, float, float], ...] = LINK_COLOURS
     desired_width: float = 0.012
     traced_width: float = 0.005
@@ -129,15 +149,20 @@ class RobotDrawing:
     drawn as a cylinder from one joint origin to the next (the last one to the tip),
     from :meth:`PlanarRobot.joint_positions`, so any planar arm shows up.
 
+    Visuals without a URDF material (and not COLLADA meshes, which carry their own)
+    take the link colour of the joint that moves them (see the module docstring).
+
     Attributes:
         kind: ``"urdf"`` or ``"cylinders"``.
         reason: Why the cylinders are used (empty for ``"urdf"``).
+        recoloured: Names of the URDF visuals given a link colour.
     """
 
     def __init__(self, robot: PlanarRobot, style: SceneStyle) -> None:
         self.robot = robot
         self.style = style
         self.reason = ""
+        self.recoloured: list[str] = []
         self.visual_model: pin.GeometryModel | None = None
         self.pin_viz = None
         if robot.urdf_xml is None:
@@ -153,6 +178,7 @@ class RobotDrawing:
                     self.reason = "the URDF has no <visual> elements"
                 else:
                     self.visual_model = model
+                    self.recoloured = _colour_plain_visuals(model, style.link_colours)
         self.kind = "urdf" if self.visual_model is not None else "cylinders"
         self._radius = style.link_radius * arm_length(robot)
         if self.visual_model is not None:
@@ -218,6 +244,22 @@ class RobotDrawing:
     def animates_scale(self) -> bool:
         """Fallback cylinders change length with prismatic joints: their scale is animated too."""
         return self.visual_model is None
+
+
+def _colour_plain_visuals(model: pin.GeometryModel, colours: tuple[tuple[float, float, float], ...]) -> list[str]:
+    """Give each visual without a material the colour of its joint (joint k -> ``colours[(k - 1) % len]``); their names.
+
+    Pinocchio marks a visual whose URDF names a material with ``overrideMaterial``;
+    the others get its default light grey (0.9, 0.9, 0.9). COLLADA meshes bring their
+    own materials and are left alone, and so are visuals fixed to the base (joint 0).
+    """
+    names = []
+    for obj in model.geometryObjects:
+        if obj.overrideMaterial or obj.meshPath.lower().endswith(".dae") or obj.parentJoint == 0:
+            continue
+        obj.meshColor = np.array([*colours[(obj.parentJoint - 1) % len(colours)], 1.0])
+        names.append(obj.name)
+    return names
 
 
 def arm_length(robot: PlanarRobot) -> float:
@@ -330,3 +372,31 @@ def apply_camera(vis: meshcat.Visualizer, view: CameraView, style: SceneStyle) -
     vis["/Background"].set_property("bottom_color", list(style.background))
     vis["/Grid"].set_property("visible", False)
     vis["/Axes"].set_property("visible", False)
+
+
+def sample_motion(robot: PlanarRobot, plan: Plan, fps: float) -> SampledMotion:
+    """The plan's motion at ``fps`` frames per second: frame times (m,) [s], joints (m, n_joints), traced tip (m, 2) [m].
+
+    The one call of the viewer into the interpolation between via points (the live
+    view, real-time playback, animations and the exported page all go through here).
+    """
+    return sample_plan(robot, plan, fps)
+
+
+def draw_plan(vis: meshcat.Visualizer, robot: PlanarRobot, plan: Plan, motion: SampledMotion, style: SceneStyle) -> None:
+    """Draw the plan's desired path, via points and traced tip path, and frame the whole motion (camera, background)."""
+    draw_paths(vis[ROOT], robot, plan.targets, motion.tip, style)
+    swept = np.concatenate([plan.targets, motion.tip, robot.joint_positions(motion.q).reshape(-1, 2)])
+    apply_camera(vis, camera_for(robot, swept, style), style)
+
+
+def build_animation(drawing: RobotDrawing, root: meshcat.Visualizer, motion: SampledMotion) -> meshcat.animation.Animation:
+    """A ``meshcat.animation.Animation`` of the robot's nodes over ``motion`` (frame k at (t_k - t_0) * fps)."""
+    animation = meshcat.animation.Animation(default_framerate=motion.fps)
+    for t, q in zip(motion.times, motion.q, strict=True):
+        with animation.at_frame(root, float((t - motion.times[0]) * motion.fps)) as frame:
+            for name, T, scale in drawing.poses(q):
+                frame[name].set_transform(T)
+                if drawing.animates_scale:
+                    frame[name].set_property("scale", "vector3", [float(s) for s in scale])
+    return animation

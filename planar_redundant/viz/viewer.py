@@ -1,15 +1,18 @@
 """A live meshcat viewer of a plan: :class:`Viewer`, and real-time :class:`Playback`.
 
 Playback time follows ``plan.times`` (the paper's 5 s); the joints between via
-points come from the clamped cubic spline of :mod:`planar_redundant.interpolate`,
-sampled at the viewer's frame rate (30 fps by default).
+points come from :func:`planar_redundant.viz.scene.sample_motion` (the clamped
+cubic spline of :mod:`planar_redundant.interpolate`), sampled at the viewer's
+frame rate (30 fps by default).
 
 ``play(plan)`` streams one pose per frame from Python, in real time, and returns
 when the path is done. ``play(plan, loop=True)`` never ends by itself, so it runs in
 a background thread and returns at once: stop it with :meth:`Playback.stop`,
 :meth:`Viewer.stop` or :meth:`Viewer.close` (any other drawing call stops it too).
 :meth:`Viewer.animate` instead hands the whole motion to the browser as a meshcat
-animation (with play / pause / scrub controls), which is what the exported HTML does.
+animation (with play / pause / scrub controls), which is what the exported HTML does;
+:meth:`Viewer.export_html` writes that page without the server (see
+:mod:`planar_redundant.viz.export`).
 """
 
 from __future__ import annotations
@@ -26,11 +29,11 @@ from pathlib import Path as FsPath
 import numpy as np
 
 from planar_redundant.errors import OptionsError
-from planar_redundant.interpolate import SampledMotion, sample_plan
-from planar_redundant.plan import Plan, atomic_write_text
+from planar_redundant.interpolate import SampledMotion
+from planar_redundant.plan import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat, zmq
-from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, apply_camera, arm_length, camera_for, draw_paths
+from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, apply_camera, arm_length, build_animation, camera_for, draw_plan, sample_motion
 from planar_redundant.viz.server import COMMAND_TIMEOUT, MeshcatServer, ViewerError
 
 __all__ = ["Playback", "Viewer", "build_animation"]
@@ -191,11 +194,9 @@ class Viewer:
                 disk = self.robot.base + radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
                 apply_camera(self._vis, camera_for(self.robot, disk, self.style), self.style)
             else:
-                motion = sample_plan(self.robot, plan, self.fps)
+                motion = sample_motion(self.robot, plan, self.fps)
                 self._plan, self._motion = plan, motion
-                draw_paths(self._root, self.robot, plan.targets, motion.tip, self.style)
-                swept = np.concatenate([plan.targets, motion.tip, self.robot.joint_positions(motion.q).reshape(-1, 2)])
-                apply_camera(self._vis, camera_for(self.robot, swept, self.style), self.style)
+                draw_plan(self._vis, self.robot, plan, motion, self.style)
                 q = plan.q[0] if q is None else q
             self.drawing.display(self._root, self._pose(q))
         return self
@@ -309,9 +310,18 @@ class Viewer:
             return self.server.visualizer.static_html()
 
     def export_html(self, filename: str | os.PathLike[str], plan: Plan | None = None, *, loop: bool = True) -> FsPath:
-        """Write ``plan`` as an HTML file that plays by itself, offline; see :func:`planar_redundant.viz.export_html`."""
-        self.animate(plan, play=True, loop=loop)
-        return atomic_write_text(filename, self.static_html())
+        """Write ``plan`` (or the plan on show) as an HTML file that plays by itself, offline.
+
+        The page is built in this process with the viewer's robot, style and frame
+        rate (see :func:`planar_redundant.viz.export_html`); the live scene is not touched.
+        """
+        from planar_redundant.viz.export import export_html
+
+        if plan is None:
+            plan = self._plan
+        if plan is None:
+            raise ViewerError("no plan to export: pass one, or show(plan) first")
+        return export_html(self.robot, plan, filename, loop=loop, fps=self.fps, style=self.style)
 
     # -- lifetime --------------------------------------------------------------------------
     def close(self) -> None:
@@ -329,14 +339,3 @@ class Viewer:
     def __repr__(self) -> str:
         return f"Viewer({self.robot.name!r}, {self.server!r}, drawing={self.drawing.kind!r})"
 
-
-def build_animation(drawing: RobotDrawing, root: meshcat.Visualizer, motion: SampledMotion) -> meshcat.animation.Animation:
-    """A ``meshcat.animation.Animation`` of the robot's nodes over ``motion`` (frame k at (t_k - t_0) * fps)."""
-    animation = meshcat.animation.Animation(default_framerate=motion.fps)
-    for t, q in zip(motion.times, motion.q, strict=True):
-        with animation.at_frame(root, float((t - motion.times[0]) * motion.fps)) as frame:
-            for name, T, scale in drawing.poses(q):
-                frame[name].set_transform(T)
-                if drawing.animates_scale:
-                    frame[name].set_property("scale", "vector3", [float(s) for s in scale])
-    return animation
