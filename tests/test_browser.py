@@ -9,6 +9,7 @@ it is missing these tests fail, saying so, rather than skip.
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import tempfile
@@ -40,7 +41,7 @@ def screenshot(url: str, png: Path, budget_ms: int, timeout: float = 180.0) -> n
     """Render ``url`` headless after ``budget_ms`` of virtual time; the (h, w, 3) uint8 picture."""
     with tempfile.TemporaryDirectory(prefix="chromium-profile-") as profile:
         command = [
-            chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+            chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
             f"--virtual-time-budget={budget_ms}", f"--screenshot={png}", f"--window-size={WINDOW[0]},{WINDOW[1]}",
             "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
             f"--user-data-dir={profile}", url,
@@ -80,9 +81,22 @@ def robot_masks(image: np.ndarray, n_links: int) -> list[np.ndarray]:
     return [hue_mask(image, STYLE.link_colours[k]) & ~paths for k in range(n_links)]
 
 
+def luminance(rgb: np.ndarray) -> np.ndarray:
+    """WCAG relative luminance of sRGB colours (..., 3) in [0, 1]."""
+    c = np.asarray(rgb, dtype=float)
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return linear @ np.array([0.2126, 0.7152, 0.0722])
+
+
+def contrast(a: np.ndarray, b: np.ndarray) -> float:
+    """WCAG contrast ratio of two colours (1 = none, 21 = black on white)."""
+    la, lb = sorted((float(luminance(a)), float(luminance(b))), reverse=True)
+    return (la + 0.05) / (lb + 0.05)
+
+
 def check_scene(image: np.ndarray, n_links: int) -> np.ndarray:
-    """Assert the robot's link colours and both path colours are drawn; return the robot's pixel mask."""
-    assert np.mean(np.all(image == 255, axis=-1)) > 0.5, "the background is not mostly white"
+    """Assert the background, the robot's link colours and both path colours are drawn; return the robot's pixel mask."""
+    assert colour_mask(image, STYLE.background, tolerance=3).mean() > 0.5, f"the background is not mostly {STYLE.background}"
     assert colour_mask(image, STYLE.desired_colour).sum() > 500, "desired path / via points missing"
     assert colour_mask(image, STYLE.traced_colour).sum() > 200, "traced path missing"
     masks = robot_masks(image, n_links)
@@ -111,6 +125,26 @@ def test_exported_html_plays_the_paper_line_by_itself(paper_line_plan, tmp_path)
     early = screenshot(html.as_uri(), tmp_path / "early.png", budget_ms=300)
     late = screenshot(html.as_uri(), tmp_path / "late.png", budget_ms=8000)  # past the 5 s path: the last pose
     assert_moved(check_scene(early, robot.n_joints), check_scene(late, robot.n_joints))
+
+
+def test_an_arm_without_materials_reads_against_the_background(paper_line_plan, tmp_path):
+    """URDF visuals without a material are drawn in the link colours, each in clear contrast with the background."""
+    _, plan = paper_line_plan
+    xml = open(pr.robot.default_urdf_path(), encoding="utf-8").read()
+    xml = re.sub(r'<material name="colour_\d">.*?</material>|<material name="colour_\d" />', "", xml, flags=re.S)
+    plain = pr.PlanarRobot.from_urdf(xml, tip="tool0")
+    html = pr.viz.export_html(plain, plan, tmp_path / "plain.html", loop=False)
+    image = screenshot(html.as_uri(), tmp_path / "plain.png", budget_ms=8000)
+    masks = robot_masks(image, plain.n_joints)
+    check_scene(image, plain.n_joints)
+    for k, mask in enumerate(masks):
+        seen = np.median(image[mask], axis=0) / 255
+        assert contrast(seen, STYLE.background) > 2.5, f"link {k + 1} drawn {seen} hardly contrasts with the background"
+    # Nothing light grey: Pinocchio's default colour for visuals without a material.
+    grey = np.all(np.abs(image.astype(int) - 230) <= 20, axis=-1)
+    assert grey.sum() < 50, f"{grey.sum()} light grey pixels"
+    for colour in (STYLE.desired_colour, STYLE.traced_colour):
+        assert contrast(np.asarray(colour), STYLE.background) > 3
 
 
 def test_live_viewer_shows_the_pose_it_is_given(paper_line_plan, tmp_path):

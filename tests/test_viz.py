@@ -6,8 +6,9 @@ when the test ends, which the autouse fixture checks through /proc as well.
 
 from __future__ import annotations
 
-import base64
 import gc
+import json
+import os
 import re
 import socket
 import subprocess
@@ -16,14 +17,16 @@ import warnings
 
 import numpy as np
 import pytest
-import umsgpack
 
 import planar_redundant as pr
 from planar_redundant.interpolate import frame_times, joint_spline, periodic_joints, sample_plan, unwrap_periodic
 from planar_redundant.plan import Plan
 from planar_redundant.urdf import planar_chain_urdf
 from planar_redundant.viz import scene, server
+from planar_redundant.viz._meshcat import meshcat, zmq
+from planar_redundant.viz.export import static_html
 from planar_redundant.viz.scene import RobotDrawing, SceneStyle, camera_for, ribbon
+from planar_redundant.viz.static import SceneRecorder, scene_commands
 from planar_redundant.viz.viewer import build_animation
 
 # -- helpers -----------------------------------------------------------------------------------
@@ -37,12 +40,6 @@ def make_plan(robot: pr.PlanarRobot, path: pr.Path, q: np.ndarray, method: str =
         positions=robot.fk(q), q_init=q[0].copy(), terms={"E_e": 0.0, "D_j": 0.0, "V_e": 0.0, "V_j": 0.0, "F": 0.0},
         weights=(0.4, 0.1, 0.3, 0.2),
     )
-
-
-def scene_commands(html: str) -> list[dict]:
-    """The meshcat commands embedded in a static export, decoded from their base64 msgpack."""
-    blobs = re.findall(r'fetch\("data:application/octet-binary;base64,([^"]+)"\)', html)
-    return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
 
 
 def assert_gone(process: subprocess.Popen) -> None:
@@ -434,3 +431,123 @@ def test_export_writes_one_self_contained_page_and_leaves_no_server(robot, line_
     assert animation["options"] == {"play": True, "repetitions": np.inf if loop else 1}
     assert len(animation["animations"]) == robot.n_joints
     assert server.live_servers() == []
+
+
+def _children(pid: int) -> set[int]:
+    """Pids whose parent is ``pid``, from /proc (threads are not processes: they do not show)."""
+    out = set()
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as f:
+                    stat = f.read()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.add(int(entry))
+    return out
+
+
+def test_export_starts_no_process_and_opens_no_socket(robot, line_plan, tmp_path, monkeypatch):
+    """No meshcat server: nothing may be spawned (Popen refuses) and no child process appears."""
+
+    def refuse(*args, **kwargs):
+        raise AssertionError(f"export_html started a process: {args[:1]}")
+
+    before = _children(os.getpid())
+    monkeypatch.setattr(subprocess.Popen, "__init__", refuse)
+    monkeypatch.setattr(zmq.Context, "socket", refuse)
+    out = pr.viz.export_html(robot, line_plan, tmp_path / "line.html")
+    monkeypatch.undo()
+    assert _children(os.getpid()) <= before
+    assert server.live_servers() == []
+    assert len(scene_commands(out.read_text(encoding="utf-8"))) > line_plan.path.n
+
+
+def _final_state(commands: list[dict]) -> dict[tuple[str, str, str], str]:
+    """What the page ends up showing: the last command per (type, node, property), uuids blanked out."""
+    state = {}
+    for c in commands:
+        text = json.dumps(c, sort_keys=True, default=lambda ext: [ext.type, ext.data.hex()])  # umsgpack.Ext: arrays
+        state[c["type"], c["path"], c.get("property", "")] = re.sub(r"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}", "<uuid>", text)
+    return state
+
+
+@pytest.mark.parametrize("arm", ["urdf", "cylinders"])
+def test_serverless_page_holds_the_scene_a_server_exports(robot, line_plan, arm):
+    """The in-process page and meshcat's server-side static export of the same animated scene agree command for command."""
+    arm = robot if arm == "urdf" else pr.PlanarRobot.from_model(robot.model)
+    with pr.viz.Viewer(arm, quiet=True) as viewer:
+        viewer.animate(line_plan, loop=False)
+        served = scene_commands(viewer.static_html())
+    built = scene_commands(static_html(arm, line_plan, loop=False))
+    # The server also keeps the properties set by the viewer's first, empty view (then set again): same end state.
+    assert _final_state(built) == _final_state(served)
+    # Same order of nodes as the server's tree walk.
+    assert [c["path"] for c in built if c["type"] == "set_object"] == [c["path"] for c in served if c["type"] == "set_object"]
+
+
+def test_scene_recorder_keeps_the_last_state_of_each_node_like_the_server():
+    import meshcat.geometry as mg
+
+    vis = meshcat.Visualizer(window=SceneRecorder())
+    vis["a/box"].set_object(mg.Box([1, 1, 1]))
+    vis["a/box"].set_property("visible", False)
+    vis["a/box"].set_object(mg.Box([2, 2, 2]))  # a new object drops the properties set before
+    vis["a/box"].set_transform(np.eye(4))
+    vis["a/gone"].set_object(mg.Sphere(1.0))
+    vis["a/gone"].delete()
+    commands = scene_commands(vis.static_html())
+    assert [(c["type"], c["path"]) for c in commands] == [("set_object", "/meshcat/a/box"), ("set_transform", "/meshcat/a/box")]
+    assert commands[0]["object"]["geometries"][0]["width"] == 2
+    vis.delete()
+    assert scene_commands(vis.static_html()) == []
+    with pytest.raises(pr.viz.ViewerError, match="no viewer to open"):
+        vis.open()
+
+
+def test_viewer_export_writes_the_plan_without_touching_the_live_scene(robot, line_plan, tmp_path):
+    with pr.viz.Viewer(robot, quiet=True) as viewer:
+        with pytest.raises(pr.viz.ViewerError, match="no plan to export"):
+            viewer.export_html(tmp_path / "none.html")
+        viewer.show(line_plan)
+        out = viewer.export_html(tmp_path / "line.html", loop=False)
+        assert not any(c["type"] == "set_animation" for c in scene_commands(viewer.static_html()))
+    animation = next(c for c in scene_commands(out.read_text(encoding="utf-8")) if c["type"] == "set_animation")
+    assert animation["options"] == {"play": True, "repetitions": 1}
+
+
+def test_export_rejects_a_bad_frame_rate_and_a_plan_for_other_joints(robot, line_plan, tmp_path):
+    with pytest.raises(pr.OptionsError, match="fps"):
+        pr.viz.export_html(robot, line_plan, tmp_path / "x.html", fps=0)
+    other = pr.PlanarRobot.from_urdf(planar_chain_urdf([0.4, 0.3], name="two"))
+    with pytest.raises(pr.OptionsError, match="joints"):
+        pr.viz.export_html(other, line_plan, tmp_path / "x.html")
+    assert list(tmp_path.iterdir()) == []
+
+
+def _plain_urdf() -> str:
+    """The paper's arm with its materials taken out: Pinocchio would draw it light grey."""
+    xml = open(pr.robot.default_urdf_path(), encoding="utf-8").read()
+    xml = re.sub(r'<material name="colour_\d" />', "", xml)
+    return re.sub(r'<material name="colour_\d">.*?</material>', "", xml, flags=re.S)
+
+
+def test_visuals_without_a_material_take_the_link_colour_of_their_joint(line_plan):
+    arm = pr.PlanarRobot.from_urdf(_plain_urdf(), tip="tool0")
+    drawing = RobotDrawing(arm, SceneStyle())
+    assert drawing.kind == "urdf" and len(drawing.recoloured) == 3
+    commands = scene_commands(static_html(arm, line_plan))
+    colours = [c["object"]["materials"][0]["color"] for c in commands if c["type"] == "set_object" and "/robot/visuals/" in c["path"]]
+    rgb = np.array([[(c >> 16) & 255, (c >> 8) & 255, c & 255] for c in colours]) / 255
+    np.testing.assert_allclose(rgb, scene.LINK_COLOURS[:3], atol=1.5 / 255)  # Pinocchio truncates to 8 bits
+    # A URDF that names its materials keeps them.
+    assert RobotDrawing(pr.PlanarRobot.default(), SceneStyle()).recoloured == []
+
+
+def test_page_background_is_the_scene_background(robot, line_plan):
+    style = SceneStyle(background=(0.2, 0.4, 0.6))
+    html = static_html(robot, line_plan, style=style)
+    backgrounds = {c["property"]: c["value"] for c in scene_commands(html) if c["path"] == "/Background"}
+    assert backgrounds == {"top_color": [0.2, 0.4, 0.6], "bottom_color": [0.2, 0.4, 0.6]}
+    assert "background: #336699" in html
