@@ -5,18 +5,30 @@ For every path (plans grouped by ``plan.path.name``) and every plan on it:
 - ``<path>_<method>_configuration`` (Figs. 2a, 3a, 4a, 5a, 6a): the arm drawn at the
   via points over the desired path, coloured by time, with the tips it reached;
 - ``<path>_<method>_joint_angles`` (Figs. 2b, 3b, ...): each joint against time, the
-  clamped cubic spline of :mod:`planar_redundant.interpolate` through the via points
-  (marked). Periodic joints are unwrapped (whole turns added) so the curves are
-  continuous, as the arm moves; revolute joints in [deg], prismatic ones in [m] on a
-  second axis;
+  motion between via points (:func:`joint_motion`, the clamped cubic spline of
+  :mod:`planar_redundant.interpolate`) with the via points marked. Periodic joints
+  are unwrapped (whole turns added) so the curves are continuous, as the arm moves;
+  revolute joints in [deg], prismatic ones in [m] on a second axis;
 
 and per path one ``<path>_tracking_error`` (Figs. 3c, 4c, 5c, 6c): the error at each
 via point on a log axis, one line per plan (analytic, GA, GA+GPS, pinv, ...). Errors
 below ``error_floor`` (1e-17 m by default; the paper's GA+GPS reaches exactly 0 at
-some points) are drawn at the floor, and the axes say so.
+some points) are drawn at the floor, and the axes say so. Via points are numbered
+from 0, as in the planner's messages ("via point #3") and ``plan.json``.
+
+Titles carry the paper's figure numbers ("(Fig. 4a)") only for the paper's set-up:
+the paper's line or circle (:func:`planar_redundant.paper.line_path`,
+:func:`~planar_redundant.paper.circle_path`: same via points and times, whatever
+the path's name) on an arm of the paper's dimensions (three revolute joints, links
+0.4 / 0.3 / 0.3 m, base at the plane origin). Any other path or arm gets plain titles.
 
 The figures are :class:`matplotlib.figure.Figure` objects on the Agg canvas, made
 without pyplot: nothing is shown, no global figure list grows.
+
+Speed (``PaperFigures.save``): a figure's constrained layout is solved once, on the
+first format written, and reused for the others; the log axis labels its decades
+with Unicode superscripts ("10⁻¹⁵") instead of mathtext, whose parser costs more
+than the rest of the figure. See ``benchmarks/bench_viz.py``.
 """
 
 from __future__ import annotations
@@ -34,8 +46,9 @@ from matplotlib import colormaps, colors
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.cm import ScalarMappable
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import LogFormatterSciNotation, MaxNLocator
 
+from planar_redundant import paper
 from planar_redundant.errors import OptionsError
 from planar_redundant.interpolate import check_plan_robot, joint_spline, periodic_joints
 from planar_redundant.plan import Plan, atomic_write_bytes
@@ -46,7 +59,9 @@ __all__ = [
     "METHOD_LABELS",
     "PaperFigures",
     "configuration_figure",
+    "is_paper_setup",
     "joint_angles_figure",
+    "joint_motion",
     "paper_figures",
     "tracking_error_figure",
 ]
@@ -58,8 +73,10 @@ METHOD_LABELS = {"analytic": "analytic", "ga": "GA", "gps": "GA+GPS", "pinv": "p
 _METHOD_COLOURS = {"analytic": "black", "ga": "tab:orange", "gps": "tab:blue", "pinv": "tab:green", "gps+smooth": "tab:purple"}
 _LINESTYLES = ("-", "--", ":", "-.")
 _MARKERS = ("o", "s", "^", "d")
-#: The paper's figure numbers of (path name, method).
+#: The paper's figure numbers of (paper path, method).
 _PAPER_NUMBERS = {("line", "analytic"): 2, ("line", "ga"): 3, ("line", "gps"): 4, ("circle", "ga"): 5, ("circle", "gps"): 6}
+#: The paper's arm: link lengths [m] of its three revolute joints.
+PAPER_LINK_LENGTHS = (0.4, 0.3, 0.3)
 
 
 @dataclass
@@ -69,7 +86,7 @@ class PaperFigures:
     Attributes:
         figures: Name -> figure, e.g. ``"line_gps_configuration"``.
         paper: The paper's figure ids -> names, e.g. ``"4a" -> "line_gps_configuration"``
-            (only for the paper's paths, ``"line"`` and ``"circle"``).
+            (only for the paper's line and circle on the paper's arm, see :func:`is_paper_setup`).
     """
 
     figures: dict[str, Figure] = field(default_factory=dict)
@@ -96,11 +113,56 @@ class PaperFigures:
             raise OptionsError("formats", formats, "some of 'png', 'svg', 'pdf'")
         out = []
         for name, fig in self.figures.items():
-            for fmt in formats:
-                buffer = io.BytesIO()
-                fig.savefig(buffer, format=fmt, dpi=dpi)
-                out.append(atomic_write_bytes(FsPath(directory) / f"{name}.{fmt}", buffer.getvalue()))
+            for fmt, data in zip(formats, render_formats(fig, formats, dpi), strict=True):
+                out.append(atomic_write_bytes(FsPath(directory) / f"{name}.{fmt}", data))
         return out
+
+
+def render_formats(fig: Figure, formats: Iterable[str], dpi: float = 150) -> list[bytes]:
+    """``fig`` saved in each format, its layout solved once.
+
+    ``savefig`` on a figure with a layout engine first draws it once without
+    rendering, to solve the layout, then draws it again to render; every format
+    repeats both. Here the first format is saved as usual and the others with the
+    layout engine switched off, on the positions the first one left (the layout is
+    in figure fractions and text sizes in points: the same for every format and dpi).
+    The engine is restored afterwards, so later edits are laid out again.
+    """
+    out = []
+    engine = fig.get_layout_engine()
+    try:
+        for k, fmt in enumerate(formats):
+            if k == 1 and engine is not None:
+                fig.set_layout_engine("none")
+            buffer = io.BytesIO()
+            fig.savefig(buffer, format=fmt, dpi=dpi)
+            out.append(buffer.getvalue())
+    finally:
+        if engine is not None and fig.get_layout_engine() is not engine:
+            fig.set_layout_engine(engine)
+    return out
+
+
+_SUPERSCRIPTS = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+_MATHTEXT_POWER = re.compile(r"^\$\\mathdefault\{(?:([0-9.]+)\\times)?10\^\{(-?\d+)\}\}\$$")
+
+
+class _SuperscriptLogFormatter(LogFormatterSciNotation):
+    """matplotlib's log tick labels (which ticks, which values), written ``10⁻¹⁵`` / ``2×10⁻¹⁶`` in plain Unicode.
+
+    The default formatter writes mathtext (``$\\mathdefault{10^{-15}}$``), which
+    is typeset by a pyparsing grammar built on first use; DejaVu Sans has the
+    superscript digits, so plain text draws the same labels without it.
+    """
+
+    def __call__(self, x: float, pos: int | None = None) -> str:
+        label = super().__call__(x, pos)
+        match = _MATHTEXT_POWER.match(label)
+        if match is None:
+            return label
+        mantissa, exponent = match.groups()
+        power = "10" + exponent.translate(_SUPERSCRIPTS)
+        return f"{mantissa}\u00d7{power}" if mantissa else power
 
 
 def _new_figure(size: tuple[float, float]) -> Figure:
@@ -179,7 +241,7 @@ def joint_angles_figure(robot: PlanarRobot, plan: Plan, *, samples: int = 200, t
     t = plan.times
     dense = np.union1d(np.linspace(t[0], t[-1], max(int(samples), 2)), t)
     marks = np.searchsorted(dense, t)
-    q = joint_spline(t, plan.q, periodic=periodic_joints(robot))(dense)
+    q = joint_motion(robot, plan, dense)
     prismatic = np.array([kind == "prismatic" for kind in robot.joint_types])
     # Revolute joints on ``ax`` in [deg]; prismatic ones on a twin axis in [m] (on ``ax`` when all are).
     linear_ax = None
@@ -224,11 +286,14 @@ def tracking_error_figure(plans: Iterable[Plan], *, error_floor: float = ERROR_F
         label = method_label(plan)
         # One colour per method; its second, third... plan (other formulations) changes line and marker.
         k = seen[plan.method] = seen.get(plan.method, -1) + 1
-        ax.plot(np.arange(1, plan.path.n + 1), np.maximum(errors, error_floor), linestyle=_LINESTYLES[k % 4], marker=_MARKERS[k % 4],
+        # Via point #i at x = i: numbered from 0, as in the planner's messages and plan.json.
+        ax.plot(np.arange(plan.path.n), np.maximum(errors, error_floor), linestyle=_LINESTYLES[k % 4], marker=_MARKERS[k % 4],
                 ms=3.5, color=_METHOD_COLOURS.get(plan.method), label=label, gid=f"error:{label}")
     ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(_SuperscriptLogFormatter())
+    ax.yaxis.set_minor_formatter(_SuperscriptLogFormatter(labelOnlyBase=False))
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.set_xlabel("via point [index]")
+    ax.set_xlabel("via point # [index from 0]")
     ax.set_ylabel("tracking error [m]")
     ax.grid(True, which="both", alpha=0.3)
     if plans:
@@ -300,7 +365,7 @@ def paper_figures(
             if methods.count(plan.method) > 1 and plan.formulation:
                 stem += f"_{_slug(plan.formulation)}"
             stem = _unique(stem, out.figures)
-            number = _PAPER_NUMBERS.get((path_name, plan.method))
+            number = _PAPER_NUMBERS.get((is_paper_setup(robot, plan), plan.method))
             suffix = f" (Fig. {number}a)" if number else ""
             out.figures[f"{stem}_configuration"] = configuration_figure(
                 robot, plan, snapshots=snapshots, title=f"{path_name}: robot configurations, {label}{suffix}"
@@ -315,6 +380,33 @@ def paper_figures(
                     out.paper[f"{number}c"] = error_name
         out.figures[error_name] = tracking_error_figure(group, error_floor=error_floor)
     return out
+
+
+def joint_motion(robot: PlanarRobot, plan: Plan, times: np.ndarray) -> np.ndarray:
+    """The plan's joints at ``times`` (m,) [s] between its via points, (m, n_joints) [rad or m].
+
+    The one call of the figures into the interpolation (periodic joints unwrapped).
+    """
+    return joint_spline(plan.times, plan.q, periodic=periodic_joints(robot))(times)
+
+
+def is_paper_setup(robot: PlanarRobot, plan: Plan) -> str:
+    """``"line"`` or ``"circle"`` when ``plan`` follows that path of the paper on an arm of the paper's dimensions, else ``""``.
+
+    The path must have the paper's via points and times (to 1e-9 m and s: a plan read
+    back from JSON counts); its name does not matter. The arm must have three revolute
+    joints with links of :data:`PAPER_LINK_LENGTHS` [m] and its base at the plane origin.
+    """
+    if robot.n_joints != len(PAPER_LINK_LENGTHS) or any(kind != "revolute" for kind in robot.joint_types):
+        return ""
+    if not (np.allclose(robot.link_lengths(), PAPER_LINK_LENGTHS, rtol=0.0, atol=1e-9) and np.allclose(robot.base, 0.0, rtol=0.0, atol=1e-9)):
+        return ""
+    path = plan.path
+    for name, reference in (("line", paper.line_path()), ("circle", paper.circle_path())):
+        if path.points.shape == reference.points.shape and np.allclose(path.points, reference.points, rtol=0.0, atol=1e-9) \
+                and np.allclose(path.times, reference.times, rtol=0.0, atol=1e-9):
+            return name
+    return ""
 
 
 def _unique(stem: str, taken: Mapping[str, Any]) -> str:

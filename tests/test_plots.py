@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
+from planar_redundant import plots
 from planar_redundant.plan import Plan
 from planar_redundant.planner import DEFAULT_GA_OPTIONS
 from planar_redundant.plots import ERROR_FLOOR, paper_figures
@@ -208,3 +209,84 @@ def test_bad_inputs_are_refused_with_the_reason():
         paper_figures(plan, pr.PlanarRobot.from_urdf(planar_chain_urdf([0.3] * 5)))
     with pytest.raises(pr.OptionsError, match="error_floor"):
         paper_figures(plan, robot, error_floor=0.0)
+
+
+def _titles(figures) -> list[str]:
+    return [ax.get_title() for fig in figures.figures.values() for ax in fig.axes if ax.get_title()]
+
+
+def test_paper_titles_only_for_the_paper_paths_on_the_paper_arm(tmp_path):
+    """'(Fig. 4a)' names the paper's line on the paper's arm; a user's path or arm gets a plain title."""
+    robot = pr.PlanarRobot.default()
+    paper_plan = pr.plan(robot, pr.paper.line_path(), "pinv", q_init=pr.paper.Q_INIT)
+    gps_like = replace(paper_plan, method="gps")
+    figures = paper_figures([gps_like], robot)
+    assert figures.paper == {"4a": "line_gps_configuration", "4b": "line_gps_joint_angles", "4c": "line_tracking_error"}
+    assert "(Fig. 4a)" in figures["4a"].axes[0].get_title()
+    # The same geometry under another name, and read back from JSON, is still the paper's line.
+    renamed = replace(gps_like, path=replace(gps_like.path, name="my_line"))
+    assert set(paper_figures([renamed], robot).paper) == {"4a", "4b", "4c"}
+    gps_like.save(tmp_path / "plan.json")
+    assert set(paper_figures([Plan.load(tmp_path / "plan.json")], robot).paper) == {"4a", "4b", "4c"}
+    # A user's own line called "line", on the paper's arm.
+    own_line = pr.paths.line((0.7, 0.3), (0.2, 0.8), n=20, name="line")
+    own = replace(pr.plan(robot, own_line, "pinv", q_init=pr.paper.Q_INIT), method="gps")
+    figures = paper_figures([own], robot)
+    assert figures.paper == {} and not any("Fig." in t for t in _titles(figures))
+    # The paper's line with fewer via points, or over another duration, is not the paper's.
+    for path in (pr.paper.line_path(n=10), pr.paper.line_path(duration=4.0)):
+        other = replace(pr.plan(robot, path, "pinv", q_init=pr.paper.Q_INIT), method="gps")
+        assert paper_figures([other], robot).paper == {}
+    # The paper's line on an arm of other dimensions (or with a slider) is not the paper's figure.
+    for arm in (
+        pr.PlanarRobot.from_urdf(planar_chain_urdf([0.5, 0.3, 0.3])),
+        pr.PlanarRobot.from_urdf(planar_chain_urdf([0.4, 0.3, 0.3], base_xyz=(0.1, 0.0, 0.0))),
+        pr.PlanarRobot.from_urdf(planar_chain_urdf([0.4, 0.3, 0.3], joint_types=["revolute", "prismatic", "revolute"])),
+    ):
+        plan = replace(pr.plan(arm, pr.paper.line_path(), "pinv", q_init=[1.0, 0.1, -0.5]), method="gps")
+        figures = paper_figures([plan], arm)
+        assert figures.paper == {} and not any("Fig." in t for t in _titles(figures)), arm.link_lengths()
+
+
+def test_via_points_are_numbered_from_zero_like_the_planner_messages():
+    robot = pr.PlanarRobot.default()
+    plan = pr.plan(robot, pr.paper.line_path(n=7), "analytic", phi=pr.paper.PHI)
+    fig = paper_figures(plan, robot).figures["line_tracking_error"]
+    ax = main_axes(fig, "tracking_error")
+    (line,) = ax.get_lines()
+    np.testing.assert_array_equal(line.get_xdata(), np.arange(7))  # via point #i at x = i
+    np.testing.assert_allclose(line.get_ydata(), np.maximum(plan.errors, ERROR_FLOOR))
+    assert "from 0" in ax.get_xlabel()
+    render(fig)
+    assert "0" in [t.get_text() for t in ax.get_xticklabels()]
+
+
+def test_log_axis_labels_are_plain_unicode_powers_of_ten():
+    formatter = plots._SuperscriptLogFormatter(labelOnlyBase=False)
+    assert formatter(1e-15) == "10\u207b\u00b9\u2075"
+    assert formatter(1.0) == "10\u2070" and formatter(1e3) == "10\u00b3" and formatter(2e-16) == "2\u00d710\u207b\u00b9\u2076"
+    fig = paper_figures(pr.plan(pr.PlanarRobot.default(), pr.paper.line_path(), "analytic", phi=pr.paper.PHI)).figures["line_tracking_error"]
+    ax = main_axes(fig, "tracking_error")
+    render(fig)
+    labels = [t.get_text() for t in ax.get_yticklabels() + ax.get_yticklabels(minor=True) if t.get_text()]
+    assert labels and not any("$" in label for label in labels)
+    assert all(re.fullmatch(r"(\d(\.\d+)?\u00d7)?10[\u207b\u2070\u00b9\u00b2\u00b3\u2074-\u2079]+", label) for label in labels), labels
+
+
+def test_saving_several_formats_lays_the_figure_out_once_and_the_same(tmp_path):
+    """The first format is what savefig alone writes, the others keep its layout, and the layout engine stays on."""
+    robot = pr.PlanarRobot.default()
+    plan = pr.plan(robot, pr.paper.line_path(), "analytic", phi=pr.paper.PHI)
+    fig, twin = (paper_figures(plan, robot).figures["line_analytic_configuration"] for _ in range(2))
+    engine = fig.get_layout_engine()
+    png, svg = plots.render_formats(fig, ("png", "svg"), dpi=80)
+    assert fig.get_layout_engine() is engine
+    alone = io.BytesIO()
+    twin.savefig(alone, format="png", dpi=80)
+    assert alone.getvalue() == png
+    # The SVG is drawn where the PNG's layout put the axes; laid out on its own renderer (72 dpi text metrics)
+    # it lands within 2 px at 80 dpi (0.004 of the figure).
+    positions = [ax.get_position().bounds for ax in fig.axes]
+    twin.savefig(io.BytesIO(), format="svg")
+    np.testing.assert_allclose([ax.get_position().bounds for ax in twin.axes], positions, atol=4e-3)
+    assert svg.startswith(b"<?xml") and b"<svg" in svg
