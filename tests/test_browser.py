@@ -128,7 +128,7 @@ def test_exported_html_plays_the_paper_line_by_itself(paper_line_plan, tmp_path)
 
 
 def test_an_arm_without_materials_reads_against_the_background(paper_line_plan, tmp_path):
-    """URDF visuals without a material are drawn in the link colours, each in clear contrast with the background."""
+    """URDF visuals without a material are drawn in the link colours, and links, joints and paths contrast with the background."""
     _, plan = paper_line_plan
     xml = open(pr.robot.default_urdf_path(), encoding="utf-8").read()
     xml = re.sub(r'<material name="colour_\d">.*?</material>|<material name="colour_\d" />', "", xml, flags=re.S)
@@ -140,9 +140,11 @@ def test_an_arm_without_materials_reads_against_the_background(paper_line_plan, 
     for k, mask in enumerate(masks):
         seen = np.median(image[mask], axis=0) / 255
         assert contrast(seen, STYLE.background) > 2.5, f"link {k + 1} drawn {seen} hardly contrasts with the background"
-    # Nothing light grey: Pinocchio's default colour for visuals without a material.
-    grey = np.all(np.abs(image.astype(int) - 230) <= 20, axis=-1)
-    assert grey.sum() < 50, f"{grey.sum()} light grey pixels"
+    # The joints: off-white spheres, bright and unsaturated where lit.
+    hsv = matplotlib.colors.rgb_to_hsv(image / 255.0)
+    joints = (hsv[..., 1] < 0.25) & (hsv[..., 2] > 0.7)
+    assert joints.sum() > 100, f"joint spheres missing: {joints.sum()} pixels"
+    assert contrast(np.median(image[joints], axis=0) / 255, STYLE.background) > 3
     for colour in (STYLE.desired_colour, STYLE.traced_colour):
         assert contrast(np.asarray(colour), STYLE.background) > 3
 

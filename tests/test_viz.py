@@ -222,6 +222,17 @@ def test_arms_without_visuals_are_drawn_as_cylinders_between_joint_origins(kind,
             np.testing.assert_allclose(T[:3, :3].T @ T[:3, :3], np.eye(3), atol=1e-12)
 
 
+@pytest.mark.parametrize("kind", ["urdf", "cylinders"])
+def test_joint_spheres_sit_on_the_joint_origins(robot, kind, random_q):
+    arm = robot if kind == "urdf" else pr.PlanarRobot.from_model(robot.model)
+    drawing = RobotDrawing(arm, SceneStyle())
+    assert drawing.kind == kind
+    for q in random_q(arm, (4,), seed=2):
+        joints = [(name, T) for name, T, _ in drawing.node_poses(q) if name.startswith("robot/joints/")]
+        assert [name for name, _ in joints] == [f"robot/joints/joint_{k + 1}" for k in range(arm.n_joints)]
+        np.testing.assert_allclose([T[:3, 3] for _, T in joints], arm.to_world(arm.joint_positions(q))[:-1], atol=1e-12)
+
+
 def test_cylinders_of_prismatic_links_stretch_with_the_slider():
     arm = pr.PlanarRobot.from_urdf(planar_chain_urdf([0.4, 0.3], joint_types=["revolute", "prismatic"], visuals=False))
     drawing = RobotDrawing(arm, SceneStyle())
@@ -243,7 +254,8 @@ def test_animation_has_one_track_pair_per_robot_node_and_lasts_the_path(robot, l
     motion = sample_plan(robot, line_plan)
     animation = build_animation(drawing, _path_holder(), motion)
     clips = animation.lower()
-    assert len(clips) == robot.n_joints
+    assert len(clips) == 2 * robot.n_joints  # a link visual and a joint sphere per joint
+    assert sum("/robot/joints/" in clip["path"] for clip in clips) == robot.n_joints
     for clip in clips:
         assert {t["name"] for t in clip["clip"]["tracks"]} == {".position", ".quaternion"}
         keys = clip["clip"]["tracks"][0]["keys"]
@@ -429,7 +441,7 @@ def test_export_writes_one_self_contained_page_and_leaves_no_server(robot, line_
     commands = scene_commands(html)
     animation = next(c for c in commands if c["type"] == "set_animation")
     assert animation["options"] == {"play": True, "repetitions": np.inf if loop else 1}
-    assert len(animation["animations"]) == robot.n_joints
+    assert len(animation["animations"]) == 2 * robot.n_joints  # link visuals and joint spheres
     assert server.live_servers() == []
 
 

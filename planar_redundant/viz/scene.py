@@ -5,6 +5,7 @@ Layout of the meshcat tree (all in world coordinates, under one root node)::
     /meshcat/planar_redundant            translated by -c (c: centre of the framed area)
         robot/visuals/<geometry>         URDF visuals, through Pinocchio's MeshcatVisualizer
         robot/links/link_<k>             or a cylinder per link when there are none
+        robot/joints/joint_<k>           a sphere at each joint origin (k from 1, as the links)
         paths/desired, paths/via/<i>     desired polyline and via points (one colour)
         paths/traced                     tip path of the interpolated motion (another colour)
 
@@ -17,7 +18,7 @@ Colours: the URDF's materials are kept; a visual without one (Pinocchio would dr
 it in its default light grey, which a light page swallows) takes the link colour of
 its joint from :attr:`SceneStyle.link_colours`, as the cylinder fallback does. The
 background is a dark slate, against which both light and saturated arms, the
-magenta desired path and the mint traced path read.
+off-white joint spheres, the magenta desired path and the mint traced path read.
 
 The motion between via points comes from :func:`sample_motion`, the one place
 the viewer asks for the interpolated joints.
@@ -97,10 +98,12 @@ class SceneStyle:
         traced_colour: Traced tip path (mint).
         background: Background colour (dark slate: light, white and saturated arms read against it).
         link_colours: Colours of the fallback cylinders and of URDF visuals without a material, by joint, cycled.
+        joint_colour: The spheres marking the joint origins (off-white).
         desired_width: Width of the desired path ribbon [arm lengths].
         traced_width: Width of the traced path ribbon [arm lengths].
         via_radius: Radius of the via point spheres [arm lengths].
         link_radius: Radius of the fallback cylinders [arm lengths].
+        joint_radius: Radius of the joint spheres [arm lengths].
         margin: Free border around the framed area [fraction of its size].
     """
 
@@ -108,20 +111,22 @@ class SceneStyle:
     traced_colour: tuple[float, float, float] = (0.25, 0.95, 0.75)
     background: tuple[float, float, float] = (0.16, 0.18, 0.22)
     link_colours: tuple[tuple[float, float, float], ...] = LINK_COLOURS
+    joint_colour: tuple[float, float, float] = (0.93, 0.92, 0.86)
     desired_width: float = 0.012
     traced_width: float = 0.005
     via_radius: float = 0.009
     link_radius: float = 0.015
+    joint_radius: float = 0.026
     margin: float = 0.08
 
     def __post_init__(self) -> None:
-        for name in ("desired_colour", "traced_colour", "background"):
+        for name in ("desired_colour", "traced_colour", "background", "joint_colour"):
             _rgb(getattr(self, name), name)
         if not self.link_colours:
             raise OptionsError("link_colours", self.link_colours, "at least one (r, g, b) colour")
         for colour in self.link_colours:
             _rgb(colour, "link_colours")
-        for name in ("desired_width", "traced_width", "via_radius", "link_radius"):
+        for name in ("desired_width", "traced_width", "via_radius", "link_radius", "joint_radius"):
             value = getattr(self, name)
             if not (np.isfinite(value) and 0 < value < 1):
                 raise OptionsError(name, value, "a size in (0, 1) arm lengths")
@@ -199,20 +204,32 @@ class RobotDrawing:
             viz.loadViewerModel(rootNodeName="robot")
             self._names = [viz.getViewerNodeName(obj, pin.GeometryType.VISUAL) for obj in self.visual_model.geometryObjects]
             self.pin_viz = viz
-            return
-        colours = self.style.link_colours
+        else:
+            colours = self.style.link_colours
+            for k in range(self.robot.n_joints):
+                material = mg.MeshPhongMaterial(color=hex_colour(colours[k % len(colours)]))
+                # A unit-height cylinder along local y, stretched to the link's length by the node's scale.
+                root[self._link_node(k)].set_object(mg.Cylinder(1.0, self._radius), material)
+        sphere = mg.Sphere(self.style.joint_radius * arm_length(self.robot))
+        material = mg.MeshPhongMaterial(color=hex_colour(self.style.joint_colour))
         for k in range(self.robot.n_joints):
-            material = mg.MeshPhongMaterial(color=hex_colour(colours[k % len(colours)]))
-            # A unit-height cylinder along local y, stretched to the link's length by the node's scale.
-            root[self._link_node(k)].set_object(mg.Cylinder(1.0, self._radius), material)
+            root[self._joint_node(k)].set_object(sphere, material)
 
     @staticmethod
     def _link_node(k: int) -> str:
         return f"robot/links/link_{k + 1}"
 
+    @staticmethod
+    def _joint_node(k: int) -> str:
+        return f"robot/joints/joint_{k + 1}"
+
+
     # -- poses ---------------------------------------------------------------------------
     def poses(self, q: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
-        """Node name (relative to the root), rigid transform (4, 4) and scale (3,) of every robot node at ``q``."""
+        """Node name (relative to the root), rigid transform (4, 4) and scale (3,) of every link node at ``q``.
+
+        The links are the URDF visuals or the cylinders; :meth:`node_poses` adds the joint spheres.
+        """
         q = np.asarray(q, dtype=float)
         if self.visual_model is not None:
             pin.forwardKinematics(self.robot.model, self._data, self.robot.pin_configuration(q))
@@ -232,12 +249,28 @@ class RobotDrawing:
             out.append((self._link_node(k), _frame(0.5 * (a + b), direction, normal), np.array([1.0, max(length, 1e-9), 1.0])))
         return out
 
+    def joint_poses(self, q: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """Like :meth:`poses`, for the spheres at the joint origins."""
+        points = self.robot.to_world(self.robot.joint_positions(np.asarray(q, dtype=float)))
+        out = []
+        for k in range(self.robot.n_joints):
+            T = np.eye(4)
+            T[:3, 3] = points[k]
+            out.append((self._joint_node(k), T, np.ones(3)))
+        return out
+
+    def node_poses(self, q: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """Every robot node at ``q``: :meth:`poses` (links), then :meth:`joint_poses`."""
+        return self.poses(q) + self.joint_poses(q)
+
     def display(self, root: meshcat.Visualizer, q: np.ndarray) -> None:
         """Place the robot at ``q`` (n_joints,) [rad or m]."""
         if self.pin_viz is not None:
             self.pin_viz.display(self.robot.pin_configuration(q))
+            for name, T, _ in self.joint_poses(q):
+                root[name].set_transform(T)
             return
-        for name, T, scale in self.poses(q):
+        for name, T, scale in self.node_poses(q):
             root[name].set_transform(T @ np.diag([*scale, 1.0]))
 
     @property
@@ -395,7 +428,7 @@ def build_animation(drawing: RobotDrawing, root: meshcat.Visualizer, motion: Sam
     animation = meshcat.animation.Animation(default_framerate=motion.fps)
     for t, q in zip(motion.times, motion.q, strict=True):
         with animation.at_frame(root, float((t - motion.times[0]) * motion.fps)) as frame:
-            for name, T, scale in drawing.poses(q):
+            for name, T, scale in drawing.node_poses(q):
                 frame[name].set_transform(T)
                 if drawing.animates_scale:
                     frame[name].set_property("scale", "vector3", [float(s) for s in scale])
