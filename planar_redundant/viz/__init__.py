@@ -8,11 +8,15 @@ Typical use::
     with pr.viz.Viewer(robot) as viewer:      # starts a meshcat server, prints its URL
         viewer.show(plan)                     # robot, desired path and via points, traced path
         viewer.play(plan)                     # real time over plan.times
-    pr.viz.export_html(robot, plan, "line.html")   # plays by itself in any browser
+    pr.viz.export_html(robot, plan, "line.html")   # plays by itself in any browser; no server
+
+Only the live :class:`Viewer` starts a meshcat server (a process and two ports);
+:func:`export_html` builds the same page in this process.
 
 Modules: :mod:`~planar_redundant.viz.server` (the meshcat server process),
-:mod:`~planar_redundant.viz.scene` (what is drawn, the camera),
+:mod:`~planar_redundant.viz.scene` (what is drawn, the camera, the sampled motion),
 :mod:`~planar_redundant.viz.viewer` (:class:`Viewer`, :class:`Playback`),
+:mod:`~planar_redundant.viz.static` (meshcat's static page without a server),
 :mod:`~planar_redundant.viz.export` (:func:`export_html`).
 """
 
