@@ -27,8 +27,9 @@ without pyplot: nothing is shown, no global figure list grows.
 
 Speed (``PaperFigures.save``): a figure's constrained layout is solved once, on the
 first format written, and reused for the others; the log axis labels its decades
-with Unicode superscripts ("10⁻¹⁵") instead of mathtext, whose parser costs more
-than the rest of the figure. See ``benchmarks/bench_viz.py``.
+with Unicode superscripts ("10⁻¹⁵") instead of mathtext (whose grammar is built on
+first use, about 35 ms, and which typesets each label again for every renderer).
+See ``benchmarks/bench_viz.py``.
 """
 
 from __future__ import annotations
@@ -151,8 +152,9 @@ class _SuperscriptLogFormatter(LogFormatterSciNotation):
     """matplotlib's log tick labels (which ticks, which values), written ``10⁻¹⁵`` / ``2×10⁻¹⁶`` in plain Unicode.
 
     The default formatter writes mathtext (``$\\mathdefault{10^{-15}}$``), which
-    is typeset by a pyparsing grammar built on first use; DejaVu Sans has the
-    superscript digits, so plain text draws the same labels without it.
+    is typeset by a pyparsing grammar built on first use and parsed again for each
+    renderer; DejaVu Sans has the superscript digits, so plain text draws the same
+    labels without it.
     """
 
     def __call__(self, x: float, pos: int | None = None) -> str:
