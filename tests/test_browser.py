@@ -149,6 +149,27 @@ def test_an_arm_without_materials_reads_against_the_background(paper_line_plan, 
         assert contrast(np.asarray(colour), STYLE.background) > 3
 
 
+def test_a_white_meshed_arm_reads_against_the_background(tmp_path):
+    """example-robot-data's asr_twodof (white and blue COLLADA meshes, their own materials) stands out from the background."""
+    robot = pr.PlanarRobot.from_example_robot_data("asr_twodof")
+    angles = np.linspace(0.2, 1.0, 8)
+    path = pr.paths.from_points(robot.base + 0.8 * robot.reach()[1] * np.stack([np.cos(angles), np.sin(angles)], axis=1), 2.0)
+    plan = pr.plan(robot, path, "pinv", q_init=robot.neutral())
+    html = pr.viz.export_html(robot, plan, tmp_path / "asr.html", loop=False)
+    image = screenshot(html.as_uri(), tmp_path / "asr.png", budget_ms=4000)
+    paths = colour_mask(image, STYLE.desired_colour) | colour_mask(image, STYLE.traced_colour)
+    arm = ~colour_mask(image, STYLE.background, tolerance=12) & ~paths
+    arm[:25, WINDOW[0] // 2:] = False  # meshcat's "Open Controls" bar
+    assert arm.mean() > 0.05, f"the arm covers only {arm.mean():.1%} of the view"
+    # Its white parts (light, unsaturated pixels) in particular: on a white page they would vanish.
+    hsv = matplotlib.colors.rgb_to_hsv(image / 255.0)
+    white = arm & (hsv[..., 1] < 0.15) & (hsv[..., 2] > 0.6)
+    assert white.mean() > 0.02, f"white parts cover only {white.mean():.1%} of the view"
+    for part in (arm, white):
+        seen = np.median(image[part], axis=0) / 255
+        assert contrast(seen, STYLE.background) > 3, f"the arm ({seen}) hardly contrasts with the background"
+
+
 def test_live_viewer_shows_the_pose_it_is_given(paper_line_plan, tmp_path):
     robot, plan = paper_line_plan
     with pr.viz.Viewer(robot, quiet=True) as viewer:
