@@ -14,6 +14,7 @@ import socket
 import subprocess
 import time
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -563,3 +564,9 @@ def test_page_background_is_the_scene_background(robot, line_plan):
     backgrounds = {c["property"]: c["value"] for c in scene_commands(html) if c["path"] == "/Background"}
     assert backgrounds == {"top_color": [0.2, 0.4, 0.6], "bottom_color": [0.2, 0.4, 0.6]}
     assert "background: #336699" in html
+
+
+def test_page_title_names_robot_path_and_method_safely(robot, line_plan):
+    odd = replace(line_plan, path=replace(line_plan.path, name="a<b>&c"))
+    html = static_html(robot, odd)
+    assert f"<title>{robot.name}: a&lt;b&gt;&amp;c, analytic</title>" in html

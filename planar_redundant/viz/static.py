@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import base64
 import functools
+import html
 import os
 import re
 from collections.abc import Iterable, Iterator
@@ -180,11 +181,11 @@ def static_page(commands: Iterable[bytes], *, title: str = "MeshCat", background
 
     Args:
         commands: Packed meshcat commands, applied in order when the page loads.
-        title: The page title.
+        title: The page title (plain text; escaped here).
         background: CSS colour of the page behind the canvas (seen while the viewer loads).
     """
     script = "".join(_COMMAND.format(base64.b64encode(c).decode("ascii")) for c in commands)
-    return _PAGE.format(title=title, javascript=viewer_javascript(), commands=script, background=background)
+    return _PAGE.format(title=html.escape(title), javascript=viewer_javascript(), commands=script, background=html.escape(background))
 
 
 def scene_commands(html: str) -> list[dict]:
