@@ -5,10 +5,10 @@ For every path (plans grouped by ``plan.path.name``) and every plan on it:
 - ``<path>_<method>_configuration`` (Figs. 2a, 3a, 4a, 5a, 6a): the arm drawn at the
   via points over the desired path, coloured by time, with the tips it reached;
 - ``<path>_<method>_joint_angles`` (Figs. 2b, 3b, ...): each joint against time, the
-  motion between via points (:func:`joint_motion`, the clamped cubic spline of
-  :mod:`planar_redundant.interpolate`) with the via points marked. Periodic joints
-  are unwrapped (whole turns added) so the curves are continuous, as the arm moves;
-  revolute joints in [deg], prismatic ones in [m] on a second axis;
+  motion the arm executes (:func:`joint_motion`, i.e. :meth:`Plan.sample`) with the via
+  points marked; revolute joints in [deg], prismatic ones in [m] on a second axis;
+- with ``motion=True``, ``<path>_<method>_motion``: velocities and accelerations against
+  their limits and the tip's deviation from the path (:func:`motion_figure`);
 
 and per path one ``<path>_tracking_error`` (Figs. 3c, 4c, 5c, 6c): the error at each
 via point on a log axis, one line per plan (analytic, GA, GA+GPS, pinv, ...). Errors
@@ -51,7 +51,7 @@ from matplotlib.ticker import LogFormatterSciNotation, MaxNLocator
 
 from planar_redundant import paper
 from planar_redundant.errors import OptionsError
-from planar_redundant.interpolate import check_plan_robot, joint_spline, periodic_joints
+from planar_redundant.interpolate import check_plan_robot
 from planar_redundant.plan import Plan, atomic_write_bytes
 from planar_redundant.robot import PlanarRobot
 
@@ -331,6 +331,7 @@ def paper_figures(
     *,
     snapshots: int | None = None,
     error_floor: float = ERROR_FLOOR,
+    motion: bool = False,
 ) -> PaperFigures:
     """Every figure of the paper that ``plans`` allow, for any arm and any number of paths.
 
@@ -340,6 +341,8 @@ def paper_figures(
         robot: The arm of every plan; the paper's arm by default.
         snapshots: Configurations per configuration figure (see :func:`configuration_figure`).
         error_floor: Floor of the log error axis [m].
+        motion: Also ``<path>_<method>_motion`` per plan (:func:`motion_figure`: velocities,
+            accelerations, deviation against time).
 
     Returns:
         The :class:`PaperFigures`; ``.save(dir)`` writes PNG and SVG.
@@ -375,6 +378,8 @@ def paper_figures(
             out.figures[f"{stem}_joint_angles"] = joint_angles_figure(
                 robot, plan, title=f"{path_name}: joints, {label}" + (f" (Fig. {number}b)" if number else "")
             )
+            if motion:
+                out.figures[f"{stem}_motion"] = motion_figure(robot, plan)
             if number and f"{number}a" not in out.paper:
                 out.paper[f"{number}a"] = f"{stem}_configuration"
                 out.paper[f"{number}b"] = f"{stem}_joint_angles"
@@ -387,9 +392,57 @@ def paper_figures(
 def joint_motion(robot: PlanarRobot, plan: Plan, times: np.ndarray) -> np.ndarray:
     """The plan's joints at ``times`` (m,) [s] between its via points, (m, n_joints) [rad or m].
 
-    The one call of the figures into the interpolation (periodic joints unwrapped).
+    The one call of the figures into the motion: :meth:`Plan.sample`, the motion the arm executes.
     """
-    return joint_spline(plan.times, plan.q, periodic=periodic_joints(robot))(times)
+    check_plan_robot(robot, plan)
+    return plan.sample(np.clip(np.asarray(times, dtype=float), 0.0, plan.duration))[0]
+
+
+def motion_figure(robot: PlanarRobot, plan: Plan, *, rate: float = 1000.0, title: str | None = None) -> Figure:
+    """Joint velocities and accelerations against their limits, and the tip's deviation from the path, against time.
+
+    Three panels sampled from :meth:`Plan.sample` at ``rate`` [1/s]: joint velocities
+    [rad/s or m/s] with the velocity limits dashed (the retiming limits if the plan was
+    retimed, else the URDF's when finite), joint accelerations [rad/s^2 or m/s^2] with the
+    retiming limits, and the distance of the tip from the desired segment or arc [mm]
+    (the deviation bound dotted when the planner kept one). Lines have ``gid``
+    ``velocity:<joint>``, ``acceleration:<joint>``, ``deviation``.
+    """
+    from planar_redundant.deviation import deviation_profile
+
+    check_plan_robot(robot, plan)
+    t = np.append(np.arange(0.0, plan.duration, 1.0 / rate), plan.duration)
+    _, qd, qdd = plan.sample(t)
+    _, dev, _ = deviation_profile(robot, plan.trajectory, plan.path, t)
+    fig = _new_figure((6.4, 7.2))
+    axes = fig.subplots(3, 1, sharex=True)
+    colours = colormaps["tab10"]
+    vlim = np.asarray(plan.limits.get("retime_velocity", plan.limits.get("velocity", [np.inf] * robot.n_joints)), dtype=float)
+    alim = np.asarray(plan.limits.get("retime_acceleration", [np.inf] * robot.n_joints), dtype=float)
+    for j, name in enumerate(robot.joint_names):
+        colour = colours(j % 10)
+        axes[0].plot(t, qd[:, j], color=colour, label=name, gid=f"velocity:{name}")
+        axes[1].plot(t, qdd[:, j], color=colour, label=name, gid=f"acceleration:{name}")
+        for ax, limit in ((axes[0], vlim), (axes[1], alim)):
+            if j < limit.size and np.isfinite(limit[j]):
+                for sign in (1.0, -1.0):
+                    ax.axhline(sign * limit[j], color=colour, ls="--", lw=0.8, gid=f"limit:{name}")
+    axes[0].set_ylabel("joint velocity\n[rad/s or m/s]")
+    axes[1].set_ylabel("joint acceleration\n[rad/s² or m/s²]")
+    axes[2].plot(t, dev * 1e3, color="black", gid="deviation")
+    bound = next((s.info.get("bound") for s in plan.stages if s.method == "deviation"), None)
+    if bound is not None:
+        axes[2].axhline(bound * 1e3, color="tab:red", ls=":", label=f"bound {bound * 1e3:g} mm")
+        axes[2].legend(loc="best", fontsize="small")
+    axes[2].set_ylabel("tip deviation\nfrom the path [mm]")
+    axes[2].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        for arrival in plan.times:
+            ax.axvline(arrival, color="0.85", lw=0.5, zorder=0)
+    axes[0].legend(loc="best", fontsize="small", ncols=2 if robot.n_joints > 4 else 1)
+    axes[0].set_title(title or f"{plan.path.name}: motion, {method_label(plan)} ({plan.duration:.3g} s)")
+    return fig
 
 
 def is_paper_setup(robot: PlanarRobot, plan: Plan) -> str:
@@ -403,10 +456,12 @@ def is_paper_setup(robot: PlanarRobot, plan: Plan) -> str:
         return ""
     if not (np.allclose(robot.link_lengths(), PAPER_LINK_LENGTHS, rtol=0.0, atol=1e-9) and np.allclose(robot.base, 0.0, rtol=0.0, atol=1e-9)):
         return ""
-    path = plan.path
+    # The user's via points: those the planner inserted for a deviation bound do not count.
+    user = np.ones(plan.path.n, dtype=bool) if plan.inserted is None else ~np.asarray(plan.inserted, dtype=bool)
+    points, times = plan.path.points[user], plan.path.times[user]
     for name, reference in (("line", paper.line_path()), ("circle", paper.circle_path())):
-        if path.points.shape == reference.points.shape and np.allclose(path.points, reference.points, rtol=0.0, atol=1e-9) \
-                and np.allclose(path.times, reference.times, rtol=0.0, atol=1e-9):
+        if points.shape == reference.points.shape and np.allclose(points, reference.points, rtol=0.0, atol=1e-9) \
+                and np.allclose(times, reference.times, rtol=0.0, atol=1e-9):
             return name
     return ""
 

@@ -57,11 +57,12 @@ def lines(fig, prefix: str) -> list:
 def paper_arm_plans() -> dict[str, list[Plan]]:
     robot = pr.PlanarRobot.default()
     line, circle = pr.paper.line_path(), pr.paper.circle_path()
-    common = {"q_init": pr.paper.Q_INIT, "seed": 0, "ga_options": QUICK_GA}
-    plans = [pr.plan(robot, line, "analytic", phi=pr.paper.PHI)]
+    # The paper's 20 via points (the figures' subject), as in the reproduction.
+    common = {"q_init": pr.paper.Q_INIT, "seed": 0, "ga_options": QUICK_GA, "deviation": None}
+    plans = [pr.plan(robot, line, "analytic", phi=pr.paper.PHI, deviation=None)]
     for path, weights in ((line, pr.paper.LINE_WEIGHTS), (circle, pr.paper.CIRCLE_WEIGHTS)):
         plans += [pr.plan(robot, path, method, weights=weights, **common) for method in ("ga", "gps")]
-        plans.append(pr.plan(robot, path, "pinv", q_init=pr.paper.Q_INIT))
+        plans.append(pr.plan(robot, path, "pinv", q_init=pr.paper.Q_INIT, deviation=None))
     with pytest.raises(pr.UnreachableError):  # the circle has no analytic plan: figures must cope
         pr.plan(robot, circle, "analytic", phi=pr.paper.PHI)
     return {"robot": robot, "plans": plans}
@@ -71,8 +72,8 @@ def five_link_plans() -> dict:
     robot = pr.PlanarRobot.from_urdf(planar_chain_urdf([0.3] * 5))
     path = pr.paths.line((1.0, 0.3), (0.3, 1.0), n=12, duration=4.0, name="diagonal")
     q_init = np.deg2rad([60.0, -30.0, -30.0, 20.0, 20.0])
-    plans = [pr.plan(robot, path, m, q_init=q_init, seed=1, ga_options=QUICK_GA) for m in ("ga", "gps")]
-    plans.append(pr.plan(robot, path, "pinv", q_init=q_init))
+    plans = [pr.plan(robot, path, m, q_init=q_init, seed=1, ga_options=QUICK_GA, deviation=None) for m in ("ga", "gps")]
+    plans.append(pr.plan(robot, path, "pinv", q_init=q_init, deviation=None))
     return {"robot": robot, "plans": plans}
 
 
@@ -250,7 +251,7 @@ def test_paper_titles_only_for_the_paper_paths_on_the_paper_arm(tmp_path):
 
 def test_via_points_are_numbered_from_zero_like_the_planner_messages():
     robot = pr.PlanarRobot.default()
-    plan = pr.plan(robot, pr.paper.line_path(n=7), "analytic", phi=pr.paper.PHI)
+    plan = pr.plan(robot, pr.paper.line_path(n=7), "analytic", phi=pr.paper.PHI, deviation=None)
     fig = paper_figures(plan, robot).figures["line_tracking_error"]
     ax = main_axes(fig, "tracking_error")
     (line,) = ax.get_lines()
@@ -290,3 +291,18 @@ def test_saving_several_formats_lays_the_figure_out_once_and_the_same(tmp_path):
     twin.savefig(io.BytesIO(), format="svg")
     np.testing.assert_allclose([ax.get_position().bounds for ax in twin.axes], positions, atol=4e-3)
     assert svg.startswith(b"<?xml") and b"<svg" in svg
+
+
+def test_motion_figure_shows_velocities_accelerations_limits_and_deviation() -> None:
+    robot = pr.PlanarRobot.default()
+    plan = pr.retime(pr.plan(robot, pr.paper.line_path(), "pinv", q_init=pr.paper.Q_INIT), velocity=1.0, acceleration=5.0)
+    fig = pr.plots.motion_figure(robot, plan)
+    gids = {line.get_gid() for ax in fig.axes for line in ax.get_lines()}
+    assert {"velocity:joint_1", "acceleration:joint_3", "deviation", "limit:joint_2"} <= gids
+    (dev,) = [line for line in fig.axes[2].get_lines() if line.get_gid() == "deviation"]
+    assert np.max(dev.get_ydata()) == pytest.approx(plan.deviation * 1e3, rel=0.05)
+    velocity = [line for line in fig.axes[0].get_lines() if line.get_gid() == "velocity:joint_1"][0]
+    t = velocity.get_xdata()
+    np.testing.assert_allclose(velocity.get_ydata(), plan.sample(t)[1][:, 0])
+    figures = pr.plots.paper_figures([plan], robot, motion=True)
+    assert any(name.endswith("_motion") for name in figures.figures)
