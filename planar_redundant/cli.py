@@ -7,11 +7,25 @@ Sub-commands::
     planar-redundant show out/plan.json           # live meshcat playback until Ctrl-C
     planar-redundant info my_arm.urdf             # joints, limits, plane, tip candidates, reach
 
-Exit status: 0 done; 2 bad input (one line on stderr, e.g. a missing URDF, an
-unreachable path, a bad number); 130 interrupted (Ctrl-C; a search still writes
-its best plan so far, marked ``interrupted``); 1 a bug (traceback on stderr).
-Results are written into a temporary directory beside ``--out`` and moved in
-once complete, so a failed run leaves ``--out`` as it was.
+Exit status (also in ``--help``)::
+
+    0    done: every file promised is in --out, and a plan met its tolerance
+    2    bad input: one line on stderr naming the option (a missing URDF, an
+         unreachable path, a bad number), nothing written
+    3    plan: the files are written but the plan is not a success (a via point
+         is farther than --tolerance from its target, e.g. --method ga alone)
+    130  Ctrl-C (SIGINT); 143 SIGTERM; 129 SIGHUP (128 + the signal number): a
+         search still writes its best plan so far, marked ``interrupted``; once the
+         search is done, plan.json and run.json are kept even if the figures and
+         the HTML are not finished; processes the command started are ended
+    1    a bug (traceback on stderr)
+
+Results are written to disk before anything is printed about them, into a
+temporary directory beside ``--out`` that is moved in once complete, so a failed
+run leaves ``--out`` as it was. A closed stdout (``| head -1``) or a full one
+(``> /dev/full``) never changes what is written or the exit status: output that
+cannot be delivered is dropped (quietly for a closed pipe, with one line on
+stderr for other write errors). See :mod:`planar_redundant._cli_io`.
 """
 
 from __future__ import annotations
@@ -23,11 +37,10 @@ import json
 import math
 import os
 import platform
-import shutil
+import signal
 import sys
-import tempfile
 import traceback
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import replace
 from pathlib import Path as FsPath
 from typing import Any
@@ -35,7 +48,9 @@ from typing import Any
 import numpy as np
 
 import planar_redundant as pr
-from planar_redundant.errors import InvalidPathError, PlanarRedundantError
+from planar_redundant import _cli_io as io
+from planar_redundant._cli_io import deferred_signals, say
+from planar_redundant.errors import InvalidPathError, OptionsError, PlanarRedundantError
 from planar_redundant.plan import atomic_write_text
 from planar_redundant.planner import DEFAULT_GA_OPTIONS as GA
 from planar_redundant.planner import DEFAULT_PS_OPTIONS as PS
@@ -85,6 +100,43 @@ def _via_points(text: str) -> int:
     return value
 
 
+def _at_least(minimum: int) -> Callable[[str], int]:
+    """An integer type for argparse refusing values below ``minimum`` in the option's own words."""
+
+    def parse(text: str) -> int:
+        value = _integer(text)
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {text!r}")
+        return value
+
+    parse.__name__ = f"integer >= {minimum}"
+    return parse
+
+
+def _fraction(text: str) -> float:
+    value = _real(text)
+    if not 0.0 <= value <= 1.0:
+        hint = ("; the paper's 'crossover rate 1.2' is most likely MATLAB's heuristic crossover ratio, not a fraction"
+                if value > 1.0 else "")
+        raise argparse.ArgumentTypeError(f"expected a fraction in [0, 1] (the share of non-elite children made by crossover), got {text!r}{hint}")
+    return value
+
+
+#: Exit statuses (see the module docstring).
+EXIT_OK, EXIT_BUG, EXIT_BAD_INPUT, EXIT_NOT_SUCCESS = 0, 1, 2, 3
+
+EPILOG = """exit status:
+  0    done: every file promised is in --out (and, for plan, the plan met --tolerance)
+  2    bad input: one line on stderr naming the option; nothing written
+  3    plan: files written, but the plan is not a success (a via point is farther than
+       --tolerance from its target, e.g. --method ga alone); the reason is on stdout
+  130  Ctrl-C; 143 SIGTERM; 129 SIGHUP: the best plan so far is written (interrupted=true),
+       or, after the search, plan.json and run.json are kept; servers started are ended
+  1    a bug (traceback on stderr)
+results are on disk before anything is printed about them: a closed or full stdout
+(| head -1, > /dev/full) changes neither the files nor the exit status."""
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with usage errors on one line (exit 2), as every other bad input."""
 
@@ -99,20 +151,24 @@ def _one_line(text: object) -> str:
 # -- parser -----------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     """The ``planar-redundant`` argument parser with its four sub-commands."""
-    parser = _Parser(prog=PROG, description="Joint trajectories for redundant planar arms: GA + generalized pattern search (Ata & Myo).")
+    parser = _Parser(prog=PROG, description="Joint trajectories for redundant planar arms: GA + generalized pattern search (Ata & Myo).",
+                     epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"%(prog)s {pr.__version__}")
     sub = parser.add_subparsers(dest="command", metavar="{reproduce,plan,show,info}", required=True)
 
     rep = sub.add_parser("reproduce", help="the paper's line and circle with every method: table, plans, figures, playback HTML",
                          description="Plan the paper's line and circle with every method on the shipped arm; print the table (Markdown) "
-                         "and write table.md, table.json, plans/*.json, figures/ (PNG + SVG), line.html and circle.html into --out.")
+                         "and write table.md, table.json, plans/*.json, figures/ (PNG + SVG), line.html and circle.html into --out.",
+                         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     rep.add_argument("--out", required=True, type=FsPath, metavar="DIR", help="output directory (created; its files are replaced only on success)")
-    rep.add_argument("--seed", type=_integer, default=0, help="seed of every GA run (default 0)")
+    rep.add_argument("--seed", type=_at_least(0), default=0, help="seed of every GA run, an integer >= 0 (default 0)")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
+    _output_flags(rep)
 
     pl = sub.add_parser("plan", help="plan one path for any planar URDF: plan.json, figures, playback.html",
                         description="Plan the joints along a path. '--path line' and '--path circle' without numbers are the paper's "
-                        "paths, weights and start configuration; any number given replaces the paper's.")
+                        "paths, weights and start configuration; any number given replaces the paper's.",
+                        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     robot = pl.add_argument_group("robot")
     robot.add_argument("--urdf", type=FsPath, metavar="FILE", help="planar arm URDF (default: the shipped 0.4/0.3/0.3 m 3R arm)")
     robot.add_argument("--tip", metavar="NAME", help="tip frame (default: the URDF's only leaf link)")
@@ -127,29 +183,33 @@ def build_parser() -> argparse.ArgumentParser:
     method = pl.add_argument_group("method")
     method.add_argument("--method", choices=pr.METHODS, default="gps", help="default gps: GA, then pattern search (the paper's)")
     method.add_argument("--formulation", choices=pr.FORMULATIONS, default="sequential", help="GA stage: one GA per via point or one GA on the whole path")
-    method.add_argument("--seed", type=_integer, default=0, help="seed of the GA and restarts (default 0)")
+    method.add_argument("--seed", type=_at_least(0), default=0, help="seed of the GA and restarts, an integer >= 0 (default 0)")
     method.add_argument("--weights", nargs=4, type=_real, metavar=("C1", "C2", "C3", "C4"),
                         help="weights of eq. (8), summing to 1 (paper: line 0.4 0.1 0.3 0.2, circle 0.7 0.1 0.1 0.1)")
     method.add_argument("--q-init", nargs="+", type=_real, metavar="Q",
-                        help="configuration before the first via point, one value per joint [deg; m for sliders] (paper: 60 -30 -30)")
+                        help="configuration before the first via point, one value per joint, in DEGREES for revolute joints "
+                        "and m for sliders (plan.json stores it in rad) (paper: 60 -30 -30 deg)")
     method.add_argument("--tolerance", type=_positive, default=1e-9, metavar="M", help="largest per-via-point error [m] for success (default 1e-9)")
     gao = pl.add_argument_group("genetic algorithm (defaults: Table 1 of the paper)")
-    gao.add_argument("--population", type=_integer, metavar="N", help=f"population size ({GA.population_size})")
-    gao.add_argument("--generations", type=_integer, metavar="N", help=f"generations ({GA.max_generations})")
-    gao.add_argument("--elite-count", type=_integer, metavar="N", help=f"elite individuals ({GA.elite_count})")
-    gao.add_argument("--crossover-fraction", type=_real, metavar="F",
+    gao.add_argument("--population", type=_at_least(1), metavar="N", help=f"population size ({GA.population_size})")
+    gao.add_argument("--generations", type=_at_least(1), metavar="N", help=f"generations ({GA.max_generations})")
+    gao.add_argument("--elite-count", type=_at_least(0), metavar="N", help=f"elite individuals, below --population ({GA.elite_count})")
+    gao.add_argument("--crossover-fraction", type=_fraction, metavar="F",
                      help=f"crossover fraction in [0, 1] ({GA.crossover_fraction}; the paper's 'crossover rate 1.2' cannot be a fraction)")
-    gao.add_argument("--stall-generations", type=_integer, metavar="N", help=f"stop after N generations without improvement ({GA.max_stall_generations})")
+    gao.add_argument("--stall-generations", type=_at_least(1), metavar="N", help=f"stop after N generations without improvement ({GA.max_stall_generations})")
     pso = pl.add_argument_group("pattern search")
     pso.add_argument("--poll-method", choices=("2N", "N+1"), help=f"poll basis ({PS.poll_method})")
     pso.add_argument("--complete-poll", action=argparse.BooleanOptionalAction, default=None,
                      help=f"evaluate the whole poll (default: {PS.complete_poll}, as in the paper)")
-    pso.add_argument("--mesh-tolerance", type=_positive, metavar="T", help=f"stop when the mesh is below T ({PS.mesh_tolerance:g})")
-    pso.add_argument("--function-tolerance", type=_positive, metavar="T", help=f"pattern search function tolerance ({PS.function_tolerance:g})")
-    pso.add_argument("--max-iterations", type=_integer, metavar="N", help="pattern search iteration limit per via point (default: max(2000, 1000 x joints))")
+    pso.add_argument("--mesh-tolerance", type=_positive, metavar="T", help=f"stop when the mesh size is below T [rad or m] ({PS.mesh_tolerance:g})")
+    pso.add_argument("--function-tolerance", type=_positive, metavar="T",
+                     help=f"stop when the error decreases by less than T [m] ({PS.function_tolerance:g})")
+    pso.add_argument("--max-iterations", type=_at_least(1), metavar="N",
+                     help="pattern search iteration limit per via point (default: max(2000, 1000 x joints))")
     out = pl.add_argument_group("output")
     out.add_argument("--out", required=True, type=FsPath, metavar="DIR", help="output directory: plan.json, run.json, figures/, playback.html")
     out.add_argument("--quiet", action="store_true", help="no progress bar")
+    _output_flags(out)
 
     sh = sub.add_parser("show", help="live meshcat playback of a plan (prints the URL, runs until Ctrl-C)",
                         description="Play a plan in the meshcat viewer in a loop; Ctrl-C stops it and closes the server.")
@@ -166,28 +226,67 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _output_flags(group: argparse._ActionsContainer) -> None:
+    group.add_argument("--no-figures", dest="figures", action="store_false", help="do not write figures/ (faster: no matplotlib)")
+    group.add_argument("--no-html", dest="html", action="store_false", help="do not write the playback HTML (faster: no meshcat)")
+
+
 # -- main -------------------------------------------------------------------------------------
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
-    args = build_parser().parse_args(argv)
+    """Run the command line; returns the exit status (see the module docstring)."""
+    parser = build_parser()
+    with io.guarded_streams():  # --help | head -1: quiet
+        args = parser.parse_args(argv)
     command = {"reproduce": _reproduce, "plan": _plan, "show": _show, "info": _info}[args.command]
-    try:
-        return command(args)
-    except PlanarRedundantError as exc:
-        print(f"{PROG} {args.command}: error: {_one_line(exc)}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # e.g. `planar-redundant info arm.urdf | head`
-        with contextlib.suppress(OSError):
-            sys.stdout = open(os.devnull, "w")  # keep Python's flush at exit from raising again
-        return 0
-    except Exception:
-        traceback.print_exc()
-        print(f"{PROG} {args.command}: internal error: this is a bug in planar_redundant {pr.__version__}; "
-              "please report it with the command line and the traceback above", file=sys.stderr)
-        return 1
+    with io.guarded_streams(), io.SignalGuard() as guard:
+        try:
+            code = command(args)
+        except PlanarRedundantError as exc:
+            say(f"{PROG} {args.command}: error: {_one_line(exc)}", err=True)
+            code = EXIT_BAD_INPUT
+        except KeyboardInterrupt:
+            say(f"{PROG} {args.command}: interrupted{_by_signal(guard)}", err=True)
+            code = guard.status()
+        except Exception:
+            code = _internal_error(args.command)
+        sys.stdout.flush()
+        lost = io.lost_streams().get("stdout")
+        if lost is not None and not io.is_closed_pipe(lost):
+            say(f"{PROG} {args.command}: warning: could not write to stdout ({lost.strerror or lost})"
+                + ("; the files in --out are complete" if args.command in ("plan", "reproduce") else ""), err=True)
+    return code
+
+
+def _internal_error(command: str) -> int:
+    traceback.print_exc()
+    say(f"{PROG} {command}: internal error: this is a bug in planar_redundant {pr.__version__}; "
+        "please report it with the command line and the traceback above", err=True)
+    return EXIT_BUG
+
+
+def _by_signal(guard: io.SignalGuard) -> str:
+    if guard.received is None or guard.received == getattr(signal, "SIGINT", None):
+        return ""
+    return f" by {signal.Signals(guard.received).name}"
+
+
+def _status_interrupted() -> int:
+    guard = io.SignalGuard._current
+    return guard.status() if guard is not None else 130
+
+
+def _progress(bar: ProgressBar) -> Callable[[dict[str, Any]], None]:
+    """The progress bar as a planner callback that a terminal gone away (EIO, EPIPE) cannot stop."""
+    state = {"ok": True}
+
+    def report(info: dict[str, Any]) -> None:
+        if state["ok"]:
+            try:
+                bar(info)
+            except (OSError, ValueError):
+                state["ok"] = False
+
+    return report
 
 
 # -- reproduce --------------------------------------------------------------------------------
@@ -196,7 +295,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     robot = pr.PlanarRobot.default()
     with ProgressBar(enabled=None if not args.quiet else False, generations=pr.paper.GA_OPTIONS.max_generations) as bar:
         try:
-            table = pr.paper.reproduce(seed=args.seed, robot=robot, progress=bar)
+            table = pr.paper.reproduce(seed=args.seed, robot=robot, progress=_progress(bar))
         except pr.PlanInterrupted as stop:
             bar.close()
             # Keep the runs that finished before Ctrl-C beside the interrupted one.
@@ -205,23 +304,44 @@ def _reproduce(args: argparse.Namespace) -> int:
                 p.save(args.out / "plans" / _plan_filename(p, path, method, formulation))
             return _save_interrupted(stop.plan, args.out / "plans" / _plan_filename(stop.plan), "reproduce")
     markdown = table.to_markdown()
-    print(markdown)
     measured = _measured_on()
-    with _staged_output(args.out) as tmp:
-        atomic_write_text(tmp / "table.md", f"Measured {measured['date']} on {measured['machine']}, seed {args.seed}.\n\n{markdown}\n")
-        atomic_write_text(tmp / "table.json", json.dumps({"seed": args.seed, **measured, "rows": _jsonable(table.rows)}, indent=1) + "\n")
-        for (path, method, formulation), p in table.plans.items():
-            p.save(tmp / "plans" / _plan_filename(p, path, method, formulation))
-        figures = pr.plots.paper_figures(table, robot)
-        figures.save(tmp / "figures")
-        names = sorted({key[0] for key in table.plans})
-        for name in names:
-            best = table.plans.get((name, *PLAYBACK_RUN))
-            if best is not None:
-                pr.viz.export_html(robot, best, tmp / f"{name}.html")
-    print(f"\nwrote {args.out}/: table.md, table.json, plans/ ({len(table.plans)} plans), figures/ ({len(figures)} figures, PNG + SVG), "
-          + ", ".join(f"{n}.html" for n in names))
-    return 0
+    names = sorted({key[0] for key in table.plans})
+    written = ["table.md", "table.json", f"plans/ ({len(table.plans)} plans)"]
+    kept: list[str] = []
+    try:
+        # The table and the plans first: they are kept if the figures or the HTML are interrupted.
+        with _staged_output(args.out, keep_on_interrupt=("table.md", "table.json", "plans/"), kept=kept) as tmp:
+            atomic_write_text(tmp / "table.md", f"Measured {measured['date']} on {measured['machine']}, seed {args.seed}.\n\n{markdown}\n")
+            atomic_write_text(tmp / "table.json", json.dumps({"seed": args.seed, **measured, "rows": _jsonable(table.rows)}, indent=1) + "\n")
+            for (path, method, formulation), p in table.plans.items():
+                p.save(tmp / "plans" / _plan_filename(p, path, method, formulation))
+            if args.figures:
+                figures = pr.plots.paper_figures(table, robot)
+                figures.save(tmp / "figures")
+                written.append(f"figures/ ({len(figures)} figures, PNG + SVG)")
+            if args.html:
+                for name in names:
+                    best = table.plans.get((name, *PLAYBACK_RUN))
+                    if best is not None:
+                        with deferred_signals():  # the export's meshcat server is always ended
+                            pr.viz.export_html(robot, best, tmp / f"{name}.html")
+                        written.append(f"{name}.html")
+    except KeyboardInterrupt:
+        return _interrupted_after_search("reproduce", args.out, kept, "the table and the plans")
+    say(markdown)
+    say(f"\nwrote {args.out}/: " + ", ".join(written))
+    return EXIT_OK
+
+
+def _interrupted_after_search(command: str, out: FsPath, kept: list[str], what: str) -> int:
+    """Ctrl-C (or a signal) while the figures or the HTML were written: say what was kept."""
+    by = _by_signal(io.SignalGuard._current) if io.SignalGuard._current is not None else ""
+    if kept:
+        say(f"{PROG} {command}: interrupted{by} while writing the figures and HTML: {what} are in {out}/ "
+            f"({', '.join(sorted({k.split('/')[0] + ('/' if '/' in k else '') for k in kept}))}); the figures and HTML were not written", err=True)
+    else:
+        say(f"{PROG} {command}: interrupted{by} before the results were written; {out} is as it was", err=True)
+    return _status_interrupted()
 
 
 def _plan_filename(p: pr.Plan, path: str | None = None, method: str | None = None, formulation: str | None = None) -> str:
@@ -235,33 +355,117 @@ def _plan_filename(p: pr.Plan, path: str | None = None, method: str | None = Non
 def _plan(args: argparse.Namespace) -> int:
     _check_out(args.out)
     robot = _load_robot(args.urdf, args.tip)
-    path, default_weights = _build_path(args)
+    path, default_weights = _build_path(args, robot)
     weights = args.weights if args.weights is not None else default_weights
     q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if args.urdf is None else None)
     ga_options, ps_options = _options(args)
-    print(f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
-          f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}", flush=True)
+    say(f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
+        f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}")
     with ProgressBar(enabled=None if not args.quiet else False, generations=ga_options.max_generations) as bar:
         try:
-            result = pr.plan(robot, path, args.method, formulation=args.formulation, weights=weights, q_init=q_init, seed=args.seed,
-                             ga_options=ga_options, ps_options=ps_options, tolerance=args.tolerance, progress=bar)
+            with _flag_names():
+                result = pr.plan(robot, path, args.method, formulation=args.formulation, weights=weights, q_init=q_init, seed=args.seed,
+                                 ga_options=ga_options, ps_options=ps_options, tolerance=args.tolerance, progress=_progress(bar))
         except pr.PlanInterrupted as stop:
             bar.close()
             code = _save_interrupted(stop.plan, args.out / "plan.json", "plan")
             _write_run(args.out / RUN_FILE, args, robot)
             return code
-    print(result.summary())
+    written = ["plan.json", RUN_FILE] + (["figures/"] if args.figures else []) + (["playback.html"] if args.html else [])
+    kept: list[str] = []
+    try:
+        # Results on disk before anything is printed about them; the plan first, so that
+        # Ctrl-C during the figures or the HTML keeps it.
+        with _staged_output(args.out, keep_on_interrupt=("plan.json", RUN_FILE), kept=kept) as tmp:
+            result.save(tmp / "plan.json")
+            _write_run(tmp / RUN_FILE, args, robot)
+            if args.figures:
+                pr.plots.paper_figures([result], robot).save(tmp / "figures")
+            if args.html:
+                with deferred_signals():  # the export's meshcat server is always ended
+                    pr.viz.export_html(robot, result, tmp / "playback.html")
+    except KeyboardInterrupt:
+        return _interrupted_after_search("plan", args.out, kept, "the finished plan and run.json")
+    say(result.summary())
     for stage in result.stages:
-        print(f"  {stage.method:<8} {stage.nfev:>9} evaluations  {stage.wall_time:8.3f} s  {stage.exit_reason}")
-    with _staged_output(args.out) as tmp:
-        result.save(tmp / "plan.json")
-        _write_run(tmp / RUN_FILE, args, robot)
-        pr.plots.paper_figures([result], robot).save(tmp / "figures")
-        pr.viz.export_html(robot, result, tmp / "playback.html")
-    print(f"wrote {args.out}/: plan.json, {RUN_FILE}, figures/, playback.html")
+        say(_stage_line(stage))
+    say(f"wrote {args.out}/: {', '.join(written)}")
     if not result.success:
-        print(f"note: {result.message}")
-    return 0
+        reason = result.message.replace("method='gps'", "--method gps")
+        say(f"note: not a success (exit status {EXIT_NOT_SUCCESS}): {reason}")
+        return EXIT_NOT_SUCCESS
+    return EXIT_OK
+
+
+#: What the optimizers' exit flags mean, in the command line's words (see pr.optim.GA_EXIT_FLAGS).
+GA_FLAG_WORDS = {
+    1: "converged (best score no longer changing)",
+    3: "stalled for --stall-generations",
+    5: "reached the fitness limit",
+    0: "ran all --generations",
+    -1: "stopped early",
+    -5: "ran out of time",
+}
+#: See pr.optim.PATTERN_SEARCH_EXIT_FLAGS.
+PS_FLAG_WORDS = {
+    1: "mesh below --mesh-tolerance",
+    2: "step below the step tolerance",
+    3: "error change below --function-tolerance",
+    0: "hit --max-iterations",
+}
+
+
+def _flag_counts(flags: Sequence[int], words: dict[int, str]) -> str:
+    counts: dict[int, int] = {}
+    for f in flags:
+        counts[int(f)] = counts.get(int(f), 0) + 1
+    return ", ".join(f"{n} {words.get(f, f'exit flag {f}')}" for f, n in sorted(counts.items(), key=lambda kv: -kv[1]))
+
+
+def _stage_line(stage: pr.Stage) -> str:
+    """One line per stage: evaluations, time and why it stopped, in words (not exit flags)."""
+    info = stage.info or {}
+    reason = stage.exit_reason
+    if stage.exit_reason.startswith("interrupted"):
+        pass
+    elif stage.method == "ga" and "exit_flags" in info:
+        flags = list(info["exit_flags"])
+        reason = f"one GA per via point ({len(flags)}): {_flag_counts(flags, GA_FLAG_WORDS)}"
+    elif stage.method == "ga" and "exit_flag" in info:
+        reason = f"one GA on the whole path: {_flag_counts([info['exit_flag']], GA_FLAG_WORDS)}"
+    elif stage.method == "gps" and "exit_flags" in info:
+        flags = list(np.ravel(info["exit_flags"]))
+        rounds = int(info.get("restart_rounds", 0))
+        reason = f"one search per via point ({len(flags)}): {_flag_counts(flags, PS_FLAG_WORDS)}"
+        reason += f"; {rounds} restart round{'s' if rounds != 1 else ''} for via points off target" if rounds else ""
+    return f"  {stage.method:<8} {stage.nfev:>9} evaluations  {stage.wall_time:8.3f} s  {reason}"
+
+
+#: Library parameter -> the option a user of the command line typed.
+FLAGS = {
+    "population_size": "--population", "max_generations": "--generations", "elite_count": "--elite-count",
+    "crossover_fraction": "--crossover-fraction", "max_stall_generations": "--stall-generations",
+    "poll_method": "--poll-method", "complete_poll": "--complete-poll", "mesh_tolerance": "--mesh-tolerance",
+    "function_tolerance": "--function-tolerance", "max_iterations": "--max-iterations",
+    "seed": "--seed", "weights": "--weights", "tolerance": "--tolerance",
+}
+
+
+@contextlib.contextmanager
+def _flag_names() -> Iterator[None]:
+    """Re-raise an OptionsError about a parameter the user set by a flag in that flag's name."""
+    try:
+        yield
+    except OptionsError as exc:
+        flag = FLAGS.get(exc.name)
+        if flag is None:
+            raise
+        expected = exc.expected
+        for name, other in FLAGS.items():
+            expected = expected.replace(name, other)
+        value = " ".join(f"{v:g}" for v in exc.value) if isinstance(exc.value, (list, tuple)) and all(
+            isinstance(v, (int, float)) for v in exc.value) else f"{exc.value}"
+        raise CommandLineError(f"{flag} {value}: expected {expected}") from None
 
 
 def _load_robot(urdf: FsPath | None, tip: str | None) -> pr.PlanarRobot:
@@ -276,7 +480,7 @@ def _shipped_urdf() -> FsPath:
     return default_urdf_path()
 
 
-def _build_path(args: argparse.Namespace) -> tuple[pr.Path, pr.Weights]:
+def _build_path(args: argparse.Namespace, robot: pr.PlanarRobot | None = None) -> tuple[pr.Path, pr.Weights]:
     """The path of ``--path`` and the paper's weights for it (the line's for a CSV)."""
     given = {flag for flag in ("start", "end", "center", "radius", "points") if getattr(args, flag) is not None}
     allowed = {"line": {"start", "end", "points"}, "circle": {"center", "radius", "points"}}.get(args.path, set())
@@ -293,66 +497,46 @@ def _build_path(args: argparse.Namespace) -> tuple[pr.Path, pr.Weights]:
         radius = args.radius if args.radius is not None else paper["radius"]
         path = pr.paths.circle(args.center or paper["center"], radius, n=args.points or 20, duration=args.duration, name="circle")
         return path, pr.paper.CIRCLE_WEIGHTS
-    points = read_points_csv(args.path)
+    points = read_points_csv(args.path, axes=_axis_names(robot) if robot is not None else ("x", "y"))
     name = FsPath(args.path).stem or "points"
     if points.shape[1] == 3:  # x, y, t: explicit times (a pause repeats a point)
         return pr.paths.from_points(points[:, :2], times=points[:, 2], name=name), pr.paper.LINE_WEIGHTS
     return pr.paths.from_points(points, args.duration, name=name), pr.paper.LINE_WEIGHTS
 
 
-def read_points_csv(filename: str | os.PathLike[str]) -> np.ndarray:
-    """Via points from a CSV file of columns ``x,y`` [m] or ``x,y,t`` [m, m, s], with an optional header line.
+def _axis_names(robot: pr.PlanarRobot) -> tuple[str, str]:
+    """Names of the world axes along the plane's e1, e2 (``("x", "z")`` for an arm in the XZ plane); x, y otherwise."""
+    names = []
+    for e in (robot.e1, robot.e2):
+        k = int(np.argmax(np.abs(e)))
+        if abs(abs(float(e[k])) - 1.0) > 1e-9:
+            return ("x", "y")
+        names.append("xyz"[k])
+    return (names[0], names[1])
 
-    Blank lines and lines starting with ``#`` are skipped. With a third column the
-    times are explicit (strictly increasing from 0; a repeated point is a pause),
-    otherwise they follow arc length over ``--duration``.
 
-    Returns:
-        (n, 2) or (n, 3) array, n >= 2.
-
-    Raises:
-        InvalidPathError: Missing file, or a line that is not two finite numbers (named by number).
-    """
+def read_points_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y")) -> np.ndarray:
+    """``--path FILE.csv``: :func:`planar_redundant.paths.read_csv`, with the option named when the file is missing."""
     path = FsPath(filename)
-    if not path.is_file():
+    if not path.exists():
         raise InvalidPathError(f"--path {str(path)!r}: expected 'line', 'circle' or an existing CSV file of x,y via points")
-    try:
-        lines = path.read_text(encoding="utf-8-sig").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidPathError(f"{path}: cannot read the CSV file ({exc})") from None
-    points: list[list[float]] = []
-    columns: int | None = None
-    header_allowed = True
-    for number, raw in enumerate(lines, start=1):
-        line = raw.strip()
-        if not line or line.startswith("#"):
-            continue
-        fields = [f.strip() for f in line.split(",")]
-        try:
-            values = [float(f) for f in fields]
-        except ValueError:
-            if header_allowed and len(fields) in (2, 3):  # a header such as "x,y" or "x,y,t"
-                header_allowed = False
-                continue
-            raise InvalidPathError(f"{path} line {number}: expected two numbers x,y [m] (or three: x,y,t [s]), got {raw.strip()!r}") from None
-        header_allowed = False
-        if len(values) not in (2, 3) or (columns is not None and len(values) != columns):
-            expected = f"{columns} columns like the first line" if columns else "two columns x,y or three x,y,t"
-            raise InvalidPathError(f"{path} line {number}: expected {expected}, got {len(values)} in {raw.strip()!r}")
-        columns = len(values)
-        if not all(math.isfinite(v) for v in values):
-            raise InvalidPathError(f"{path} line {number}: expected finite numbers, got {raw.strip()!r}")
-        points.append(values)
-    if len(points) < 2:
-        raise InvalidPathError(f"{path}: {len(points)} via point(s), a path needs at least 2 lines of x,y")
-    return np.array(points, dtype=float)
+    return pr.paths.read_csv(path, axes=axes)
 
 
 def _q_init(robot: pr.PlanarRobot, values: list[float]) -> np.ndarray:
-    if len(values) != robot.n_joints:
-        raise CommandLineError(f"--q-init: expected {robot.n_joints} values for {robot.joint_names}, got {len(values)}")
+    """``--q-init`` [deg for revolute joints, m for sliders] -> joints [rad, m], checked against the limits in the user's units."""
     rotary = np.array([t != "prismatic" for t in robot.joint_types])
-    return np.where(rotary, np.deg2rad(values), np.asarray(values, dtype=float))
+    units = ", ".join(f"{n} [{'deg' if r else 'm'}]" for n, r in zip(robot.joint_names, rotary, strict=True))
+    if len(values) != robot.n_joints:
+        raise CommandLineError(f"--q-init: expected {robot.n_joints} values, one per joint ({units}), got {len(values)}")
+    q = np.where(rotary, np.deg2rad(values), np.asarray(values, dtype=float))
+    outside = np.flatnonzero((q < robot.lower - 1e-12) | (q > robot.upper + 1e-12))
+    if outside.size:
+        k = int(outside[0])
+        lo, hi = (np.rad2deg([robot.lower[k], robot.upper[k]]) if rotary[k] else (robot.lower[k], robot.upper[k]))
+        unit = "deg" if rotary[k] else "m"
+        raise CommandLineError(f"--q-init: {robot.joint_names[k]} = {values[k]:g} {unit} is outside its limits [{lo:.6g}, {hi:.6g}] {unit}")
+    return q
 
 
 def _options(args: argparse.Namespace) -> tuple[pr.optim.GAOptions, pr.optim.PatternSearchOptions]:
@@ -363,7 +547,13 @@ def _options(args: argparse.Namespace) -> tuple[pr.optim.GAOptions, pr.optim.Pat
                 "function_tolerance": "function_tolerance", "max_iterations": "max_iterations"}
     ga = {field: getattr(args, flag) for flag, field in ga_flags.items() if getattr(args, flag) is not None}
     ps = {field: getattr(args, flag) for flag, field in ps_flags.items() if getattr(args, flag) is not None}
-    return replace(GA, **ga), replace(PS, **ps)
+    population = ga.get("population_size", GA.population_size)
+    elite = ga.get("elite_count", GA.elite_count)
+    if isinstance(population, int) and isinstance(elite, int) and elite >= population:
+        given = "" if args.elite_count is not None else f" (the default; pass --elite-count below {population})"
+        raise CommandLineError(f"--elite-count {elite}{given} must be below --population {population}, so that children are made")
+    with _flag_names():
+        return replace(GA, **ga), replace(PS, **ps)
 
 
 def _write_run(filename: FsPath, args: argparse.Namespace, robot: pr.PlanarRobot) -> None:
@@ -375,9 +565,11 @@ def _write_run(filename: FsPath, args: argparse.Namespace, robot: pr.PlanarRobot
 
 
 def _save_interrupted(p: pr.Plan, filename: FsPath, command: str) -> int:
-    p.save(filename)
-    print(f"{PROG} {command}: interrupted: the best plan so far (interrupted=true, E_e {p.total_error:.3e} m) is in {filename}", file=sys.stderr)
-    return 130
+    with deferred_signals():  # written whole even if a second signal arrives
+        p.save(filename)
+    by = _by_signal(io.SignalGuard._current) if io.SignalGuard._current is not None else ""
+    say(f"{PROG} {command}: interrupted{by}: the best plan so far (interrupted=true, E_e {p.total_error:.3e} m) is in {filename}", err=True)
+    return _status_interrupted()
 
 
 # -- show -------------------------------------------------------------------------------------
@@ -393,14 +585,19 @@ def _show(args: argparse.Namespace) -> int:
     robot = _load_robot(urdf, tip)
     if list(robot.joint_names) != list(p.joint_names):
         raise CommandLineError(f"the plan moves joints {p.joint_names} but {robot.name} has {robot.joint_names}; pass the plan's arm with --urdf")
-    with pr.viz.Viewer(robot, quiet=True) as viewer:  # the server ends with the block, also on Ctrl-C
-        print(f"meshcat viewer at {viewer.url}", flush=True)
+    viewer = None
+    try:
+        with deferred_signals():  # a signal while the server starts would lose its handle
+            viewer = pr.viz.Viewer(robot, quiet=True)
+        # From here the server ends with the finally block, however the command ends
+        # (Ctrl-C, SIGTERM, SIGHUP, an error).
+        say(f"meshcat viewer at {viewer.url}")
         viewer.show(p)
         if args.once:
-            print(f"playing once ({p.path.duration:g} s)", flush=True)
+            say(f"playing once ({p.path.duration:g} s)")
             viewer.play(p, loop=False)
-            return 0
-        print(f"playing in a loop ({p.path.duration:g} s per pass); Ctrl-C to stop", flush=True)
+            return EXIT_OK
+        say(f"playing in a loop ({p.path.duration:g} s per pass); Ctrl-C to stop")
         try:
             playback = viewer.play(p, loop=True)  # runs in a background thread
             while not playback.wait(0.5):
@@ -408,8 +605,15 @@ def _show(args: argparse.Namespace) -> int:
             if playback.error is not None:
                 raise playback.error
         except KeyboardInterrupt:
-            print("stopped", flush=True)
-    return 0
+            guard = io.SignalGuard._current
+            if guard is not None and guard.received not in (None, getattr(signal, "SIGINT", None)):
+                raise  # SIGTERM, SIGHUP: 128 + signum, after the server is ended
+            say("stopped")  # Ctrl-C is how a looping show is meant to end
+    finally:
+        if viewer is not None:
+            with deferred_signals():
+                viewer.close()
+    return EXIT_OK
 
 
 # -- info -------------------------------------------------------------------------------------
@@ -474,37 +678,10 @@ def _check_out(out: FsPath) -> None:
         raise CommandLineError(f"--out {str(out)!r} exists and is not a directory")
 
 
-@contextlib.contextmanager
-def _staged_output(out: FsPath) -> Iterator[FsPath]:
-    """A temporary directory beside ``out``; its files are moved into ``out`` when the block succeeds.
-
-    On any exception (or Ctrl-C) inside the block the temporary directory is removed
-    and ``out`` is left exactly as it was.
-    """
+def _staged_output(out: FsPath, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None) -> Any:
+    """A temporary directory beside ``out`` whose files are moved in when the block succeeds; see :func:`_cli_io.staged_output`."""
     _check_out(out)
-    parent = out.resolve().parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        tmp = FsPath(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
-    except OSError as exc:
-        raise CommandLineError(f"cannot write into {str(out)!r}: {exc}") from None
-    try:
-        yield tmp
-        files = sorted(f for f in tmp.rglob("*") if f.is_file())
-        targets = [out / f.relative_to(tmp) for f in files]
-        for f, target in zip(files, targets, strict=True):  # check every target before moving any file
-            folders = [out / p for p in f.relative_to(tmp).parents if p != FsPath(".")]
-            blocking = [p for p in folders if p.exists() and not p.is_dir()] + ([target] if target.is_dir() else [])
-            if blocking:
-                raise CommandLineError(f"cannot write {str(target)!r}: {str(blocking[0])!r} is in the way")
-        try:
-            for f, target in zip(files, targets, strict=True):
-                target.parent.mkdir(parents=True, exist_ok=True)
-                os.replace(f, target)
-        except OSError as exc:
-            raise CommandLineError(f"cannot move the results into {str(out)!r}: {exc}") from None
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    return io.staged_output(out, keep_on_interrupt=keep_on_interrupt, kept=kept, error=CommandLineError)
 
 
 def _measured_on() -> dict[str, str]:

@@ -18,14 +18,18 @@ Conventions
 
 from __future__ import annotations
 
+import math
+import os
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path as FsPath
 
 import numpy as np
 
 from planar_redundant.errors import InvalidPathError
 
-__all__ = ["Path", "circle", "cubic_rest_to_rest", "from_points", "line"]
+__all__ = ["Path", "circle", "cubic_rest_to_rest", "from_points", "line", "read_csv"]
 
 
 def _finite(value: float, name: str) -> float:
@@ -279,3 +283,90 @@ def cubic_rest_to_rest(start: float, end: float, times: np.ndarray | Sequence[fl
         raise InvalidPathError(f"times of shape {t.shape}: expected (n,) finite increasing times, n >= 2")
     tau = (t - t[0]) / (t[-1] - t[0])
     return s0 + (s1 - s0) * (3 * tau**2 - 2 * tau**3)
+
+
+# -- CSV files -------------------------------------------------------------------------------
+#: A header field: a column name, optionally with its unit, ``x``, ``X [m]``, ``t (s)``.
+_HEADER_FIELD = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[[^\]]*\]|\([^)]*\))?$")
+
+
+def read_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y")) -> np.ndarray:
+    """Via points from a CSV file: columns ``x,y`` [m] or ``x,y,t`` [m, m, s].
+
+    Blank lines and lines starting with ``#`` are skipped. The first other line
+    may be a header: names only, one per column, matching the columns, i.e.
+    ``x,y`` / ``x,y,t`` or the plane's own axis names ``axes`` (``x,z``, ``y,z``
+    for arms moving in the world XZ or YZ plane) followed by ``t``; names are
+    compared case-insensitively and may carry a unit (``x [m]``, ``t (s)``).
+    Any other line must be numbers, so a typo in the first point (``0.5,O.2``)
+    is an error, not a header. With a third column the times are explicit
+    (strictly increasing from 0, so a repeated point is a pause).
+
+    Args:
+        filename: The CSV file.
+        axes: Names of the plane's two coordinates accepted in a header besides ``x, y``.
+
+    Returns:
+        (n, 2) plane coordinates [m], or (n, 3) with the times [s] last; n >= 2.
+
+    Raises:
+        InvalidPathError: Missing or unreadable file, or a line that is neither the
+            header nor two (three) finite numbers, named by its number and field.
+    """
+    path = FsPath(filename)
+    if path.is_dir():
+        raise InvalidPathError(f"{path}: is a directory, expected a CSV file of x,y via points")
+    if not path.is_file():
+        raise InvalidPathError(f"{path}: no such CSV file")
+    try:
+        lines = path.read_text(encoding="utf-8-sig").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InvalidPathError(f"{path}: cannot read the CSV file ({exc})") from None
+    plane = [str(a).lower() for a in axes]
+    headers = {("x", "y"), ("x", "y", "t"), (*plane,), (*plane, "t")}
+    expected_header = " or ".join(sorted({",".join(h) for h in headers}, key=lambda h: (len(h), h)))
+    points: list[list[float]] = []
+    columns: int | None = None
+    first = True
+    for number, raw in enumerate(lines, start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        fields = [f.strip() for f in line.split(",")]
+        where = f"{path} line {number}"
+        if first:
+            first = False
+            names = [_HEADER_FIELD.match(f) for f in fields]
+            if all(names) and not any(_is_number(f) for f in fields):  # a line of names only: a header, or a wrong one
+                given = tuple(m.group(1).lower() for m in names if m is not None)
+                if given not in headers:
+                    raise InvalidPathError(f"{where}: header {line!r} does not name the columns: expected {expected_header}")
+                columns = len(given)
+                continue
+        values = []
+        for k, f in enumerate(fields, start=1):
+            try:
+                values.append(float(f))
+            except ValueError:
+                raise InvalidPathError(
+                    f"{where}, field {k}: {f!r} is not a number; expected two numbers x,y [m] (or three: x,y,t [s]) in {line!r}"
+                ) from None
+        if len(values) not in (2, 3) or (columns is not None and len(values) != columns):
+            expected = f"{columns} columns like the {'header' if not points else 'first line'}" if columns else "two columns x,y or three x,y,t"
+            raise InvalidPathError(f"{where}: expected {expected}, got {len(values)} in {line!r}")
+        columns = len(values)
+        bad = [k for k, v in enumerate(values, start=1) if not math.isfinite(v)]
+        if bad:
+            raise InvalidPathError(f"{where}, field {bad[0]}: {fields[bad[0] - 1]!r}: expected finite numbers, got {line!r}")
+        points.append(values)
+    if len(points) < 2:
+        raise InvalidPathError(f"{path}: {len(points)} via point(s), a path needs at least 2 lines of x,y")
+    return np.array(points, dtype=float)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

@@ -97,7 +97,7 @@ class Plan:
         message: Why not, when not.
         seed: The seed used (None when not random).
         interrupted: The run was stopped early (Ctrl-C); ``q`` is the best so far.
-        tolerance: Per-plan tracking tolerance on E_e [m] used for ``success``.
+        tolerance: Largest error [m] allowed at each via point for ``success`` (applied per via point, not to the sum E_e).
     """
 
     robot_name: str

@@ -310,22 +310,48 @@ def plan(
     lower, upper = _ga_bounds(robot, q0, path.points)
     holder: dict[str, Any] = {"q": np.tile(q0, (path.n, 1))}
     try:
+        holder["running"] = _Running("ga", len(stages))
         q = _ga_stage(fitness, formulation, lower, upper, ga_opts, rng, stages, holder, progress)
         if method in ("gps", "gps+smooth"):
             holder["q"] = q
+            holder["running"] = _Running("gps", len(stages))
             q = _gps_stage(robot, fitness, q, lower, upper, ps_opts, rng, restarts, stages, holder, progress)
         if method == "gps+smooth":
             from planar_redundant.smooth import smooth_stage
 
             holder["q"] = q
+            holder["running"] = _Running("smooth", len(stages))
             q = smooth_stage(robot, fitness, q, lower, upper, stages, cyclic=cyclic)
     except KeyboardInterrupt:
-        partial = _make_plan(robot, path, method, formulation, np.asarray(holder["q"]), fitness, stages, seed_value, tolerance, interrupted=True)
+        # Keep the stages done and the one that was running, with its counts and time up to now.
+        done = stages + _interrupted_stage(holder.get("running"), stages)
+        partial = _make_plan(robot, path, method, formulation, np.asarray(holder["q"]), fitness, done, seed_value, tolerance, interrupted=True)
         raise PlanInterrupted(partial) from None
     note = ""
     if method == "ga":
         note = "the GA alone does not track the path exactly; method='gps' refines it"
     return _make_plan(robot, path, method, formulation, q, fitness, stages, seed_value, tolerance, note=note)
+
+
+class _Running:
+    """The stage in progress, for the record of an interrupted plan: its start and counts so far."""
+
+    def __init__(self, method: str, index: int) -> None:
+        self.method, self.index = method, index
+        self.start = time.perf_counter()
+        self.nfev = self.nit = 0
+        self.info: dict[str, Any] = {}
+
+
+def _interrupted_stage(running: _Running | None, stages: list[Stage]) -> list[Stage]:
+    """``[Stage(..., exit_reason="interrupted ...")]`` for a stage cut short, ``[]`` if none was running."""
+    if running is None or len(stages) > running.index:  # finished and recorded
+        return []
+    wall = time.perf_counter() - running.start
+    done = running.info.get("points_done")
+    where = f" after {done} of {running.info['points']} via points" if done is not None else ""
+    return [Stage(running.method, nfev=running.nfev, nit=running.nit, wall_time=wall, exit_reason=f"interrupted{where}",
+                  info={**running.info, "interrupted": True})]
 
 
 def _analytic_phi(robot: PlanarRobot, path: Path, phi: Any) -> np.ndarray | None:
@@ -357,6 +383,7 @@ def _ga_stage(
     if formulation == "trajectory":
         def callback(state: Any) -> bool:
             holder["q"] = np.asarray(state.best_x).reshape(n, nj)
+            _count(holder, state.nfev, state.generation)
             if progress is not None:
                 progress({"stage": "ga", "generation": state.generation, "of": options.max_generations, "best": float(state.best_f),
                           "E_e": float(fitness.terms(holder["q"])["E_e"])})
@@ -378,7 +405,8 @@ def _ga_stage(
     for i in range(n):
         share = fitness.point(i, q_prev, p_prev, a_prev)
 
-        def callback(state: Any, i: int = i, solved_error: float = solved_error) -> bool:
+        def callback(state: Any, i: int = i, solved_error: float = solved_error, nfev: int = nfev, nit: int = nit) -> bool:
+            _count(holder, nfev + state.nfev, nit + state.generation, points_done=i, points=n)
             if progress is not None:
                 # E_e of the via points solved so far plus this GA's current best.
                 err = float(np.linalg.norm(fitness.robot.fk_unchecked(state.best_x) - fitness.targets[i]))
@@ -394,6 +422,7 @@ def _ga_stage(
         holder["q"] = np.concatenate([q[: i + 1], np.tile(q[i], (n - i - 1, 1))])
         nfev += int(res.nfev)
         nit += int(res.nit)
+        _count(holder, nfev, nit, points_done=i + 1, points=n)
         best_hist.append(float(res.fun))
         exits.append(int(res.exit_flag))
         p_prev = fitness.robot.fk_unchecked(q[i])
@@ -405,6 +434,13 @@ def _ga_stage(
                         history={"point_best": np.array(best_hist)},
                         info={"formulation": "sequential", "exit_flags": exits, "n_variables": nj}))
     return q
+
+
+def _count(holder: dict[str, Any], nfev: int, nit: int, **info: Any) -> None:
+    running = holder.get("running")
+    if running is not None:
+        running.nfev, running.nit = int(nfev), int(nit)
+        running.info.update(info)
 
 
 def _gps_stage(
