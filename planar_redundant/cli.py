@@ -311,10 +311,11 @@ def _reproduce(args: argparse.Namespace) -> int:
     try:
         # The table and the plans first: they are kept if the figures or the HTML are interrupted.
         with _staged_output(args.out, keep_on_interrupt=("table.md", "table.json", "plans/"), kept=kept) as tmp:
-            atomic_write_text(tmp / "table.md", f"Measured {measured['date']} on {measured['machine']}, seed {args.seed}.\n\n{markdown}\n")
-            atomic_write_text(tmp / "table.json", json.dumps({"seed": args.seed, **measured, "rows": _jsonable(table.rows)}, indent=1) + "\n")
-            for (path, method, formulation), p in table.plans.items():
-                p.save(tmp / "plans" / _plan_filename(p, path, method, formulation))
+            with deferred_signals():  # the table and its plans are kept together or not at all
+                atomic_write_text(tmp / "table.md", f"Measured {measured['date']} on {measured['machine']}, seed {args.seed}.\n\n{markdown}\n")
+                atomic_write_text(tmp / "table.json", json.dumps({"seed": args.seed, **measured, "rows": _jsonable(table.rows)}, indent=1) + "\n")
+                for (path, method, formulation), p in table.plans.items():
+                    p.save(tmp / "plans" / _plan_filename(p, path, method, formulation))
             if args.figures:
                 figures = pr.plots.paper_figures(table, robot)
                 figures.save(tmp / "figures")
@@ -337,7 +338,7 @@ def _interrupted_after_search(command: str, out: FsPath, kept: list[str], what: 
     """Ctrl-C (or a signal) while the figures or the HTML were written: say what was kept."""
     by = _by_signal(io.SignalGuard._current) if io.SignalGuard._current is not None else ""
     if kept:
-        say(f"{PROG} {command}: interrupted{by} while writing the figures and HTML: {what} are in {out}/ "
+        say(f"{PROG} {command}: interrupted{by} while writing the figures and HTML: kept {what} in {out}/ "
             f"({', '.join(sorted({k.split('/')[0] + ('/' if '/' in k else '') for k in kept}))}); the figures and HTML were not written", err=True)
     else:
         say(f"{PROG} {command}: interrupted{by} before the results were written; {out} is as it was", err=True)
@@ -377,15 +378,16 @@ def _plan(args: argparse.Namespace) -> int:
         # Results on disk before anything is printed about them; the plan first, so that
         # Ctrl-C during the figures or the HTML keeps it.
         with _staged_output(args.out, keep_on_interrupt=("plan.json", RUN_FILE), kept=kept) as tmp:
-            result.save(tmp / "plan.json")
-            _write_run(tmp / RUN_FILE, args, robot)
+            with deferred_signals():  # the plan and its run record are kept together or not at all
+                result.save(tmp / "plan.json")
+                _write_run(tmp / RUN_FILE, args, robot)
             if args.figures:
                 pr.plots.paper_figures([result], robot).save(tmp / "figures")
             if args.html:
                 with deferred_signals():  # the export's meshcat server is always ended
                     pr.viz.export_html(robot, result, tmp / "playback.html")
     except KeyboardInterrupt:
-        return _interrupted_after_search("plan", args.out, kept, "the finished plan and run.json")
+        return _interrupted_after_search("plan", args.out, kept, "the finished plan")
     say(result.summary())
     for stage in result.stages:
         say(_stage_line(stage))

@@ -1,8 +1,9 @@
 """The ``planar-redundant`` command line, run as a user runs it: ``python -m planar_redundant`` in a sub-process.
 
 Exit status 0 on success; 2 with exactly one line on stderr (no traceback) on bad input,
-with ``--out`` left byte for byte as it was; 130 on Ctrl-C with the best plan so far
-written and marked interrupted.
+with ``--out`` left byte for byte as it was; 3 for a plan written that is not a success;
+130 on Ctrl-C with the best plan so far written and marked interrupted. Pipes, full
+disks and other signals: tests/test_cli_signals.py.
 """
 
 from __future__ import annotations
@@ -63,6 +64,8 @@ def inputs(tmp_path: Path) -> Path:
     (d / "four.csv").write_text("0.5,0.5,0,1\n0.6,0.5,0,1\n")
     (d / "nan.csv").write_text("0.5,0.5\nnan,0.5\n")
     (d / "one.csv").write_text("x,y\n0.5,0.5\n")
+    (d / "typo.csv").write_text("0.5,O.2\n0.6,0.3\n0.7,0.4\n")
+    (d / "names.csv").write_text("a,b\n0.5,0.2\n0.6,0.3\n")
     return d
 
 
@@ -131,12 +134,48 @@ def test_plan_options_reach_the_optimizers(tmp_path: Path) -> None:
     result = run("plan", "--path", "line", "--points", "5", "--method", "ga", "--population", "20", "--generations", "3",
                  "--elite-count", "1", "--crossover-fraction", "0.5", "--weights", "0.7", "0.1", "0.1", "0.1",
                  "--q-init", "60", "-30", "-30", "--quiet", "--out", str(out), cwd=tmp_path)
-    assert result.returncode == 0, result.stderr
+    # The GA alone does not reach the tolerance: the files are written, the exit status says "not a success".
+    assert result.returncode == cli.EXIT_NOT_SUCCESS == 3, result.stderr
     plan = pr.Plan.load(out / "plan.json")
     assert plan.weights == (0.7, 0.1, 0.1, 0.1) and plan.path.n == 5
+    np.testing.assert_allclose(plan.q_init, np.deg2rad([60, -30, -30]))  # --q-init is in degrees, plan.json in rad
     (ga_stage,) = plan.stages
     assert ga_stage.nit == 5 * 3 and 0 < ga_stage.nfev <= 5 * 20 * (3 + 1)
-    assert "note:" in result.stdout  # the GA alone does not reach the tolerance, and says so
+    assert "note: not a success (exit status 3)" in result.stdout and "--method gps" in result.stdout
+    assert (out / "playback.html").is_file() and (out / "figures").is_dir()
+
+
+def test_a_plan_that_meets_the_tolerance_exits_0_and_one_that_misses_it_exits_3(tmp_path: Path) -> None:
+    """Exit status for scripts: the same gps run is a success at --tolerance 1e-9 (0) and not at 1e-30 (3); both write plan.json."""
+    common = ["plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html"]
+    ok = run(*common, "--out", str(tmp_path / "ok"), cwd=tmp_path)
+    strict = run(*common, "--tolerance", "1e-30", "--out", str(tmp_path / "strict"), cwd=tmp_path)
+    assert ok.returncode == 0, ok.stderr
+    assert strict.returncode == 3, strict.stderr
+    assert pr.Plan.load(tmp_path / "ok" / "plan.json").success
+    assert not pr.Plan.load(tmp_path / "strict" / "plan.json").success
+    assert "not a success" in strict.stdout and "not a success" not in ok.stdout
+
+
+def test_no_figures_and_no_html_skip_them(tmp_path: Path) -> None:
+    """--no-figures --no-html: plan.json and run.json only, and the summary says so."""
+    out = tmp_path / "out"
+    result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", str(out), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "run.json"]
+    assert "wrote" in result.stdout and "figures" not in result.stdout.splitlines()[-1]
+
+
+def test_stage_lines_say_why_each_stage_stopped_in_words(tmp_path: Path) -> None:
+    """The stage lines name the reasons (and the flags to change them), not the optimizers' exit flag numbers."""
+    out = tmp_path / "out"
+    result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", str(out), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    ga_line = next(line for line in result.stdout.splitlines() if line.lstrip().startswith("ga "))
+    gps_line = next(line for line in result.stdout.splitlines() if line.lstrip().startswith("gps "))
+    assert "exit flag" not in result.stdout
+    assert "one GA per via point (4): 4 ran all --generations" in ga_line  # 5 generations cannot converge
+    assert "one search per via point (4):" in gps_line and "--mesh-tolerance" in gps_line
 
 
 # -- bad input ---------------------------------------------------------------------------------
@@ -159,10 +198,15 @@ BAD_INPUTS = {
     "unknown method": (["--path", "line", "--method", "simplex"], "invalid choice"),
     "flag of another path": (["--path", "line", "--radius", "0.2"], "--radius does not apply"),
     "weights not summing to 1": (["--path", "line", "--weights", "0.5", "0.5", "0.5", "0.5"], "sum"),
-    "crossover rate 1.2": (["--path", "line", "--crossover-fraction", "1.2"], "heuristic"),
-    "elite count >= population": (["--path", "line", "--population", "4", "--elite-count", "4"], "elite_count"),
-    "q-init of the wrong length": (["--path", "line", "--q-init", "60", "-30"], "--q-init"),
-    "q-init outside the limits": (["--path", "line", "--q-init", "270", "0", "0"], "q_init"),
+    "crossover rate 1.2": (["--path", "line", "--crossover-fraction", "1.2"], "--crossover-fraction: expected a fraction in [0, 1]"),
+    "elite count >= population": (["--path", "line", "--population", "4", "--elite-count", "4"], "--elite-count 4 must be below --population 4"),
+    "default elite count >= population": (["--path", "line", "--population", "1"], "--elite-count 2 (the default"),
+    "negative seed": (["--path", "line", "--seed", "-1"], "argument --seed: expected an integer >= 0, got '-1'"),
+    "zero generations": (["--path", "line", "--generations", "0"], "argument --generations: expected an integer >= 1"),
+    "q-init of the wrong length": (["--path", "line", "--q-init", "60", "-30"], "--q-init: expected 3 values, one per joint (joint_1 [deg]"),
+    "q-init outside the limits": (["--path", "line", "--q-init", "270", "0", "0"], "--q-init: joint_1 = 270 deg is outside its limits [-180, 180] deg"),
+    "CSV typo in the first number": (["--path", "{inputs}/typo.csv"], "typo.csv line 1, field 2: 'O.2' is not a number"),
+    "CSV header of other names": (["--path", "{inputs}/names.csv"], "names.csv line 1: header 'a,b' does not name the columns"),
 }
 
 
@@ -348,7 +392,7 @@ def test_csv_reader_names_the_bad_line(tmp_path: Path) -> None:
     """A non-numeric line after the header is refused with its line number."""
     f = tmp_path / "p.csv"
     f.write_text("x,y\n0.1,0.2\nx,y\n")
-    with pytest.raises(pr.InvalidPathError, match=r"p\.csv line 3: expected two numbers"):
+    with pytest.raises(pr.InvalidPathError, match=r"p\.csv line 3, field 1: 'x' is not a number; expected two numbers"):
         cli.read_points_csv(f)
 
 

@@ -164,3 +164,51 @@ def test_cubic_rest_to_rest_shifted_times():
 def test_invalid_paths_are_refused(make, match):
     with pytest.raises(InvalidPathError, match=match):
         make()
+
+
+# -- read_csv --------------------------------------------------------------------------------------
+def test_read_csv_takes_a_header_of_names_matching_the_columns(tmp_path) -> None:
+    """x,y / X,Y,t / names with units / the plane's axis names are headers; the points are all kept."""
+    cases = {
+        "x,y\n0.1,0.2\n0.3,0.4\n": (("x", "y"), [[0.1, 0.2], [0.3, 0.4]]),
+        "X, Y, T\n0.1,0.2,0\n0.3,0.4,1\n": (("x", "y"), [[0.1, 0.2, 0.0], [0.3, 0.4, 1.0]]),
+        "x [m], y (m)\n0.1,0.2\n0.3,0.4\n": (("x", "y"), [[0.1, 0.2], [0.3, 0.4]]),
+        "# an arm in the XZ plane\nx,z,t\n0.1,0.2,0\n0.3,0.4,2\n": (("x", "z"), [[0.1, 0.2, 0.0], [0.3, 0.4, 2.0]]),
+        "0.1,0.2\n0.3,0.4\n": (("x", "y"), [[0.1, 0.2], [0.3, 0.4]]),
+    }
+    for k, (text, (axes, expected)) in enumerate(cases.items()):
+        f = tmp_path / f"p{k}.csv"
+        f.write_text(text)
+        np.testing.assert_array_equal(paths.read_csv(f, axes=axes), expected)
+
+
+@pytest.mark.parametrize(
+    ("text", "axes", "message"),
+    [
+        ("0.5,O.2\n0.6,0.3\n0.7,0.4\n", ("x", "y"), r"line 1, field 2: 'O\.2' is not a number"),
+        ("x,y\n0.5,0.2\n0,5,0.3\n", ("x", "y"), r"line 3: expected 2 columns like the first line, got 3"),
+        ("a,b\n0.5,0.2\n0.6,0.3\n", ("x", "y"), r"line 1: header 'a,b' does not name the columns: expected x,y or"),
+        ("y,x\n0.5,0.2\n0.6,0.3\n", ("x", "y"), r"line 1: header 'y,x' does not name the columns"),
+        ("x,z\n0.5,0.2\n0.6,0.3\n", ("x", "y"), r"line 1: header 'x,z' does not name the columns"),
+        ("x,y,t\n0.5,0.2\n0.6,0.3\n", ("x", "y"), r"line 2: expected 3 columns like the header, got 2"),
+        ("x,0.2\n0.5,0.2\n0.6,0.3\n", ("x", "y"), r"line 1, field 1: 'x' is not a number"),
+        ("nan,inf\n0.5,0.2\n0.6,0.3\n", ("x", "y"), r"line 1, field 1: 'nan': expected finite numbers"),
+        ("\n# comment\n0.5,0.2\n0.6,O.3\n", ("x", "y"), r"line 4, field 2: 'O\.3' is not a number"),
+    ],
+    ids=["typo in the first line", "extra column", "unknown names", "swapped names", "other plane's names",
+         "header with t, rows without", "name and number", "nan first", "typo later"],
+)
+def test_read_csv_refuses_a_line_that_is_neither_header_nor_numbers(tmp_path, text: str, axes: tuple[str, str], message: str) -> None:
+    """A typo in a number is an error naming the line and the field, never a header that silently drops a point."""
+    f = tmp_path / "p.csv"
+    f.write_text(text)
+    with pytest.raises(InvalidPathError, match=message):
+        paths.read_csv(f, axes=axes)
+
+
+def test_read_csv_names_a_directory_or_a_missing_file(tmp_path) -> None:
+    """A directory or a missing file is named as what it is."""
+    with pytest.raises(InvalidPathError, match="is a directory"):
+        paths.read_csv(tmp_path)
+    with pytest.raises(InvalidPathError, match="no such CSV file"):
+        paths.read_csv(tmp_path / "absent.csv")
