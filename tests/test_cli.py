@@ -163,7 +163,7 @@ def test_no_figures_and_no_html_skip_them(tmp_path: Path) -> None:
     result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", str(out), cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert sorted(p.name for p in out.iterdir()) == ["plan.json", "run.json"]
-    assert "wrote" in result.stdout and "figures" not in result.stdout.splitlines()[-1]
+    assert result.stdout.splitlines()[-1].endswith("/: plan.json, run.json")
 
 
 def test_stage_lines_say_why_each_stage_stopped_in_words(tmp_path: Path) -> None:
@@ -171,8 +171,8 @@ def test_stage_lines_say_why_each_stage_stopped_in_words(tmp_path: Path) -> None
     out = tmp_path / "out"
     result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", str(out), cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    ga_line = next(line for line in result.stdout.splitlines() if line.lstrip().startswith("ga "))
-    gps_line = next(line for line in result.stdout.splitlines() if line.lstrip().startswith("gps "))
+    ga_line = next(line for line in result.stdout.splitlines() if line.startswith("  ga "))
+    gps_line = next(line for line in result.stdout.splitlines() if line.startswith("  gps "))
     assert "exit flag" not in result.stdout
     assert "one GA per via point (4): 4 ran all --generations" in ga_line  # 5 generations cannot converge
     assert "one search per via point (4):" in gps_line and "--mesh-tolerance" in gps_line
