@@ -47,3 +47,14 @@ def test_bench_scaling_quick_prints_its_table(tmp_path: Path) -> None:
     assert "slope in via points" in text
     assert png.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert out.read_text() == text
+
+
+@pytest.mark.slow
+def test_bench_cli_quick_prints_its_tables(tmp_path: Path) -> None:
+    out = tmp_path / "bench_cli.md"
+    text = _run("bench_cli.py", "--out", str(out))
+    assert "| flags | wall [s] | planning [s] | overhead [s] |" in text
+    for flags in ("figures + HTML (default)", "--no-html", "--no-figures", "--no-figures --no-html"):
+        assert any(line.startswith(f"| {flags} |") for line in text.splitlines()), flags
+    assert "| robot loading |" in text and "| HTML export |" in text
+    assert out.read_text() == text
