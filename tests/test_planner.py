@@ -242,3 +242,28 @@ def test_many_joints_reach_1e12_with_the_default_search_limits() -> None:
     assert p.total_error <= 1e-12, p.message
     assert ps_limits(DEFAULT_PS_OPTIONS, 10).max_iterations == 10000
     assert ps_limits(DEFAULT_PS_OPTIONS, 1).max_iterations == 2000
+
+
+def test_an_interrupted_plan_keeps_the_record_of_the_stage_that_was_running() -> None:
+    """Ctrl-C in the 3rd via point's GA: the plan keeps a "ga" stage with the generations and evaluations done and its time, not `stages: []`."""
+    robot = pr.PlanarRobot.default()
+    path = pr.paper.line_path()
+    population, elite, generations = 20, 2, 5
+    options = pr.optim.GAOptions(population_size=population, elite_count=elite, max_generations=generations, max_stall_generations=1000)
+
+    def stop_at_third_point(info: dict) -> None:
+        if info.get("stage") == "ga" and info.get("point") == 2 and info.get("generation") == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(pr.PlanInterrupted) as caught:
+        pr.plan(robot, path, "gps", seed=0, ga_options=options, progress=stop_at_third_point)
+    plan = caught.value.plan
+    assert plan.interrupted and not plan.success
+    (stage,) = plan.stages
+    assert stage.method == "ga" and stage.exit_reason == f"interrupted after 2 of {path.n} via points"
+    assert stage.nit == 2 * generations + 3  # two whole GAs, three generations of the third
+    per_generation = population - elite  # children evaluated per generation; the first population once per GA
+    assert stage.nfev == 2 * (population + generations * per_generation) + population + 3 * per_generation
+    assert stage.wall_time > 0 and plan.wall_time == stage.wall_time
+    assert stage.info["interrupted"] is True
+    np.testing.assert_array_equal(plan.q[2:], np.tile(plan.q[1], (path.n - 2, 1)))  # the solved via points, then the last one held
