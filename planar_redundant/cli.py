@@ -17,7 +17,8 @@ Exit status (also in ``--help``)::
     130  Ctrl-C (SIGINT); 143 SIGTERM; 129 SIGHUP (128 + the signal number): a
          search still writes its best plan so far, marked ``interrupted``; once the
          search is done, plan.json and run.json are kept even if the figures and
-         the HTML are not finished; processes the command started are ended
+         the HTML are not finished; processes the command started are ended.
+         ``show`` exits 0 on Ctrl-C, its normal way to stop
     1    a bug (traceback on stderr)
 
 Results are written to disk before anything is printed about them, into a
@@ -429,8 +430,8 @@ def _stage_line(stage: pr.Stage) -> str:
     info = stage.info or {}
     reason = stage.exit_reason
     if stage.exit_reason.startswith("interrupted"):
-        pass
-    elif stage.method == "ga" and "exit_flags" in info:
+        return f"  {stage.method:<8} {stage.nfev:>9} evaluations  {stage.wall_time:8.3f} s  {reason}"
+    if stage.method == "ga" and "exit_flags" in info:
         flags = list(info["exit_flags"])
         reason = f"one GA per via point ({len(flags)}): {_flag_counts(flags, GA_FLAG_WORDS)}"
     elif stage.method == "ga" and "exit_flag" in info:
