@@ -302,15 +302,16 @@ def staged_output(out: FsPath, *, keep_on_interrupt: Sequence[str] = (), kept: l
         error: Exception class (taking a message) raised when ``out`` cannot be written.
     """
     parent = out.resolve().parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        remove_stale_staging(out)
-        tmp = FsPath(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
-    except OSError as exc:
-        raise error(f"cannot write into {str(out)!r}: {exc}") from None
-    try:
+    with deferred_signals():  # the directory exists with its owner file, or not at all
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+            remove_stale_staging(out)
+            tmp = FsPath(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
+        except OSError as exc:
+            raise error(f"cannot write into {str(out)!r}: {exc}") from None
         with contextlib.suppress(OSError):
             (tmp / OWNER_FILE).write_text(json.dumps({"host": socket.gethostname(), "pid": os.getpid()}) + "\n", encoding="utf-8")
+    try:
         try:
             yield tmp
         except KeyboardInterrupt:
@@ -322,7 +323,8 @@ def staged_output(out: FsPath, *, keep_on_interrupt: Sequence[str] = (), kept: l
         with deferred_signals():  # a signal must not leave half of the files moved
             _move_in(tmp, out, lambda rel: True, error)
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        with deferred_signals():
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _move_in(tmp: FsPath, out: FsPath, wanted: Any, error: type[Exception]) -> list[str]:
