@@ -326,3 +326,36 @@ def test_staging_directory_records_its_owner_and_never_reaches_out(tmp_path: Pat
         (tmp / "plan.json").write_text("{}")
     assert sorted(p.name for p in out.iterdir()) == ["plan.json"]
     assert staging_dirs(out) == []
+
+
+# -- the signal guard itself -----------------------------------------------------------------------
+def test_signal_guard_raises_once_defers_inside_critical_steps_and_restores_handlers() -> None:
+    """SIGTERM raises Terminated(15) (status 143); inside deferred_signals it waits for the block's end; later signals are ignored; old handlers come back."""
+    before = signal.getsignal(signal.SIGTERM)
+    with _cli_io.SignalGuard() as guard:
+        reached_end_of_block = False
+        with pytest.raises(_cli_io.Terminated) as caught:
+            with _cli_io.deferred_signals():
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.05)  # the handler runs here, and only records the signal
+                reached_end_of_block = True
+        assert reached_end_of_block and caught.value.signum == signal.SIGTERM
+        assert isinstance(caught.value, KeyboardInterrupt)  # so the planner keeps its best plan
+        assert guard.status() == 143
+        os.kill(os.getpid(), signal.SIGHUP)  # while unwinding: ignored, not raised
+        time.sleep(0.05)
+        assert guard.received == signal.SIGTERM
+    assert signal.getsignal(signal.SIGTERM) == before
+
+
+def test_signal_guard_keeps_a_signal_ignored_at_start_ignored() -> None:
+    """A signal ignored when the command starts (nohup's SIGHUP) stays ignored: no handler is installed for it."""
+    previous = signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    try:
+        with _cli_io.SignalGuard():
+            assert signal.getsignal(signal.SIGHUP) is signal.SIG_IGN
+            os.kill(os.getpid(), signal.SIGHUP)
+            time.sleep(0.05)
+        assert signal.getsignal(signal.SIGHUP) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGHUP, previous)
