@@ -235,6 +235,32 @@ def test_a_signal_while_figures_are_written_keeps_the_finished_plan(tmp_path: Pa
     assert staging_dirs(out) == []
 
 
+def test_sigterm_during_the_html_export_ends_its_meshcat_server(tmp_path: Path) -> None:
+    """plan --no-figures, SIGTERM while the HTML export's server runs: the server ends with the command, plan.json is kept."""
+    out = tmp_path / "out"
+    proc = start(*QUICK, "--no-figures", "--out", str(out), cwd=tmp_path)
+    children: list[int] = []
+    try:
+        deadline = time.monotonic() + 120
+        while not children and proc.poll() is None and time.monotonic() < deadline:
+            children = descendants(proc.pid)
+            time.sleep(0.002)
+        if not children:
+            finish(proc)
+            pytest.skip("the HTML export started no process to end")
+        proc.send_signal(signal.SIGTERM)
+    finally:
+        _, err = finish(proc)
+    assert proc.returncode == 143, err
+    assert "Traceback" not in err
+    deadline = time.monotonic() + 10
+    while any(running(pid) for pid in children) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not [pid for pid in children if running(pid)], "the export's server outlived the command"
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "run.json"]
+    assert staging_dirs(out) == []
+
+
 # -- signals during show ---------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def saved_plan(tmp_path_factory: pytest.TempPathFactory) -> Path:
