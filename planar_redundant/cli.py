@@ -188,7 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
     method.add_argument("--weights", nargs=4, type=_real, metavar=("C1", "C2", "C3", "C4"),
                         help="weights of eq. (8), summing to 1 (paper: line 0.4 0.1 0.3 0.2, circle 0.7 0.1 0.1 0.1)")
     method.add_argument("--q-init", nargs="+", type=_real, metavar="Q",
-                        help="configuration before the first via point, one value per joint, in DEGREES for revolute joints "
+                        help="configuration before the first via point, one value per joint, in degrees for revolute joints "
                         "and m for sliders (plan.json stores it in rad) (paper: 60 -30 -30 deg)")
     method.add_argument("--tolerance", type=_positive, default=1e-9, metavar="M", help="largest per-via-point error [m] for success (default 1e-9)")
     gao = pl.add_argument_group("genetic algorithm (defaults: Table 1 of the paper)")
