@@ -50,6 +50,15 @@ def test_bench_scaling_quick_prints_its_table(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
+def test_bench_motion_quick_prints_its_tables(tmp_path: Path) -> None:
+    out = tmp_path / "bench_motion.md"
+    text = _run("bench_motion.py", "--out", str(out))
+    assert "| case | method | bound [mm] |" in text and "| case | via points | duration before [s] | retimed [s] |" in text
+    assert any(line.startswith("| paper line | gps+smooth | 1 |") for line in text.splitlines())
+    assert out.read_text() == text
+
+
+@pytest.mark.slow
 def test_bench_cli_quick_prints_its_tables(tmp_path: Path) -> None:
     out = tmp_path / "bench_cli.md"
     text = _run("bench_cli.py", "--out", str(out))
