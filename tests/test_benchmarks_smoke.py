@@ -56,3 +56,14 @@ def test_bench_motion_quick_prints_its_tables(tmp_path: Path) -> None:
     assert "| case | method | bound [mm] |" in text and "| case | via points | duration before [s] | retimed [s] |" in text
     assert any(line.startswith("| paper line | gps+smooth | 1 |") for line in text.splitlines())
     assert out.read_text() == text
+
+
+@pytest.mark.slow
+def test_bench_cli_quick_prints_its_tables(tmp_path: Path) -> None:
+    out = tmp_path / "bench_cli.md"
+    text = _run("bench_cli.py", "--out", str(out))
+    assert "| flags | wall [s] | planning [s] | overhead [s] |" in text
+    for flags in ("figures + HTML (default)", "--no-html", "--no-figures", "--no-figures --no-html"):
+        assert any(line.startswith(f"| {flags} |") for line in text.splitlines()), flags
+    assert "| robot loading |" in text and "| HTML export |" in text
+    assert out.read_text() == text
