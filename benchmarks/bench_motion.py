@@ -91,7 +91,8 @@ def main() -> None:
                                f"{r.stages[-1].info['scale']:.4f} | {statistics.median(times) * 1e3:.1f} |")
     lines += ["", f"Retiming under {VELOCITY:g} rad/s and {ACCELERATION:g} rad/s^2 per joint (default plan, 1 mm bound); "
               f"first call in the process (imports toppra): {first_call * 1e3:.0f} ms.", "",
-              "| case | via points | duration before [s] | retimed [s] | max qd / v_max | max qdd / a_max | time with a limit >= 90 % | correction k | retime [ms] |",
+              "| case | via points | duration before [s] | retimed [s] | max qd / v_max | max qdd / a_max "
+              "| time with a limit >= 90 % | correction k | retime [ms] |",
               "|---|---|---|---|---|---|---|---|---|", *retime_rows]
     text = "\n".join(lines) + "\n"
     print(text, end="")

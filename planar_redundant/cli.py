@@ -82,6 +82,23 @@ def _real(text: str) -> float:
     return value
 
 
+def _nonnegative(text: str) -> float:
+    value = _real(text) if text.strip().lower() not in ("inf", "+inf") else math.inf
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a limit >= 0 (inf for none), got {text!r}")
+    return value
+
+
+def _deviation(text: str) -> float | str | None:
+    word = text.strip().lower()
+    if word in ("auto", "none"):
+        return None if word == "none" else "auto"
+    try:
+        return _positive(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"expected a distance > 0 [m], 'auto' or 'none', got {text!r}") from None
+
+
 def _positive(text: str) -> float:
     value = _real(text)
     if value <= 0:
@@ -185,7 +202,9 @@ def build_parser() -> argparse.ArgumentParser:
     path.add_argument("--points", type=_via_points, metavar="N", help="number of via points for line / circle (paper: 20)")
     path.add_argument("--duration", type=_positive, default=5.0, metavar="S", help="time along the path [s] (default 5)")
     method = pl.add_argument_group("method")
-    method.add_argument("--method", choices=pr.METHODS, default="gps", help="default gps: GA, then pattern search (the paper's)")
+    method.add_argument("--method", choices=pr.METHODS, default="gps+smooth",
+                        help="default gps+smooth: the paper's GA + pattern search, then the least-motion solution branch (no joint flips) "
+                        "and least joint motion; gps: the paper's method as it defines it")
     method.add_argument("--formulation", choices=pr.FORMULATIONS, default="sequential", help="GA stage: one GA per via point or one GA on the whole path")
     method.add_argument("--seed", type=_at_least(0), default=0, help="seed of the GA and restarts, an integer >= 0 (default 0)")
     method.add_argument("--weights", nargs=4, type=_real, metavar=("C1", "C2", "C3", "C4"),
@@ -210,8 +229,20 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"stop when the error decreases by less than T [m] ({PS.function_tolerance:g})")
     pso.add_argument("--max-iterations", type=_at_least(1), metavar="N",
                      help="pattern search iteration limit per via point (default: max(2000, 1000 x joints))")
+    mot = pl.add_argument_group("motion (between via points, limits, timing)")
+    mot.add_argument("--deviation", type=_deviation, default="auto", metavar="M|auto|none",
+                     help="largest distance of the tip from the path between via points [m], kept by inserting via points; "
+                     "auto (default): 1 mm, best effort; none: the via points as given")
+    mot.add_argument("--max-velocity", nargs="+", type=_nonnegative, metavar="V",
+                     help="retime to the fastest motion under these joint velocity limits [rad/s; m/s for sliders], one value or one per "
+                     "joint (default with --max-acceleration: the URDF's <limit velocity>)")
+    mot.add_argument("--max-acceleration", nargs="+", type=_nonnegative, metavar="A",
+                     help="joint acceleration limits for the retiming [rad/s^2; m/s^2 for sliders], one value or one per joint")
+    mot.add_argument("--rate", type=_positive, default=100.0, metavar="HZ",
+                     help="sampling rate of trajectory.csv / trajectory.json [1/s] (default 100)")
     out = pl.add_argument_group("output")
-    out.add_argument("--out", required=True, type=FsPath, metavar="DIR", help="output directory: plan.json, run.json, figures/, playback.html")
+    out.add_argument("--out", required=True, type=FsPath, metavar="DIR",
+                     help="output directory: plan.json, run.json, trajectory.csv, trajectory.json, figures/, playback.html")
     out.add_argument("--quiet", action="store_true", help="no progress bar")
     _output_flags(out)
 
@@ -392,13 +423,16 @@ def _plan(args: argparse.Namespace) -> int:
         try:
             with _flag_names():
                 result = pr.plan(robot, path, args.method, formulation=args.formulation, weights=weights, q_init=q_init, seed=args.seed,
-                                 ga_options=ga_options, ps_options=ps_options, tolerance=args.tolerance, progress=_progress(bar))
+                                 ga_options=ga_options, ps_options=ps_options, tolerance=args.tolerance, progress=_progress(bar),
+                                 deviation=args.deviation, velocity=_limits(args.max_velocity, robot, "--max-velocity"),
+                                 acceleration=_limits(args.max_acceleration, robot, "--max-acceleration"))
         except pr.PlanInterrupted as stop:
             bar.close()
             code = _save_interrupted(stop.plan, args.out / "plan.json", "plan")
             _write_run(args.out / RUN_FILE, args, robot)
             return code
-    written = ["plan.json", RUN_FILE] + (["figures/"] if args.figures else []) + (["playback.html"] if args.html else [])
+    written = ["plan.json", RUN_FILE, "trajectory.csv", "trajectory.json"] + (["figures/"] if args.figures else []) + (
+        ["playback.html"] if args.html else [])
     kept: list[str] = []
     try:
         # Results on disk before anything is printed about them; the plan first, so that
@@ -407,8 +441,12 @@ def _plan(args: argparse.Namespace) -> int:
             with deferred_signals():  # the plan and its run record are kept together or not at all
                 result.save(tmp / "plan.json")
                 _write_run(tmp / RUN_FILE, args, robot)
+            # The motion for a controller: t, q, qd, qdd per joint (CSV) and ROS's JointTrajectory layout (JSON).
+            result.export_trajectory(tmp / "trajectory.csv", rate=args.rate)
+            result.export_trajectory(tmp / "trajectory.json", rate=args.rate)
             if args.figures:
-                pr.plots.paper_figures([result], robot).save(tmp / "figures")
+                # PNG only (SVG doubles the rendering time; pr.plots.paper_figures(...).save(dir) writes both).
+                pr.plots.paper_figures([result], robot, motion=True).save(tmp / "figures", formats=("png",))
             if args.html:
                 with deferred_signals():  # the export's meshcat server is always ended
                     pr.viz.export_html(robot, result, tmp / "playback.html")
@@ -441,6 +479,17 @@ PS_FLAG_WORDS = {
     3: "error change below --function-tolerance",
     0: "hit --max-iterations",
 }
+
+
+def _limits(values: list[float] | None, robot: pr.PlanarRobot, flag: str) -> float | list[float] | None:
+    """One limit for every joint, or one per joint, as typed."""
+    if values is None:
+        return None
+    if len(values) == 1:
+        return values[0]
+    if len(values) != robot.n_joints:
+        raise CommandLineError(f"{flag}: expected one value or {robot.n_joints} (one per joint: {', '.join(robot.joint_names)}), got {len(values)}")
+    return values
 
 
 def _flag_counts(flags: Sequence[int], words: dict[int, str]) -> str:
@@ -476,6 +525,7 @@ FLAGS = {
     "poll_method": "--poll-method", "complete_poll": "--complete-poll", "mesh_tolerance": "--mesh-tolerance",
     "function_tolerance": "--function-tolerance", "max_iterations": "--max-iterations",
     "seed": "--seed", "weights": "--weights", "tolerance": "--tolerance",
+    "deviation": "--deviation", "velocity": "--max-velocity", "acceleration": "--max-acceleration",
 }
 
 

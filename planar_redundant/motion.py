@@ -50,7 +50,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from planar_redundant.errors import OptionsError
 
@@ -69,9 +68,23 @@ def monotone_slopes(s: np.ndarray, q: np.ndarray) -> np.ndarray:
     """
     s = np.asarray(s, dtype=float)
     q = np.asarray(q, dtype=float)
+    slopes = np.zeros_like(q)
     if s.size == 2:
-        return np.zeros_like(q)
-    slopes = PchipInterpolator(s, q, axis=0).derivative()(s)
+        return slopes
+    # Fritsch and Carlson (1980) with Brodlie's weights, as SciPy's PchipInterpolator:
+    # secants delta_k = (q_k+1 - q_k) / h_k; at an interior knot the slope is 0 where the
+    # secants on either side differ in sign (or one is 0: a local extremum or a flat step),
+    # else the weighted harmonic mean 1 / m_k = (w1 / delta_k-1 + w2 / delta_k) / (w1 + w2),
+    # w1 = 2 h_k + h_k-1, w2 = h_k + 2 h_k-1, which keeps every interval monotone.
+    h = np.diff(s)[:, None]
+    delta = np.diff(q, axis=0) / h
+    left, right = delta[:-1], delta[1:]
+    w1 = 2.0 * h[1:] + h[:-1]
+    w2 = h[1:] + 2.0 * h[:-1]
+    same_sign = (left * right) > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        harmonic = (w1 + w2) / (w1 / left + w2 / right)
+    slopes[1:-1] = np.where(same_sign, harmonic, 0.0)
     slopes[0] = 0.0
     slopes[-1] = 0.0
     # Flat steps give exactly zero slopes at both ends (a pause holds still);

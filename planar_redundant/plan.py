@@ -206,7 +206,7 @@ class Plan:
         points = []
         for k in range(t.size):
             secs = int(np.floor(t[k]))
-            nsecs = int(round((t[k] - secs) * 1e9))
+            nsecs = round((t[k] - secs) * 1e9)
             if nsecs >= 1_000_000_000:
                 secs, nsecs = secs + 1, nsecs - 1_000_000_000
             points.append({"positions": q[k].tolist(), "velocities": qd[k].tolist(), "accelerations": qdd[k].tolist(),
@@ -273,7 +273,8 @@ class Plan:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Plan:
         if not isinstance(d, dict) or d.get("format") not in READABLE_FORMATS:
-            raise PlanarRedundantError(f"not a plan file: format={d.get('format') if isinstance(d, dict) else None!r}, expected one of {list(READABLE_FORMATS)}")
+            given = d.get("format") if isinstance(d, dict) else None
+            raise PlanarRedundantError(f"not a plan file: format={given!r}, expected one of {list(READABLE_FORMATS)}")
         try:
             return cls(
                 robot_name=d["robot_name"],

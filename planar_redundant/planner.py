@@ -438,7 +438,7 @@ def _branch_stage(robot: PlanarRobot, path: Path, q0: np.ndarray, q: np.ndarray,
     start = time.perf_counter()
     chain, info = least_motion_chain(robot, path, q0, q, robot.lower, robot.upper)
     stages.append(Stage("branch", nfev=int(info["candidates"]), nit=path.n, wall_time=time.perf_counter() - start,
-                        exit_reason=f"least-motion chain over exact candidates; {info['switched']} of {path.n} via points changed branch",
+                        exit_reason=f"least-motion chain over exact candidates; {info['switched']} of {path.n} via points moved off GA + GPS's solution",
                         info=dict(info)))
     return chain
 

@@ -39,6 +39,15 @@ NOT_PLANAR_URDF = """<?xml version="1.0"?>
 """
 
 
+
+def user_mask(plan: pr.Plan) -> np.ndarray:
+    """The via points the user gave (not those inserted for the deviation bound)."""
+    return np.ones(plan.path.n, dtype=bool) if plan.inserted is None else ~plan.inserted
+
+
+def user_points(plan: pr.Plan) -> np.ndarray:
+    return plan.path.points[user_mask(plan)]
+
 def run(*args: str, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess[str]:
     """``python -m planar_redundant ARGS`` with this checkout importable."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
@@ -100,7 +109,8 @@ def test_small_plan_writes_files_that_load(tmp_path: Path) -> None:
     assert result.stderr == ""  # no progress bar when stderr is not a terminal
     plan = pr.Plan.load(out / "plan.json")
     assert plan.method == "gps" and plan.success and not plan.interrupted
-    assert plan.path == pr.paper.circle_path()  # `--path circle` alone is the paper's circle
+    # `--path circle` alone is the paper's circle (plus the via points inserted for the 1 mm deviation bound)
+    assert pr.paths.Path(user_points(plan), plan.path.times[user_mask(plan)], "circle") == pr.paper.circle_path()
     assert plan.weights == pr.paper.CIRCLE_WEIGHTS.as_tuple()
     np.testing.assert_allclose(plan.q_init, pr.paper.Q_INIT)
     assert plan.errors.max() < 1e-9
@@ -108,7 +118,8 @@ def test_small_plan_writes_files_that_load(tmp_path: Path) -> None:
     assert run_record["tip"] == "tool0" and run_record["urdf"] is None
     assert (out / "playback.html").stat().st_size > 1000
     figures = list((out / "figures").iterdir())
-    assert any(f.suffix == ".png" for f in figures) and any(f.suffix == ".svg" for f in figures)
+    assert any(f.suffix == ".png" for f in figures) and not any(f.suffix == ".svg" for f in figures)  # plan: PNG only
+    assert any(f.name.endswith("_motion.png") for f in figures)
     assert not list(tmp_path.glob(".out.*")), "the staging directory is removed"
 
 
@@ -122,7 +133,7 @@ def test_plan_from_csv_with_header_on_a_urdf_in_the_xz_plane(tmp_path: Path) -> 
     result = run("plan", "--urdf", str(urdf), "--path", str(points), "--duration", "2", *FAST, "--out", str(out), cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     plan = pr.Plan.load(out / "plan.json")
-    np.testing.assert_array_equal(plan.path.points, [[0.5, 0.2], [0.55, 0.3], [0.5, 0.4], [0.55, 0.5]])
+    np.testing.assert_array_equal(user_points(plan), [[0.5, 0.2], [0.55, 0.3], [0.5, 0.4], [0.55, 0.5]])
     assert plan.path.duration == 2.0 and plan.joint_names == ["joint_1", "joint_2", "joint_3", "joint_4"]
     assert plan.errors.max() < 1e-9
     assert json.loads((out / "run.json").read_text())["urdf"] == str(urdf.resolve())
@@ -162,8 +173,8 @@ def test_no_figures_and_no_html_skip_them(tmp_path: Path) -> None:
     out = tmp_path / "out"
     result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", str(out), cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "run.json"]
-    assert result.stdout.splitlines()[-1].endswith("/: plan.json, run.json")
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "run.json", "trajectory.csv", "trajectory.json"]
+    assert result.stdout.splitlines()[-1].endswith("/: plan.json, run.json, trajectory.csv, trajectory.json")
 
 
 def test_stage_lines_say_why_each_stage_stopped_in_words(tmp_path: Path) -> None:
@@ -265,7 +276,7 @@ def test_successful_run_replaces_its_own_files_and_keeps_the_others(existing_out
     """On success, plan.json and playback.html are replaced; files the run does not write stay."""
     result = run("plan", "--path", "line", "--points", "4", *FAST, "--out", str(existing_out), cwd=existing_out.parent)
     assert result.returncode == 0, result.stderr
-    assert pr.Plan.load(existing_out / "plan.json").path.n == 4
+    assert len(user_points(pr.Plan.load(existing_out / "plan.json"))) == 4
     assert (existing_out / "notes.txt").read_text() == "the user's own file\n"
     assert (existing_out / "figures" / "earlier.png").read_bytes() == b"\x89PNG earlier"
 

@@ -76,7 +76,7 @@ def test_motion_hits_knots_and_matches_finite_differences() -> None:
     # Retimed: velocities by finite differences of positions in time too.
     slow = motion.retimed(np.linspace(t[0], t[-1], 30), np.concatenate([[0.0], np.full(28, 0.7), [0.0]]))
     ts = np.linspace(0.05, slow.duration - 0.05, 100)
-    q1, qd1, qdd1 = slow.sample(ts)
+    _q1, qd1, _qdd1 = slow.sample(ts)
     np.testing.assert_allclose(qd1, (slow.sample(ts + h)[0] - slow.sample(ts - h)[0]) / (2 * h), atol=1e-5)
     np.testing.assert_allclose(slow.sample(slow.arrival_times)[0], q, atol=1e-12)
 
@@ -191,7 +191,7 @@ def test_retime_respects_limits_at_1khz_and_is_near_time_optimal(paper_arm: pr.P
     v = np.broadcast_to(np.asarray(10.0 if velocity is None else velocity, dtype=float), (3,))  # the shipped URDF: 10 rad/s
     a = np.broadcast_to(np.asarray(np.inf if acceleration is None else acceleration, dtype=float), (3,))
     t = dense(plan)
-    q, qd, qdd = plan.sample(t)
+    _q, qd, qdd = plan.sample(t)
     assert np.all(np.abs(qd) <= v * 1.001)
     assert np.all(np.abs(qdd) <= a * 1.02)
     # Same geometric path: same via points, same joints there, same deviation.
@@ -217,7 +217,7 @@ def test_retime_keeps_pauses(paper_arm: pr.PlanarRobot) -> None:
     plan = pr.retime(pr.plan(paper_arm, pr.paths.from_points(points, times=[0.0, 1.0, 3.0, 4.0]), "pinv"), velocity=2.0, acceleration=4.0)
     (i,) = [k for k in range(plan.path.n - 1) if np.array_equal(plan.path.points[k], plan.path.points[k + 1])]
     assert plan.times[i + 1] - plan.times[i] == pytest.approx(2.0)
-    q, qd, qdd = plan.sample(np.linspace(plan.times[i], plan.times[i + 1], 200))
+    _q, qd, qdd = plan.sample(np.linspace(plan.times[i], plan.times[i + 1], 200))
     assert np.all(qd == 0.0) and np.all(qdd[1:-1] == 0.0)
 
 
@@ -291,3 +291,15 @@ def test_playback_frames_stay_inside_narrow_limits() -> None:
     frames = sample_plan(robot, plan, fps=151 / plan.duration)
     assert np.all(frames.q >= robot.lower - 1e-12) and np.all(frames.q <= robot.upper + 1e-12)
     np.testing.assert_array_equal(frames.q, plan.sample(frames.times)[0])
+
+
+def test_monotone_slopes_equal_scipys_pchip_inside() -> None:
+    from scipy.interpolate import PchipInterpolator
+
+    rng = np.random.default_rng(5)
+    s = np.cumsum(rng.uniform(0.05, 1.0, 30))
+    q = np.cumsum(rng.normal(size=(30, 4)), axis=0)
+    ours = monotone_slopes(s, q)
+    reference = PchipInterpolator(s, q, axis=0).derivative()(s)
+    np.testing.assert_allclose(ours[1:-1], reference[1:-1], rtol=1e-12, atol=1e-12)
+    assert np.all(ours[[0, -1]] == 0.0)

@@ -301,7 +301,7 @@ def test_motion_figure_shows_velocities_accelerations_limits_and_deviation() -> 
     assert {"velocity:joint_1", "acceleration:joint_3", "deviation", "limit:joint_2"} <= gids
     (dev,) = [line for line in fig.axes[2].get_lines() if line.get_gid() == "deviation"]
     assert np.max(dev.get_ydata()) == pytest.approx(plan.deviation * 1e3, rel=0.05)
-    velocity = [line for line in fig.axes[0].get_lines() if line.get_gid() == "velocity:joint_1"][0]
+    velocity = next(line for line in fig.axes[0].get_lines() if line.get_gid() == "velocity:joint_1")
     t = velocity.get_xdata()
     np.testing.assert_allclose(velocity.get_ydata(), plan.sample(t)[1][:, 0])
     figures = pr.plots.paper_figures([plan], robot, motion=True)
