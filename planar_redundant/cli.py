@@ -63,6 +63,8 @@ __all__ = ["CommandLineError", "main", "read_points_csv"]
 
 PROG = "planar-redundant"
 RUN_FILE = "run.json"
+#: What ``plan`` writes first and keeps together, also when interrupted during the figures or the HTML.
+PLAN_FILES = ("plan.json", RUN_FILE, "trajectory.csv", "trajectory.json")
 #: The paper's method (GA + GPS, sequential GA) whose plans the HTML playback shows.
 PLAYBACK_RUN = ("gps", "sequential")
 
@@ -437,13 +439,13 @@ def _plan(args: argparse.Namespace) -> int:
     try:
         # Results on disk before anything is printed about them; the plan first, so that
         # Ctrl-C during the figures or the HTML keeps it.
-        with _staged_output(args.out, keep_on_interrupt=("plan.json", RUN_FILE), kept=kept) as tmp:
-            with deferred_signals():  # the plan and its run record are kept together or not at all
+        with _staged_output(args.out, keep_on_interrupt=PLAN_FILES, kept=kept) as tmp:
+            with deferred_signals():  # the plan, its run record and its trajectory are kept together or not at all
                 result.save(tmp / "plan.json")
                 _write_run(tmp / RUN_FILE, args, robot)
-            # The motion for a controller: t, q, qd, qdd per joint (CSV) and ROS's JointTrajectory layout (JSON).
-            result.export_trajectory(tmp / "trajectory.csv", rate=args.rate)
-            result.export_trajectory(tmp / "trajectory.json", rate=args.rate)
+                # The motion for a controller: t, q, qd, qdd per joint (CSV) and ROS's JointTrajectory layout (JSON).
+                result.export_trajectory(tmp / "trajectory.csv", rate=args.rate)
+                result.export_trajectory(tmp / "trajectory.json", rate=args.rate)
             if args.figures:
                 # PNG only (SVG doubles the rendering time; pr.plots.paper_figures(...).save(dir) writes both).
                 pr.plots.paper_figures([result], robot, motion=True).save(tmp / "figures", formats=("png",))

@@ -31,7 +31,9 @@ ROOT = Path(__file__).resolve().parent.parent
 QUICK = ["plan", "--path", "line", "--points", "5", "--population", "20", "--generations", "10", "--quiet"]
 #: A search that runs until it is stopped.
 ENDLESS = ["plan", "--path", "line", "--formulation", "trajectory", "--generations", "1000000", "--stall-generations", "1000000", "--quiet"]
-PROMISED = ["figures", "plan.json", "playback.html", "run.json"]
+PROMISED = ["figures", "plan.json", "playback.html", "run.json", "trajectory.csv", "trajectory.json"]
+#: What a plan interrupted after its search keeps (written together before the figures and the HTML).
+KEPT = ["plan.json", "run.json", "trajectory.csv", "trajectory.json"]
 
 
 def _default_signals() -> None:
@@ -228,37 +230,28 @@ def test_a_signal_while_figures_are_written_keeps_the_finished_plan(tmp_path: Pa
     assert proc.returncode == 128 + signum, err
     assert "Traceback" not in err
     (line,) = err.splitlines()
-    assert "interrupted" in line and "while writing the figures and HTML: kept the finished plan" in line and "(plan.json, run.json)" in line
+    assert "interrupted" in line and "while writing the figures and HTML: kept the finished plan" in line and "(plan.json, run.json, trajectory.csv, trajectory.json)" in line
     plan = pr.Plan.load(out / "plan.json")
     assert plan.success and not plan.interrupted  # the search had finished
-    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "run.json"]
+    assert sorted(p.name for p in out.iterdir()) == KEPT
     assert staging_dirs(out) == []
 
 
-def test_sigterm_during_the_html_export_ends_its_meshcat_server(tmp_path: Path) -> None:
-    """plan --no-figures, SIGTERM while the HTML export's server runs: the server ends with the command, plan.json is kept."""
+def test_the_html_export_starts_no_process(tmp_path: Path) -> None:
+    """plan --no-figures: the offline HTML is built in-process; no child process appears at any time of the run."""
     out = tmp_path / "out"
     proc = start(*QUICK, "--no-figures", "--out", str(out), cwd=tmp_path)
-    children: list[int] = []
+    seen: set[int] = set()
     try:
-        deadline = time.monotonic() + 120
-        while not children and proc.poll() is None and time.monotonic() < deadline:
-            children = descendants(proc.pid)
+        deadline = time.monotonic() + 300
+        while proc.poll() is None and time.monotonic() < deadline:
+            seen.update(descendants(proc.pid))
             time.sleep(0.002)
-        if not children:
-            finish(proc)
-            pytest.skip("the HTML export started no process to end")
-        proc.send_signal(signal.SIGTERM)
     finally:
         _, err = finish(proc)
-    assert proc.returncode == 143, err
-    assert "Traceback" not in err
-    deadline = time.monotonic() + 10
-    while any(running(pid) for pid in children) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert not [pid for pid in children if running(pid)], "the export's server outlived the command"
-    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "run.json"]
-    assert staging_dirs(out) == []
+    assert proc.returncode == 0, err
+    assert seen == set(), f"the command started processes {sorted(seen)}"
+    assert (out / "playback.html").is_file()
 
 
 # -- signals during show ---------------------------------------------------------------------------
@@ -339,7 +332,7 @@ def test_stale_staging_directories_of_dead_runs_are_removed_and_live_ones_kept(t
     assert proc.returncode == 0, err
     assert not dead.exists() and not legacy_old.exists()
     assert all(d.is_dir() and (d / "plan.json").is_file() for d in kept)
-    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "run.json"]
+    assert sorted(p.name for p in out.iterdir()) == KEPT
 
 
 def test_staging_directory_records_its_owner_and_never_reaches_out(tmp_path: Path) -> None:
