@@ -38,6 +38,7 @@ from planar_redundant.plan import Plan, Stage
 from planar_redundant.planner import FORMULATIONS, METHODS, PlanInterrupted, plan
 from planar_redundant.retime import InfeasibleLimitsError, retime
 from planar_redundant.robot import PlanarRobot
+from planar_redundant.study import Study, StudyInterrupted, study
 
 __version__ = "0.1.0"
 
@@ -57,6 +58,8 @@ __all__ = [
     "PlanarRedundantError",
     "PlanarRobot",
     "Stage",
+    "Study",
+    "StudyInterrupted",
     "URDFError",
     "UnreachableError",
     "Weights",
@@ -69,6 +72,7 @@ __all__ = [
     "plan",
     "planner",
     "retime",
+    "study",
     "urdf",
 ]
 
