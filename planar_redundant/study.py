@@ -469,13 +469,13 @@ def parse_seeds(text: str) -> list[int]:
             a, b = s.split(":")
             lo, hi = int(a), int(b)
             if lo < 0 or hi <= lo:
-                raise OptionsError("--seeds", text, expected + " (with 0 <= a < b)")
+                raise OptionsError("seeds", text, expected + " (with 0 <= a < b)")
             return list(range(lo, hi))
         values = [int(v) for v in s.split(",")]
     except ValueError:
-        raise OptionsError("--seeds", text, expected) from None
+        raise OptionsError("seeds", text, expected) from None
     if any(v < 0 for v in values) or len(set(values)) != len(values):
-        raise OptionsError("--seeds", text, expected + " (distinct)")
+        raise OptionsError("seeds", text, expected + " (distinct)")
     return values
 
 
