@@ -352,7 +352,15 @@ def _robots(robot: Any) -> list[PlanarRobot]:
         return [robot]
     if isinstance(robot, (list, tuple)) and robot and all(isinstance(r, PlanarRobot) for r in robot):
         return list(robot)
-    raise OptionsError("robot", robot, "a PlanarRobot, a non-empty list of them, or None (the paper's arm)")
+    raise OptionsError("robot", _what(robot, PlanarRobot), "a PlanarRobot, a non-empty list of them, or None (the paper's arm)")
+
+
+def _what(value: Any, kind: type) -> str:
+    """A short name of what was given: the type, or for a list the first item that is not a ``kind``."""
+    if isinstance(value, (list, tuple)):
+        bad = [(i, v) for i, v in enumerate(value) if not isinstance(v, kind)]
+        return f"item {bad[0][0]} of type {type(bad[0][1]).__name__}" if bad else "an empty list"
+    return type(value).__name__
 
 
 def _paths(paths: Any) -> list[Path]:
@@ -362,7 +370,7 @@ def _paths(paths: Any) -> list[Path]:
         return [paths]
     if isinstance(paths, (list, tuple)) and paths and all(isinstance(p, Path) for p in paths):
         return list(paths)
-    raise OptionsError("paths", paths, "a planar_redundant.Path, a non-empty list of them, or None (the paper's line and circle)")
+    raise OptionsError("paths", _what(paths, Path), "a planar_redundant.Path, a non-empty list of them, or None (the paper's line and circle)")
 
 
 def _methods(methods: Any) -> list[str]:
@@ -465,15 +473,14 @@ def parse_seeds(text: str) -> list[int]:
     expected = "a:b (seeds a to b-1), an integer, or a comma list like 1,5,9 of integers >= 0"
     s = str(text).strip()
     try:
-        if ":" in s:
-            a, b = s.split(":")
-            lo, hi = int(a), int(b)
-            if lo < 0 or hi <= lo:
-                raise OptionsError("seeds", text, expected + " (with 0 <= a < b)")
-            return list(range(lo, hi))
-        values = [int(v) for v in s.split(",")]
+        bounds = [int(v) for v in s.split(":")] if ":" in s else None
+        values = [int(v) for v in s.split(",")] if bounds is None else []
     except ValueError:
         raise OptionsError("seeds", text, expected) from None
+    if bounds is not None:
+        if len(bounds) != 2 or bounds[0] < 0 or bounds[1] <= bounds[0]:
+            raise OptionsError("seeds", text, expected + " (with 0 <= a < b)")
+        return list(range(bounds[0], bounds[1]))
     if any(v < 0 for v in values) or len(set(values)) != len(values):
         raise OptionsError("seeds", text, expected + " (distinct)")
     return values
