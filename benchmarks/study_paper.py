@@ -13,17 +13,17 @@ from __future__ import annotations
 import argparse
 import concurrent.futures as cf
 import io
-import sys
 import time
 from pathlib import Path as FsPath
-
-sys.path.insert(0, str(FsPath(__file__).resolve().parent))
-
-from _report import load, provenance, speed_probe
 
 import planar_redundant as pr
 from planar_redundant.plan import atomic_write_bytes, atomic_write_text
 from planar_redundant.study import parse_seeds
+
+try:
+    from benchmarks._report import load, provenance, speed_probe
+except ImportError:  # run as a script from benchmarks/
+    from _report import load, provenance, speed_probe  # type: ignore[no-redef]
 
 RESULTS = FsPath(__file__).resolve().parent / "results"
 
@@ -52,7 +52,8 @@ def main(argv: list[str] | None = None) -> int:
         "# Seed study of the paper's line and circle", "", *head, f"- {before}; after: {load()}",
         f"- {n} plans (seeds {args.seeds}, methods {', '.join(methods)}, sequential formulation, Table 1's GA budget, the paper's weights "
         f"and start, deviation=None) on {args.workers} process(es): {wall:.0f} s wall, {n / wall:.2f} plans/s", "",
-        "Success: every via point within 1e-9 m. Median [q25, q75] over the seeds; time is each plan's wall time in its worker.", "",
+        "Success: every via point within 1e-9 m. Median [q25, q75] over the seeds; worst: the largest max error over the seeds; "
+        "time is each plan's wall time in its worker.", "",
         table, "",
     ])
     print(text)

@@ -252,7 +252,7 @@ def study(
                             if "weights" in varying:
                                 labels["weights"] = w.as_tuple()  # type: ignore[union-attr]
                             tasks.append(_Task(len(tasks), labels, spec, path, method, seed, options))
-    meta = {"robots": robot_labels, "paths": path_labels, "methods": method_list, "formulations": formulations,
+    meta: dict[str, Any] = {"robots": robot_labels, "paths": path_labels, "methods": method_list, "formulations": formulations,
             "seeds": _describe_seeds(seed_list), "options": {k: repr(v) for k, v in sorted(plan_options.items())},
             "executor": "serial" if executor is None else type(executor).__name__}
     counter = _Counter(len(tasks), progress)
@@ -522,8 +522,8 @@ class Study:
         Each row holds the setting's keys, ``plans`` (records), ``errors`` (plans that raised),
         ``success_rate`` (successes / plans, raised plans counting as failures), and for each of
         :data:`METRICS` ``<metric>_median``, ``<metric>_q25``, ``<metric>_q75`` and
-        ``<metric>_iqr`` (q75 - q25), over the plans that did not raise (numpy's linear
-        percentiles; NaN when every plan raised).
+        ``<metric>_iqr`` (q75 - q25), ``<metric>_min`` and ``<metric>_max``, over the plans that
+        did not raise (numpy's linear percentiles; NaN when every plan raised).
         """
         groups: dict[tuple, list[dict[str, Any]]] = {}
         keys = self.group_keys
@@ -538,18 +538,18 @@ class Study:
                 values = np.array([r[m] for r in ok], dtype=float)
                 values = values[np.isfinite(values)]
                 if values.size:
-                    q25, median, q75 = (float(v) for v in np.percentile(values, [25, 50, 75]))
+                    low, q25, median, q75, high = (float(v) for v in np.percentile(values, [0, 25, 50, 75, 100]))
                 else:
-                    q25 = median = q75 = math.nan
-                row.update({f"{m}_median": median, f"{m}_q25": q25, f"{m}_q75": q75, f"{m}_iqr": q75 - q25})
+                    low = q25 = median = q75 = high = math.nan
+                row.update({f"{m}_median": median, f"{m}_q25": q25, f"{m}_q75": q75, f"{m}_iqr": q75 - q25, f"{m}_min": low, f"{m}_max": high})
             rows.append(row)
         return rows
 
     def to_markdown(self) -> str:
-        """The summary as a Markdown table: success rate, then median [q25, q75] of E_e, max error, D_j and time."""
+        """The summary as a Markdown table: success rate, median [q25, q75] of E_e, max error, D_j and time, and the worst max error."""
         keys = self.group_keys
         head = [*keys, "plans", "success", *(f"{_LABELS[m]} median [q25, q75]{f' [{_UNITS[m]}]' if _UNITS[m] else ''}"
-                                                for m in ("E_e", "max_error", "D_j", "time"))]
+                                                for m in ("E_e", "max_error", "D_j", "time")), "worst max error [m]"]
         lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for row in self.summary():
             cells = [_cell(row[k]) for k in keys]
@@ -558,6 +558,7 @@ class Study:
             for m in ("E_e", "max_error", "D_j", "time"):
                 fmt = ".2e" if m in ("E_e", "max_error") else (".4f" if m == "D_j" else ".3f")
                 cells.append(f"{row[m + '_median']:{fmt}} [{row[m + '_q25']:{fmt}}, {row[m + '_q75']:{fmt}}]")
+            cells.append(f"{row['max_error_max']:.2e}")
             lines.append("| " + " | ".join(cells) + " |")
         return "\n".join(lines)
 
@@ -624,11 +625,11 @@ class Study:
         if not metrics or not all(m in METRICS for m in metrics):
             raise OptionsError("metrics", metrics, f"a non-empty list of {list(METRICS)}")
         keys = [k for k in self.group_keys if k != "method"]
-        settings: dict[tuple, dict[str, list[float]]] = {}
+        settings: dict[tuple, dict[str, list[dict[str, Any]]]] = {}
         for r in self.records:
             if r["error"]:
                 continue
-            settings.setdefault(tuple(r[k] for k in keys), {}).setdefault(r["method"], []).append(r)  # type: ignore[arg-type]
+            settings.setdefault(tuple(r[k] for k in keys), {}).setdefault(r["method"], []).append(r)
         rows = max(len(settings), 1)
         fig = Figure(figsize=(3.6 * len(metrics), 2.8 * rows), layout="constrained")
         FigureCanvasAgg(fig)

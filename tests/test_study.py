@@ -193,13 +193,15 @@ def test_summary_gives_success_rate_median_and_interquartile_range_per_setting()
     assert [(r["path"], r["method"], r["formulation"]) for r in rows] == [("line", "gps", "sequential"), ("line", "ga", "sequential")]
     gps, ga = rows
     assert gps["plans"] == 6 and gps["errors"] == 1 and gps["success_rate"] == pytest.approx(2 / 6)
-    assert (gps["E_e_median"], gps["E_e_q25"], gps["E_e_q75"], gps["E_e_iqr"]) == (3.0, 2.0, 4.0, 2.0)
+    assert (gps["E_e_median"], gps["E_e_q25"], gps["E_e_q75"], gps["E_e_iqr"], gps["E_e_min"], gps["E_e_max"]) == (3.0, 2.0, 4.0, 2.0, 1.0, 5.0)
     assert (gps["D_j_median"], gps["D_j_iqr"]) == (6.0, 4.0)
     assert gps["max_error_median"] == pytest.approx(0.3) and gps["time_median"] == pytest.approx(0.03)
     assert gps["F_median"] == 9.0
     assert (ga["plans"], ga["errors"], ga["success_rate"], ga["E_e_median"], ga["E_e_iqr"]) == (1, 0, 0.0, 8.0, 0.0)
     table = Study(records, total=len(records)).to_markdown()
-    assert "| line | gps | sequential | 6 | 33 % (1 raised) | 3.00e+00 [2.00e+00, 4.00e+00] |" in table
+    row = next(line for line in table.splitlines() if line.startswith("| line | gps |"))
+    assert row.startswith("| line | gps | sequential | 6 | 33 % (1 raised) | 3.00e+00 [2.00e+00, 4.00e+00] | 3.00e-01 [2.00e-01, 4.00e-01] |")
+    assert row.endswith("| 5.00e-01 |")  # the worst max error
 
 
 def test_save_writes_csv_json_and_markdown_that_read_back_bit_for_bit(serial: Study, tmp_path: FsPath) -> None:
