@@ -23,6 +23,7 @@ from typing import Any
 
 import planar_redundant as pr
 from planar_redundant.optim import GAOptions
+from planar_redundant.study import ignore_sigint
 
 try:
     from benchmarks._report import load, provenance, speed_probe, write_report
@@ -41,7 +42,7 @@ def _executor(kind: str) -> Iterator[tuple[cf.Executor | None, str]]:
     if kind == "serial":
         yield None, "1 process"
     elif kind == "processes":
-        with cf.ProcessPoolExecutor(WORKERS) as pool:
+        with cf.ProcessPoolExecutor(WORKERS, initializer=ignore_sigint) as pool:
             yield pool, f"ProcessPoolExecutor({WORKERS})"
     else:
         from distributed import Client, LocalCluster

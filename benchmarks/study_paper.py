@@ -18,7 +18,7 @@ from pathlib import Path as FsPath
 
 import planar_redundant as pr
 from planar_redundant.plan import atomic_write_bytes, atomic_write_text
-from planar_redundant.study import parse_seeds
+from planar_redundant.study import ignore_sigint, parse_seeds
 
 try:
     from benchmarks._report import load, provenance, speed_probe
@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     before = f"load average before: {load()}; speed probe {speed_probe()}"
     start = time.perf_counter()
     if args.workers > 1:
-        with cf.ProcessPoolExecutor(args.workers) as pool:
+        with cf.ProcessPoolExecutor(args.workers, initializer=ignore_sigint) as pool:
             result = pr.study(None, None, methods=methods, seeds=seeds, executor=pool)
     else:
         result = pr.study(None, None, methods=methods, seeds=seeds)

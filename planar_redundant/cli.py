@@ -637,7 +637,7 @@ def _study_path(spec: str, duration: float) -> pr.Path:
 def _study(args: argparse.Namespace) -> int:
     import concurrent.futures as cf
 
-    from planar_redundant.study import StudyInterrupted
+    from planar_redundant.study import StudyInterrupted, ignore_sigint
 
     _check_out(args.out)
     if args.workers < 1:
@@ -656,7 +656,7 @@ def _study(args: argparse.Namespace) -> int:
             executor = stack.enter_context(_dask_executor(args.scheduler))
             where = f"on the Dask cluster at {args.scheduler}"
         elif args.workers > 1:
-            executor = stack.enter_context(cf.ProcessPoolExecutor(args.workers))
+            executor = stack.enter_context(cf.ProcessPoolExecutor(args.workers, initializer=ignore_sigint))
             where = f"on {args.workers} local processes"
         print(f"study: {n} plans ({len(paths)} path(s) x {len(args.methods)} method(s) x {len(args.seeds)} seed(s)) for {robot.name} {where}",
               flush=True)

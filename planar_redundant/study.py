@@ -10,7 +10,8 @@ Plans run on any :class:`concurrent.futures.Executor`::
 
     import planar_redundant as pr
     s = pr.study(pr.PlanarRobot.default(), [pr.paper.line_path()], methods=("ga", "gps"), seeds=range(100))
-    with concurrent.futures.ProcessPoolExecutor(2) as pool:           # the local cores
+    from planar_redundant.study import ignore_sigint                 # workers leave Ctrl-C to the study
+    with concurrent.futures.ProcessPoolExecutor(2, initializer=ignore_sigint) as pool:   # the local cores
         s = pr.study(robot, paths, seeds=range(100), executor=pool)
     client = distributed.Client("tcp://scheduler:8786")              # a Dask cluster
     s = pr.study(robot, paths, seeds=range(100), executor=client.get_executor())
@@ -39,6 +40,7 @@ import io
 import json
 import math
 import pickle
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -58,7 +60,7 @@ from planar_redundant.planner import FORMULATIONS, METHODS, _check_q_init, plan
 from planar_redundant.progress import ProgressBar
 from planar_redundant.robot import PlanarRobot, default_urdf_path
 
-__all__ = ["DEFAULT_METHODS", "METRICS", "Study", "StudyInterrupted", "parse_seeds", "study"]
+__all__ = ["DEFAULT_METHODS", "METRICS", "Study", "StudyInterrupted", "ignore_sigint", "parse_seeds", "study"]
 
 FORMAT = "planar_redundant.study/1"
 #: The GA-based methods, whose results depend on the seed.
@@ -81,6 +83,17 @@ class StudyInterrupted(KeyboardInterrupt):
     def __init__(self, study: Study) -> None:
         super().__init__("study interrupted")
         self.study = study
+
+
+def ignore_sigint() -> None:
+    """Initializer for worker processes: leave Ctrl-C to the process running the study.
+
+    A terminal's Ctrl-C reaches every process of its group; workers that ignore it finish
+    the plan they run while the study cancels the others and keeps what finished, instead
+    of each worker dying with a traceback. Use
+    ``ProcessPoolExecutor(n, initializer=ignore_sigint)``.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 # -- tasks ------------------------------------------------------------------------------------

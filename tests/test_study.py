@@ -14,8 +14,10 @@ import math
 import multiprocessing
 import os
 import re
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path as FsPath
 from typing import Any
 
@@ -381,6 +383,37 @@ def test_cli_study_bad_input_is_one_line_on_stderr_and_exit_2(tmp_path: FsPath, 
     assert len(lines) == 1 and lines[0].startswith("planar-redundant study: error: "), proc.stderr
     assert re.search(match, lines[0]), lines[0]
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_cli_study_ctrl_c_writes_the_finished_plans_and_exits_130(tmp_path: FsPath) -> None:
+    """A terminal's Ctrl-C (SIGINT to the whole process group, workers included) during `study --workers 2`:
+    exit 130, one line on stderr (no worker traceback), and study.json / study.csv holding the plans finished so far."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]), MPLBACKEND="Agg")
+    cmd = [sys.executable, "-m", "planar_redundant", "study", "--seeds", "0:2000", "--methods", "gps", "--path", "line", "--workers", "2",
+           *TINY_FLAGS, "--out", "out"]
+    # A new process group, as a terminal gives a command; SIGINT restored in case this shell ignores it.
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        assert proc.stdout is not None
+        assert proc.stdout.readline().startswith("study: 2000 plans")
+        time.sleep(4.0)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, stderr
+    lines = stderr.splitlines()
+    assert len(lines) == 1 and re.fullmatch(r"planar-redundant study: interrupted: the \d+ of 2000 plans finished so far are in out/study.csv",
+                                            lines[0]), stderr
+    partial = Study.load(tmp_path / "out" / "study.json")
+    assert partial.interrupted and partial.total == 2000 and len(partial.records) < 2000
+    assert f"the {len(partial.records)} of 2000 plans" in lines[0]
+    with open(tmp_path / "out" / "study.csv", newline="") as handle:
+        assert len(list(csv.DictReader(handle))) == len(partial.records)
+    assert [r["seed"] for r in partial.records] == sorted(r["seed"] for r in partial.records)
 
 
 def test_cli_study_refuses_an_unreachable_scheduler(tmp_path: FsPath) -> None:
