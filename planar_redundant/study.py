@@ -42,6 +42,7 @@ import math
 import pickle
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -137,17 +138,19 @@ class _Task:
     options: dict[str, Any]
 
 
-#: Robots rebuilt in this process, by their spec's key (a worker rebuilds each robot once).
-_ROBOTS: dict[str, PlanarRobot] = {}
+#: Robots rebuilt in this process, by their spec's key and thread (a worker rebuilds each robot once;
+#: a PlanarRobot holds Pinocchio's Data, which two threads must not share, e.g. a Dask worker with several threads).
+_ROBOTS: dict[tuple[str, int], PlanarRobot] = {}
 _ROBOT_CACHE_SIZE = 16
 
 
 def _robot(spec: _RobotSpec) -> PlanarRobot:
-    robot = _ROBOTS.get(spec.key)
+    key = (spec.key, threading.get_ident())
+    robot = _ROBOTS.get(key)
     if robot is None:
         if len(_ROBOTS) >= _ROBOT_CACHE_SIZE:
             _ROBOTS.clear()
-        robot = _ROBOTS[spec.key] = spec.build()
+        robot = _ROBOTS[key] = spec.build()
     return robot
 
 
@@ -303,7 +306,12 @@ def _parallel(tasks: list[_Task], executor: cf.Executor, counter: _Counter) -> l
     done: dict[int, dict[str, Any]] = {}
     try:
         for task in tasks:
-            futures[executor.submit(_run, task)] = task
+            try:
+                futures[executor.submit(_run, task)] = task
+            except RuntimeError as exc:  # "cannot schedule new futures after shutdown"
+                for future in futures:
+                    future.cancel()
+                raise OptionsError("executor", type(executor).__name__, f"an executor that accepts tasks ({_one_line(str(exc))})") from None
         for future in cf.as_completed(futures):
             task = futures[future]
             try:

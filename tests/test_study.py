@@ -156,6 +156,14 @@ def test_bad_arguments_are_refused_before_any_plan(kwargs: dict[str, Any], match
         pr.study(None, pr.paper.line_path(), **args)
 
 
+def test_an_executor_that_is_shut_down_is_refused() -> None:
+    """An executor that no longer accepts tasks raises OptionsError saying so (no record, no hang)."""
+    pool = cf.ThreadPoolExecutor(1)
+    pool.shutdown()
+    with pytest.raises(pr.OptionsError, match=r"executor='ThreadPoolExecutor': expected an executor that accepts tasks \(cannot schedule"):
+        pr.study(None, pr.paper.line_path(), methods="ga", seeds=[0], executor=pool, ga_options=TINY)
+
+
 def test_bad_robots_and_paths_are_refused() -> None:
     """robot and paths must be a PlanarRobot / Path or non-empty lists of them."""
     with pytest.raises(pr.OptionsError, match=r"robot='an empty list': expected a PlanarRobot, a non-empty list"):
@@ -324,6 +332,14 @@ def test_a_process_pool_gives_the_serial_records_bit_for_bit(serial: Study) -> N
         pooled = pr.study(None, paths, methods=METHODS, seeds=SEEDS, ga_options=TINY, executor=pool)
     assert comparable(pooled.records) == comparable(serial.records)
     assert pooled.meta["executor"] == "ProcessPoolExecutor"
+
+
+def test_a_thread_pool_gives_the_serial_records(serial: Study) -> None:
+    """ThreadPoolExecutor(2): each thread plans on its own copy of the robot, so the records are the serial run's."""
+    paths = [pr.paper.line_path(), pr.paper.circle_path(), far_path()]
+    with cf.ThreadPoolExecutor(2) as pool:
+        threaded = pr.study(None, paths, methods=METHODS, seeds=SEEDS, ga_options=TINY, executor=pool)
+    assert comparable(threaded.records) == comparable(serial.records)
 
 
 @pytest.mark.slow
