@@ -7,7 +7,8 @@ budget unless --quick) after a warm-up study of one plan per worker, so that the
 leave out process start-up and the first import of Pinocchio (reported apart, as
 "start-up"). The records of every executor are compared with the serial run's (apart from
 their times) and the table says whether they are identical. On a machine whose cores are
-shared the speed-up stays below the number of workers.
+shared the speed-up stays below the number of workers; the capacity probe printed below the
+table says how much parallel speed the machine offered at the time.
 """
 
 from __future__ import annotations
@@ -35,6 +36,27 @@ WORKERS = 2
 
 def _comparable(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return [{k: ("nan" if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items() if k != "time"} for r in records]
+
+
+def _burn(n: int) -> int:
+    total = 0
+    for i in range(n):
+        total += i * i
+    return total
+
+
+def capacity_probe(n: int = 2_000_000, jobs: int = 8) -> float:
+    """Speed-up of a pure-Python loop on WORKERS processes over one: how many cores the machine had free."""
+    start = time.perf_counter()
+    for _ in range(jobs):
+        _burn(n)
+    serial = time.perf_counter() - start
+    with cf.ProcessPoolExecutor(WORKERS) as pool:
+        list(pool.map(_burn, [10] * WORKERS))
+        start = time.perf_counter()
+        list(pool.map(_burn, [n] * jobs))
+        parallel = time.perf_counter() - start
+    return serial / parallel
 
 
 @contextlib.contextmanager
@@ -86,7 +108,8 @@ def main() -> None:
         same = "yes" if _comparable(result.records) == _comparable(reference) else "NO"
         workers = 1 if kind == "serial" else WORKERS
         lines.append(f"| {label} | {workers} | {len(result.records)} | {startup:.2f} | {wall:.2f} | {rate:.2f} | {rate / serial_rate:.2f} | {same} |")
-    lines += ["", f"- load average after: {load()}", ""]
+    lines += ["", f"- load average after: {load()}; capacity probe: a pure-Python loop ran {capacity_probe():.2f}x faster on {WORKERS} processes "
+              "than on one (2.00 on an idle machine with 2 free cores; less when other jobs share them)", ""]
     text = "\n".join(lines)
     print(text, end="")
     write_report(text, args.out)
