@@ -1,11 +1,11 @@
 """Seed-study throughput on the paper's line: plans per second serially, on 2 local processes and on a 2-worker Dask cluster.
 
-    python benchmarks/bench_study.py [--seeds 16] [--method gps] [--quick] [--out benchmarks/results/bench_study.md]
+    python benchmarks/bench_study.py [--seeds 16] [--repeat 3] [--method gps] [--quick] [--out benchmarks/results/bench_study.md]
 
 Each executor runs the same study (the paper's line, one method, seeds 0..N-1, Table 1's GA
-budget unless --quick) after a warm-up study of one plan per worker, so that the times
-leave out process start-up and the first import of Pinocchio (reported apart, as
-"start-up"). The records of every executor are compared with the serial run's (apart from
+budget unless --quick) --repeat times, the three executors in rotation, after a warm-up study
+of one plan per worker, so that the times leave out process start-up and the first import of
+Pinocchio (reported apart, as "start-up"). The records of every executor are compared with the serial run's (apart from
 their times) and the table says whether they are identical. On a machine whose cores are
 shared the speed-up stays below the number of workers; the capacity probe printed below the
 table says how much parallel speed the machine offered at the time.
@@ -17,6 +17,7 @@ import argparse
 import concurrent.futures as cf
 import contextlib
 import math
+import statistics
 import time
 from collections.abc import Iterator
 from pathlib import Path as FsPath
@@ -75,39 +76,52 @@ def _executor(kind: str) -> Iterator[tuple[cf.Executor | None, str]]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=16, help="plans per executor (seeds 0..N-1, default 16)")
+    parser.add_argument("--seeds", type=int, default=16, help="plans per measured study (seeds 0..N-1, default 16)")
+    parser.add_argument("--repeat", type=int, default=3, help="measured studies per executor, in rotation (default 3; best and median shown)")
     parser.add_argument("--method", default="gps", choices=pr.METHODS, help="planning method (default gps, the paper's)")
-    parser.add_argument("--quick", action="store_true", help="tiny GA budget and 4 seeds (smoke test)")
+    parser.add_argument("--quick", action="store_true", help="tiny GA budget, 4 seeds, one round (smoke test)")
     parser.add_argument("--out", type=FsPath)
     args = parser.parse_args()
     seeds = range(4 if args.quick else args.seeds)
+    repeat = 1 if args.quick else max(1, args.repeat)
     options: dict[str, Any] = {"ga_options": GAOptions(population_size=20, max_generations=10, elite_count=1)} if args.quick else {}
     budget = "tiny GA (population 20, 10 generations)" if args.quick else "Table 1's GA budget"
     line = pr.paper.line_path()
     robot = pr.PlanarRobot.default()
     lines = ["# Seed-study throughput: the paper's line", "", *provenance(), f"- load average before: {load()}; speed probe {speed_probe()}",
-             f"- study: the paper's line, method {args.method}, sequential formulation, {budget}, seeds 0..{len(seeds) - 1}; "
+             f"- study: the paper's line, method {args.method}, sequential formulation, {budget}, seeds 0..{len(seeds) - 1}, "
+             f"{repeat} round(s) with the executors in rotation (the load of a shared machine changes from minute to minute); "
              "warm-up of one plan per worker excluded (start-up column)", "",
-             "| executor | workers | plans | start-up [s] | wall [s] | plans/s | speed-up | records identical to serial |",
-             "|---|---|---|---|---|---|---|---|"]
-    reference: list[dict[str, Any]] | None = None
-    serial_rate = math.nan
-    for kind in ("serial", "processes", "dask"):
-        start = time.perf_counter()
-        with _executor(kind) as (executor, label):
+             "| executor | workers | plans | start-up [s] | wall [s] (best) | plans/s (best) | plans/s (median) | speed-up (best) | "
+             "records identical to serial |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    kinds = ("serial", "processes", "dask")
+    with contextlib.ExitStack() as stack:
+        executors: dict[str, tuple[cf.Executor | None, str, float]] = {}
+        for kind in kinds:
+            start = time.perf_counter()
+            executor, label = stack.enter_context(_executor(kind))
             # Warm-up: one plan per worker (imports, the worker's robot cache); seeds outside the measured ones.
             pr.study(robot, line, methods=args.method, seeds=range(1000, 1000 + (1 if executor is None else WORKERS)), executor=executor,
                      progress=False, **options)
-            ready = time.perf_counter()
-            result = pr.study(robot, line, methods=args.method, seeds=seeds, executor=executor, progress=False, **options)
-            wall = time.perf_counter() - ready
-        startup = ready - start
-        rate = len(result.records) / wall
-        if reference is None:
-            reference, serial_rate = result.records, rate
-        same = "yes" if _comparable(result.records) == _comparable(reference) else "NO"
+            executors[kind] = (executor, label, time.perf_counter() - start)
+        walls: dict[str, list[float]] = {kind: [] for kind in kinds}
+        records: dict[str, list[list[dict[str, Any]]]] = {kind: [] for kind in kinds}
+        for _ in range(repeat):
+            for kind in kinds:
+                start = time.perf_counter()
+                result = pr.study(robot, line, methods=args.method, seeds=seeds, executor=executors[kind][0], progress=False, **options)
+                walls[kind].append(time.perf_counter() - start)
+                records[kind].append(_comparable(result.records))
+    reference = records["serial"][0]
+    best_serial = len(seeds) / min(walls["serial"])
+    for kind in kinds:
+        _, label, startup = executors[kind]
+        best, median = len(seeds) / min(walls[kind]), len(seeds) / statistics.median(walls[kind])
+        same = "yes" if all(r == reference for r in records[kind]) else "NO"
         workers = 1 if kind == "serial" else WORKERS
-        lines.append(f"| {label} | {workers} | {len(result.records)} | {startup:.2f} | {wall:.2f} | {rate:.2f} | {rate / serial_rate:.2f} | {same} |")
+        lines.append(f"| {label} | {workers} | {len(seeds)} | {startup:.2f} | {min(walls[kind]):.2f} | {best:.2f} | {median:.2f} | "
+                     f"{best / best_serial:.2f} | {same} |")
     lines += ["", f"- load average after: {load()}; capacity probe: a pure-Python loop ran {capacity_probe():.2f}x faster on {WORKERS} processes "
               "than on one (2.00 on an idle machine with 2 free cores; less when other jobs share them)", ""]
     text = "\n".join(lines)

@@ -62,7 +62,7 @@ def test_bench_motion_quick_prints_its_tables(tmp_path: Path) -> None:
 def test_bench_study_quick_prints_its_table(tmp_path: Path) -> None:
     out = tmp_path / "bench_study.md"
     text = _run("bench_study.py", "--out", str(out))
-    assert "| executor | workers | plans | start-up [s] | wall [s] | plans/s | speed-up | records identical to serial |" in text
+    assert "| executor | workers | plans | start-up [s] | wall [s] (best) | plans/s (best) | plans/s (median) | speed-up (best) |" in text
     rows = [line for line in text.splitlines() if line.startswith(("| 1 process |", "| ProcessPoolExecutor(2) |", "| Dask LocalCluster"))]
     assert len(rows) == 3 and all(row.endswith("| yes |") for row in rows), rows
     assert out.read_text() == text
