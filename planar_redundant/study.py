@@ -33,6 +33,7 @@ as given (``deviation=None``); options given to :func:`study` replace these.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import csv
 import hashlib
 import inspect
@@ -91,10 +92,14 @@ def ignore_sigint() -> None:
 
     A terminal's Ctrl-C reaches every process of its group; workers that ignore it finish
     the plan they run while the study cancels the others and keeps what finished, instead
-    of each worker dying with a traceback. Use
+    of each worker dying with a traceback. SIGTERM and SIGHUP get their default action
+    back (a forked worker would otherwise inherit its parent's handlers). Use
     ``ProcessPoolExecutor(n, initializer=ignore_sigint)``.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for name in ("SIGTERM", "SIGHUP"):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), signal.SIG_DFL)
 
 
 # -- tasks ------------------------------------------------------------------------------------
@@ -359,10 +364,14 @@ class _Counter:
         line = f"study  {self.done:>{len(str(self.total))}}/{self.total} plans  [{'#' * filled}{'-' * (20 - filled)}]  {rate:.2f} plans/s"
         if self.failed:
             line += f"  {self.failed} failed"
-        self.bar._write(line)
+        try:
+            self.bar._write(line)
+        except (OSError, ValueError):  # a terminal gone away (EIO) or closed: the study goes on without its bar
+            self.bar.enabled = False
 
     def close(self) -> None:
-        self.bar.close()
+        with contextlib.suppress(OSError, ValueError):
+            self.bar.close()
 
 
 # -- checks -----------------------------------------------------------------------------------

@@ -9,6 +9,7 @@ it is missing these tests fail, saying so, rather than skip.
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import tempfile
@@ -40,7 +41,7 @@ def screenshot(url: str, png: Path, budget_ms: int, timeout: float = 180.0) -> n
     """Render ``url`` headless after ``budget_ms`` of virtual time; the (h, w, 3) uint8 picture."""
     with tempfile.TemporaryDirectory(prefix="chromium-profile-") as profile:
         command = [
-            chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+            chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
             f"--virtual-time-budget={budget_ms}", f"--screenshot={png}", f"--window-size={WINDOW[0]},{WINDOW[1]}",
             "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
             f"--user-data-dir={profile}", url,
@@ -80,9 +81,22 @@ def robot_masks(image: np.ndarray, n_links: int) -> list[np.ndarray]:
     return [hue_mask(image, STYLE.link_colours[k]) & ~paths for k in range(n_links)]
 
 
+def luminance(rgb: np.ndarray) -> np.ndarray:
+    """WCAG relative luminance of sRGB colours (..., 3) in [0, 1]."""
+    c = np.asarray(rgb, dtype=float)
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return linear @ np.array([0.2126, 0.7152, 0.0722])
+
+
+def contrast(a: np.ndarray, b: np.ndarray) -> float:
+    """WCAG contrast ratio of two colours (1 = none, 21 = black on white)."""
+    la, lb = sorted((float(luminance(a)), float(luminance(b))), reverse=True)
+    return (la + 0.05) / (lb + 0.05)
+
+
 def check_scene(image: np.ndarray, n_links: int) -> np.ndarray:
-    """Assert the robot's link colours and both path colours are drawn; return the robot's pixel mask."""
-    assert np.mean(np.all(image == 255, axis=-1)) > 0.5, "the background is not mostly white"
+    """Assert the background, the robot's link colours and both path colours are drawn; return the robot's pixel mask."""
+    assert colour_mask(image, STYLE.background, tolerance=3).mean() > 0.5, f"the background is not mostly {STYLE.background}"
     assert colour_mask(image, STYLE.desired_colour).sum() > 500, "desired path / via points missing"
     assert colour_mask(image, STYLE.traced_colour).sum() > 200, "traced path missing"
     masks = robot_masks(image, n_links)
@@ -111,6 +125,49 @@ def test_exported_html_plays_the_paper_line_by_itself(paper_line_plan, tmp_path)
     early = screenshot(html.as_uri(), tmp_path / "early.png", budget_ms=300)
     late = screenshot(html.as_uri(), tmp_path / "late.png", budget_ms=8000)  # past the 5 s path: the last pose
     assert_moved(check_scene(early, robot.n_joints), check_scene(late, robot.n_joints))
+
+
+def test_an_arm_without_materials_reads_against_the_background(paper_line_plan, tmp_path):
+    """URDF visuals without a material are drawn in the link colours, and links, joints and paths contrast with the background."""
+    _, plan = paper_line_plan
+    xml = open(pr.robot.default_urdf_path(), encoding="utf-8").read()
+    xml = re.sub(r'<material name="colour_\d">.*?</material>|<material name="colour_\d" />', "", xml, flags=re.S)
+    plain = pr.PlanarRobot.from_urdf(xml, tip="tool0")
+    html = pr.viz.export_html(plain, plan, tmp_path / "plain.html", loop=False)
+    image = screenshot(html.as_uri(), tmp_path / "plain.png", budget_ms=8000)
+    masks = robot_masks(image, plain.n_joints)
+    check_scene(image, plain.n_joints)
+    for k, mask in enumerate(masks):
+        seen = np.median(image[mask], axis=0) / 255
+        assert contrast(seen, STYLE.background) > 2.5, f"link {k + 1} drawn {seen} hardly contrasts with the background"
+    # The joints: off-white spheres, bright and unsaturated where lit.
+    hsv = matplotlib.colors.rgb_to_hsv(image / 255.0)
+    joints = (hsv[..., 1] < 0.25) & (hsv[..., 2] > 0.7)
+    assert joints.sum() > 100, f"joint spheres missing: {joints.sum()} pixels"
+    assert contrast(np.median(image[joints], axis=0) / 255, STYLE.background) > 3
+    for colour in (STYLE.desired_colour, STYLE.traced_colour):
+        assert contrast(np.asarray(colour), STYLE.background) > 3
+
+
+def test_a_white_meshed_arm_reads_against_the_background(tmp_path):
+    """example-robot-data's asr_twodof (white and blue COLLADA meshes, their own materials) stands out from the background."""
+    robot = pr.PlanarRobot.from_example_robot_data("asr_twodof")
+    angles = np.linspace(0.2, 1.0, 8)
+    path = pr.paths.from_points(robot.base + 0.8 * robot.reach()[1] * np.stack([np.cos(angles), np.sin(angles)], axis=1), 2.0)
+    plan = pr.plan(robot, path, "pinv", q_init=robot.neutral())
+    html = pr.viz.export_html(robot, plan, tmp_path / "asr.html", loop=False)
+    image = screenshot(html.as_uri(), tmp_path / "asr.png", budget_ms=4000)
+    paths = colour_mask(image, STYLE.desired_colour) | colour_mask(image, STYLE.traced_colour)
+    arm = ~colour_mask(image, STYLE.background, tolerance=12) & ~paths
+    arm[:25, WINDOW[0] // 2:] = False  # meshcat's "Open Controls" bar
+    assert arm.mean() > 0.05, f"the arm covers only {arm.mean():.1%} of the view"
+    # Its white parts (light, unsaturated pixels) in particular: on a white page they would vanish.
+    hsv = matplotlib.colors.rgb_to_hsv(image / 255.0)
+    white = arm & (hsv[..., 1] < 0.15) & (hsv[..., 2] > 0.6)
+    assert white.mean() > 0.02, f"white parts cover only {white.mean():.1%} of the view"
+    for part in (arm, white):
+        seen = np.median(image[part], axis=0) / 255
+        assert contrast(seen, STYLE.background) > 3, f"the arm ({seen}) hardly contrasts with the background"
 
 
 def test_live_viewer_shows_the_pose_it_is_given(paper_line_plan, tmp_path):

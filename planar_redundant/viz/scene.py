@@ -5,6 +5,7 @@ Layout of the meshcat tree (all in world coordinates, under one root node)::
     /meshcat/planar_redundant            translated by -c (c: centre of the framed area)
         robot/visuals/<geometry>         URDF visuals, through Pinocchio's MeshcatVisualizer
         robot/links/link_<k>             or a cylinder per link when there are none
+        robot/joints/joint_<k>           a sphere at each joint origin (k from 1, as the links)
         paths/desired, paths/via/<i>     desired polyline and via points (one colour)
         paths/traced                     tip path of the interpolated motion (another colour)
 
@@ -12,6 +13,15 @@ Camera: meshcat's orbit controls always look at the scene origin, so the scene i
 translated to put the centre of the framed area there, and the camera sits on the
 plane's normal through it. The framed area is everything drawn over the whole
 motion (the arm at every frame and both paths) plus a margin.
+
+Colours: the URDF's materials are kept; a visual without one (Pinocchio would draw
+it in its default light grey, which a light page swallows) takes the link colour of
+its joint from :attr:`SceneStyle.link_colours`, as the cylinder fallback does. The
+background is a dark slate, against which both light and saturated arms, the
+off-white joint spheres, the magenta desired path and the mint traced path read.
+
+The motion between via points comes from :func:`sample_motion`, the one place
+the viewer asks for the interpolated joints.
 
 Paths are flat ribbons in the tip's plane rather than WebGL lines, which are one
 pixel wide whatever their ``linewidth``. The traced ribbon is narrower and lies
@@ -28,6 +38,8 @@ import numpy as np
 import pinocchio as pin
 
 from planar_redundant.errors import OptionsError
+from planar_redundant.interpolate import SampledMotion, sample_plan
+from planar_redundant.plan import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat, mg
 
@@ -40,13 +52,17 @@ __all__ = [
     "SceneStyle",
     "apply_camera",
     "arm_length",
+    "build_animation",
     "camera_for",
+    "css_colour",
     "draw_paths",
+    "draw_plan",
     "hex_colour",
     "ribbon",
+    "sample_motion",
 ]
 
-#: Link colours of the cylinder fallback (those of :func:`planar_redundant.urdf.planar_chain_urdf`).
+#: Link colours of the cylinder fallback and of URDF visuals without a material (those of :func:`planar_redundant.urdf.planar_chain_urdf`).
 LINK_COLOURS = ((0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56), (0.93, 0.69, 0.13))
 
 #: The meshcat node everything is drawn under.
@@ -68,40 +84,49 @@ def hex_colour(rgb: tuple[float, float, float]) -> int:
     return (r << 16) + (g << 8) + b
 
 
+def css_colour(rgb: tuple[float, float, float]) -> str:
+    """(r, g, b) in [0, 1] -> ``"#rrggbb"``."""
+    return f"#{hex_colour(rgb):06x}"
+
+
 @dataclass(frozen=True)
 class SceneStyle:
     """Colours and sizes of the scene; sizes are fractions of the arm's length (sum of link lengths).
 
     Attributes:
         desired_colour: Desired path and via points, (r, g, b) in [0, 1] (magenta).
-        traced_colour: Traced tip path (teal).
-        background: Background colour (white).
-        link_colours: Cylinder colours of the fallback drawing, cycled.
+        traced_colour: Traced tip path (mint).
+        background: Background colour (dark slate: light, white and saturated arms read against it).
+        link_colours: Colours of the fallback cylinders and of URDF visuals without a material, by joint, cycled.
+        joint_colour: The spheres marking the joint origins (off-white).
         desired_width: Width of the desired path ribbon [arm lengths].
         traced_width: Width of the traced path ribbon [arm lengths].
         via_radius: Radius of the via point spheres [arm lengths].
         link_radius: Radius of the fallback cylinders [arm lengths].
+        joint_radius: Radius of the joint spheres [arm lengths].
         margin: Free border around the framed area [fraction of its size].
     """
 
     desired_colour: tuple[float, float, float] = (0.90, 0.00, 0.90)
-    traced_colour: tuple[float, float, float] = (0.00, 0.75, 0.60)
-    background: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    traced_colour: tuple[float, float, float] = (0.25, 0.95, 0.75)
+    background: tuple[float, float, float] = (0.16, 0.18, 0.22)
     link_colours: tuple[tuple[float, float, float], ...] = LINK_COLOURS
+    joint_colour: tuple[float, float, float] = (0.93, 0.92, 0.86)
     desired_width: float = 0.012
     traced_width: float = 0.005
     via_radius: float = 0.009
     link_radius: float = 0.015
+    joint_radius: float = 0.026
     margin: float = 0.08
 
     def __post_init__(self) -> None:
-        for name in ("desired_colour", "traced_colour", "background"):
+        for name in ("desired_colour", "traced_colour", "background", "joint_colour"):
             _rgb(getattr(self, name), name)
         if not self.link_colours:
             raise OptionsError("link_colours", self.link_colours, "at least one (r, g, b) colour")
         for colour in self.link_colours:
             _rgb(colour, "link_colours")
-        for name in ("desired_width", "traced_width", "via_radius", "link_radius"):
+        for name in ("desired_width", "traced_width", "via_radius", "link_radius", "joint_radius"):
             value = getattr(self, name)
             if not (np.isfinite(value) and 0 < value < 1):
                 raise OptionsError(name, value, "a size in (0, 1) arm lengths")
@@ -129,15 +154,20 @@ class RobotDrawing:
     drawn as a cylinder from one joint origin to the next (the last one to the tip),
     from :meth:`PlanarRobot.joint_positions`, so any planar arm shows up.
 
+    Visuals without a URDF material (and not COLLADA meshes, which carry their own)
+    take the link colour of the joint that moves them (see the module docstring).
+
     Attributes:
         kind: ``"urdf"`` or ``"cylinders"``.
         reason: Why the cylinders are used (empty for ``"urdf"``).
+        recoloured: Names of the URDF visuals given a link colour.
     """
 
     def __init__(self, robot: PlanarRobot, style: SceneStyle) -> None:
         self.robot = robot
         self.style = style
         self.reason = ""
+        self.recoloured: list[str] = []
         self.visual_model: pin.GeometryModel | None = None
         self.pin_viz = None
         if robot.urdf_xml is None:
@@ -153,6 +183,7 @@ class RobotDrawing:
                     self.reason = "the URDF has no <visual> elements"
                 else:
                     self.visual_model = model
+                    self.recoloured = _colour_plain_visuals(model, style.link_colours)
         self.kind = "urdf" if self.visual_model is not None else "cylinders"
         self._radius = style.link_radius * arm_length(robot)
         if self.visual_model is not None:
@@ -173,20 +204,32 @@ class RobotDrawing:
             viz.loadViewerModel(rootNodeName="robot")
             self._names = [viz.getViewerNodeName(obj, pin.GeometryType.VISUAL) for obj in self.visual_model.geometryObjects]
             self.pin_viz = viz
-            return
-        colours = self.style.link_colours
+        else:
+            colours = self.style.link_colours
+            for k in range(self.robot.n_joints):
+                material = mg.MeshPhongMaterial(color=hex_colour(colours[k % len(colours)]))
+                # A unit-height cylinder along local y, stretched to the link's length by the node's scale.
+                root[self._link_node(k)].set_object(mg.Cylinder(1.0, self._radius), material)
+        sphere = mg.Sphere(self.style.joint_radius * arm_length(self.robot))
+        material = mg.MeshPhongMaterial(color=hex_colour(self.style.joint_colour))
         for k in range(self.robot.n_joints):
-            material = mg.MeshPhongMaterial(color=hex_colour(colours[k % len(colours)]))
-            # A unit-height cylinder along local y, stretched to the link's length by the node's scale.
-            root[self._link_node(k)].set_object(mg.Cylinder(1.0, self._radius), material)
+            root[self._joint_node(k)].set_object(sphere, material)
 
     @staticmethod
     def _link_node(k: int) -> str:
         return f"robot/links/link_{k + 1}"
 
+    @staticmethod
+    def _joint_node(k: int) -> str:
+        return f"robot/joints/joint_{k + 1}"
+
+
     # -- poses ---------------------------------------------------------------------------
     def poses(self, q: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
-        """Node name (relative to the root), rigid transform (4, 4) and scale (3,) of every robot node at ``q``."""
+        """Node name (relative to the root), rigid transform (4, 4) and scale (3,) of every link node at ``q``.
+
+        The links are the URDF visuals or the cylinders; :meth:`node_poses` adds the joint spheres.
+        """
         q = np.asarray(q, dtype=float)
         if self.visual_model is not None:
             pin.forwardKinematics(self.robot.model, self._data, self.robot.pin_configuration(q))
@@ -206,18 +249,50 @@ class RobotDrawing:
             out.append((self._link_node(k), _frame(0.5 * (a + b), direction, normal), np.array([1.0, max(length, 1e-9), 1.0])))
         return out
 
+    def joint_poses(self, q: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """Like :meth:`poses`, for the spheres at the joint origins."""
+        points = self.robot.to_world(self.robot.joint_positions(np.asarray(q, dtype=float)))
+        out = []
+        for k in range(self.robot.n_joints):
+            T = np.eye(4)
+            T[:3, 3] = points[k]
+            out.append((self._joint_node(k), T, np.ones(3)))
+        return out
+
+    def node_poses(self, q: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """Every robot node at ``q``: :meth:`poses` (links), then :meth:`joint_poses`."""
+        return self.poses(q) + self.joint_poses(q)
+
     def display(self, root: meshcat.Visualizer, q: np.ndarray) -> None:
         """Place the robot at ``q`` (n_joints,) [rad or m]."""
         if self.pin_viz is not None:
             self.pin_viz.display(self.robot.pin_configuration(q))
+            for name, T, _ in self.joint_poses(q):
+                root[name].set_transform(T)
             return
-        for name, T, scale in self.poses(q):
+        for name, T, scale in self.node_poses(q):
             root[name].set_transform(T @ np.diag([*scale, 1.0]))
 
     @property
     def animates_scale(self) -> bool:
         """Fallback cylinders change length with prismatic joints: their scale is animated too."""
         return self.visual_model is None
+
+
+def _colour_plain_visuals(model: pin.GeometryModel, colours: tuple[tuple[float, float, float], ...]) -> list[str]:
+    """Give each visual without a material the colour of its joint (joint k -> ``colours[(k - 1) % len]``); their names.
+
+    Pinocchio marks a visual whose URDF names a material with ``overrideMaterial``;
+    the others get its default light grey (0.9, 0.9, 0.9). COLLADA meshes bring their
+    own materials and are left alone, and so are visuals fixed to the base (joint 0).
+    """
+    names = []
+    for obj in model.geometryObjects:
+        if obj.overrideMaterial or obj.meshPath.lower().endswith(".dae") or obj.parentJoint == 0:
+            continue
+        obj.meshColor = np.array([*colours[(obj.parentJoint - 1) % len(colours)], 1.0])
+        names.append(obj.name)
+    return names
 
 
 def arm_length(robot: PlanarRobot) -> float:
@@ -330,3 +405,31 @@ def apply_camera(vis: meshcat.Visualizer, view: CameraView, style: SceneStyle) -
     vis["/Background"].set_property("bottom_color", list(style.background))
     vis["/Grid"].set_property("visible", False)
     vis["/Axes"].set_property("visible", False)
+
+
+def sample_motion(robot: PlanarRobot, plan: Plan, fps: float) -> SampledMotion:
+    """The plan's motion at ``fps`` frames per second: frame times (m,) [s], joints (m, n_joints), traced tip (m, 2) [m].
+
+    The one call of the viewer into the interpolation between via points (the live
+    view, real-time playback, animations and the exported page all go through here).
+    """
+    return sample_plan(robot, plan, fps)
+
+
+def draw_plan(vis: meshcat.Visualizer, robot: PlanarRobot, plan: Plan, motion: SampledMotion, style: SceneStyle) -> None:
+    """Draw the plan's desired path, via points and traced tip path, and frame the whole motion (camera, background)."""
+    draw_paths(vis[ROOT], robot, plan.targets, motion.tip, style)
+    swept = np.concatenate([plan.targets, motion.tip, robot.joint_positions(motion.q).reshape(-1, 2)])
+    apply_camera(vis, camera_for(robot, swept, style), style)
+
+
+def build_animation(drawing: RobotDrawing, root: meshcat.Visualizer, motion: SampledMotion) -> meshcat.animation.Animation:
+    """A ``meshcat.animation.Animation`` of the robot's nodes over ``motion`` (frame k at (t_k - t_0) * fps)."""
+    animation = meshcat.animation.Animation(default_framerate=motion.fps)
+    for t, q in zip(motion.times, motion.q, strict=True):
+        with animation.at_frame(root, float((t - motion.times[0]) * motion.fps)) as frame:
+            for name, T, scale in drawing.node_poses(q):
+                frame[name].set_transform(T)
+                if drawing.animates_scale:
+                    frame[name].set_property("scale", "vector3", [float(s) for s in scale])
+    return animation
