@@ -230,7 +230,8 @@ def test_a_signal_while_figures_are_written_keeps_the_finished_plan(tmp_path: Pa
     assert proc.returncode == 128 + signum, err
     assert "Traceback" not in err
     (line,) = err.splitlines()
-    assert "interrupted" in line and "while writing the figures and HTML: kept the finished plan" in line and "(plan.json, run.json, trajectory.csv, trajectory.json)" in line
+    assert "interrupted" in line and "while writing the figures and HTML: kept the finished plan" in line
+    assert "(plan.json, run.json, trajectory.csv, trajectory.json)" in line
     plan = pr.Plan.load(out / "plan.json")
     assert plan.success and not plan.interrupted  # the search had finished
     assert sorted(p.name for p in out.iterdir()) == KEPT

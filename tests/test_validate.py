@@ -41,7 +41,7 @@ def test_integer_boolean_choice() -> None:
     with pytest.raises(OptionsError, match="b=1: expected True or False"):
         v.boolean("b", 1)
     assert v.choice("m", "gps", ("gps", "pinv")) == "gps"
-    with pytest.raises(OptionsError, match="m='GPS': expected one of 'gps' | 'pinv'"):
+    with pytest.raises(OptionsError, match=r"m='GPS': expected one of 'gps' \| 'pinv'"):
         v.choice("m", "GPS", ("gps", "pinv"))
 
 
