@@ -55,7 +55,7 @@ def least_motion_chain(
         q_points: (n, n_joints) exact per-via-point solutions (e.g. GA + GPS).
         lower, upper: (n_joints,) joint limits.
         beam: Candidates kept per via point.
-        substeps: Intermediate tip positions when following a candidate to the next via point.
+        substeps: Intermediate tip positions at most when following a candidate to the next via point.
 
     Returns:
         ``(q, info)``: (n, n_joints) joints (continuous joints unwrapped from
@@ -65,13 +65,19 @@ def least_motion_chain(
     continuous = np.array([t == "continuous" for t in robot.joint_types])
     n = path.n
     targets = path.points
-    u = np.linspace(0.0, 1.0, substeps + 1)[1:]
+    # Intermediate tip positions per segment: up to ``substeps``, one per 2 % of the arm's
+    # reach covered (dense via points need none in between: 2000 points on the paper's line
+    # are 0.4 mm apart).
+    reach = max(float(robot.reach()[1]), 1e-9)
+    lengths = np.concatenate([[np.linalg.norm(targets[0] - robot.fk_unchecked(q_init))], np.linalg.norm(np.diff(targets, axis=0), axis=1)])
+    counts = np.clip(np.ceil(lengths / (0.02 * reach)).astype(int), 1, substeps)
     layers: list[np.ndarray] = []
     parents: list[np.ndarray] = []
     prev = q_init[None, :]
     cost = np.zeros(1)
     evaluated = 0
     for i in range(n):
+        u = np.linspace(0.0, 1.0, int(counts[i]) + 1)[1:]
         if i == 0:
             start = robot.fk_unchecked(q_init)
             waypoints = start + u[:, None] * (targets[0] - start)
