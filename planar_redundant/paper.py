@@ -3,7 +3,7 @@
 Presets: the straight line from (0.8, 0.4) to (0.1, 0.9) and the circle of
 radius 0.15 m about (-0.05, 0.76), 20 via points over 5 s each; the weights of
 eq. (8) for each; the start configuration (60, -30, -30) degrees; the GA
-options of Table 1 (:data:`planar_redundant.planner.DEFAULT_GA_OPTIONS`).
+options of Table 1 (:data:`planar_redundant.request.DEFAULT_GA_OPTIONS`).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.fitness import Weights
 from planar_redundant.paths import Path, circle, line
 from planar_redundant.plan import Plan
-from planar_redundant.planner import DEFAULT_GA_OPTIONS, FORMULATIONS, METHODS, PlanInterrupted, plan
+from planar_redundant.request import DEFAULT_GA_OPTIONS, FORMULATIONS, METHODS
 from planar_redundant.robot import PlanarRobot
 
 __all__ = [
@@ -147,6 +147,8 @@ def reproduce(
         ok = isinstance(run, (tuple, list)) and len(run) == 2 and run[0] in METHODS and run[1] in ("", "radial", *FORMULATIONS)
         if not ok:
             raise OptionsError("runs", run, f"(method, formulation) pairs, method in {list(METHODS)}, formulation in {['', 'radial', *FORMULATIONS]}")
+    from planar_redundant.planner import PlanInterrupted, plan  # the planner imports this module's constants
+
     robot = PlanarRobot.default() if robot is None else robot
     paths = [line_path(), circle_path()] if paths is None else list(paths)
     table = ReproductionTable()

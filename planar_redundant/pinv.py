@@ -25,12 +25,11 @@ started: see the drift study.
 
 from __future__ import annotations
 
-import numbers
 import time
 
 import numpy as np
 
-from planar_redundant._checks import finite_array
+from planar_redundant import _validate as check
 from planar_redundant.errors import OptionsError
 from planar_redundant.robot import PlanarRobot
 
@@ -84,14 +83,10 @@ def track(
     """
     if not isinstance(robot, PlanarRobot):
         raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
-    for name, value, minimum in (("substeps", substeps, 1), ("max_newton", max_newton, 0)):
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < minimum:
-            raise OptionsError(name, value, f"an integer >= {minimum}")
-    for label, number in (("damping", damping), ("tolerance", tolerance)):
-        if isinstance(number, (bool, np.bool_)) or not isinstance(number, numbers.Real) or not np.isfinite(number) or number < 0:
-            raise OptionsError(label, number, "a finite number >= 0 [m]")
-    targets = finite_array("targets", targets, (None, 2), "a finite (n, 2) array of via points [m]")
-    q_start = finite_array("q_init", q_init, (robot.n_joints,), f"finite ({robot.n_joints},) joint values for {robot.joint_names} [rad or m]")
+    substeps, max_newton = check.integer("substeps", substeps, 1), check.integer("max_newton", max_newton, 0)
+    damping, tolerance = (check.real(label, number, low=0, finite=True, unit="m") for label, number in (("damping", damping), ("tolerance", tolerance)))
+    targets = check.array("targets", targets, (None, 2), expected="a finite (n, 2) array of via points [m]")
+    q_start = check.array("q_init", q_init, (robot.n_joints,), expected=f"finite ({robot.n_joints},) joint values for {robot.joint_names} [rad or m]")
     start = time.perf_counter()
     lower, upper = robot.lower, robot.upper
     q = np.clip(q_start, lower, upper)

@@ -25,8 +25,6 @@ problem with the bounds (exact gradients), from the same start.
 
 from __future__ import annotations
 
-import numbers
-import time
 import warnings
 
 import numpy as np
@@ -34,13 +32,11 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.optimize import minimize
 
-from planar_redundant._checks import finite_array
+from planar_redundant import _validate as check
 from planar_redundant.errors import OptionsError
-from planar_redundant.fitness import Fitness
-from planar_redundant.plan import Stage
 from planar_redundant.robot import PlanarRobot
 
-__all__ = ["minimise_displacement", "project_onto_targets", "smooth_stage"]
+__all__ = ["loop_ties", "minimise_displacement", "minimise_displacement_within_limits", "project_onto_targets"]
 
 
 def project_onto_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, iterations: int = 20, tol: float = 1e-15) -> np.ndarray:
@@ -102,19 +98,15 @@ def _check_q_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray) -> 
 
 
 def _check_q_init(robot: PlanarRobot, q_init: np.ndarray) -> np.ndarray:
-    return finite_array("q_init", q_init, (robot.n_joints,), f"finite ({robot.n_joints},) joint values [rad or m]")
+    return check.array("q_init", q_init, (robot.n_joints,), expected=f"finite ({robot.n_joints},) joint values [rad or m]")
 
 
 def _check_count(name: str, value: object) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < 0:
-        raise OptionsError(name, value, "an integer >= 0")
-    return int(value)
+    return int(check.integer(name, value, 0))
 
 
 def _check_tol(tol: object) -> float:
-    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real) or not np.isfinite(float(tol)) or tol < 0:
-        raise OptionsError("tol", tol, "a finite number >= 0")
-    return float(tol)
+    return check.real("tol", tol, low=0, finite=True)
 
 
 def _check_ties(ties: object, n: int) -> list[tuple[int, int]]:
@@ -124,7 +116,7 @@ def _check_ties(ties: object, n: int) -> list[tuple[int, int]]:
         raise OptionsError("ties", ties, "pairs (a, b) of via point indices") from None
     for a, b in pairs:
         for index in (a, b):
-            if isinstance(index, (bool, np.bool_)) or not isinstance(index, numbers.Integral) or not 0 <= int(index) < n:
+            if not check.is_integer(index) or not 0 <= int(index) < n:
                 raise OptionsError("ties", ties, f"pairs (a, b) of via point indices in [0, {n - 1}]")
     return [(int(a), int(b)) for a, b in pairs]
 
@@ -239,7 +231,19 @@ def minimise_displacement(
     return Q, {"nit": nit, "violation": float(np.max(np.abs(violation(Q.reshape(-1)))))}
 
 
-def _slsqp_with_limits(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, q_init: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+def minimise_displacement_within_limits(
+    robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, q_init: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+) -> np.ndarray:
+    """The same problem as :func:`minimise_displacement` with ``lower <= q_i <= upper``, by SciPy's SLSQP (exact gradients).
+
+    Args:
+        q: (n, n_joints) start [rad or m] (clipped into the limits); targets: (n, 2) [m];
+        q_init: (n_joints,); lower, upper: (n_joints,) joint limits.
+
+    Returns:
+        (n, n_joints) inside the limits; the via points are on target to SLSQP's
+        tolerance (:func:`project_onto_targets` finishes the job).
+    """
     n, nj = q.shape
 
     def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
@@ -259,47 +263,3 @@ def _slsqp_with_limits(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, q
     res = minimize(fun, np.clip(q, lower, upper).reshape(-1), jac=True, method="SLSQP", bounds=list(zip(np.tile(lower, n), np.tile(upper, n), strict=True)),
                    constraints=[{"type": "eq", "fun": cons, "jac": cons_jac}], options={"maxiter": 300, "ftol": 1e-14})
     return np.clip(res.x.reshape(n, nj), lower, upper)
-
-
-def smooth_stage(
-    robot: PlanarRobot, fitness: Fitness, q: np.ndarray, lower: np.ndarray, upper: np.ndarray, stages: list[Stage], cyclic: bool | None = None,
-) -> np.ndarray:
-    """The ``"smooth"`` stage of ``method="gps+smooth"``: least D_j with every via point on target.
-
-    On a cyclic path (``cyclic=None`` detects it with :func:`loop_ties`), the
-    ends of every loop are also tied together, and the search starts from the
-    first loop of ``q`` repeated, so that the joints return exactly to where
-    each loop started. Keeps the input when the refinement would not lower D_j
-    (acyclic case) or would lose track.
-    """
-    start = time.perf_counter()
-    targets, q_init = fitness.targets, fitness.q_init
-    before = fitness.terms(q)
-    ties = loop_ties(targets) if cyclic is None or cyclic else []
-    if cyclic and not ties:
-        from planar_redundant.errors import OptionsError
-
-        raise OptionsError("cyclic", cyclic, "a path whose via points repeat with a period (e.g. paths.circle(..., loops=3))")
-    q_start = q
-    if ties:
-        period = ties[0][1]
-        q_start = q.copy()
-        for a, _ in ties:
-            q_start[a : a + period + 1] = q[: period + 1]
-    Q, info = minimise_displacement(robot, q_start, targets, q_init, ties=ties)
-    used = "sqp"
-    inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12))
-    if not inside:
-        Q = project_onto_targets(robot, _slsqp_with_limits(robot, q, targets, q_init, lower, upper), targets)
-        Q = np.clip(Q, robot.lower, robot.upper)
-        used = "slsqp (limits active)"
-    after = fitness.terms(Q)
-    # A cyclic solution may cost more D_j than a drifting one: zero drift is what was asked.
-    kept = bool((ties or after["D_j"] <= before["D_j"]) and after["E_e"] <= max(before["E_e"], 1e-12))
-    if not kept:
-        Q = q
-        after = before
-    stages.append(Stage("smooth", nfev=int(info["nit"]), nit=int(info["nit"]), wall_time=time.perf_counter() - start,
-                        exit_reason=f"{used}: D_j {before['D_j']:.6g} -> {after['D_j']:.6g}" + ("" if kept else " (kept the input)"),
-                        info={"solver": used, "violation": info["violation"], "D_j_before": float(before["D_j"]), "loop_ties": [list(t) for t in ties]}))
-    return Q
