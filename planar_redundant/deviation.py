@@ -91,10 +91,7 @@ def bound_deviation(
     original = np.arange(path.n - 1)  # the user's segment each current segment belongs to
     given_up: set[int] = set()
     for _ in range(MAX_ROUNDS + 1):
-        motion = Motion.through(path.times, q, periodic)
-        _, dev, segment = deviation_profile(robot, motion, path)
-        worst = np.zeros(path.n - 1)
-        np.maximum.at(worst, segment, dev)
+        motion, worst = _worst_per_segment(robot, path, q, periodic)
         bad = np.flatnonzero((worst > limit) & ~np.isin(original, list(given_up)))
         if bad.size == 0:
             missed = sorted({int(k) for k in original[worst > limit]})
@@ -117,21 +114,9 @@ def bound_deviation(
                 "cannot keep the deviation bound there; add via points or remove deviation=",
                 [int(original[k]), int(original[k]) + 1],
             )
-        path, mask = path.with_inserted(bad, np.full(bad.size, 0.5))
-        q_full = np.empty((path.n, q.shape[1]))
-        q_full[~mask], q_full[mask] = q, q_mid
-        inserted_full = np.empty(path.n, dtype=bool)
-        inserted_full[~mask], inserted_full[mask] = inserted, True
-        original_full = np.empty(path.n - 1, dtype=int)
-        # Segment k of the old path becomes segments k' and k' + 1 when split.
-        old_of_new = np.cumsum(~mask)[:-1] - 1
-        original_full[:] = original[np.clip(old_of_new, 0, original.size - 1)]
-        q, inserted, original = q_full, inserted_full, original_full
+        path, q, inserted, original = _insert_middles(path, q, inserted, original, bad, q_mid)
     if not strict:
-        motion = Motion.through(path.times, q, periodic)
-        _, dev, segment = deviation_profile(robot, motion, path)
-        worst = np.zeros(path.n - 1)
-        np.maximum.at(worst, segment, dev)
+        _, worst = _worst_per_segment(robot, path, q, periodic)
         return path, q, inserted, float(worst.max()), sorted({int(k) for k in original[worst > limit]})
     k = int(original[bad[0]])
     raise UnreachableError(
@@ -139,3 +124,28 @@ def bound_deviation(
         f"after {MAX_ROUNDS} halvings (a singularity or a joint limit on the way?)",
         [k, k + 1],
     )
+
+
+def _worst_per_segment(robot: PlanarRobot, path: Path, q: np.ndarray, periodic: np.ndarray) -> tuple[Motion, np.ndarray]:
+    """The motion through ``q`` and its largest deviation [m] on each of the (n - 1) segments of ``path``."""
+    motion = Motion.through(path.times, q, periodic)
+    _, dev, segment = deviation_profile(robot, motion, path)
+    worst = np.zeros(path.n - 1)
+    np.maximum.at(worst, segment, dev)
+    return motion, worst
+
+
+def _insert_middles(
+    path: Path, q: np.ndarray, inserted: np.ndarray, original: np.ndarray, bad: np.ndarray, q_mid: np.ndarray,
+) -> tuple[Path, np.ndarray, np.ndarray, np.ndarray]:
+    """Via points at the middle of segments ``bad`` with joints ``q_mid``: the new path, joints, inserted mask and user's segments."""
+    path, mask = path.with_inserted(bad, np.full(bad.size, 0.5))
+    q_full = np.empty((path.n, q.shape[1]))
+    q_full[~mask], q_full[mask] = q, q_mid
+    inserted_full = np.empty(path.n, dtype=bool)
+    inserted_full[~mask], inserted_full[mask] = inserted, True
+    original_full = np.empty(path.n - 1, dtype=int)
+    # Segment k of the old path becomes segments k' and k' + 1 when split.
+    old_of_new = np.cumsum(~mask)[:-1] - 1
+    original_full[:] = original[np.clip(old_of_new, 0, original.size - 1)]
+    return path, q_full, inserted_full, original_full

@@ -133,16 +133,27 @@ def retime_motion(
         InfeasibleLimitsError: A negative or NaN limit, a joint that must move
             with a zero limit, no finite limit at all, or toppra failing.
     """
-    import toppra
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
+    vmax = _limit_array("velocity", velocity, motion.n_joints, joint_names)
+    amax = _limit_array("acceleration", acceleration, motion.n_joints, joint_names)
+    _check_can_move(motion, vmax, amax, joint_names)
+    s_all, sd_all, pause_mids = _timing_grid(motion, vmax, amax, grid_per_knot, verify_per_interval)
+    retimed = motion.retimed(s_all, sd_all)
+    rv, ra = _ratios(retimed, vmax, amax, verify_per_interval)
+    scale = max(1.0, rv, float(np.sqrt(ra))) * (1.0 + 1e-9)
+    if scale > 1.0 + 1e-9:
+        # Pauses keep their duration: their path velocity (the middle point; the ends are 0) is not scaled.
+        held = np.isin(s_all, pause_mids)
+        retimed = motion.retimed(s_all, np.where(held, sd_all, sd_all / scale))
+        rv, ra = _ratios(retimed, vmax, amax, verify_per_interval)
+    return retimed, {"duration": retimed.duration, "scale": float(scale), "velocity_ratio": rv, "acceleration_ratio": ra}
 
-    toppra.setup_logging("WARNING")
-    nj = motion.n_joints
-    vmax = _limit_array("velocity", velocity, nj, joint_names)
-    amax = _limit_array("acceleration", acceleration, nj, joint_names)
-    knots = motion.knots
-    flat = np.all(np.diff(motion.q, axis=0) == 0.0, axis=1)  # pauses: the arm holds still
+
+#: Rounds of halving the grid intervals where the limits are exceeded between grid points.
+REFINEMENTS = 4
+
+
+def _check_can_move(motion: Motion, vmax: np.ndarray, amax: np.ndarray, joint_names: list[str]) -> None:
+    """InfeasibleLimitsError for a joint that moves with a zero limit, or when no finite limit bounds the timing."""
     moving = np.any(np.diff(motion.q, axis=0) != 0.0, axis=0)
     for limits, label in ((vmax, "velocity"), (amax, "acceleration")):
         blocked = np.flatnonzero(moving & (limits == 0))
@@ -151,12 +162,28 @@ def retime_motion(
             raise InfeasibleLimitsError(f"joint {joint_names[k]!r} must move along the path but its {label} limit is 0", joint_names[k])
     if not np.any(np.isfinite(vmax[moving])) and not np.any(np.isfinite(amax[moving])):
         raise InfeasibleLimitsError("no finite velocity or acceleration limit for any joint that moves: nothing bounds the timing")
+
+
+def _timing_grid(
+    motion: Motion, vmax: np.ndarray, amax: np.ndarray, grid_per_knot: int, verify_per_interval: int,
+) -> tuple[np.ndarray, np.ndarray, list[float]]:
+    """``(s, sd, pause_mids)``: path parameter [s] and its rate over the whole motion, stretch by stretch.
+
+    Pauses (knots with the same joints) are held for their own duration; the
+    stretches in between are timed by toppra (:func:`_moving_stretch`).
+    """
+    import toppra
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    toppra.setup_logging("WARNING")
     big = 1e9  # toppra wants finite numbers; a limit this large never binds
     vlim = np.stack([-np.minimum(vmax, big), np.minimum(vmax, big)], axis=1)
     alim = np.stack([-np.minimum(amax, big), np.minimum(amax, big)], axis=1)
     constraints = [constraint.JointVelocityConstraint(vlim),
                    constraint.JointAccelerationConstraint(alim, discretization_scheme=constraint.DiscretizationType.Interpolation)]
-
+    knots = motion.knots
+    flat = np.all(np.diff(motion.q, axis=0) == 0.0, axis=1)  # pauses: the arm holds still
     grid_s: list[np.ndarray] = []
     grid_sd: list[np.ndarray] = []
     pause_mids: list[float] = []
@@ -176,35 +203,32 @@ def retime_motion(
         else:
             while j < m - 1 and not flat[j]:
                 j += 1
-            sub = knots[i : j + 1]
-            gridpoints = _grid(sub, grid_per_knot)
-            path = _JointPath(motion, float(sub[0]), float(sub[-1]))
-            for round_ in range(REFINEMENTS + 1):
-                sd_vec = _toppra(algo, constraints, path, gridpoints, i, j)
-                # Grid intervals where the limits are exceeded between grid points are halved, and toppra runs again.
-                excess = _interval_ratios(motion, gridpoints, sd_vec, vmax, amax, verify_per_interval)
-                bad = np.flatnonzero(excess > 1.0 + 1e-4)
-                if bad.size == 0 or round_ == REFINEMENTS:
-                    break
-                gridpoints = np.unique(np.concatenate([gridpoints, 0.5 * (gridpoints[bad] + gridpoints[bad + 1])]))
-            grid_s.append(np.asarray(gridpoints, dtype=float))
+            gridpoints, sd_vec = _moving_stretch(algo, constraints, motion, i, j, vmax, amax, grid_per_knot, verify_per_interval)
+            grid_s.append(gridpoints)
             grid_sd.append(sd_vec)
         i = j
     s_all = np.concatenate([g if k == 0 else g[1:] for k, g in enumerate(grid_s)])
     sd_all = np.concatenate([g if k == 0 else g[1:] for k, g in enumerate(grid_sd)])
-    retimed = motion.retimed(s_all, sd_all)
-    rv, ra = _ratios(retimed, vmax, amax, verify_per_interval)
-    scale = max(1.0, rv, float(np.sqrt(ra))) * (1.0 + 1e-9)
-    if scale > 1.0 + 1e-9:
-        # Pauses keep their duration: their path velocity (the middle point; the ends are 0) is not scaled.
-        held = np.isin(s_all, pause_mids)
-        retimed = motion.retimed(s_all, np.where(held, sd_all, sd_all / scale))
-        rv, ra = _ratios(retimed, vmax, amax, verify_per_interval)
-    return retimed, {"duration": retimed.duration, "scale": float(scale), "velocity_ratio": rv, "acceleration_ratio": ra}
+    return s_all, sd_all, pause_mids
 
 
-#: Rounds of halving the grid intervals where the limits are exceeded between grid points.
-REFINEMENTS = 4
+def _moving_stretch(
+    algo: Any, constraints: list[Any], motion: Motion, i: int, j: int, vmax: np.ndarray, amax: np.ndarray,
+    grid_per_knot: int, verify_per_interval: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(gridpoints, sd)`` of toppra's timing of knots ``i .. j``, the grid refined where the limits are exceeded between grid points."""
+    sub = motion.knots[i : j + 1]
+    gridpoints = _grid(sub, grid_per_knot)
+    path = _JointPath(motion, float(sub[0]), float(sub[-1]))
+    for round_ in range(REFINEMENTS + 1):
+        sd_vec = _toppra(algo, constraints, path, gridpoints, i, j)
+        # Grid intervals where the limits are exceeded between grid points are halved, and toppra runs again.
+        excess = _interval_ratios(motion, gridpoints, sd_vec, vmax, amax, verify_per_interval)
+        bad = np.flatnonzero(excess > 1.0 + 1e-4)
+        if bad.size == 0 or round_ == REFINEMENTS:
+            break
+        gridpoints = np.unique(np.concatenate([gridpoints, 0.5 * (gridpoints[bad] + gridpoints[bad + 1])]))
+    return np.asarray(gridpoints, dtype=float), sd_vec
 
 
 def _toppra(algo: Any, constraints: list[Any], path: _JointPath, gridpoints: np.ndarray, i: int, j: int) -> np.ndarray:
