@@ -64,7 +64,6 @@ def least_motion_chain(
     """
     continuous = np.array([t == "continuous" for t in robot.joint_types])
     n = path.n
-    targets = path.points
     u = np.linspace(0.0, 1.0, substeps + 1)[1:]
     layers: list[np.ndarray] = []
     parents: list[np.ndarray] = []
@@ -72,20 +71,8 @@ def least_motion_chain(
     cost = np.zeros(1)
     evaluated = 0
     for i in range(n):
-        if i == 0:
-            start = robot.fk_unchecked(q_init)
-            waypoints = start + u[:, None] * (targets[0] - start)
-        else:
-            waypoints = path.point_on_segment(np.full(u.size, i - 1), u)
-        followed, err = ik.follow(robot, prev, waypoints, lower, upper)
-        cands = np.concatenate([q_points[i][None], followed[err <= EXACT]])
-        evaluated += cands.shape[0]
-        # Merge near-duplicates (same configuration reached twice), keeping the first.
-        keep = [0]
-        for k in range(1, cands.shape[0]):
-            if np.min(np.max(np.abs(cands[keep] - cands[k]), axis=1)) > 1e-9:
-                keep.append(k)
-        cands = cands[keep]
+        cands, found = _candidates(robot, path, i, q_init, prev, q_points[i], lower, upper, u)
+        evaluated += found
         total = cost[:, None] + _steps(prev, cands, continuous)
         parent = np.argmin(total, axis=0)
         c_cost = total[parent, np.arange(cands.shape[0])]
@@ -105,3 +92,30 @@ def least_motion_chain(
         chain = full[1:]
     switched = int(np.sum(np.max(np.abs(chain - q_points), axis=1) > 1e-9))
     return chain, {"candidates": evaluated, "switched": switched}
+
+
+def _candidates(
+    robot: PlanarRobot, path: Path, i: int, q_init: np.ndarray, prev: np.ndarray, q_point: np.ndarray,
+    lower: np.ndarray, upper: np.ndarray, u: np.ndarray,
+) -> tuple[np.ndarray, int]:
+    """``(cands, found)``: (m, n_joints) exact candidates at via point ``i`` (``q_point`` first, then ``prev``
+    followed along the path, near-duplicates merged) and how many were found before merging.
+
+    Args:
+        prev: (k, n_joints) the surviving candidates of via point ``i - 1`` (``q_init`` for the first).
+        u: Fractions (0, 1] of the segment at which the tip is followed.
+    """
+    if i == 0:
+        start = robot.fk_unchecked(q_init)
+        waypoints = start + u[:, None] * (path.points[0] - start)
+    else:
+        waypoints = path.point_on_segment(np.full(u.size, i - 1), u)
+    followed, err = ik.follow(robot, prev, waypoints, lower, upper)
+    cands = np.concatenate([q_point[None], followed[err <= EXACT]])
+    found = cands.shape[0]
+    # Merge near-duplicates (same configuration reached twice), keeping the first.
+    keep = [0]
+    for k in range(1, cands.shape[0]):
+        if np.min(np.max(np.abs(cands[keep] - cands[k]), axis=1)) > 1e-9:
+            keep.append(k)
+    return cands[keep], found

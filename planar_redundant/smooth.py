@@ -26,6 +26,7 @@ problem with the bounds (exact gradients), from the same start.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 
 import numpy as np
 import scipy.sparse as sp
@@ -129,6 +130,26 @@ def _laplacian(n: int, nj: int) -> sp.csr_matrix:
     return 2.0 * sp.kron(L, sp.identity(nj), format="csr")
 
 
+def _tie_matrix(ties: list[tuple[int, int]], n: int, nj: int) -> sp.csr_matrix:
+    """T with ``T x = 0`` for ``q_a - q_b = 0``: one row per joint and tie, x the (n * nj,) stacked joints."""
+    rows = [(k, a * nj + j, b * nj + j) for k, (a, b, j) in enumerate((a, b, j) for a, b in ties for j in range(nj))]
+    return sp.csr_matrix(
+        (np.tile([1.0, -1.0], len(rows)), ([r[0] for r in rows for _ in (0, 1)], [c for r in rows for c in r[1:]])),
+        shape=(len(rows), n * nj),
+    )
+
+
+def _backtrack(merit: Callable[[np.ndarray], float], x: np.ndarray, dx: np.ndarray, slope: float) -> float:
+    """Armijo backtracking on the l1 merit: the first of 1, 1/2, 1/4 ... (down to 1e-6) with sufficient decrease."""
+    current = merit(x)
+    step = 1.0
+    while step > 1e-6:
+        if merit(x + step * dx) <= current - 1e-4 * step * slope:
+            break
+        step *= 0.5
+    return step
+
+
 def loop_ties(points: np.ndarray, tol: float = 1e-12) -> list[tuple[int, int]]:
     """Pairs of via points that close a loop of a cyclic path, e.g. [(0, 19), (19, 38), (38, 57)].
 
@@ -172,12 +193,7 @@ def minimise_displacement(
     ties = _check_ties(ties, n)
     max_iterations, tol = _check_count("max_iterations", max_iterations), _check_tol(tol)
     H = _laplacian(n, nj)
-    # Linear equalities q_a - q_b = 0, one row per joint and tie.
-    rows = [(k, a * nj + j, b * nj + j) for k, (a, b, j) in enumerate((a, b, j) for a, b in ties for j in range(nj))]
-    T = sp.csr_matrix(
-        (np.tile([1.0, -1.0], len(rows)), ([r[0] for r in rows for _ in (0, 1)], [c for r in rows for c in r[1:]])),
-        shape=(len(rows), n * nj),
-    )
+    T = _tie_matrix(ties, n, nj)
     g = np.zeros(n * nj)
     g[:nj] = -2.0 * q_init  # the first step is measured from q_init
 
@@ -215,13 +231,7 @@ def minimise_displacement(
             break
         dx, lam = sol[: n * nj], sol[n * nj :]
         mu = max(mu, 2.0 * float(np.max(np.abs(lam))) if lam.size else mu)
-        merit = displacement(x) + mu * np.abs(c).sum()
-        step = 1.0
-        while step > 1e-6:
-            trial = x + step * dx
-            if displacement(trial) + mu * np.abs(all_violations(trial)).sum() <= merit - 1e-4 * step * abs(dx @ grad):
-                break
-            step *= 0.5
+        step = _backtrack(lambda y, mu=mu: displacement(y) + mu * np.abs(all_violations(y)).sum(), x, dx, abs(dx @ grad))
         x = x + step * dx
         if np.max(np.abs(step * dx)) < tol and np.max(np.abs(c)) < 1e-14:
             break
