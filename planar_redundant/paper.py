@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from planar_redundant import _validate as check
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.fitness import Weights
 from planar_redundant.paths import Path, circle, line
@@ -134,48 +135,61 @@ def reproduce(
             :data:`~planar_redundant.planner.METHODS` and ``""``, ``"radial"`` or
             :data:`~planar_redundant.planner.FORMULATIONS` (checked before any planning).
     """
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise OptionsError("seed", seed, "an integer >= 0 (one seed, one table)")
-    if robot is not None and not isinstance(robot, PlanarRobot):
-        raise OptionsError("robot", type(robot).__name__, "a PlanarRobot or None (the paper's arm)")
-    if paths is not None and (isinstance(paths, Path) or not all(isinstance(p, Path) for p in paths)):
-        raise OptionsError("paths", paths, "a sequence of planar_redundant.Path")
-    if progress is not None and not callable(progress):
-        raise OptionsError("progress", type(progress).__name__, "a callable or None")
-    runs = list(runs)
-    for run in runs:
-        ok = isinstance(run, (tuple, list)) and len(run) == 2 and run[0] in METHODS and run[1] in ("", "radial", *FORMULATIONS)
-        if not ok:
-            raise OptionsError("runs", run, f"(method, formulation) pairs, method in {list(METHODS)}, formulation in {['', 'radial', *FORMULATIONS]}")
-    from planar_redundant.planner import PlanInterrupted, plan  # the planner imports this module's constants
+    runs = _check_reproduce(seed, robot, runs, paths, progress)
+    from planar_redundant.planner import PlanInterrupted  # the planner imports this module's constants
 
     robot = PlanarRobot.default() if robot is None else robot
     paths = [line_path(), circle_path()] if paths is None else list(paths)
     table = ReproductionTable()
     for path in paths:
         for method, formulation in runs:
-            row = {"path": path.name, "method": method, "formulation": formulation}
-            start = time.perf_counter()
-            # For "analytic", the formulation slot names the phi profile: "" is the
-            # paper's cubic 30 -> 70 deg, "radial" points the last link away from the base.
-            phi = "radial" if formulation == "radial" else PHI
-            form = formulation if formulation in ("sequential", "trajectory") else "sequential"
             try:
-                p = plan(robot, path, method, formulation=form, weights=weights_for(path),
-                         q_init=Q_INIT, seed=seed, phi=phi, progress=progress, deviation=None)  # the paper's 20 via points
+                _run_row(table, robot, path, method, formulation, seed, progress)
             except PlanInterrupted as stop:
                 stop.table = table  # the runs finished before Ctrl-C, for the caller to keep
                 raise
-            except PlanarRedundantError as exc:
-                row["error"] = f"{type(exc).__name__}: {exc}"
-                row["indices"] = list(getattr(exc, "indices", ()))
-                table.rows.append(row)
-                continue
-            if method in ("analytic", "pinv"):
-                p.formulation = formulation
-            elapsed = time.perf_counter() - start
-            row.update(p.terms)
-            row.update(max_error=float(p.errors.max()), time_ms=elapsed * 1e3, success=p.success, note="" if p.success else "above tolerance")
-            table.rows.append(row)
-            table.plans[(path.name, method, formulation)] = p
     return table
+
+
+def _check_reproduce(seed: object, robot: object, runs: object, paths: object, progress: object) -> list[tuple[str, str]]:
+    """:func:`reproduce`'s arguments checked before any planning; the runs as a list."""
+    check.integer("seed", seed, 0, error=lambda name, value, _: OptionsError(name, value, "an integer >= 0 (one seed, one table)"))
+    if robot is not None and not isinstance(robot, PlanarRobot):
+        raise OptionsError("robot", type(robot).__name__, "a PlanarRobot or None (the paper's arm)")
+    if paths is not None and (isinstance(paths, Path) or not all(isinstance(p, Path) for p in paths)):  # type: ignore[attr-defined]
+        raise OptionsError("paths", paths, "a sequence of planar_redundant.Path")
+    if progress is not None and not callable(progress):
+        raise OptionsError("progress", type(progress).__name__, "a callable or None")
+    runs = list(runs)  # type: ignore[call-overload]
+    for run in runs:
+        ok = isinstance(run, (tuple, list)) and len(run) == 2 and run[0] in METHODS and run[1] in ("", "radial", *FORMULATIONS)
+        if not ok:
+            raise OptionsError("runs", run, f"(method, formulation) pairs, method in {list(METHODS)}, formulation in {['', 'radial', *FORMULATIONS]}")
+    return runs
+
+
+def _run_row(table: ReproductionTable, robot: PlanarRobot, path: Path, method: str, formulation: str, seed: int, progress) -> None:
+    """Plan one (path, method, formulation) and add its row (and plan) to ``table``; a refusal becomes the row's error."""
+    from planar_redundant.planner import plan
+
+    row = {"path": path.name, "method": method, "formulation": formulation}
+    start = time.perf_counter()
+    # For "analytic", the formulation slot names the phi profile: "" is the
+    # paper's cubic 30 -> 70 deg, "radial" points the last link away from the base.
+    phi = "radial" if formulation == "radial" else PHI
+    form = formulation if formulation in ("sequential", "trajectory") else "sequential"
+    try:
+        p = plan(robot, path, method, formulation=form, weights=weights_for(path),
+                 q_init=Q_INIT, seed=seed, phi=phi, progress=progress, deviation=None)  # the paper's 20 via points
+    except PlanarRedundantError as exc:
+        row["error"] = f"{type(exc).__name__}: {exc}"
+        row["indices"] = list(getattr(exc, "indices", ()))
+        table.rows.append(row)
+        return
+    if method in ("analytic", "pinv"):
+        p.formulation = formulation
+    elapsed = time.perf_counter() - start
+    row.update(p.terms)
+    row.update(max_error=float(p.errors.max()), time_ms=elapsed * 1e3, success=p.success, note="" if p.success else "above tolerance")
+    table.rows.append(row)
+    table.plans[(path.name, method, formulation)] = p

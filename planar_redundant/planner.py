@@ -72,12 +72,12 @@ __all__ = [
 #: The finite GA search box (benchmarks use it to give their peers the same box).
 _ga_bounds = ga_bounds
 
-Stage_ = Callable[[Run], None]
+StageFn = Callable[[Run], None]
 
 #: Methods solved in one step, without the interrupt record.
-_DIRECT: dict[str, Stage_] = {"analytic": analytic_stage, "pinv": pinv_stage}
+_DIRECT: dict[str, StageFn] = {"analytic": analytic_stage, "pinv": pinv_stage}
 #: Methods run as a chain of stages, each named by its function (``ga_stage`` -> ``"ga"``).
-_PIPELINES: dict[str, tuple[Stage_, ...]] = {
+_PIPELINES: dict[str, tuple[StageFn, ...]] = {
     "ga": (ga_stage,),
     "gps": (ga_stage, gps_stage),
     "gps+smooth": (ga_stage, gps_stage, branch_stage, smooth_stage),
