@@ -180,7 +180,7 @@ class PlanRequest:
         return cls(
             robot=robot, path=path, method=method, formulation=formulation, weights=w, q_init=q0, seed=seed, ga_options=ga_opts,
             ps_options=ps_limits(ps_opts, robot.n_joints), phi=phi, phi_values=phi_values, elbow=elbow, tolerance=tolerance,
-            restarts=restarts, cyclic=None if cyclic is None else bool(cyclic), deviation=deviation, limits=limits, progress=progress,
+            restarts=restarts, cyclic=cyclic, deviation=deviation, limits=limits, progress=progress,
         )
 
 
