@@ -64,12 +64,12 @@ def least_motion_chain(
     """
     continuous = np.array([t == "continuous" for t in robot.joint_types])
     n = path.n
-    targets = path.points
     # Intermediate tip positions per segment: up to ``substeps``, one per 2 % of the arm's
     # reach covered (dense via points need none in between: 2000 points on the paper's line
     # are 0.4 mm apart).
     reach = max(float(robot.reach()[1]), 1e-9)
-    lengths = np.concatenate([[np.linalg.norm(targets[0] - robot.fk_unchecked(q_init))], np.linalg.norm(np.diff(targets, axis=0), axis=1)])
+    first = np.linalg.norm(path.points[0] - robot.fk_unchecked(q_init))
+    lengths = np.concatenate([[first], np.linalg.norm(np.diff(path.points, axis=0), axis=1)])
     counts = np.clip(np.ceil(lengths / (0.02 * reach)).astype(int), 1, substeps)
     layers: list[np.ndarray] = []
     parents: list[np.ndarray] = []
@@ -78,20 +78,8 @@ def least_motion_chain(
     evaluated = 0
     for i in range(n):
         u = np.linspace(0.0, 1.0, int(counts[i]) + 1)[1:]
-        if i == 0:
-            start = robot.fk_unchecked(q_init)
-            waypoints = start + u[:, None] * (targets[0] - start)
-        else:
-            waypoints = path.point_on_segment(np.full(u.size, i - 1), u)
-        followed, err = ik.follow(robot, prev, waypoints, lower, upper)
-        cands = np.concatenate([q_points[i][None], followed[err <= EXACT]])
-        evaluated += cands.shape[0]
-        # Merge near-duplicates (same configuration reached twice), keeping the first.
-        keep = [0]
-        for k in range(1, cands.shape[0]):
-            if np.min(np.max(np.abs(cands[keep] - cands[k]), axis=1)) > 1e-9:
-                keep.append(k)
-        cands = cands[keep]
+        cands, found = _candidates(robot, path, i, q_init, prev, q_points[i], lower, upper, u)
+        evaluated += found
         total = cost[:, None] + _steps(prev, cands, continuous)
         parent = np.argmin(total, axis=0)
         c_cost = total[parent, np.arange(cands.shape[0])]
@@ -111,3 +99,30 @@ def least_motion_chain(
         chain = full[1:]
     switched = int(np.sum(np.max(np.abs(chain - q_points), axis=1) > 1e-9))
     return chain, {"candidates": evaluated, "switched": switched}
+
+
+def _candidates(
+    robot: PlanarRobot, path: Path, i: int, q_init: np.ndarray, prev: np.ndarray, q_point: np.ndarray,
+    lower: np.ndarray, upper: np.ndarray, u: np.ndarray,
+) -> tuple[np.ndarray, int]:
+    """``(cands, found)``: (m, n_joints) exact candidates at via point ``i`` (``q_point`` first, then ``prev``
+    followed along the path, near-duplicates merged) and how many were found before merging.
+
+    Args:
+        prev: (k, n_joints) the surviving candidates of via point ``i - 1`` (``q_init`` for the first).
+        u: Fractions (0, 1] of the segment at which the tip is followed.
+    """
+    if i == 0:
+        start = robot.fk_unchecked(q_init)
+        waypoints = start + u[:, None] * (path.points[0] - start)
+    else:
+        waypoints = path.point_on_segment(np.full(u.size, i - 1), u)
+    followed, err = ik.follow(robot, prev, waypoints, lower, upper)
+    cands = np.concatenate([q_point[None], followed[err <= EXACT]])
+    found = cands.shape[0]
+    # Merge near-duplicates (same configuration reached twice), keeping the first.
+    keep = [0]
+    for k in range(1, cands.shape[0]):
+        if np.min(np.max(np.abs(cands[keep] - cands[k]), axis=1)) > 1e-9:
+            keep.append(k)
+    return cands[keep], found
