@@ -90,12 +90,17 @@ def real(
 
 
 def integer(name: str, value: Any, minimum: int | None = None, *, maximum: int | None = None, allow_none: bool = False,
-            error: ErrorFactory = OptionsError) -> int | None:
-    """``value`` as an ``int`` in ``minimum .. maximum`` (``None`` passes when ``allow_none``)."""
+            expected: str | None = None, error: ErrorFactory = OptionsError) -> int | None:
+    """``value`` as an ``int`` in ``minimum .. maximum`` (``None`` passes when ``allow_none``).
+
+    Args:
+        expected: The message's "expected ..." text instead of the range.
+    """
     if value is None and allow_none:
         return None
-    bounds = (f" >= {minimum}" if minimum is not None else "") + (f" and <= {maximum}" if maximum is not None else "")
-    expected = f"an integer{bounds}" + (" or None" if allow_none else "")
+    if expected is None:
+        bounds = (f" >= {minimum}" if minimum is not None else "") + (f" and <= {maximum}" if maximum is not None else "")
+        expected = f"an integer{bounds}" + (" or None" if allow_none else "")
     if not is_integer(value):
         raise error(name, value, expected)
     if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):

@@ -52,6 +52,7 @@ import numpy as np
 import planar_redundant as pr
 from planar_redundant import _cli_io as io
 from planar_redundant._cli_io import deferred_signals, say
+from planar_redundant._validate import is_integer
 from planar_redundant.errors import InvalidPathError, OptionsError, PlanarRedundantError
 from planar_redundant.plan import atomic_write_text
 from planar_redundant.planner import DEFAULT_GA_OPTIONS as GA
@@ -658,7 +659,7 @@ def _options(args: argparse.Namespace) -> tuple[pr.optim.GAOptions, pr.optim.Pat
     ps = {field: getattr(args, flag) for flag, field in ps_flags.items() if getattr(args, flag) is not None}
     population = ga.get("population_size", GA.population_size)
     elite = ga.get("elite_count", GA.elite_count)
-    if isinstance(population, int) and isinstance(elite, int) and elite >= population:
+    if is_integer(population) and is_integer(elite) and elite >= population:
         given = "" if args.elite_count is not None else f" (the default; pass --elite-count below {population})"
         raise CommandLineError(f"--elite-count {elite}{given} must be below --population {population}, so that children are made")
     with _flag_names():

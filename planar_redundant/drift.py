@@ -14,12 +14,12 @@ configuration) and leaves prismatic ones alone.
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from planar_redundant._validate import integer
 from planar_redundant.errors import OptionsError
 from planar_redundant.paper import CIRCLE_WEIGHTS, Q_INIT, circle_path
 from planar_redundant.plan import Plan
@@ -39,9 +39,8 @@ def loop_drift(robot: PlanarRobot, q: np.ndarray, points_per_loop: int, loops: i
     """
     if not isinstance(robot, PlanarRobot):
         raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
-    for name, value, minimum in (("points_per_loop", points_per_loop, 2), ("loops", loops, 1)):
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < minimum:
-            raise OptionsError(name, value, f"an integer >= {minimum}")
+    integer("points_per_loop", points_per_loop, 2)
+    integer("loops", loops, 1)
     arcs = points_per_loop - 1
     rows = loops * arcs + 1
     try:

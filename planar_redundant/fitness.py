@@ -23,14 +23,13 @@ Every term is a sum over via points of a part that involves only ``q_i`` and
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from planar_redundant._checks import finite_array
+from planar_redundant._validate import array, integer, is_real, real
 from planar_redundant.errors import OptionsError
 from planar_redundant.robot import PlanarRobot
 
@@ -51,7 +50,7 @@ class Weights:
 
     def __post_init__(self) -> None:
         given = self.as_tuple()
-        if any(isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) for v in given):
+        if not all(is_real(v) for v in given):
             raise OptionsError("weights", given, "four real numbers (C1, C2, C3, C4)")
         values = np.array(given, dtype=float)
         for name, value in zip(("C1", "C2", "C3", "C4"), values, strict=True):
@@ -72,10 +71,11 @@ def check_weights(weights: Weights | Sequence[float]) -> Weights:
     if isinstance(weights, (str, bytes, dict)):
         raise OptionsError("weights", weights, "four numbers (C1, C2, C3, C4), e.g. (0.4, 0.1, 0.3, 0.2)")
     try:
-        values = [float(w) for w in weights]
-    except (TypeError, ValueError):
+        values = list(weights)
+    except TypeError:
         raise OptionsError("weights", weights, "four numbers (C1, C2, C3, C4)") from None
-    if len(values) != 4:
+    # Numbers only, as Weights itself requires: no booleans, no numeric strings.
+    if len(values) != 4 or not all(is_real(w) for w in values):
         raise OptionsError("weights", weights, "four numbers (C1, C2, C3, C4)")
     return Weights(*values)
 
@@ -98,8 +98,8 @@ class Fitness:
         if not isinstance(robot, PlanarRobot):
             raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
         self.robot = robot
-        self.targets = finite_array("targets", targets, (None, 2), "a finite (n, 2) array of via points [m], n >= 1")
-        self.q_init = finite_array("q_init", q_init, (robot.n_joints,), f"finite ({robot.n_joints},) joint values [rad or m]")
+        self.targets = array("targets", targets, (None, 2), expected="a finite (n, 2) array of via points [m], n >= 1")
+        self.q_init = array("q_init", q_init, (robot.n_joints,), expected=f"finite ({robot.n_joints},) joint values [rad or m]")
         self.weights = weights = check_weights(weights)
         self.n_points, self.n_joints = self.targets.shape[0], robot.n_joints
         self.desired_steps = np.linalg.norm(np.diff(self.targets, axis=0), axis=1)
@@ -157,17 +157,14 @@ class Fitness:
         Returns:
             ``f(X: (m, n_joints)) -> (m,)``.
         """
-        if isinstance(i, (bool, np.bool_)) or not isinstance(i, numbers.Integral) or not 0 <= i < self.n_points:
-            raise OptionsError("i", i, f"a via point index in [0, {self.n_points - 1}]")
-        q_prev = finite_array("q_prev", q_prev, (self.n_joints,), f"finite ({self.n_joints},) joint values")
+        i = integer("i", i, 0, maximum=self.n_points - 1, expected=f"a via point index in [0, {self.n_points - 1}]")
+        q_prev = array("q_prev", q_prev, (self.n_joints,), expected=f"finite ({self.n_joints},) joint values")
         if (p_prev is None) != (i == 0) or (a_prev is None) != (i == 0):
             raise OptionsError("p_prev, a_prev", (p_prev, a_prev), "None for the first via point (i = 0), given for the others")
         if p_prev is not None:
-            p_prev = finite_array("p_prev", p_prev, (2,), "the previous tip (2,) [m]")
+            p_prev = array("p_prev", p_prev, (2,), expected="the previous tip (2,) [m]")
         if a_prev is not None:
-            if isinstance(a_prev, (bool, np.bool_)) or not isinstance(a_prev, numbers.Real) or not np.isfinite(a_prev):
-                raise OptionsError("a_prev", a_prev, "the previous total joint step, a finite number [rad or m]")
-            a_prev = float(a_prev)
+            a_prev = real("a_prev", a_prev, finite=True, expected="the previous total joint step, a finite number [rad or m]")
         target = self.targets[i]
         c1, c2, c3, c4 = self._c
         desired = self.desired_steps[i - 1] if i > 0 else 0.0

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from planar_redundant._validate import choice, real
 from planar_redundant.errors import OptionsError
 from planar_redundant.plan import Plan
 from planar_redundant.robot import PlanarRobot
@@ -88,8 +89,7 @@ def joint_spline(
     Raises:
         OptionsError: Shapes that do not match, non-increasing times, unknown ``bc_type``.
     """
-    if bc_type not in BOUNDARY_CONDITIONS:
-        raise OptionsError("bc_type", bc_type, f"one of {BOUNDARY_CONDITIONS}")
+    choice("bc_type", bc_type, BOUNDARY_CONDITIONS)
     t = np.asarray(times, dtype=float)
     q = np.asarray(q, dtype=float)
     if t.ndim != 1 or t.size < 2 or q.ndim != 2 or q.shape[0] != t.size:
@@ -103,8 +103,7 @@ def joint_spline(
 
 def frame_times(start: float, end: float, fps: float) -> np.ndarray:
     """Frame times ``start, start + 1/fps, ...`` and ``end`` itself as the last frame, (m,) [s]."""
-    if not (np.isfinite(fps) and fps > 0):
-        raise OptionsError("fps", fps, "a frame rate > 0 [1/s]")
+    fps = real("fps", fps, low=0.0, low_open=True, finite=True, expected="a frame rate > 0 [1/s]")
     count = int(np.floor((end - start) * fps + 1e-9))
     t = start + np.arange(count + 1) / fps
     # Land exactly on the last via point, so the final frame is the plan's last configuration.

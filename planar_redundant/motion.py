@@ -51,6 +51,7 @@ from typing import Any
 
 import numpy as np
 
+from planar_redundant._validate import real
 from planar_redundant.errors import OptionsError
 
 __all__ = ["Motion", "monotone_slopes"]
@@ -230,8 +231,7 @@ class Motion:
 
     def dense_times(self, rate: float = 1000.0) -> np.ndarray:
         """Times at ``rate`` samples per second plus every knot's arrival time, sorted, (m,) [s]."""
-        if not (np.isfinite(rate) and rate > 0):
-            raise OptionsError("rate", rate, "a sampling rate > 0 [1/s]")
+        rate = real("rate", rate, low=0.0, low_open=True, finite=True, expected="a sampling rate > 0 [1/s]")
         count = max(2, int(np.ceil(self.duration * rate)) + 1)
         return np.unique(np.concatenate([np.linspace(0.0, self.duration, count), self.arrival_times]))
 

@@ -27,19 +27,21 @@ from pathlib import Path as FsPath
 
 import numpy as np
 
+from planar_redundant._validate import boolean, integer, is_real, real
 from planar_redundant.errors import InvalidPathError
 
 __all__ = ["Path", "circle", "cubic_rest_to_rest", "from_points", "line", "read_csv"]
 
 
+def _path_error(name: str, value: object, expected: str) -> InvalidPathError:
+    """The checks of :mod:`planar_redundant._validate` report bad path arguments as InvalidPathError."""
+    return InvalidPathError(f"{name}={value!r}: expected {expected}")
+
+
 def _finite(value: float, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InvalidPathError(f"{name}={value!r}: expected a real number") from None
-    if not np.isfinite(v):
-        raise InvalidPathError(f"{name}={value!r}: expected a finite number")
-    return v
+    if not is_real(value):
+        raise _path_error(name, value, "a real number")
+    return real(name, value, finite=True, expected="a finite number", error=_path_error)
 
 
 def _point(value: Sequence[float], name: str) -> np.ndarray:
@@ -60,9 +62,7 @@ def _is_numeric(value: object) -> bool:
 
 
 def _count(n: object, minimum: int = 2) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < minimum:
-        raise InvalidPathError(f"n={n!r}: expected an integer number of via points >= {minimum}")
-    return int(n)
+    return int(integer("n", n, minimum, expected=f"an integer number of via points >= {minimum}", error=_path_error))  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -328,13 +328,11 @@ def circle(
     # Below the coinciding-points threshold of from_points the via points are all the centre.
     if r <= 1e-15 * max(1.0, float(np.abs(c).max())):
         raise InvalidPathError(f"radius={radius!r}: expected a positive radius [m]")
-    for flag, value in (("clockwise", clockwise), ("closed", closed)):
-        if not isinstance(value, (bool, np.bool_)):
-            raise InvalidPathError(f"{flag}={value!r}: expected True or False")
+    boolean("clockwise", clockwise, error=_path_error)
+    boolean("closed", closed, error=_path_error)
     n = _count(n, 3 if closed else 2)
     d = _duration(duration)
-    if isinstance(loops, bool) or not isinstance(loops, (int, np.integer)) or loops < 1:
-        raise InvalidPathError(f"loops={loops!r}: expected an integer >= 1")
+    integer("loops", loops, 1, error=_path_error)
     a0 = _finite(start_angle, "start_angle")
     arcs = n - 1 if closed else n
     count = loops * arcs + 1 if closed else loops * n

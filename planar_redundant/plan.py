@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from planar_redundant._validate import real
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
@@ -189,8 +190,7 @@ class Plan:
         target = FsPath(filename)
         if target.suffix.lower() not in (".csv", ".json"):
             raise OptionsError("filename", str(target), "a path ending in .csv or .json (the format follows the extension)")
-        if isinstance(rate, bool) or not isinstance(rate, (int, float, np.integer, np.floating)) or not (np.isfinite(rate) and rate > 0):
-            raise OptionsError("rate", rate, "a sampling rate > 0 [1/s]")
+        rate = real("rate", rate, low=0.0, low_open=True, finite=True, expected="a sampling rate > 0 [1/s]")
         duration = self.duration
         count = int(np.floor(duration * rate + 1e-9))
         t = np.arange(count + 1) / float(rate)

@@ -19,6 +19,8 @@ import sys
 import time
 from typing import Any, TextIO
 
+from planar_redundant._validate import boolean, integer, real
+
 __all__ = ["ProgressBar", "format_progress"]
 
 _WIDTH = 20
@@ -70,14 +72,19 @@ class ProgressBar:
         rate: Largest number of redraws per second [1/s].
 
     Use as a context manager, or call :meth:`close` to erase the line.
+
+    Raises:
+        OptionsError: ``enabled`` not a boolean or None, ``generations`` not an integer >= 1
+            or None, ``rate`` not a number > 0.
     """
 
     def __init__(self, stream: TextIO | None = None, *, enabled: bool | None = None, generations: int | None = None, rate: float = 10.0) -> None:
         self.stream = sys.stderr if stream is None else stream
-        self.enabled = _is_terminal(self.stream) if enabled is None else bool(enabled)
-        self.generations = generations
+        enabled = boolean("enabled", enabled, allow_none=True)
+        self.enabled = _is_terminal(self.stream) if enabled is None else enabled
+        self.generations = integer("generations", generations, 1, allow_none=True)
         self.label = ""
-        self._period = 1.0 / rate
+        self._period = 1.0 / real("rate", rate, low=0.0, low_open=True, unit="1/s")
         self._last = -float("inf")
         self._stage = None
         self._drawn = 0

@@ -41,7 +41,7 @@ def test_integer_boolean_choice() -> None:
     with pytest.raises(OptionsError, match="b=1: expected True or False"):
         v.boolean("b", 1)
     assert v.choice("m", "gps", ("gps", "pinv")) == "gps"
-    with pytest.raises(OptionsError, match="m='GPS': expected one of 'gps' | 'pinv'"):
+    with pytest.raises(OptionsError, match=r"m='GPS': expected one of 'gps' \| 'pinv'"):
         v.choice("m", "GPS", ("gps", "pinv"))
 
 
@@ -61,3 +61,11 @@ def test_array_shapes_finiteness_and_custom_errors() -> None:
 
     with pytest.raises(Mine, match="p: a finite"):
         v.array("p", "text", (2,), error=Mine)
+
+
+def test_integer_takes_the_callers_wording_of_what_is_expected() -> None:
+    """``expected=`` replaces the range in the message, for refused types and values alike; the range still applies."""
+    for bad in (-1, 2.0, np.bool_(True)):
+        with pytest.raises(OptionsError, match=r"=.*: expected a via point index in \[0, 4\]$"):
+            v.integer("i", bad, 0, maximum=4, expected="a via point index in [0, 4]")
+    assert v.integer("i", np.uint8(4), 0, maximum=4, expected="a via point index") == 4

@@ -1,31 +1,24 @@
-"""Validation helpers shared by the option dataclasses and the solvers.
+"""The optimizers' names for the shared checks of :mod:`planar_redundant._validate`, and MATLAB's rounding.
 
-Every helper raises :class:`~planar_redundant.errors.OptionsError` naming the
-parameter, the value given and what would have been accepted, and returns the
-value normalised to a plain Python type (``int``, ``float``, ``bool``, ``str``).
+``check_int``, ``check_bool`` and ``check_choice`` are :func:`~planar_redundant._validate.integer`,
+:func:`~planar_redundant._validate.boolean` and :func:`~planar_redundant._validate.choice`;
+``check_real`` is :func:`~planar_redundant._validate.real` with the interval always spelled out
+(``a real number in (0, inf]``), the wording the option messages have always had. Every check
+raises :class:`~planar_redundant.errors.OptionsError` naming the parameter, the value given and
+what would have been accepted, and returns the value as a plain ``int``, ``float``, ``bool``, ``str``.
 """
 
 from __future__ import annotations
 
 import math
-import numbers
 from typing import Any
 
-import numpy as np
+from planar_redundant._validate import boolean as check_bool
+from planar_redundant._validate import choice as check_choice
+from planar_redundant._validate import integer as check_int
+from planar_redundant._validate import real
 
-from planar_redundant.errors import OptionsError
-
-
-def check_int(name: str, value: Any, minimum: int, *, allow_none: bool = False) -> int | None:
-    """Return ``value`` as an ``int`` >= ``minimum`` (``bool`` is refused)."""
-    if value is None and allow_none:
-        return None
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-        expected = f"an integer >= {minimum}" + (" or None" if allow_none else "")
-        raise OptionsError(name, value, expected)
-    if value < minimum:
-        raise OptionsError(name, value, f"an integer >= {minimum}")
-    return int(value)
+__all__ = ["check_bool", "check_choice", "check_int", "check_real", "matlab_round"]
 
 
 def check_real(
@@ -38,44 +31,10 @@ def check_real(
     high_open: bool = False,
     finite: bool = False,
 ) -> float:
-    """Return ``value`` as a ``float`` in the interval described by the bounds.
-
-    Args:
-        name: Parameter name for the message.
-        value: The value given.
-        low, high: Interval ends.
-        low_open, high_open: Whether the ends are excluded.
-        finite: Refuse +-inf even when the interval would contain it.
-    """
-    left = "(" if low_open else "["
-    right = ")" if high_open else "]"
+    """``value`` as a ``float`` in the interval ``low .. high`` (ends excluded when open); see :func:`_validate.real`."""
+    left, right = "(" if low_open else "[", ")" if high_open else "]"
     expected = f"a real number in {left}{low:g}, {high:g}{right}" + (", finite" if finite else "")
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise OptionsError(name, value, expected)
-    number = float(value)
-    if math.isnan(number) or (finite and math.isinf(number)):
-        raise OptionsError(name, value, expected)
-    too_low = number <= low if low_open else number < low
-    too_high = number >= high if high_open else number > high
-    if too_low or too_high:
-        raise OptionsError(name, value, expected)
-    return number
-
-
-def check_bool(name: str, value: Any) -> bool:
-    """Return ``value`` as a ``bool``; only real booleans are accepted."""
-    if not isinstance(value, (bool, np.bool_)):
-        raise OptionsError(name, value, "True or False")
-    return bool(value)
-
-
-def check_choice(name: str, value: Any, choices: tuple[str | None, ...]) -> Any:
-    """Return ``value`` if it is one of ``choices`` (compared exactly)."""
-    accepted = (value is None and None in choices) or (isinstance(value, str) and value in choices)
-    if not accepted:
-        shown = " | ".join(repr(c) for c in choices)
-        raise OptionsError(name, value, f"one of {shown}")
-    return value
+    return real(name, value, low=low, high=high, low_open=low_open, high_open=high_open, finite=finite, expected=expected)
 
 
 def matlab_round(value: float) -> int:

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
-from planar_redundant.errors import OptionsError
+from planar_redundant._validate import integer
 
 #: What every public solver accepts as ``seed``.
 SeedLike = int | np.random.Generator | None
@@ -26,6 +24,4 @@ def as_generator(seed: SeedLike) -> np.random.Generator:
         return seed
     if seed is None:
         return np.random.default_rng()
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise OptionsError("seed", seed, "a non-negative int, a numpy.random.Generator or None")
-    return np.random.default_rng(int(seed))
+    return np.random.default_rng(integer("seed", seed, 0, expected="a non-negative int, a numpy.random.Generator or None"))

@@ -9,10 +9,10 @@ turns the options into concrete numbers once ``n`` is known.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 from typing import Literal
 
+from planar_redundant._validate import is_integer, is_real
 from planar_redundant.errors import OptionsError
 from planar_redundant.optim._checks import check_choice, check_int, check_real, matlab_round
 
@@ -161,7 +161,7 @@ def _check_population_size(value: object) -> int | tuple[int, ...] | None:
         if not value:
             raise OptionsError("population_size", value, "a positive int or a non-empty tuple of positive ints")
         return tuple(check_int(f"population_size[{i}]", v, 1) for i, v in enumerate(value))  # type: ignore[misc]
-    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+    if is_integer(value):
         return check_int("population_size", value, 1)
     raise OptionsError("population_size", value, "a positive int, a tuple of positive ints or None")
 
@@ -177,7 +177,7 @@ def _check_elite(elite_count: int, sizes: int | tuple[int, ...]) -> None:
 
 
 def _check_crossover_fraction(value: object) -> float:
-    if isinstance(value, numbers.Real) and not isinstance(value, bool) and float(value) > 1.0:
+    if is_real(value) and float(value) > 1.0:
         raise OptionsError(
             "crossover_fraction",
             value,
