@@ -66,6 +66,14 @@ def test_weights_are_validated(weights: object, match: str) -> None:
         check_weights(weights)  # type: ignore[arg-type]
 
 
+@pytest.mark.parametrize("weights", [(True, False, False, False), ("0.4", "0.1", "0.3", "0.2"), [np.bool_(True), 0, 0, 0]])
+def test_check_weights_takes_numbers_only_as_weights_does(weights: object) -> None:
+    """Booleans and numeric text are refused by check_weights as by Weights itself (they used to pass through float())."""
+    with pytest.raises(pr.OptionsError, match=r"weights=.*: expected four numbers \(C1, C2, C3, C4\)"):
+        check_weights(weights)  # type: ignore[arg-type]
+    assert check_weights(np.array([0.4, 0.1, 0.3, 0.2])).as_tuple() == (0.4, 0.1, 0.3, 0.2)  # NumPy numbers are numbers
+
+
 def test_paper_presets() -> None:
     assert pr.paper.LINE_WEIGHTS.as_tuple() == (0.4, 0.1, 0.3, 0.2)
     assert pr.paper.CIRCLE_WEIGHTS.as_tuple() == (0.7, 0.1, 0.1, 0.1)

@@ -181,6 +181,18 @@ def test_sample_refuses_times_outside_the_motion(paper_arm: pr.PlanarRobot) -> N
             plan.sample(bad)
 
 
+def test_sampling_rates_are_numbers_above_zero(paper_arm: pr.PlanarRobot, tmp_path) -> None:
+    """``dense_times`` and ``export_trajectory`` take a finite rate > 0 (NumPy numbers too); booleans, text, 0 and inf are refused."""
+    plan = pr.plan(paper_arm, pr.paper.line_path(), "pinv", q_init=pr.paper.Q_INIT)
+    np.testing.assert_array_equal(plan.trajectory.dense_times(np.int64(50)), plan.trajectory.dense_times(50.0))
+    for bad in (True, "100", 0.0, -1.0, np.inf, np.nan):
+        with pytest.raises(pr.OptionsError, match=r"rate=.*: expected a sampling rate > 0 \[1/s\]"):
+            plan.trajectory.dense_times(bad)
+        with pytest.raises(pr.OptionsError, match=r"rate=.*: expected a sampling rate > 0 \[1/s\]"):
+            plan.export_trajectory(tmp_path / "t.csv", rate=bad)
+    assert not (tmp_path / "t.csv").exists()
+
+
 # -- retiming ---------------------------------------------------------------------------------
 @pytest.mark.parametrize(("velocity", "acceleration"), [(1.0, 5.0), (None, 5.0), (0.5, None), ([0.8, 1.5, 3.0], [4.0, 8.0, 20.0])])
 @pytest.mark.parametrize("kind", ["line", "circle"])

@@ -212,3 +212,28 @@ def test_read_csv_names_a_directory_or_a_missing_file(tmp_path) -> None:
         paths.read_csv(tmp_path)
     with pytest.raises(InvalidPathError, match="no such CSV file"):
         paths.read_csv(tmp_path / "absent.csv")
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda: paths.circle((0, 0), True), r"radius=True: expected a real number"),
+        (lambda: paths.circle((0, 0), "0.5"), r"radius='0\.5': expected a real number"),
+        (lambda: paths.line((0, 0), (1, 0), duration=True), r"duration=True: expected a real number"),
+        (lambda: paths.cubic_rest_to_rest("0", 1.0, [0.0, 1.0]), r"start='0': expected a real number"),
+        (lambda: paths.line((0, 0), (1, 0), n=np.bool_(True)), r"n=np\.True_: expected an integer number of via points >= 2"),
+        (lambda: paths.circle((0, 0), 1.0, loops=2.0), r"loops=2\.0: expected an integer >= 1"),
+        (lambda: paths.circle((0, 0), 1.0, closed=1), r"closed=1: expected True or False"),
+    ],
+    ids=["radius-bool", "radius-text", "duration-bool", "start-text", "n-numpy-bool", "loops-float", "closed-int"],
+)
+def test_scalar_path_arguments_are_numbers_and_booleans_are_not(make, match) -> None:
+    """Booleans and numeric text are no numbers for a path (as everywhere in the package)."""
+    with pytest.raises(InvalidPathError, match=match):
+        make()
+
+
+def test_numpy_scalars_are_numbers_for_a_path() -> None:
+    """NumPy numbers give the same path as Python numbers."""
+    a = paths.circle((0, 0), np.float32(0.5), n=np.int64(5), duration=np.float64(2.0), loops=np.int16(2), closed=np.True_)
+    assert a == paths.circle((0, 0), 0.5, n=5, duration=2.0, loops=2, closed=True)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import io
 
+import numpy as np
+
 from planar_redundant.progress import ProgressBar, format_progress
 
 
@@ -58,3 +60,18 @@ def test_bar_redraws_in_place_throttled_and_erases_itself() -> None:
     assert drawn.count("\r") == 2 and "gen   1/50" in drawn and "gps" in drawn
     bar.close()
     assert stream.getvalue().endswith("\r") and stream.getvalue()[len(drawn):].strip() == ""
+
+
+def test_bar_settings_are_checked() -> None:
+    """enabled is a boolean or None, generations an integer >= 1 or None, rate a number > 0 [1/s]."""
+    import pytest
+
+    from planar_redundant.errors import OptionsError
+
+    for kwargs, match in (({"enabled": 1}, r"enabled=1: expected True or False or None"),
+                          ({"generations": 0}, r"generations=0: expected an integer >= 1 or None"),
+                          ({"rate": 0.0}, r"rate=0\.0: expected a number > 0 \[1/s\]"),
+                          ({"rate": "fast"}, r"rate='fast'")):
+        with pytest.raises(OptionsError, match=match):
+            ProgressBar(io.StringIO(), **kwargs)
+    assert ProgressBar(io.StringIO(), enabled=np.bool_(True), generations=np.int64(5)).enabled is True
