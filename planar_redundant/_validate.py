@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, Literal, TypeGuard, overload
 
 import numpy as np
 
@@ -32,12 +32,12 @@ __all__ = ["array", "boolean", "choice", "integer", "is_integer", "is_real", "re
 ErrorFactory = Callable[[str, Any, str], Exception]
 
 
-def is_real(value: Any) -> bool:
+def is_real(value: Any) -> TypeGuard[numbers.Real]:
     """A real number that is not a boolean (Python or NumPy)."""
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
-def is_integer(value: Any) -> bool:
+def is_integer(value: Any) -> TypeGuard[numbers.Integral]:
     """An integer that is not a boolean (Python or NumPy)."""
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
@@ -89,6 +89,12 @@ def real(
     return number
 
 
+@overload
+def integer(name: str, value: Any, minimum: int | None = None, *, maximum: int | None = None, allow_none: Literal[False] = False,
+            expected: str | None = None, error: ErrorFactory = OptionsError) -> int: ...
+@overload
+def integer(name: str, value: Any, minimum: int | None = None, *, maximum: int | None = None, allow_none: bool,
+            expected: str | None = None, error: ErrorFactory = OptionsError) -> int | None: ...
 def integer(name: str, value: Any, minimum: int | None = None, *, maximum: int | None = None, allow_none: bool = False,
             expected: str | None = None, error: ErrorFactory = OptionsError) -> int | None:
     """``value`` as an ``int`` in ``minimum .. maximum`` (``None`` passes when ``allow_none``).
@@ -103,11 +109,16 @@ def integer(name: str, value: Any, minimum: int | None = None, *, maximum: int |
         expected = f"an integer{bounds}" + (" or None" if allow_none else "")
     if not is_integer(value):
         raise error(name, value, expected)
-    if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
+    number = int(value)
+    if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
         raise error(name, value, expected)
-    return int(value)
+    return number
 
 
+@overload
+def boolean(name: str, value: Any, *, allow_none: Literal[False] = False, error: ErrorFactory = OptionsError) -> bool: ...
+@overload
+def boolean(name: str, value: Any, *, allow_none: bool, error: ErrorFactory = OptionsError) -> bool | None: ...
 def boolean(name: str, value: Any, *, allow_none: bool = False, error: ErrorFactory = OptionsError) -> bool | None:
     """``value`` as a ``bool``: only real booleans (Python or NumPy), or None when ``allow_none``."""
     if value is None and allow_none:

@@ -62,7 +62,7 @@ def _is_numeric(value: object) -> bool:
 
 
 def _count(n: object, minimum: int = 2) -> int:
-    return int(integer("n", n, minimum, expected=f"an integer number of via points >= {minimum}", error=_path_error))  # type: ignore[arg-type]
+    return integer("n", n, minimum, expected=f"an integer number of via points >= {minimum}", error=_path_error)
 
 
 @dataclass(frozen=True)
