@@ -50,6 +50,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import LogFormatterSciNotation, MaxNLocator
 
 from planar_redundant import paper
+from planar_redundant._validate import integer, real
 from planar_redundant.errors import OptionsError
 from planar_redundant.interpolate import check_plan_robot
 from planar_redundant.plan import Plan, atomic_write_bytes
@@ -188,9 +189,8 @@ def method_label(plan: Plan) -> str:
 def _snapshot_indices(n: int, snapshots: int | None) -> np.ndarray:
     if snapshots is None:
         snapshots = n if n <= 25 else 20
-    if not (isinstance(snapshots, (int, np.integer)) and snapshots >= 1):
-        raise OptionsError("snapshots", snapshots, "a number of configurations >= 1")
-    return np.unique(np.round(np.linspace(0, n - 1, min(int(snapshots), n))).astype(int))
+    count = integer("snapshots", snapshots, 1, expected="a number of configurations >= 1")
+    return np.unique(np.round(np.linspace(0, n - 1, min(count, n))).astype(int))
 
 
 def configuration_figure(robot: PlanarRobot, plan: Plan, *, snapshots: int | None = None, title: str | None = None) -> Figure:
@@ -275,8 +275,7 @@ def tracking_error_figure(plans: Iterable[Plan], *, error_floor: float = ERROR_F
     Lines have ``gid="error:<label>"``.
     """
     plans = list(plans)
-    if not (np.isfinite(error_floor) and error_floor > 0):
-        raise OptionsError("error_floor", error_floor, "a positive error [m] for the log axis")
+    error_floor = real("error_floor", error_floor, low=0.0, low_open=True, finite=True, expected="a positive error [m] for the log axis")
     fig = _new_figure((6.4, 4.2))
     ax = fig.add_subplot()
     ax.set_label("tracking_error")

@@ -210,6 +210,8 @@ def test_bad_inputs_are_refused_with_the_reason():
         paper_figures(plan, pr.PlanarRobot.from_urdf(planar_chain_urdf([0.3] * 5)))
     with pytest.raises(pr.OptionsError, match="error_floor"):
         paper_figures(plan, robot, error_floor=0.0)
+    with pytest.raises(pr.OptionsError, match=r"snapshots=True: expected a number of configurations >= 1"):
+        plots.configuration_figure(robot, plan, snapshots=True)  # booleans are no numbers
 
 
 def _titles(figures) -> list[str]:

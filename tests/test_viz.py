@@ -533,6 +533,8 @@ def test_viewer_export_writes_the_plan_without_touching_the_live_scene(robot, li
 def test_export_rejects_a_bad_frame_rate_and_a_plan_for_other_joints(robot, line_plan, tmp_path):
     with pytest.raises(pr.OptionsError, match="fps"):
         pr.viz.export_html(robot, line_plan, tmp_path / "x.html", fps=0)
+    with pytest.raises(pr.OptionsError, match=r"fps=True: expected a frame rate > 0 \[1/s\]"):
+        pr.viz.export_html(robot, line_plan, tmp_path / "x.html", fps=True)  # booleans are no numbers
     other = pr.PlanarRobot.from_urdf(planar_chain_urdf([0.4, 0.3], name="two"))
     with pytest.raises(pr.OptionsError, match="joints"):
         pr.viz.export_html(other, line_plan, tmp_path / "x.html")

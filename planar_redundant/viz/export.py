@@ -14,7 +14,7 @@ import math
 import os
 from pathlib import Path as FsPath
 
-from planar_redundant.errors import OptionsError
+from planar_redundant._validate import real
 from planar_redundant.plan import Plan, atomic_write_text
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat
@@ -30,8 +30,7 @@ def static_html(robot: PlanarRobot, plan: Plan, *, loop: bool = True, fps: float
     Raises:
         OptionsError: The plan is not for this robot, or a bad ``fps``.
     """
-    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
-        raise OptionsError("fps", fps, "a frame rate > 0 [1/s]")
+    fps = real("fps", fps, low=0.0, low_open=True, finite=True, expected="a frame rate > 0 [1/s]")
     style = style if style is not None else SceneStyle()
     motion = sample_motion(robot, plan, float(fps))  # checks that the plan is for this robot
     drawing = RobotDrawing(robot, style)

@@ -28,6 +28,7 @@ from pathlib import Path as FsPath
 
 import numpy as np
 
+from planar_redundant._validate import real
 from planar_redundant.errors import OptionsError
 from planar_redundant.interpolate import SampledMotion
 from planar_redundant.plan import Plan
@@ -113,8 +114,7 @@ class Viewer:
         quiet: bool = False,
         timeout: float = COMMAND_TIMEOUT,
     ) -> None:
-        if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
-            raise OptionsError("fps", fps, "a frame rate > 0 [1/s]")
+        fps = real("fps", fps, low=0.0, low_open=True, finite=True, expected="a frame rate > 0 [1/s]")
         self.robot = robot
         self.style = style if style is not None else SceneStyle()
         self.fps = float(fps)
@@ -234,8 +234,7 @@ class Viewer:
         Returns:
             The :class:`Playback` (already finished when it blocked).
         """
-        if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
-            raise OptionsError("speed", speed, "a playback rate > 0")
+        speed = real("speed", speed, low=0.0, low_open=True, finite=True, expected="a playback rate > 0")
         motion = self._ensure_shown(plan)
         self.stop()
         playback = Playback(loop)
