@@ -167,7 +167,7 @@ class PlanRequest:
                        expected="a positive finite distance [m], 'auto' (1 mm, best effort) or None")
         limits = _motion_limits(robot, velocity, acceleration)
         w = check_weights(weights)
-        q0 = _check_q_init(robot, q_init)
+        q0 = check_q_init(robot, q_init)
         ga_opts = DEFAULT_GA_OPTIONS if ga_options is None else ga_options
         ps_opts = DEFAULT_PS_OPTIONS if ps_options is None else ps_options
         if not isinstance(ga_opts, GAOptions):
@@ -184,7 +184,7 @@ class PlanRequest:
         )
 
 
-def _check_q_init(robot: PlanarRobot, q_init: Any) -> np.ndarray:
+def check_q_init(robot: PlanarRobot, q_init: Any) -> np.ndarray:
     """(n_joints,) ``q_init`` inside the joint limits (1e-12 slack); the neutral configuration for None."""
     if q_init is None:
         return robot.neutral()
@@ -199,10 +199,14 @@ def _check_q_init(robot: PlanarRobot, q_init: Any) -> np.ndarray:
     outside = np.flatnonzero((q < robot.lower - 1e-12) | (q > robot.upper + 1e-12))
     if outside.size:
         k = int(outside[0])
+        unit = "m" if robot.joint_types[k] == "prismatic" else "rad"
+        degrees = "" if unit == "m" else (f" ({np.rad2deg(q[k]):.4g} deg outside [{np.rad2deg(robot.lower[k]):.4g}, "
+                                          f"{np.rad2deg(robot.upper[k]):.4g}] deg)")
         raise OptionsError(
             "q_init",
             q.tolist(),
-            f"a configuration inside the joint limits: {robot.joint_names[k]}={q[k]:.6g} is outside [{robot.lower[k]:.6g}, {robot.upper[k]:.6g}]",
+            f"a configuration inside the joint limits: {robot.joint_names[k]}={q[k]:.6g} {unit} is outside "
+            f"[{robot.lower[k]:.6g}, {robot.upper[k]:.6g}] {unit}{degrees}",
         )
     return q
 

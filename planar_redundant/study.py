@@ -58,7 +58,8 @@ from planar_redundant.fitness import Weights, check_weights
 from planar_redundant.optim import GAOptions, PatternSearchOptions
 from planar_redundant.paths import Path
 from planar_redundant.plan import atomic_write_text
-from planar_redundant.planner import FORMULATIONS, METHODS, _check_q_init, plan
+from planar_redundant.planner import FORMULATIONS, METHODS, plan
+from planar_redundant.request import check_q_init
 from planar_redundant.progress import ProgressBar
 from planar_redundant.robot import PlanarRobot, default_urdf_path
 
@@ -458,7 +459,7 @@ def _check_options(options: dict[str, Any], robots: list[PlanarRobot]) -> None:
         raise OptionsError("ps_options", type(options["ps_options"]).__name__, "a PatternSearchOptions")
     if options.get("q_init") is not None:
         for r in robots:
-            _check_q_init(r, options["q_init"])
+            check_q_init(r, options["q_init"])
 
 
 def _unique(names: list[str]) -> list[str]:
