@@ -57,22 +57,19 @@ import contextlib
 import os
 import sys
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path as FsPath
 
 import numpy as np
 import pinocchio as pin
 
-from planar_redundant.errors import InvalidPathError, NotPlanarError, OptionsError, PlanarRedundantError, UnreachableError, URDFError
+from planar_redundant.chain import add_offset_frame, check_screws, choose_tip, classify, joint_limits, joint_screws, reduce_to_chain
+from planar_redundant.errors import InvalidPathError, OptionsError, UnreachableError, URDFError
+from planar_redundant.plane import check_planar, plane_axis, plane_basis, poe_coefficients
 from planar_redundant.urdf import leaf_links, package_search_dirs, read_urdf, validate_urdf
 
 __all__ = ["PLANAR_EXAMPLE_ROBOTS", "PlanarRobot", "default_urdf_path", "example_robot_data_urdf"]
 
-#: Parallel / perpendicular tolerance on unit axes.
-_AXIS_TOL = 1e-9
-#: Limits beyond this magnitude are treated as absent.
-_NO_LIMIT = 1e10
 #: example-robot-data's robots that are planar arms (each loads as a PlanarRobot: checked by the tests).
 PLANAR_EXAMPLE_ROBOTS = ("asr_twodof", "double_pendulum", "double_pendulum_continuous", "double_pendulum_simple")
 #: A joint whose planar Jacobian column stays below this [m/rad or m/m], relative to the
@@ -111,14 +108,6 @@ def _quiet_stderr() -> Iterator[None]:
     finally:
         os.dup2(saved, fd)
         os.close(saved)
-
-
-@dataclass(frozen=True)
-class _Joint:
-    name: str
-    kind: str  # "revolute" | "continuous" | "prismatic"
-    pin_id: int
-    idx_q: int
 
 
 class PlanarRobot:
@@ -168,21 +157,21 @@ class PlanarRobot:
         self.package_dirs = _as_dirs(package_dirs)
         if model.njoints <= 1:
             raise URDFError("no movable joint: a planar arm needs at least one revolute, continuous or prismatic joint", source)
-        tip = self._choose_tip(model, tip, leaves)
+        tip = choose_tip(model, tip, leaves, source, lambda name: type(self)(model, name, source=source))
         self.tip = tip
-        model = self._reduce_to_chain(model, tip)
+        model = reduce_to_chain(model, tip)
         self.tip_point_frame = tip
         if np.any(self.tip_offset != 0.0):
-            model, self.tip_point_frame = self._add_offset_frame(model, tip, self.tip_offset)
+            model, self.tip_point_frame = add_offset_frame(model, tip, self.tip_offset)
         self.model = model
         self.data = model.createData()
         self.name = model.name
         self._tip_id = model.getFrameId(self.tip_point_frame)
-        self._joints = [self._classify(model, j) for j in range(1, model.njoints)]
+        self._joints = [classify(model, j, source) for j in range(1, model.njoints)]
         self.joint_names = [j.name for j in self._joints]
         self.joint_types = [j.kind for j in self._joints]
         self.n_joints = len(self._joints)
-        self.lower, self.upper = self._limits()
+        self.lower, self.upper = joint_limits(model, self._joints, source)
         self._setup_plane()
 
     # -- construction -------------------------------------------------------------------
@@ -279,194 +268,24 @@ class PlanarRobot:
         """
         return cls.from_urdf(example_robot_data_urdf(name), tip=tip, package_dirs=package_dirs, tip_offset=tip_offset)
 
-    def _choose_tip(self, model: pin.Model, tip: str | None, leaves: Sequence[str] | None) -> str:
-        """The tip frame: ``tip`` itself, else the unique leaf link that a joint moves.
-
-        Leaves fixed to the base (a UR5's ``base`` frame) cannot be an arm's tip and are
-        not candidates. With several candidates and no ``tip`` the model is refused with
-        the candidates named; when no candidate ends a planar chain, the error is the
-        :class:`NotPlanarError` of the first one, since no choice of tip would help.
-        """
-        if tip is not None:
-            if not isinstance(tip, str) or not model.existFrame(tip):
-                names = [f.name for f in model.frames if f.name != "universe"]
-                raise URDFError(f"tip frame {tip!r} is not in the model; frames are {names}", self.source)
-            if model.frames[model.getFrameId(tip)].parentJoint == 0:
-                raise URDFError(
-                    f"tip frame {tip!r} is fixed to the base (no joint moves it); expected a frame at the end of the arm", self.source
-                )
-            return tip
-        if leaves is None:
-            # Leaves of the frame tree: body frames that are no other frame's parent.
-            parents = {f.parentFrame for f in model.frames}
-            leaves = [f.name for i, f in enumerate(model.frames) if i not in parents and f.type == pin.FrameType.BODY]
-        candidates = [
-            name for name in leaves if model.existFrame(name) and model.frames[model.getFrameId(name)].parentJoint > 0
-        ]
-        if len(candidates) == 1:
-            return candidates[0]
-        if not candidates:
-            raise URDFError(f"no leaf link {list(leaves)} is moved by a joint; expected an arm whose last link is a leaf", self.source)
-        usable, refusals = [], []
-        for name in candidates:
-            try:
-                type(self)(model, name, source=self.source)
-            except PlanarRedundantError as exc:
-                refusals.append(exc)
-            else:
-                usable.append(name)
-        if not usable:
-            raise refusals[0]
-        raise URDFError(
-            f"the model has {len(candidates)} leaf links {candidates} (planar chains end at {usable}); "
-            "choose the tip with tip=<one of them>",
-            self.source,
-        )
-
-    @staticmethod
-    def _add_offset_frame(model: pin.Model, tip: str, offset: np.ndarray) -> tuple[pin.Model, str]:
-        """A copy of ``model`` with an operational frame at ``offset`` [m] in the ``tip`` frame; and its name.
-
-        Its placement in the parent joint is ``jMtip * translation(offset)``, so
-        ``oMf = oMtip * translation(offset)`` and ``oMf.translation = oMtip.act(offset)``:
-        Pinocchio's frame kinematics and Jacobians then describe the point itself.
-        """
-        model = model.copy()  # never add frames to a model the caller holds
-        tip_id = model.getFrameId(tip)
-        parent = model.frames[tip_id]
-        name, k = f"{tip}_offset", 1
-        while model.existFrame(name):
-            k += 1
-            name = f"{tip}_offset_{k}"
-        placement = parent.placement * pin.SE3(np.eye(3), np.asarray(offset, dtype=float))
-        model.addFrame(pin.Frame(name, parent.parentJoint, tip_id, placement, pin.FrameType.OP_FRAME))
-        return model, name
-
-    @staticmethod
-    def _reduce_to_chain(model: pin.Model, tip: str) -> pin.Model:
-        """Lock (at neutral) every joint that is not between the base and the tip."""
-        chain = set()
-        joint = model.frames[model.getFrameId(tip)].parentJoint
-        while joint > 0:
-            chain.add(joint)
-            joint = model.parents[joint]
-        locked = [j for j in range(1, model.njoints) if j not in chain]
-        if not locked:
-            return model
-        return pin.buildReducedModel(model, locked, pin.neutral(model))
-
-    def _classify(self, model: pin.Model, j: int) -> _Joint:
-        joint = model.joints[j]
-        short = joint.shortname()
-        name = model.names[j]
-        if short.startswith("JointModelRUB") or short == "JointModelRevoluteUnboundedUnaligned":
-            kind = "continuous"
-        elif short.startswith("JointModelR") and joint.nq == 1:
-            kind = "revolute"
-        elif short.startswith("JointModelP") and joint.nq == 1 and "Planar" not in short:
-            kind = "prismatic"
-        else:
-            raise URDFError(f"joint {name!r} is a {short}; supported: revolute, continuous, prismatic (fixed as frames)", self.source)
-        return _Joint(name, kind, j, joint.idx_q)
-
-    def _limits(self) -> tuple[np.ndarray, np.ndarray]:
-        lower = np.full(self.n_joints, -np.inf)
-        upper = np.full(self.n_joints, np.inf)
-        for k, j in enumerate(self._joints):
-            if j.kind == "continuous":
-                continue
-            lo, hi = float(self.model.lowerPositionLimit[j.idx_q]), float(self.model.upperPositionLimit[j.idx_q])
-            if lo == hi:
-                # URDF's lower and upper both default to 0: a moving joint with an empty range
-                # (example-robot-data's double pendulum) has no limits given, not a locked joint.
-                continue
-            lower[k] = lo if abs(lo) < _NO_LIMIT else -np.inf
-            upper[k] = hi if abs(hi) < _NO_LIMIT else np.inf
-            if lower[k] > upper[k]:
-                unit = "m" if j.kind == "prismatic" else "rad"
-                raise URDFError(f"joint {j.name!r} has lower limit {lo} {unit} > upper limit {hi} {unit}", self.source)
-        return lower, upper
-
     def _setup_plane(self) -> None:
         """Find the common axis, the plane basis and the planar POE parameters at q = 0."""
         q0 = self.pin_configuration(np.zeros(self.n_joints))
-        pin.forwardKinematics(self.model, self.data, q0)
-        pin.computeJointJacobians(self.model, self.data, q0)
-        pin.updateFramePlacements(self.model, self.data)
-        centers, axes = [], []
-        for j in self._joints:
-            # Spatial Jacobian column in WORLD: (v at the world origin, omega).
-            # (eigenpy hands a 6 x 1 matrix back as a vector: reshape for one-joint arms)
-            J = np.asarray(pin.getJointJacobian(self.model, self.data, j.pin_id, pin.WORLD)).reshape(6, -1)
-            col = J[:, self.model.joints[j.pin_id].idx_v]
-            omega, v = col[3:], col[:3]
-            axes.append(omega if j.kind != "prismatic" else v)
-            centers.append(self.data.oMi[j.pin_id].translation.copy())
-        for j, axis, centre in zip(self._joints, axes, centers, strict=True):
-            if not (np.all(np.isfinite(axis)) and np.all(np.isfinite(centre))):
-                raise URDFError(f"joint {j.name!r} has a non-finite placement or axis in the model ({axis}, {centre})", self.source)
-            if np.linalg.norm(axis) < _AXIS_TOL:
-                raise URDFError(f"joint {j.name!r} has a zero-length axis in the model; expected a direction", self.source)
-        if not np.all(np.isfinite(self.data.oMf[self._tip_id].translation)):
-            raise URDFError(f"tip frame {self.tip!r} has a non-finite placement in the model", self.source)
-        axes_arr = np.array([a / np.linalg.norm(a) for a in axes])
+        axes, centers, tip_world = joint_screws(self.model, self.data, self._joints, q0, self._tip_id)
+        unit_axes = check_screws(self._joints, axes, centers, tip_world, self.tip, self.source)
         revolute = np.array([k != "prismatic" for k in self.joint_types])
-        if revolute.any():
-            a = axes_arr[np.argmax(revolute)]
-        else:
-            prismatic_axes = axes_arr[~revolute]
-            crosses = [np.cross(prismatic_axes[0], d) for d in prismatic_axes[1:]]
-            crosses = [c for c in crosses if np.linalg.norm(c) > 1e-6]
-            # Parallel sliders only span a line d: any plane through it will do; take the
-            # world axis w most perpendicular to d, preferring Z, then Y, then X on ties
-            # (a slider along X moves in world XY), made perpendicular to d:
-            # a = w - (w.d) d  (= w itself when d lies in a world coordinate plane).
-            if crosses:
-                a = crosses[0]
-            else:
-                d = prismatic_axes[0]
-                w = np.eye(3)[2 - int(np.argmin(np.abs(d)[::-1]))]
-                a = w - (w @ d) * d
-            a = a / np.linalg.norm(a)
-        for k, name in enumerate(self.joint_names):
-            w = axes_arr[k]
-            if revolute[k] and np.linalg.norm(np.cross(w, a)) > _AXIS_TOL * 1e3:
-                raise NotPlanarError(name, np.round(w, 6), f"revolute axes must all be parallel (the first is {np.round(a, 6).tolist()})")
-            if not revolute[k] and abs(w @ a) > _AXIS_TOL * 1e3:
-                raise NotPlanarError(name, np.round(w, 6), f"prismatic axes must be perpendicular to the revolute axes {np.round(a, 6).tolist()}")
-        drop = int(np.argmax(np.abs(a)))
-        keep = [i for i in range(3) if i != drop]
-        e1 = np.eye(3)[keep[0]] - a[keep[0]] * a
-        e1 /= np.linalg.norm(e1)
-        e2 = np.eye(3)[keep[1]] - a[keep[1]] * a - (np.eye(3)[keep[1]] @ e1) * e1
-        e2 /= np.linalg.norm(e2)
-        self.e1, self.e2 = e1, e2
-        self.normal = np.cross(e1, e2)
-        self._basis = np.stack([e1, e2])  # (2, 3): world -> plane
-        self.axis_signs = np.where(revolute, np.sign(axes_arr @ self.normal), 0.0)
-        tip_world = self.data.oMf[self._tip_id].translation.copy()
+        a = plane_axis(unit_axes, revolute)
+        check_planar(self.joint_names, unit_axes, revolute, a)
+        self.e1, self.e2, self.normal = plane_basis(a)
+        self._basis = np.stack([self.e1, self.e2])  # (2, 3): world -> plane
+        self.axis_signs = np.where(revolute, np.sign(unit_axes @ self.normal), 0.0)
         self.offset = float(tip_world @ self.normal)
-        centers2 = np.array(centers) @ self._basis.T
-        dirs2 = axes_arr @ self._basis.T
-        self._revolute = revolute
-        self._c = (centers2[:, 0] + 1j * centers2[:, 1]) * revolute  # revolute centres
-        self._d = (dirs2[:, 0] + 1j * dirs2[:, 1]) * ~revolute  # prismatic directions
-        p0 = tip_world @ self._basis.T
-        self._p0 = complex(p0[0], p0[1])
         self._centers_world0 = np.array(centers)
-        # Real-valued form of the tip formula for the hot loop: collecting the
-        # coefficient of each E_k,  p = w_0 + sum_{k=1..n} E_k w_k + sum_pri E_{k-1} q_k d_k  with
-        # w_0 = c_1, w_k = c_{k+1} - c_k (k < n), w_n = p0 - c_n  (c_k = 0 for prismatic joints).
-        w = np.zeros(self.n_joints + 1, dtype=complex)
-        w[0] += self._c[0]
-        w[1:-1] += self._c[1:] - self._c[:-1]
-        w[-1] += self._p0 - self._c[-1]
-        self._w0 = np.array([w[0].real, w[0].imag])
-        # E_k w_k = (cos + i sin)(wx + i wy): x = cos wx - sin wy, y = sin wx + cos wy.
-        self._A_cos = np.stack([w[1:].real, w[1:].imag], axis=1)  # (n, 2)
-        self._A_sin = np.stack([-w[1:].imag, w[1:].real], axis=1)
+        poe = poe_coefficients(self._basis, self._centers_world0, unit_axes, tip_world, revolute, self.axis_signs)
+        self._revolute = revolute
         self._has_prismatic = bool((~revolute).any())
-        self._cumulate = np.triu(np.ones((self.n_joints, self.n_joints))) * self.axis_signs[:, None]
+        self._c, self._d, self._p0 = poe.c, poe.d, poe.p0
+        self._w0, self._A_cos, self._A_sin, self._cumulate = poe.w0, poe.a_cos, poe.a_sin, poe.cumulate
         self.idle_joints = self._find_idle_joints()
 
     def _find_idle_joints(self) -> list[str]:

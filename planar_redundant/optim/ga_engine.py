@@ -60,6 +60,40 @@ class _Block:
         return 2 * self.n_xover + self.n_mutants
 
 
+@dataclass(frozen=True)
+class _Layout:
+    """Where the subpopulations sit in the population: ``total`` rows, ``blocks`` in order, child rows."""
+
+    total: int
+    blocks: list[_Block]
+    child_rows: slice | np.ndarray  # rows that hold children (not elites): scored in one call per generation
+    n_children: int
+
+
+@dataclass
+class _Run:
+    """The state of one GA run between generations.
+
+    ``population (R, n)`` and ``scores (R,)`` are the current generation; ``spare_*``
+    the buffers the next one is written into (ping-pong). ``best_x (n,)``, ``best_f``
+    the best point ever seen; ``best_now`` the best score of the current generation.
+    """
+
+    population: np.ndarray
+    scores: np.ndarray
+    spare_population: np.ndarray
+    spare_scores: np.ndarray
+    nfev: int
+    history: History
+    best_now: float
+    best_x: np.ndarray
+    best_f: float
+    started: float  # time.perf_counter() at the start [s]
+    generation: int = 0
+    last_improvement: int = 0
+    index: int = 0  # row of the current generation's best
+
+
 def run_ga(
     fun: Objective,
     lower: np.ndarray,
@@ -87,83 +121,109 @@ def run_ga(
         The result, without hybrid step.
     """
     started = time.perf_counter()
-    n = lower.shape[1]
+    layout = _layout(lower, upper, resolved)
+    run = _initial(fun, layout, lower, upper, resolved, rng, initial_population, started)
+    outcome: tuple[int, str] | None = None
+    while outcome is None:
+        _next_generation(run, fun, layout, options, resolved, rng)
+        _record(run)
+        outcome = _stop(run, options, resolved.max_generations, callback)
+    exit_flag, message = outcome
+    return GAResult(
+        x=run.best_x,
+        fun=run.best_f,
+        nfev=run.nfev,
+        nit=run.generation,
+        exit_flag=exit_flag,
+        message=message,
+        success=exit_flag > 0,
+        history=run.history.to_dict(),
+        population=run.population,
+        scores=run.scores,
+    )
+
+
+def _layout(lower: np.ndarray, upper: np.ndarray, resolved: ResolvedGA) -> _Layout:
+    """The subpopulation blocks (bounds ``(S, n)``, sizes from ``resolved``) and the rows of their children."""
     offsets = np.concatenate(([0], np.cumsum(resolved.sizes)))
     total = int(offsets[-1])
     blocks = [
         _Block(int(offsets[i]), int(offsets[i + 1]), e, x, m, lower[i], upper[i])
         for i, (e, x, m) in enumerate(zip(resolved.elites, resolved.n_xover, resolved.n_mutants, strict=True))
     ]
-    # Rows that hold children (not elites): scored in one call per generation.
     if len(blocks) == 1:
-        child_rows: slice | np.ndarray = slice(blocks[0].elites, total)
-        n_children = total - blocks[0].elites
-    else:
-        child_rows = np.concatenate([np.arange(b.start + b.elites, b.stop) for b in blocks])
-        n_children = child_rows.shape[0]
+        return _Layout(total, blocks, slice(blocks[0].elites, total), total - blocks[0].elites)
+    child_rows = np.concatenate([np.arange(b.start + b.elites, b.stop) for b in blocks])
+    return _Layout(total, blocks, child_rows, child_rows.shape[0])
+
+
+def _initial(
+    fun: Objective,
+    layout: _Layout,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    resolved: ResolvedGA,
+    rng: np.random.Generator,
+    initial_population: np.ndarray | None,
+    started: float,
+) -> _Run:
+    """Generation 0: uniform in each block's box (first rows from ``initial_population``), scored."""
+    total, n = layout.total, lower.shape[1]
     row_lower = np.repeat(lower, resolved.sizes, axis=0)
     row_upper = np.repeat(upper, resolved.sizes, axis=0)
-
     population = uniform_creation(row_lower, row_upper, rng.random((total, n)))
     if initial_population is not None:
         population[: initial_population.shape[0]] = initial_population
     scores = evaluate(fun, population, (total,))
-    nfev = total
-    spare_population = np.empty_like(population)  # ping-pong buffers
-    spare_scores = np.empty_like(scores)
-
-    max_generations = resolved.max_generations
-    history = History(("best", "mean"), min(max_generations, 100_000) + 1)
+    history = History(("best", "mean"), min(resolved.max_generations, 100_000) + 1)
     best_now = float(scores.min())
     history.append(best_now, float(scores.sum()) / total)
     best_index = int(np.argmin(scores))
-    best_x, best_f = population[best_index].copy(), float(scores[best_index])
-    stall = options.max_stall_generations
-    last_improvement = 0
-    generation = 0
-    exit_flag, message = 0, ""
-
-    while True:
-        generation += 1
-        for block in blocks:
-            _breed(block, population, scores, spare_population, spare_scores, generation, max_generations, options, rng)
-        spare_scores[child_rows] = evaluate(fun, spare_population[child_rows], (n_children,))
-        nfev += n_children
-        population, spare_population = spare_population, population
-        scores, spare_scores = spare_scores, scores
-        if len(blocks) > 1 and generation % options.migration_interval == 0:
-            migrate(population, scores, resolved.sizes, options.migration_fraction, options.migration_direction)
-
-        index = int(np.argmin(scores))
-        previous, best_now = best_now, float(scores[index])
-        history.append(best_now, float(scores.sum()) / total)
-        if best_now < previous:
-            last_improvement = generation
-        if best_now < best_f:
-            # Track the best ever seen: with elite_count = 0 MATLAB can lose it.
-            best_x, best_f = population[index].copy(), best_now
-        elapsed = time.perf_counter() - started
-
-        if callback is not None and callback(_state(generation, population, scores, index, nfev, elapsed)):
-            exit_flag, message = -1, f"stopped by the callback at generation {generation}"
-            break
-        reason = _stopping(generation, elapsed, last_improvement, best_now, history, options, max_generations, stall)
-        if reason is not None:
-            exit_flag, message = reason
-            break
-
-    return GAResult(
-        x=best_x,
-        fun=best_f,
-        nfev=nfev,
-        nit=generation,
-        exit_flag=exit_flag,
-        message=message,
-        success=exit_flag > 0,
-        history=history.to_dict(),
+    return _Run(
         population=population,
         scores=scores,
+        spare_population=np.empty_like(population),
+        spare_scores=np.empty_like(scores),
+        nfev=total,
+        history=history,
+        best_now=best_now,
+        best_x=population[best_index].copy(),
+        best_f=float(scores[best_index]),
+        started=started,
     )
+
+
+def _next_generation(run: _Run, fun: Objective, layout: _Layout, options: GAOptions, resolved: ResolvedGA, rng: np.random.Generator) -> None:
+    """Breed every block into the spare buffers, score the children in one call, swap, and migrate when due."""
+    run.generation += 1
+    for block in layout.blocks:
+        _breed(block, run.population, run.scores, run.spare_population, run.spare_scores, run.generation, resolved.max_generations, options, rng)
+    run.spare_scores[layout.child_rows] = evaluate(fun, run.spare_population[layout.child_rows], (layout.n_children,))
+    run.nfev += layout.n_children
+    run.population, run.spare_population = run.spare_population, run.population
+    run.scores, run.spare_scores = run.spare_scores, run.scores
+    if len(layout.blocks) > 1 and run.generation % options.migration_interval == 0:
+        migrate(run.population, run.scores, resolved.sizes, options.migration_fraction, options.migration_direction)
+
+
+def _record(run: _Run) -> None:
+    """History, last improvement and best ever after a generation."""
+    run.index = int(np.argmin(run.scores))
+    previous, run.best_now = run.best_now, float(run.scores[run.index])
+    run.history.append(run.best_now, float(run.scores.sum()) / run.scores.shape[0])
+    if run.best_now < previous:
+        run.last_improvement = run.generation
+    if run.best_now < run.best_f:
+        # Track the best ever seen: with elite_count = 0 MATLAB can lose it.
+        run.best_x, run.best_f = run.population[run.index].copy(), run.best_now
+
+
+def _stop(run: _Run, options: GAOptions, max_generations: int, callback: Callback | None) -> tuple[int, str] | None:
+    """The callback's verdict, then MATLAB's stopping tests: ``(exit_flag, message)``, or ``None`` to go on."""
+    elapsed = time.perf_counter() - run.started
+    if callback is not None and callback(_state(run.generation, run.population, run.scores, run.index, run.nfev, elapsed)):
+        return -1, f"stopped by the callback at generation {run.generation}"
+    return _stopping(run.generation, elapsed, run.last_improvement, run.best_now, run.history, options, max_generations, options.max_stall_generations)
 
 
 def _breed(

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -36,6 +37,7 @@ Evaluator = Callable[[np.ndarray], np.ndarray]
 
 # Why a problem stopped: its exit flag, plus which budget ran out for flag 0.
 _MESH, _STEP, _DECREASE, _ITERATIONS, _EVALUATIONS = 1, 2, 3, 10, 11
+_CODES = (_MESH, _STEP, _DECREASE, _ITERATIONS, _EVALUATIONS)  # in the order the tests are checked
 
 
 def pattern_search(
@@ -140,6 +142,58 @@ def pattern_search(
     return _result(_solve(batched, start, low, high, options, rng), batched=True)
 
 
+@dataclass
+class _Run:
+    """One batched GPS run: the fixed problem (evaluator, box, options, poll set) and the state of its m problems.
+
+    Shapes: ``x (m, n)``; ``f, nfev, nit, mesh, running, why, succeeded, step, decrease (m,)``;
+    ``order (m, k)`` the polling order over the ``k`` directions.
+    """
+
+    call: Evaluator
+    lower: np.ndarray
+    upper: np.ndarray
+    options: PatternSearchOptions
+    rng: np.random.Generator
+    max_iterations: int
+    max_evaluations: int
+    n_search: int
+    scale: np.ndarray  # ScaleMesh factors s, (m, n)
+    directions: np.ndarray  # poll directions d, (k, n)
+    bounded: bool
+    x: np.ndarray
+    f: np.ndarray
+    nfev: np.ndarray
+    nit: np.ndarray
+    order: np.ndarray
+    mesh: np.ndarray
+    history: History
+    running: np.ndarray = field(init=False)
+    why: np.ndarray = field(init=False)  # stop code (_MESH ... _EVALUATIONS), 0 while running
+    succeeded: np.ndarray = field(init=False)  # last iteration moved x
+    step: np.ndarray = field(init=False)  # |x_k - x_{k-1}|
+    decrease: np.ndarray = field(init=False)  # f_{k-1} - f_k
+    rows: np.ndarray = field(init=False)  # 0 .. m-1, to pick one trial per problem
+    lower3: np.ndarray = field(init=False)  # bounds as (m, 1, n), against trials (m, k, n)
+    upper3: np.ndarray = field(init=False)
+    all_feasible: np.ndarray = field(init=False)  # (m, k) of True
+
+    def __post_init__(self) -> None:
+        m = self.x.shape[0]
+        self.rows = np.arange(m)
+        self.lower3, self.upper3 = self.lower[:, None, :], self.upper[:, None, :]
+        self.all_feasible = np.ones((m, self.directions.shape[0]), dtype=bool)
+        self.running = np.ones(m, dtype=bool)
+        self.why = np.zeros(m, dtype=np.int64)
+        self.succeeded = np.zeros(m, dtype=bool)
+        self.step = np.zeros(m)
+        self.decrease = np.zeros(m)
+
+    def move(self, mask: np.ndarray, new_x: np.ndarray, new_f: np.ndarray) -> None:
+        """Move the problems in ``mask`` to their new points ``new_x (m, n)`` with values ``new_f (m,)``."""
+        self.x, self.f, self.step, self.decrease = _move(mask, new_x, new_f, self.x, self.f, self.step, self.decrease)
+
+
 def _solve(
     call: Evaluator,
     x0: np.ndarray,
@@ -149,119 +203,163 @@ def _solve(
     rng: np.random.Generator,
 ) -> dict[str, Any]:
     """The iteration loop on ``(m, n)`` arrays; returns the final arrays."""
+    run = _start(call, x0, lower, upper, options, rng)
+    while not _converged(run):
+        run.nit += run.running
+        moved = _search_step(run)
+        moved |= _poll_step(run, ~moved)
+        _update_mesh(run, moved)
+    return _final(run)
+
+
+def _start(
+    call: Evaluator,
+    x0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    options: PatternSearchOptions,
+    rng: np.random.Generator,
+) -> _Run:
+    """The run before its first iteration: x0 projected onto the box and evaluated (evaluation 1)."""
     m, n = x0.shape
     max_iterations, max_evaluations, n_search = options.resolve(n)
-    rows = np.arange(m)
     x = np.clip(x0, lower, upper)
     f = call(x[:, None, :])[:, 0]
-    nfev = np.ones(m, dtype=np.int64)  # evaluation 1 is x0
-    nit = np.zeros(m, dtype=np.int64)
-    scale = mesh_scale(x, lower, upper) if options.scale_mesh else np.ones((m, n))
     directions = poll_directions(n, options.poll_method)
-    order = np.tile(np.arange(directions.shape[0]), (m, 1))
     mesh = np.full(m, options.initial_mesh_size)
-    running = np.ones(m, dtype=bool)
-    why = np.zeros(m, dtype=np.int64)
-    succeeded = np.zeros(m, dtype=bool)  # last iteration moved x
-    step = np.zeros(m)  # |x_k - x_{k-1}|
-    decrease = np.zeros(m)  # f_{k-1} - f_k
     history = History(("best", "max_mesh_size"), min(max_iterations, 10_000) + 1)
     history.append(float(f.sum()), float(mesh.max()))
-    bounded = bool(np.isfinite(lower).any() or np.isfinite(upper).any())
-    lower3, upper3 = lower[:, None, :], upper[:, None, :]
-    codes = (_MESH, _STEP, _DECREASE, _ITERATIONS, _EVALUATIONS)
-    all_feasible = np.ones((m, directions.shape[0]), dtype=bool)
+    return _Run(
+        call=call,
+        lower=lower,
+        upper=upper,
+        options=options,
+        rng=rng,
+        max_iterations=max_iterations,
+        max_evaluations=max_evaluations,
+        n_search=n_search,
+        scale=mesh_scale(x, lower, upper) if options.scale_mesh else np.ones((m, n)),
+        directions=directions,
+        bounded=bool(np.isfinite(lower).any() or np.isfinite(upper).any()),
+        x=x,
+        f=f,
+        nfev=np.ones(m, dtype=np.int64),  # evaluation 1 is x0
+        nit=np.zeros(m, dtype=np.int64),
+        order=np.tile(np.arange(directions.shape[0]), (m, 1)),
+        mesh=mesh,
+        history=history,
+    )
 
-    while True:
-        # 1. Convergence, from the previous iteration's outcome (first true test wins).
-        stops = (mesh < options.mesh_tolerance) | (nit >= max_iterations) | (nfev >= max_evaluations)
-        fine = succeeded & (mesh < options.step_tolerance)
-        if fine.any():
-            stops |= fine & ((step < options.step_tolerance) | (decrease < options.function_tolerance))
-        stops &= running
-        if stops.any():
-            tests = (
-                mesh < options.mesh_tolerance,
-                fine & (step < options.step_tolerance),
-                fine & (decrease < options.function_tolerance),
-                nit >= max_iterations,
-                nfev >= max_evaluations,
-            )
-            why = np.where(stops, np.select(tests, codes, 0), why)
-            running &= ~stops
-            if not running.any():
-                break
-        nit += running
-        moved = np.zeros(m, dtype=bool)
 
-        # 2. Search step.
-        if options.search is not None:
-            searching = running & (nit <= options.search_iterations)
-            if searching.any():
-                reach_low, reach_high = search_box(x, mesh, scale, lower, upper)
-                if options.search == "latin_hypercube":
-                    points = np.clip(latin_hypercube(reach_low, reach_high, n_search, rng), lower3, upper3)
-                    points = np.where(searching[:, None, None], points, x[:, None, :])
-                    values = call(points)
-                    candidate = np.broadcast_to(searching[:, None], values.shape)
-                    found, position, charged = accept_first_or_best(values, candidate, f, max_evaluations - nfev, options.complete_search)
-                    nfev += charged
-                    new_x, new_f = points[rows, position], values[rows, position]
-                else:
+def _converged(run: _Run) -> bool:
+    """Stop the problems that meet a test, from the previous iteration's outcome (first true test wins); True when none runs."""
+    options, mesh, nit, nfev = run.options, run.mesh, run.nit, run.nfev
+    stops = (mesh < options.mesh_tolerance) | (nit >= run.max_iterations) | (nfev >= run.max_evaluations)
+    fine = run.succeeded & (mesh < options.step_tolerance)
+    if fine.any():
+        stops |= fine & ((run.step < options.step_tolerance) | (run.decrease < options.function_tolerance))
+    stops &= run.running
+    if not stops.any():
+        return False
+    tests = (
+        mesh < options.mesh_tolerance,
+        fine & (run.step < options.step_tolerance),
+        fine & (run.decrease < options.function_tolerance),
+        nit >= run.max_iterations,
+        nfev >= run.max_evaluations,
+    )
+    run.why = np.where(stops, np.select(tests, _CODES, 0), run.why)
+    run.running &= ~stops
+    return not run.running.any()
 
-                    def padded(points: np.ndarray, mask: np.ndarray = searching, here: np.ndarray = x) -> np.ndarray:
-                        # Problems that are not searching get their current point as trials.
-                        return call(np.where(mask[:, None, None], points, here[:, None, :]))
 
-                    new_x, new_f, used = ga_search(padded, x, reach_low, reach_high, n_search, options.search_generations, rng)
-                    nfev += np.where(searching, used, 0)
-                    found = new_f < f
-                moved = searching & found
-                x, f, step, decrease = _move(moved, new_x, new_f, x, f, step, decrease)
+def _search_step(run: _Run) -> np.ndarray:
+    """The optional search step (first ``search_iterations`` iterations); returns which problems moved, ``(m,)``."""
+    options = run.options
+    moved = np.zeros(run.x.shape[0], dtype=bool)
+    if options.search is None:
+        return moved
+    searching = run.running & (run.nit <= options.search_iterations)
+    if not searching.any():
+        return moved
+    x, f = run.x, run.f
+    reach_low, reach_high = search_box(x, run.mesh, run.scale, run.lower, run.upper)
+    if options.search == "latin_hypercube":
+        points = np.clip(latin_hypercube(reach_low, reach_high, run.n_search, run.rng), run.lower3, run.upper3)
+        points = np.where(searching[:, None, None], points, x[:, None, :])
+        values = run.call(points)
+        candidate = np.broadcast_to(searching[:, None], values.shape)
+        found, position, charged = accept_first_or_best(values, candidate, f, run.max_evaluations - run.nfev, options.complete_search)
+        run.nfev += charged
+        new_x, new_f = points[run.rows, position], values[run.rows, position]
+    else:
+        call = run.call
 
-        # 3. Poll around x, for problems whose search did not improve.
-        polling = running & ~moved
-        if polling.any():
-            if options.polling_order == "random":
-                order = np.argsort(rng.random(order.shape), axis=1)
-            ordered = directions[None, :, :] if options.polling_order == "consecutive" else directions[order]
-            # Trial points x + mesh * s * d, shape (m, k, n).
-            trials = x[:, None, :] + (mesh[:, None] * scale)[:, None, :] * ordered
-            if bounded:
-                feasible = ((trials >= lower3) & (trials <= upper3)).all(axis=2)
-                feasible &= polling[:, None]
-            elif polling.all():
-                feasible = all_feasible  # the common case: skip broadcast_to's overhead
-            else:
-                feasible = np.broadcast_to(polling[:, None], trials.shape[:2])
-            # Dropped points (infeasible, or problem not polling) are replaced by x.
-            points = trials if feasible.all() else np.where(feasible[:, :, None], trials, x[:, None, :])
-            values = call(points)
-            accepted, position, charged = accept_first_or_best(values, feasible, f, max_evaluations - nfev, options.complete_poll)
-            nfev += charged
-            if accepted.any():
-                x, f, step, decrease = _move(accepted, trials[rows, position], values[rows, position], x, f, step, decrease)
-                if options.polling_order == "success":
-                    move_to_front(order, rows[accepted], position[accepted])
-                moved |= accepted
+        def padded(points: np.ndarray, mask: np.ndarray = searching, here: np.ndarray = x) -> np.ndarray:
+            # Problems that are not searching get their current point as trials.
+            return call(np.where(mask[:, None, None], points, here[:, None, :]))
 
-        # 4. Mesh update: expand after a success, contract after a failure.
-        grown = np.minimum(mesh * options.expansion_factor, options.max_mesh_size)
-        mesh = np.where(running, np.where(moved, grown, mesh * options.contraction_factor), mesh)
-        step = np.where(moved, step, 0.0)
-        decrease = np.where(moved, decrease, 0.0)
-        succeeded = moved
-        history.append(float(f.sum()), float(np.where(running, mesh, 0.0).max()))
+        new_x, new_f, used = ga_search(padded, x, reach_low, reach_high, run.n_search, options.search_generations, run.rng)
+        run.nfev += np.where(searching, used, 0)
+        found = new_f < f
+    moved = searching & found
+    run.move(moved, new_x, new_f)
+    return moved
 
+
+def _poll_step(run: _Run, wanted: np.ndarray) -> np.ndarray:
+    """Poll around x for the running problems in ``wanted`` (those whose search did not improve); returns which moved."""
+    options, x = run.options, run.x
+    polling = run.running & wanted
+    if not polling.any():
+        return np.zeros(x.shape[0], dtype=bool)
+    if options.polling_order == "random":
+        run.order = np.argsort(run.rng.random(run.order.shape), axis=1)
+    ordered = run.directions[None, :, :] if options.polling_order == "consecutive" else run.directions[run.order]
+    # Trial points x + mesh * s * d, shape (m, k, n).
+    trials = x[:, None, :] + (run.mesh[:, None] * run.scale)[:, None, :] * ordered
+    if run.bounded:
+        feasible = ((trials >= run.lower3) & (trials <= run.upper3)).all(axis=2)
+        feasible &= polling[:, None]
+    elif polling.all():
+        feasible = run.all_feasible  # the common case: skip broadcast_to's overhead
+    else:
+        feasible = np.broadcast_to(polling[:, None], trials.shape[:2])
+    # Dropped points (infeasible, or problem not polling) are replaced by x.
+    points = trials if feasible.all() else np.where(feasible[:, :, None], trials, x[:, None, :])
+    values = run.call(points)
+    accepted, position, charged = accept_first_or_best(values, feasible, run.f, run.max_evaluations - run.nfev, options.complete_poll)
+    run.nfev += charged
+    if accepted.any():
+        run.move(accepted, trials[run.rows, position], values[run.rows, position])
+        if options.polling_order == "success":
+            move_to_front(run.order, run.rows[accepted], position[accepted])
+    return accepted
+
+
+def _update_mesh(run: _Run, moved: np.ndarray) -> None:
+    """Expand the mesh after a success (up to max_mesh_size), contract it after a failure; record the iteration."""
+    options, mesh = run.options, run.mesh
+    grown = np.minimum(mesh * options.expansion_factor, options.max_mesh_size)
+    run.mesh = np.where(run.running, np.where(moved, grown, mesh * options.contraction_factor), mesh)
+    run.step = np.where(moved, run.step, 0.0)
+    run.decrease = np.where(moved, run.decrease, 0.0)
+    run.succeeded = moved
+    run.history.append(float(run.f.sum()), float(np.where(run.running, run.mesh, 0.0).max()))
+
+
+def _final(run: _Run) -> dict[str, Any]:
+    """The arrays :func:`_result` reads."""
+    options = run.options
     return {
-        "x": x,
-        "fun": f,
-        "nfev": nfev,
-        "nit": nit,
-        "why": why,
-        "mesh_size": mesh,
-        "history": history.to_dict(),
-        "limits": (max_iterations, max_evaluations),
+        "x": run.x,
+        "fun": run.f,
+        "nfev": run.nfev,
+        "nit": run.nit,
+        "why": run.why,
+        "mesh_size": run.mesh,
+        "history": run.history.to_dict(),
+        "limits": (run.max_iterations, run.max_evaluations),
         "tolerances": {
             _MESH: options.mesh_tolerance,
             _STEP: options.step_tolerance,
