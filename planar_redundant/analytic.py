@@ -28,7 +28,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planar_redundant._checks import finite_array
+from planar_redundant._validate import array
 from planar_redundant.errors import OptionsError, UnreachableError
 from planar_redundant.paths import Path
 from planar_redundant.robot import PlanarRobot
@@ -67,48 +67,77 @@ def solve_points(robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float
         UnreachableError: Some wrist positions are out of reach (names the via
             points), or a solution violates a joint limit.
     """
+    _check_arm(robot, elbow)
+    pts = array("points", points, (None, 2), expected="a finite (n, 2) array [m]")
+    rest, lengths, alpha = _rest_links(robot)
+    phi_arr = _last_link_angles(robot.n_joints, phi, pts.shape[0])
+    w = pts - rest[0]
+    if phi_arr is not None:
+        w = w - lengths[2] * np.stack([np.cos(phi_arr), np.sin(phi_arr)], axis=1)
+    psi1, rel = _two_link(w, lengths[0], lengths[1], elbow, redundant=phi_arr is not None)
+    psi = [psi1, psi1 + rel]
+    if phi_arr is not None:
+        psi.append(phi_arr)  # eq. (7): the last link's direction is prescribed
+    return _joint_angles(robot, np.stack(psi, axis=1), alpha, elbow)
+
+
+def _check_arm(robot: object, elbow: object) -> None:
+    """Refuse anything but a 2R / 3R revolute PlanarRobot and an elbow other than "up" / "down"."""
     if not isinstance(robot, PlanarRobot):
         raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
     if not isinstance(elbow, str) or elbow not in _ELBOWS:
         raise OptionsError("elbow", elbow, "'up' or 'down'")
-    n_j = robot.n_joints
-    if n_j not in (2, 3) or "prismatic" in robot.joint_types:
+    if robot.n_joints not in (2, 3) or "prismatic" in robot.joint_types:
         # The arm may well be planar: it is the closed form that only exists for 2R / 3R.
         raise OptionsError(
             "robot", f"{robot.name} with joints {robot.joint_types}", "a planar chain of 2 or 3 revolute or continuous joints (eqs. 5-7)"
         )
-    pts = finite_array("points", points, (None, 2), "a finite (n, 2) array [m]")
-    rest = robot.joint_positions(np.zeros(n_j))
+
+
+def _rest_links(robot: PlanarRobot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """At q = 0: joint positions and tip ``(n_joints + 1, 2)`` [m], link lengths ``l_k`` [m] and directions ``alpha_k`` [rad]."""
+    rest = robot.joint_positions(np.zeros(robot.n_joints))
     v = np.diff(rest, axis=0)
     lengths = np.hypot(v[:, 0], v[:, 1])
     alpha = np.arctan2(v[:, 1], v[:, 0])
     if np.any(lengths[:2] < 1e-12):
         raise OptionsError("robot", f"{robot.name} with link lengths {np.round(lengths, 6).tolist()} [m]", "l1 > 0 and l2 > 0")
-    w = pts - rest[0]
-    if n_j == 3:
-        if phi is None:
-            raise OptionsError("phi", None, "the end-effector angle (n,) [rad] for a 3R arm")
-        try:
-            phi_arr = np.broadcast_to(np.asarray(phi, dtype=float), (pts.shape[0],))
-        except (TypeError, ValueError):  # wrong length or not numbers
-            phi_arr = None
-        if phi_arr is None or not np.all(np.isfinite(phi_arr)):
-            raise OptionsError("phi", phi, f"a finite scalar or ({pts.shape[0]},) array [rad]")
-        w = w - lengths[2] * np.stack([np.cos(phi_arr), np.sin(phi_arr)], axis=1)
-    elif phi is not None:
-        raise OptionsError("phi", phi, "None for a 2R arm (it is not redundant)")
-    l1, l2 = lengths[0], lengths[1]
+    return rest, lengths, alpha
+
+
+def _last_link_angles(n_joints: int, phi: object, n_points: int) -> np.ndarray | None:
+    """``phi`` as ``(n_points,)`` [rad] for a 3R arm; None for a 2R arm (which refuses a ``phi``)."""
+    if n_joints == 2:
+        if phi is not None:
+            raise OptionsError("phi", phi, "None for a 2R arm (it is not redundant)")
+        return None
+    if phi is None:
+        raise OptionsError("phi", None, "the end-effector angle (n,) [rad] for a 3R arm")
+    try:
+        phi_arr = np.broadcast_to(np.asarray(phi, dtype=float), (n_points,))
+    except (TypeError, ValueError):  # wrong length or not numbers
+        phi_arr = None
+    if phi_arr is None or not np.all(np.isfinite(phi_arr)):
+        raise OptionsError("phi", phi, f"a finite scalar or ({n_points},) array [rad]")
+    return phi_arr
+
+
+def _two_link(w: np.ndarray, l1: float, l2: float, elbow: str, *, redundant: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Eqs. (5)-(6) for the 2R problem of reaching ``w (n, 2)`` [m]: ``(psi_1, psi_2 - psi_1)``, (n,) each [rad].
+
+    ``redundant`` (a 3R arm's wrist) only words the error for points out of reach.
+    """
     r2 = np.sum(w**2, axis=1)
     cos2 = (r2 - l1**2 - l2**2) / (2 * l1 * l2)
     # Points exactly on the boundary give |cos2| = 1 + rounding: accept a few ulps.
     bad = np.flatnonzero(np.abs(cos2) > 1 + 1e-12)
     if bad.size:
         r = np.sqrt(r2)
-        where = "wrist" if n_j == 3 else "tip"
+        where = "wrist" if redundant else "tip"
         detail = ", ".join(f"#{i} ({where} at {r[i]:.4f} m)" for i in bad[:8])
         raise UnreachableError(
             f"{bad.size} via point(s) put the {where} outside {abs(l1 - l2):.4f} m <= r <= {l1 + l2:.4f} m"
-            + (" with the prescribed phi" if n_j == 3 else "")
+            + (" with the prescribed phi" if redundant else "")
             + f": {detail}",
             bad,
         )
@@ -117,13 +146,14 @@ def solve_points(robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float
     sin2 = sign * np.sqrt(1.0 - cos2**2)
     rel = np.arctan2(sin2, cos2)  # psi_2 - psi_1, eq. (5)
     psi1 = np.arctan2(w[:, 1], w[:, 0]) - np.arctan2(l2 * sin2, l1 + l2 * cos2)  # eq. (6)
-    psi = [psi1, psi1 + rel]
-    if n_j == 3:
-        psi.append(phi_arr)  # eq. (7): the last link's direction is prescribed
-    psi_arr = np.stack(psi, axis=1)
+    return psi1, rel
+
+
+def _joint_angles(robot: PlanarRobot, psi: np.ndarray, alpha: np.ndarray, elbow: str) -> np.ndarray:
+    """Joint angles ``(n, n_joints)`` [rad] from absolute link angles ``psi`` (same shape), shifted into the limits."""
     # psi_k = sum_{j<=k} s_j q_j + alpha_k  ->  s_k q_k = (psi_k - alpha_k) - (psi_{k-1} - alpha_{k-1})
-    rotation = psi_arr - alpha
-    step = np.diff(np.concatenate([np.zeros((pts.shape[0], 1)), rotation], axis=1), axis=1)
+    rotation = psi - alpha
+    step = np.diff(np.concatenate([np.zeros((psi.shape[0], 1)), rotation], axis=1), axis=1)
     q_near = np.remainder(step * robot.axis_signs + np.pi, 2 * np.pi) - np.pi  # in [-pi, pi)
     q = _wrap_into_limits(q_near, robot.lower, robot.upper)
     outside = np.flatnonzero(~robot.within_limits(q))

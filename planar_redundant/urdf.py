@@ -18,10 +18,13 @@ import math
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path as FsPath
+from typing import Any
 
 import numpy as np
 
+from planar_redundant._validate import boolean
 from planar_redundant.errors import OptionsError, URDFError
 
 __all__ = ["describe_urdf", "leaf_links", "mesh_files", "missing_meshes", "package_search_dirs", "planar_chain_urdf", "read_urdf", "validate_urdf"]
@@ -459,6 +462,22 @@ def _reals(value: object, shape: tuple[int, ...] | None) -> np.ndarray | None:
 _COLOURS = ((0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56), (0.93, 0.69, 0.13))
 
 
+@dataclass(frozen=True)
+class _ChainSpec:
+    """A checked :func:`planar_chain_urdf` request: lengths [m], joint types, unit axis (3,), limits (n, 2) or None."""
+
+    lengths: list[float]
+    types: list[str]
+    axis: np.ndarray
+    bounds: np.ndarray | None
+    base_xyz: tuple[float, float, float]
+    base_rpy: tuple[float, float, float]
+    name: str
+    tip: str
+    visuals: bool
+    link_radius: object  # as given (written into the cylinders unchanged)
+
+
 def planar_chain_urdf(
     lengths: Sequence[float],
     *,
@@ -498,16 +517,33 @@ def planar_chain_urdf(
     """
     import yourdfpy as y
 
-    given = _reals(lengths, None)
-    if given is None or given.ndim != 1 or given.size < 1 or not np.all(np.isfinite(given) & (given > 0) & (given <= 1e6)):
-        raise OptionsError("lengths", lengths, "one or more finite link lengths > 0 [m] (at most 1e6)")
-    lengths = [float(v) for v in given]
-    n = len(lengths)
-    if isinstance(joint_types, str):
-        joint_types = [joint_types]  # one type name, not its letters
-    types = list(joint_types) if isinstance(joint_types, (list, tuple)) else ["revolute"] * n if joint_types is None else None
-    if types is None or len(types) != n or any(not isinstance(t, str) or t not in ("revolute", "continuous", "prismatic") for t in types):
-        raise OptionsError("joint_types", joint_types, f"{n} of 'revolute', 'continuous', 'prismatic'")
+    spec = _chain_spec(lengths, joint_types, axis, limits, base_xyz, base_rpy, name, tip, visuals, link_radius)
+    u, visual_rpy = _link_direction(spec.axis)
+    links = [y.Link(name="base_link")]
+    joints = []
+    materials = []
+    for i in range(len(spec.lengths)):
+        link, material = _chain_link(spec, i, u, visual_rpy)
+        links.append(link)
+        if material is not None:
+            materials.append(material)
+        joints.append(_chain_joint(spec, i, u))
+    n = len(spec.lengths)
+    links.append(y.Link(name=spec.tip))
+    joints.append(y.Joint(name=f"{spec.tip}_joint", type="fixed", parent=f"link_{n}", child=spec.tip, origin=_origin(u * spec.lengths[-1])))
+    robot = y.Robot(name=spec.name, links=links, joints=joints, materials=materials)
+    text = y.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml_string().decode()
+    element = ET.fromstring(text.split("?>", 1)[-1])
+    ET.indent(element)
+    return ET.tostring(element, encoding="unicode") + "\n"
+
+
+def _chain_spec(lengths: object, joint_types: object, axis: object, limits: object, base_xyz: object, base_rpy: object,
+                name: object, tip: object, visuals: object, link_radius: object) -> _ChainSpec:
+    """Check :func:`planar_chain_urdf`'s arguments (OptionsError naming the first bad one), in its order."""
+    checked = _check_lengths(lengths)
+    n = len(checked)
+    types = _check_joint_types(joint_types, n)
     a = _reals(axis, (3,))
     if a is None or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
         raise OptionsError("axis", axis, "a finite non-zero 3-vector")
@@ -518,17 +554,38 @@ def planar_chain_urdf(
         v = _reals(value, (3,))
         if v is None or not np.all(np.isfinite(v)):
             raise OptionsError(label, value, "three finite numbers [m or rad]")
-    base_xyz = tuple(float(v) for v in np.asarray(base_xyz, dtype=float))
-    base_rpy = tuple(float(v) for v in np.asarray(base_rpy, dtype=float))
     for label, text in (("name", name), ("tip", tip)):
         if not isinstance(text, str) or not text.strip():
             raise OptionsError(label, text, "a non-empty string")
-    if not isinstance(visuals, (bool, np.bool_)):
-        raise OptionsError("visuals", visuals, "True or False")
+    show = boolean("visuals", visuals)
     radius = _reals(link_radius, ())
     if radius is None or not (np.isfinite(radius) and radius > 0):
         raise OptionsError("link_radius", link_radius, "a finite radius > 0 [m]")
-    a = a / np.linalg.norm(a)
+    xyz = tuple(float(v) for v in np.asarray(base_xyz, dtype=float))
+    rpy = tuple(float(v) for v in np.asarray(base_rpy, dtype=float))
+    return _ChainSpec(checked, types, a / np.linalg.norm(a), bounds, xyz, rpy, name, tip, show, link_radius)  # type: ignore[arg-type]
+
+
+def _check_lengths(lengths: object) -> list[float]:
+    """One or more finite link lengths in (0, 1e6] [m], as floats."""
+    given = _reals(lengths, None)
+    if given is None or given.ndim != 1 or given.size < 1 or not np.all(np.isfinite(given) & (given > 0) & (given <= 1e6)):
+        raise OptionsError("lengths", lengths, "one or more finite link lengths > 0 [m] (at most 1e6)")
+    return [float(v) for v in given]
+
+
+def _check_joint_types(joint_types: object, n: int) -> list[str]:
+    """``n`` joint types ("revolute" for all when None; one name stands for a one-joint arm's list)."""
+    if isinstance(joint_types, str):
+        joint_types = [joint_types]  # one type name, not its letters
+    types = list(joint_types) if isinstance(joint_types, (list, tuple)) else ["revolute"] * n if joint_types is None else None
+    if types is None or len(types) != n or any(not isinstance(t, str) or t not in ("revolute", "continuous", "prismatic") for t in types):
+        raise OptionsError("joint_types", joint_types, f"{n} of 'revolute', 'continuous', 'prismatic'")
+    return types
+
+
+def _link_direction(a: np.ndarray) -> tuple[np.ndarray, tuple[float, float, float]]:
+    """The links' in-plane direction ``u`` (3,) for the unit axis ``a``, and the rpy [rad] that turns a cylinder's z onto it."""
     ref = np.array([0.0, 1.0, 0.0]) if abs(a[0]) > 0.9 else np.array([1.0, 0.0, 0.0])
     u = ref - ref.dot(a) * a
     u /= np.linalg.norm(u)
@@ -536,42 +593,40 @@ def planar_chain_urdf(
     w = np.cross([0.0, 0.0, 1.0], u)
     pitch = math.atan2(math.hypot(u[0], u[1]), u[2])
     yaw = math.atan2(u[1], u[0])
-    visual_rpy = (0.0, pitch, yaw) if np.linalg.norm(w) > 1e-12 else (0.0, 0.0, 0.0)
+    return u, (0.0, pitch, yaw) if np.linalg.norm(w) > 1e-12 else (0.0, 0.0, 0.0)
 
-    links = [y.Link(name="base_link")]
-    joints = []
-    materials = []
-    for i, (length, jtype) in enumerate(zip(lengths, types, strict=True)):
-        lo, hi = bounds[i] if bounds is not None else ((-math.pi, math.pi) if jtype != "prismatic" else (0.0, length))
-        visual_list = []
-        if visuals:
-            material = y.Material(name=f"colour_{i + 1}", color=y.Color(rgba=np.array([*_COLOURS[i % 5], 1.0])))
-            materials.append(material)
-            visual_list.append(
-                y.Visual(
-                    name=f"link_{i + 1}_visual",
-                    origin=_origin(u * length / 2, visual_rpy),
-                    geometry=y.Geometry(cylinder=y.Cylinder(radius=link_radius, length=length)),
-                    material=y.Material(name=material.name),
-                )
-            )
-        links.append(y.Link(name=f"link_{i + 1}", visuals=visual_list))
-        origin = _origin(base_xyz, base_rpy) if i == 0 else _origin(u * lengths[i - 1])
-        joints.append(
-            y.Joint(
-                name=f"joint_{i + 1}",
-                type=jtype,
-                parent="base_link" if i == 0 else f"link_{i}",
-                child=f"link_{i + 1}",
-                origin=origin,
-                axis=u.copy() if jtype == "prismatic" else a.copy(),
-                limit=None if jtype == "continuous" else y.Limit(effort=10.0, velocity=10.0, lower=lo, upper=hi),
-            )
-        )
-    links.append(y.Link(name=tip))
-    joints.append(y.Joint(name=f"{tip}_joint", type="fixed", parent=f"link_{n}", child=tip, origin=_origin(u * lengths[-1])))
-    robot = y.Robot(name=name, links=links, joints=joints, materials=materials)
-    text = y.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml_string().decode()
-    element = ET.fromstring(text.split("?>", 1)[-1])
-    ET.indent(element)
-    return ET.tostring(element, encoding="unicode") + "\n"
+
+def _chain_link(spec: _ChainSpec, i: int, u: np.ndarray, visual_rpy: tuple[float, float, float]) -> tuple[Any, Any]:
+    """Link ``i + 1`` (a yourdfpy ``Link``) with its cylinder along ``u``, and its material (None without visuals)."""
+    import yourdfpy as y
+
+    length = spec.lengths[i]
+    if not spec.visuals:
+        return y.Link(name=f"link_{i + 1}", visuals=[]), None
+    material = y.Material(name=f"colour_{i + 1}", color=y.Color(rgba=np.array([*_COLOURS[i % 5], 1.0])))
+    visual = y.Visual(
+        name=f"link_{i + 1}_visual",
+        origin=_origin(u * length / 2, visual_rpy),
+        geometry=y.Geometry(cylinder=y.Cylinder(radius=spec.link_radius, length=length)),
+        material=y.Material(name=material.name),
+    )
+    return y.Link(name=f"link_{i + 1}", visuals=[visual]), material
+
+
+def _chain_joint(spec: _ChainSpec, i: int, u: np.ndarray) -> Any:
+    """Joint ``i + 1`` (a yourdfpy ``Joint``) at the start of link ``i + 1``: about the axis, or sliding along ``u``."""
+    import yourdfpy as y
+
+    jtype = spec.types[i]
+    length = spec.lengths[i]
+    lo, hi = spec.bounds[i] if spec.bounds is not None else ((-math.pi, math.pi) if jtype != "prismatic" else (0.0, length))
+    origin = _origin(spec.base_xyz, spec.base_rpy) if i == 0 else _origin(u * spec.lengths[i - 1])
+    return y.Joint(
+        name=f"joint_{i + 1}",
+        type=jtype,
+        parent="base_link" if i == 0 else f"link_{i}",
+        child=f"link_{i + 1}",
+        origin=origin,
+        axis=u.copy() if jtype == "prismatic" else spec.axis.copy(),
+        limit=None if jtype == "continuous" else y.Limit(effort=10.0, velocity=10.0, lower=lo, upper=hi),
+    )
