@@ -241,9 +241,22 @@ def _breed(
     pop = population[block.start : block.stop]
     score = scores[block.start : block.stop]
     out = next_population[block.start : block.stop]
-    n_parents, n_elites, n_xover = block.n_parents, block.elites, block.n_xover
+    n_elites, n_xover = block.elites, block.n_xover
     order = np.argsort(score, kind="stable")
+    parents = _select_parents(block, score, order, options, rng)
 
+    elite_rows = order[:n_elites]
+    out[:n_elites] = pop[elite_rows]
+    next_scores[block.start : block.start + n_elites] = score[elite_rows]
+    if n_xover:
+        out[n_elites : n_elites + n_xover] = _crossover(block, pop, score, parents[: 2 * n_xover], options, rng)
+    if block.n_mutants:
+        out[n_elites + n_xover :] = _mutate(block, pop[parents[2 * n_xover :]], generation, max_generations, options, rng)
+
+
+def _select_parents(block: _Block, score: np.ndarray, order: np.ndarray, options: GAOptions, rng: np.random.Generator) -> np.ndarray:
+    """Fitness scaling then selection: ``block.n_parents`` row indices into the block, in random order."""
+    n_parents = block.n_parents
     if options.scaling == "rank":
         expectation = rank_scaling(score, n_parents, order)
     else:
@@ -257,29 +270,28 @@ def _breed(
         parents = tournament_selection(expectation, contestants)
     # Shuffle so that crossover pairs and mutation parents are not ordered by
     # fitness (SUS returns sorted picks); MATLAB's stepGA does the same.
-    parents = rng.permutation(parents)
+    return rng.permutation(parents)
 
-    elite_rows = order[:n_elites]
-    out[:n_elites] = pop[elite_rows]
-    next_scores[block.start : block.start + n_elites] = score[elite_rows]
 
-    if n_xover:
-        first_rows, second_rows = parents[0 : 2 * n_xover : 2], parents[1 : 2 * n_xover : 2]
-        first, second = pop[first_rows], pop[second_rows]
-        if options.crossover == "scattered":
-            # Every gene is copied from a parent inside the box: no repair needed.
-            out[n_elites : n_elites + n_xover] = scattered_crossover(first, second, random_bits(rng, first.shape))
-        else:
-            if options.crossover == "heuristic":
-                children = heuristic_crossover(first, second, score[first_rows], score[second_rows], options.crossover_ratio)
-            else:  # arithmetic: inside in exact arithmetic, repaired against round-off
-                children = arithmetic_crossover(first, second, rng.random((n_xover, 1)))
-            out[n_elites : n_elites + n_xover] = reflect_into_bounds(children, block.lower, block.upper)
-    if block.n_mutants:
-        sigma = gaussian_mutation_sigma(options.mutation_scale, options.mutation_shrink, generation, max_generations, block.lower, block.upper)
-        mutation_parents = pop[parents[2 * n_xover :]]
-        mutants = gaussian_mutation(mutation_parents, sigma, rng.standard_normal(mutation_parents.shape))
-        out[n_elites + n_xover :] = reflect_into_bounds(mutants, block.lower, block.upper)
+def _crossover(block: _Block, pop: np.ndarray, score: np.ndarray, parents: np.ndarray, options: GAOptions, rng: np.random.Generator) -> np.ndarray:
+    """``block.n_xover`` children ``(n_xover, n)`` of the parent pairs ``(parents[0], parents[1]), (parents[2], parents[3]), ...``, in the box."""
+    first_rows, second_rows = parents[0::2], parents[1::2]
+    first, second = pop[first_rows], pop[second_rows]
+    if options.crossover == "scattered":
+        # Every gene is copied from a parent inside the box: no repair needed.
+        return scattered_crossover(first, second, random_bits(rng, first.shape))
+    if options.crossover == "heuristic":
+        children = heuristic_crossover(first, second, score[first_rows], score[second_rows], options.crossover_ratio)
+    else:  # arithmetic: inside in exact arithmetic, repaired against round-off
+        children = arithmetic_crossover(first, second, rng.random((block.n_xover, 1)))
+    return reflect_into_bounds(children, block.lower, block.upper)
+
+
+def _mutate(block: _Block, parents: np.ndarray, generation: int, max_generations: int, options: GAOptions, rng: np.random.Generator) -> np.ndarray:
+    """Gaussian mutants of ``parents (n_mutants, n)``, spread shrinking with the generation, repaired into the box."""
+    sigma = gaussian_mutation_sigma(options.mutation_scale, options.mutation_shrink, generation, max_generations, block.lower, block.upper)
+    mutants = gaussian_mutation(parents, sigma, rng.standard_normal(parents.shape))
+    return reflect_into_bounds(mutants, block.lower, block.upper)
 
 
 def random_bits(rng: np.random.Generator, shape: tuple[int, int]) -> np.ndarray:
