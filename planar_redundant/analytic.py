@@ -95,7 +95,7 @@ def _check_arm(robot: object, elbow: object) -> None:
 
 
 def _rest_links(robot: PlanarRobot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """At q = 0: joint positions and tip ``(n_joints + 1, 2)`` [m], link lengths ``l_k`` [m] and directions ``alpha_k`` [rad]."""
+    """At q = 0: joint positions and tip ``(n_joints + 1, 2)`` [m], link lengths ``l_k`` [m], directions ``alpha_k`` [rad]."""
     rest = robot.joint_positions(np.zeros(robot.n_joints))
     v = np.diff(rest, axis=0)
     lengths = np.hypot(v[:, 0], v[:, 1])

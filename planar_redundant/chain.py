@@ -23,7 +23,9 @@ import pinocchio as pin
 
 from planar_redundant.errors import PlanarRedundantError, URDFError
 
-__all__ = ["Joint", "add_offset_frame", "check_screws", "choose_tip", "classify", "joint_limits", "joint_screws", "reduce_to_chain"]
+__all__ = [
+    "Joint", "add_offset_frame", "check_screws", "choose_tip", "classify", "joint_limits", "joint_screws", "reduce_to_chain",
+]
 
 #: Axes shorter than this (before normalising) are refused as zero-length.
 AXIS_TOL = 1e-9
@@ -67,7 +69,9 @@ def choose_tip(model: pin.Model, tip: str | None, leaves: Sequence[str] | None, 
     if len(candidates) == 1:
         return candidates[0]
     if not candidates:
-        raise URDFError(f"no leaf link {list(leaves)} is moved by a joint; expected an arm whose last link is a leaf", source)
+        raise URDFError(
+            f"no leaf link {list(leaves)} is moved by a joint; expected an arm whose last link is a leaf", source
+        )
     usable, refusals = [], []
     for name in candidates:
         try:
@@ -91,7 +95,9 @@ def _given_tip(model: pin.Model, tip: object, source: str | None) -> str:
         names = [f.name for f in model.frames if f.name != "universe"]
         raise URDFError(f"tip frame {tip!r} is not in the model; frames are {names}", source)
     if model.frames[model.getFrameId(tip)].parentJoint == 0:
-        raise URDFError(f"tip frame {tip!r} is fixed to the base (no joint moves it); expected a frame at the end of the arm", source)
+        raise URDFError(
+            f"tip frame {tip!r} is fixed to the base (no joint moves it); expected a frame at the end of the arm", source
+        )
     return tip
 
 
@@ -139,7 +145,9 @@ def classify(model: pin.Model, j: int, source: str | None) -> Joint:
     elif short.startswith("JointModelP") and joint.nq == 1 and "Planar" not in short:
         kind = "prismatic"
     else:
-        raise URDFError(f"joint {name!r} is a {short}; supported: revolute, continuous, prismatic (fixed as frames)", source)
+        raise URDFError(
+            f"joint {name!r} is a {short}; supported: revolute, continuous, prismatic (fixed as frames)", source
+        )
     return Joint(name, kind, j, joint.idx_q)
 
 
@@ -187,12 +195,14 @@ def joint_screws(model: pin.Model, data: pin.Data, joints: Sequence[Joint], q: n
     return axes, centers, data.oMf[tip_frame].translation.copy()
 
 
-def check_screws(joints: Sequence[Joint], axes: Sequence[np.ndarray], centers: Sequence[np.ndarray], tip_point: np.ndarray,
-                 tip: str, source: str | None) -> np.ndarray:
+def check_screws(joints: Sequence[Joint], axes: Sequence[np.ndarray], centers: Sequence[np.ndarray],
+                 tip_point: np.ndarray, tip: str, source: str | None) -> np.ndarray:
     """Refuse non-finite or zero-length axes and a non-finite tip; return the unit axes, (n, 3)."""
     for j, axis, centre in zip(joints, axes, centers, strict=True):
         if not (np.all(np.isfinite(axis)) and np.all(np.isfinite(centre))):
-            raise URDFError(f"joint {j.name!r} has a non-finite placement or axis in the model ({axis}, {centre})", source)
+            raise URDFError(
+                f"joint {j.name!r} has a non-finite placement or axis in the model ({axis}, {centre})", source
+            )
         if np.linalg.norm(axis) < AXIS_TOL:
             raise URDFError(f"joint {j.name!r} has a zero-length axis in the model; expected a direction", source)
     if not np.all(np.isfinite(tip_point)):

@@ -26,7 +26,7 @@ _AXIS_TOL = 1e-9
 
 
 def plane_axis(axes: np.ndarray, revolute: np.ndarray) -> np.ndarray:
-    """The plane's normal direction ``a`` (3,), unit, from the unit joint axes ``(n, 3)`` and the revolute mask ``(n,)``.
+    """The plane's normal direction ``a`` (3,), unit, from unit joint axes ``(n, 3)`` and the revolute mask ``(n,)``.
 
     The first revolute axis; without revolute joints, the cross product of the first
     two non-parallel slide directions, or for parallel sliders the world axis most
@@ -51,13 +51,15 @@ def plane_axis(axes: np.ndarray, revolute: np.ndarray) -> np.ndarray:
 
 
 def check_planar(names: list[str], axes: np.ndarray, revolute: np.ndarray, a: np.ndarray) -> None:
-    """Refuse (:class:`NotPlanarError`) a revolute axis not parallel to ``a`` or a slide direction not perpendicular to it."""
+    """Refuse (:class:`NotPlanarError`) a revolute axis not parallel to ``a`` or a slide not perpendicular to it."""
     for k, name in enumerate(names):
         w = axes[k]
         if revolute[k] and np.linalg.norm(np.cross(w, a)) > _AXIS_TOL * 1e3:
-            raise NotPlanarError(name, np.round(w, 6), f"revolute axes must all be parallel (the first is {np.round(a, 6).tolist()})")
+            expected = f"revolute axes must all be parallel (the first is {np.round(a, 6).tolist()})"
+            raise NotPlanarError(name, np.round(w, 6), expected)
         if not revolute[k] and abs(w @ a) > _AXIS_TOL * 1e3:
-            raise NotPlanarError(name, np.round(w, 6), f"prismatic axes must be perpendicular to the revolute axes {np.round(a, 6).tolist()}")
+            expected = f"prismatic axes must be perpendicular to the revolute axes {np.round(a, 6).tolist()}"
+            raise NotPlanarError(name, np.round(w, 6), expected)
 
 
 def plane_basis(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

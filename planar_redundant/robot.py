@@ -63,7 +63,15 @@ from pathlib import Path as FsPath
 import numpy as np
 import pinocchio as pin
 
-from planar_redundant.chain import add_offset_frame, check_screws, choose_tip, classify, joint_limits, joint_screws, reduce_to_chain
+from planar_redundant.chain import (
+    add_offset_frame,
+    check_screws,
+    choose_tip,
+    classify,
+    joint_limits,
+    joint_screws,
+    reduce_to_chain,
+)
 from planar_redundant.errors import InvalidPathError, OptionsError, UnreachableError, URDFError
 from planar_redundant.plane import check_planar, plane_axis, plane_basis, poe_coefficients
 from planar_redundant.urdf import leaf_links, package_search_dirs, read_urdf, validate_urdf

@@ -530,7 +530,8 @@ def planar_chain_urdf(
         joints.append(_chain_joint(spec, i, u))
     n = len(spec.lengths)
     links.append(y.Link(name=spec.tip))
-    joints.append(y.Joint(name=f"{spec.tip}_joint", type="fixed", parent=f"link_{n}", child=spec.tip, origin=_origin(u * spec.lengths[-1])))
+    tip_origin = _origin(u * spec.lengths[-1])
+    joints.append(y.Joint(name=f"{spec.tip}_joint", type="fixed", parent=f"link_{n}", child=spec.tip, origin=tip_origin))
     robot = y.Robot(name=spec.name, links=links, joints=joints, materials=materials)
     text = y.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml_string().decode()
     element = ET.fromstring(text.split("?>", 1)[-1])
@@ -563,13 +564,15 @@ def _chain_spec(lengths: object, joint_types: object, axis: object, limits: obje
         raise OptionsError("link_radius", link_radius, "a finite radius > 0 [m]")
     xyz = tuple(float(v) for v in np.asarray(base_xyz, dtype=float))
     rpy = tuple(float(v) for v in np.asarray(base_rpy, dtype=float))
-    return _ChainSpec(checked, types, a / np.linalg.norm(a), bounds, xyz, rpy, name, tip, show, link_radius)  # type: ignore[arg-type]
+    unit = a / np.linalg.norm(a)
+    return _ChainSpec(checked, types, unit, bounds, xyz, rpy, name, tip, show, link_radius)  # type: ignore[arg-type]
 
 
 def _check_lengths(lengths: object) -> list[float]:
     """One or more finite link lengths in (0, 1e6] [m], as floats."""
     given = _reals(lengths, None)
-    if given is None or given.ndim != 1 or given.size < 1 or not np.all(np.isfinite(given) & (given > 0) & (given <= 1e6)):
+    fits = given is not None and given.ndim == 1 and given.size >= 1
+    if not fits or not np.all(np.isfinite(given) & (given > 0) & (given <= 1e6)):
         raise OptionsError("lengths", lengths, "one or more finite link lengths > 0 [m] (at most 1e6)")
     return [float(v) for v in given]
 
@@ -579,13 +582,14 @@ def _check_joint_types(joint_types: object, n: int) -> list[str]:
     if isinstance(joint_types, str):
         joint_types = [joint_types]  # one type name, not its letters
     types = list(joint_types) if isinstance(joint_types, (list, tuple)) else ["revolute"] * n if joint_types is None else None
-    if types is None or len(types) != n or any(not isinstance(t, str) or t not in ("revolute", "continuous", "prismatic") for t in types):
+    known = ("revolute", "continuous", "prismatic")
+    if types is None or len(types) != n or any(not isinstance(t, str) or t not in known for t in types):
         raise OptionsError("joint_types", joint_types, f"{n} of 'revolute', 'continuous', 'prismatic'")
     return types
 
 
 def _link_direction(a: np.ndarray) -> tuple[np.ndarray, tuple[float, float, float]]:
-    """The links' in-plane direction ``u`` (3,) for the unit axis ``a``, and the rpy [rad] that turns a cylinder's z onto it."""
+    """The links' in-plane direction ``u`` (3,) for the unit axis ``a``, and the rpy [rad] turning a cylinder's z onto it."""
     ref = np.array([0.0, 1.0, 0.0]) if abs(a[0]) > 0.9 else np.array([1.0, 0.0, 0.0])
     u = ref - ref.dot(a) * a
     u /= np.linalg.norm(u)
@@ -619,7 +623,8 @@ def _chain_joint(spec: _ChainSpec, i: int, u: np.ndarray) -> Any:
 
     jtype = spec.types[i]
     length = spec.lengths[i]
-    lo, hi = spec.bounds[i] if spec.bounds is not None else ((-math.pi, math.pi) if jtype != "prismatic" else (0.0, length))
+    default = (-math.pi, math.pi) if jtype != "prismatic" else (0.0, length)
+    lo, hi = spec.bounds[i] if spec.bounds is not None else default
     origin = _origin(spec.base_xyz, spec.base_rpy) if i == 0 else _origin(u * spec.lengths[i - 1])
     return y.Joint(
         name=f"joint_{i + 1}",

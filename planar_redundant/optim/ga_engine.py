@@ -193,11 +193,13 @@ def _initial(
     )
 
 
-def _next_generation(run: _Run, fun: Objective, layout: _Layout, options: GAOptions, resolved: ResolvedGA, rng: np.random.Generator) -> None:
+def _next_generation(run: _Run, fun: Objective, layout: _Layout, options: GAOptions, resolved: ResolvedGA,
+                     rng: np.random.Generator) -> None:
     """Breed every block into the spare buffers, score the children in one call, swap, and migrate when due."""
     run.generation += 1
     for block in layout.blocks:
-        _breed(block, run.population, run.scores, run.spare_population, run.spare_scores, run.generation, resolved.max_generations, options, rng)
+        _breed(block, run.population, run.scores, run.spare_population, run.spare_scores, run.generation,
+               resolved.max_generations, options, rng)
     run.spare_scores[layout.child_rows] = evaluate(fun, run.spare_population[layout.child_rows], (layout.n_children,))
     run.nfev += layout.n_children
     run.population, run.spare_population = run.spare_population, run.population
@@ -221,9 +223,11 @@ def _record(run: _Run) -> None:
 def _stop(run: _Run, options: GAOptions, max_generations: int, callback: Callback | None) -> tuple[int, str] | None:
     """The callback's verdict, then MATLAB's stopping tests: ``(exit_flag, message)``, or ``None`` to go on."""
     elapsed = time.perf_counter() - run.started
-    if callback is not None and callback(_state(run.generation, run.population, run.scores, run.index, run.nfev, elapsed)):
+    if callback is not None and callback(_state(run.generation, run.population, run.scores, run.index, run.nfev,
+                                                elapsed)):
         return -1, f"stopped by the callback at generation {run.generation}"
-    return _stopping(run.generation, elapsed, run.last_improvement, run.best_now, run.history, options, max_generations, options.max_stall_generations)
+    return _stopping(run.generation, elapsed, run.last_improvement, run.best_now, run.history, options, max_generations,
+                     options.max_stall_generations)
 
 
 def _breed(
@@ -251,10 +255,12 @@ def _breed(
     if n_xover:
         out[n_elites : n_elites + n_xover] = _crossover(block, pop, score, parents[: 2 * n_xover], options, rng)
     if block.n_mutants:
-        out[n_elites + n_xover :] = _mutate(block, pop[parents[2 * n_xover :]], generation, max_generations, options, rng)
+        mutation_parents = pop[parents[2 * n_xover :]]
+        out[n_elites + n_xover :] = _mutate(block, mutation_parents, generation, max_generations, options, rng)
 
 
-def _select_parents(block: _Block, score: np.ndarray, order: np.ndarray, options: GAOptions, rng: np.random.Generator) -> np.ndarray:
+def _select_parents(block: _Block, score: np.ndarray, order: np.ndarray, options: GAOptions,
+                    rng: np.random.Generator) -> np.ndarray:
     """Fitness scaling then selection: ``block.n_parents`` row indices into the block, in random order."""
     n_parents = block.n_parents
     if options.scaling == "rank":
@@ -273,8 +279,10 @@ def _select_parents(block: _Block, score: np.ndarray, order: np.ndarray, options
     return rng.permutation(parents)
 
 
-def _crossover(block: _Block, pop: np.ndarray, score: np.ndarray, parents: np.ndarray, options: GAOptions, rng: np.random.Generator) -> np.ndarray:
-    """``block.n_xover`` children ``(n_xover, n)`` of the parent pairs ``(parents[0], parents[1]), (parents[2], parents[3]), ...``, in the box."""
+def _crossover(block: _Block, pop: np.ndarray, score: np.ndarray, parents: np.ndarray, options: GAOptions,
+               rng: np.random.Generator) -> np.ndarray:
+    """``block.n_xover`` children ``(n_xover, n)``, in the box, of the parent pairs ``(parents[0], parents[1])``,
+    ``(parents[2], parents[3])``, ... (row indices into ``pop``)."""
     first_rows, second_rows = parents[0::2], parents[1::2]
     first, second = pop[first_rows], pop[second_rows]
     if options.crossover == "scattered":
@@ -287,9 +295,11 @@ def _crossover(block: _Block, pop: np.ndarray, score: np.ndarray, parents: np.nd
     return reflect_into_bounds(children, block.lower, block.upper)
 
 
-def _mutate(block: _Block, parents: np.ndarray, generation: int, max_generations: int, options: GAOptions, rng: np.random.Generator) -> np.ndarray:
+def _mutate(block: _Block, parents: np.ndarray, generation: int, max_generations: int, options: GAOptions,
+            rng: np.random.Generator) -> np.ndarray:
     """Gaussian mutants of ``parents (n_mutants, n)``, spread shrinking with the generation, repaired into the box."""
-    sigma = gaussian_mutation_sigma(options.mutation_scale, options.mutation_shrink, generation, max_generations, block.lower, block.upper)
+    sigma = gaussian_mutation_sigma(options.mutation_scale, options.mutation_shrink, generation, max_generations,
+                                    block.lower, block.upper)
     mutants = gaussian_mutation(parents, sigma, rng.standard_normal(parents.shape))
     return reflect_into_bounds(mutants, block.lower, block.upper)
 

@@ -252,7 +252,10 @@ def _start(
 
 
 def _converged(run: _Run) -> bool:
-    """Stop the problems that meet a test, from the previous iteration's outcome (first true test wins); True when none runs."""
+    """Stop the problems that meet a test on the previous iteration's outcome (first true test wins).
+
+    Returns True when no problem is left running.
+    """
     options, mesh, nit, nfev = run.options, run.mesh, run.nit, run.nfev
     stops = (mesh < options.mesh_tolerance) | (nit >= run.max_iterations) | (nfev >= run.max_evaluations)
     fine = run.succeeded & (mesh < options.step_tolerance)
@@ -289,7 +292,8 @@ def _search_step(run: _Run) -> np.ndarray:
         points = np.where(searching[:, None, None], points, x[:, None, :])
         values = run.call(points)
         candidate = np.broadcast_to(searching[:, None], values.shape)
-        found, position, charged = accept_first_or_best(values, candidate, f, run.max_evaluations - run.nfev, options.complete_search)
+        budget = run.max_evaluations - run.nfev
+        found, position, charged = accept_first_or_best(values, candidate, f, budget, options.complete_search)
         run.nfev += charged
         new_x, new_f = points[run.rows, position], values[run.rows, position]
     else:
@@ -299,7 +303,8 @@ def _search_step(run: _Run) -> np.ndarray:
             # Problems that are not searching get their current point as trials.
             return call(np.where(mask[:, None, None], points, here[:, None, :]))
 
-        new_x, new_f, used = ga_search(padded, x, reach_low, reach_high, run.n_search, options.search_generations, run.rng)
+        generations = options.search_generations
+        new_x, new_f, used = ga_search(padded, x, reach_low, reach_high, run.n_search, generations, run.rng)
         run.nfev += np.where(searching, used, 0)
         found = new_f < f
     moved = searching & found
@@ -308,7 +313,7 @@ def _search_step(run: _Run) -> np.ndarray:
 
 
 def _poll_step(run: _Run, wanted: np.ndarray) -> np.ndarray:
-    """Poll around x for the running problems in ``wanted`` (those whose search did not improve); returns which moved."""
+    """Poll around x for the running problems in ``wanted`` (those the search did not move); returns which moved."""
     options, x = run.options, run.x
     polling = run.running & wanted
     if not polling.any():
@@ -328,7 +333,8 @@ def _poll_step(run: _Run, wanted: np.ndarray) -> np.ndarray:
     # Dropped points (infeasible, or problem not polling) are replaced by x.
     points = trials if feasible.all() else np.where(feasible[:, :, None], trials, x[:, None, :])
     values = run.call(points)
-    accepted, position, charged = accept_first_or_best(values, feasible, run.f, run.max_evaluations - run.nfev, options.complete_poll)
+    budget = run.max_evaluations - run.nfev
+    accepted, position, charged = accept_first_or_best(values, feasible, run.f, budget, options.complete_poll)
     run.nfev += charged
     if accepted.any():
         run.move(accepted, trials[run.rows, position], values[run.rows, position])
