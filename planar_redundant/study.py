@@ -59,8 +59,8 @@ from planar_redundant.optim import GAOptions, PatternSearchOptions
 from planar_redundant.paths import Path
 from planar_redundant.plan import atomic_write_text
 from planar_redundant.planner import FORMULATIONS, METHODS, plan
-from planar_redundant.request import check_q_init
 from planar_redundant.progress import ProgressBar
+from planar_redundant.request import check_q_init
 from planar_redundant.robot import PlanarRobot, default_urdf_path
 
 __all__ = ["DEFAULT_METHODS", "METRICS", "Study", "StudyInterrupted", "ignore_sigint", "parse_seeds", "study"]

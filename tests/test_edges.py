@@ -151,7 +151,8 @@ def test_joint_limits_that_exclude_q_init_name_the_joint(k: int) -> None:
     q = np.array([np.mean(lim) for lim in LIMITED])
     q[k] = 0.0
     lo, hi = LIMITED[k]
-    with pytest.raises(OptionsError, match=rf"q_init=.*: expected a configuration inside the joint limits: joint_{k + 1}=0 rad is outside \[{lo:g}, {hi:g}\] rad"):
+    expected = rf"q_init=.*: expected a configuration inside the joint limits: joint_{k + 1}=0 rad is outside \[{lo:g}, {hi:g}\] rad"
+    with pytest.raises(OptionsError, match=expected):
         _plan(arm, paths.line((0.3, 0.3), (0.4, 0.3), 2), "gps", q_init=q)
     # Without q_init the neutral configuration is moved into the limits, and the plan respects them.
     p = _plan(arm, paths.line((0.3, 0.3), (0.4, 0.3), 2), "gps")
