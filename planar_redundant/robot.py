@@ -85,6 +85,14 @@ PLANAR_EXAMPLE_ROBOTS = ("asr_twodof", "double_pendulum", "double_pendulum_conti
 _IDLE_TOL = 1e-9
 
 
+def _is_shipped(xml: str) -> bool:
+    """True for the text of the shipped ``planar_3r.urdf`` (validated by yourdfpy in the tests, not at every load)."""
+    try:
+        return xml == default_urdf_path().read_text(encoding="utf-8")
+    except OSError:
+        return False
+
+
 def default_urdf_path() -> FsPath:
     """Path of the shipped ``planar_3r.urdf`` (package data, or the checkout's ``urdf/``).
 
@@ -226,7 +234,7 @@ class PlanarRobot:
         tip_offset = _check_tip_offset(tip_offset)
         given = _as_dirs(package_dirs)
         xml, path = read_urdf(urdf)
-        root = validate_urdf(xml, path)
+        root = validate_urdf(xml, path, second_opinion=not _is_shipped(xml))
         package_dirs = package_search_dirs(xml, path, given)
         unsupported = [(j.get("name"), j.get("type")) for j in root.findall("joint") if j.get("type") in ("floating", "planar")]
         if unsupported:

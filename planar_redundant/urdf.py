@@ -149,7 +149,7 @@ def _floats(element: ET.Element, attribute: str, count: int, where: str, default
     return values
 
 
-def validate_urdf(xml: str, source: str | None = None) -> ET.Element:
+def validate_urdf(xml: str, source: str | None = None, *, second_opinion: bool = True) -> ET.Element:
     """Check that ``xml`` is a well-formed URDF describing a kinematic tree.
 
     Checks, in order: XML syntax; a ``<robot>`` root; unique, named links and
@@ -161,6 +161,7 @@ def validate_urdf(xml: str, source: str | None = None) -> ET.Element:
     Args:
         xml: The URDF document.
         source: Where it came from, used to prefix messages.
+        second_opinion: Also parse it with yourdfpy (default).
 
     Returns:
         The parsed ``<robot>`` element.
@@ -187,7 +188,11 @@ def validate_urdf(xml: str, source: str | None = None) -> ET.Element:
     except URDFError as exc:
         raise URDFError(str(exc), source) from None
     # yourdfpy parses the same document into its data model; anything it
-    # refuses that we did not catch above is reported in its words.
+    # refuses that we did not catch above is reported in its words. Importing it
+    # (with trimesh and scipy.spatial) costs about 0.5 s, so the shipped arm, whose
+    # file the tests parse with yourdfpy, skips it (``second_opinion=False``).
+    if not second_opinion:
+        return root
     try:
         import yourdfpy
 

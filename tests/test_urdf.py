@@ -186,3 +186,21 @@ def test_generated_chains_load_as_planar_arms(axis, random_q):
 def test_planar_chain_urdf_refuses_bad_options(kwargs, match):
     with pytest.raises(OptionsError, match=match):
         planar_chain_urdf(**kwargs)
+
+
+def test_shipped_arm_passes_yourdfpy_and_loads_without_importing_it():
+    """The shipped file is parsed by yourdfpy here, so loading it need not (0.5 s of imports at every CLI start)."""
+    import subprocess
+    import sys
+
+    from planar_redundant.robot import default_urdf_path
+
+    validate_urdf(default_urdf_path().read_text(encoding="utf-8"), "shipped", second_opinion=True)
+    code = "import sys, planar_redundant as pr; pr.PlanarRobot.default(); print('yourdfpy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "False"
+    # Any other URDF still gets yourdfpy's second opinion.
+    code = ("import sys, planar_redundant as pr; from planar_redundant.urdf import planar_chain_urdf; "
+            "pr.PlanarRobot.from_urdf(planar_chain_urdf([0.3, 0.2])); print('yourdfpy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "True"
