@@ -27,11 +27,14 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
-from scipy.optimize import minimize
+
+# scipy.sparse and scipy.optimize (0.35 s to import) are imported where used, so that
+# importing the package (and every CLI command) does not pay for them.
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 from planar_redundant import _validate as check
 from planar_redundant.errors import OptionsError
@@ -124,6 +127,7 @@ def _check_ties(ties: object, n: int) -> list[tuple[int, int]]:
 
 def _laplacian(n: int, nj: int) -> sp.csr_matrix:
     """H of D_j = sum |q_i - q_{i-1}|^2 (q_0 fixed): 2 * (L kron I), L tridiagonal (2 .. 2 1; -1 off)."""
+    import scipy.sparse as sp
     main = np.full(n, 2.0)
     main[-1] = 1.0
     L = sp.diags([main, -np.ones(n - 1), -np.ones(n - 1)], [0, -1, 1], format="csr")
@@ -132,6 +136,7 @@ def _laplacian(n: int, nj: int) -> sp.csr_matrix:
 
 def _tie_matrix(ties: list[tuple[int, int]], n: int, nj: int) -> sp.csr_matrix:
     """T with ``T x = 0`` for ``q_a - q_b = 0``: one row per joint and tie, x the (n * nj,) stacked joints."""
+    import scipy.sparse as sp
     rows = [(k, a * nj + j, b * nj + j) for k, (a, b, j) in enumerate((a, b, j) for a, b in ties for j in range(nj))]
     return sp.csr_matrix(
         (np.tile([1.0, -1.0], len(rows)), ([r[0] for r in rows for _ in (0, 1)], [c for r in rows for c in r[1:]])),
@@ -187,6 +192,8 @@ def minimise_displacement(
         OptionsError: ``q``, ``targets`` or ``q_init`` of the wrong shape, or not finite,
             or ties that are not pairs of via point indices.
     """
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
     q, targets = _check_q_targets(robot, q, targets)
     q_init = _check_q_init(robot, q_init)
     n, nj = q.shape
@@ -254,6 +261,8 @@ def minimise_displacement_within_limits(
         (n, n_joints) inside the limits; the via points are on target to SLSQP's
         tolerance (:func:`project_onto_targets` finishes the job).
     """
+    import scipy.sparse as sp
+    from scipy.optimize import minimize
     n, nj = q.shape
 
     def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
