@@ -437,8 +437,8 @@ def motion_figure(robot: PlanarRobot, plan: Plan, *, rate: float = 1000.0, title
     axes[2].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(True, alpha=0.3)
-        for arrival in plan.times:
-            ax.axvline(arrival, color="0.85", lw=0.5, zorder=0)
+        # The via points' arrival times, as one collection (60 separate lines cost 0.1 s to draw).
+        ax.vlines(plan.times, 0, 1, transform=ax.get_xaxis_transform(), color="0.85", lw=0.5, zorder=0)
     axes[0].legend(loc="best", fontsize="small", ncols=2 if robot.n_joints > 4 else 1)
     axes[0].set_title(title or f"{plan.path.name}: motion, {method_label(plan)} ({plan.duration:.3g} s)")
     return fig
