@@ -64,7 +64,7 @@ def _legacy_save(figures, directory: FsPath, formats=("png", "svg"), dpi: float 
     """PaperFigures.save before issue 11: one savefig per format, each solving the layout again."""
     import io
 
-    from planar_redundant.plan import atomic_write_bytes
+    from planar_redundant._io import atomic_write_bytes
 
     for name, fig in figures.figures.items():
         for fmt in formats:
@@ -75,7 +75,7 @@ def _legacy_save(figures, directory: FsPath, formats=("png", "svg"), dpi: float 
 
 def _legacy_export(robot, plan, filename: FsPath) -> None:
     """export_html before issue 11: the scene built on a private meshcat server, read back with static_html()."""
-    from planar_redundant.plan import atomic_write_text
+    from planar_redundant._io import atomic_write_text
 
     with pr.viz.Viewer(robot, quiet=True) as viewer:
         viewer.animate(plan, play=True, loop=True)

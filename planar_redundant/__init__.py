@@ -13,8 +13,10 @@ Typical use::
     plan = pr.plan(robot, path, method="gps", seed=0)     # GA + pattern search
     plan.errors, plan.terms, plan.save("plan.json")
 
-``pr.viz`` (meshcat playback) and ``pr.plots`` (the paper's figures) are
-imported on first use.
+``pr.viz`` (meshcat playback), ``pr.plots`` (the paper's figures), ``pr.smooth``
+(the least-displacement smoothing stage's maths) and ``pr.drift`` (the loop-drift
+study) are public but imported on first use. Everything in ``__all__`` is public;
+modules whose name starts with ``_`` are not.
 """
 
 from __future__ import annotations
@@ -34,8 +36,8 @@ from planar_redundant.errors import (
 from planar_redundant.fitness import Weights
 from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
-from planar_redundant.plan import Plan, Stage
-from planar_redundant.planner import FORMULATIONS, METHODS, PlanInterrupted, plan
+from planar_redundant.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS, FORMULATIONS, METHODS, PlanInterrupted, plan
+from planar_redundant.result import Plan, Stage
 from planar_redundant.retime import InfeasibleLimitsError, retime
 from planar_redundant.robot import PlanarRobot
 
@@ -44,6 +46,8 @@ __version__ = "0.1.0"
 _LAZY = ("plots", "viz", "smooth", "drift")
 
 __all__ = [
+    "DEFAULT_GA_OPTIONS",
+    "DEFAULT_PS_OPTIONS",
     "FORMULATIONS",
     "METHODS",
     "InfeasibleLimitsError",
@@ -62,19 +66,28 @@ __all__ = [
     "Weights",
     "__version__",
     "analytic",
+    "drift",
     "fitness",
     "optim",
     "paper",
     "paths",
     "plan",
     "planner",
+    "plots",
     "retime",
+    "smooth",
     "urdf",
+    "viz",
 ]
 
 
 def __getattr__(name: str) -> Any:
-    # meshcat and matplotlib are slow to import: load pr.viz / pr.plots on first use.
+    # meshcat, matplotlib and scipy.optimize are slow to import: load these modules on first use (PEP 562).
     if name in _LAZY:
         return importlib.import_module(f"planar_redundant.{name}")
     raise AttributeError(f"module 'planar_redundant' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    # dir(pr) and tab completion list the lazy modules before they are loaded.
+    return sorted(set(globals()) | set(_LAZY))

@@ -52,8 +52,8 @@ import numpy as np
 import planar_redundant as pr
 from planar_redundant import _cli_io as io
 from planar_redundant._cli_io import deferred_signals, say
+from planar_redundant._io import atomic_write_text, encode
 from planar_redundant.errors import InvalidPathError, OptionsError, PlanarRedundantError
-from planar_redundant.plan import atomic_write_text
 from planar_redundant.planner import DEFAULT_GA_OPTIONS as GA
 from planar_redundant.planner import DEFAULT_PS_OPTIONS as PS
 from planar_redundant.progress import ProgressBar
@@ -369,7 +369,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         with _staged_output(args.out, keep_on_interrupt=("table.md", "table.json", "plans/"), kept=kept) as tmp:
             with deferred_signals():  # the table and its plans are kept together or not at all
                 atomic_write_text(tmp / "table.md", f"Measured {measured['date']} on {measured['machine']}, seed {args.seed}.\n\n{markdown}\n")
-                atomic_write_text(tmp / "table.json", json.dumps({"seed": args.seed, **measured, "rows": _jsonable(table.rows)}, indent=1) + "\n")
+                atomic_write_text(tmp / "table.json", json.dumps({"seed": args.seed, **measured, "rows": encode(table.rows)}, indent=1) + "\n")
                 for (path, method, formulation), p in table.plans.items():
                     p.save(tmp / "plans" / _plan_filename(p, path, method, formulation))
             if args.figures:
@@ -838,20 +838,6 @@ def _staged_output(out: FsPath, *, keep_on_interrupt: Sequence[str] = (), kept: 
 def _measured_on() -> dict[str, str]:
     machine = f"{platform.system()} {platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
     return {"date": datetime.date.today().isoformat(), "machine": machine}
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else repr(float(value))
-    return value
 
 
 if __name__ == "__main__":  # pragma: no cover

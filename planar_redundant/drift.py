@@ -22,8 +22,8 @@ import numpy as np
 
 from planar_redundant.errors import OptionsError
 from planar_redundant.paper import CIRCLE_WEIGHTS, Q_INIT, circle_path
-from planar_redundant.plan import Plan
 from planar_redundant.planner import plan
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 
 __all__ = ["DriftStudy", "loop_drift", "study"]

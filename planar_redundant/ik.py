@@ -25,7 +25,7 @@ MAX_STEP = 0.25
 
 
 def _step(robot: PlanarRobot, q: np.ndarray, e: np.ndarray, damping: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    J = robot._jacobian_unchecked(q)  # (b, 2, nj)
+    J = robot.jacobian_unchecked(q)  # (b, 2, nj)
     dq = _dls(J, e, damping)
     # Active set: a joint on a limit that the step pushes further out is frozen
     # (its Jacobian column removed) and the step recomputed with the others.

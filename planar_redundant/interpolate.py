@@ -1,6 +1,6 @@
 """Joint motion between via points: a cubic spline in joint space over ``plan.times``.
 
-A :class:`~planar_redundant.plan.Plan` gives the joints only at the via points.
+A :class:`~planar_redundant.result.Plan` gives the joints only at the via points.
 Playback (:mod:`planar_redundant.viz`) and the joint-angle figures
 (:mod:`planar_redundant.plots`) need them in between, so each joint is
 interpolated by a cubic spline ``q_j(t)`` through ``(t_i, q_ij)``.
@@ -21,22 +21,27 @@ unwrapped first (whole turns added so that no step exceeds pi), exactly like
 The tip between via points follows the forward kinematics of the spline, not
 the straight segments of the desired polyline: :func:`sample_plan` returns it,
 and the viewer draws it as the traced path.
+
+Layering: this module sits below the results. It reads a plan only through
+:class:`PlannedMotion`, the few attributes it needs, which
+:class:`~planar_redundant.result.Plan` has; it imports no results module.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 from planar_redundant.errors import OptionsError
-from planar_redundant.plan import Plan
 from planar_redundant.robot import PlanarRobot
 
 __all__ = [
     "BOUNDARY_CONDITIONS",
+    "PlannedMotion",
     "SampledMotion",
     "check_plan_robot",
     "frame_times",
@@ -48,6 +53,34 @@ __all__ = [
 
 #: Spline end conditions accepted by :func:`joint_spline`.
 BOUNDARY_CONDITIONS = ("clamped", "natural")
+
+
+class PlannedMotion(Protocol):
+    """What :func:`sample_plan` and :func:`check_plan_robot` read of a plan (a :class:`~planar_redundant.result.Plan` has it all)."""
+
+    @property
+    def joint_names(self) -> Sequence[str]:
+        """Order of the columns of ``q``."""
+        ...
+
+    @property
+    def q(self) -> np.ndarray:
+        """(n, n_joints) joints at the via points [rad or m]."""
+        ...
+
+    @property
+    def times(self) -> np.ndarray:
+        """(n,) arrival times at the via points [s]."""
+        ...
+
+    @property
+    def duration(self) -> float:
+        """Length of the motion [s]."""
+        ...
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(q, qd, qdd)`` at times ``t`` [s], each (len(t), n_joints)."""
+        ...
 
 
 def periodic_joints(robot: PlanarRobot) -> np.ndarray:
@@ -138,7 +171,7 @@ class SampledMotion:
         return float(self.times[-1] - self.times[0])
 
 
-def sample_plan(robot: PlanarRobot, plan: Plan, fps: float = 30.0, bc_type: str = "clamped") -> SampledMotion:
+def sample_plan(robot: PlanarRobot, plan: PlannedMotion, fps: float = 30.0, bc_type: str = "clamped") -> SampledMotion:
     """Sample the plan's motion (:meth:`Plan.sample`) at ``fps`` frames per second.
 
     ``bc_type="clamped"`` (the default) is the executed motion: the monotone cubic of
@@ -147,7 +180,7 @@ def sample_plan(robot: PlanarRobot, plan: Plan, fps: float = 30.0, bc_type: str 
 
     Args:
         robot: The arm the plan was made for (its joint names must match).
-        plan: The plan.
+        plan: The plan (any :class:`PlannedMotion`).
         fps: Frames per second [1/s].
         bc_type: Spline boundary condition, see :func:`joint_spline`.
 
@@ -164,7 +197,7 @@ def sample_plan(robot: PlanarRobot, plan: Plan, fps: float = 30.0, bc_type: str 
     return SampledMotion(times=t, q=q, tip=robot.fk(q), fps=float(fps), bc_type=bc_type)
 
 
-def check_plan_robot(robot: PlanarRobot, plan: Plan) -> None:
+def check_plan_robot(robot: PlanarRobot, plan: PlannedMotion) -> None:
     """Raise :class:`OptionsError` unless ``plan`` was made for ``robot``'s joints."""
     if list(plan.joint_names) != list(robot.joint_names):
         raise OptionsError("plan", f"plan for joints {plan.joint_names}", f"a plan for the robot's joints {robot.joint_names}")

@@ -17,8 +17,8 @@ import numpy as np
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.fitness import Weights
 from planar_redundant.paths import Path, circle, line
-from planar_redundant.plan import Plan
 from planar_redundant.planner import DEFAULT_GA_OPTIONS, FORMULATIONS, METHODS, PlanInterrupted, plan
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 
 __all__ = [

@@ -61,7 +61,7 @@ from planar_redundant.optim import GAOptions, PatternSearchOptions, ga, pattern_
 from planar_redundant.optim._rng import as_generator
 from planar_redundant.paths import Path, cubic_rest_to_rest
 from planar_redundant.pinv import track
-from planar_redundant.plan import Plan, Stage
+from planar_redundant.result import Plan, Stage
 from planar_redundant.retime import retime_motion
 from planar_redundant.robot import PlanarRobot
 
@@ -272,7 +272,7 @@ def plan(
         progress: Called with a dict (``stage``, ``generation``, ``best``, ``E_e``...) during searches.
 
     Returns:
-        The :class:`~planar_redundant.plan.Plan`.
+        The :class:`~planar_redundant.result.Plan`.
 
     Raises:
         UnreachableError: Via points outside the arm's reach (before any search),

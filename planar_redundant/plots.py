@@ -50,9 +50,10 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import LogFormatterSciNotation, MaxNLocator
 
 from planar_redundant import paper
+from planar_redundant._io import atomic_write_bytes
 from planar_redundant.errors import OptionsError
 from planar_redundant.interpolate import check_plan_robot
-from planar_redundant.plan import Plan, atomic_write_bytes
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 
 __all__ = [

@@ -1,32 +1,31 @@
 """The result of planning: joints at every via point, their errors and how they were found.
 
-A :class:`Plan` is plain data: it saves to JSON and loads back bit for bit
-(floats are written with ``repr``, which round-trips every IEEE double; NaN and
-inf are written as the strings ``"nan"``, ``"inf"``, ``"-inf"``, and a string that
-would read as one of those, or that starts with a backslash, is written with one
-more leading backslash). Saving is atomic: the file is written beside its
-destination, flushed to disk and renamed over it, so a reader never sees half a
-plan and an interrupted save leaves the previous file as it was.
+A :class:`Plan` is plain data: it saves to JSON and loads back bit for bit, and
+saving is atomic (the encoding and the writes are :mod:`planar_redundant._io`'s:
+floats with ``repr``, NaN and inf as strings, the file renamed into place). The
+file format is ``FORMAT``; :meth:`Plan.load` also reads the older
+``READABLE_FORMATS``. This module only describes results; the planner
+(:mod:`planar_redundant.planner`) makes them.
 """
 
 from __future__ import annotations
 
-import contextlib
 import json
-import math
 import os
-import tempfile
+import pathlib
 from dataclasses import dataclass, field
-from pathlib import Path as FsPath
 from typing import Any
 
 import numpy as np
 
+from planar_redundant._io import atomic_write_text
+from planar_redundant._io import decode as _decode
+from planar_redundant._io import encode as _encode
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
 
-__all__ = ["Plan", "Stage", "atomic_write_bytes", "atomic_write_text"]
+__all__ = ["Plan", "Stage"]
 
 FORMAT = "planar_redundant.plan/2"
 #: Formats :meth:`Plan.load` reads: version 1 files have no motion (it is rebuilt from the via points).
@@ -172,7 +171,7 @@ class Plan:
             raise OptionsError("t", t, f"finite times [s] in [0, {duration:g}] (the plan's duration)")
         return self.trajectory.sample(arr)
 
-    def export_trajectory(self, filename: str | os.PathLike[str], rate: float = 100.0) -> FsPath:
+    def export_trajectory(self, filename: str | os.PathLike[str], rate: float = 100.0) -> pathlib.Path:
         """Write the motion sampled at ``rate`` [1/s] for a controller, atomically; the format follows the extension.
 
         ``.csv``: a header ``t,<joint>,...,<joint>_vel,...,<joint>_acc,...`` then one row per
@@ -186,7 +185,7 @@ class Plan:
         """
         if not isinstance(filename, (str, os.PathLike)):
             raise OptionsError("filename", filename, "a path ending in .csv or .json")
-        target = FsPath(filename)
+        target = pathlib.Path(filename)
         if target.suffix.lower() not in (".csv", ".json"):
             raise OptionsError("filename", str(target), "a path ending in .csv or .json (the format follows the extension)")
         if isinstance(rate, bool) or not isinstance(rate, (int, float, np.integer, np.floating)) or not (np.isfinite(rate) and rate > 0):
@@ -304,8 +303,8 @@ class Plan:
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=1, allow_nan=False)
 
-    def save(self, filename: str | os.PathLike[str]) -> FsPath:
-        """Write the plan as JSON, atomically (see :func:`atomic_write_text`). Returns the path written."""
+    def save(self, filename: str | os.PathLike[str]) -> pathlib.Path:
+        """Write the plan as JSON, atomically (see :func:`planar_redundant._io.atomic_write_bytes`). Returns the path written."""
         if not isinstance(filename, (str, os.PathLike)):
             raise PlanarRedundantError(f"filename={filename!r}: expected a path (str or os.PathLike)")
         return atomic_write_text(filename, self.to_json())
@@ -315,7 +314,7 @@ class Plan:
         """Read a plan written by :meth:`save`."""
         if not isinstance(filename, (str, os.PathLike)):
             raise PlanarRedundantError(f"filename={filename!r}: expected a path (str or os.PathLike)")
-        path = FsPath(filename)
+        path = pathlib.Path(filename)
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
@@ -338,93 +337,3 @@ def _numeric(value: Any) -> bool:
     except (TypeError, ValueError):
         return False
     return True
-
-
-def atomic_write_text(filename: str | os.PathLike[str], text: str) -> FsPath:
-    """Write ``text`` (UTF-8) to ``filename`` atomically: see :func:`atomic_write_bytes`."""
-    return atomic_write_bytes(filename, text.encode("utf-8"))
-
-
-def atomic_write_bytes(filename: str | os.PathLike[str], data: bytes) -> FsPath:
-    """Write ``data`` to ``filename`` via a temporary file in the same directory and ``os.replace``.
-
-    The temporary file is flushed to disk before the rename and the directory
-    after it, so ``filename`` holds either its previous content or all of
-    ``data``, even across a crash; on any error (Ctrl-C included) the temporary
-    file is removed and ``filename`` is left untouched. The file gets the mode
-    of the file it replaces, or the usual ``0o666 & ~umask`` for a new file
-    (not ``mkstemp``'s private 0o600).
-    """
-    path = FsPath(filename)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-            with contextlib.suppress(OSError):
-                os.fchmod(handle.fileno(), _mode_for(path))
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    _fsync_directory(path.parent)
-    return path
-
-
-def _mode_for(path: FsPath) -> int:
-    try:
-        return path.stat().st_mode & 0o7777
-    except OSError:
-        umask = os.umask(0o022)  # reading the umask means setting it: put it straight back
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
-def _fsync_directory(directory: FsPath) -> None:
-    """Make the rename durable (POSIX); a no-op where directories cannot be opened."""
-    with contextlib.suppress(OSError, AttributeError):
-        fd = os.open(directory, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-
-
-#: Strings that stand for non-finite floats in the JSON.
-_NON_FINITE = ("nan", "inf", "-inf")
-_ESCAPE = "\\"
-
-
-def _encode(value: Any) -> Any:
-    """JSON-safe copy: arrays to lists, non-finite floats to strings, strings escaped (see the module docstring)."""
-    if isinstance(value, str):
-        return _ESCAPE + value if value in _NON_FINITE or value.startswith(_ESCAPE) else value
-    if isinstance(value, np.ndarray):
-        return _encode(value.tolist())
-    if isinstance(value, dict):
-        return {str(k): _encode(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_encode(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return v if math.isfinite(v) else repr(v)
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
-
-
-def _decode(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _decode(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_decode(v) for v in value]
-    if isinstance(value, str):
-        if value in _NON_FINITE:
-            return float(value)
-        return value[1:] if value.startswith(_ESCAPE) else value
-    return value

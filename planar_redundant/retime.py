@@ -39,7 +39,7 @@ import numpy as np
 
 from planar_redundant.errors import PlanarRedundantError
 from planar_redundant.motion import Motion
-from planar_redundant.plan import Plan, Stage
+from planar_redundant.result import Plan, Stage
 
 __all__ = ["InfeasibleLimitsError", "retime", "retime_motion"]
 

@@ -617,15 +617,6 @@ class PlanarRobot:
         q = self._check_q(q)
         return self._jacobian_unchecked(q)
 
-    def _jacobian_unchecked(self, q: np.ndarray) -> np.ndarray:
-        E_prev, E, tip = self._poe(q)
-        contrib = (E_prev - E) * self._c + E_prev * q * self._d
-        t = np.cumsum(contrib, axis=-1)
-        t_prev = np.concatenate([np.zeros((*t.shape[:-1], 1)), t[..., :-1]], axis=-1)
-        centre = E_prev * self._c + t_prev  # current position of revolute centres
-        col = np.where(self._revolute, 1j * self.axis_signs * (tip[..., None] - centre), E_prev * self._d)
-        return np.stack([col.real, col.imag], axis=-2)
-
     def fk_pinocchio(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         """Reference FK: Pinocchio's frame placement, one configuration at a time, (..., 2) [m]."""
         q = self._check_q(q)
@@ -722,6 +713,18 @@ class PlanarRobot:
             f"PlanarRobot({self.name!r}, {self.n_joints} joints: {joints}; tip {self.tip!r}{at}; "
             f"plane normal {np.round(self.normal, 6).tolist()}, reach {inner:.4g}..{outer:.4g} m)"
         )
+
+    def jacobian_unchecked(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`jacobian_batch` without input checks, for optimizer hot loops; q (..., n_joints) float -> (..., 2, n_joints)."""
+        E_prev, E, tip = self._poe(q)
+        contrib = (E_prev - E) * self._c + E_prev * q * self._d
+        t = np.cumsum(contrib, axis=-1)
+        t_prev = np.concatenate([np.zeros((*t.shape[:-1], 1)), t[..., :-1]], axis=-1)
+        centre = E_prev * self._c + t_prev  # current position of revolute centres
+        col = np.where(self._revolute, 1j * self.axis_signs * (tip[..., None] - centre), E_prev * self._d)
+        return np.stack([col.real, col.imag], axis=-2)
+
+    _jacobian_unchecked = jacobian_unchecked  # the former private name, still used inside this class
 
 
 def _as_dirs(package_dirs: object) -> list[str]:

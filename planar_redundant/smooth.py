@@ -37,7 +37,7 @@ from scipy.optimize import minimize
 from planar_redundant._checks import finite_array
 from planar_redundant.errors import OptionsError
 from planar_redundant.fitness import Fitness
-from planar_redundant.plan import Stage
+from planar_redundant.result import Stage
 from planar_redundant.robot import PlanarRobot
 
 __all__ = ["minimise_displacement", "project_onto_targets", "smooth_stage"]
@@ -68,7 +68,7 @@ def project_onto_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray,
     for _ in range(iterations):
         if np.max(err) <= tol:
             break
-        J = robot._jacobian_unchecked(q)  # (n, 2, nj)
+        J = robot.jacobian_unchecked(q)  # (n, 2, nj)
         try:
             JJt = J @ np.swapaxes(J, 1, 2)
             step = np.einsum("nji,nj->ni", J, np.linalg.solve(JJt, e[..., None])[..., 0])
@@ -210,7 +210,7 @@ def minimise_displacement(
     nit = 0
     for nit in range(1, max_iterations + 1):  # noqa: B007 - nit is reported after the loop
         c = all_violations(x)
-        J = robot._jacobian_unchecked(x.reshape(n, nj))
+        J = robot.jacobian_unchecked(x.reshape(n, nj))
         C = sp.vstack([S @ sp.block_diag(list(J), format="csr"), T], format="csr")
         grad = H @ x + g
         K = sp.bmat([[H, C.T], [C, None]], format="csc")
@@ -253,7 +253,7 @@ def _slsqp_with_limits(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, q
         return (robot.fk_unchecked(x.reshape(n, nj)) - targets).reshape(-1)
 
     def cons_jac(x: np.ndarray) -> np.ndarray:
-        J = robot._jacobian_unchecked(x.reshape(n, nj))
+        J = robot.jacobian_unchecked(x.reshape(n, nj))
         return sp.block_diag(list(J)).toarray()
 
     res = minimize(fun, np.clip(q, lower, upper).reshape(-1), jac=True, method="SLSQP", bounds=list(zip(np.tile(lower, n), np.tile(upper, n), strict=True)),

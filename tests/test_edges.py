@@ -22,10 +22,11 @@ import pytest
 
 import planar_redundant as pr
 from planar_redundant import analytic, drift, paper, paths, pinv, smooth, urdf
+from planar_redundant._io import atomic_write_text
 from planar_redundant.errors import InvalidPathError, OptionsError, PlanarRedundantError, UnreachableError, URDFError
 from planar_redundant.fitness import Fitness, Weights, check_weights
 from planar_redundant.optim import GAOptions, PatternSearchOptions
-from planar_redundant.plan import Plan, Stage, atomic_write_text
+from planar_redundant.result import Plan, Stage
 
 TINY_GA = GAOptions(population_size=12, elite_count=1, max_generations=4)
 ACCURATE = 1e-12  # [m]

@@ -17,9 +17,9 @@ import pytest
 
 import planar_redundant as pr
 from planar_redundant import plots
-from planar_redundant.plan import Plan
 from planar_redundant.planner import DEFAULT_GA_OPTIONS
 from planar_redundant.plots import ERROR_FLOOR, paper_figures
+from planar_redundant.result import Plan
 from planar_redundant.urdf import planar_chain_urdf
 
 #: A small GA: the figures need plans of each method, not good ones.

@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 import planar_redundant as pr
 from planar_redundant import paths
 from planar_redundant.optim import GAOptions, PatternSearchOptions, ga, pattern_search
-from planar_redundant.plan import Plan, Stage
+from planar_redundant.result import Plan, Stage
 
 #: Shared settings: repeatable (derandomized, no database), no deadline (Pinocchio loads vary).
 PROPERTY = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

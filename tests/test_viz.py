@@ -21,7 +21,7 @@ import pytest
 
 import planar_redundant as pr
 from planar_redundant.interpolate import frame_times, joint_spline, periodic_joints, sample_plan, unwrap_periodic
-from planar_redundant.plan import Plan
+from planar_redundant.result import Plan
 from planar_redundant.urdf import planar_chain_urdf
 from planar_redundant.viz import scene, server
 from planar_redundant.viz._meshcat import meshcat, zmq

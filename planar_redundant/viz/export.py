@@ -14,8 +14,9 @@ import math
 import os
 from pathlib import Path as FsPath
 
+from planar_redundant._io import atomic_write_text
 from planar_redundant.errors import OptionsError
-from planar_redundant.plan import Plan, atomic_write_text
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat
 from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, build_animation, css_colour, draw_plan, sample_motion

@@ -39,7 +39,7 @@ import pinocchio as pin
 
 from planar_redundant.errors import OptionsError
 from planar_redundant.interpolate import SampledMotion, sample_plan
-from planar_redundant.plan import Plan
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat, mg
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from planar_redundant.errors import OptionsError
 from planar_redundant.interpolate import SampledMotion
-from planar_redundant.plan import Plan
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat, zmq
 from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, apply_camera, arm_length, build_animation, camera_for, draw_plan, sample_motion

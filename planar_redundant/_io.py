@@ -1,0 +1,117 @@
+"""JSON encoding and atomic file writes, shared by plans, figures, the viewer and the CLI.
+
+Encoding (:func:`encode` / :func:`decode`): arrays become lists and floats are
+written with ``repr``, which round-trips every IEEE double, so a plan loads back
+bit for bit. JSON has no NaN or inf: they are written as the strings ``"nan"``,
+``"inf"``, ``"-inf"``, and a string that would read as one of those, or that
+starts with a backslash, gets one more leading backslash, so :func:`decode`
+tells the two apart.
+
+Writing (:func:`atomic_write_bytes` / :func:`atomic_write_text`): the data goes
+to a temporary file beside its destination, is flushed to disk and renamed over
+it, so a reader never sees half a file and an interrupted write leaves the
+previous file as it was.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import pathlib
+import tempfile
+from typing import Any
+
+import numpy as np
+
+__all__ = ["atomic_write_bytes", "atomic_write_text", "decode", "encode"]
+
+#: Strings that stand for non-finite floats in the JSON.
+_NON_FINITE = ("nan", "inf", "-inf")
+_ESCAPE = "\\"
+
+
+def encode(value: Any) -> Any:
+    """JSON-safe copy: arrays to lists, numpy scalars to Python, non-finite floats to strings, strings escaped."""
+    if isinstance(value, str):
+        return _ESCAPE + value if value in _NON_FINITE or value.startswith(_ESCAPE) else value
+    if isinstance(value, np.ndarray):
+        return encode(value.tolist())
+    if isinstance(value, dict):
+        return {str(k): encode(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [encode(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if math.isfinite(v) else repr(v)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def decode(value: Any) -> Any:
+    """Inverse of :func:`encode` on what ``json.loads`` gives (lists stay lists)."""
+    if isinstance(value, dict):
+        return {k: decode(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [decode(v) for v in value]
+    if isinstance(value, str):
+        if value in _NON_FINITE:
+            return float(value)
+        return value[1:] if value.startswith(_ESCAPE) else value
+    return value
+
+
+def atomic_write_text(filename: str | os.PathLike[str], text: str) -> pathlib.Path:
+    """Write ``text`` (UTF-8) to ``filename`` atomically: see :func:`atomic_write_bytes`."""
+    return atomic_write_bytes(filename, text.encode("utf-8"))
+
+
+def atomic_write_bytes(filename: str | os.PathLike[str], data: bytes) -> pathlib.Path:
+    """Write ``data`` to ``filename`` via a temporary file in the same directory and ``os.replace``.
+
+    The temporary file is flushed to disk before the rename and the directory
+    after it, so ``filename`` holds either its previous content or all of
+    ``data``, even across a crash; on any error (Ctrl-C included) the temporary
+    file is removed and ``filename`` is left untouched. The file gets the mode
+    of the file it replaces, or the usual ``0o666 & ~umask`` for a new file
+    (not ``mkstemp``'s private 0o600). Returns the path written.
+    """
+    path = pathlib.Path(filename)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+            with contextlib.suppress(OSError):
+                os.fchmod(handle.fileno(), _mode_for(path))
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    _fsync_directory(path.parent)
+    return path
+
+
+def _mode_for(path: pathlib.Path) -> int:
+    try:
+        return path.stat().st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0o022)  # reading the umask means setting it: put it straight back
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def _fsync_directory(directory: pathlib.Path) -> None:
+    """Make the rename durable (POSIX); a no-op where directories cannot be opened."""
+    with contextlib.suppress(OSError, AttributeError):
+        fd = os.open(directory, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
