@@ -20,10 +20,10 @@ from __future__ import annotations
 
 import math
 import os
+import pathlib
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path as FsPath
 
 import numpy as np
 
@@ -403,7 +403,7 @@ def read_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y
         InvalidPathError: Missing or unreadable file, or a line that is neither the
             header nor two (three) finite numbers, named by its number and field.
     """
-    path = FsPath(filename)
+    path = pathlib.Path(filename)
     if path.is_dir():
         raise InvalidPathError(f"{path}: is a directory, expected a CSV file of x,y via points")
     if not path.is_file():

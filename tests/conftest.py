@@ -32,3 +32,9 @@ def random_q() -> Callable[..., np.ndarray]:
         return rng.uniform(lower, upper, (*shape, robot.n_joints))
 
     return draw
+
+
+@pytest.fixture(scope="session")
+def robot(paper_robot: PlanarRobot) -> PlanarRobot:
+    """The paper's arm under the name most test files use (shared: tests must not modify it)."""
+    return paper_robot

@@ -107,11 +107,6 @@ def all_fingerprints(seed: int) -> dict[str, str]:
 
 
 # -- in one process ---------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def robot() -> pr.PlanarRobot:
-    return _robot()
-
-
 @pytest.mark.parametrize(("method", "formulation"), STOCHASTIC, ids=STOCHASTIC_IDS)
 def test_same_seed_gives_a_bit_identical_plan_and_another_seed_another(robot: pr.PlanarRobot, method: str, formulation: str) -> None:
     a = paper_plan(robot, method, formulation, 11)

@@ -32,11 +32,6 @@ TINY_GA = GAOptions(population_size=12, elite_count=1, max_generations=4)
 ACCURATE = 1e-12  # [m]
 
 
-@pytest.fixture(scope="module")
-def robot() -> pr.PlanarRobot:
-    return pr.PlanarRobot.default()
-
-
 def _plan(robot: pr.PlanarRobot, path: pr.Path, method: str, **kw: Any) -> pr.Plan:
     kw.setdefault("seed", 0)
     kw.setdefault("ga_options", TINY_GA)

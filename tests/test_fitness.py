@@ -9,11 +9,6 @@ import planar_redundant as pr
 from planar_redundant.fitness import Fitness, Weights, check_weights
 
 
-@pytest.fixture(scope="module")
-def robot() -> pr.PlanarRobot:
-    return pr.PlanarRobot.default()
-
-
 def test_terms_by_hand_on_the_paper_arm(robot: pr.PlanarRobot) -> None:
     """Two via points, q_init = 0: every term computed by hand from eqs. (9)-(12)."""
     q_init = np.zeros(3)

@@ -17,11 +17,6 @@ PAPER = {"line": (pr.paper.line_path, pr.paper.LINE_WEIGHTS), "circle": (pr.pape
 SMALL_GA = GAOptions(population_size=40, elite_count=2, max_generations=40)
 
 
-@pytest.fixture(scope="module")
-def robot() -> pr.PlanarRobot:
-    return pr.PlanarRobot.default()
-
-
 def paper_plan(robot: pr.PlanarRobot, name: str, method: str, seed: int = 0, **kw: object) -> pr.Plan:
     make, weights = PAPER[name]
     kw.setdefault("deviation", None)  # the paper's 20 via points, as in the reproduction

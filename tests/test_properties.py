@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 import pytest
+from _helpers import rpy_matrix
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -32,14 +33,6 @@ X, Y, Z = np.eye(3)
 
 
 # -- random planar chains as URDF strings ---------------------------------------------------
-def rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
-    """URDF rpy: R = Rz(y) Ry(p) Rx(r)."""
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array(
-        [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], [-sp, cp * sr, cp * cr]]
-    )
-
-
 @dataclass(frozen=True)
 class Chain:
     """A generated URDF and what the generator knows about it."""

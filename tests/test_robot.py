@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from _helpers import rpy_matrix
 
 from planar_redundant.errors import InvalidPathError, NotPlanarError, OptionsError, PlanarRedundantError, UnreachableError, URDFError
 from planar_redundant.robot import PlanarRobot, default_urdf_path
@@ -25,15 +26,6 @@ DATA_DIR = Path(__file__).resolve().parent / "data"
 PAPER_URDF = Path(__file__).resolve().parent.parent / "urdf" / "planar_3r.urdf"
 X, Y, Z = np.eye(3)
 FK_TOL = 1e-12  # [m]
-
-
-def rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
-    """URDF rpy: R = Rz(y) Ry(p) Rx(r)."""
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
 
 
 def plane_by_rule(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

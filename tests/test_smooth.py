@@ -9,11 +9,6 @@ import planar_redundant as pr
 from planar_redundant.smooth import loop_ties, minimise_displacement, project_onto_targets
 
 
-@pytest.fixture(scope="module")
-def robot() -> pr.PlanarRobot:
-    return pr.PlanarRobot.default()
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["line", "circle"])
 def test_smooth_keeps_exact_tracking_and_lowers_joint_motion(robot: pr.PlanarRobot, name: str) -> None:

@@ -59,11 +59,6 @@ def no_server_left_behind():
 
 
 @pytest.fixture(scope="module")
-def robot() -> pr.PlanarRobot:
-    return pr.PlanarRobot.default()
-
-
-@pytest.fixture(scope="module")
 def line_plan(robot) -> Plan:
     return pr.plan(robot, pr.paper.line_path(), "analytic", phi=pr.paper.PHI)
 
