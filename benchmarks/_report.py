@@ -8,11 +8,11 @@ import os
 import platform
 import subprocess
 import time
-from pathlib import Path as FsPath
+from pathlib import Path
 
 import numpy as np
 
-ROOT = FsPath(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def provenance(versions: dict[str, str] | None = None) -> list[str]:
@@ -60,7 +60,7 @@ def speed_probe() -> str:
     return f"{best * 1e3:.1f} ms"
 
 
-def write_report(text: str, out: FsPath | None) -> None:
+def write_report(text: str, out: Path | None) -> None:
     """Also write the printed report to ``out`` (Markdown), when given."""
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -31,9 +31,9 @@ import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path as FsPath
+from pathlib import Path
 
-ROOT = FsPath(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
@@ -73,7 +73,7 @@ def _env() -> dict[str, str]:
     return {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), "MPLBACKEND": "Agg"}
 
 
-def timed(command: list[str], cwd: FsPath) -> float:
+def timed(command: list[str], cwd: Path) -> float:
     start = time.perf_counter()
     proc = subprocess.run(command, cwd=cwd, env=_env(), capture_output=True, text=True, timeout=600)
     wall = time.perf_counter() - start
@@ -82,7 +82,7 @@ def timed(command: list[str], cwd: FsPath) -> float:
     return wall
 
 
-def run_plan(flags: list[str], tmp: FsPath, k: int) -> tuple[float, float]:
+def run_plan(flags: list[str], tmp: Path, k: int) -> tuple[float, float]:
     """(wall, planning) seconds of one `plan --path line` run with ``flags``."""
     out = tmp / f"out{k}"
     wall = timed([sys.executable, "-m", "planar_redundant", "plan", "--path", "line", "--quiet", *flags, "--out", str(out)], tmp)
@@ -94,14 +94,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--repeat", type=int, default=5, help="runs per configuration (median)")
     parser.add_argument("--quick", action="store_true", help="one run of each (smoke test)")
-    parser.add_argument("--out", type=FsPath, help="also write the report (Markdown) here")
+    parser.add_argument("--out", type=Path, help="also write the report (Markdown) here")
     args = parser.parse_args()
     if args.quick:
         args.repeat = 1
     lines = ["# `planar-redundant plan --path line`: wall time beyond planning", "", *provenance(),
              f"- load average before: {load()}; speed probe: {speed_probe()}; median of {args.repeat} run(s)", ""]
     with tempfile.TemporaryDirectory(prefix="bench_cli-") as name:
-        tmp = FsPath(name)
+        tmp = Path(name)
         timed([sys.executable, "-c", "import planar_redundant.cli, planar_redundant.plots, planar_redundant.viz"], tmp)  # warm the disk cache
         python_s = statistics.median(timed([sys.executable, "-c", "pass"], tmp) for _ in range(args.repeat))
         import_s = statistics.median(timed([sys.executable, "-c", "import planar_redundant.cli"], tmp) for _ in range(args.repeat))

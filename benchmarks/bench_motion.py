@@ -20,7 +20,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
-from pathlib import Path as FsPath
+from pathlib import Path
 
 import numpy as np
 
@@ -52,7 +52,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--quick", action="store_true", help="small GA budget, two cases (smoke test)")
-    parser.add_argument("--out", type=FsPath)
+    parser.add_argument("--out", type=Path)
     args = parser.parse_args()
     ga = GAOptions(population_size=30, max_generations=30, elite_count=2) if args.quick else None
     repeat = 1 if args.quick else args.repeat

@@ -35,12 +35,12 @@ import sys
 import time
 import warnings
 from collections.abc import Callable
-from pathlib import Path as FsPath
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-ROOT = FsPath(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
@@ -392,7 +392,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="seed of every solver (default 0)")
     parser.add_argument("--paths", nargs="+", choices=("line", "circle"), default=["line", "circle"])
     parser.add_argument("--no-sequential-peers", action="store_true", help="skip the peers' one-GA-per-via-point variant")
-    parser.add_argument("--out", type=FsPath, help="also write the report (Markdown) to this file")
+    parser.add_argument("--out", type=Path, help="also write the report (Markdown) to this file")
     args = parser.parse_args(argv)
     if args.repeat < 1:
         parser.error("--repeat must be >= 1")

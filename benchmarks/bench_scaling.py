@@ -31,12 +31,12 @@ import statistics
 import sys
 import time
 import warnings
-from pathlib import Path as FsPath
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-ROOT = FsPath(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
@@ -96,7 +96,7 @@ def slope(xs: list[float], ys: list[float]) -> float:
     return float(np.polyfit(np.log(xs), np.log(ys), 1)[0])
 
 
-def plot(rows: list[dict[str, Any]], cfg: Config, fits: dict[str, float], where: FsPath) -> None:
+def plot(rows: list[dict[str, Any]], cfg: Config, fits: dict[str, float], where: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -220,8 +220,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=1, metavar="N", help="median of N runs per cell (default 1)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--methods", nargs="+", choices=FULL.methods, default=list(FULL.methods))
-    parser.add_argument("--out", type=FsPath, help="also write the report (Markdown) to this file")
-    parser.add_argument("--plot", type=FsPath, help="write the log-log plot (PNG) to this file")
+    parser.add_argument("--out", type=Path, help="also write the report (Markdown) to this file")
+    parser.add_argument("--plot", type=Path, help="write the log-log plot (PNG) to this file")
     args = parser.parse_args(argv)
     if args.repeat < 1:
         parser.error("--repeat must be >= 1")

@@ -36,9 +36,9 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
-from pathlib import Path as FsPath
+from pathlib import Path
 
-ROOT = FsPath(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
@@ -60,7 +60,7 @@ def median_time(fn: Callable[[], object], repeat: int) -> float:
 # -- part 1: one fresh process per measurement ----------------------------------------------------
 
 
-def _legacy_save(figures, directory: FsPath, formats=("png", "svg"), dpi: float = 150) -> None:
+def _legacy_save(figures, directory: Path, formats=("png", "svg"), dpi: float = 150) -> None:
     """PaperFigures.save before issue 11: one savefig per format, each solving the layout again."""
     import io
 
@@ -73,7 +73,7 @@ def _legacy_save(figures, directory: FsPath, formats=("png", "svg"), dpi: float 
             atomic_write_bytes(directory / f"{name}.{fmt}", buffer.getvalue())
 
 
-def _legacy_export(robot, plan, filename: FsPath) -> None:
+def _legacy_export(robot, plan, filename: Path) -> None:
     """export_html before issue 11: the scene built on a private meshcat server, read back with static_html()."""
     from planar_redundant._io import atomic_write_text
 
@@ -86,7 +86,7 @@ def child(variant: str, plan_file: str, out: str) -> None:
     """One measurement in this (fresh) process; prints its times [s] as JSON."""
     robot = pr.PlanarRobot.default()
     plan = pr.Plan.load(plan_file)
-    out_dir = FsPath(out)
+    out_dir = Path(out)
     t0 = time.perf_counter()
     if variant.startswith("figures"):
         import planar_redundant.plots as plots
@@ -118,7 +118,7 @@ def child(variant: str, plan_file: str, out: str) -> None:
     print(json.dumps({"total": t3 - t0, "import": t1 - t0, "create": t2 - t1, "write": t3 - t2}))
 
 
-def run_child(variant: str, plan_file: FsPath, out: FsPath) -> dict[str, float]:
+def run_child(variant: str, plan_file: Path, out: Path) -> dict[str, float]:
     out.mkdir(parents=True, exist_ok=True)
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), "MPLBACKEND": "Agg"}
     proc = subprocess.run([sys.executable, __file__, "--child", variant, str(plan_file), str(out)],
@@ -128,7 +128,7 @@ def run_child(variant: str, plan_file: FsPath, out: FsPath) -> dict[str, float]:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
-def part1(plan: pr.Plan, tmp: FsPath, repeat: int) -> list[str]:
+def part1(plan: pr.Plan, tmp: Path, repeat: int) -> list[str]:
     plan_file = plan.save(tmp / "plan.json")
     runs: dict[str, list[dict[str, float]]] = {v: [] for v in VARIANTS}
     for k in range(repeat):  # interleaved, so that a change of machine speed hits every variant alike
@@ -159,7 +159,7 @@ def part1(plan: pr.Plan, tmp: FsPath, repeat: int) -> list[str]:
 # -- part 2: rendering in Chromium -------------------------------------------------------------------
 
 
-def screenshot(browser: str, url: str, png: FsPath, budget_ms: int) -> None:
+def screenshot(browser: str, url: str, png: Path, budget_ms: int) -> None:
     from planar_redundant.viz.server import terminate_process_group  # not at the top: part 1's processes time that import
 
     with tempfile.TemporaryDirectory(prefix="chromium-profile-") as profile:
@@ -178,7 +178,7 @@ def screenshot(browser: str, url: str, png: FsPath, budget_ms: int) -> None:
         raise RuntimeError(f"Chromium wrote no screenshot of {url}")
 
 
-def part2(robot: pr.PlanarRobot, plans: dict[str, pr.Plan], out: FsPath, repeat: int) -> list[str]:
+def part2(robot: pr.PlanarRobot, plans: dict[str, pr.Plan], out: Path, repeat: int) -> list[str]:
     browser = shutil.which("chromium") or shutil.which("chromium-browser")
     pr.viz.export_html(robot, plans["line"], out / "warm.html")  # imports and the viewer's JavaScript, once
     blank_s = None
@@ -221,7 +221,7 @@ def main() -> None:
     }
     report = ["# bench_viz", "", *provenance(), f"- load average at start: {load()}; speed probe: {speed_probe()}", ""]
     with tempfile.TemporaryDirectory(prefix="bench_viz-") as tmp:
-        out = FsPath(tmp)
+        out = Path(tmp)
         report += ["## Figures and HTML of one plan (the line, gps), fresh process each", ""]
         report += part1(plans["line"], out / "part1", args.repeat)
         report += ["", "## Export and rendering of the paper's plans", ""]

@@ -39,7 +39,7 @@ import tempfile
 import threading
 import time
 from collections.abc import Iterator, Sequence
-from pathlib import Path as FsPath
+from pathlib import Path
 from types import FrameType
 from typing import Any
 
@@ -248,7 +248,7 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def remove_stale_staging(out: FsPath) -> list[FsPath]:
+def remove_stale_staging(out: Path) -> list[Path]:
     """Remove staging directories of ``out`` left by runs that no longer exist; returns what was removed.
 
     Only directories named exactly like :func:`staged_output`'s are considered. One
@@ -279,14 +279,14 @@ def remove_stale_staging(out: FsPath) -> list[FsPath]:
     return removed
 
 
-def _keep(relative: FsPath, keep: Sequence[str]) -> bool:
+def _keep(relative: Path, keep: Sequence[str]) -> bool:
     text = relative.as_posix()
     return any(text == k or (k.endswith("/") and text.startswith(k)) for k in keep)
 
 
 @contextlib.contextmanager
-def staged_output(out: FsPath, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None,
-                  error: type[Exception] = OSError) -> Iterator[FsPath]:
+def staged_output(out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None,
+                  error: type[Exception] = OSError) -> Iterator[Path]:
     """A temporary directory beside ``out``; its files are moved into ``out`` when the block succeeds.
 
     On an exception inside the block the temporary directory is removed and ``out``
@@ -306,7 +306,7 @@ def staged_output(out: FsPath, *, keep_on_interrupt: Sequence[str] = (), kept: l
         try:
             parent.mkdir(parents=True, exist_ok=True)
             remove_stale_staging(out)
-            tmp = FsPath(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
+            tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
         except OSError as exc:
             raise error(f"cannot write into {str(out)!r}: {exc}") from None
         with contextlib.suppress(OSError):
@@ -327,13 +327,13 @@ def staged_output(out: FsPath, *, keep_on_interrupt: Sequence[str] = (), kept: l
             shutil.rmtree(tmp, ignore_errors=True)
 
 
-def _move_in(tmp: FsPath, out: FsPath, wanted: Any, error: type[Exception]) -> list[str]:
+def _move_in(tmp: Path, out: Path, wanted: Any, error: type[Exception]) -> list[str]:
     files = sorted(f for f in tmp.rglob("*") if f.is_file() and f.relative_to(tmp).as_posix() != OWNER_FILE)
     # Finished files only: atomic writes leave ".NAME.XXXX.tmp" while in progress.
     files = [f for f in files if wanted(f.relative_to(tmp)) and not (f.name.startswith(".") and f.name.endswith(".tmp"))]
     targets = [out / f.relative_to(tmp) for f in files]
     for f, target in zip(files, targets, strict=True):  # check every target before moving any file
-        folders = [out / p for p in f.relative_to(tmp).parents if p != FsPath(".")]
+        folders = [out / p for p in f.relative_to(tmp).parents if p != Path(".")]
         blocking = [p for p in folders if p.exists() and not p.is_dir()] + ([target] if target.is_dir() else [])
         if blocking:
             raise error(f"cannot write {str(target)!r}: {str(blocking[0])!r} is in the way")

@@ -44,7 +44,7 @@ import sys
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import replace
-from pathlib import Path as FsPath
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -180,7 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
                          description="Plan the paper's line and circle with every method on the shipped arm; print the table (Markdown) "
                          "and write table.md, table.json, plans/*.json, figures/ (PNG + SVG), line.html and circle.html into --out.",
                          epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    rep.add_argument("--out", required=True, type=FsPath, metavar="DIR", help="output directory (created; its files are replaced only on success)")
+    rep.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created; its files are replaced only on success)")
     rep.add_argument("--seed", type=_at_least(0), default=0, help="seed of every GA run, an integer >= 0 (default 0)")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
     _output_flags(rep)
@@ -191,7 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
                         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     robot = pl.add_argument_group("robot")
     source = robot.add_mutually_exclusive_group()
-    source.add_argument("--urdf", type=FsPath, metavar="FILE", help="planar arm URDF (default: the shipped 0.4/0.3/0.3 m 3R arm)")
+    source.add_argument("--urdf", type=Path, metavar="FILE", help="planar arm URDF (default: the shipped 0.4/0.3/0.3 m 3R arm)")
     _add_robot_flags(robot, source)
     path = pl.add_argument_group("path")
     path.add_argument("--path", required=True, metavar="line|circle|FILE.csv", help="the paper's line or circle, or a CSV of x,y via points [m]")
@@ -241,16 +241,16 @@ def build_parser() -> argparse.ArgumentParser:
     mot.add_argument("--rate", type=_positive, default=100.0, metavar="HZ",
                      help="sampling rate of trajectory.csv / trajectory.json [1/s] (default 100)")
     out = pl.add_argument_group("output")
-    out.add_argument("--out", required=True, type=FsPath, metavar="DIR",
+    out.add_argument("--out", required=True, type=Path, metavar="DIR",
                      help="output directory: plan.json, run.json, trajectory.csv, trajectory.json, figures/, playback.html")
     out.add_argument("--quiet", action="store_true", help="no progress bar")
     _output_flags(out)
 
     sh = sub.add_parser("show", help="live meshcat playback of a plan (prints the URL, runs until Ctrl-C)",
                         description="Play a plan in the meshcat viewer in a loop; Ctrl-C stops it and closes the server.")
-    sh.add_argument("plan", type=FsPath, metavar="PLAN.json", help="a plan written by 'plan' or 'reproduce'")
+    sh.add_argument("plan", type=Path, metavar="PLAN.json", help="a plan written by 'plan' or 'reproduce'")
     source = sh.add_mutually_exclusive_group()
-    source.add_argument("--urdf", type=FsPath, metavar="FILE",
+    source.add_argument("--urdf", type=Path, metavar="FILE",
                         help="the arm (default: the one recorded in run.json beside the plan, with its tip, tip offset and package dirs; "
                         "else the shipped arm)")
     _add_robot_flags(sh, source)
@@ -261,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "limits, whether its meshes are found, its leaf links (tip candidates), and for each usable tip the plane of "
                          "motion (plane coordinates of a world point p are (p.e1, p.e2) [m]), the reach, and joints that cannot move the tip.")
     source = inf.add_mutually_exclusive_group()
-    source.add_argument("urdf", type=FsPath, nargs="?", metavar="FILE.urdf", help="the URDF file (or use --robot NAME)")
+    source.add_argument("urdf", type=Path, nargs="?", metavar="FILE.urdf", help="the URDF file (or use --robot NAME)")
     _add_robot_flags(inf, source, tip_help="analyse this tip only (default: every leaf link)")
     return parser
 
@@ -282,7 +282,7 @@ def _add_robot_flags(group: Any, source: Any, tip_help: str = "tip frame (defaul
     group.add_argument("--tip", metavar="NAME", help=tip_help)
     group.add_argument("--tip-offset", nargs=3, type=_real, metavar=("X", "Y", "Z"),
                        help="track the point (X, Y, Z) [m] fixed in the tip frame instead of the frame's origin (default 0 0 0)")
-    group.add_argument("--package-dir", action="append", type=FsPath, metavar="DIR",
+    group.add_argument("--package-dir", action="append", type=Path, metavar="DIR",
                        help="directory holding the packages of package://PKG/... meshes, searched first (repeatable); then the URDF's "
                        "directories, ROS_PACKAGE_PATH, AMENT_PREFIX_PATH and the installed example-robot-data")
 
@@ -390,7 +390,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _interrupted_after_search(command: str, out: FsPath, kept: list[str], what: str) -> int:
+def _interrupted_after_search(command: str, out: Path, kept: list[str], what: str) -> int:
     """Ctrl-C (or a signal) while the figures or the HTML were written: say what was kept."""
     by = _by_signal(io.SignalGuard._current) if io.SignalGuard._current is not None else ""
     if kept:
@@ -546,17 +546,17 @@ def _flag_names() -> Iterator[None]:
         raise CommandLineError(f"{flag} {value}: expected {expected}") from None
 
 
-def _load_robot(urdf: FsPath | None, tip: str | None, *, robot: str | None = None, tip_offset: Sequence[float] | None = None,
-                package_dirs: Sequence[FsPath] | None = None, warn: bool = False) -> pr.PlanarRobot:
+def _load_robot(urdf: Path | None, tip: str | None, *, robot: str | None = None, tip_offset: Sequence[float] | None = None,
+                package_dirs: Sequence[Path] | None = None, warn: bool = False) -> pr.PlanarRobot:
     """The arm of --urdf FILE or --robot NAME (else the shipped one), with --tip, --tip-offset [m] and --package-dir.
 
     With ``warn``, joints that do not move the tip are named on stderr (see :func:`_idle_warning`).
     """
     dirs = []
     for d in package_dirs or ():
-        if not FsPath(d).is_dir():
+        if not Path(d).is_dir():
             raise CommandLineError(f"--package-dir {str(d)!r}: expected an existing directory (one that holds the package of package://PKG/...)")
-        dirs.append(str(FsPath(d).resolve()))
+        dirs.append(str(Path(d).resolve()))
     if robot is not None:
         try:
             arm = pr.PlanarRobot.from_example_robot_data(robot, tip=tip, tip_offset=tip_offset, package_dirs=dirs)
@@ -583,7 +583,7 @@ def _idle_warning(robot: pr.PlanarRobot) -> str:
             f"move it; track a point away from the axis with --tip-offset X Y Z [m, in the frame of {robot.tip}]")
 
 
-def _shipped_urdf() -> FsPath:
+def _shipped_urdf() -> Path:
     from planar_redundant.robot import default_urdf_path
 
     return default_urdf_path()
@@ -607,7 +607,7 @@ def _build_path(args: argparse.Namespace, robot: pr.PlanarRobot | None = None) -
         path = pr.paths.circle(args.center or paper["center"], radius, n=args.points or 20, duration=args.duration, name="circle")
         return path, pr.paper.CIRCLE_WEIGHTS
     points = read_points_csv(args.path, axes=_axis_names(robot) if robot is not None else ("x", "y"))
-    name = FsPath(args.path).stem or "points"
+    name = Path(args.path).stem or "points"
     if points.shape[1] == 3:  # x, y, t: explicit times (a pause repeats a point)
         return pr.paths.from_points(points[:, :2], times=points[:, 2], name=name), pr.paper.LINE_WEIGHTS
     return pr.paths.from_points(points, args.duration, name=name), pr.paper.LINE_WEIGHTS
@@ -626,7 +626,7 @@ def _axis_names(robot: pr.PlanarRobot) -> tuple[str, str]:
 
 def read_points_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y")) -> np.ndarray:
     """``--path FILE.csv``: :func:`planar_redundant.paths.read_csv`, with the option named when the file is missing."""
-    path = FsPath(filename)
+    path = Path(filename)
     if not path.exists():
         raise InvalidPathError(f"--path {str(path)!r}: expected 'line', 'circle' or an existing CSV file of x,y via points")
     return pr.paths.read_csv(path, axes=axes)
@@ -665,16 +665,16 @@ def _options(args: argparse.Namespace) -> tuple[pr.optim.GAOptions, pr.optim.Pat
         return replace(GA, **ga), replace(PS, **ps)
 
 
-def _write_run(filename: FsPath, args: argparse.Namespace, robot: pr.PlanarRobot) -> None:
+def _write_run(filename: Path, args: argparse.Namespace, robot: pr.PlanarRobot) -> None:
     """run.json: how the plan was made, and which URDF and tip ``show`` should load."""
-    urdf = None if args.urdf is None else str(FsPath(args.urdf).resolve())
-    dirs = [str(FsPath(d).resolve()) for d in args.package_dir or ()]
+    urdf = None if args.urdf is None else str(Path(args.urdf).resolve())
+    dirs = [str(Path(d).resolve()) for d in args.package_dir or ()]
     record = {"format": "planar_redundant.run/1", "command": [PROG, *sys.argv[1:]], "urdf": urdf, "robot": args.robot, "tip": robot.tip,
               "tip_offset": robot.tip_offset.tolist(), "package_dirs": dirs, "version": pr.__version__, **_measured_on()}
     atomic_write_text(filename, json.dumps(record, indent=1) + "\n")
 
 
-def _save_interrupted(p: pr.Plan, filename: FsPath, command: str) -> int:
+def _save_interrupted(p: pr.Plan, filename: Path, command: str) -> int:
     with deferred_signals():  # written whole even if a second signal arrives
         p.save(filename)
     by = _by_signal(io.SignalGuard._current) if io.SignalGuard._current is not None else ""
@@ -728,12 +728,12 @@ def _show_robot(args: argparse.Namespace) -> pr.PlanarRobot:
     if urdf is None and name is None and run.is_file():
         with contextlib.suppress(OSError, ValueError, AttributeError, TypeError):
             record = json.loads(run.read_text(encoding="utf-8"))
-            urdf = FsPath(record["urdf"]) if record.get("urdf") else None
+            urdf = Path(record["urdf"]) if record.get("urdf") else None
             name = record.get("robot") or None
             tip = tip or record.get("tip")
             if offset is None and record.get("tip_offset") is not None:
                 offset = [float(v) for v in record["tip_offset"]]
-            dirs += [FsPath(d) for d in record.get("package_dirs") or () if FsPath(d).is_dir()]
+            dirs += [Path(d) for d in record.get("package_dirs") or () if Path(d).is_dir()]
     return _load_robot(urdf, tip, robot=name, tip_offset=offset, package_dirs=dirs)
 
 
@@ -752,9 +752,9 @@ def _info(args: argparse.Namespace) -> int:
         source = args.urdf
     given = []
     for d in args.package_dir or ():
-        if not FsPath(d).is_dir():
+        if not Path(d).is_dir():
             raise CommandLineError(f"--package-dir {str(d)!r}: expected an existing directory (one that holds the package of package://PKG/...)")
-        given.append(str(FsPath(d).resolve()))
+        given.append(str(Path(d).resolve()))
     description = pr.urdf.describe_urdf(source)
     print(f"URDF    {source}" + (f" (example-robot-data's {args.robot})" if args.robot else ""))
     print(f"robot   {description['name']}")
@@ -824,12 +824,12 @@ def _vec(v: Any) -> str:
 
 
 # -- output -----------------------------------------------------------------------------------
-def _check_out(out: FsPath) -> None:
+def _check_out(out: Path) -> None:
     if out.exists() and not out.is_dir():
         raise CommandLineError(f"--out {str(out)!r} exists and is not a directory")
 
 
-def _staged_output(out: FsPath, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None) -> Any:
+def _staged_output(out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None) -> Any:
     """A temporary directory beside ``out`` whose files are moved in when the block succeeds; see :func:`_cli_io.staged_output`."""
     _check_out(out)
     return io.staged_output(out, keep_on_interrupt=keep_on_interrupt, kept=kept, error=CommandLineError)

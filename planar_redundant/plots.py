@@ -39,7 +39,7 @@ import os
 import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from pathlib import Path as FsPath
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -103,7 +103,7 @@ class PaperFigures:
     def __len__(self) -> int:
         return len(self.figures)
 
-    def save(self, directory: str | os.PathLike[str], formats: Iterable[str] = ("png", "svg"), dpi: float = 150) -> list[FsPath]:
+    def save(self, directory: str | os.PathLike[str], formats: Iterable[str] = ("png", "svg"), dpi: float = 150) -> list[Path]:
         """Write every figure as ``<directory>/<name>.<format>``, each file atomically.
 
         Returns:
@@ -116,7 +116,7 @@ class PaperFigures:
         out = []
         for name, fig in self.figures.items():
             for fmt, data in zip(formats, render_formats(fig, formats, dpi), strict=True):
-                out.append(atomic_write_bytes(FsPath(directory) / f"{name}.{fmt}", data))
+                out.append(atomic_write_bytes(Path(directory) / f"{name}.{fmt}", data))
         return out
 
 

@@ -59,7 +59,7 @@ import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from importlib import resources
-from pathlib import Path as FsPath
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -80,7 +80,7 @@ PLANAR_EXAMPLE_ROBOTS = ("asr_twodof", "double_pendulum", "double_pendulum_conti
 _IDLE_TOL = 1e-9
 
 
-def default_urdf_path() -> FsPath:
+def default_urdf_path() -> Path:
     """Path of the shipped ``planar_3r.urdf`` (package data, or the checkout's ``urdf/``).
 
     The wheel maps the checkout's ``urdf/`` to the data directory
@@ -90,8 +90,8 @@ def default_urdf_path() -> FsPath:
     with contextlib.suppress(ModuleNotFoundError, TypeError, OSError):
         data = resources.files("planar_redundant").joinpath("robots").joinpath("planar_3r.urdf")
         if data.is_file():
-            return FsPath(str(data))
-    return FsPath(__file__).resolve().parent.parent / "urdf" / "planar_3r.urdf"
+            return Path(str(data))
+    return Path(__file__).resolve().parent.parent / "urdf" / "planar_3r.urdf"
 
 
 @contextlib.contextmanager
@@ -740,7 +740,7 @@ def _as_dirs(package_dirs: object) -> list[str]:
     return [str(d) for d in dirs]
 
 
-def example_robot_data_urdf(name: str) -> FsPath:
+def example_robot_data_urdf(name: str) -> Path:
     """Path of the URDF that example-robot-data's loader ``name`` reads (e.g. ``"double_pendulum"``).
 
     Found from the loader's class attributes and example-robot-data's ``getModelPath``,
@@ -769,7 +769,7 @@ def example_robot_data_urdf(name: str) -> FsPath:
         model_path = loader.model_path or getModelPath(sub)
     except OSError as exc:
         raise URDFError(f"example-robot-data's {name!r}: its URDF {sub} is not installed ({exc})") from None
-    return FsPath(model_path, sub).resolve()
+    return Path(model_path, sub).resolve()
 
 
 

@@ -18,7 +18,7 @@ import math
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
-from pathlib import Path as FsPath
+from pathlib import Path
 
 import numpy as np
 
@@ -55,7 +55,7 @@ def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:
         raise URDFError("empty URDF: expected a path to a .urdf file or the URDF XML")
     if not isinstance(source, (str, os.PathLike)):
         raise URDFError(f"urdf={type(source).__name__}: expected a path to a .urdf file or the URDF XML as a string")
-    path = FsPath(source)
+    path = Path(source)
     shown = _shorten(str(path))
     try:
         # A long string that is neither XML nor a path makes stat() fail (ENAMETOOLONG).
@@ -78,7 +78,7 @@ def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:
         if exists:  # a FIFO, a device...
             raise URDFError("is not a regular file: expected a .urdf file or XML text starting with '<'", shown)
         hint = _not_found_hint(path)
-        raise URDFError(f"URDF file not found (expected an existing .urdf file or XML text starting with '<', cwd {FsPath.cwd()}){hint}", shown)
+        raise URDFError(f"URDF file not found (expected an existing .urdf file or XML text starting with '<', cwd {Path.cwd()}){hint}", shown)
     try:
         data = path.read_bytes()
     except OSError as exc:
@@ -89,7 +89,7 @@ def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:
         raise URDFError(f"is not UTF-8 text (byte {data[exc.start]:#04x} at offset {exc.start}): expected a URDF XML file", shown) from None
 
 
-def _not_found_hint(path: FsPath) -> str:
+def _not_found_hint(path: Path) -> str:
     """What the user may have meant by a missing ``path``: a missing folder, a close .urdf name, or an example-robot-data model."""
     text = str(path)
     if len(text) > 1000 or not text.isprintable():
@@ -115,7 +115,7 @@ def _not_found_hint(path: FsPath) -> str:
     return ""
 
 
-def _urdf_files_in(directory: FsPath, limit: int = 8) -> list[str]:
+def _urdf_files_in(directory: Path, limit: int = 8) -> list[str]:
     """``*.urdf`` files in ``directory``, else in its sub-directories (a ROS package's ``urdf/``), as relative names."""
     try:
         found = sorted(p.name for p in directory.glob("*.urdf") if p.is_file())
@@ -333,7 +333,7 @@ def _example_robot_data_share() -> str | None:
         if not sub:
             continue
         try:
-            robots = FsPath(getModelPath(sub)).resolve()
+            robots = Path(getModelPath(sub)).resolve()
         except OSError:
             continue
         return str(robots.parent.parent)
@@ -357,16 +357,16 @@ def package_search_dirs(xml: str, urdf_path: str | os.PathLike[str] | None = Non
     dirs = [os.fspath(d) for d in package_dirs]
     packages = _packages(xml) if isinstance(xml, str) else []
     if urdf_path is not None:
-        here = FsPath(urdf_path).resolve().parent
+        here = Path(urdf_path).resolve().parent
         dirs += [str(here), *[str(p) for p in list(here.parents)[:3]]]
         dirs += [str(p.parent) for p in (here, *here.parents) if p.name in packages]
     if packages:
         for entry in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
             if entry:
                 dirs.append(entry)
-                if FsPath(entry).name in packages:
-                    dirs.append(str(FsPath(entry).parent))
-        dirs += [str(FsPath(e) / "share") for e in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if e]
+                if Path(entry).name in packages:
+                    dirs.append(str(Path(entry).parent))
+        dirs += [str(Path(e) / "share") for e in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if e]
         share = _example_robot_data_share()
         if share is not None:
             dirs.append(share)
@@ -381,23 +381,23 @@ def missing_meshes(xml: str, package_dirs: Sequence[str], urdf_path: str | os.Pa
     relative path is looked up beside the URDF file and in ``package_dirs``.
     """
     missing = []
-    base = None if urdf_path is None else FsPath(urdf_path).resolve().parent
+    base = None if urdf_path is None else Path(urdf_path).resolve().parent
     for name in mesh_files(xml):
         if name.startswith(PACKAGE_SCHEME):
             rest = name[len(PACKAGE_SCHEME) :]
-            candidates = [FsPath(d) / rest for d in package_dirs]
+            candidates = [Path(d) / rest for d in package_dirs]
         elif name.startswith("file://"):
-            candidates = [FsPath(name[len("file://") :])]
+            candidates = [Path(name[len("file://") :])]
         elif os.path.isabs(name):
-            candidates = [FsPath(name)]
+            candidates = [Path(name)]
         else:
-            candidates = [FsPath(d) / name for d in ([str(base)] if base else []) + list(package_dirs)]
+            candidates = [Path(d) / name for d in ([str(base)] if base else []) + list(package_dirs)]
         if not any(c.is_file() for c in candidates):
             missing.append(name)
     return missing
 
 
-def describe_urdf(source: str | FsPath) -> dict[str, object]:
+def describe_urdf(source: str | Path) -> dict[str, object]:
     """Inspect a URDF with yourdfpy: joints (type, axis, limits), links and leaves.
 
     Returns:

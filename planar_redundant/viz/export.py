@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import os
-from pathlib import Path as FsPath
+from pathlib import Path
 
 from planar_redundant._io import atomic_write_text
 from planar_redundant.errors import OptionsError
@@ -54,7 +54,7 @@ def export_html(
     loop: bool = True,
     fps: float = 30.0,
     style: SceneStyle | None = None,
-) -> FsPath:
+) -> Path:
     """Write ``plan`` on ``robot`` as an HTML page that animates it when opened.
 
     Args:

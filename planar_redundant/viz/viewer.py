@@ -24,7 +24,7 @@ import threading
 import time
 import webbrowser
 from collections.abc import Iterator
-from pathlib import Path as FsPath
+from pathlib import Path
 
 import numpy as np
 
@@ -309,7 +309,7 @@ class Viewer:
         with self._talking():
             return self.server.visualizer.static_html()
 
-    def export_html(self, filename: str | os.PathLike[str], plan: Plan | None = None, *, loop: bool = True) -> FsPath:
+    def export_html(self, filename: str | os.PathLike[str], plan: Plan | None = None, *, loop: bool = True) -> Path:
         """Write ``plan`` (or the plan on show) as an HTML file that plays by itself, offline.
 
         The page is built in this process with the viewer's robot, style and frame
