@@ -17,6 +17,8 @@ from planar_redundant.optim.pattern_search import pattern_search
 from planar_redundant.optim.pattern_search_options import PatternSearchOptions
 from planar_redundant.optim.result import GAResult
 
+__all__ = ["ga"]
+
 
 def ga(
     fun: Objective,
