@@ -11,20 +11,25 @@ Writing (:func:`atomic_write_bytes` / :func:`atomic_write_text`): the data goes
 to a temporary file beside its destination, is flushed to disk and renamed over
 it, so a reader never sees half a file and an interrupted write leaves the
 previous file as it was.
+
+Trajectory files for controllers (:func:`trajectory_csv`, :func:`joint_trajectory_json`):
+the text of a sampled motion, written by :meth:`planar_redundant.result.Plan.export_trajectory`.
 """
 
 from __future__ import annotations
 
 import contextlib
+import json
 import math
 import os
 import pathlib
 import tempfile
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "decode", "encode"]
+__all__ = ["atomic_write_bytes", "atomic_write_text", "decode", "encode", "joint_trajectory_json", "trajectory_csv"]
 
 #: Strings that stand for non-finite floats in the JSON.
 _NON_FINITE = ("nan", "inf", "-inf")
@@ -62,6 +67,37 @@ def decode(value: Any) -> Any:
             return float(value)
         return value[1:] if value.startswith(_ESCAPE) else value
     return value
+
+
+def trajectory_csv(joint_names: Sequence[str], t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> str:
+    """CSV text: a header ``t,<joint>,...,<joint>_vel,...,<joint>_acc,...`` then one row per sample.
+
+    ``t`` is (m,) [s]; ``q``, ``qd``, ``qdd`` are (m, n_joints) [rad, rad/s, rad/s^2 or m, m/s, m/s^2],
+    written with ``repr`` so they read back bit for bit.
+    """
+    header = ["t", *joint_names, *(f"{j}_vel" for j in joint_names), *(f"{j}_acc" for j in joint_names)]
+    rows = np.hstack([t[:, None], q, qd, qdd])
+    lines = [",".join(header)] + [",".join(repr(float(v)) for v in row) for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def joint_trajectory_json(joint_names: Sequence[str], t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> str:
+    """JSON text in the layout of ROS's ``trajectory_msgs/JointTrajectory`` (shapes as :func:`trajectory_csv`).
+
+    ``joint_names`` and ``points``, each with ``positions``, ``velocities``,
+    ``accelerations``, an empty ``effort`` and ``time_from_start`` as whole
+    ``secs`` and ``nsecs`` (rounded to the nanosecond, carried into ``secs`` at 1e9).
+    """
+    points = []
+    for k in range(t.size):
+        secs = int(np.floor(t[k]))
+        nsecs = round((t[k] - secs) * 1e9)
+        if nsecs >= 1_000_000_000:
+            secs, nsecs = secs + 1, nsecs - 1_000_000_000
+        points.append({"positions": q[k].tolist(), "velocities": qd[k].tolist(), "accelerations": qdd[k].tolist(),
+                       "effort": [], "time_from_start": {"secs": secs, "nsecs": nsecs}})
+    message = {"header": {"frame_id": ""}, "joint_names": list(joint_names), "points": points}
+    return json.dumps(message, indent=1) + "\n"
 
 
 def atomic_write_text(filename: str | os.PathLike[str], text: str) -> pathlib.Path:

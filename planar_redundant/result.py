@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant._io import atomic_write_text
+from planar_redundant._io import atomic_write_text, joint_trajectory_json, trajectory_csv
 from planar_redundant._io import decode as _decode
 from planar_redundant._io import encode as _encode
 from planar_redundant.errors import OptionsError, PlanarRedundantError
@@ -197,21 +197,8 @@ class Plan:
             t = np.append(t, duration)
         t[-1] = min(t[-1], duration)
         q, qd, qdd = self.sample(t)
-        if target.suffix.lower() == ".csv":
-            header = ["t", *self.joint_names, *(f"{j}_vel" for j in self.joint_names), *(f"{j}_acc" for j in self.joint_names)]
-            rows = np.hstack([t[:, None], q, qd, qdd])
-            lines = [",".join(header)] + [",".join(repr(float(v)) for v in row) for row in rows]
-            return atomic_write_text(target, "\n".join(lines) + "\n")
-        points = []
-        for k in range(t.size):
-            secs = int(np.floor(t[k]))
-            nsecs = round((t[k] - secs) * 1e9)
-            if nsecs >= 1_000_000_000:
-                secs, nsecs = secs + 1, nsecs - 1_000_000_000
-            points.append({"positions": q[k].tolist(), "velocities": qd[k].tolist(), "accelerations": qdd[k].tolist(),
-                           "effort": [], "time_from_start": {"secs": secs, "nsecs": nsecs}})
-        message = {"header": {"frame_id": ""}, "joint_names": list(self.joint_names), "points": points}
-        return atomic_write_text(target, json.dumps(message, indent=1) + "\n")
+        write = trajectory_csv if target.suffix.lower() == ".csv" else joint_trajectory_json
+        return atomic_write_text(target, write(self.joint_names, t, q, qd, qdd))
 
     @property
     def errors(self) -> np.ndarray:
