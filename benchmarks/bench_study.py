@@ -20,7 +20,7 @@ import math
 import statistics
 import time
 from collections.abc import Iterator
-from pathlib import Path as FsPath
+from pathlib import Path
 from typing import Any
 
 import planar_redundant as pr
@@ -80,7 +80,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3, help="measured studies per executor, in rotation (default 3; best and median shown)")
     parser.add_argument("--method", default="gps", choices=pr.METHODS, help="planning method (default gps, the paper's)")
     parser.add_argument("--quick", action="store_true", help="tiny GA budget, 4 seeds, one round (smoke test)")
-    parser.add_argument("--out", type=FsPath)
+    parser.add_argument("--out", type=Path)
     args = parser.parse_args()
     seeds = range(4 if args.quick else args.seeds)
     repeat = 1 if args.quick else max(1, args.repeat)

@@ -14,10 +14,10 @@ import argparse
 import concurrent.futures as cf
 import io
 import time
-from pathlib import Path as FsPath
+from pathlib import Path
 
 import planar_redundant as pr
-from planar_redundant.plan import atomic_write_bytes, atomic_write_text
+from planar_redundant._io import atomic_write_bytes, atomic_write_text
 from planar_redundant.study import ignore_sigint, parse_seeds
 
 try:
@@ -25,7 +25,7 @@ try:
 except ImportError:  # run as a script from benchmarks/
     from _report import load, provenance, speed_probe  # type: ignore[no-redef]
 
-RESULTS = FsPath(__file__).resolve().parent / "results"
+RESULTS = Path(__file__).resolve().parent / "results"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -33,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default="0:100", help="a:b, an integer or a comma list (default 0:100)")
     parser.add_argument("--workers", type=int, default=2, help="local processes (1: serial; default 2)")
     parser.add_argument("--methods", default="ga,gps,gps+smooth")
-    parser.add_argument("--out", type=FsPath, default=RESULTS, help="directory for study_paper.* (default benchmarks/results)")
+    parser.add_argument("--out", type=Path, default=RESULTS, help="directory for study_paper.* (default benchmarks/results)")
     args = parser.parse_args(argv)
     seeds = parse_seeds(args.seeds)
     methods = args.methods.split(",")

@@ -21,8 +21,8 @@ from planar_redundant.deviation import DEFAULT_DEVIATION, bound_deviation, devia
 from planar_redundant.fitness import Fitness
 from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
-from planar_redundant.plan import Plan, Stage
 from planar_redundant.request import PlanRequest
+from planar_redundant.result import Plan, Stage
 from planar_redundant.retime import retime_motion
 from planar_redundant.robot import PlanarRobot
 

@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from planar_redundant.optim import pattern_search
-from planar_redundant.plan import Stage
+from planar_redundant.result import Stage
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.stages import Run
 

@@ -18,8 +18,8 @@ from planar_redundant import _validate as check
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.fitness import Weights
 from planar_redundant.paths import Path, circle, line
-from planar_redundant.plan import Plan
 from planar_redundant.request import DEFAULT_GA_OPTIONS, FORMULATIONS, METHODS
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 
 __all__ = [

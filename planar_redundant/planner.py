@@ -50,7 +50,6 @@ from planar_redundant.gps import gps_stage
 from planar_redundant.optim import GAOptions, PatternSearchOptions
 from planar_redundant.paper import LINE_WEIGHTS, PHI
 from planar_redundant.paths import Path
-from planar_redundant.plan import Plan
 from planar_redundant.request import (
     DEFAULT_GA_OPTIONS,
     DEFAULT_PS_OPTIONS,
@@ -61,6 +60,7 @@ from planar_redundant.request import (
     ps_limits,
     urdf_velocity_limits,
 )
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.stages import Run, analytic_stage, branch_stage, ga_bounds, ga_stage, interrupted_stage, pinv_stage, smooth_stage
 
@@ -156,7 +156,7 @@ def plan(
         progress: Called with a dict (``stage``, ``generation``, ``best``, ``E_e``...) during searches.
 
     Returns:
-        The :class:`~planar_redundant.plan.Plan`.
+        The :class:`~planar_redundant.result.Plan`.
 
     Raises:
         UnreachableError: Via points outside the arm's reach (before any search),

@@ -39,7 +39,7 @@ import os
 import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from pathlib import Path as FsPath
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -50,10 +50,11 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import LogFormatterSciNotation, MaxNLocator
 
 from planar_redundant import paper
+from planar_redundant._io import atomic_write_bytes
 from planar_redundant._validate import integer, real
 from planar_redundant.errors import OptionsError
 from planar_redundant.interpolate import check_plan_robot
-from planar_redundant.plan import Plan, atomic_write_bytes
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 
 __all__ = [
@@ -103,7 +104,7 @@ class PaperFigures:
     def __len__(self) -> int:
         return len(self.figures)
 
-    def save(self, directory: str | os.PathLike[str], formats: Iterable[str] = ("png", "svg"), dpi: float = 150) -> list[FsPath]:
+    def save(self, directory: str | os.PathLike[str], formats: Iterable[str] = ("png", "svg"), dpi: float = 150) -> list[Path]:
         """Write every figure as ``<directory>/<name>.<format>``, each file atomically.
 
         Returns:
@@ -116,7 +117,7 @@ class PaperFigures:
         out = []
         for name, fig in self.figures.items():
             for fmt, data in zip(formats, render_formats(fig, formats, dpi), strict=True):
-                out.append(atomic_write_bytes(FsPath(directory) / f"{name}.{fmt}", data))
+                out.append(atomic_write_bytes(Path(directory) / f"{name}.{fmt}", data))
         return out
 
 

@@ -58,7 +58,7 @@ import os
 import sys
 from collections.abc import Iterator, Sequence
 from importlib import resources
-from pathlib import Path as FsPath
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -93,7 +93,7 @@ def _is_shipped(xml: str) -> bool:
         return False
 
 
-def default_urdf_path() -> FsPath:
+def default_urdf_path() -> Path:
     """Path of the shipped ``planar_3r.urdf`` (package data, or the checkout's ``urdf/``).
 
     The wheel maps the checkout's ``urdf/`` to the data directory
@@ -103,8 +103,8 @@ def default_urdf_path() -> FsPath:
     with contextlib.suppress(ModuleNotFoundError, TypeError, OSError):
         data = resources.files("planar_redundant").joinpath("robots").joinpath("planar_3r.urdf")
         if data.is_file():
-            return FsPath(str(data))
-    return FsPath(__file__).resolve().parent.parent / "urdf" / "planar_3r.urdf"
+            return Path(str(data))
+    return Path(__file__).resolve().parent.parent / "urdf" / "planar_3r.urdf"
 
 
 @contextlib.contextmanager
@@ -452,15 +452,6 @@ class PlanarRobot:
         q = self._check_q(q)
         return self._jacobian_unchecked(q)
 
-    def _jacobian_unchecked(self, q: np.ndarray) -> np.ndarray:
-        E_prev, E, tip = self._poe(q)
-        contrib = (E_prev - E) * self._c + E_prev * q * self._d
-        t = np.cumsum(contrib, axis=-1)
-        t_prev = np.concatenate([np.zeros((*t.shape[:-1], 1)), t[..., :-1]], axis=-1)
-        centre = E_prev * self._c + t_prev  # current position of revolute centres
-        col = np.where(self._revolute, 1j * self.axis_signs * (tip[..., None] - centre), E_prev * self._d)
-        return np.stack([col.real, col.imag], axis=-2)
-
     def fk_pinocchio(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         """Reference FK: Pinocchio's frame placement, one configuration at a time, (..., 2) [m]."""
         q = self._check_q(q)
@@ -558,6 +549,18 @@ class PlanarRobot:
             f"plane normal {np.round(self.normal, 6).tolist()}, reach {inner:.4g}..{outer:.4g} m)"
         )
 
+    def jacobian_unchecked(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`jacobian_batch` without input checks, for optimizer hot loops; q (..., n_joints) float -> (..., 2, n_joints)."""
+        E_prev, E, tip = self._poe(q)
+        contrib = (E_prev - E) * self._c + E_prev * q * self._d
+        t = np.cumsum(contrib, axis=-1)
+        t_prev = np.concatenate([np.zeros((*t.shape[:-1], 1)), t[..., :-1]], axis=-1)
+        centre = E_prev * self._c + t_prev  # current position of revolute centres
+        col = np.where(self._revolute, 1j * self.axis_signs * (tip[..., None] - centre), E_prev * self._d)
+        return np.stack([col.real, col.imag], axis=-2)
+
+    _jacobian_unchecked = jacobian_unchecked  # the former private name, still used inside this class
+
 
 def _as_dirs(package_dirs: object) -> list[str]:
     """``package_dirs`` as a list of strings; one path (str or PathLike) is one directory, not its characters."""
@@ -572,7 +575,7 @@ def _as_dirs(package_dirs: object) -> list[str]:
     return [str(d) for d in dirs]
 
 
-def example_robot_data_urdf(name: str) -> FsPath:
+def example_robot_data_urdf(name: str) -> Path:
     """Path of the URDF that example-robot-data's loader ``name`` reads (e.g. ``"double_pendulum"``).
 
     Found from the loader's class attributes and example-robot-data's ``getModelPath``,
@@ -601,7 +604,7 @@ def example_robot_data_urdf(name: str) -> FsPath:
         model_path = loader.model_path or getModelPath(sub)
     except OSError as exc:
         raise URDFError(f"example-robot-data's {name!r}: its URDF {sub} is not installed ({exc})") from None
-    return FsPath(model_path, sub).resolve()
+    return Path(model_path, sub).resolve()
 
 
 

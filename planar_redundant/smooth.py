@@ -68,7 +68,7 @@ def project_onto_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray,
     for _ in range(iterations):
         if np.max(err) <= tol:
             break
-        J = robot._jacobian_unchecked(q)  # (n, 2, nj)
+        J = robot.jacobian_unchecked(q)  # (n, 2, nj)
         try:
             JJt = J @ np.swapaxes(J, 1, 2)
             step = np.einsum("nji,nj->ni", J, np.linalg.solve(JJt, e[..., None])[..., 0])
@@ -225,7 +225,7 @@ def minimise_displacement(
     nit = 0
     for nit in range(1, max_iterations + 1):  # noqa: B007 - nit is reported after the loop
         c = all_violations(x)
-        J = robot._jacobian_unchecked(x.reshape(n, nj))
+        J = robot.jacobian_unchecked(x.reshape(n, nj))
         C = sp.vstack([S @ sp.block_diag(list(J), format="csr"), T], format="csr")
         grad = H @ x + g
         K = sp.bmat([[H, C.T], [C, None]], format="csc")
@@ -276,7 +276,7 @@ def minimise_displacement_within_limits(
         return (robot.fk_unchecked(x.reshape(n, nj)) - targets).reshape(-1)
 
     def cons_jac(x: np.ndarray) -> np.ndarray:
-        J = robot._jacobian_unchecked(x.reshape(n, nj))
+        J = robot.jacobian_unchecked(x.reshape(n, nj))
         return sp.block_diag(list(J)).toarray()
 
     res = minimize(fun, np.clip(q, lower, upper).reshape(-1), jac=True, method="SLSQP", bounds=list(zip(np.tile(lower, n), np.tile(upper, n), strict=True)),

@@ -2,7 +2,7 @@
 
 A stage reads the :class:`~planar_redundant.request.PlanRequest` and the
 current joints ``run.q`` ((n, n_joints) [rad or m]), sets ``run.q`` to its
-result and appends its :class:`~planar_redundant.plan.Stage` record to
+result and appends its :class:`~planar_redundant.result.Stage` record to
 ``run.stages``. While it runs, ``run.q`` is also the best plan so far (Ctrl-C
 keeps it) and ``run.running`` its counts so far (Ctrl-C records them).
 
@@ -26,8 +26,8 @@ from planar_redundant.errors import OptionsError
 from planar_redundant.fitness import Fitness
 from planar_redundant.optim import ga
 from planar_redundant.pinv import track
-from planar_redundant.plan import Stage
 from planar_redundant.request import PlanRequest
+from planar_redundant.result import Stage
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.smooth import loop_ties, minimise_displacement, minimise_displacement_within_limits, project_onto_targets
 

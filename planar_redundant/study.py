@@ -53,11 +53,11 @@ from typing import Any
 import numpy as np
 
 from planar_redundant import paper
+from planar_redundant._io import atomic_write_text
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.fitness import Weights, check_weights
 from planar_redundant.optim import GAOptions, PatternSearchOptions
 from planar_redundant.paths import Path
-from planar_redundant.plan import atomic_write_text
 from planar_redundant.planner import FORMULATIONS, METHODS, plan
 from planar_redundant.progress import ProgressBar
 from planar_redundant.request import check_q_init
@@ -599,7 +599,7 @@ class Study:
     def save(self, directory: str | FsPath, name: str = "study") -> list[FsPath]:
         """Write ``<name>.csv`` (the records), ``<name>.json`` (records, summary, meta) and ``<name>.md`` (the summary table).
 
-        Each file is written atomically (see :func:`planar_redundant.plan.atomic_write_text`):
+        Each file is written atomically (see :func:`planar_redundant._io.atomic_write_text`):
         a reader never sees half a file, an interrupted save leaves the previous one.
         Floats are written with ``repr`` (they read back bit for bit); NaN as ``nan`` in the
         CSV and ``"nan"`` in the JSON; ``weights`` as ``C1 C2 C3 C4`` in the CSV.

@@ -16,13 +16,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 import pytest
+from _helpers import rpy_matrix
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import planar_redundant as pr
 from planar_redundant import paths
 from planar_redundant.optim import GAOptions, PatternSearchOptions, ga, pattern_search
-from planar_redundant.plan import Plan, Stage
+from planar_redundant.result import Plan, Stage
 
 #: Shared settings: repeatable (derandomized, no database), no deadline (Pinocchio loads vary).
 PROPERTY = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
@@ -32,14 +33,6 @@ X, Y, Z = np.eye(3)
 
 
 # -- random planar chains as URDF strings ---------------------------------------------------
-def rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
-    """URDF rpy: R = Rz(y) Ry(p) Rx(r)."""
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array(
-        [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], [-sp, cp * sr, cp * cr]]
-    )
-
-
 @dataclass(frozen=True)
 class Chain:
     """A generated URDF and what the generator knows about it."""

@@ -18,7 +18,7 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path as FsPath
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,7 +32,7 @@ from planar_redundant.robot import default_urdf_path
 from planar_redundant.study import METRICS, Study, StudyInterrupted, parse_seeds
 from planar_redundant.urdf import planar_chain_urdf
 
-ROOT = FsPath(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent
 TINY = GAOptions(population_size=20, max_generations=10, elite_count=1)
 SEEDS = (0, 1, 2)
 METHODS = ("ga", "gps")
@@ -214,7 +214,7 @@ def test_summary_gives_success_rate_median_and_interquartile_range_per_setting()
     assert row.endswith("| 5.00e-01 |")  # the worst max error
 
 
-def test_save_writes_csv_json_and_markdown_that_read_back_bit_for_bit(serial: Study, tmp_path: FsPath) -> None:
+def test_save_writes_csv_json_and_markdown_that_read_back_bit_for_bit(serial: Study, tmp_path: Path) -> None:
     """save(): the CSV rows are the records (floats by repr, NaN as nan), the JSON loads back to the same records,
     the Markdown holds the summary table; no temporary file is left beside them."""
     files = serial.save(tmp_path / "out", name="paper")
@@ -236,7 +236,7 @@ def test_save_writes_csv_json_and_markdown_that_read_back_bit_for_bit(serial: St
     assert serial.to_markdown() in files[2].read_text()
 
 
-def test_save_refuses_a_file_in_the_way_and_writes_nothing(serial: Study, tmp_path: FsPath) -> None:
+def test_save_refuses_a_file_in_the_way_and_writes_nothing(serial: Study, tmp_path: Path) -> None:
     """save() into a path that is a file raises OptionsError and leaves the file as it was."""
     target = tmp_path / "taken"
     target.write_text("keep")
@@ -247,7 +247,7 @@ def test_save_refuses_a_file_in_the_way_and_writes_nothing(serial: Study, tmp_pa
         serial.save(tmp_path, name="../x")
 
 
-def test_load_refuses_what_is_not_a_study_file(tmp_path: FsPath) -> None:
+def test_load_refuses_what_is_not_a_study_file(tmp_path: Path) -> None:
     """Study.load of another JSON raises PlanarRedundantError naming the file."""
     f = tmp_path / "other.json"
     f.write_text(json.dumps({"format": "planar_redundant.plan/2"}))
@@ -356,7 +356,7 @@ def test_a_robot_built_without_a_urdf_travels_pickled() -> None:
 
 
 # -- command line -----------------------------------------------------------------------------
-def run_cli(*args: str, cwd: FsPath) -> subprocess.CompletedProcess[str]:
+def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]), MPLBACKEND="Agg")
     return subprocess.run([sys.executable, "-m", "planar_redundant", "study", *args], cwd=cwd, env=env, capture_output=True, text=True,
                           timeout=600)
@@ -366,7 +366,7 @@ TINY_FLAGS = ["--population", "20", "--generations", "10", "--quiet"]
 
 
 @pytest.mark.slow
-def test_cli_study_prints_the_table_and_writes_its_files(tmp_path: FsPath) -> None:
+def test_cli_study_prints_the_table_and_writes_its_files(tmp_path: Path) -> None:
     """`study --seeds 0:2 --methods ga,gps --path line --path FILE.csv --workers 2`: exit 0, the summary on stdout, and
     study.csv / .json / .md / .png in --out with one row per plan (the CSV path named by its file)."""
     points = tmp_path / "arc.csv"
@@ -390,7 +390,7 @@ def test_cli_study_prints_the_table_and_writes_its_files(tmp_path: FsPath) -> No
     (["--workers", "2", "--scheduler", "tcp://x:1"], r"argument --scheduler: not allowed with argument --workers"),
     (["--path", "missing.csv"], r"--path 'missing.csv': expected 'line', 'circle' or an existing CSV file"),
 ])
-def test_cli_study_bad_input_is_one_line_on_stderr_and_exit_2(tmp_path: FsPath, args: list[str], match: str) -> None:
+def test_cli_study_bad_input_is_one_line_on_stderr_and_exit_2(tmp_path: Path, args: list[str], match: str) -> None:
     """Bad --seeds, --methods, --workers, conflicting flags or a missing CSV: exit 2, one stderr line, nothing written."""
     seeds = [] if "--seeds" in args else ["--seeds", "0"]
     proc = run_cli(*args, *seeds, "--quiet", "--out", "out", cwd=tmp_path)
@@ -403,7 +403,7 @@ def test_cli_study_bad_input_is_one_line_on_stderr_and_exit_2(tmp_path: FsPath, 
 
 @pytest.mark.slow
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
-def test_cli_study_ctrl_c_writes_the_finished_plans_and_exits_130(tmp_path: FsPath) -> None:
+def test_cli_study_ctrl_c_writes_the_finished_plans_and_exits_130(tmp_path: Path) -> None:
     """A terminal's Ctrl-C (SIGINT to the whole process group, workers included) during `study --workers 2`:
     exit 130, one line on stderr (no worker traceback), and study.json / study.csv holding the plans finished so far."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]), MPLBACKEND="Agg")
@@ -432,7 +432,7 @@ def test_cli_study_ctrl_c_writes_the_finished_plans_and_exits_130(tmp_path: FsPa
     assert [r["seed"] for r in partial.records] == sorted(r["seed"] for r in partial.records)
 
 
-def test_cli_study_refuses_an_unreachable_scheduler(tmp_path: FsPath) -> None:
+def test_cli_study_refuses_an_unreachable_scheduler(tmp_path: Path) -> None:
     """--scheduler at an address where no scheduler listens: exit 2 with one line naming the address."""
     code = cli.main(["study", "--seeds", "0", "--methods", "ga", "--scheduler", "tcp://127.0.0.1:9", "--quiet", "--out", str(tmp_path / "o")])
     assert code == 2 and not (tmp_path / "o").exists()
@@ -464,7 +464,7 @@ def test_a_dask_local_cluster_gives_the_serial_records_bit_for_bit(serial: Study
 
 
 @pytest.mark.slow
-def test_cli_study_on_a_dask_scheduler_writes_the_serial_records(dask_cluster: Any, tmp_path: FsPath) -> None:
+def test_cli_study_on_a_dask_scheduler_writes_the_serial_records(dask_cluster: Any, tmp_path: Path) -> None:
     """`study --scheduler ADDRESS`: the records in study.json equal those of the same study run serially."""
     code = cli.main(["study", "--seeds", "0:2", "--methods", "gps", "--path", "line", "--scheduler", dask_cluster.scheduler_address,
                      *TINY_FLAGS, "--out", str(tmp_path / "out")])

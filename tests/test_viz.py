@@ -21,7 +21,7 @@ import pytest
 
 import planar_redundant as pr
 from planar_redundant.interpolate import frame_times, joint_spline, periodic_joints, sample_plan, unwrap_periodic
-from planar_redundant.plan import Plan
+from planar_redundant.result import Plan
 from planar_redundant.urdf import planar_chain_urdf
 from planar_redundant.viz import scene, server
 from planar_redundant.viz._meshcat import meshcat, zmq
@@ -56,11 +56,6 @@ def no_server_left_behind():
     for s in left:
         s.close()
     assert not left, f"servers left running by the test: {left}"
-
-
-@pytest.fixture(scope="module")
-def robot() -> pr.PlanarRobot:
-    return pr.PlanarRobot.default()
 
 
 @pytest.fixture(scope="module")

@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import math
 import os
-from pathlib import Path as FsPath
+from pathlib import Path
 
+from planar_redundant._io import atomic_write_text
 from planar_redundant._validate import real
-from planar_redundant.plan import Plan, atomic_write_text
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat
 from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, build_animation, css_colour, draw_plan, sample_motion
@@ -52,7 +53,7 @@ def export_html(
     loop: bool = True,
     fps: float = 30.0,
     style: SceneStyle | None = None,
-) -> FsPath:
+) -> Path:
     """Write ``plan`` on ``robot`` as an HTML page that animates it when opened.
 
     Args:

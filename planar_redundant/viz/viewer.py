@@ -24,14 +24,14 @@ import threading
 import time
 import webbrowser
 from collections.abc import Iterator
-from pathlib import Path as FsPath
+from pathlib import Path
 
 import numpy as np
 
 from planar_redundant._validate import real
 from planar_redundant.errors import OptionsError
 from planar_redundant.interpolate import SampledMotion
-from planar_redundant.plan import Plan
+from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat, zmq
 from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, apply_camera, arm_length, build_animation, camera_for, draw_plan, sample_motion
@@ -308,7 +308,7 @@ class Viewer:
         with self._talking():
             return self.server.visualizer.static_html()
 
-    def export_html(self, filename: str | os.PathLike[str], plan: Plan | None = None, *, loop: bool = True) -> FsPath:
+    def export_html(self, filename: str | os.PathLike[str], plan: Plan | None = None, *, loop: bool = True) -> Path:
         """Write ``plan`` (or the plan on show) as an HTML file that plays by itself, offline.
 
         The page is built in this process with the viewer's robot, style and frame
