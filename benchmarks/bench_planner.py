@@ -49,7 +49,8 @@ from _report import load, provenance, speed_probe, write_report  # noqa: E402  (
 import planar_redundant as pr  # noqa: E402
 from planar_redundant import paper  # noqa: E402
 from planar_redundant.fitness import Fitness  # noqa: E402
-from planar_redundant.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS, _ga_bounds, with_options  # noqa: E402
+from planar_redundant.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS, with_options  # noqa: E402
+from planar_redundant.stages import ga_bounds  # noqa: E402
 
 #: E_e [m] summed over the 20 via points that issue 4 asks of ``gps``.
 E_E_GOAL = 1e-12
@@ -116,7 +117,7 @@ def make_case(name: str, n: int = 20) -> Case:
     path = paper.line_path(n) if name == "line" else paper.circle_path(n)
     weights = paper.weights_for(path)
     fitness = Fitness(robot, path.points, np.asarray(paper.Q_INIT, dtype=float), weights)
-    lower, upper = _ga_bounds(robot, fitness.q_init, path.points)
+    lower, upper = ga_bounds(robot, fitness.q_init, path.points)
     return Case(name, robot, path, weights, fitness, lower, upper)
 
 

@@ -38,9 +38,9 @@ from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
 from planar_redundant.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS, FORMULATIONS, METHODS, PlanInterrupted, plan
 from planar_redundant.result import Plan, Stage
-from planar_redundant.retime import InfeasibleLimitsError, retime
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.study import Study, StudyInterrupted, study
+from planar_redundant.timing import InfeasibleLimitsError, retime
 
 __version__ = "0.1.0"
 

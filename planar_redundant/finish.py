@@ -5,7 +5,7 @@ pauses (a via point repeated), (2) when the joints track every via point,
 bounds the tip's deviation from the desired path between via points by
 inserting via points (:mod:`planar_redundant.deviation`), (3) builds the
 :class:`~planar_redundant.motion.Motion` through the via points and (4)
-retimes it under the joint limits asked for (:mod:`planar_redundant.retime`).
+retimes it under the joint limits asked for (:mod:`planar_redundant.timing`).
 :func:`make_plan` measures a plan's errors and fitness terms (also for the
 best-so-far plan of an interrupted run).
 """
@@ -23,8 +23,8 @@ from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
 from planar_redundant.request import PlanRequest
 from planar_redundant.result import Plan, Stage
-from planar_redundant.retime import retime_motion
 from planar_redundant.robot import PlanarRobot
+from planar_redundant.timing import retime_motion
 
 __all__ = ["finish", "make_plan"]
 

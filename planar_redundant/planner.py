@@ -66,7 +66,7 @@ from planar_redundant.stages import Run, analytic_stage, branch_stage, ga_bounds
 
 __all__ = [
     "DEFAULT_DEVIATION", "DEFAULT_GA_OPTIONS", "DEFAULT_PS_OPTIONS", "FORMULATIONS", "METHODS", "PlanInterrupted", "plan", "ps_limits",
-    "urdf_velocity_limits",
+    "urdf_velocity_limits", "with_options",
 ]
 
 #: The finite GA search box (benchmarks use it to give their peers the same box).
@@ -150,7 +150,7 @@ def plan(
             reproduction). Applied to plans that track every via point; ``Plan.deviation`` reports
             the deviation measured in every case.
         velocity: Joint velocity limits [rad/s or m/s] (one value or one per joint) for time-optimal
-            retiming (see :func:`planar_redundant.retime.retime`); None: the URDF's
+            retiming (see :func:`planar_redundant.timing.retime`); None: the URDF's
             ``<limit velocity>`` when ``acceleration`` is given, else no retiming.
         acceleration: Joint acceleration limits [rad/s^2 or m/s^2] for retiming; None for none.
         progress: Called with a dict (``stage``, ``generation``, ``best``, ``E_e``...) during searches.

@@ -233,7 +233,7 @@ def _analytic_phi(robot: PlanarRobot, path: Path, phi: Any) -> np.ndarray | None
 
 def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any) -> dict[str, Any]:
     """The arm's limits recorded in the plan, and the retiming limits asked for (checked here, before any search)."""
-    from planar_redundant.retime import _limit_array
+    from planar_redundant.timing import _limit_array
 
     limits: dict[str, Any] = {"lower": robot.lower.tolist(), "upper": robot.upper.tolist(), "velocity": urdf_velocity_limits(robot).tolist()}
     if velocity is not None or acceleration is not None:

@@ -31,8 +31,6 @@ __all__ = ["describe_urdf", "leaf_links", "mesh_files", "missing_meshes", "packa
 
 #: Joint types of the URDF specification.
 URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
-#: The ones a planar serial arm may use (fixed joints become frames).
-SUPPORTED_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
 
 
 def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:

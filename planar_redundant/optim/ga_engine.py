@@ -36,6 +36,8 @@ from planar_redundant.optim.selection import (
     tournament_selection,
 )
 
+__all__ = ["Callback", "random_bits", "run_ga"]
+
 Callback = Callable[[GAState], "bool | None"]
 
 

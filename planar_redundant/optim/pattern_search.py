@@ -40,6 +40,9 @@ _MESH, _STEP, _DECREASE, _ITERATIONS, _EVALUATIONS = 1, 2, 3, 10, 11
 _CODES = (_MESH, _STEP, _DECREASE, _ITERATIONS, _EVALUATIONS)  # in the order the tests are checked
 
 
+__all__ = ["pattern_search"]
+
+
 def pattern_search(
     fun: Objective,
     x0: Any,
