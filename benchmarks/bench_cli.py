@@ -85,7 +85,9 @@ def timed(command: list[str], cwd: Path) -> float:
 def run_plan(flags: list[str], tmp: Path, k: int) -> tuple[float, float]:
     """(wall, planning) seconds of one `plan --path line` run with ``flags``."""
     out = tmp / f"out{k}"
-    wall = timed([sys.executable, "-m", "planar_redundant", "plan", "--path", "line", "--quiet", *flags, "--out", str(out)], tmp)
+    wall = timed(
+        [sys.executable, "-m", "planar_redundant", "plan", "--path", "line", "--quiet", *flags, "--out", str(out)], tmp
+    )
     stages = json.loads((out / "plan.json").read_text())["stages"]
     return wall, sum(float(s["wall_time"]) for s in stages)
 
@@ -98,15 +100,28 @@ def main() -> None:
     args = parser.parse_args()
     if args.quick:
         args.repeat = 1
-    lines = ["# `planar-redundant plan --path line`: wall time beyond planning", "", *provenance(),
-             f"- load average before: {load()}; speed probe: {speed_probe()}; median of {args.repeat} run(s)", ""]
+    lines = [
+        "# `planar-redundant plan --path line`: wall time beyond planning",
+        "",
+        *provenance(),
+        f"- load average before: {load()}; speed probe: {speed_probe()}; median of {args.repeat} run(s)",
+        "",
+    ]
     with tempfile.TemporaryDirectory(prefix="bench_cli-") as name:
         tmp = Path(name)
-        timed([sys.executable, "-c", "import planar_redundant.cli, planar_redundant.plots, planar_redundant.viz"], tmp)  # warm the disk cache
+        timed(
+            [sys.executable, "-c", "import planar_redundant.cli, planar_redundant.plots, planar_redundant.viz"], tmp
+        )  # warm the disk cache
         python_s = statistics.median(timed([sys.executable, "-c", "pass"], tmp) for _ in range(args.repeat))
-        import_s = statistics.median(timed([sys.executable, "-c", "import planar_redundant.cli"], tmp) for _ in range(args.repeat))
-        lines += [f"peers: `python -c pass` {python_s:.3f} s; `python -c \"import planar_redundant.cli\"` {import_s:.3f} s", "",
-                  "| flags | wall [s] | planning [s] | overhead [s] | overhead - interpreter [s] |", "|---|---|---|---|---|"]
+        import_s = statistics.median(
+            timed([sys.executable, "-c", "import planar_redundant.cli"], tmp) for _ in range(args.repeat)
+        )
+        lines += [
+            f'peers: `python -c pass` {python_s:.3f} s; `python -c "import planar_redundant.cli"` {import_s:.3f} s',
+            "",
+            "| flags | wall [s] | planning [s] | overhead [s] | overhead - interpreter [s] |",
+            "|---|---|---|---|---|",
+        ]
         k = 0
         for label, flags in CONFIGURATIONS.items():
             walls, plans, overheads = [], [], []
@@ -117,10 +132,19 @@ def main() -> None:
                 plans.append(planning)
                 overheads.append(wall - planning)
             overhead = statistics.median(overheads)
-            lines.append(f"| {label} | {statistics.median(walls):.3f} | {statistics.median(plans):.3f} | {overhead:.3f} | {overhead - python_s:.3f} |")
+            lines.append(
+                f"| {label} | {statistics.median(walls):.3f} | {statistics.median(plans):.3f} | {overhead:.3f} | {overhead - python_s:.3f} |"
+            )
         phases_out = tmp / "phases"
         phases_out.mkdir()
-        proc = subprocess.run([sys.executable, "-c", PHASES, str(phases_out)], cwd=tmp, env=_env(), capture_output=True, text=True, timeout=600)
+        proc = subprocess.run(
+            [sys.executable, "-c", PHASES, str(phases_out)],
+            cwd=tmp,
+            env=_env(),
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
         if proc.returncode != 0:
             raise RuntimeError(proc.stderr[-2000:])
         phases = json.loads(proc.stdout.strip().splitlines()[-1])

@@ -65,9 +65,15 @@ def main(argv: list[str] | None = None) -> None:
     t_bare = best_time(bare_loop, args.repeat, number=2)
 
     print(f"robot: {robot.name} ({robot.n_joints} joints), batch {q.shape[:-1]} = {n} configurations")
-    print(f"robot.fk (numpy, batched)          : {n / t_ours:14,.0f} configurations/s  ({t_ours * 1e6:9.1f} us per batch)")
-    print(f"Pinocchio framesForwardKinematics  : {n / t_pin:14,.0f} configurations/s  ({t_pin * 1e6:9.1f} us per batch, Python loop)")
-    print(f"  same loop, prebuilt q, no checks : {n / t_bare:14,.0f} configurations/s  ({t_bare * 1e6:9.1f} us per batch)")
+    print(
+        f"robot.fk (numpy, batched)          : {n / t_ours:14,.0f} configurations/s  ({t_ours * 1e6:9.1f} us per batch)"
+    )
+    print(
+        f"Pinocchio framesForwardKinematics  : {n / t_pin:14,.0f} configurations/s  ({t_pin * 1e6:9.1f} us per batch, Python loop)"
+    )
+    print(
+        f"  same loop, prebuilt q, no checks : {n / t_bare:14,.0f} configurations/s  ({t_bare * 1e6:9.1f} us per batch)"
+    )
     print(f"ratio robot.fk / robot.fk_pinocchio: {t_pin / t_ours:14.1f} x")
     print(f"ratio robot.fk / bare loop         : {t_bare / t_ours:14.1f} x")
     print(f"max |robot.fk - Pinocchio|         : {max_diff:14.3e} m")

@@ -41,7 +41,12 @@ def cases(quick: bool) -> list[tuple[str, pr.PlanarRobot, pr.Path, dict]]:
     ten = pr.PlanarRobot.from_urdf(planar_chain_urdf([0.1] * 10))
     out = [
         ("paper line", paper, pr.paper.line_path(), {"weights": pr.paper.LINE_WEIGHTS, "q_init": pr.paper.Q_INIT}),
-        ("paper circle", paper, pr.paper.circle_path(), {"weights": pr.paper.CIRCLE_WEIGHTS, "q_init": pr.paper.Q_INIT}),
+        (
+            "paper circle",
+            paper,
+            pr.paper.circle_path(),
+            {"weights": pr.paper.CIRCLE_WEIGHTS, "q_init": pr.paper.Q_INIT},
+        ),
     ]
     if not quick:
         out.append(("10-link line", ten, pr.paths.line((0.7, 0.2), (0.1, 0.6), 20), {}))
@@ -57,8 +62,17 @@ def main() -> None:
     ga = GAOptions(population_size=30, max_generations=30, elite_count=2) if args.quick else None
     repeat = 1 if args.quick else args.repeat
 
-    lines = ["# Executable motion: deviation bound and time-optimal retiming", "", *provenance(), f"- load average: {load()}; speed probe {speed_probe()}", ""]
-    lines += ["| case | method | bound [mm] | via points | inserted | deviation at 1 kHz [mm] | insertion [ms] |", "|---|---|---|---|---|---|---|"]
+    lines = [
+        "# Executable motion: deviation bound and time-optimal retiming",
+        "",
+        *provenance(),
+        f"- load average: {load()}; speed probe {speed_probe()}",
+        "",
+    ]
+    lines += [
+        "| case | method | bound [mm] | via points | inserted | deviation at 1 kHz [mm] | insertion [ms] |",
+        "|---|---|---|---|---|---|---|",
+    ]
     retime_rows = []
     first_call = None
     for name, robot, path, kw in cases(args.quick):
@@ -68,7 +82,9 @@ def main() -> None:
                 p = pr.plan(robot, path, method, seed=0, ga_options=ga, deviation=bound, **kw)
                 stage = next(s for s in p.stages if s.method == "deviation")
                 inserted = 0 if p.inserted is None else int(p.inserted.sum())
-                lines.append(f"| {name} | {method} | {bound * 1e3:g} | {p.path.n} | {inserted} | {p.deviation * 1e3:.3f} | {stage.wall_time * 1e3:.1f} |")
+                lines.append(
+                    f"| {name} | {method} | {bound * 1e3:g} | {p.path.n} | {inserted} | {p.deviation * 1e3:.3f} | {stage.wall_time * 1e3:.1f} |"
+                )
             unbounded = base.deviation
             lines.append(f"| {name} | {method} | none | {base.path.n} | 0 | {unbounded * 1e3:.3f} | - |")
             if method != "gps+smooth":
@@ -86,14 +102,21 @@ def main() -> None:
             t = np.append(np.arange(0.0, r.duration, 1e-3), r.duration)
             _, qd, qdd = r.sample(t)
             usage = np.max(np.maximum(np.abs(qd) / VELOCITY, np.abs(qdd) / ACCELERATION), axis=1)
-            retime_rows.append(f"| {name} | {p.path.n} | {p.duration:.3f} | {r.duration:.3f} | {np.abs(qd).max() / VELOCITY:.4f} | "
-                               f"{np.abs(qdd).max() / ACCELERATION:.4f} | {np.mean(usage >= 0.9) * 100:.0f} % | "
-                               f"{r.stages[-1].info['scale']:.4f} | {statistics.median(times) * 1e3:.1f} |")
-    lines += ["", f"Retiming under {VELOCITY:g} rad/s and {ACCELERATION:g} rad/s^2 per joint (default plan, 1 mm bound); "
-              f"first call in the process (imports toppra): {first_call * 1e3:.0f} ms.", "",
-              "| case | via points | duration before [s] | retimed [s] | max qd / v_max | max qdd / a_max "
-              "| time with a limit >= 90 % | correction k | retime [ms] |",
-              "|---|---|---|---|---|---|---|---|---|", *retime_rows]
+            retime_rows.append(
+                f"| {name} | {p.path.n} | {p.duration:.3f} | {r.duration:.3f} | {np.abs(qd).max() / VELOCITY:.4f} | "
+                f"{np.abs(qdd).max() / ACCELERATION:.4f} | {np.mean(usage >= 0.9) * 100:.0f} % | "
+                f"{r.stages[-1].info['scale']:.4f} | {statistics.median(times) * 1e3:.1f} |"
+            )
+    lines += [
+        "",
+        f"Retiming under {VELOCITY:g} rad/s and {ACCELERATION:g} rad/s^2 per joint (default plan, 1 mm bound); "
+        f"first call in the process (imports toppra): {first_call * 1e3:.0f} ms.",
+        "",
+        "| case | via points | duration before [s] | retimed [s] | max qd / v_max | max qdd / a_max "
+        "| time with a limit >= 90 % | correction k | retime [ms] |",
+        "|---|---|---|---|---|---|---|---|---|",
+        *retime_rows,
+    ]
     text = "\n".join(lines) + "\n"
     print(text, end="")
     write_report(text, args.out)

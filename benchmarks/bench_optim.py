@@ -54,9 +54,6 @@ N = 10
 TARGETS = np.random.default_rng(2024).uniform(-3.0, 3.0, (N // 2, 2))
 
 
-
-
-
 def sum_of_norms(x: np.ndarray) -> np.ndarray:
     points = x.reshape(*x.shape[:-1], N // 2, 2)
     return np.linalg.norm(points - TARGETS, axis=-1).sum(axis=-1)
@@ -91,16 +88,24 @@ def _generations(budget: int) -> int:
     return max(1, (budget - POPULATION) // (POPULATION - 2))
 
 
-def run_ours_ga(fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int) -> tuple[float, int]:
+def run_ours_ga(
+    fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int
+) -> tuple[float, int]:
     generations = _generations(budget)
-    options = GAOptions(population_size=POPULATION, elite_count=2, max_generations=generations, max_stall_generations=generations)
+    options = GAOptions(
+        population_size=POPULATION, elite_count=2, max_generations=generations, max_stall_generations=generations
+    )
     res = ga(fun, lower, upper, options, seed=seed)
     return res.fun, res.nfev
 
 
-def run_ours_hybrid(fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int) -> tuple[float, int]:
+def run_ours_hybrid(
+    fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int
+) -> tuple[float, int]:
     generations = _generations(3 * budget // 4)
-    options = GAOptions(population_size=POPULATION, elite_count=2, max_generations=generations, max_stall_generations=generations)
+    options = GAOptions(
+        population_size=POPULATION, elite_count=2, max_generations=generations, max_stall_generations=generations
+    )
     spent = POPULATION + generations * (POPULATION - 2)
     refine = PatternSearchOptions(
         complete_poll=True,
@@ -114,8 +119,16 @@ def run_ours_hybrid(fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.
     return res.fun, res.nfev
 
 
-def run_ours_gps(fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int) -> tuple[float, int]:
-    options = PatternSearchOptions(mesh_tolerance=1e-12, step_tolerance=1e-12, function_tolerance=1e-15, max_iterations=budget, max_function_evaluations=budget)
+def run_ours_gps(
+    fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int
+) -> tuple[float, int]:
+    options = PatternSearchOptions(
+        mesh_tolerance=1e-12,
+        step_tolerance=1e-12,
+        function_tolerance=1e-15,
+        max_iterations=budget,
+        max_function_evaluations=budget,
+    )
     res = pattern_search(fun, x0, lower, upper, options, seed=seed)
     return res.fun, res.nfev
 
@@ -133,16 +146,22 @@ def _pymoo_problem(fun: Callable, lower: np.ndarray, upper: np.ndarray) -> Any:
     return Batched()
 
 
-def run_pymoo_ga(fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int) -> tuple[float, int]:
+def run_pymoo_ga(
+    fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int
+) -> tuple[float, int]:
     from pymoo.algorithms.soo.nonconvex.ga import GA
     from pymoo.optimize import minimize
 
     counted = Counted(fun)
-    res = minimize(_pymoo_problem(counted, lower, upper), GA(pop_size=POPULATION), ("n_evals", budget), seed=seed, verbose=False)
+    res = minimize(
+        _pymoo_problem(counted, lower, upper), GA(pop_size=POPULATION), ("n_evals", budget), seed=seed, verbose=False
+    )
     return float(np.min(res.F)), counted.count
 
 
-def run_pymoo_pattern(fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int) -> tuple[float, int]:
+def run_pymoo_pattern(
+    fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int
+) -> tuple[float, int]:
     from pymoo.algorithms.soo.nonconvex.pattern import PatternSearch
     from pymoo.optimize import minimize
 
@@ -152,7 +171,9 @@ def run_pymoo_pattern(fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: n
     return float(np.min(res.F)), counted.count
 
 
-def run_scipy_de(fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int) -> tuple[float, int]:
+def run_scipy_de(
+    fun: Callable, lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, budget: int, seed: int
+) -> tuple[float, int]:
     from scipy.optimize import differential_evolution
 
     popsize = POPULATION // lower.shape[0]  # scipy's population is popsize * n
@@ -197,7 +218,13 @@ def planner_shape_overhead(repeat: int) -> tuple[float, float]:
         ga_times.append(time.perf_counter() - start)
         start = time.perf_counter()
         # sum of |.| per problem: cheap, and it makes the search run its full course.
-        pattern_search(lambda x: np.abs(x - targets[:, None, :]).sum(axis=-1), np.zeros((20, 3)), -np.pi * np.ones(3), np.pi * np.ones(3), ps_options)
+        pattern_search(
+            lambda x: np.abs(x - targets[:, None, :]).sum(axis=-1),
+            np.zeros((20, 3)),
+            -np.pi * np.ones(3),
+            np.pi * np.ones(3),
+            ps_options,
+        )
         ps_times.append(time.perf_counter() - start)
     return min(ga_times), min(ps_times)
 
@@ -214,7 +241,9 @@ def main(argv: list[str] | None = None) -> None:
     import pymoo
     import scipy
 
-    print(f"python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, pymoo {pymoo.__version__}")
+    print(
+        f"python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, pymoo {pymoo.__version__}"
+    )
     print(f"n = {N}, budget = {budget} evaluations, {repeat} seed(s): median best f and nfev, shortest time\n")
     header = f"| {'objective':<12} | {'method':<22} | {'best f':>10} | {'nfev':>7} | {'time [s]':>8} | {'time / ours GA':>14} |"
     print(header)

@@ -125,10 +125,24 @@ def make_case(name: str, n: int = 20) -> Case:
 def ours(case: Case, budget: Budget, seed: int, formulation: str) -> dict[str, Any]:
     ga_options = ps_options = None
     if budget != FULL:
-        ga_options = with_options(DEFAULT_GA_OPTIONS, population_size=budget.pop, max_generations=budget.gens, elite_count=1)
-        ps_options = dataclasses.replace(DEFAULT_PS_OPTIONS, max_iterations=50, max_function_evaluations=budget.refine_evals_point)
-    p = pr.plan(case.robot, case.path, "gps", formulation=formulation, weights=case.weights, q_init=case.fitness.q_init,
-                seed=seed, ga_options=ga_options, ps_options=ps_options, restarts=3 if budget == FULL else 0)
+        ga_options = with_options(
+            DEFAULT_GA_OPTIONS, population_size=budget.pop, max_generations=budget.gens, elite_count=1
+        )
+        ps_options = dataclasses.replace(
+            DEFAULT_PS_OPTIONS, max_iterations=50, max_function_evaluations=budget.refine_evals_point
+        )
+    p = pr.plan(
+        case.robot,
+        case.path,
+        "gps",
+        formulation=formulation,
+        weights=case.weights,
+        q_init=case.fitness.q_init,
+        seed=seed,
+        ga_options=ga_options,
+        ps_options=ps_options,
+        restarts=3 if budget == FULL else 0,
+    )
     return {"q": p.q, "stages": [(s.method, s.nfev, s.wall_time, s.nit, s.exit_reason) for s in p.stages], "plan": p}
 
 
@@ -176,27 +190,33 @@ def _seeded_pattern_search() -> type:
             if not has_improved:
                 self.n_not_improved += 1
                 self._rho = self.init_rho**self.n_not_improved
-                self._explr = yield from exploration_move(self.problem, self._center, self._sign, self._delta, self._rho,
-                                                          random_state=self.random_state)
+                self._explr = yield from exploration_move(
+                    self.problem, self._center, self._sign, self._delta, self._rho, random_state=self.random_state
+                )
             else:
                 self._direction = self._explr.X - self._center.X
                 self._center = self._explr
                 self._trial = yield pattern_move(self.problem, self._center, self._direction, self.step_size)
                 self._sign = calc_sign(self._direction)
-                self._explr = yield from exploration_move(self.problem, self._trial, self._sign, self._delta, self._rho,
-                                                          random_state=self.random_state)
+                self._explr = yield from exploration_move(
+                    self.problem, self._trial, self._sign, self._delta, self._rho, random_state=self.random_state
+                )
             self.pop = Population.create(self._center, self._explr)
 
     return SeededPatternSearch
 
 
-def _pymoo_ps(f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, cap: int, budget: Budget, seed: int) -> tuple[np.ndarray, int]:
+def _pymoo_ps(
+    f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, cap: int, budget: Budget, seed: int
+) -> tuple[np.ndarray, int]:
     from pymoo.optimize import minimize
     from pymoo.termination.default import DefaultSingleObjectiveTermination
 
     problem = _pymoo_problem(f, xl, xu)
     # Tolerances off: run until no improvement at all for `stall_period` iterations, or the cap.
-    termination = DefaultSingleObjectiveTermination(xtol=0.0, cvtol=0.0, ftol=0.0, period=budget.stall_period, n_max_gen=10**9, n_max_evals=cap)
+    termination = DefaultSingleObjectiveTermination(
+        xtol=0.0, cvtol=0.0, ftol=0.0, period=budget.stall_period, n_max_gen=10**9, n_max_evals=cap
+    )
     res = minimize(problem, _seeded_pattern_search()(x0=x0), termination, seed=seed)
     return np.asarray(res.X, dtype=float), problem.nfev
 
@@ -213,8 +233,16 @@ def _scipy_de(f: Callable, xl: np.ndarray, xu: np.ndarray, budget: Budget, seed:
 
     # An explicit initial population of exactly `pop` points (popsize * N would be 120 for N = 60).
     init = np.random.default_rng(seed).uniform(xl, xu, (budget.pop, len(xl)))
-    res = differential_evolution(vec, list(zip(xl, xu, strict=True)), maxiter=budget.gens, init=init, vectorized=True,
-                                 updating="deferred", polish=False, seed=seed)
+    res = differential_evolution(
+        vec,
+        list(zip(xl, xu, strict=True)),
+        maxiter=budget.gens,
+        init=init,
+        vectorized=True,
+        updating="deferred",
+        polish=False,
+        seed=seed,
+    )
     return np.asarray(res.x, dtype=float), count[0]
 
 
@@ -224,7 +252,13 @@ def _scipy_powell(f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, c
     def scalar(x: np.ndarray) -> float:
         return float(f(x[None, :])[0])
 
-    res = minimize(scalar, np.clip(x0, xl, xu), method="Powell", bounds=Bounds(xl, xu), options={"xtol": 1e-12, "ftol": 1e-15, "maxfev": cap})
+    res = minimize(
+        scalar,
+        np.clip(x0, xl, xu),
+        method="Powell",
+        bounds=Bounds(xl, xu),
+        options={"xtol": 1e-12, "ftol": 1e-15, "maxfev": cap},
+    )
     return np.asarray(res.x, dtype=float), int(res.nfev)
 
 
@@ -242,7 +276,10 @@ def peer_trajectory(case: Case, budget: Budget, seed: int, library: str) -> dict
         x, nfev_ref = _scipy_powell(case.e_e_flat, x, xl, xu, budget.refine_evals_trajectory)
     t2 = time.perf_counter()
     names = ("GA", "PatternSearch") if library == "pymoo" else ("DE", "Powell")
-    return {"q": x.reshape(case.n, case.nj), "stages": [(names[0], nfev_ga, t1 - t0, None, ""), (names[1], nfev_ref, t2 - t1, None, "")]}
+    return {
+        "q": x.reshape(case.n, case.nj),
+        "stages": [(names[0], nfev_ga, t1 - t0, None, ""), (names[1], nfev_ref, t2 - t1, None, "")],
+    }
 
 
 def peer_sequential(case: Case, budget: Budget, seed: int, library: str) -> dict[str, Any]:
@@ -307,8 +344,12 @@ def run(args: argparse.Namespace) -> str:
 
     for line in provenance({"scipy": scipy.__version__, "pymoo": pymoo.__version__}):
         emit(line)
-    emit(f"- budget: {'QUICK (smoke test) ' if args.quick else ''}{budget}; seed {args.seed}; median of {args.repeat} run(s) per solver")
-    emit(f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}")
+    emit(
+        f"- budget: {'QUICK (smoke test) ' if args.quick else ''}{budget}; seed {args.seed}; median of {args.repeat} run(s) per solver"
+    )
+    emit(
+        f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}"
+    )
     emit()
 
     # Warm-up (not timed): imports, caches and first-call costs of every solver.
@@ -332,30 +373,56 @@ def run(args: argparse.Namespace) -> str:
             med = sorted(runs, key=lambda r: r["time"])[(len(runs) - 1) // 2]
             terms = case.fitness.terms(med["q"])
             errors = np.linalg.norm(case.robot.fk_unchecked(med["q"]) - case.path.points, axis=1)
-            spread = max(float(case.fitness.terms(r["q"])["E_e"]) for r in runs) - min(float(case.fitness.terms(r["q"])["E_e"]) for r in runs)
-            rows.append({"path": name, "solver": label, "formulation": formulation, "E_e": float(terms["E_e"]),
-                         "max_err": float(errors.max()), "D_j": float(terms["D_j"]), "F": float(terms["F"]),
-                         "time": statistics.median(times), "times": times, "stages": med["stages"],
-                         "nfev": sum(s[1] for s in med["stages"]), "spread": spread, "load": load()})
-            print(f"  [{name} / {label} / {formulation}: {fmt_time(rows[-1]['time'])} s, E_e {rows[-1]['E_e']:.2e}, load {load()}]",
-                  file=sys.stderr, flush=True)
+            spread = max(float(case.fitness.terms(r["q"])["E_e"]) for r in runs) - min(
+                float(case.fitness.terms(r["q"])["E_e"]) for r in runs
+            )
+            rows.append(
+                {
+                    "path": name,
+                    "solver": label,
+                    "formulation": formulation,
+                    "E_e": float(terms["E_e"]),
+                    "max_err": float(errors.max()),
+                    "D_j": float(terms["D_j"]),
+                    "F": float(terms["F"]),
+                    "time": statistics.median(times),
+                    "times": times,
+                    "stages": med["stages"],
+                    "nfev": sum(s[1] for s in med["stages"]),
+                    "spread": spread,
+                    "load": load(),
+                }
+            )
+            print(
+                f"  [{name} / {label} / {formulation}: {fmt_time(rows[-1]['time'])} s, E_e {rows[-1]['E_e']:.2e}, load {load()}]",
+                file=sys.stderr,
+                flush=True,
+            )
 
     def ref(path: str, formulation: str) -> dict[str, Any]:
-        return next(r for r in rows if r["path"] == path and r["solver"] == "ours gps" and r["formulation"] == formulation)
+        return next(
+            r for r in rows if r["path"] == path and r["solver"] == "ours gps" and r["formulation"] == formulation
+        )
 
     emit("## Results")
     emit()
-    emit("Ratios are peer time / our time: against our default (`gps`, sequential) and against ours with the same "
-         "formulation. \"E_e <= ours\" compares with our default's E_e on that path.")
+    emit(
+        "Ratios are peer time / our time: against our default (`gps`, sequential) and against ours with the same "
+        'formulation. "E_e <= ours" compares with our default\'s E_e on that path.'
+    )
     emit()
-    emit("| path | solver | formulation | E_e [m] | max error [m] | D_j [rad^2] | F | evaluations | time [s] | ratio vs ours (seq.) "
-         "| ratio vs ours (same form.) | E_e <= ours | E_e <= 1e-12 | load after |")
+    emit(
+        "| path | solver | formulation | E_e [m] | max error [m] | D_j [rad^2] | F | evaluations | time [s] | ratio vs ours (seq.) "
+        "| ratio vs ours (same form.) | E_e <= ours | E_e <= 1e-12 | load after |"
+    )
     emit("|" + "---|" * 14)
     for r in rows:
         ours_seq, ours_same = ref(r["path"], "sequential"), ref(r["path"], r["formulation"])
-        emit(f"| {r['path']} | {r['solver']} | {r['formulation']} | {r['E_e']:.2e} | {r['max_err']:.2e} | {r['D_j']:.4f} | {r['F']:.4e} "
-             f"| {r['nfev']} | {fmt_time(r['time'])} | {r['time'] / ours_seq['time']:.1f} | {r['time'] / ours_same['time']:.1f} "
-             f"| {'yes' if r['E_e'] <= ours_seq['E_e'] else 'no'} | {'yes' if r['E_e'] <= E_E_GOAL else 'no'} | {r['load'].split('/')[0]} |")
+        emit(
+            f"| {r['path']} | {r['solver']} | {r['formulation']} | {r['E_e']:.2e} | {r['max_err']:.2e} | {r['D_j']:.4f} | {r['F']:.4e} "
+            f"| {r['nfev']} | {fmt_time(r['time'])} | {r['time'] / ours_seq['time']:.1f} | {r['time'] / ours_same['time']:.1f} "
+            f"| {'yes' if r['E_e'] <= ours_seq['E_e'] else 'no'} | {'yes' if r['E_e'] <= E_E_GOAL else 'no'} | {r['load'].split('/')[0]} |"
+        )
     emit()
     emit("## Stages (of the median run)")
     emit()
@@ -363,36 +430,53 @@ def run(args: argparse.Namespace) -> str:
     emit("|" + "---|" * 8)
     for r in rows:
         for stage, nfev, secs, nit, why in r["stages"]:
-            emit(f"| {r['path']} | {r['solver']} | {r['formulation']} | {stage} | {nfev} | {'-' if nit is None else nit} | {secs:.3f} | {why or '-'} |")
+            emit(
+                f"| {r['path']} | {r['solver']} | {r['formulation']} | {stage} | {nfev} | {'-' if nit is None else nit} | {secs:.3f} | {why or '-'} |"
+            )
     emit()
     emit("## Against the targets of issue 4")
     emit()
     for name in args.paths:
         o = ref(name, "sequential")
-        emit(f"- {name}: ours (sequential) {o['time']:.3f} s (target <= {TIME_GOAL_S} s: {'met' if o['time'] <= TIME_GOAL_S else 'NOT met'}), "
-             f"E_e {o['E_e']:.2e} m ({'<=' if o['E_e'] <= E_E_GOAL else '>'} 1e-12).")
+        emit(
+            f"- {name}: ours (sequential) {o['time']:.3f} s (target <= {TIME_GOAL_S} s: {'met' if o['time'] <= TIME_GOAL_S else 'NOT met'}), "
+            f"E_e {o['E_e']:.2e} m ({'<=' if o['E_e'] <= E_E_GOAL else '>'} 1e-12)."
+        )
         for r in rows:
             if r["path"] == name and r["solver"].startswith("pymoo"):
                 ratio = r["time"] / o["time"]
-                emit(f"  - vs pymoo GA+PatternSearch ({r['formulation']}): {ratio:.1f}x faster (target >= {RATIO_GOAL:.0f}x: "
-                     f"{'met' if ratio >= RATIO_GOAL else 'NOT met'}); pymoo reached E_e {r['E_e']:.2e} m, "
-                     f"{'so ours is equal or lower' if o['E_e'] <= r['E_e'] else 'LOWER than ours'}.")
+                emit(
+                    f"  - vs pymoo GA+PatternSearch ({r['formulation']}): {ratio:.1f}x faster (target >= {RATIO_GOAL:.0f}x: "
+                    f"{'met' if ratio >= RATIO_GOAL else 'NOT met'}); pymoo reached E_e {r['E_e']:.2e} m, "
+                    f"{'so ours is equal or lower' if o['E_e'] <= r['E_e'] else 'LOWER than ours'}."
+                )
     if any(r["spread"] > 0 for r in rows):
-        emit("- note: E_e differed between repeats for " + ", ".join(f"{r['path']}/{r['solver']}/{r['formulation']}" for r in rows if r["spread"] > 0))
+        emit(
+            "- note: E_e differed between repeats for "
+            + ", ".join(f"{r['path']}/{r['solver']}/{r['formulation']}" for r in rows if r["spread"] > 0)
+        )
     emit()
     emit(f"- load average (1/5/15 min) at end: {load()}; speed probe: {speed_probe()}")
-    emit("- wall times of every repeat [s]: " + "; ".join(f"{r['path']}/{r['solver']}/{r['formulation']}: "
-                                                        + ", ".join(f"{t:.3f}" for t in r["times"]) for r in rows))
+    emit(
+        "- wall times of every repeat [s]: "
+        + "; ".join(
+            f"{r['path']}/{r['solver']}/{r['formulation']}: " + ", ".join(f"{t:.3f}" for t in r["times"]) for r in rows
+        )
+    )
     return "\n".join(out) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--quick", action="store_true", help="tiny budgets (smoke test); the numbers mean nothing")
     parser.add_argument("--repeat", type=int, default=1, metavar="N", help="median of N runs per solver (default 1)")
     parser.add_argument("--seed", type=int, default=0, help="seed of every solver (default 0)")
     parser.add_argument("--paths", nargs="+", choices=("line", "circle"), default=["line", "circle"])
-    parser.add_argument("--no-sequential-peers", action="store_true", help="skip the peers' one-GA-per-via-point variant")
+    parser.add_argument(
+        "--no-sequential-peers", action="store_true", help="skip the peers' one-GA-per-via-point variant"
+    )
     parser.add_argument("--out", type=Path, help="also write the report (Markdown) to this file")
     args = parser.parse_args(argv)
     if args.repeat < 1:

@@ -74,11 +74,16 @@ def chain_robot(n_joints: int) -> pr.PlanarRobot:
 def options(cfg: Config) -> dict[str, Any]:
     if not cfg.quick:
         return {}
-    return {"ga_options": with_options(DEFAULT_GA_OPTIONS, population_size=10, max_generations=3, elite_count=1),
-            "ps_options": dataclasses.replace(DEFAULT_PS_OPTIONS, max_iterations=50, max_function_evaluations=100), "restarts": 0}
+    return {
+        "ga_options": with_options(DEFAULT_GA_OPTIONS, population_size=10, max_generations=3, elite_count=1),
+        "ps_options": dataclasses.replace(DEFAULT_PS_OPTIONS, max_iterations=50, max_function_evaluations=100),
+        "restarts": 0,
+    }
 
 
-def measure(robot: pr.PlanarRobot, path: pr.Path, method: str, q_init: np.ndarray | None, cfg: Config, seed: int, repeat: int) -> dict[str, Any]:
+def measure(
+    robot: pr.PlanarRobot, path: pr.Path, method: str, q_init: np.ndarray | None, cfg: Config, seed: int, repeat: int
+) -> dict[str, Any]:
     runs = []
     for _ in range(repeat):
         t = time.perf_counter()
@@ -86,9 +91,16 @@ def measure(robot: pr.PlanarRobot, path: pr.Path, method: str, q_init: np.ndarra
         runs.append((time.perf_counter() - t, p))
     times = [t for t, _ in runs]
     plan = sorted(runs, key=lambda r: r[0])[(len(runs) - 1) // 2][1]  # the median run (its stages)
-    return {"time": statistics.median(times), "times": times, "E_e": float(plan.terms["E_e"]), "max_err": float(plan.errors.max()),
-            "D_j": float(plan.terms["D_j"]), "success": bool(plan.success),
-            "stages": ", ".join(f"{s.method} {s.wall_time:.3f}" for s in plan.stages), "load": f"{os.getloadavg()[0]:.2f}"}
+    return {
+        "time": statistics.median(times),
+        "times": times,
+        "E_e": float(plan.terms["E_e"]),
+        "max_err": float(plan.errors.max()),
+        "D_j": float(plan.terms["D_j"]),
+        "success": bool(plan.success),
+        "stages": ", ".join(f"{s.method} {s.wall_time:.3f}" for s in plan.stages),
+        "load": f"{os.getloadavg()[0]:.2f}",
+    }
 
 
 def slope(xs: list[float], ys: list[float]) -> float:
@@ -107,14 +119,23 @@ def plot(rows: list[dict[str, Any]], cfg: Config, fits: dict[str, float], where:
     for method in cfg.methods:
         pts = [r for r in rows if r["sweep"] == "points" and r["method"] == method]
         if pts:
-            ax1.loglog([r["n_points"] for r in pts], [r["time"] for r in pts], "o-", label=f"{method} (slope {fits[method]:.2f})")
+            ax1.loglog(
+                [r["n_points"] for r in pts],
+                [r["time"] for r in pts],
+                "o-",
+                label=f"{method} (slope {fits[method]:.2f})",
+            )
         jts = [r for r in rows if r["sweep"] == "joints" and r["method"] == method]
         if jts:
             ax2.loglog([r["n_joints"] for r in jts], [r["time"] for r in jts], "o-", label=method)
     pts = [r["n_points"] for r in rows if r["sweep"] == "points"]
     if pts:
         # Guide: linear growth through the gps point with the fewest via points.
-        base = min((r for r in rows if r["sweep"] == "points" and r["method"] == "gps"), key=lambda r: r["n_points"], default=None)
+        base = min(
+            (r for r in rows if r["sweep"] == "points" and r["method"] == "gps"),
+            key=lambda r: r["n_points"],
+            default=None,
+        )
         if base is not None:
             xs = np.array(sorted(set(pts)), dtype=float)
             ax1.loglog(xs, base["time"] * xs / xs[0], "k:", lw=1, label="linear (slope 1)")
@@ -146,15 +167,27 @@ def run(args: argparse.Namespace) -> str:
     emit()
     for line in provenance():
         emit(line)
-    emit(f"- {'QUICK (smoke test: tiny budgets, the numbers mean nothing); ' if cfg.quick else ''}GA/GPS options: the planner's defaults "
-         f"(Table 1: population 100, 200 generations, per via point); seed {args.seed}; median of {args.repeat} run(s)")
-    emit(f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}")
+    emit(
+        f"- {'QUICK (smoke test: tiny budgets, the numbers mean nothing); ' if cfg.quick else ''}GA/GPS options: the planner's defaults "
+        f"(Table 1: population 100, 200 generations, per via point); seed {args.seed}; median of {args.repeat} run(s)"
+    )
+    emit(
+        f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}"
+    )
     emit()
 
     robot3 = pr.PlanarRobot.default()
     # Warm-up (not timed).
     for method in methods:
-        pr.plan(robot3, paper.line_path(5), method, weights=paper.LINE_WEIGHTS, q_init=paper.Q_INIT, seed=0, **options(QUICK))
+        pr.plan(
+            robot3,
+            paper.line_path(5),
+            method,
+            weights=paper.LINE_WEIGHTS,
+            q_init=paper.Q_INIT,
+            seed=0,
+            **options(QUICK),
+        )
 
     rows: list[dict[str, Any]] = []
     started = time.perf_counter()
@@ -163,7 +196,11 @@ def run(args: argparse.Namespace) -> str:
         for method in methods:
             r = measure(robot3, path, method, np.asarray(paper.Q_INIT), cfg, args.seed, args.repeat)
             rows.append({"sweep": "points", "n_points": n, "n_joints": 3, "method": method, **r})
-            print(f"  [{n} points x 3 joints / {method}: {r['time']:.3f} s, E_e {r['E_e']:.2e}, load {load()}]", file=sys.stderr, flush=True)
+            print(
+                f"  [{n} points x 3 joints / {method}: {r['time']:.3f} s, E_e {r['E_e']:.2e}, load {load()}]",
+                file=sys.stderr,
+                flush=True,
+            )
     for nj in cfg.joints:
         robot = chain_robot(nj)
         path = pr.paths.line(START, END, n=cfg.joints_points, name="line")
@@ -172,22 +209,32 @@ def run(args: argparse.Namespace) -> str:
         for method in methods:
             r = measure(robot, path, method, None, cfg, args.seed, args.repeat)
             rows.append({"sweep": "joints", "n_points": cfg.joints_points, "n_joints": nj, "method": method, **r})
-            print(f"  [{cfg.joints_points} points x {nj} joints / {method}: {r['time']:.3f} s, E_e {r['E_e']:.2e}, load {load()}]", file=sys.stderr, flush=True)
+            print(
+                f"  [{cfg.joints_points} points x {nj} joints / {method}: {r['time']:.3f} s, E_e {r['E_e']:.2e}, load {load()}]",
+                file=sys.stderr,
+                flush=True,
+            )
     total = time.perf_counter() - started
 
     emit("## Results")
     emit()
-    emit("E_e is summed over all via points; \"on target\" means E_e <= 1e-12 m per 20 via points (issue 4's bar, scaled "
-         "with the number of via points) and is the plan's own `success` otherwise (every via point within 1e-9 m).")
+    emit(
+        'E_e is summed over all via points; "on target" means E_e <= 1e-12 m per 20 via points (issue 4\'s bar, scaled '
+        "with the number of via points) and is the plan's own `success` otherwise (every via point within 1e-9 m)."
+    )
     emit()
-    emit("| sweep | n_points | n_joints | method | time [s] | time per via point [ms] | E_e [m] | max error [m] | D_j [rad^2] "
-         "| on target | stages [s] | load after |")
+    emit(
+        "| sweep | n_points | n_joints | method | time [s] | time per via point [ms] | E_e [m] | max error [m] | D_j [rad^2] "
+        "| on target | stages [s] | load after |"
+    )
     emit("|" + "---|" * 12)
     for r in rows:
         bar = E_E_GOAL_PER_20 * r["n_points"] / 20
         on = "yes" if r["E_e"] <= bar else ("no (success)" if r["success"] else "NO")
-        emit(f"| {r['sweep']} | {r['n_points']} | {r['n_joints']} | {r['method']} | {r['time']:.3f} | {1e3 * r['time'] / r['n_points']:.2f} "
-             f"| {r['E_e']:.2e} | {r['max_err']:.2e} | {r['D_j']:.4g} | {on} | {r['stages']} | {r['load']} |")
+        emit(
+            f"| {r['sweep']} | {r['n_points']} | {r['n_joints']} | {r['method']} | {r['time']:.3f} | {1e3 * r['time'] / r['n_points']:.2f} "
+            f"| {r['E_e']:.2e} | {r['max_err']:.2e} | {r['D_j']:.4g} | {on} | {r['stages']} | {r['load']} |"
+        )
     emit()
     fits: dict[str, float] = {}
     emit("## Log-log slopes")
@@ -199,13 +246,22 @@ def run(args: argparse.Namespace) -> str:
         j = [r for r in rows if r["sweep"] == "joints" and r["method"] == method]
         fits[method] = slope([r["n_points"] for r in p], [r["time"] for r in p]) if len(p) > 1 else float("nan")
         fj = slope([r["n_joints"] for r in j], [r["time"] for r in j]) if len(j) > 1 else float("nan")
-        verdict = "no faster than linear" if fits[method] <= 1.0 else ("about linear" if fits[method] <= 1.1 else "FASTER than linear")
+        verdict = (
+            "no faster than linear"
+            if fits[method] <= 1.0
+            else ("about linear" if fits[method] <= 1.1 else "FASTER than linear")
+        )
         emit(f"| {method} | {fits[method]:.2f} ({verdict}) | {fj:.2f} |")
     emit()
     misses = [r for r in rows if r["E_e"] > E_E_GOAL_PER_20 * r["n_points"] / 20]
     if misses:
-        emit("Not on target (E_e above 1e-12 m per 20 via points): " + "; ".join(
-            f"{r['method']} at {r['n_points']} points x {r['n_joints']} joints (E_e {r['E_e']:.2e} m, max error {r['max_err']:.2e} m)" for r in misses))
+        emit(
+            "Not on target (E_e above 1e-12 m per 20 via points): "
+            + "; ".join(
+                f"{r['method']} at {r['n_points']} points x {r['n_joints']} joints (E_e {r['E_e']:.2e} m, max error {r['max_err']:.2e} m)"
+                for r in misses
+            )
+        )
         emit()
     emit(f"- measured in {total:.0f} s; load average (1/5/15 min) at end: {load()}; speed probe: {speed_probe()}")
     if args.plot is not None:
@@ -215,8 +271,12 @@ def run(args: argparse.Namespace) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="tiny budgets and sizes (smoke test); the numbers mean nothing")
+    parser = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="tiny budgets and sizes (smoke test); the numbers mean nothing"
+    )
     parser.add_argument("--repeat", type=int, default=1, metavar="N", help="median of N runs per cell (default 1)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--methods", nargs="+", choices=FULL.methods, default=list(FULL.methods))

@@ -121,8 +121,14 @@ def child(variant: str, plan_file: str, out: str) -> None:
 def run_child(variant: str, plan_file: Path, out: Path) -> dict[str, float]:
     out.mkdir(parents=True, exist_ok=True)
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), "MPLBACKEND": "Agg"}
-    proc = subprocess.run([sys.executable, __file__, "--child", variant, str(plan_file), str(out)],
-                          capture_output=True, text=True, env=env, timeout=300, check=False)
+    proc = subprocess.run(
+        [sys.executable, __file__, "--child", variant, str(plan_file), str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+        check=False,
+    )
     if proc.returncode != 0:
         raise RuntimeError(f"{variant} failed: {proc.stderr[-2000:]}")
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -145,14 +151,23 @@ def part1(plan: pr.Plan, tmp: Path, repeat: int) -> list[str]:
     ]
     for variant in VARIANTS:
         what, _, before = variant.partition("-")
-        way = "before (savefig per format, mathtext)" if what == "figures" and before else \
-              "before (meshcat server)" if before else "now"
-        lines.append(f"| {what} | {way} | {med(variant, 'import'):.3f} | {med(variant, 'create'):.3f} | {med(variant, 'write'):.3f} | "
-                     f"{med(variant, 'total'):.3f} | {sizes[variant]:.0f} |")
+        way = (
+            "before (savefig per format, mathtext)"
+            if what == "figures" and before
+            else "before (meshcat server)"
+            if before
+            else "now"
+        )
+        lines.append(
+            f"| {what} | {way} | {med(variant, 'import'):.3f} | {med(variant, 'create'):.3f} | {med(variant, 'write'):.3f} | "
+            f"{med(variant, 'total'):.3f} | {sizes[variant]:.0f} |"
+        )
     lines.append("")
     for what in ("figures", "html"):
-        lines.append(f"- {what}: now / before = {med(what, 'total') / med(what + '-before', 'total'):.2f} "
-                     f"(write alone {med(what, 'write') / med(what + '-before', 'write'):.2f})")
+        lines.append(
+            f"- {what}: now / before = {med(what, 'total') / med(what + '-before', 'total'):.2f} "
+            f"(write alone {med(what, 'write') / med(what + '-before', 'write'):.2f})"
+        )
     return lines
 
 
@@ -160,7 +175,9 @@ def part1(plan: pr.Plan, tmp: Path, repeat: int) -> list[str]:
 
 
 def screenshot(browser: str, url: str, png: Path, budget_ms: int) -> None:
-    from planar_redundant.viz.server import terminate_process_group  # not at the top: part 1's processes time that import
+    from planar_redundant.viz.server import (
+        terminate_process_group,
+    )  # not at the top: part 1's processes time that import
 
     with tempfile.TemporaryDirectory(prefix="chromium-profile-") as profile:
         command = [
@@ -169,7 +186,9 @@ def screenshot(browser: str, url: str, png: Path, budget_ms: int) -> None:
             "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
             f"--user-data-dir={profile}", url,
         ]  # fmt: skip
-        process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        process = subprocess.Popen(
+            command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+        )
         try:
             process.wait(timeout=180)
         finally:
@@ -187,7 +206,8 @@ def part2(robot: pr.PlanarRobot, plans: dict[str, pr.Plan], out: Path, repeat: i
         blank.write_text("<!DOCTYPE html><html><body></body></html>", encoding="utf-8")
         blank_s = median_time(lambda: screenshot(browser, blank.as_uri(), out / "blank.png", 6000), repeat)
     lines = [
-        "Chromium screenshot of an empty page: " + (f"{blank_s:.3f} s" if blank_s is not None else "Chromium not found"),
+        "Chromium screenshot of an empty page: "
+        + (f"{blank_s:.3f} s" if blank_s is not None else "Chromium not found"),
         "",
         "| path | export_html [s] | HTML [kB] | render [s] | render / empty page |",
         "|---|---|---|---|---|",
@@ -198,7 +218,9 @@ def part2(robot: pr.PlanarRobot, plans: dict[str, pr.Plan], out: Path, repeat: i
         size_kb = html.stat().st_size / 1e3
         render = ratio = "-"
         if browser:
-            render_s = median_time(lambda html=html, name=name: screenshot(browser, html.as_uri(), out / f"{name}.png", 6000), repeat)
+            render_s = median_time(
+                lambda html=html, name=name: screenshot(browser, html.as_uri(), out / f"{name}.png", 6000), repeat
+            )
             render, ratio = f"{render_s:.3f}", f"{render_s / blank_s:.2f}"
         lines.append(f"| {name} | {export_s:.3f} | {size_kb:.0f} | {render} | {ratio} |")
     return lines
@@ -216,8 +238,12 @@ def main() -> None:
         args.repeat = 1
     robot = pr.PlanarRobot.default()
     plans = {
-        "line": pr.plan(robot, pr.paper.line_path(), "gps", weights=pr.paper.LINE_WEIGHTS, q_init=pr.paper.Q_INIT, seed=0),
-        "circle": pr.plan(robot, pr.paper.circle_path(), "gps", weights=pr.paper.CIRCLE_WEIGHTS, q_init=pr.paper.Q_INIT, seed=0),
+        "line": pr.plan(
+            robot, pr.paper.line_path(), "gps", weights=pr.paper.LINE_WEIGHTS, q_init=pr.paper.Q_INIT, seed=0
+        ),
+        "circle": pr.plan(
+            robot, pr.paper.circle_path(), "gps", weights=pr.paper.CIRCLE_WEIGHTS, q_init=pr.paper.Q_INIT, seed=0
+        ),
     }
     report = ["# bench_viz", "", *provenance(), f"- load average at start: {load()}; speed probe: {speed_probe()}", ""]
     with tempfile.TemporaryDirectory(prefix="bench_viz-") as tmp:

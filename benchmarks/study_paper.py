@@ -33,7 +33,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default="0:100", help="a:b, an integer or a comma list (default 0:100)")
     parser.add_argument("--workers", type=int, default=2, help="local processes (1: serial; default 2)")
     parser.add_argument("--methods", default="ga,gps,gps+smooth")
-    parser.add_argument("--out", type=Path, default=RESULTS, help="directory for study_paper.* (default benchmarks/results)")
+    parser.add_argument(
+        "--out", type=Path, default=RESULTS, help="directory for study_paper.* (default benchmarks/results)"
+    )
     args = parser.parse_args(argv)
     seeds = parse_seeds(args.seeds)
     methods = args.methods.split(",")
@@ -48,14 +50,22 @@ def main(argv: list[str] | None = None) -> int:
     wall = time.perf_counter() - start
     table = result.to_markdown()
     n = len(result.records)
-    text = "\n".join([
-        "# Seed study of the paper's line and circle", "", *head, f"- {before}; after: {load()}",
-        f"- {n} plans (seeds {args.seeds}, methods {', '.join(methods)}, sequential formulation, Table 1's GA budget, the paper's weights "
-        f"and start, deviation=None) on {args.workers} process(es): {wall:.0f} s wall, {n / wall:.2f} plans/s", "",
-        "Success: every via point within 1e-9 m. Median [q25, q75] over the seeds; worst: the largest max error over the seeds; "
-        "time is each plan's wall time in its worker.", "",
-        table, "",
-    ])
+    text = "\n".join(
+        [
+            "# Seed study of the paper's line and circle",
+            "",
+            *head,
+            f"- {before}; after: {load()}",
+            f"- {n} plans (seeds {args.seeds}, methods {', '.join(methods)}, sequential formulation, Table 1's GA budget, the paper's weights "
+            f"and start, deviation=None) on {args.workers} process(es): {wall:.0f} s wall, {n / wall:.2f} plans/s",
+            "",
+            "Success: every via point within 1e-9 m. Median [q25, q75] over the seeds; worst: the largest max error over the seeds; "
+            "time is each plan's wall time in its worker.",
+            "",
+            table,
+            "",
+        ]
+    )
     print(text)
     result.save(args.out, name="study_paper")
     # save() wrote study_paper.md with the bare table; replace it by the table with its provenance.

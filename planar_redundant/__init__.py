@@ -36,7 +36,14 @@ from planar_redundant.errors import (
 from planar_redundant.fitness import Weights
 from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
-from planar_redundant.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS, FORMULATIONS, METHODS, PlanInterrupted, plan
+from planar_redundant.planner import (
+    DEFAULT_GA_OPTIONS,
+    DEFAULT_PS_OPTIONS,
+    FORMULATIONS,
+    METHODS,
+    PlanInterrupted,
+    plan,
+)
 from planar_redundant.result import Plan, Stage
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.study import Study, StudyInterrupted, study

@@ -227,7 +227,9 @@ def lost_streams() -> dict[str, OSError]:
 
 def is_closed_pipe(exc: BaseException) -> bool:
     """A write error meaning the reader went away (``| head``), which the shell keeps quiet about."""
-    return isinstance(exc, BrokenPipeError) or (isinstance(exc, OSError) and exc.errno in (errno.EPIPE, errno.ECONNRESET))
+    return isinstance(exc, BrokenPipeError) or (
+        isinstance(exc, OSError) and exc.errno in (errno.EPIPE, errno.ECONNRESET)
+    )
 
 
 # -- staged output ------------------------------------------------------------------------------
@@ -285,8 +287,9 @@ def _keep(relative: Path, keep: Sequence[str]) -> bool:
 
 
 @contextlib.contextmanager
-def staged_output(out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None,
-                  error: type[Exception] = OSError) -> Iterator[Path]:
+def staged_output(
+    out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None, error: type[Exception] = OSError
+) -> Iterator[Path]:
     """A temporary directory beside ``out``; its files are moved into ``out`` when the block succeeds.
 
     On an exception inside the block the temporary directory is removed and ``out``
@@ -310,7 +313,9 @@ def staged_output(out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: lis
         except OSError as exc:
             raise error(f"cannot write into {str(out)!r}: {exc}") from None
         with contextlib.suppress(OSError):
-            (tmp / OWNER_FILE).write_text(json.dumps({"host": socket.gethostname(), "pid": os.getpid()}) + "\n", encoding="utf-8")
+            (tmp / OWNER_FILE).write_text(
+                json.dumps({"host": socket.gethostname(), "pid": os.getpid()}) + "\n", encoding="utf-8"
+            )
     try:
         try:
             yield tmp
@@ -330,7 +335,9 @@ def staged_output(out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: lis
 def _move_in(tmp: Path, out: Path, wanted: Any, error: type[Exception]) -> list[str]:
     files = sorted(f for f in tmp.rglob("*") if f.is_file() and f.relative_to(tmp).as_posix() != OWNER_FILE)
     # Finished files only: atomic writes leave ".NAME.XXXX.tmp" while in progress.
-    files = [f for f in files if wanted(f.relative_to(tmp)) and not (f.name.startswith(".") and f.name.endswith(".tmp"))]
+    files = [
+        f for f in files if wanted(f.relative_to(tmp)) and not (f.name.startswith(".") and f.name.endswith(".tmp"))
+    ]
     targets = [out / f.relative_to(tmp) for f in files]
     for f, target in zip(files, targets, strict=True):  # check every target before moving any file
         folders = [out / p for p in f.relative_to(tmp).parents if p != Path(".")]

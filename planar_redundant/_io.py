@@ -81,7 +81,9 @@ def trajectory_csv(joint_names: Sequence[str], t: np.ndarray, q: np.ndarray, qd:
     return "\n".join(lines) + "\n"
 
 
-def joint_trajectory_json(joint_names: Sequence[str], t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> str:
+def joint_trajectory_json(
+    joint_names: Sequence[str], t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
+) -> str:
     """JSON text in the layout of ROS's ``trajectory_msgs/JointTrajectory`` (shapes as :func:`trajectory_csv`).
 
     ``joint_names`` and ``points``, each with ``positions``, ``velocities``,
@@ -94,8 +96,15 @@ def joint_trajectory_json(joint_names: Sequence[str], t: np.ndarray, q: np.ndarr
         nsecs = round((t[k] - secs) * 1e9)
         if nsecs >= 1_000_000_000:
             secs, nsecs = secs + 1, nsecs - 1_000_000_000
-        points.append({"positions": q[k].tolist(), "velocities": qd[k].tolist(), "accelerations": qdd[k].tolist(),
-                       "effort": [], "time_from_start": {"secs": secs, "nsecs": nsecs}})
+        points.append(
+            {
+                "positions": q[k].tolist(),
+                "velocities": qd[k].tolist(),
+                "accelerations": qdd[k].tolist(),
+                "effort": [],
+                "time_from_start": {"secs": secs, "nsecs": nsecs},
+            }
+        )
     message = {"header": {"frame_id": ""}, "joint_names": list(joint_names), "points": points}
     return json.dumps(message, indent=1) + "\n"
 

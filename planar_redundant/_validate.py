@@ -90,13 +90,37 @@ def real(
 
 
 @overload
-def integer(name: str, value: Any, minimum: int | None = None, *, maximum: int | None = None, allow_none: Literal[False] = False,
-            expected: str | None = None, error: ErrorFactory = OptionsError) -> int: ...
+def integer(
+    name: str,
+    value: Any,
+    minimum: int | None = None,
+    *,
+    maximum: int | None = None,
+    allow_none: Literal[False] = False,
+    expected: str | None = None,
+    error: ErrorFactory = OptionsError,
+) -> int: ...
 @overload
-def integer(name: str, value: Any, minimum: int | None = None, *, maximum: int | None = None, allow_none: bool,
-            expected: str | None = None, error: ErrorFactory = OptionsError) -> int | None: ...
-def integer(name: str, value: Any, minimum: int | None = None, *, maximum: int | None = None, allow_none: bool = False,
-            expected: str | None = None, error: ErrorFactory = OptionsError) -> int | None:
+def integer(
+    name: str,
+    value: Any,
+    minimum: int | None = None,
+    *,
+    maximum: int | None = None,
+    allow_none: bool,
+    expected: str | None = None,
+    error: ErrorFactory = OptionsError,
+) -> int | None: ...
+def integer(
+    name: str,
+    value: Any,
+    minimum: int | None = None,
+    *,
+    maximum: int | None = None,
+    allow_none: bool = False,
+    expected: str | None = None,
+    error: ErrorFactory = OptionsError,
+) -> int | None:
     """``value`` as an ``int`` in ``minimum .. maximum`` (``None`` passes when ``allow_none``).
 
     Args:
@@ -105,7 +129,9 @@ def integer(name: str, value: Any, minimum: int | None = None, *, maximum: int |
     if value is None and allow_none:
         return None
     if expected is None:
-        bounds = (f" >= {minimum}" if minimum is not None else "") + (f" and <= {maximum}" if maximum is not None else "")
+        bounds = (f" >= {minimum}" if minimum is not None else "") + (
+            f" and <= {maximum}" if maximum is not None else ""
+        )
         expected = f"an integer{bounds}" + (" or None" if allow_none else "")
     if not is_integer(value):
         raise error(name, value, expected)
@@ -116,7 +142,9 @@ def integer(name: str, value: Any, minimum: int | None = None, *, maximum: int |
 
 
 @overload
-def boolean(name: str, value: Any, *, allow_none: Literal[False] = False, error: ErrorFactory = OptionsError) -> bool: ...
+def boolean(
+    name: str, value: Any, *, allow_none: Literal[False] = False, error: ErrorFactory = OptionsError
+) -> bool: ...
 @overload
 def boolean(name: str, value: Any, *, allow_none: bool, error: ErrorFactory = OptionsError) -> bool | None: ...
 def boolean(name: str, value: Any, *, allow_none: bool = False, error: ErrorFactory = OptionsError) -> bool | None:
@@ -154,7 +182,9 @@ def array(
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise error(name, value, expected) from None
-    fits = arr.ndim == len(shape) and all((s is None and d >= 1) or d == s for d, s in zip(arr.shape, shape, strict=True))
+    fits = arr.ndim == len(shape) and all(
+        (s is None and d >= 1) or d == s for d, s in zip(arr.shape, shape, strict=True)
+    )
     if not fits:
         raise error(name, f"array of shape {arr.shape}", expected)
     if finite and not np.all(np.isfinite(arr)):

@@ -38,7 +38,9 @@ __all__ = ["solve", "solve_points"]
 _ELBOWS = ("up", "down")
 
 
-def _wrap_into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, reference: np.ndarray | None = None) -> np.ndarray:
+def _wrap_into_limits(
+    q: np.ndarray, lower: np.ndarray, upper: np.ndarray, reference: np.ndarray | None = None
+) -> np.ndarray:
     """Shift each angle by 2 pi k to lie in [lower, upper] (nearest to ``reference`` if given, else to 0)."""
     ref = np.zeros_like(q) if reference is None else reference
     q = ref + np.remainder(q - ref + np.pi, 2 * np.pi) - np.pi  # nearest to the reference
@@ -48,7 +50,9 @@ def _wrap_into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, refer
     return q
 
 
-def solve_points(robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float | None = None, elbow: str = "up") -> np.ndarray:
+def solve_points(
+    robot: PlanarRobot, points: np.ndarray, phi: np.ndarray | float | None = None, elbow: str = "up"
+) -> np.ndarray:
     """Joint angles that put the tip on each point, for a 2R or 3R planar arm.
 
     Args:
@@ -90,7 +94,9 @@ def _check_arm(robot: object, elbow: object) -> None:
     if robot.n_joints not in (2, 3) or "prismatic" in robot.joint_types:
         # The arm may well be planar: it is the closed form that only exists for 2R / 3R.
         raise OptionsError(
-            "robot", f"{robot.name} with joints {robot.joint_types}", "a planar chain of 2 or 3 revolute or continuous joints (eqs. 5-7)"
+            "robot",
+            f"{robot.name} with joints {robot.joint_types}",
+            "a planar chain of 2 or 3 revolute or continuous joints (eqs. 5-7)",
         )
 
 
@@ -101,7 +107,9 @@ def _rest_links(robot: PlanarRobot) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     lengths = np.hypot(v[:, 0], v[:, 1])
     alpha = np.arctan2(v[:, 1], v[:, 0])
     if np.any(lengths[:2] < 1e-12):
-        raise OptionsError("robot", f"{robot.name} with link lengths {np.round(lengths, 6).tolist()} [m]", "l1 > 0 and l2 > 0")
+        raise OptionsError(
+            "robot", f"{robot.name} with link lengths {np.round(lengths, 6).tolist()} [m]", "l1 > 0 and l2 > 0"
+        )
     return rest, lengths, alpha
 
 
@@ -170,7 +178,9 @@ def _joint_angles(robot: PlanarRobot, psi: np.ndarray, alpha: np.ndarray, elbow:
     return q
 
 
-def solve(robot: PlanarRobot, path: Path, phi: np.ndarray | Sequence[float] | float | None = None, elbow: str = "up") -> np.ndarray:
+def solve(
+    robot: PlanarRobot, path: Path, phi: np.ndarray | Sequence[float] | float | None = None, elbow: str = "up"
+) -> np.ndarray:
     """Closed-form joint angles at every via point of ``path``: :func:`solve_points` on ``path.points``.
 
     Args:

@@ -43,8 +43,14 @@ def _steps(a: np.ndarray, b: np.ndarray, continuous: np.ndarray) -> np.ndarray:
 
 
 def least_motion_chain(
-    robot: PlanarRobot, path: Path, q_init: np.ndarray, q_points: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-    beam: int = 6, substeps: int = 8,
+    robot: PlanarRobot,
+    path: Path,
+    q_init: np.ndarray,
+    q_points: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    beam: int = 6,
+    substeps: int = 8,
 ) -> tuple[np.ndarray, dict[str, int]]:
     """The chain of exact configurations with the least summed squared joint step (see the module docstring).
 
@@ -102,8 +108,15 @@ def least_motion_chain(
 
 
 def _candidates(
-    robot: PlanarRobot, path: Path, i: int, q_init: np.ndarray, prev: np.ndarray, q_point: np.ndarray,
-    lower: np.ndarray, upper: np.ndarray, u: np.ndarray,
+    robot: PlanarRobot,
+    path: Path,
+    i: int,
+    q_init: np.ndarray,
+    prev: np.ndarray,
+    q_point: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    u: np.ndarray,
 ) -> tuple[np.ndarray, int]:
     """``(cands, found)``: (m, n_joints) exact candidates at via point ``i`` (``q_point`` first, then ``prev``
     followed along the path, near-duplicates merged) and how many were found before merging.

@@ -24,7 +24,14 @@ import pinocchio as pin
 from planar_redundant.errors import PlanarRedundantError, URDFError
 
 __all__ = [
-    "Joint", "add_offset_frame", "check_screws", "choose_tip", "classify", "joint_limits", "joint_screws", "reduce_to_chain",
+    "Joint",
+    "add_offset_frame",
+    "check_screws",
+    "choose_tip",
+    "classify",
+    "joint_limits",
+    "joint_screws",
+    "reduce_to_chain",
 ]
 
 #: Axes shorter than this (before normalising) are refused as zero-length.
@@ -43,8 +50,9 @@ class Joint:
     idx_q: int
 
 
-def choose_tip(model: pin.Model, tip: str | None, leaves: Sequence[str] | None, source: str | None,
-               build: Callable[[str], object]) -> str:
+def choose_tip(
+    model: pin.Model, tip: str | None, leaves: Sequence[str] | None, source: str | None, build: Callable[[str], object]
+) -> str:
     """The tip frame: ``tip`` itself, else the unique leaf link that a joint moves.
 
     Leaves fixed to the base (a UR5's ``base`` frame) cannot be an arm's tip and are
@@ -96,7 +104,8 @@ def _given_tip(model: pin.Model, tip: object, source: str | None) -> str:
         raise URDFError(f"tip frame {tip!r} is not in the model; frames are {names}", source)
     if model.frames[model.getFrameId(tip)].parentJoint == 0:
         raise URDFError(
-            f"tip frame {tip!r} is fixed to the base (no joint moves it); expected a frame at the end of the arm", source
+            f"tip frame {tip!r} is fixed to the base (no joint moves it); expected a frame at the end of the arm",
+            source,
         )
     return tip
 
@@ -171,8 +180,9 @@ def joint_limits(model: pin.Model, joints: Sequence[Joint], source: str | None) 
     return lower, upper
 
 
-def joint_screws(model: pin.Model, data: pin.Data, joints: Sequence[Joint], q: np.ndarray,
-                 tip_frame: int) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray]:
+def joint_screws(
+    model: pin.Model, data: pin.Data, joints: Sequence[Joint], q: np.ndarray, tip_frame: int
+) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray]:
     """Each joint's axis and origin, and the tip frame's origin, in world at Pinocchio configuration ``q``.
 
     Returns:
@@ -195,8 +205,14 @@ def joint_screws(model: pin.Model, data: pin.Data, joints: Sequence[Joint], q: n
     return axes, centers, data.oMf[tip_frame].translation.copy()
 
 
-def check_screws(joints: Sequence[Joint], axes: Sequence[np.ndarray], centers: Sequence[np.ndarray],
-                 tip_point: np.ndarray, tip: str, source: str | None) -> np.ndarray:
+def check_screws(
+    joints: Sequence[Joint],
+    axes: Sequence[np.ndarray],
+    centers: Sequence[np.ndarray],
+    tip_point: np.ndarray,
+    tip: str,
+    source: str | None,
+) -> np.ndarray:
     """Refuse non-finite or zero-length axes and a non-finite tip; return the unit axes, (n, 3)."""
     for j, axis, centre in zip(joints, axes, centers, strict=True):
         if not (np.all(np.isfinite(axis)) and np.all(np.isfinite(centre))):

@@ -140,9 +140,14 @@ def _at_least(minimum: int) -> Callable[[str], int]:
 def _fraction(text: str) -> float:
     value = _real(text)
     if not 0.0 <= value <= 1.0:
-        hint = ("; the paper's 'crossover rate 1.2' is most likely MATLAB's heuristic crossover ratio, not a fraction"
-                if value > 1.0 else "")
-        raise argparse.ArgumentTypeError(f"expected a fraction in [0, 1] (the share of non-elite children made by crossover), got {text!r}{hint}")
+        hint = (
+            "; the paper's 'crossover rate 1.2' is most likely MATLAB's heuristic crossover ratio, not a fraction"
+            if value > 1.0
+            else ""
+        )
+        raise argparse.ArgumentTypeError(
+            f"expected a fraction in [0, 1] (the share of non-elite children made by crossover), got {text!r}{hint}"
+        )
     return value
 
 
@@ -175,133 +180,307 @@ def _one_line(text: object) -> str:
 # -- parser -----------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     """The ``planar-redundant`` argument parser with its four sub-commands."""
-    parser = _Parser(prog=PROG, description="Joint trajectories for redundant planar arms: GA + generalized pattern search (Ata & Myo).",
-                     epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = _Parser(
+        prog=PROG,
+        description="Joint trajectories for redundant planar arms: GA + generalized pattern search (Ata & Myo).",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--version", action="version", version=f"%(prog)s {pr.__version__}")
     sub = parser.add_subparsers(dest="command", metavar="{reproduce,plan,show,info}", required=True)
 
-    rep = sub.add_parser("reproduce", help="the paper's line and circle with every method: table, plans, figures, playback HTML",
-                         description="Plan the paper's line and circle with every method on the shipped arm; print the table (Markdown) "
-                         "and write table.md, table.json, plans/*.json, figures/ (PNG + SVG), line.html and circle.html into --out.",
-                         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    rep.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created; its files are replaced only on success)")
+    rep = sub.add_parser(
+        "reproduce",
+        help="the paper's line and circle with every method: table, plans, figures, playback HTML",
+        description="Plan the paper's line and circle with every method on the shipped arm; print the table (Markdown) "
+        "and write table.md, table.json, plans/*.json, figures/ (PNG + SVG), line.html and circle.html into --out.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    rep.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        metavar="DIR",
+        help="output directory (created; its files are replaced only on success)",
+    )
     rep.add_argument("--seed", type=_at_least(0), default=0, help="seed of every GA run, an integer >= 0 (default 0)")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
     _output_flags(rep)
 
-    pl = sub.add_parser("plan", help="plan one path for any planar URDF: plan.json, figures, playback.html",
-                        description="Plan the joints along a path. '--path line' and '--path circle' without numbers are the paper's "
-                        "paths, weights and start configuration; any number given replaces the paper's.",
-                        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    pl = sub.add_parser(
+        "plan",
+        help="plan one path for any planar URDF: plan.json, figures, playback.html",
+        description="Plan the joints along a path. '--path line' and '--path circle' without numbers are the paper's "
+        "paths, weights and start configuration; any number given replaces the paper's.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     robot = pl.add_argument_group("robot")
     source = robot.add_mutually_exclusive_group()
-    source.add_argument("--urdf", type=Path, metavar="FILE", help="planar arm URDF (default: the shipped 0.4/0.3/0.3 m 3R arm)")
+    source.add_argument(
+        "--urdf", type=Path, metavar="FILE", help="planar arm URDF (default: the shipped 0.4/0.3/0.3 m 3R arm)"
+    )
     _add_robot_flags(robot, source)
     path = pl.add_argument_group("path")
-    path.add_argument("--path", required=True, metavar="line|circle|FILE.csv", help="the paper's line or circle, or a CSV of x,y via points [m]")
+    path.add_argument(
+        "--path",
+        required=True,
+        metavar="line|circle|FILE.csv",
+        help="the paper's line or circle, or a CSV of x,y via points [m]",
+    )
     path.add_argument("--start", nargs=2, type=_real, metavar=("X", "Y"), help="line start [m] (paper: 0.8 0.4)")
     path.add_argument("--end", nargs=2, type=_real, metavar=("X", "Y"), help="line end [m] (paper: 0.1 0.9)")
     path.add_argument("--center", nargs=2, type=_real, metavar=("X", "Y"), help="circle centre [m] (paper: -0.05 0.76)")
     path.add_argument("--radius", type=_positive, metavar="R", help="circle radius [m] (paper: 0.15)")
-    path.add_argument("--points", type=_via_points, metavar="N", help="number of via points for line / circle (paper: 20)")
-    path.add_argument("--duration", type=_positive, default=5.0, metavar="S", help="time along the path [s] (default 5)")
+    path.add_argument(
+        "--points", type=_via_points, metavar="N", help="number of via points for line / circle (paper: 20)"
+    )
+    path.add_argument(
+        "--duration", type=_positive, default=5.0, metavar="S", help="time along the path [s] (default 5)"
+    )
     method = pl.add_argument_group("method")
-    method.add_argument("--method", choices=pr.METHODS, default="gps+smooth",
-                        help="default gps+smooth: the paper's GA + pattern search, then the least-motion solution branch (no joint flips) "
-                        "and least joint motion; gps: the paper's method as it defines it")
-    method.add_argument("--formulation", choices=pr.FORMULATIONS, default="sequential", help="GA stage: one GA per via point or one GA on the whole path")
-    method.add_argument("--seed", type=_at_least(0), default=0, help="seed of the GA and restarts, an integer >= 0 (default 0)")
-    method.add_argument("--weights", nargs=4, type=_real, metavar=("C1", "C2", "C3", "C4"),
-                        help="weights of eq. (8), summing to 1 (paper: line 0.4 0.1 0.3 0.2, circle 0.7 0.1 0.1 0.1)")
-    method.add_argument("--q-init", nargs="+", type=_real, metavar="Q",
-                        help="configuration before the first via point, one value per joint, in degrees for revolute joints "
-                        "and m for sliders (plan.json stores it in rad) (paper: 60 -30 -30 deg)")
-    method.add_argument("--tolerance", type=_positive, default=1e-9, metavar="M", help="largest per-via-point error [m] for success (default 1e-9)")
+    method.add_argument(
+        "--method",
+        choices=pr.METHODS,
+        default="gps+smooth",
+        help="default gps+smooth: the paper's GA + pattern search, then the least-motion solution branch (no joint flips) "
+        "and least joint motion; gps: the paper's method as it defines it",
+    )
+    method.add_argument(
+        "--formulation",
+        choices=pr.FORMULATIONS,
+        default="sequential",
+        help="GA stage: one GA per via point or one GA on the whole path",
+    )
+    method.add_argument(
+        "--seed", type=_at_least(0), default=0, help="seed of the GA and restarts, an integer >= 0 (default 0)"
+    )
+    method.add_argument(
+        "--weights",
+        nargs=4,
+        type=_real,
+        metavar=("C1", "C2", "C3", "C4"),
+        help="weights of eq. (8), summing to 1 (paper: line 0.4 0.1 0.3 0.2, circle 0.7 0.1 0.1 0.1)",
+    )
+    method.add_argument(
+        "--q-init",
+        nargs="+",
+        type=_real,
+        metavar="Q",
+        help="configuration before the first via point, one value per joint, in degrees for revolute joints "
+        "and m for sliders (plan.json stores it in rad) (paper: 60 -30 -30 deg)",
+    )
+    method.add_argument(
+        "--tolerance",
+        type=_positive,
+        default=1e-9,
+        metavar="M",
+        help="largest per-via-point error [m] for success (default 1e-9)",
+    )
     gao = pl.add_argument_group("genetic algorithm (defaults: Table 1 of the paper)")
     gao.add_argument("--population", type=_at_least(1), metavar="N", help=f"population size ({GA.population_size})")
     gao.add_argument("--generations", type=_at_least(1), metavar="N", help=f"generations ({GA.max_generations})")
-    gao.add_argument("--elite-count", type=_at_least(0), metavar="N", help=f"elite individuals, below --population ({GA.elite_count})")
-    gao.add_argument("--crossover-fraction", type=_fraction, metavar="F",
-                     help=f"crossover fraction in [0, 1] ({GA.crossover_fraction}; the paper's 'crossover rate 1.2' cannot be a fraction)")
-    gao.add_argument("--stall-generations", type=_at_least(1), metavar="N", help=f"stop after N generations without improvement ({GA.max_stall_generations})")
+    gao.add_argument(
+        "--elite-count",
+        type=_at_least(0),
+        metavar="N",
+        help=f"elite individuals, below --population ({GA.elite_count})",
+    )
+    gao.add_argument(
+        "--crossover-fraction",
+        type=_fraction,
+        metavar="F",
+        help=f"crossover fraction in [0, 1] ({GA.crossover_fraction}; the paper's 'crossover rate 1.2' cannot be a fraction)",
+    )
+    gao.add_argument(
+        "--stall-generations",
+        type=_at_least(1),
+        metavar="N",
+        help=f"stop after N generations without improvement ({GA.max_stall_generations})",
+    )
     pso = pl.add_argument_group("pattern search")
     pso.add_argument("--poll-method", choices=("2N", "N+1"), help=f"poll basis ({PS.poll_method})")
-    pso.add_argument("--complete-poll", action=argparse.BooleanOptionalAction, default=None,
-                     help=f"evaluate the whole poll (default: {PS.complete_poll}, as in the paper)")
-    pso.add_argument("--mesh-tolerance", type=_positive, metavar="T", help=f"stop when the mesh size is below T [rad or m] ({PS.mesh_tolerance:g})")
-    pso.add_argument("--function-tolerance", type=_positive, metavar="T",
-                     help=f"stop when the error decreases by less than T [m] ({PS.function_tolerance:g})")
-    pso.add_argument("--max-iterations", type=_at_least(1), metavar="N",
-                     help="pattern search iteration limit per via point (default: max(2000, 1000 x joints))")
+    pso.add_argument(
+        "--complete-poll",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help=f"evaluate the whole poll (default: {PS.complete_poll}, as in the paper)",
+    )
+    pso.add_argument(
+        "--mesh-tolerance",
+        type=_positive,
+        metavar="T",
+        help=f"stop when the mesh size is below T [rad or m] ({PS.mesh_tolerance:g})",
+    )
+    pso.add_argument(
+        "--function-tolerance",
+        type=_positive,
+        metavar="T",
+        help=f"stop when the error decreases by less than T [m] ({PS.function_tolerance:g})",
+    )
+    pso.add_argument(
+        "--max-iterations",
+        type=_at_least(1),
+        metavar="N",
+        help="pattern search iteration limit per via point (default: max(2000, 1000 x joints))",
+    )
     mot = pl.add_argument_group("motion (between via points, limits, timing)")
-    mot.add_argument("--deviation", type=_deviation, default="auto", metavar="M|auto|none",
-                     help="largest distance of the tip from the path between via points [m], kept by inserting via points; "
-                     "auto (default): 1 mm, best effort; none: the via points as given")
-    mot.add_argument("--max-velocity", nargs="+", type=_nonnegative, metavar="V",
-                     help="retime to the fastest motion under these joint velocity limits [rad/s; m/s for sliders], one value or one per "
-                     "joint (default with --max-acceleration: the URDF's <limit velocity>)")
-    mot.add_argument("--max-acceleration", nargs="+", type=_nonnegative, metavar="A",
-                     help="joint acceleration limits for the retiming [rad/s^2; m/s^2 for sliders], one value or one per joint")
-    mot.add_argument("--rate", type=_positive, default=100.0, metavar="HZ",
-                     help="sampling rate of trajectory.csv / trajectory.json [1/s] (default 100)")
+    mot.add_argument(
+        "--deviation",
+        type=_deviation,
+        default="auto",
+        metavar="M|auto|none",
+        help="largest distance of the tip from the path between via points [m], kept by inserting via points; "
+        "auto (default): 1 mm, best effort; none: the via points as given",
+    )
+    mot.add_argument(
+        "--max-velocity",
+        nargs="+",
+        type=_nonnegative,
+        metavar="V",
+        help="retime to the fastest motion under these joint velocity limits [rad/s; m/s for sliders], one value or one per "
+        "joint (default with --max-acceleration: the URDF's <limit velocity>)",
+    )
+    mot.add_argument(
+        "--max-acceleration",
+        nargs="+",
+        type=_nonnegative,
+        metavar="A",
+        help="joint acceleration limits for the retiming [rad/s^2; m/s^2 for sliders], one value or one per joint",
+    )
+    mot.add_argument(
+        "--rate",
+        type=_positive,
+        default=100.0,
+        metavar="HZ",
+        help="sampling rate of trajectory.csv / trajectory.json [1/s] (default 100)",
+    )
     out = pl.add_argument_group("output")
-    out.add_argument("--out", required=True, type=Path, metavar="DIR",
-                     help="output directory: plan.json, run.json, trajectory.csv, trajectory.json, figures/, playback.html")
+    out.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        metavar="DIR",
+        help="output directory: plan.json, run.json, trajectory.csv, trajectory.json, figures/, playback.html",
+    )
     out.add_argument("--quiet", action="store_true", help="no progress bar")
     _output_flags(out)
 
-    sh = sub.add_parser("show", help="live meshcat playback of a plan (prints the URL, runs until Ctrl-C)",
-                        description="Play a plan in the meshcat viewer in a loop; Ctrl-C stops it and closes the server.")
+    sh = sub.add_parser(
+        "show",
+        help="live meshcat playback of a plan (prints the URL, runs until Ctrl-C)",
+        description="Play a plan in the meshcat viewer in a loop; Ctrl-C stops it and closes the server.",
+    )
     sh.add_argument("plan", type=Path, metavar="PLAN.json", help="a plan written by 'plan' or 'reproduce'")
     source = sh.add_mutually_exclusive_group()
-    source.add_argument("--urdf", type=Path, metavar="FILE",
-                        help="the arm (default: the one recorded in run.json beside the plan, with its tip, tip offset and package dirs; "
-                        "else the shipped arm)")
+    source.add_argument(
+        "--urdf",
+        type=Path,
+        metavar="FILE",
+        help="the arm (default: the one recorded in run.json beside the plan, with its tip, tip offset and package dirs; "
+        "else the shipped arm)",
+    )
     _add_robot_flags(sh, source)
     sh.add_argument("--once", action="store_true", help="play once and exit instead of looping until Ctrl-C")
 
-    inf = sub.add_parser("info", help="joints, limits, plane, tip candidates and reach of a URDF",
-                         description="Describe a URDF (a file, or an example-robot-data model with --robot NAME): its joints and "
-                         "limits, whether its meshes are found, its leaf links (tip candidates), and for each usable tip the plane of "
-                         "motion (plane coordinates of a world point p are (p.e1, p.e2) [m]), the reach, and joints that cannot move the tip.")
+    inf = sub.add_parser(
+        "info",
+        help="joints, limits, plane, tip candidates and reach of a URDF",
+        description="Describe a URDF (a file, or an example-robot-data model with --robot NAME): its joints and "
+        "limits, whether its meshes are found, its leaf links (tip candidates), and for each usable tip the plane of "
+        "motion (plane coordinates of a world point p are (p.e1, p.e2) [m]), the reach, and joints that cannot move the tip.",
+    )
     source = inf.add_mutually_exclusive_group()
     source.add_argument("urdf", type=Path, nargs="?", metavar="FILE.urdf", help="the URDF file (or use --robot NAME)")
     _add_robot_flags(inf, source, tip_help="analyse this tip only (default: every leaf link)")
 
-    st = sub.add_parser("study", help="the same plans over many seeds (and methods, paths): statistics, CSV, JSON, figure",
-                        description="Plan every path x method x seed (serially, on N local processes or on a Dask cluster) and print "
-                        "per path and method the success rate and the median and interquartile range of E_e, max error, D_j and time; "
-                        "write study.csv (one row per plan), study.json, study.md and study.png into --out. For the paper's line and "
-                        "circle the paper's weights, start configuration and via points are used. A plan that fails is a row with its "
-                        "error; Ctrl-C writes the plans finished so far (exit 130).")
-    st.add_argument("--seeds", type=_seed_list, default="0:100", metavar="A:B|N|N,M,...",
-                    help="seeds A to B-1, one seed N, or a comma list (default 0:100)")
-    st.add_argument("--methods", type=_method_list, default="ga,gps,gps+smooth", metavar="M,M,...",
-                    help=f"comma list of {','.join(pr.METHODS)} (default ga,gps,gps+smooth)")
-    st.add_argument("--formulation", type=_formulation_list, default="sequential", metavar="F[,F]",
-                    help="GA stage: sequential, trajectory or both, comma-separated (default sequential)")
-    st.add_argument("--path", action="append", metavar="line|circle|FILE.csv",
-                    help="the paper's line or circle, or a CSV of x,y[,t] via points [m, s] (repeatable; default: line and circle)")
-    st.add_argument("--duration", type=_positive, default=5.0, metavar="S", help="time along a CSV path without times [s] (default 5)")
+    st = sub.add_parser(
+        "study",
+        help="the same plans over many seeds (and methods, paths): statistics, CSV, JSON, figure",
+        description="Plan every path x method x seed (serially, on N local processes or on a Dask cluster) and print "
+        "per path and method the success rate and the median and interquartile range of E_e, max error, D_j and time; "
+        "write study.csv (one row per plan), study.json, study.md and study.png into --out. For the paper's line and "
+        "circle the paper's weights, start configuration and via points are used. A plan that fails is a row with its "
+        "error; Ctrl-C writes the plans finished so far (exit 130).",
+    )
+    st.add_argument(
+        "--seeds",
+        type=_seed_list,
+        default="0:100",
+        metavar="A:B|N|N,M,...",
+        help="seeds A to B-1, one seed N, or a comma list (default 0:100)",
+    )
+    st.add_argument(
+        "--methods",
+        type=_method_list,
+        default="ga,gps,gps+smooth",
+        metavar="M,M,...",
+        help=f"comma list of {','.join(pr.METHODS)} (default ga,gps,gps+smooth)",
+    )
+    st.add_argument(
+        "--formulation",
+        type=_formulation_list,
+        default="sequential",
+        metavar="F[,F]",
+        help="GA stage: sequential, trajectory or both, comma-separated (default sequential)",
+    )
+    st.add_argument(
+        "--path",
+        action="append",
+        metavar="line|circle|FILE.csv",
+        help="the paper's line or circle, or a CSV of x,y[,t] via points [m, s] (repeatable; default: line and circle)",
+    )
+    st.add_argument(
+        "--duration",
+        type=_positive,
+        default=5.0,
+        metavar="S",
+        help="time along a CSV path without times [s] (default 5)",
+    )
     st_robot = st.add_argument_group("robot")
     st_source = st_robot.add_mutually_exclusive_group()
-    st_source.add_argument("--urdf", type=Path, metavar="FILE", help="planar arm URDF (default: the shipped 0.4/0.3/0.3 m 3R arm)")
+    st_source.add_argument(
+        "--urdf", type=Path, metavar="FILE", help="planar arm URDF (default: the shipped 0.4/0.3/0.3 m 3R arm)"
+    )
     _add_robot_flags(st_robot, st_source)
-    st.add_argument("--tolerance", type=_positive, default=1e-9, metavar="M", help="largest per-via-point error [m] for success (default 1e-9)")
+    st.add_argument(
+        "--tolerance",
+        type=_positive,
+        default=1e-9,
+        metavar="M",
+        help="largest per-via-point error [m] for success (default 1e-9)",
+    )
     st.add_argument("--population", type=_integer, metavar="N", help=f"GA population size ({GA.population_size})")
     st.add_argument("--generations", type=_integer, metavar="N", help=f"GA generations ({GA.max_generations})")
     where = st.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_integer, default=1, metavar="N", help="local processes (default 1: serially in this process)")
-    where.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (needs planar_redundant[dask])")
-    st.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory: study.csv, study.json, study.md, study.png")
+    where.add_argument(
+        "--workers", type=_integer, default=1, metavar="N", help="local processes (default 1: serially in this process)"
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (needs planar_redundant[dask])",
+    )
+    st.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        metavar="DIR",
+        help="output directory: study.csv, study.json, study.md, study.png",
+    )
     st.add_argument("--quiet", action="store_true", help="no progress bar")
     sub.metavar = sub.metavar.rstrip("}") + ",study}" if sub.metavar else None
     return parser
 
 
 def _output_flags(group: argparse._ActionsContainer) -> None:
-    group.add_argument("--no-figures", dest="figures", action="store_false", help="do not write figures/ (faster: no matplotlib)")
-    group.add_argument("--no-html", dest="html", action="store_false", help="do not write the playback HTML (faster: no meshcat)")
+    group.add_argument(
+        "--no-figures", dest="figures", action="store_false", help="do not write figures/ (faster: no matplotlib)"
+    )
+    group.add_argument(
+        "--no-html", dest="html", action="store_false", help="do not write the playback HTML (faster: no meshcat)"
+    )
 
 
 #: example-robot-data's planar arms, named in --robot's help.
@@ -310,14 +489,27 @@ _PLANAR_EXAMPLES = ", ".join(PLANAR_EXAMPLE_ROBOTS)
 
 def _add_robot_flags(group: Any, source: Any, tip_help: str = "tip frame (default: the URDF's only leaf link)") -> None:
     """--robot (exclusive with the URDF in ``source``), --tip, --tip-offset and --package-dir, shared by plan, show and info."""
-    source.add_argument("--robot", metavar="NAME",
-                        help=f"an example-robot-data model by its loader name instead of a URDF file (planar ones: {_PLANAR_EXAMPLES})")
+    source.add_argument(
+        "--robot",
+        metavar="NAME",
+        help=f"an example-robot-data model by its loader name instead of a URDF file (planar ones: {_PLANAR_EXAMPLES})",
+    )
     group.add_argument("--tip", metavar="NAME", help=tip_help)
-    group.add_argument("--tip-offset", nargs=3, type=_real, metavar=("X", "Y", "Z"),
-                       help="track the point (X, Y, Z) [m] fixed in the tip frame instead of the frame's origin (default 0 0 0)")
-    group.add_argument("--package-dir", action="append", type=Path, metavar="DIR",
-                       help="directory holding the packages of package://PKG/... meshes, searched first (repeatable); then the URDF's "
-                       "directories, ROS_PACKAGE_PATH, AMENT_PREFIX_PATH and the installed example-robot-data")
+    group.add_argument(
+        "--tip-offset",
+        nargs=3,
+        type=_real,
+        metavar=("X", "Y", "Z"),
+        help="track the point (X, Y, Z) [m] fixed in the tip frame instead of the frame's origin (default 0 0 0)",
+    )
+    group.add_argument(
+        "--package-dir",
+        action="append",
+        type=Path,
+        metavar="DIR",
+        help="directory holding the packages of package://PKG/... meshes, searched first (repeatable); then the URDF's "
+        "directories, ROS_PACKAGE_PATH, AMENT_PREFIX_PATH and the installed example-robot-data",
+    )
 
 
 # -- main -------------------------------------------------------------------------------------
@@ -341,15 +533,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()
         lost = io.lost_streams().get("stdout")
         if lost is not None and not io.is_closed_pipe(lost):
-            say(f"{PROG} {args.command}: warning: could not write to stdout ({lost.strerror or lost})"
-                + ("; the files in --out are complete" if args.command in ("plan", "reproduce") else ""), err=True)
+            say(
+                f"{PROG} {args.command}: warning: could not write to stdout ({lost.strerror or lost})"
+                + ("; the files in --out are complete" if args.command in ("plan", "reproduce") else ""),
+                err=True,
+            )
     return code
 
 
 def _internal_error(command: str) -> int:
     traceback.print_exc()
-    say(f"{PROG} {command}: internal error: this is a bug in planar_redundant {pr.__version__}; "
-        "please report it with the command line and the traceback above", err=True)
+    say(
+        f"{PROG} {command}: internal error: this is a bug in planar_redundant {pr.__version__}; "
+        "please report it with the command line and the traceback above",
+        err=True,
+    )
     return EXIT_BUG
 
 
@@ -389,7 +587,7 @@ def _reproduce(args: argparse.Namespace) -> int:
             bar.close()
             # Keep the runs that finished before Ctrl-C beside the interrupted one.
             finished = getattr(stop, "table", None)
-            for (path, method, formulation), p in (finished.plans.items() if finished is not None else ()):
+            for (path, method, formulation), p in finished.plans.items() if finished is not None else ():
                 p.save(args.out / "plans" / _plan_filename(p, path, method, formulation))
             return _save_interrupted(stop.plan, args.out / "plans" / _plan_filename(stop.plan), "reproduce")
     markdown = table.to_markdown()
@@ -401,8 +599,14 @@ def _reproduce(args: argparse.Namespace) -> int:
         # The table and the plans first: they are kept if the figures or the HTML are interrupted.
         with _staged_output(args.out, keep_on_interrupt=("table.md", "table.json", "plans/"), kept=kept) as tmp:
             with deferred_signals():  # the table and its plans are kept together or not at all
-                atomic_write_text(tmp / "table.md", f"Measured {measured['date']} on {measured['machine']}, seed {args.seed}.\n\n{markdown}\n")
-                atomic_write_text(tmp / "table.json", json.dumps({"seed": args.seed, **measured, "rows": encode(table.rows)}, indent=1) + "\n")
+                atomic_write_text(
+                    tmp / "table.md",
+                    f"Measured {measured['date']} on {measured['machine']}, seed {args.seed}.\n\n{markdown}\n",
+                )
+                atomic_write_text(
+                    tmp / "table.json",
+                    json.dumps({"seed": args.seed, **measured, "rows": encode(table.rows)}, indent=1) + "\n",
+                )
                 for (path, method, formulation), p in table.plans.items():
                     p.save(tmp / "plans" / _plan_filename(p, path, method, formulation))
             if args.figures:
@@ -427,14 +631,19 @@ def _interrupted_after_search(command: str, out: Path, kept: list[str], what: st
     """Ctrl-C (or a signal) while the figures or the HTML were written: say what was kept."""
     by = _by_signal(io.SignalGuard._current) if io.SignalGuard._current is not None else ""
     if kept:
-        say(f"{PROG} {command}: interrupted{by} while writing the figures and HTML: kept {what} in {out}/ "
-            f"({', '.join(sorted({k.split('/')[0] + ('/' if '/' in k else '') for k in kept}))}); the figures and HTML were not written", err=True)
+        say(
+            f"{PROG} {command}: interrupted{by} while writing the figures and HTML: kept {what} in {out}/ "
+            f"({', '.join(sorted({k.split('/')[0] + ('/' if '/' in k else '') for k in kept}))}); the figures and HTML were not written",
+            err=True,
+        )
     else:
         say(f"{PROG} {command}: interrupted{by} before the results were written; {out} is as it was", err=True)
     return _status_interrupted()
 
 
-def _plan_filename(p: pr.Plan, path: str | None = None, method: str | None = None, formulation: str | None = None) -> str:
+def _plan_filename(
+    p: pr.Plan, path: str | None = None, method: str | None = None, formulation: str | None = None
+) -> str:
     path = p.path.name if path is None else path
     method = p.method if method is None else method
     formulation = p.formulation if formulation is None else formulation
@@ -444,28 +653,47 @@ def _plan_filename(p: pr.Plan, path: str | None = None, method: str | None = Non
 # -- plan -------------------------------------------------------------------------------------
 def _plan(args: argparse.Namespace) -> int:
     _check_out(args.out)
-    robot = _load_robot(args.urdf, args.tip, robot=args.robot, tip_offset=args.tip_offset, package_dirs=args.package_dir, warn=True)
+    robot = _load_robot(
+        args.urdf, args.tip, robot=args.robot, tip_offset=args.tip_offset, package_dirs=args.package_dir, warn=True
+    )
     path, default_weights = _build_path(args, robot)
     weights = args.weights if args.weights is not None else default_weights
     shipped = args.urdf is None and args.robot is None and args.tip_offset is None
     q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if shipped else None)
     ga_options, ps_options = _options(args)
-    say(f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
-        f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}")
+    say(
+        f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
+        f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}"
+    )
     with ProgressBar(enabled=None if not args.quiet else False, generations=ga_options.max_generations) as bar:
         try:
             with _flag_names():
-                result = pr.plan(robot, path, args.method, formulation=args.formulation, weights=weights, q_init=q_init, seed=args.seed,
-                                 ga_options=ga_options, ps_options=ps_options, tolerance=args.tolerance, progress=_progress(bar),
-                                 deviation=args.deviation, velocity=_limits(args.max_velocity, robot, "--max-velocity"),
-                                 acceleration=_limits(args.max_acceleration, robot, "--max-acceleration"))
+                result = pr.plan(
+                    robot,
+                    path,
+                    args.method,
+                    formulation=args.formulation,
+                    weights=weights,
+                    q_init=q_init,
+                    seed=args.seed,
+                    ga_options=ga_options,
+                    ps_options=ps_options,
+                    tolerance=args.tolerance,
+                    progress=_progress(bar),
+                    deviation=args.deviation,
+                    velocity=_limits(args.max_velocity, robot, "--max-velocity"),
+                    acceleration=_limits(args.max_acceleration, robot, "--max-acceleration"),
+                )
         except pr.PlanInterrupted as stop:
             bar.close()
             code = _save_interrupted(stop.plan, args.out / "plan.json", "plan")
             _write_run(args.out / RUN_FILE, args, robot)
             return code
-    written = ["plan.json", RUN_FILE, "trajectory.csv", "trajectory.json"] + (["figures/"] if args.figures else []) + (
-        ["playback.html"] if args.html else [])
+    written = (
+        ["plan.json", RUN_FILE, "trajectory.csv", "trajectory.json"]
+        + (["figures/"] if args.figures else [])
+        + (["playback.html"] if args.html else [])
+    )
     kept: list[str] = []
     try:
         # Results on disk before anything is printed about them; the plan first, so that
@@ -521,7 +749,9 @@ def _limits(values: list[float] | None, robot: pr.PlanarRobot, flag: str) -> flo
     if len(values) == 1:
         return values[0]
     if len(values) != robot.n_joints:
-        raise CommandLineError(f"{flag}: expected one value or {robot.n_joints} (one per joint: {', '.join(robot.joint_names)}), got {len(values)}")
+        raise CommandLineError(
+            f"{flag}: expected one value or {robot.n_joints} (one per joint: {', '.join(robot.joint_names)}), got {len(values)}"
+        )
     return values
 
 
@@ -553,12 +783,22 @@ def _stage_line(stage: pr.Stage) -> str:
 
 #: Library parameter -> the option a user of the command line typed.
 FLAGS = {
-    "population_size": "--population", "max_generations": "--generations", "elite_count": "--elite-count",
-    "crossover_fraction": "--crossover-fraction", "max_stall_generations": "--stall-generations",
-    "poll_method": "--poll-method", "complete_poll": "--complete-poll", "mesh_tolerance": "--mesh-tolerance",
-    "function_tolerance": "--function-tolerance", "max_iterations": "--max-iterations",
-    "seed": "--seed", "weights": "--weights", "tolerance": "--tolerance",
-    "deviation": "--deviation", "velocity": "--max-velocity", "acceleration": "--max-acceleration",
+    "population_size": "--population",
+    "max_generations": "--generations",
+    "elite_count": "--elite-count",
+    "crossover_fraction": "--crossover-fraction",
+    "max_stall_generations": "--stall-generations",
+    "poll_method": "--poll-method",
+    "complete_poll": "--complete-poll",
+    "mesh_tolerance": "--mesh-tolerance",
+    "function_tolerance": "--function-tolerance",
+    "max_iterations": "--max-iterations",
+    "seed": "--seed",
+    "weights": "--weights",
+    "tolerance": "--tolerance",
+    "deviation": "--deviation",
+    "velocity": "--max-velocity",
+    "acceleration": "--max-acceleration",
 }
 
 
@@ -574,13 +814,23 @@ def _flag_names() -> Iterator[None]:
         expected = exc.expected
         for name, other in FLAGS.items():
             expected = expected.replace(name, other)
-        value = " ".join(f"{v:g}" for v in exc.value) if isinstance(exc.value, (list, tuple)) and all(
-            isinstance(v, (int, float)) for v in exc.value) else f"{exc.value}"
+        value = (
+            " ".join(f"{v:g}" for v in exc.value)
+            if isinstance(exc.value, (list, tuple)) and all(isinstance(v, (int, float)) for v in exc.value)
+            else f"{exc.value}"
+        )
         raise CommandLineError(f"{flag} {value}: expected {expected}") from None
 
 
-def _load_robot(urdf: Path | None, tip: str | None, *, robot: str | None = None, tip_offset: Sequence[float] | None = None,
-                package_dirs: Sequence[Path] | None = None, warn: bool = False) -> pr.PlanarRobot:
+def _load_robot(
+    urdf: Path | None,
+    tip: str | None,
+    *,
+    robot: str | None = None,
+    tip_offset: Sequence[float] | None = None,
+    package_dirs: Sequence[Path] | None = None,
+    warn: bool = False,
+) -> pr.PlanarRobot:
     """The arm of --urdf FILE or --robot NAME (else the shipped one), with --tip, --tip-offset [m] and --package-dir.
 
     With ``warn``, joints that do not move the tip are named on stderr (see :func:`_idle_warning`).
@@ -588,7 +838,9 @@ def _load_robot(urdf: Path | None, tip: str | None, *, robot: str | None = None,
     dirs = []
     for d in package_dirs or ():
         if not Path(d).is_dir():
-            raise CommandLineError(f"--package-dir {str(d)!r}: expected an existing directory (one that holds the package of package://PKG/...)")
+            raise CommandLineError(
+                f"--package-dir {str(d)!r}: expected an existing directory (one that holds the package of package://PKG/...)"
+            )
         dirs.append(str(Path(d).resolve()))
     if robot is not None:
         try:
@@ -600,8 +852,12 @@ def _load_robot(urdf: Path | None, tip: str | None, *, robot: str | None = None,
     elif urdf is None and tip is None and tip_offset is None and not dirs:
         arm = pr.PlanarRobot.default()
     else:
-        arm = pr.PlanarRobot.from_urdf(_shipped_urdf() if urdf is None else urdf, tip=tip or ("tool0" if urdf is None else None),
-                                       package_dirs=dirs, tip_offset=tip_offset)
+        arm = pr.PlanarRobot.from_urdf(
+            _shipped_urdf() if urdf is None else urdf,
+            tip=tip or ("tool0" if urdf is None else None),
+            package_dirs=dirs,
+            tip_offset=tip_offset,
+        )
     if warn and arm.idle_joints:
         print(f"{PROG}: warning: {_idle_warning(arm)}", file=sys.stderr, flush=True)
     return arm
@@ -610,10 +866,16 @@ def _load_robot(urdf: Path | None, tip: str | None, *, robot: str | None = None,
 def _idle_warning(robot: pr.PlanarRobot) -> str:
     """Which joints cannot move the tip, and what to do about it."""
     names = ", ".join(repr(n) for n in robot.idle_joints)
-    point = f"the point {_vec(robot.tip_offset)} m of {robot.tip!r}" if np.any(robot.tip_offset != 0) else f"the origin of {robot.tip!r}"
+    point = (
+        f"the point {_vec(robot.tip_offset)} m of {robot.tip!r}"
+        if np.any(robot.tip_offset != 0)
+        else f"the origin of {robot.tip!r}"
+    )
     useful = robot.n_joints - len(robot.idle_joints)
-    return (f"joint {names} does not move the tip ({point} lies on its axis), so only {useful} of the {robot.n_joints} joints "
-            f"move it; track a point away from the axis with --tip-offset X Y Z [m, in the frame of {robot.tip}]")
+    return (
+        f"joint {names} does not move the tip ({point} lies on its axis), so only {useful} of the {robot.n_joints} joints "
+        f"move it; track a point away from the axis with --tip-offset X Y Z [m, in the frame of {robot.tip}]"
+    )
 
 
 def _shipped_urdf() -> Path:
@@ -629,15 +891,25 @@ def _build_path(args: argparse.Namespace, robot: pr.PlanarRobot | None = None) -
     extra = sorted(given - allowed)
     if extra:
         kind = args.path if args.path in ("line", "circle") else "a CSV path"
-        raise CommandLineError(f"--{extra[0]} does not apply to {kind} (line: --start --end --points; circle: --center --radius --points)")
+        raise CommandLineError(
+            f"--{extra[0]} does not apply to {kind} (line: --start --end --points; circle: --center --radius --points)"
+        )
     if args.path == "line":
         paper = pr.paper.line_path().meta
-        path = pr.paths.line(args.start or paper["start"], args.end or paper["end"], n=args.points or 20, duration=args.duration, name="line")
+        path = pr.paths.line(
+            args.start or paper["start"],
+            args.end or paper["end"],
+            n=args.points or 20,
+            duration=args.duration,
+            name="line",
+        )
         return path, pr.paper.LINE_WEIGHTS
     if args.path == "circle":
         paper = pr.paper.circle_path().meta
         radius = args.radius if args.radius is not None else paper["radius"]
-        path = pr.paths.circle(args.center or paper["center"], radius, n=args.points or 20, duration=args.duration, name="circle")
+        path = pr.paths.circle(
+            args.center or paper["center"], radius, n=args.points or 20, duration=args.duration, name="circle"
+        )
         return path, pr.paper.CIRCLE_WEIGHTS
     points = read_points_csv(args.path, axes=_axis_names(robot) if robot is not None else ("x", "y"))
     name = Path(args.path).stem or "points"
@@ -661,7 +933,9 @@ def read_points_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = (
     """``--path FILE.csv``: :func:`planar_redundant.paths.read_csv`, with the option named when the file is missing."""
     path = Path(filename)
     if not path.exists():
-        raise InvalidPathError(f"--path {str(path)!r}: expected 'line', 'circle' or an existing CSV file of x,y via points")
+        raise InvalidPathError(
+            f"--path {str(path)!r}: expected 'line', 'circle' or an existing CSV file of x,y via points"
+        )
     return pr.paths.read_csv(path, axes=axes)
 
 
@@ -670,30 +944,46 @@ def _q_init(robot: pr.PlanarRobot, values: list[float]) -> np.ndarray:
     rotary = np.array([t != "prismatic" for t in robot.joint_types])
     units = ", ".join(f"{n} [{'deg' if r else 'm'}]" for n, r in zip(robot.joint_names, rotary, strict=True))
     if len(values) != robot.n_joints:
-        raise CommandLineError(f"--q-init: expected {robot.n_joints} values, one per joint ({units}), got {len(values)}")
+        raise CommandLineError(
+            f"--q-init: expected {robot.n_joints} values, one per joint ({units}), got {len(values)}"
+        )
     q = np.where(rotary, np.deg2rad(values), np.asarray(values, dtype=float))
     outside = np.flatnonzero((q < robot.lower - 1e-12) | (q > robot.upper + 1e-12))
     if outside.size:
         k = int(outside[0])
-        lo, hi = (np.rad2deg([robot.lower[k], robot.upper[k]]) if rotary[k] else (robot.lower[k], robot.upper[k]))
+        lo, hi = np.rad2deg([robot.lower[k], robot.upper[k]]) if rotary[k] else (robot.lower[k], robot.upper[k])
         unit = "deg" if rotary[k] else "m"
-        raise CommandLineError(f"--q-init: {robot.joint_names[k]} = {values[k]:g} {unit} is outside its limits [{lo:.6g}, {hi:.6g}] {unit}")
+        raise CommandLineError(
+            f"--q-init: {robot.joint_names[k]} = {values[k]:g} {unit} is outside its limits [{lo:.6g}, {hi:.6g}] {unit}"
+        )
     return q
 
 
 def _options(args: argparse.Namespace) -> tuple[pr.optim.GAOptions, pr.optim.PatternSearchOptions]:
     """Table 1 / the planner's pattern search defaults with the flags given replaced (validated again)."""
-    ga_flags = {"population": "population_size", "generations": "max_generations", "elite_count": "elite_count",
-                "crossover_fraction": "crossover_fraction", "stall_generations": "max_stall_generations"}
-    ps_flags = {"poll_method": "poll_method", "complete_poll": "complete_poll", "mesh_tolerance": "mesh_tolerance",
-                "function_tolerance": "function_tolerance", "max_iterations": "max_iterations"}
+    ga_flags = {
+        "population": "population_size",
+        "generations": "max_generations",
+        "elite_count": "elite_count",
+        "crossover_fraction": "crossover_fraction",
+        "stall_generations": "max_stall_generations",
+    }
+    ps_flags = {
+        "poll_method": "poll_method",
+        "complete_poll": "complete_poll",
+        "mesh_tolerance": "mesh_tolerance",
+        "function_tolerance": "function_tolerance",
+        "max_iterations": "max_iterations",
+    }
     ga = {field: getattr(args, flag) for flag, field in ga_flags.items() if getattr(args, flag) is not None}
     ps = {field: getattr(args, flag) for flag, field in ps_flags.items() if getattr(args, flag) is not None}
     population = ga.get("population_size", GA.population_size)
     elite = ga.get("elite_count", GA.elite_count)
     if is_integer(population) and is_integer(elite) and elite >= population:
         given = "" if args.elite_count is not None else f" (the default; pass --elite-count below {population})"
-        raise CommandLineError(f"--elite-count {elite}{given} must be below --population {population}, so that children are made")
+        raise CommandLineError(
+            f"--elite-count {elite}{given} must be below --population {population}, so that children are made"
+        )
     with _flag_names():
         return replace(GA, **ga), replace(PS, **ps)
 
@@ -702,8 +992,17 @@ def _write_run(filename: Path, args: argparse.Namespace, robot: pr.PlanarRobot) 
     """run.json: how the plan was made, and which URDF and tip ``show`` should load."""
     urdf = None if args.urdf is None else str(Path(args.urdf).resolve())
     dirs = [str(Path(d).resolve()) for d in args.package_dir or ()]
-    record = {"format": "planar_redundant.run/1", "command": [PROG, *sys.argv[1:]], "urdf": urdf, "robot": args.robot, "tip": robot.tip,
-              "tip_offset": robot.tip_offset.tolist(), "package_dirs": dirs, "version": pr.__version__, **_measured_on()}
+    record = {
+        "format": "planar_redundant.run/1",
+        "command": [PROG, *sys.argv[1:]],
+        "urdf": urdf,
+        "robot": args.robot,
+        "tip": robot.tip,
+        "tip_offset": robot.tip_offset.tolist(),
+        "package_dirs": dirs,
+        "version": pr.__version__,
+        **_measured_on(),
+    }
     atomic_write_text(filename, json.dumps(record, indent=1) + "\n")
 
 
@@ -711,7 +1010,10 @@ def _save_interrupted(p: pr.Plan, filename: Path, command: str) -> int:
     with deferred_signals():  # written whole even if a second signal arrives
         p.save(filename)
     by = _by_signal(io.SignalGuard._current) if io.SignalGuard._current is not None else ""
-    say(f"{PROG} {command}: interrupted{by}: the best plan so far (interrupted=true, E_e {p.total_error:.3e} m) is in {filename}", err=True)
+    say(
+        f"{PROG} {command}: interrupted{by}: the best plan so far (interrupted=true, E_e {p.total_error:.3e} m) is in {filename}",
+        err=True,
+    )
     return _status_interrupted()
 
 
@@ -720,8 +1022,10 @@ def _show(args: argparse.Namespace) -> int:
     p = pr.Plan.load(args.plan)
     robot = _show_robot(args)
     if list(robot.joint_names) != list(p.joint_names):
-        raise CommandLineError(f"the plan moves joints {p.joint_names} but {robot.name} has {robot.joint_names}; "
-                               "pass the plan's arm with --urdf FILE or --robot NAME")
+        raise CommandLineError(
+            f"the plan moves joints {p.joint_names} but {robot.name} has {robot.joint_names}; "
+            "pass the plan's arm with --urdf FILE or --robot NAME"
+        )
     viewer = None
     try:
         with deferred_signals():  # a signal while the server starts would lose its handle
@@ -773,7 +1077,9 @@ def _show_robot(args: argparse.Namespace) -> pr.PlanarRobot:
 # -- info -------------------------------------------------------------------------------------
 def _info(args: argparse.Namespace) -> int:
     if (args.urdf is None) == (args.robot is None):
-        raise CommandLineError("expected a URDF file (info FILE.urdf) or an example-robot-data name (info --robot NAME)")
+        raise CommandLineError(
+            "expected a URDF file (info FILE.urdf) or an example-robot-data name (info --robot NAME)"
+        )
     if args.robot is not None:
         from planar_redundant.robot import example_robot_data_urdf
 
@@ -786,7 +1092,9 @@ def _info(args: argparse.Namespace) -> int:
     given = []
     for d in args.package_dir or ():
         if not Path(d).is_dir():
-            raise CommandLineError(f"--package-dir {str(d)!r}: expected an existing directory (one that holds the package of package://PKG/...)")
+            raise CommandLineError(
+                f"--package-dir {str(d)!r}: expected an existing directory (one that holds the package of package://PKG/...)"
+            )
         given.append(str(Path(d).resolve()))
     description = pr.urdf.describe_urdf(source)
     print(f"URDF    {source}" + (f" (example-robot-data's {args.robot})" if args.robot else ""))
@@ -800,9 +1108,14 @@ def _info(args: argparse.Namespace) -> int:
     meshes = pr.urdf.mesh_files(xml)
     if meshes:
         missing = pr.urdf.missing_meshes(xml, pr.urdf.package_search_dirs(xml, path, given), path)
-        found = "all found" if not missing else (
-            f"{len(missing)} not found ({', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''}): the viewer draws cylinders; "
-            "give the directory that holds the package with --package-dir DIR, or set ROS_PACKAGE_PATH")
+        found = (
+            "all found"
+            if not missing
+            else (
+                f"{len(missing)} not found ({', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''}): the viewer draws cylinders; "
+                "give the directory that holds the package with --package-dir DIR, or set ROS_PACKAGE_PATH"
+            )
+        )
         print(f"meshes  {len(meshes)} visual mesh files, {found}")
     leaves = list(description["leaves"])
     print(f"leaves  {', '.join(leaves) or '-'} (tip candidates)")
@@ -822,9 +1135,15 @@ def _info(args: argparse.Namespace) -> int:
         print(f"tip {robot.tip}: planar chain of {robot.n_joints} joints ({', '.join(robot.joint_names)})")
         if np.any(robot.tip_offset != 0):
             print(f"  point   {_vec(robot.tip_offset)} m in {robot.tip}'s frame is the tracked tip")
-        print(f"  plane   normal {_vec(robot.normal)}, e1 {_vec(robot.e1)}, e2 {_vec(robot.e2)} (world), offset {robot.offset:.4g} m along the normal")
-        print("          a world point p has plane coordinates (p.e1, p.e2) [m], those of paths and --start/--end/--center;")
-        print(f"          their origin is the world origin projected onto the tip's plane ({robot.offset:.4g} m along the normal)")
+        print(
+            f"  plane   normal {_vec(robot.normal)}, e1 {_vec(robot.e1)}, e2 {_vec(robot.e2)} (world), offset {robot.offset:.4g} m along the normal"
+        )
+        print(
+            "          a world point p has plane coordinates (p.e1, p.e2) [m], those of paths and --start/--end/--center;"
+        )
+        print(
+            f"          their origin is the world origin projected onto the tip's plane ({robot.offset:.4g} m along the normal)"
+        )
         print(f"  base    {_vec(robot.base)} m (plane coordinates)")
         print(f"  reach   {inner:.4g} m <= r <= {outer:.4g} m around the base (joint limits ignored)")
         if robot.idle_joints:
@@ -845,7 +1164,9 @@ def _joint_line(j: dict[str, Any]) -> str:
     if lo is None or hi is None:
         return text + "  limits not given"
     if lo == hi:  # URDF's default 0, 0 (example-robot-data's double pendulum): no limits, not a locked joint
-        return text + f"  limits [{lo:.4g}, {hi:.4g}] {'m' if j['type'] == 'prismatic' else 'rad'}: empty, treated as none"
+        return (
+            text + f"  limits [{lo:.4g}, {hi:.4g}] {'m' if j['type'] == 'prismatic' else 'rad'}: empty, treated as none"
+        )
     if j["type"] == "prismatic":
         return text + f"  [{lo:.4g}, {hi:.4g}] m"
     return text + f"  [{lo:.4g}, {hi:.4g}] rad = [{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg"
@@ -870,7 +1191,9 @@ def _method_list(text: str) -> list[str]:
     methods = [m.strip() for m in text.split(",")]
     bad = [m for m in methods if m not in pr.METHODS]
     if bad or not methods:
-        raise argparse.ArgumentTypeError(f"{bad[0] if bad else text!r}: expected a comma list of {','.join(pr.METHODS)}")
+        raise argparse.ArgumentTypeError(
+            f"{bad[0] if bad else text!r}: expected a comma list of {','.join(pr.METHODS)}"
+        )
     return methods
 
 
@@ -878,7 +1201,9 @@ def _formulation_list(text: str) -> list[str]:
     items = [f.strip() for f in text.split(",")]
     bad = [f for f in items if f not in pr.FORMULATIONS]
     if bad:
-        raise argparse.ArgumentTypeError(f"{bad[0]!r}: expected {' or '.join(pr.FORMULATIONS)}, or both comma-separated")
+        raise argparse.ArgumentTypeError(
+            f"{bad[0]!r}: expected {' or '.join(pr.FORMULATIONS)}, or both comma-separated"
+        )
     return items
 
 
@@ -903,13 +1228,21 @@ def _study(args: argparse.Namespace) -> int:
     _check_out(args.out)
     if args.workers < 1:
         raise CommandLineError(f"--workers {args.workers}: expected a number of processes >= 1 (1: serially)")
-    robot = _load_robot(args.urdf, args.tip, robot=args.robot, tip_offset=args.tip_offset, package_dirs=args.package_dir, warn=True)
+    robot = _load_robot(
+        args.urdf, args.tip, robot=args.robot, tip_offset=args.tip_offset, package_dirs=args.package_dir, warn=True
+    )
     paths = [_study_path(p, args.duration) for p in (args.path or ["line", "circle"])]
-    ga = {k: v for k, v in (("population_size", args.population), ("max_generations", args.generations)) if v is not None}
+    ga = {
+        k: v for k, v in (("population_size", args.population), ("max_generations", args.generations)) if v is not None
+    }
     options: dict[str, Any] = {"formulation": args.formulation, "tolerance": args.tolerance}
     if ga:
         options["ga_options"] = replace(GA, **ga)
-    n = len(paths) * len(args.seeds) * sum(len(args.formulation) if m in ("ga", "gps", "gps+smooth") else 1 for m in args.methods)
+    n = (
+        len(paths)
+        * len(args.seeds)
+        * sum(len(args.formulation) if m in ("ga", "gps", "gps+smooth") else 1 for m in args.methods)
+    )
     with contextlib.ExitStack() as stack:
         executor: Any = None
         where = "serially"
@@ -919,15 +1252,27 @@ def _study(args: argparse.Namespace) -> int:
         elif args.workers > 1:
             executor = stack.enter_context(cf.ProcessPoolExecutor(args.workers, initializer=ignore_sigint))
             where = f"on {args.workers} local processes"
-        say(f"study: {n} plans ({len(paths)} path(s) x {len(args.methods)} method(s) x {len(args.seeds)} seed(s)) for {robot.name} {where}")
+        say(
+            f"study: {n} plans ({len(paths)} path(s) x {len(args.methods)} method(s) x {len(args.seeds)} seed(s)) for {robot.name} {where}"
+        )
         try:
-            result = pr.study(robot, paths, methods=args.methods, seeds=args.seeds, executor=executor,
-                              progress=False if args.quiet else None, **options)
+            result = pr.study(
+                robot,
+                paths,
+                methods=args.methods,
+                seeds=args.seeds,
+                executor=executor,
+                progress=False if args.quiet else None,
+                **options,
+            )
         except StudyInterrupted as stop:
             with _staged_output(args.out) as tmp, deferred_signals():  # the finished records are written whole
                 stop.study.save(tmp)
             by = _by_signal(io.SignalGuard._current) if io.SignalGuard._current is not None else ""
-            say(f"{PROG} study: interrupted{by}: the {len(stop.study.records)} of {n} plans finished so far are in {args.out}/study.csv", err=True)
+            say(
+                f"{PROG} study: interrupted{by}: the {len(stop.study.records)} of {n} plans finished so far are in {args.out}/study.csv",
+                err=True,
+            )
             return _status_interrupted()
     records = ("study.csv", "study.json", "study.md")
     kept: list[str] = []
@@ -941,8 +1286,10 @@ def _study(args: argparse.Namespace) -> int:
         return _interrupted_after_search("study", args.out, kept, "the records")
     raised = sum(bool(r["error"]) for r in result.records)
     say(result.to_markdown())
-    say(f"\nwrote {args.out}/: study.csv ({len(result.records)} plans), study.json, study.md, study.png "
-        f"({result.meta['wall_time']:.1f} s, {len(result.records) / max(result.meta['wall_time'], 1e-9):.2f} plans/s)")
+    say(
+        f"\nwrote {args.out}/: study.csv ({len(result.records)} plans), study.json, study.md, study.png "
+        f"({result.meta['wall_time']:.1f} s, {len(result.records) / max(result.meta['wall_time'], 1e-9):.2f} plans/s)"
+    )
     if raised:
         say(f"note: {raised} plan(s) raised an error; see the error column of study.csv")
     return EXIT_OK
@@ -958,7 +1305,9 @@ def _dask_executor(address: str) -> Iterator[Any]:
     try:
         client = Client(address, timeout=10)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise CommandLineError(f"--scheduler {address!r}: cannot connect to a Dask scheduler there ({type(exc).__name__}: {_one_line(exc)})") from None
+        raise CommandLineError(
+            f"--scheduler {address!r}: cannot connect to a Dask scheduler there ({type(exc).__name__}: {_one_line(exc)})"
+        ) from None
     try:
         yield client.get_executor()
     finally:
@@ -984,4 +1333,3 @@ def _measured_on() -> dict[str, str]:
 
 if __name__ == "__main__":  # pragma: no cover
     raise SystemExit(main())
-

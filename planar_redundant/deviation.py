@@ -42,7 +42,9 @@ def sample_times(motion: Motion, rate: float = 1000.0, per_segment: int = 64) ->
     return np.unique(np.concatenate([motion.dense_times(rate), local]))
 
 
-def deviation_profile(robot: PlanarRobot, motion: Motion, path: Path, times: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def deviation_profile(
+    robot: PlanarRobot, motion: Motion, path: Path, times: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Tip deviation along the motion.
 
     Args:
@@ -63,7 +65,13 @@ def deviation_profile(robot: PlanarRobot, motion: Motion, path: Path, times: np.
 
 
 def bound_deviation(
-    robot: PlanarRobot, path: Path, q: np.ndarray, limit: float, periodic: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+    robot: PlanarRobot,
+    path: Path,
+    q: np.ndarray,
+    limit: float,
+    periodic: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
     strict: bool = True,
 ) -> tuple[Path, np.ndarray, np.ndarray, float, list[int]]:
     """Insert via points until the tip stays within ``limit`` [m] of ``path`` at every sample.
@@ -126,7 +134,9 @@ def bound_deviation(
     )
 
 
-def _worst_per_segment(robot: PlanarRobot, path: Path, q: np.ndarray, periodic: np.ndarray) -> tuple[Motion, np.ndarray]:
+def _worst_per_segment(
+    robot: PlanarRobot, path: Path, q: np.ndarray, periodic: np.ndarray
+) -> tuple[Motion, np.ndarray]:
     """The motion through ``q`` and its largest deviation [m] on each of the (n - 1) segments of ``path``."""
     motion = Motion.through(path.times, q, periodic)
     _, dev, segment = deviation_profile(robot, motion, path)
@@ -136,7 +146,12 @@ def _worst_per_segment(robot: PlanarRobot, path: Path, q: np.ndarray, periodic: 
 
 
 def _insert_middles(
-    path: Path, q: np.ndarray, inserted: np.ndarray, original: np.ndarray, bad: np.ndarray, q_mid: np.ndarray,
+    path: Path,
+    q: np.ndarray,
+    inserted: np.ndarray,
+    original: np.ndarray,
+    bad: np.ndarray,
+    q_mid: np.ndarray,
 ) -> tuple[Path, np.ndarray, np.ndarray, np.ndarray]:
     """Via points at the middle of segments ``bad`` with joints ``q_mid``: the new path, joints, inserted mask and user's segments."""
     path, mask = path.with_inserted(bad, np.full(bad.size, 0.5))

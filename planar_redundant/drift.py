@@ -48,7 +48,11 @@ def loop_drift(robot: PlanarRobot, q: np.ndarray, points_per_loop: int, loops: i
     except (TypeError, ValueError):
         raise OptionsError("q", q, f"a ({rows}, {robot.n_joints}) array of joints [rad or m]") from None
     if q.shape != (rows, robot.n_joints):
-        raise OptionsError("q", f"array of shape {q.shape}", f"shape ({rows}, {robot.n_joints}): loops * (points_per_loop - 1) + 1 via points")
+        raise OptionsError(
+            "q",
+            f"array of shape {q.shape}",
+            f"shape ({rows}, {robot.n_joints}): loops * (points_per_loop - 1) + 1 via points",
+        )
     starts = q[0 : loops * arcs : arcs]
     ends = q[arcs : loops * arcs + 1 : arcs]
     diff = ends - starts
@@ -67,11 +71,19 @@ class DriftStudy:
     drift: dict[str, np.ndarray] = field(default_factory=dict)
 
     def to_markdown(self) -> str:
-        head = "| method | " + " | ".join(f"loop {k + 1} drift [rad]" for k in range(self.loops)) + " | E_e [m] | D_j [rad^2] |"
+        head = (
+            "| method | "
+            + " | ".join(f"loop {k + 1} drift [rad]" for k in range(self.loops))
+            + " | E_e [m] | D_j [rad^2] |"
+        )
         rows = [head, "|" + "---|" * (self.loops + 3)]
         for method, d in self.drift.items():
             p = self.plans[method]
-            rows.append(f"| {method} | " + " | ".join(f"{v:.3e}" for v in d) + f" | {p.total_error:.2e} | {p.terms['D_j']:.4f} |")
+            rows.append(
+                f"| {method} | "
+                + " | ".join(f"{v:.3e}" for v in d)
+                + f" | {p.total_error:.2e} | {p.terms['D_j']:.4f} |"
+            )
         return "\n".join(rows)
 
     def plot(self):  # -> matplotlib.figure.Figure

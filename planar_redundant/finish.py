@@ -30,8 +30,17 @@ __all__ = ["finish", "make_plan"]
 
 
 def make_plan(
-    robot: PlanarRobot, path: Path, method: str, formulation: str, q: np.ndarray, fitness: Fitness,
-    stages: list[Stage], seed: int | None, tolerance: float, interrupted: bool = False, note: str = "",
+    robot: PlanarRobot,
+    path: Path,
+    method: str,
+    formulation: str,
+    q: np.ndarray,
+    fitness: Fitness,
+    stages: list[Stage],
+    seed: int | None,
+    tolerance: float,
+    interrupted: bool = False,
+    note: str = "",
 ) -> Plan:
     """The plan of joints ``q`` (n, n_joints) for ``path``: success when every via point is within ``tolerance`` [m]."""
     # Positions through Pinocchio's model: the batched FK is tested against it to 1e-12.
@@ -49,9 +58,22 @@ def make_plan(
     elif interrupted:
         message = "interrupted: best plan found so far"
     return Plan(
-        robot_name=robot.name, joint_names=list(robot.joint_names), method=method, path=path, q=q, positions=positions,
-        q_init=fitness.q_init.copy(), terms=terms, weights=fitness.weights.as_tuple(), formulation=formulation,
-        stages=stages, success=success, message=message, seed=seed, interrupted=interrupted, tolerance=tolerance,
+        robot_name=robot.name,
+        joint_names=list(robot.joint_names),
+        method=method,
+        path=path,
+        q=q,
+        positions=positions,
+        q_init=fitness.q_init.copy(),
+        terms=terms,
+        weights=fitness.weights.as_tuple(),
+        formulation=formulation,
+        stages=stages,
+        success=success,
+        message=message,
+        seed=seed,
+        interrupted=interrupted,
+        tolerance=tolerance,
     )
 
 
@@ -65,7 +87,10 @@ def _hold_pauses(path: Path, q: np.ndarray) -> np.ndarray:
 
 
 def _deviation_step(
-    req: PlanRequest, q: np.ndarray, continuous: np.ndarray, stages: list[Stage],
+    req: PlanRequest,
+    q: np.ndarray,
+    continuous: np.ndarray,
+    stages: list[Stage],
 ) -> tuple[Path, np.ndarray, np.ndarray | None, float, str]:
     """Via points inserted for the deviation bound: ``(path, q, inserted mask or None, deviation [m], note)``.
 
@@ -76,31 +101,59 @@ def _deviation_step(
     start = time.perf_counter()
     strict = deviation != "auto"
     bound = DEFAULT_DEVIATION if deviation == "auto" else float(deviation)
-    path, q, mask, measured, missed = bound_deviation(robot, req.path, q, bound, continuous, robot.lower, robot.upper, strict=strict)
-    held = f"deviation {measured:.3e} m <= {bound:g} m" if not missed else (
-        f"deviation {measured:.3e} m: above {bound:g} m after via point(s) {missed[:10]} (best effort)")
-    stages.append(Stage("deviation", nfev=int(mask.sum()), nit=int(mask.sum()), wall_time=time.perf_counter() - start,
-                        exit_reason=f"{int(mask.sum())} via point(s) inserted; {held}",
-                        info={"bound": bound, "inserted": int(mask.sum()), "strict": strict, "missed_segments": missed}))
+    path, q, mask, measured, missed = bound_deviation(
+        robot, req.path, q, bound, continuous, robot.lower, robot.upper, strict=strict
+    )
+    held = (
+        f"deviation {measured:.3e} m <= {bound:g} m"
+        if not missed
+        else (f"deviation {measured:.3e} m: above {bound:g} m after via point(s) {missed[:10]} (best effort)")
+    )
+    stages.append(
+        Stage(
+            "deviation",
+            nfev=int(mask.sum()),
+            nit=int(mask.sum()),
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"{int(mask.sum())} via point(s) inserted; {held}",
+            info={"bound": bound, "inserted": int(mask.sum()), "strict": strict, "missed_segments": missed},
+        )
+    )
     note = ""
     if missed:
         note = (
             f"the tip leaves the desired path by up to {measured:.3e} m between via points {missed[0]} and {missed[0] + 1}"
-            + (f" and {len(missed) - 1} more segment(s)" if len(missed) > 1 else "") + f" (deviation bound {bound:g} m not kept there)")
+            + (f" and {len(missed) - 1} more segment(s)" if len(missed) > 1 else "")
+            + f" (deviation bound {bound:g} m not kept there)"
+        )
     return path, q, (mask if mask.any() else None), measured, note
 
 
-def _retime_step(motion: Motion, path: Path, limits: dict[str, Any], joint_names: list[str], stages: list[Stage]) -> Motion:
+def _retime_step(
+    motion: Motion, path: Path, limits: dict[str, Any], joint_names: list[str], stages: list[Stage]
+) -> Motion:
     """The time-optimal motion under ``limits['retime_velocity']`` / ``['retime_acceleration']`` (TOPP-RA)."""
     start = time.perf_counter()
     before = path.duration
-    retimed, info = retime_motion(motion, np.array(limits["retime_velocity"]), np.array(limits["retime_acceleration"]), joint_names)
-    stages.append(Stage("retime", nfev=0, nit=1, wall_time=time.perf_counter() - start,
-                        exit_reason=f"time-optimal under the limits: {before:g} s -> {retimed.duration:.6g} s", info=info))
+    retimed, info = retime_motion(
+        motion, np.array(limits["retime_velocity"]), np.array(limits["retime_acceleration"]), joint_names
+    )
+    stages.append(
+        Stage(
+            "retime",
+            nfev=0,
+            nit=1,
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"time-optimal under the limits: {before:g} s -> {retimed.duration:.6g} s",
+            info=info,
+        )
+    )
     return retimed
 
 
-def finish(req: PlanRequest, formulation: str, q: np.ndarray, stages: list[Stage], seed: int | None, note: str = "") -> Plan:
+def finish(
+    req: PlanRequest, formulation: str, q: np.ndarray, stages: list[Stage], seed: int | None, note: str = ""
+) -> Plan:
     """The plan with its motion: via points inserted for the deviation bound, then retimed when limits were given."""
     robot, path = req.robot, req.path
     continuous = np.array([t == "continuous" for t in robot.joint_types])

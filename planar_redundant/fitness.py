@@ -58,7 +58,11 @@ class Weights:
         if not np.all(np.isfinite(values)) or np.any(values < 0):
             raise OptionsError("weights", self.as_tuple(), "four finite non-negative numbers (C1, C2, C3, C4)")
         if abs(values.sum() - 1.0) > 1e-9:
-            raise OptionsError("weights", self.as_tuple(), f"C1 + C2 + C3 + C4 = 1 as the paper requires (they sum to {values.sum():.6g})")
+            raise OptionsError(
+                "weights",
+                self.as_tuple(),
+                f"C1 + C2 + C3 + C4 = 1 as the paper requires (they sum to {values.sum():.6g})",
+            )
 
     def as_tuple(self) -> tuple[float, float, float, float]:
         return (self.C1, self.C2, self.C3, self.C4)
@@ -94,12 +98,16 @@ class Fitness:
             n >= 1, ``q_init`` not finite (n_joints,) values, or bad weights.
     """
 
-    def __init__(self, robot: PlanarRobot, targets: np.ndarray, q_init: np.ndarray, weights: Weights | Sequence[float]) -> None:
+    def __init__(
+        self, robot: PlanarRobot, targets: np.ndarray, q_init: np.ndarray, weights: Weights | Sequence[float]
+    ) -> None:
         if not isinstance(robot, PlanarRobot):
             raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
         self.robot = robot
         self.targets = array("targets", targets, (None, 2), expected="a finite (n, 2) array of via points [m], n >= 1")
-        self.q_init = array("q_init", q_init, (robot.n_joints,), expected=f"finite ({robot.n_joints},) joint values [rad or m]")
+        self.q_init = array(
+            "q_init", q_init, (robot.n_joints,), expected=f"finite ({robot.n_joints},) joint values [rad or m]"
+        )
         self.weights = weights = check_weights(weights)
         self.n_points, self.n_joints = self.targets.shape[0], robot.n_joints
         self.desired_steps = np.linalg.norm(np.diff(self.targets, axis=0), axis=1)
@@ -118,7 +126,11 @@ class Fitness:
         """
         Q = _as_floats("Q", Q, f"shape (..., {self.n_points}, {self.n_joints}): joints at every via point")
         if Q.ndim < 2 or Q.shape[-2:] != (self.n_points, self.n_joints):
-            raise OptionsError("Q", f"array of shape {Q.shape}", f"shape (..., {self.n_points}, {self.n_joints}): joints at every via point")
+            raise OptionsError(
+                "Q",
+                f"array of shape {Q.shape}",
+                f"shape (..., {self.n_points}, {self.n_joints}): joints at every via point",
+            )
         return self._terms(Q)
 
     def _terms(self, Q: np.ndarray) -> dict[str, np.ndarray]:
@@ -141,11 +153,15 @@ class Fitness:
         """F for flat decision vectors X (m, n * n_joints) -> (m,): the "trajectory" formulation."""
         X = _as_floats("X", X, f"shape (m, {self.n_points * self.n_joints}): one trajectory per row")
         if X.ndim != 2 or X.shape[1] != self.n_points * self.n_joints:
-            raise OptionsError("X", f"array of shape {X.shape}", f"shape (m, {self.n_points * self.n_joints}): one trajectory per row")
+            raise OptionsError(
+                "X", f"array of shape {X.shape}", f"shape (m, {self.n_points * self.n_joints}): one trajectory per row"
+            )
         return self._terms(X.reshape(X.shape[0], self.n_points, self.n_joints))["F"]
 
     # -- one via point ------------------------------------------------------------------
-    def point(self, i: int, q_prev: np.ndarray, p_prev: np.ndarray | None, a_prev: float | None) -> Callable[[np.ndarray], np.ndarray]:
+    def point(
+        self, i: int, q_prev: np.ndarray, p_prev: np.ndarray | None, a_prev: float | None
+    ) -> Callable[[np.ndarray], np.ndarray]:
         """Via point ``i``'s share of F as a function of its joints, for the "sequential" formulation.
 
         Args:
@@ -160,11 +176,15 @@ class Fitness:
         i = integer("i", i, 0, maximum=self.n_points - 1, expected=f"a via point index in [0, {self.n_points - 1}]")
         q_prev = array("q_prev", q_prev, (self.n_joints,), expected=f"finite ({self.n_joints},) joint values")
         if (p_prev is None) != (i == 0) or (a_prev is None) != (i == 0):
-            raise OptionsError("p_prev, a_prev", (p_prev, a_prev), "None for the first via point (i = 0), given for the others")
+            raise OptionsError(
+                "p_prev, a_prev", (p_prev, a_prev), "None for the first via point (i = 0), given for the others"
+            )
         if p_prev is not None:
             p_prev = array("p_prev", p_prev, (2,), expected="the previous tip (2,) [m]")
         if a_prev is not None:
-            a_prev = real("a_prev", a_prev, finite=True, expected="the previous total joint step, a finite number [rad or m]")
+            a_prev = real(
+                "a_prev", a_prev, finite=True, expected="the previous total joint step, a finite number [rad or m]"
+            )
         target = self.targets[i]
         c1, c2, c3, c4 = self._c
         desired = self.desired_steps[i - 1] if i > 0 else 0.0
@@ -194,7 +214,11 @@ class Fitness:
         """Per-via-point position error for batched trial points X (n, k, n_joints) -> (n, k) [m]."""
         X = _as_floats("X", X, f"shape ({self.n_points}, k, {self.n_joints}): k trial points per via point")
         if X.ndim != 3 or X.shape[0] != self.n_points or X.shape[2] != self.n_joints:
-            raise OptionsError("X", f"array of shape {X.shape}", f"shape ({self.n_points}, k, {self.n_joints}): k trial points per via point")
+            raise OptionsError(
+                "X",
+                f"array of shape {X.shape}",
+                f"shape ({self.n_points}, k, {self.n_joints}): k trial points per via point",
+            )
         P = self.robot.fk_unchecked(X)
         return np.hypot(P[..., 0] - self._tx, P[..., 1] - self._ty)
 

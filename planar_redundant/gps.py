@@ -40,7 +40,9 @@ def _periodic(robot: PlanarRobot, lower: np.ndarray, upper: np.ndarray) -> np.nd
 
 def _wrap(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, periodic: np.ndarray) -> np.ndarray:
     """Shift periodic joints by whole turns into [lower, upper] (unchanged if already inside)."""
-    turns = np.where(q < lower, np.ceil((lower - q) / (2 * np.pi)), np.where(q > upper, -np.ceil((q - upper) / (2 * np.pi)), 0.0))
+    turns = np.where(
+        q < lower, np.ceil((lower - q) / (2 * np.pi)), np.where(q > upper, -np.ceil((q - upper) / (2 * np.pi)), 0.0)
+    )
     return np.where(periodic, q + turns * 2 * np.pi, q)
 
 
@@ -79,15 +81,30 @@ def gps_stage(run: Run) -> None:
                 q[i], err[i] = x2[k], f2[k]
     run.q = q
     run.progress({"stage": "gps", "E_e": float(err.sum()), "iterations": nit})
-    run.stages.append(Stage("gps", nfev=nfev, nit=nit, wall_time=time.perf_counter() - start,
-                            exit_reason=str(res.message) + (f"; {rounds} restart round(s)" if rounds else ""),
-                            history={k: np.asarray(v) for k, v in getattr(res, "history", {}).items()},
-                            info={"exit_flags": np.asarray(res.exit_flag).tolist(), "restart_rounds": rounds,
-                                  "periodic_joints": [robot.joint_names[k] for k in np.flatnonzero(periodic)]}))
+    run.stages.append(
+        Stage(
+            "gps",
+            nfev=nfev,
+            nit=nit,
+            wall_time=time.perf_counter() - start,
+            exit_reason=str(res.message) + (f"; {rounds} restart round(s)" if rounds else ""),
+            history={k: np.asarray(v) for k, v in getattr(res, "history", {}).items()},
+            info={
+                "exit_flags": np.asarray(res.exit_flag).tolist(),
+                "restart_rounds": rounds,
+                "periodic_joints": [robot.joint_names[k] for k in np.flatnonzero(periodic)],
+            },
+        )
+    )
 
 
 def _restart_points(
-    rng: np.random.Generator, q: np.ndarray, err: np.ndarray, off: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+    rng: np.random.Generator,
+    q: np.ndarray,
+    err: np.ndarray,
+    off: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
     boundary: np.ndarray | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(X0, owners)``: candidate starts (m, n_joints) and the via point each is for (m,).
@@ -109,7 +126,12 @@ def _restart_points(
 
 
 def _boundary_configurations(
-    robot: PlanarRobot, targets: np.ndarray, lower: np.ndarray, upper: np.ndarray, periodic: np.ndarray, rel_tol: float = 1e-3,
+    robot: PlanarRobot,
+    targets: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    periodic: np.ndarray,
+    rel_tol: float = 1e-3,
 ) -> np.ndarray | None:
     """For a revolute arm, the boundary configuration aimed at each via point near the edge of the reach (NaN rows elsewhere).
 

@@ -24,7 +24,9 @@ __all__ = ["follow", "solve"]
 MAX_STEP = 0.25
 
 
-def _step(robot: PlanarRobot, q: np.ndarray, e: np.ndarray, damping: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+def _step(
+    robot: PlanarRobot, q: np.ndarray, e: np.ndarray, damping: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> np.ndarray:
     J = robot.jacobian_unchecked(q)  # (b, 2, nj)
     dq = _dls(J, e, damping)
     # Active set: a joint on a limit that the step pushes further out is frozen
@@ -48,8 +50,14 @@ def _dls(J: np.ndarray, e: np.ndarray, damping: np.ndarray) -> np.ndarray:
 
 
 def solve(
-    robot: PlanarRobot, q0: np.ndarray, targets: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-    iterations: int = 60, tol: float = 1e-14, damping: float = 1e-4,
+    robot: PlanarRobot,
+    q0: np.ndarray,
+    targets: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    iterations: int = 60,
+    tol: float = 1e-14,
+    damping: float = 1e-4,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Damped Newton from ``q0`` (b, n_joints) to ``targets`` (b, 2) [m], inside ``[lower, upper]``.
 
@@ -78,7 +86,12 @@ def solve(
 
 
 def follow(
-    robot: PlanarRobot, q0: np.ndarray, waypoints: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float = 1e-14,
+    robot: PlanarRobot,
+    q0: np.ndarray,
+    waypoints: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    tol: float = 1e-14,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Drive each configuration of ``q0`` (b, n_joints) through the tip positions ``waypoints`` (k, 2) [m] in order.
 

@@ -199,4 +199,6 @@ def sample_plan(robot: PlanarRobot, plan: PlannedMotion, fps: float = 30.0, bc_t
 def check_plan_robot(robot: PlanarRobot, plan: PlannedMotion) -> None:
     """Raise :class:`OptionsError` unless ``plan`` was made for ``robot``'s joints."""
     if list(plan.joint_names) != list(robot.joint_names):
-        raise OptionsError("plan", f"plan for joints {plan.joint_names}", f"a plan for the robot's joints {robot.joint_names}")
+        raise OptionsError(
+            "plan", f"plan for joints {plan.joint_names}", f"a plan for the robot's joints {robot.joint_names}"
+        )

@@ -125,15 +125,25 @@ class Motion:
         if self.knots.ndim != 1 or m < 2 or np.any(np.diff(self.knots) <= 0):
             raise OptionsError("knots", self.knots.tolist(), "(m,) strictly increasing values, m >= 2")
         if self.q.ndim != 2 or self.q.shape[0] != m or self.slopes.shape != self.q.shape:
-            raise OptionsError("q", f"arrays of shapes {self.q.shape}, {self.slopes.shape}", f"({m}, n_joints) joints and slopes")
+            raise OptionsError(
+                "q", f"arrays of shapes {self.q.shape}, {self.slopes.shape}", f"({m}, n_joints) joints and slopes"
+            )
         k = self.grid_s.size
         if self.grid_s.shape != (k,) or self.grid_t.shape != (k,) or self.grid_sd.shape != (k,) or k < 2:
-            raise OptionsError("grid", (self.grid_s.shape, self.grid_t.shape, self.grid_sd.shape), "three (K,) arrays, K >= 2")
+            raise OptionsError(
+                "grid", (self.grid_s.shape, self.grid_t.shape, self.grid_sd.shape), "three (K,) arrays, K >= 2"
+            )
         if self.grid_s[0] != self.knots[0] or self.grid_s[-1] != self.knots[-1] or np.any(np.diff(self.grid_s) <= 0):
-            raise OptionsError("grid_s", self.grid_s.tolist(), f"strictly increasing from {self.knots[0]} to {self.knots[-1]}")
+            raise OptionsError(
+                "grid_s", self.grid_s.tolist(), f"strictly increasing from {self.knots[0]} to {self.knots[-1]}"
+            )
         if self.grid_t[0] != 0.0 or np.any(np.diff(self.grid_t) <= 0) or np.any(self.grid_sd < 0):
-            raise OptionsError("grid_t", self.grid_t.tolist(), "strictly increasing times from 0 and path velocities >= 0")
-        if not all(np.all(np.isfinite(getattr(self, n))) for n in ("knots", "q", "slopes", "grid_s", "grid_t", "grid_sd")):
+            raise OptionsError(
+                "grid_t", self.grid_t.tolist(), "strictly increasing times from 0 and path velocities >= 0"
+            )
+        if not all(
+            np.all(np.isfinite(getattr(self, n))) for n in ("knots", "q", "slopes", "grid_s", "grid_t", "grid_sd")
+        ):
             raise OptionsError("motion", "non-finite values", "finite knots, joints, slopes and timing")
 
     # -- construction ------------------------------------------------------------------------
@@ -241,7 +251,9 @@ class Motion:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Motion:
-        return cls(*(np.asarray(d[name], dtype=float) for name in ("knots", "q", "slopes", "grid_s", "grid_t", "grid_sd")))
+        return cls(
+            *(np.asarray(d[name], dtype=float) for name in ("knots", "q", "slopes", "grid_s", "grid_t", "grid_sd"))
+        )
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Motion):

@@ -76,7 +76,9 @@ class ReproductionTable:
         try:
             return self.plans[(path, method, formulation)]
         except (KeyError, TypeError):
-            raise OptionsError("(path, method, formulation)", (path, method, formulation), f"one of {sorted(self.plans)}") from None
+            raise OptionsError(
+                "(path, method, formulation)", (path, method, formulation), f"one of {sorted(self.plans)}"
+            ) from None
 
     def to_markdown(self) -> str:
         head = "| path | method | formulation | E_e [m] | max error [m] | D_j [rad^2] | V_j [rad^2] | F | time [ms] | note |"
@@ -87,7 +89,9 @@ class ReproductionTable:
                 note = r["error"].split(": #")[0]
                 if r.get("indices"):
                     note += f" (via points {', '.join(str(i) for i in r['indices'])})"
-                lines.append(f"| {r['path']} | {r['method']} | {r['formulation'] or '-'} | - | - | - | - | - | - | {note} |")
+                lines.append(
+                    f"| {r['path']} | {r['method']} | {r['formulation'] or '-'} | - | - | - | - | - | - | {note} |"
+                )
                 continue
             lines.append(
                 f"| {r['path']} | {r['method']} | {r['formulation'] or '-'} | {r['E_e']:.2e} | {r['max_error']:.2e} | {r['D_j']:.4f} | "
@@ -151,9 +155,13 @@ def reproduce(
     return table
 
 
-def _check_reproduce(seed: object, robot: object, runs: object, paths: object, progress: object) -> list[tuple[str, str]]:
+def _check_reproduce(
+    seed: object, robot: object, runs: object, paths: object, progress: object
+) -> list[tuple[str, str]]:
     """:func:`reproduce`'s arguments checked before any planning; the runs as a list."""
-    check.integer("seed", seed, 0, error=lambda name, value, _: OptionsError(name, value, "an integer >= 0 (one seed, one table)"))
+    check.integer(
+        "seed", seed, 0, error=lambda name, value, _: OptionsError(name, value, "an integer >= 0 (one seed, one table)")
+    )
     if robot is not None and not isinstance(robot, PlanarRobot):
         raise OptionsError("robot", type(robot).__name__, "a PlanarRobot or None (the paper's arm)")
     if paths is not None and (isinstance(paths, Path) or not all(isinstance(p, Path) for p in paths)):  # type: ignore[attr-defined]
@@ -162,13 +170,24 @@ def _check_reproduce(seed: object, robot: object, runs: object, paths: object, p
         raise OptionsError("progress", type(progress).__name__, "a callable or None")
     runs = list(runs)  # type: ignore[call-overload]
     for run in runs:
-        ok = isinstance(run, (tuple, list)) and len(run) == 2 and run[0] in METHODS and run[1] in ("", "radial", *FORMULATIONS)
+        ok = (
+            isinstance(run, (tuple, list))
+            and len(run) == 2
+            and run[0] in METHODS
+            and run[1] in ("", "radial", *FORMULATIONS)
+        )
         if not ok:
-            raise OptionsError("runs", run, f"(method, formulation) pairs, method in {list(METHODS)}, formulation in {['', 'radial', *FORMULATIONS]}")
+            raise OptionsError(
+                "runs",
+                run,
+                f"(method, formulation) pairs, method in {list(METHODS)}, formulation in {['', 'radial', *FORMULATIONS]}",
+            )
     return runs
 
 
-def _run_row(table: ReproductionTable, robot: PlanarRobot, path: Path, method: str, formulation: str, seed: int, progress) -> None:
+def _run_row(
+    table: ReproductionTable, robot: PlanarRobot, path: Path, method: str, formulation: str, seed: int, progress
+) -> None:
     """Plan one (path, method, formulation) and add its row (and plan) to ``table``; a refusal becomes the row's error."""
     from planar_redundant.planner import plan
 
@@ -179,8 +198,18 @@ def _run_row(table: ReproductionTable, robot: PlanarRobot, path: Path, method: s
     phi = "radial" if formulation == "radial" else PHI
     form = formulation if formulation in ("sequential", "trajectory") else "sequential"
     try:
-        p = plan(robot, path, method, formulation=form, weights=weights_for(path),
-                 q_init=Q_INIT, seed=seed, phi=phi, progress=progress, deviation=None)  # the paper's 20 via points
+        p = plan(
+            robot,
+            path,
+            method,
+            formulation=form,
+            weights=weights_for(path),
+            q_init=Q_INIT,
+            seed=seed,
+            phi=phi,
+            progress=progress,
+            deviation=None,
+        )  # the paper's 20 via points
     except PlanarRedundantError as exc:
         row["error"] = f"{type(exc).__name__}: {exc}"
         row["indices"] = list(getattr(exc, "indices", ()))
@@ -190,6 +219,11 @@ def _run_row(table: ReproductionTable, robot: PlanarRobot, path: Path, method: s
         p.formulation = formulation
     elapsed = time.perf_counter() - start
     row.update(p.terms)
-    row.update(max_error=float(p.errors.max()), time_ms=elapsed * 1e3, success=p.success, note="" if p.success else "above tolerance")
+    row.update(
+        max_error=float(p.errors.max()),
+        time_ms=elapsed * 1e3,
+        success=p.success,
+        note="" if p.success else "above tolerance",
+    )
     table.rows.append(row)
     table.plans[(path.name, method, formulation)] = p

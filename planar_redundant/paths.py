@@ -96,7 +96,9 @@ class Path:
             raise InvalidPathError(f"via points {bad[:10].tolist()} contain NaN or inf: expected finite coordinates")
         times = np.array(self.times, dtype=float, copy=True) if _is_numeric(self.times) else None
         if times is None or times.shape != (points.shape[0],):
-            raise InvalidPathError(f"times of shape {None if times is None else times.shape}: expected ({points.shape[0]},), one per via point")
+            raise InvalidPathError(
+                f"times of shape {None if times is None else times.shape}: expected ({points.shape[0]},), one per via point"
+            )
         if not np.all(np.isfinite(times)):
             raise InvalidPathError("times contain NaN or inf: expected finite times [s]")
         if times[0] != 0.0:
@@ -104,7 +106,9 @@ class Path:
         steps = np.diff(times)
         if np.any(steps <= 0):
             i = int(np.argmax(steps <= 0))
-            raise InvalidPathError(f"times[{i + 1}]={times[i + 1]} <= times[{i}]={times[i]}: expected strictly increasing times")
+            raise InvalidPathError(
+                f"times[{i + 1}]={times[i + 1]} <= times[{i}]={times[i]}: expected strictly increasing times"
+            )
         points.setflags(write=False)
         times.setflags(write=False)
         object.__setattr__(self, "points", points)
@@ -197,7 +201,9 @@ class Path:
             return np.where(inside, np.abs(np.hypot(d[:, 0], d[:, 1]) - r), ends)
         ab = b - a
         length2 = np.sum(ab * ab, axis=1)
-        w = np.where(length2 > 0, np.sum((p - a) * ab, axis=1) / np.where(length2 > 0, length2, 1.0), 0.0).clip(0.0, 1.0)
+        w = np.where(length2 > 0, np.sum((p - a) * ab, axis=1) / np.where(length2 > 0, length2, 1.0), 0.0).clip(
+            0.0, 1.0
+        )
         return np.linalg.norm(p - (a + w[:, None] * ab), axis=1)
 
     def with_inserted(self, segment: np.ndarray, u: np.ndarray) -> tuple[Path, np.ndarray]:
@@ -222,7 +228,12 @@ class Path:
 
     def to_dict(self) -> dict:
         """JSON-ready dict (floats are kept exactly by :mod:`json`'s repr)."""
-        return {"name": self.name, "points": self.points.tolist(), "times": self.times.tolist(), "meta": dict(self.meta)}
+        return {
+            "name": self.name,
+            "points": self.points.tolist(),
+            "times": self.times.tolist(),
+            "meta": dict(self.meta),
+        }
 
     @classmethod
     def from_dict(cls, data: dict) -> Path:
@@ -233,7 +244,9 @@ class Path:
         """
         if not isinstance(data, dict) or "points" not in data or "times" not in data:
             keys = sorted(data) if isinstance(data, dict) else type(data).__name__
-            raise InvalidPathError(f"path data {keys}: expected a dict with 'points', 'times' and optionally 'name', 'meta'")
+            raise InvalidPathError(
+                f"path data {keys}: expected a dict with 'points', 'times' and optionally 'name', 'meta'"
+            )
         meta = data.get("meta", {})
         if not isinstance(meta, dict):
             raise InvalidPathError(f"path meta of type {type(meta).__name__}: expected a dict")
@@ -242,7 +255,11 @@ class Path:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Path):
             return NotImplemented
-        return self.name == other.name and np.array_equal(self.points, other.points) and np.array_equal(self.times, other.times)
+        return (
+            self.name == other.name
+            and np.array_equal(self.points, other.points)
+            and np.array_equal(self.times, other.times)
+        )
 
     __hash__ = None  # type: ignore[assignment]
 
@@ -266,7 +283,13 @@ def _duration(duration: float) -> float:
     return d
 
 
-def from_points(points: np.ndarray | Sequence[Sequence[float]], duration: float = 5.0, *, times: Sequence[float] | None = None, name: str = "points") -> Path:
+def from_points(
+    points: np.ndarray | Sequence[Sequence[float]],
+    duration: float = 5.0,
+    *,
+    times: Sequence[float] | None = None,
+    name: str = "points",
+) -> Path:
     """A path through arbitrary via points.
 
     Args:
@@ -284,7 +307,9 @@ def from_points(points: np.ndarray | Sequence[Sequence[float]], duration: float 
     return Path(probe.points, _arclength_times(probe.points, d), name)
 
 
-def line(start: Sequence[float], end: Sequence[float], n: int = 20, duration: float = 5.0, *, name: str = "line") -> Path:
+def line(
+    start: Sequence[float], end: Sequence[float], n: int = 20, duration: float = 5.0, *, name: str = "line"
+) -> Path:
     """``n`` equally spaced via points from ``start`` to ``end`` inclusive [m], over ``duration`` [s]."""
     a, b = _point(start, "start"), _point(end, "end")
     n = _count(n)
@@ -344,7 +369,15 @@ def circle(
         # Exactly the first point again at the end of each loop (no rounding drift).
         points[arcs::arcs] = points[0]
     times = d * (k / (count - 1))  # k / (count - 1) ends on exactly 1.0, so times[-1] == duration
-    meta = {"kind": "circle", "center": c.tolist(), "radius": r, "closed": closed, "loops": int(loops), "clockwise": bool(clockwise), "start_angle": a0}
+    meta = {
+        "kind": "circle",
+        "center": c.tolist(),
+        "radius": r,
+        "closed": closed,
+        "loops": int(loops),
+        "clockwise": bool(clockwise),
+        "start_angle": a0,
+    }
     return Path(points, times, name, meta)
 
 
@@ -428,7 +461,9 @@ def read_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y
             if all(names) and not any(_is_number(f) for f in fields):  # a line of names only: a header, or a wrong one
                 given = tuple(m.group(1).lower() for m in names if m is not None)
                 if given not in headers:
-                    raise InvalidPathError(f"{where}: header {line!r} does not name the columns: expected {expected_header}")
+                    raise InvalidPathError(
+                        f"{where}: header {line!r} does not name the columns: expected {expected_header}"
+                    )
                 columns = len(given)
                 continue
         values = []
@@ -440,12 +475,18 @@ def read_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y
                     f"{where}, field {k}: {f!r} is not a number; expected two numbers x,y [m] (or three: x,y,t [s]) in {line!r}"
                 ) from None
         if len(values) not in (2, 3) or (columns is not None and len(values) != columns):
-            expected = f"{columns} columns like the {'header' if not points else 'first line'}" if columns else "two columns x,y or three x,y,t"
+            expected = (
+                f"{columns} columns like the {'header' if not points else 'first line'}"
+                if columns
+                else "two columns x,y or three x,y,t"
+            )
             raise InvalidPathError(f"{where}: expected {expected}, got {len(values)} in {line!r}")
         columns = len(values)
         bad = [k for k, v in enumerate(values, start=1) if not math.isfinite(v)]
         if bad:
-            raise InvalidPathError(f"{where}, field {bad[0]}: {fields[bad[0] - 1]!r}: expected finite numbers, got {line!r}")
+            raise InvalidPathError(
+                f"{where}, field {bad[0]}: {fields[bad[0] - 1]!r}: expected finite numbers, got {line!r}"
+            )
         points.append(values)
     if len(points) < 2:
         raise InvalidPathError(f"{path}: {len(points)} via point(s), a path needs at least 2 lines of x,y")

@@ -84,9 +84,17 @@ def track(
     if not isinstance(robot, PlanarRobot):
         raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
     substeps, max_newton = check.integer("substeps", substeps, 1), check.integer("max_newton", max_newton, 0)
-    damping, tolerance = (check.real(label, number, low=0, finite=True, unit="m") for label, number in (("damping", damping), ("tolerance", tolerance)))
+    damping, tolerance = (
+        check.real(label, number, low=0, finite=True, unit="m")
+        for label, number in (("damping", damping), ("tolerance", tolerance))
+    )
     targets = check.array("targets", targets, (None, 2), expected="a finite (n, 2) array of via points [m]")
-    q_start = check.array("q_init", q_init, (robot.n_joints,), expected=f"finite ({robot.n_joints},) joint values for {robot.joint_names} [rad or m]")
+    q_start = check.array(
+        "q_init",
+        q_init,
+        (robot.n_joints,),
+        expected=f"finite ({robot.n_joints},) joint values for {robot.joint_names} [rad or m]",
+    )
     start = time.perf_counter()
     lower, upper = robot.lower, robot.upper
     q = np.clip(q_start, lower, upper)
@@ -106,7 +114,9 @@ def track(
                 break
             # Undamped near the solution converges quadratically; keep a floor of
             # damping only where J J^T is close to singular.
-            q = np.clip(q + _dls_step(robot.jacobian(q), e, damping * min(1.0, float(np.hypot(*e)) * 1e3)), lower, upper)
+            q = np.clip(
+                q + _dls_step(robot.jacobian(q), e, damping * min(1.0, float(np.hypot(*e)) * 1e3)), lower, upper
+            )
             n_jac += 1
         out[i] = q
         x_prev = target

@@ -100,8 +100,14 @@ class PlanarPoE:
     cumulate: np.ndarray
 
 
-def poe_coefficients(basis: np.ndarray, centers: np.ndarray, axes: np.ndarray, tip: np.ndarray, revolute: np.ndarray,
-                     axis_signs: np.ndarray) -> PlanarPoE:
+def poe_coefficients(
+    basis: np.ndarray,
+    centers: np.ndarray,
+    axes: np.ndarray,
+    tip: np.ndarray,
+    revolute: np.ndarray,
+    axis_signs: np.ndarray,
+) -> PlanarPoE:
     """The tip formula's constants from world data at q = 0.
 
     Args:

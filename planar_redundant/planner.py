@@ -62,11 +62,28 @@ from planar_redundant.request import (
 )
 from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
-from planar_redundant.stages import Run, analytic_stage, branch_stage, ga_bounds, ga_stage, interrupted_stage, pinv_stage, smooth_stage
+from planar_redundant.stages import (
+    Run,
+    analytic_stage,
+    branch_stage,
+    ga_bounds,
+    ga_stage,
+    interrupted_stage,
+    pinv_stage,
+    smooth_stage,
+)
 
 __all__ = [
-    "DEFAULT_DEVIATION", "DEFAULT_GA_OPTIONS", "DEFAULT_PS_OPTIONS", "FORMULATIONS", "METHODS", "PlanInterrupted", "plan", "ps_limits",
-    "urdf_velocity_limits", "with_options",
+    "DEFAULT_DEVIATION",
+    "DEFAULT_GA_OPTIONS",
+    "DEFAULT_PS_OPTIONS",
+    "FORMULATIONS",
+    "METHODS",
+    "PlanInterrupted",
+    "plan",
+    "ps_limits",
+    "urdf_velocity_limits",
+    "with_options",
 ]
 
 #: The finite GA search box (benchmarks use it to give their peers the same box).
@@ -165,9 +182,24 @@ def plan(
         PlanInterrupted: Ctrl-C; its ``.plan`` is the best plan so far.
     """
     request = PlanRequest.from_arguments(
-        robot, path, method, formulation=formulation, weights=weights, q_init=q_init, seed=seed, ga_options=ga_options,
-        ps_options=ps_options, phi=phi, elbow=elbow, tolerance=tolerance, restarts=restarts, cyclic=cyclic, deviation=deviation,
-        velocity=velocity, acceleration=acceleration, progress=progress,
+        robot,
+        path,
+        method,
+        formulation=formulation,
+        weights=weights,
+        q_init=q_init,
+        seed=seed,
+        ga_options=ga_options,
+        ps_options=ps_options,
+        phi=phi,
+        elbow=elbow,
+        tolerance=tolerance,
+        restarts=restarts,
+        cyclic=cyclic,
+        deviation=deviation,
+        velocity=velocity,
+        acceleration=acceleration,
+        progress=progress,
     )
     run = Run.start(request)
     if method in _DIRECT:
@@ -180,8 +212,18 @@ def plan(
     except KeyboardInterrupt:
         # Keep the stages done and the one that was running, with its counts and time up to now.
         done = run.stages + interrupted_stage(run)
-        partial = make_plan(request.robot, request.path, method, formulation, np.asarray(run.q), run.fitness, done, request.seed_value,
-                            request.tolerance, interrupted=True)
+        partial = make_plan(
+            request.robot,
+            request.path,
+            method,
+            formulation,
+            np.asarray(run.q),
+            run.fitness,
+            done,
+            request.seed_value,
+            request.tolerance,
+            interrupted=True,
+        )
         raise PlanInterrupted(partial) from None
     return finish(request, formulation, run.q, run.stages, request.seed_value, _NOTES.get(method, ""))
 

@@ -72,12 +72,30 @@ __all__ = [
 #: Errors below this [m] are drawn at it on the log axis (an exact 0 has no logarithm).
 ERROR_FLOOR = 1e-17
 #: Legend names of the planning methods, in the order the error figures list them.
-METHOD_LABELS = {"analytic": "analytic", "ga": "GA", "gps": "GA+GPS", "pinv": "pinv (DLS)", "gps+smooth": "GA+GPS+smooth"}
-_METHOD_COLOURS = {"analytic": "black", "ga": "tab:orange", "gps": "tab:blue", "pinv": "tab:green", "gps+smooth": "tab:purple"}
+METHOD_LABELS = {
+    "analytic": "analytic",
+    "ga": "GA",
+    "gps": "GA+GPS",
+    "pinv": "pinv (DLS)",
+    "gps+smooth": "GA+GPS+smooth",
+}
+_METHOD_COLOURS = {
+    "analytic": "black",
+    "ga": "tab:orange",
+    "gps": "tab:blue",
+    "pinv": "tab:green",
+    "gps+smooth": "tab:purple",
+}
 _LINESTYLES = ("-", "--", ":", "-.")
 _MARKERS = ("o", "s", "^", "d")
 #: The paper's figure numbers of (paper path, method).
-_PAPER_NUMBERS = {("line", "analytic"): 2, ("line", "ga"): 3, ("line", "gps"): 4, ("circle", "ga"): 5, ("circle", "gps"): 6}
+_PAPER_NUMBERS = {
+    ("line", "analytic"): 2,
+    ("line", "ga"): 3,
+    ("line", "gps"): 4,
+    ("circle", "ga"): 5,
+    ("circle", "gps"): 6,
+}
 #: The paper's arm: link lengths [m] of its three revolute joints.
 PAPER_LINK_LENGTHS = (0.4, 0.3, 0.3)
 
@@ -104,7 +122,9 @@ class PaperFigures:
     def __len__(self) -> int:
         return len(self.figures)
 
-    def save(self, directory: str | os.PathLike[str], formats: Iterable[str] = ("png", "svg"), dpi: float = 150) -> list[Path]:
+    def save(
+        self, directory: str | os.PathLike[str], formats: Iterable[str] = ("png", "svg"), dpi: float = 150
+    ) -> list[Path]:
         """Write every figure as ``<directory>/<name>.<format>``, each file atomically.
 
         Returns:
@@ -194,7 +214,9 @@ def _snapshot_indices(n: int, snapshots: int | None) -> np.ndarray:
     return np.unique(np.round(np.linspace(0, n - 1, min(count, n))).astype(int))
 
 
-def configuration_figure(robot: PlanarRobot, plan: Plan, *, snapshots: int | None = None, title: str | None = None) -> Figure:
+def configuration_figure(
+    robot: PlanarRobot, plan: Plan, *, snapshots: int | None = None, title: str | None = None
+) -> Figure:
     """The arm at the via points over the desired path (the paper's Figs. 2a-6a).
 
     Lines (``gid``): one ``"arm"`` per drawn configuration (joint origins to the tip),
@@ -218,7 +240,18 @@ def configuration_figure(robot: PlanarRobot, plan: Plan, *, snapshots: int | Non
     points = robot.joint_positions(plan.q[idx])  # (k, n_joints + 1, 2)
     for k, pts in zip(idx, points, strict=True):
         ax.plot(pts[:, 0], pts[:, 1], "-o", color=cmap((t[k] - t[0]) / span), lw=1.6, ms=3.0, alpha=0.85, gid="arm")
-    ax.plot(plan.targets[:, 0], plan.targets[:, 1], "--", color="tab:red", lw=1.2, marker="o", ms=3.5, mfc="none", label="desired path", gid="desired")
+    ax.plot(
+        plan.targets[:, 0],
+        plan.targets[:, 1],
+        "--",
+        color="tab:red",
+        lw=1.2,
+        marker="o",
+        ms=3.5,
+        mfc="none",
+        label="desired path",
+        gid="desired",
+    )
     ax.plot(plan.positions[:, 0], plan.positions[:, 1], "x", color="black", ms=5, label="reached tip", gid="reached")
     ax.scatter([robot.base[0]], [robot.base[1]], marker="s", s=40, color="dimgray", zorder=3, label="base")
     ax.set_aspect("equal", adjustable="datalim")
@@ -226,7 +259,9 @@ def configuration_figure(robot: PlanarRobot, plan: Plan, *, snapshots: int | Non
     ax.set_ylabel(f"{_axis_name(robot.e2, 'e2')} [m]")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
-    fig.colorbar(ScalarMappable(norm=colors.Normalize(t[0], t[0] + span), cmap=cmap), ax=ax, label="time [s]", shrink=0.8)
+    fig.colorbar(
+        ScalarMappable(norm=colors.Normalize(t[0], t[0] + span), cmap=cmap), ax=ax, label="time [s]", shrink=0.8
+    )
     ax.set_title(title or f"{plan.path.name}: robot configurations, {method_label(plan)}")
     return fig
 
@@ -260,7 +295,17 @@ def joint_angles_figure(robot: PlanarRobot, plan: Plan, *, samples: int = 200, t
     for j, name in enumerate(robot.joint_names):
         target = linear_ax if prismatic[j] and linear_ax is not None else ax
         values = q[:, j] if prismatic[j] else np.rad2deg(q[:, j])
-        (line,) = target.plot(dense, values, "-", color=colours(j % 10), marker="o", ms=3.5, markevery=list(marks), label=name, gid=f"joint:{name}")
+        (line,) = target.plot(
+            dense,
+            values,
+            "-",
+            color=colours(j % 10),
+            marker="o",
+            ms=3.5,
+            markevery=list(marks),
+            label=name,
+            gid=f"joint:{name}",
+        )
         handles.append(line)
     ax.set_xlabel("time [s]")
     ax.grid(True, alpha=0.3)
@@ -269,14 +314,23 @@ def joint_angles_figure(robot: PlanarRobot, plan: Plan, *, samples: int = 200, t
     return fig
 
 
-def tracking_error_figure(plans: Iterable[Plan], *, error_floor: float = ERROR_FLOOR, title: str | None = None) -> Figure:
+def tracking_error_figure(
+    plans: Iterable[Plan], *, error_floor: float = ERROR_FLOOR, title: str | None = None
+) -> Figure:
     """Tracking error per via point on a log axis, one line per plan (the paper's Figs. 3c-6c).
 
     Errors below ``error_floor`` [m] are drawn at it, and a note on the axes says so.
     Lines have ``gid="error:<label>"``.
     """
     plans = list(plans)
-    error_floor = real("error_floor", error_floor, low=0.0, low_open=True, finite=True, expected="a positive error [m] for the log axis")
+    error_floor = real(
+        "error_floor",
+        error_floor,
+        low=0.0,
+        low_open=True,
+        finite=True,
+        expected="a positive error [m] for the log axis",
+    )
     fig = _new_figure((6.4, 4.2))
     ax = fig.add_subplot()
     ax.set_label("tracking_error")
@@ -289,8 +343,16 @@ def tracking_error_figure(plans: Iterable[Plan], *, error_floor: float = ERROR_F
         # One colour per method; its second, third... plan (other formulations) changes line and marker.
         k = seen[plan.method] = seen.get(plan.method, -1) + 1
         # Via point #i at x = i: numbered from 0, as in the planner's messages and plan.json.
-        ax.plot(np.arange(plan.path.n), np.maximum(errors, error_floor), linestyle=_LINESTYLES[k % 4], marker=_MARKERS[k % 4],
-                ms=3.5, color=_METHOD_COLOURS.get(plan.method), label=label, gid=f"error:{label}")
+        ax.plot(
+            np.arange(plan.path.n),
+            np.maximum(errors, error_floor),
+            linestyle=_LINESTYLES[k % 4],
+            marker=_MARKERS[k % 4],
+            ms=3.5,
+            color=_METHOD_COLOURS.get(plan.method),
+            label=label,
+            gid=f"error:{label}",
+        )
     ax.set_yscale("log")
     ax.yaxis.set_major_formatter(_SuperscriptLogFormatter())
     ax.yaxis.set_minor_formatter(_SuperscriptLogFormatter(labelOnlyBase=False))
@@ -417,7 +479,9 @@ def motion_figure(robot: PlanarRobot, plan: Plan, *, rate: float = 1000.0, title
     fig = _new_figure((6.4, 7.2))
     axes = fig.subplots(3, 1, sharex=True)
     colours = colormaps["tab10"]
-    vlim = np.asarray(plan.limits.get("retime_velocity", plan.limits.get("velocity", [np.inf] * robot.n_joints)), dtype=float)
+    vlim = np.asarray(
+        plan.limits.get("retime_velocity", plan.limits.get("velocity", [np.inf] * robot.n_joints)), dtype=float
+    )
     alim = np.asarray(plan.limits.get("retime_acceleration", [np.inf] * robot.n_joints), dtype=float)
     for j, name in enumerate(robot.joint_names):
         colour = colours(j % 10)
@@ -454,14 +518,20 @@ def is_paper_setup(robot: PlanarRobot, plan: Plan) -> str:
     """
     if robot.n_joints != len(PAPER_LINK_LENGTHS) or any(kind != "revolute" for kind in robot.joint_types):
         return ""
-    if not (np.allclose(robot.link_lengths(), PAPER_LINK_LENGTHS, rtol=0.0, atol=1e-9) and np.allclose(robot.base, 0.0, rtol=0.0, atol=1e-9)):
+    if not (
+        np.allclose(robot.link_lengths(), PAPER_LINK_LENGTHS, rtol=0.0, atol=1e-9)
+        and np.allclose(robot.base, 0.0, rtol=0.0, atol=1e-9)
+    ):
         return ""
     # The user's via points: those the planner inserted for a deviation bound do not count.
     user = np.ones(plan.path.n, dtype=bool) if plan.inserted is None else ~np.asarray(plan.inserted, dtype=bool)
     points, times = plan.path.points[user], plan.path.times[user]
     for name, reference in (("line", paper.line_path()), ("circle", paper.circle_path())):
-        if points.shape == reference.points.shape and np.allclose(points, reference.points, rtol=0.0, atol=1e-9) \
-                and np.allclose(times, reference.times, rtol=0.0, atol=1e-9):
+        if (
+            points.shape == reference.points.shape
+            and np.allclose(points, reference.points, rtol=0.0, atol=1e-9)
+            and np.allclose(times, reference.times, rtol=0.0, atol=1e-9)
+        ):
             return name
     return ""
 

@@ -78,7 +78,14 @@ class ProgressBar:
             or None, ``rate`` not a number > 0.
     """
 
-    def __init__(self, stream: TextIO | None = None, *, enabled: bool | None = None, generations: int | None = None, rate: float = 10.0) -> None:
+    def __init__(
+        self,
+        stream: TextIO | None = None,
+        *,
+        enabled: bool | None = None,
+        generations: int | None = None,
+        rate: float = 10.0,
+    ) -> None:
         self.stream = sys.stderr if stream is None else stream
         enabled = boolean("enabled", enabled, allow_none=True)
         self.enabled = _is_terminal(self.stream) if enabled is None else enabled

@@ -28,7 +28,15 @@ from planar_redundant.optim._rng import as_generator
 from planar_redundant.paths import Path, cubic_rest_to_rest
 from planar_redundant.robot import PlanarRobot
 
-__all__ = ["DEFAULT_GA_OPTIONS", "DEFAULT_PS_OPTIONS", "FORMULATIONS", "METHODS", "PlanRequest", "ps_limits", "urdf_velocity_limits"]
+__all__ = [
+    "DEFAULT_GA_OPTIONS",
+    "DEFAULT_PS_OPTIONS",
+    "FORMULATIONS",
+    "METHODS",
+    "PlanRequest",
+    "ps_limits",
+    "urdf_velocity_limits",
+]
 
 METHODS = ("analytic", "ga", "gps", "pinv", "gps+smooth")
 FORMULATIONS = ("sequential", "trajectory")
@@ -82,7 +90,9 @@ def ps_limits(options: PatternSearchOptions, n_joints: int) -> PatternSearchOpti
     ``max_function_evaluations = 4 n max_iterations`` (room for every 2N poll).
     """
     iterations = options.max_iterations if options.max_iterations is not None else max(2000, 1000 * n_joints)
-    evaluations = options.max_function_evaluations if options.max_function_evaluations is not None else 4 * n_joints * iterations
+    evaluations = (
+        options.max_function_evaluations if options.max_function_evaluations is not None else 4 * n_joints * iterations
+    )
     return replace(options, max_iterations=iterations, max_function_evaluations=evaluations)
 
 
@@ -144,9 +154,26 @@ class PlanRequest:
 
     @classmethod
     def from_arguments(
-        cls, robot: Any, path: Any, method: Any, *, formulation: Any, weights: Any, q_init: Any, seed: Any, ga_options: Any,
-        ps_options: Any, phi: Any, elbow: Any, tolerance: Any, restarts: Any, cyclic: Any, deviation: Any, velocity: Any,
-        acceleration: Any, progress: Any,
+        cls,
+        robot: Any,
+        path: Any,
+        method: Any,
+        *,
+        formulation: Any,
+        weights: Any,
+        q_init: Any,
+        seed: Any,
+        ga_options: Any,
+        ps_options: Any,
+        phi: Any,
+        elbow: Any,
+        tolerance: Any,
+        restarts: Any,
+        cyclic: Any,
+        deviation: Any,
+        velocity: Any,
+        acceleration: Any,
+        progress: Any,
     ) -> PlanRequest:
         """Check ``plan()``'s arguments (OptionsError, or UnreachableError for via points out of reach) and build the request."""
         if not isinstance(robot, PlanarRobot):
@@ -154,8 +181,15 @@ class PlanRequest:
         if not isinstance(path, Path):
             raise OptionsError("path", type(path).__name__, "a planar_redundant.Path (see pr.paths)")
         check.choice("method", method, METHODS, error=lambda n, v, _: OptionsError(n, v, f"one of {list(METHODS)}"))
-        check.choice("formulation", formulation, FORMULATIONS, error=lambda n, v, _: OptionsError(n, v, f"one of {list(FORMULATIONS)}"))
-        tolerance = check.real("tolerance", tolerance, low=0, low_open=True, finite=True, expected="a positive finite error [m]")
+        check.choice(
+            "formulation",
+            formulation,
+            FORMULATIONS,
+            error=lambda n, v, _: OptionsError(n, v, f"one of {list(FORMULATIONS)}"),
+        )
+        tolerance = check.real(
+            "tolerance", tolerance, low=0, low_open=True, finite=True, expected="a positive finite error [m]"
+        )
         restarts = check.integer("restarts", restarts, 0)
         check.choice("elbow", elbow, ("up", "down"), error=lambda n, v, _: OptionsError(n, v, "'up' or 'down'"))
         if cyclic is not None:
@@ -163,8 +197,14 @@ class PlanRequest:
         if progress is not None and not callable(progress):
             raise OptionsError("progress", type(progress).__name__, "a callable taking a dict, or None")
         if deviation is not None and not (isinstance(deviation, str) and deviation == "auto"):
-            check.real("deviation", deviation, low=0, low_open=True, finite=True,
-                       expected="a positive finite distance [m], 'auto' (1 mm, best effort) or None")
+            check.real(
+                "deviation",
+                deviation,
+                low=0,
+                low_open=True,
+                finite=True,
+                expected="a positive finite distance [m], 'auto' (1 mm, best effort) or None",
+            )
         limits = _motion_limits(robot, velocity, acceleration)
         w = check_weights(weights)
         q0 = check_q_init(robot, q_init)
@@ -178,9 +218,24 @@ class PlanRequest:
         as_generator(seed)  # refuses what is not None, an int >= 0 or a Generator (each run makes its own)
         phi_values = _analytic_phi(robot, path, phi) if method == "analytic" else None
         return cls(
-            robot=robot, path=path, method=method, formulation=formulation, weights=w, q_init=q0, seed=seed, ga_options=ga_opts,
-            ps_options=ps_limits(ps_opts, robot.n_joints), phi=phi, phi_values=phi_values, elbow=elbow, tolerance=tolerance,
-            restarts=restarts, cyclic=cyclic, deviation=deviation, limits=limits, progress=progress,
+            robot=robot,
+            path=path,
+            method=method,
+            formulation=formulation,
+            weights=w,
+            q_init=q0,
+            seed=seed,
+            ga_options=ga_opts,
+            ps_options=ps_limits(ps_opts, robot.n_joints),
+            phi=phi,
+            phi_values=phi_values,
+            elbow=elbow,
+            tolerance=tolerance,
+            restarts=restarts,
+            cyclic=cyclic,
+            deviation=deviation,
+            limits=limits,
+            progress=progress,
         )
 
 
@@ -200,8 +255,14 @@ def check_q_init(robot: PlanarRobot, q_init: Any) -> np.ndarray:
     if outside.size:
         k = int(outside[0])
         unit = "m" if robot.joint_types[k] == "prismatic" else "rad"
-        degrees = "" if unit == "m" else (f" ({np.rad2deg(q[k]):.4g} deg outside [{np.rad2deg(robot.lower[k]):.4g}, "
-                                          f"{np.rad2deg(robot.upper[k]):.4g}] deg)")
+        degrees = (
+            ""
+            if unit == "m"
+            else (
+                f" ({np.rad2deg(q[k]):.4g} deg outside [{np.rad2deg(robot.lower[k]):.4g}, "
+                f"{np.rad2deg(robot.upper[k]):.4g}] deg)"
+            )
+        )
         raise OptionsError(
             "q_init",
             q.tolist(),
@@ -235,9 +296,17 @@ def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any) -> dict
     """The arm's limits recorded in the plan, and the retiming limits asked for (checked here, before any search)."""
     from planar_redundant.timing import _limit_array
 
-    limits: dict[str, Any] = {"lower": robot.lower.tolist(), "upper": robot.upper.tolist(), "velocity": urdf_velocity_limits(robot).tolist()}
+    limits: dict[str, Any] = {
+        "lower": robot.lower.tolist(),
+        "upper": robot.upper.tolist(),
+        "velocity": urdf_velocity_limits(robot).tolist(),
+    }
     if velocity is not None or acceleration is not None:
-        v = urdf_velocity_limits(robot) if velocity is None else _limit_array("velocity", velocity, robot.n_joints, list(robot.joint_names))
+        v = (
+            urdf_velocity_limits(robot)
+            if velocity is None
+            else _limit_array("velocity", velocity, robot.n_joints, list(robot.joint_names))
+        )
         a = _limit_array("acceleration", acceleration, robot.n_joints, list(robot.joint_names))
         limits.update(retime_velocity=v.tolist(), retime_acceleration=a.tolist())
     return limits

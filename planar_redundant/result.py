@@ -73,8 +73,13 @@ class Stage:
         # lists holding "nan" / "inf" become floats.
         try:
             return cls(
-                d["method"], int(d["nfev"]), int(d["nit"]), float(d["wall_time"]), d["exit_reason"],
-                {k: np.asarray(_decode(v)) for k, v in d["history"].items()}, _decode(d["info"]),
+                d["method"],
+                int(d["nfev"]),
+                int(d["nit"]),
+                float(d["wall_time"]),
+                d["exit_reason"],
+                {k: np.asarray(_decode(v)) for k, v in d["history"].items()},
+                _decode(d["info"]),
             )
         except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
             raise PlanarRedundantError(f"malformed plan stage: {type(exc).__name__}: {exc}") from None
@@ -168,7 +173,13 @@ class Plan:
         """
         arr = np.atleast_1d(np.asarray(t, dtype=float)) if _numeric(t) else None
         duration = self.duration
-        if arr is None or arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr > duration * (1 + 1e-12)):
+        if (
+            arr is None
+            or arr.ndim != 1
+            or not np.all(np.isfinite(arr))
+            or np.any(arr < 0)
+            or np.any(arr > duration * (1 + 1e-12))
+        ):
             raise OptionsError("t", t, f"finite times [s] in [0, {duration:g}] (the plan's duration)")
         return self.trajectory.sample(arr)
 
@@ -188,7 +199,9 @@ class Plan:
             raise OptionsError("filename", filename, "a path ending in .csv or .json")
         target = pathlib.Path(filename)
         if target.suffix.lower() not in (".csv", ".json"):
-            raise OptionsError("filename", str(target), "a path ending in .csv or .json (the format follows the extension)")
+            raise OptionsError(
+                "filename", str(target), "a path ending in .csv or .json (the format follows the extension)"
+            )
         rate = real("rate", rate, low=0.0, low_open=True, finite=True, expected="a sampling rate > 0 [1/s]")
         duration = self.duration
         count = int(np.floor(duration * rate + 1e-9))

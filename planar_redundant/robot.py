@@ -172,7 +172,9 @@ class PlanarRobot:
         self.tip_offset = _check_tip_offset(tip_offset)
         self.package_dirs = _as_dirs(package_dirs)
         if model.njoints <= 1:
-            raise URDFError("no movable joint: a planar arm needs at least one revolute, continuous or prismatic joint", source)
+            raise URDFError(
+                "no movable joint: a planar arm needs at least one revolute, continuous or prismatic joint", source
+            )
         tip = choose_tip(model, tip, leaves, source, lambda name: type(self)(model, name, source=source))
         self.tip = tip
         model = reduce_to_chain(model, tip)
@@ -236,21 +238,34 @@ class PlanarRobot:
         xml, path = read_urdf(urdf)
         root = validate_urdf(xml, path, second_opinion=not _is_shipped(xml))
         package_dirs = package_search_dirs(xml, path, given)
-        unsupported = [(j.get("name"), j.get("type")) for j in root.findall("joint") if j.get("type") in ("floating", "planar")]
+        unsupported = [
+            (j.get("name"), j.get("type")) for j in root.findall("joint") if j.get("type") in ("floating", "planar")
+        ]
         if unsupported:
             name, jtype = unsupported[0]
-            raise URDFError(f"joint {name!r} has type {jtype!r}; a planar arm supports revolute, continuous, prismatic and fixed joints", path)
+            raise URDFError(
+                f"joint {name!r} has type {jtype!r}; a planar arm supports revolute, continuous, prismatic and fixed joints",
+                path,
+            )
         try:
             with _quiet_stderr():
                 model = pin.buildModelFromXML(xml)
         except Exception as exc:  # urdfdom / Pinocchio report defects as assorted C++ exceptions
             raise URDFError(f"Pinocchio cannot build a model from it: {type(exc).__name__}: {exc}", path) from None
         return cls(
-            model, tip, urdf_xml=xml, package_dirs=package_dirs, source=path or "<urdf string>", leaves=leaf_links(root), tip_offset=tip_offset
+            model,
+            tip,
+            urdf_xml=xml,
+            package_dirs=package_dirs,
+            source=path or "<urdf string>",
+            leaves=leaf_links(root),
+            tip_offset=tip_offset,
         )
 
     @classmethod
-    def from_model(cls, model: pin.Model, tip: str | None = None, *, tip_offset: Sequence[float] | np.ndarray | None = None) -> PlanarRobot:
+    def from_model(
+        cls, model: pin.Model, tip: str | None = None, *, tip_offset: Sequence[float] | np.ndarray | None = None
+    ) -> PlanarRobot:
         """Wrap an existing Pinocchio model (no URDF visuals; the viewer draws links as cylinders).
 
         ``tip_offset`` (x, y, z) [m] is the tracked point in the tip frame, as in :meth:`from_urdf`;
@@ -328,7 +343,9 @@ class PlanarRobot:
         except (TypeError, ValueError):
             raise OptionsError(name, q, f"real joint values of shape (..., {self.n_joints}) [rad or m]") from None
         if arr.ndim == 0 or arr.shape[-1] != self.n_joints:
-            raise OptionsError(name, f"array of shape {arr.shape}", f"shape (..., {self.n_joints}) for {self.joint_names}")
+            raise OptionsError(
+                name, f"array of shape {arr.shape}", f"shape (..., {self.n_joints}) for {self.joint_names}"
+            )
         if not np.all(np.isfinite(arr)):
             first = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
             raise OptionsError(name, f"array with {arr[first]} at index {first}", "finite joint values [rad or m]")
@@ -349,7 +366,9 @@ class PlanarRobot:
         """One configuration, shape (n_joints,), finite."""
         q = self._check_q(q)
         if q.ndim != 1:
-            raise OptionsError("q", f"array of shape {q.shape}", f"one configuration of shape ({self.n_joints},) [rad or m]")
+            raise OptionsError(
+                "q", f"array of shape {q.shape}", f"one configuration of shape ({self.n_joints},) [rad or m]"
+            )
         return q
 
     def neutral(self) -> np.ndarray:
@@ -438,9 +457,13 @@ class PlanarRobot:
         """
         q = self._check_q(q)
         if q.ndim != 1:
-            raise OptionsError("q", f"array of shape {q.shape}", f"one configuration of shape ({self.n_joints},); use jacobian_batch")
+            raise OptionsError(
+                "q", f"array of shape {q.shape}", f"one configuration of shape ({self.n_joints},); use jacobian_batch"
+            )
         qp = self.pin_configuration(q)
-        J6 = np.asarray(pin.computeFrameJacobian(self.model, self.data, qp, self._tip_id, pin.LOCAL_WORLD_ALIGNED)).reshape(6, -1)
+        J6 = np.asarray(
+            pin.computeFrameJacobian(self.model, self.data, qp, self._tip_id, pin.LOCAL_WORLD_ALIGNED)
+        ).reshape(6, -1)
         return self._basis @ J6[:3, :]
 
     def jacobian_batch(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
@@ -524,7 +547,9 @@ class PlanarRobot:
         except (TypeError, ValueError):
             pts = None
         if pts is None or pts.ndim != 2 or pts.shape[1] != 2:
-            raise InvalidPathError(f"points of shape {None if pts is None else pts.shape}: expected an (n, 2) array of plane coordinates [m]")
+            raise InvalidPathError(
+                f"points of shape {None if pts is None else pts.shape}: expected an (n, 2) array of plane coordinates [m]"
+            )
         if not np.all(np.isfinite(pts)):
             bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))
             raise InvalidPathError(f"via points {bad[:10].tolist()} contain NaN or inf: expected finite coordinates")
@@ -542,7 +567,10 @@ class PlanarRobot:
 
     def __repr__(self) -> str:
         inner, outer = self.reach()
-        joints = ", ".join(f"{n} ({t}, [{lo:.4g}, {hi:.4g}])" for n, t, lo, hi in zip(self.joint_names, self.joint_types, self.lower, self.upper, strict=True))
+        joints = ", ".join(
+            f"{n} ({t}, [{lo:.4g}, {hi:.4g}])"
+            for n, t, lo, hi in zip(self.joint_names, self.joint_types, self.lower, self.upper, strict=True)
+        )
         at = f" at {np.round(self.tip_offset, 6).tolist()} m" if np.any(self.tip_offset != 0.0) else ""
         return (
             f"PlanarRobot({self.name!r}, {self.n_joints} joints: {joints}; tip {self.tip!r}{at}; "
@@ -571,7 +599,9 @@ def _as_dirs(package_dirs: object) -> list[str]:
     try:
         dirs = [os.fspath(d) for d in package_dirs]  # type: ignore[attr-defined]
     except TypeError:
-        raise OptionsError("package_dirs", package_dirs, "a directory or a sequence of directories (str or os.PathLike)") from None
+        raise OptionsError(
+            "package_dirs", package_dirs, "a directory or a sequence of directories (str or os.PathLike)"
+        ) from None
     return [str(d) for d in dirs]
 
 
@@ -588,24 +618,31 @@ def example_robot_data_urdf(name: str) -> Path:
     try:
         from example_robot_data.robots_loader import ROBOTS, getModelPath
     except ImportError as exc:  # a runtime dependency, but a broken install can still lack it
-        raise URDFError(f"example-robot-data is not installed ({exc}): pip install example-robot-data-loaders") from None
+        raise URDFError(
+            f"example-robot-data is not installed ({exc}): pip install example-robot-data-loaders"
+        ) from None
     if not isinstance(name, str) or name not in ROBOTS:
         import difflib
 
         close = difflib.get_close_matches(name, list(ROBOTS), n=3) if isinstance(name, str) else []
         hint = f"did you mean {close}? " if close else ""
-        raise OptionsError("name", name, f"one of example-robot-data's robots ({len(ROBOTS)} names; {hint}the planar arms are {list(PLANAR_EXAMPLE_ROBOTS)})")
+        raise OptionsError(
+            "name",
+            name,
+            f"one of example-robot-data's robots ({len(ROBOTS)} names; {hint}the planar arms are {list(PLANAR_EXAMPLE_ROBOTS)})",
+        )
     loader = ROBOTS[name]
     filename = getattr(loader, "urdf_filename", "")
     if not filename:
-        raise URDFError(f"example-robot-data's {name!r} has no URDF (an SDF model); expected a robot described by a URDF")
+        raise URDFError(
+            f"example-robot-data's {name!r} has no URDF (an SDF model); expected a robot described by a URDF"
+        )
     sub = os.path.join(loader.path, loader.urdf_subpath, filename)
     try:
         model_path = loader.model_path or getModelPath(sub)
     except OSError as exc:
         raise URDFError(f"example-robot-data's {name!r}: its URDF {sub} is not installed ({exc})") from None
     return Path(model_path, sub).resolve()
-
 
 
 def _check_tip_offset(value: object) -> np.ndarray:
@@ -619,12 +656,19 @@ def _check_tip_offset(value: object) -> np.ndarray:
         except (TypeError, ValueError):
             arr = None
     if arr is None or arr.shape != (3,) or not np.all(np.isfinite(arr)) or np.any(np.abs(arr) > 1e6):
-        raise OptionsError("tip_offset", value, "three finite numbers (x, y, z) [m] in the tip frame, of magnitude <= 1e6")
+        raise OptionsError(
+            "tip_offset", value, "three finite numbers (x, y, z) [m] in the tip frame, of magnitude <= 1e6"
+        )
     return arr + 0.0  # a fresh array; -0.0 -> 0.0
 
 
 def _check_tolerance(tol: object) -> float:
-    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, (int, float, np.integer, np.floating)) or not np.isfinite(tol) or tol < 0:
+    if (
+        isinstance(tol, (bool, np.bool_))
+        or not isinstance(tol, (int, float, np.integer, np.floating))
+        or not np.isfinite(tol)
+        or tol < 0
+    ):
         raise OptionsError("tol", tol, "a finite number >= 0 [m or rad]")
     return float(tol)
 
@@ -638,5 +682,7 @@ def _coordinates(value: object, name: str, width: int, what: str) -> np.ndarray:
     if arr.ndim == 0 or arr.shape[-1] != width:
         raise OptionsError(name, f"array of shape {arr.shape}", f"shape (..., {width}) {what}")
     if not np.all(np.isfinite(arr)):
-        raise OptionsError(name, f"array with non-finite entries {arr[~np.isfinite(arr)][:3].tolist()}", f"finite {what}")
+        raise OptionsError(
+            name, f"array with non-finite entries {arr[~np.isfinite(arr)][:3].tolist()}", f"finite {what}"
+        )
     return arr

@@ -43,7 +43,9 @@ from planar_redundant.robot import PlanarRobot
 __all__ = ["loop_ties", "minimise_displacement", "minimise_displacement_within_limits", "project_onto_targets"]
 
 
-def project_onto_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, iterations: int = 20, tol: float = 1e-15) -> np.ndarray:
+def project_onto_targets(
+    robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, iterations: int = 20, tol: float = 1e-15
+) -> np.ndarray:
     """Minimum-norm Gauss-Newton corrections ``dq = J^+ (t - fk(q))`` per via point, all at once.
 
     A via point keeps its configuration when the correction would not bring it
@@ -97,12 +99,18 @@ def _check_q_targets(robot: PlanarRobot, q: np.ndarray, targets: np.ndarray) -> 
     if q_arr.ndim != 2 or q_arr.shape[1] != robot.n_joints or not np.all(np.isfinite(q_arr)):
         raise OptionsError("q", f"array of shape {q_arr.shape}", f"a finite (n, {robot.n_joints}) array [rad or m]")
     if t_arr.shape != (q_arr.shape[0], 2) or not np.all(np.isfinite(t_arr)):
-        raise OptionsError("targets", f"array of shape {t_arr.shape}", f"a finite ({q_arr.shape[0]}, 2) array, one via point per row of q [m]")
+        raise OptionsError(
+            "targets",
+            f"array of shape {t_arr.shape}",
+            f"a finite ({q_arr.shape[0]}, 2) array, one via point per row of q [m]",
+        )
     return q_arr, t_arr
 
 
 def _check_q_init(robot: PlanarRobot, q_init: np.ndarray) -> np.ndarray:
-    return check.array("q_init", q_init, (robot.n_joints,), expected=f"finite ({robot.n_joints},) joint values [rad or m]")
+    return check.array(
+        "q_init", q_init, (robot.n_joints,), expected=f"finite ({robot.n_joints},) joint values [rad or m]"
+    )
 
 
 def _check_count(name: str, value: object) -> int:
@@ -128,6 +136,7 @@ def _check_ties(ties: object, n: int) -> list[tuple[int, int]]:
 def _laplacian(n: int, nj: int) -> sp.csr_matrix:
     """H of D_j = sum |q_i - q_{i-1}|^2 (q_0 fixed): 2 * (L kron I), L tridiagonal (2 .. 2 1; -1 off)."""
     import scipy.sparse as sp
+
     main = np.full(n, 2.0)
     main[-1] = 1.0
     L = sp.diags([main, -np.ones(n - 1), -np.ones(n - 1)], [0, -1, 1], format="csr")
@@ -137,6 +146,7 @@ def _laplacian(n: int, nj: int) -> sp.csr_matrix:
 def _tie_matrix(ties: list[tuple[int, int]], n: int, nj: int) -> sp.csr_matrix:
     """T with ``T x = 0`` for ``q_a - q_b = 0``: one row per joint and tie, x the (n * nj,) stacked joints."""
     import scipy.sparse as sp
+
     rows = [(k, a * nj + j, b * nj + j) for k, (a, b, j) in enumerate((a, b, j) for a, b in ties for j in range(nj))]
     return sp.csr_matrix(
         (np.tile([1.0, -1.0], len(rows)), ([r[0] for r in rows for _ in (0, 1)], [c for r in rows for c in r[1:]])),
@@ -175,7 +185,12 @@ def loop_ties(points: np.ndarray, tol: float = 1e-12) -> list[tuple[int, int]]:
 
 
 def minimise_displacement(
-    robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, q_init: np.ndarray, max_iterations: int = 100, tol: float = 1e-13,
+    robot: PlanarRobot,
+    q: np.ndarray,
+    targets: np.ndarray,
+    q_init: np.ndarray,
+    max_iterations: int = 100,
+    tol: float = 1e-13,
     ties: list[tuple[int, int]] | tuple = (),
 ) -> tuple[np.ndarray, dict[str, float]]:
     """SQP on the self-motion manifold (see module docstring), ignoring joint limits.
@@ -194,6 +209,7 @@ def minimise_displacement(
     """
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
+
     q, targets = _check_q_targets(robot, q, targets)
     q_init = _check_q_init(robot, q_init)
     n, nj = q.shape
@@ -238,7 +254,9 @@ def minimise_displacement(
             break
         dx, lam = sol[: n * nj], sol[n * nj :]
         mu = max(mu, 2.0 * float(np.max(np.abs(lam))) if lam.size else mu)
-        step = _backtrack(lambda y, mu=mu: displacement(y) + mu * np.abs(all_violations(y)).sum(), x, dx, abs(dx @ grad))
+        step = _backtrack(
+            lambda y, mu=mu: displacement(y) + mu * np.abs(all_violations(y)).sum(), x, dx, abs(dx @ grad)
+        )
         x = x + step * dx
         if np.max(np.abs(step * dx)) < tol and np.max(np.abs(c)) < 1e-14:
             break
@@ -249,7 +267,12 @@ def minimise_displacement(
 
 
 def minimise_displacement_within_limits(
-    robot: PlanarRobot, q: np.ndarray, targets: np.ndarray, q_init: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+    robot: PlanarRobot,
+    q: np.ndarray,
+    targets: np.ndarray,
+    q_init: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
 ) -> np.ndarray:
     """The same problem as :func:`minimise_displacement` with ``lower <= q_i <= upper``, by SciPy's SLSQP (exact gradients).
 
@@ -263,6 +286,7 @@ def minimise_displacement_within_limits(
     """
     import scipy.sparse as sp
     from scipy.optimize import minimize
+
     n, nj = q.shape
 
     def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
@@ -279,6 +303,13 @@ def minimise_displacement_within_limits(
         J = robot.jacobian_unchecked(x.reshape(n, nj))
         return sp.block_diag(list(J)).toarray()
 
-    res = minimize(fun, np.clip(q, lower, upper).reshape(-1), jac=True, method="SLSQP", bounds=list(zip(np.tile(lower, n), np.tile(upper, n), strict=True)),
-                   constraints=[{"type": "eq", "fun": cons, "jac": cons_jac}], options={"maxiter": 300, "ftol": 1e-14})
+    res = minimize(
+        fun,
+        np.clip(q, lower, upper).reshape(-1),
+        jac=True,
+        method="SLSQP",
+        bounds=list(zip(np.tile(lower, n), np.tile(upper, n), strict=True)),
+        constraints=[{"type": "eq", "fun": cons, "jac": cons_jac}],
+        options={"maxiter": 300, "ftol": 1e-14},
+    )
     return np.clip(res.x.reshape(n, nj), lower, upper)

@@ -29,9 +29,23 @@ from planar_redundant.pinv import track
 from planar_redundant.request import PlanRequest
 from planar_redundant.result import Stage
 from planar_redundant.robot import PlanarRobot
-from planar_redundant.smooth import loop_ties, minimise_displacement, minimise_displacement_within_limits, project_onto_targets
+from planar_redundant.smooth import (
+    loop_ties,
+    minimise_displacement,
+    minimise_displacement_within_limits,
+    project_onto_targets,
+)
 
-__all__ = ["Run", "analytic_stage", "branch_stage", "ga_bounds", "ga_stage", "interrupted_stage", "pinv_stage", "smooth_stage"]
+__all__ = [
+    "Run",
+    "analytic_stage",
+    "branch_stage",
+    "ga_bounds",
+    "ga_stage",
+    "interrupted_stage",
+    "pinv_stage",
+    "smooth_stage",
+]
 
 
 def ga_bounds(robot: PlanarRobot, q_init: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -82,7 +96,14 @@ class Run:
         """The state before the first stage: every via point at ``q_init``."""
         robot, path, q0 = request.robot, request.path, request.q_init
         lower, upper = ga_bounds(robot, q0, path.points)
-        return cls(request, Fitness(robot, path.points, q0, request.weights), request.rng(), np.tile(q0, (path.n, 1)), lower, upper)
+        return cls(
+            request,
+            Fitness(robot, path.points, q0, request.weights),
+            request.rng(),
+            np.tile(q0, (path.n, 1)),
+            lower,
+            upper,
+        )
 
     def begin(self, method: str) -> None:
         """Mark ``method`` as the stage running (recorded as interrupted if Ctrl-C comes before it appends its record)."""
@@ -107,8 +128,16 @@ def interrupted_stage(run: Run) -> list[Stage]:
     wall = time.perf_counter() - running.start
     done = running.info.get("points_done")
     where = f" after {done} of {running.info['points']} via points" if done is not None else ""
-    return [Stage(running.method, nfev=running.nfev, nit=running.nit, wall_time=wall, exit_reason=f"interrupted{where}",
-                  info={**running.info, "interrupted": True})]
+    return [
+        Stage(
+            running.method,
+            nfev=running.nfev,
+            nit=running.nit,
+            wall_time=wall,
+            exit_reason=f"interrupted{where}",
+            info={**running.info, "interrupted": True},
+        )
+    ]
 
 
 # -- direct methods -------------------------------------------------------------------------
@@ -120,16 +149,32 @@ def analytic_stage(run: Run) -> None:
     phi = req.phi
     described = phi if isinstance(phi, str) else ("cubic" if np.ndim(phi) == 1 and np.size(phi) == 2 else "array")
     phi_deg = [] if req.phi_values is None else np.rad2deg(req.phi_values).tolist()
-    run.stages.append(Stage("analytic", nfev=req.path.n, nit=1, wall_time=time.perf_counter() - start, exit_reason="closed form",
-                            info={"phi": described, "phi_deg": phi_deg, "elbow": req.elbow}))
+    run.stages.append(
+        Stage(
+            "analytic",
+            nfev=req.path.n,
+            nit=1,
+            wall_time=time.perf_counter() - start,
+            exit_reason="closed form",
+            info={"phi": described, "phi_deg": phi_deg, "elbow": req.elbow},
+        )
+    )
 
 
 def pinv_stage(run: Run) -> None:
     """Damped pseudo-inverse resolved rates from ``q_init`` (:func:`planar_redundant.pinv.track`)."""
     req = run.request
     run.q, info = track(req.robot, req.path.points, req.q_init)
-    run.stages.append(Stage("pinv", nfev=int(info["nfev"]), nit=int(info["nit"]), wall_time=float(info["wall_time"]),
-                            exit_reason="tracked every via point", info={"substeps": 10, "damping": 1e-4}))
+    run.stages.append(
+        Stage(
+            "pinv",
+            nfev=int(info["nfev"]),
+            nit=int(info["nit"]),
+            wall_time=float(info["wall_time"]),
+            exit_reason="tracked every via point",
+            info={"substeps": 10, "damping": 1e-4},
+        )
+    )
 
 
 # -- GA ---------------------------------------------------------------------------------------
@@ -148,15 +193,37 @@ def _ga_trajectory(run: Run) -> None:
         run.q = np.asarray(state.best_x).reshape(n, nj)
         run.count(state.nfev, state.generation)
         if run.request.progress is not None:
-            run.progress({"stage": "ga", "generation": state.generation, "of": options.max_generations, "best": float(state.best_f),
-                          "E_e": float(fitness.terms(run.q)["E_e"])})
+            run.progress(
+                {
+                    "stage": "ga",
+                    "generation": state.generation,
+                    "of": options.max_generations,
+                    "best": float(state.best_f),
+                    "E_e": float(fitness.terms(run.q)["E_e"]),
+                }
+            )
         return False
 
-    res = ga(fitness.trajectory, np.tile(run.lower, n), np.tile(run.upper, n), options=options, seed=run.rng, callback=callback)
+    res = ga(
+        fitness.trajectory,
+        np.tile(run.lower, n),
+        np.tile(run.upper, n),
+        options=options,
+        seed=run.rng,
+        callback=callback,
+    )
     run.q = np.asarray(res.x).reshape(n, nj)
-    run.stages.append(Stage("ga", nfev=int(res.nfev), nit=int(res.nit), wall_time=time.perf_counter() - start,
-                            exit_reason=str(res.message), history={k: np.asarray(v) for k, v in res.history.items()},
-                            info={"formulation": "trajectory", "exit_flag": int(res.exit_flag), "n_variables": n * nj}))
+    run.stages.append(
+        Stage(
+            "ga",
+            nfev=int(res.nfev),
+            nit=int(res.nit),
+            wall_time=time.perf_counter() - start,
+            exit_reason=str(res.message),
+            history={k: np.asarray(v) for k, v in res.history.items()},
+            info={"formulation": "trajectory", "exit_flag": int(res.exit_flag), "n_variables": n * nj},
+        )
+    )
 
 
 def _ga_sequential(run: Run) -> None:
@@ -172,18 +239,36 @@ def _ga_sequential(run: Run) -> None:
     for i in range(n):
         share = fitness.point(i, q_prev, p_prev, a_prev)
 
-        def callback(state: Any, i: int = i, solved_error: float = solved_error, nfev: int = nfev, nit: int = nit) -> bool:
+        def callback(
+            state: Any, i: int = i, solved_error: float = solved_error, nfev: int = nfev, nit: int = nit
+        ) -> bool:
             run.count(nfev + state.nfev, nit + state.generation, points_done=i, points=n)
             # E_e of the via points solved so far plus this GA's current best.
             err = float(np.linalg.norm(fitness.robot.fk_unchecked(state.best_x) - fitness.targets[i]))
-            run.progress({"stage": "ga", "point": i, "of_points": n, "generation": state.generation, "of": options.max_generations,
-                          "best": float(state.best_f), "E_e": solved_error + err})
+            run.progress(
+                {
+                    "stage": "ga",
+                    "point": i,
+                    "of_points": n,
+                    "generation": state.generation,
+                    "of": options.max_generations,
+                    "best": float(state.best_f),
+                    "E_e": solved_error + err,
+                }
+            )
             return False
 
         # The previous via point's solution joins the uniform initial population
         # (MATLAB's InitialPopulation): the arm moves little between via points.
-        res = ga(share, lower, upper, options=options, seed=run.rng, callback=callback if run.request.progress is not None else None,
-                 initial_population=np.clip(q_prev, lower, upper)[None])
+        res = ga(
+            share,
+            lower,
+            upper,
+            options=options,
+            seed=run.rng,
+            callback=callback if run.request.progress is not None else None,
+            initial_population=np.clip(q_prev, lower, upper)[None],
+        )
         q[i] = res.x
         run.q = np.concatenate([q[: i + 1], np.tile(q[i], (n - i - 1, 1))])
         nfev += int(res.nfev)
@@ -196,10 +281,17 @@ def _ga_sequential(run: Run) -> None:
         a_prev = float(np.abs(q[i] - q_prev).sum())
         q_prev = q[i]
     run.q = q
-    run.stages.append(Stage("ga", nfev=nfev, nit=nit, wall_time=time.perf_counter() - start,
-                            exit_reason=f"one GA per via point ({n}); exit flags {sorted(set(exits))}",
-                            history={"point_best": np.array(best_hist)},
-                            info={"formulation": "sequential", "exit_flags": exits, "n_variables": nj}))
+    run.stages.append(
+        Stage(
+            "ga",
+            nfev=nfev,
+            nit=nit,
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"one GA per via point ({n}); exit flags {sorted(set(exits))}",
+            history={"point_best": np.array(best_hist)},
+            info={"formulation": "sequential", "exit_flags": exits, "n_variables": nj},
+        )
+    )
 
 
 # -- after GA + GPS ---------------------------------------------------------------------------
@@ -208,9 +300,16 @@ def branch_stage(run: Run) -> None:
     robot, path = run.request.robot, run.request.path
     start = time.perf_counter()
     run.q, info = least_motion_chain(robot, path, run.request.q_init, run.q, robot.lower, robot.upper)
-    run.stages.append(Stage("branch", nfev=int(info["candidates"]), nit=path.n, wall_time=time.perf_counter() - start,
-                            exit_reason=f"least-motion chain over exact candidates; {info['switched']} of {path.n} via points moved off GA + GPS's solution",
-                            info=dict(info)))
+    run.stages.append(
+        Stage(
+            "branch",
+            nfev=int(info["candidates"]),
+            nit=path.n,
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"least-motion chain over exact candidates; {info['switched']} of {path.n} via points moved off GA + GPS's solution",
+            info=dict(info),
+        )
+    )
 
 
 def smooth_stage(run: Run) -> None:
@@ -228,7 +327,9 @@ def smooth_stage(run: Run) -> None:
     before = fitness.terms(q)
     ties = loop_ties(targets) if cyclic is None or cyclic else []
     if cyclic and not ties:
-        raise OptionsError("cyclic", cyclic, "a path whose via points repeat with a period (e.g. paths.circle(..., loops=3))")
+        raise OptionsError(
+            "cyclic", cyclic, "a path whose via points repeat with a period (e.g. paths.circle(..., loops=3))"
+        )
     q_start = q
     if ties:
         period = ties[0][1]
@@ -239,7 +340,9 @@ def smooth_stage(run: Run) -> None:
     used = "sqp"
     inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12))
     if not inside:
-        Q = project_onto_targets(robot, minimise_displacement_within_limits(robot, q, targets, q_init, run.lower, run.upper), targets)
+        Q = project_onto_targets(
+            robot, minimise_displacement_within_limits(robot, q, targets, q_init, run.lower, run.upper), targets
+        )
         Q = np.clip(Q, robot.lower, robot.upper)
         used = "slsqp (limits active)"
     after = fitness.terms(Q)
@@ -249,7 +352,19 @@ def smooth_stage(run: Run) -> None:
         Q = q
         after = before
     run.q = Q
-    run.stages.append(Stage("smooth", nfev=int(info["nit"]), nit=int(info["nit"]), wall_time=time.perf_counter() - start,
-                            exit_reason=f"{used}: D_j {before['D_j']:.6g} -> {after['D_j']:.6g}" + ("" if kept else " (kept the input)"),
-                            info={"solver": used, "violation": info["violation"], "D_j_before": float(before["D_j"]),
-                                  "loop_ties": [list(t) for t in ties]}))
+    run.stages.append(
+        Stage(
+            "smooth",
+            nfev=int(info["nit"]),
+            nit=int(info["nit"]),
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"{used}: D_j {before['D_j']:.6g} -> {after['D_j']:.6g}"
+            + ("" if kept else " (kept the input)"),
+            info={
+                "solver": used,
+                "violation": info["violation"],
+                "D_j_before": float(before["D_j"]),
+                "loop_ties": [list(t) for t in ties],
+            },
+        )
+    )

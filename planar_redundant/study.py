@@ -182,7 +182,24 @@ def _failure(task: _Task, exc: BaseException, elapsed: float) -> dict[str, Any]:
     return _ordered(record)
 
 
-_ORDER = ("robot", "path", "method", "formulation", "weights", "seed", "success", "E_e", "max_error", "D_j", "V_e", "V_j", "F", "nfev", "time", "error")
+_ORDER = (
+    "robot",
+    "path",
+    "method",
+    "formulation",
+    "weights",
+    "seed",
+    "success",
+    "E_e",
+    "max_error",
+    "D_j",
+    "V_e",
+    "V_j",
+    "F",
+    "nfev",
+    "time",
+    "error",
+)
 
 
 def _ordered(record: dict[str, Any]) -> dict[str, Any]:
@@ -233,14 +250,21 @@ def study(
     method_list = _methods(methods)
     seed_list = _seeds(seeds)
     if executor is not None and not isinstance(executor, cf.Executor):
-        raise OptionsError("executor", type(executor).__name__, "None (serial) or a concurrent.futures.Executor, e.g. ProcessPoolExecutor(2) or "
-                           "distributed.Client(...).get_executor()")
+        raise OptionsError(
+            "executor",
+            type(executor).__name__,
+            "None (serial) or a concurrent.futures.Executor, e.g. ProcessPoolExecutor(2) or "
+            "distributed.Client(...).get_executor()",
+        )
     if not (progress is None or isinstance(progress, bool) or callable(progress)):
         raise OptionsError("progress", type(progress).__name__, "None, True, False or a callable taking a dict")
     formulations = _formulations(plan_options.pop("formulation", "sequential"))
     several_weights = _several_weights(plan_options.get("weights"))
-    weight_list: list[Weights | None] = [check_weights(w) for w in plan_options.pop("weights")] if several_weights else (
-        [check_weights(plan_options.pop("weights"))] if "weights" in plan_options else [None])
+    weight_list: list[Weights | None] = (
+        [check_weights(w) for w in plan_options.pop("weights")]
+        if several_weights
+        else ([check_weights(plan_options.pop("weights"))] if "weights" in plan_options else [None])
+    )
     _check_options(plan_options, robots)
 
     robot_labels = _unique([r.name for r in robots])
@@ -268,15 +292,26 @@ def study(
                             if paper_arm:
                                 options.setdefault("q_init", paper.Q_INIT)
                         for seed in seed_list:
-                            labels: dict[str, Any] = {"path": path_label, "method": method, "formulation": formulation, "seed": seed}
+                            labels: dict[str, Any] = {
+                                "path": path_label,
+                                "method": method,
+                                "formulation": formulation,
+                                "seed": seed,
+                            }
                             if "robot" in varying:
                                 labels["robot"] = robot_label
                             if "weights" in varying:
                                 labels["weights"] = w.as_tuple()  # type: ignore[union-attr]
                             tasks.append(_Task(len(tasks), labels, spec, path, method, seed, options))
-    meta: dict[str, Any] = {"robots": robot_labels, "paths": path_labels, "methods": method_list, "formulations": formulations,
-            "seeds": _describe_seeds(seed_list), "options": {k: repr(v) for k, v in sorted(plan_options.items())},
-            "executor": "serial" if executor is None else type(executor).__name__}
+    meta: dict[str, Any] = {
+        "robots": robot_labels,
+        "paths": path_labels,
+        "methods": method_list,
+        "formulations": formulations,
+        "seeds": _describe_seeds(seed_list),
+        "options": {k: repr(v) for k, v in sorted(plan_options.items())},
+        "executor": "serial" if executor is None else type(executor).__name__,
+    }
     counter = _Counter(len(tasks), progress)
     start = time.perf_counter()
     try:
@@ -317,14 +352,18 @@ def _parallel(tasks: list[_Task], executor: cf.Executor, counter: _Counter) -> l
             except RuntimeError as exc:  # "cannot schedule new futures after shutdown"
                 for future in futures:
                     future.cancel()
-                raise OptionsError("executor", type(executor).__name__, f"an executor that accepts tasks ({_one_line(str(exc))})") from None
+                raise OptionsError(
+                    "executor", type(executor).__name__, f"an executor that accepts tasks ({_one_line(str(exc))})"
+                ) from None
         for future in cf.as_completed(futures):
             task = futures[future]
             try:
                 record = future.result()
             except cf.CancelledError:
                 continue
-            except Exception as exc:  # the task never ran to its end: a worker died, the pool broke, the scheduler lost it
+            except (
+                Exception
+            ) as exc:  # the task never ran to its end: a worker died, the pool broke, the scheduler lost it
                 record = _failure(task, exc, math.nan)
             done[task.index] = record
             counter.add(record)
@@ -333,7 +372,12 @@ def _parallel(tasks: list[_Task], executor: cf.Executor, counter: _Counter) -> l
         for future in futures:
             future.cancel()
         for future, task in futures.items():
-            if task.index not in done and future.done() and not future.cancelled() and future.exception(timeout=0) is None:
+            if (
+                task.index not in done
+                and future.done()
+                and not future.cancelled()
+                and future.exception(timeout=0) is None
+            ):
                 done[task.index] = future.result()
         raise _Stopped([done[i] for i in sorted(done)]) from None
     return [done[i] for i in sorted(done)]
@@ -383,7 +427,9 @@ def _robots(robot: Any) -> list[PlanarRobot]:
         return [robot]
     if isinstance(robot, (list, tuple)) and robot and all(isinstance(r, PlanarRobot) for r in robot):
         return list(robot)
-    raise OptionsError("robot", _what(robot, PlanarRobot), "a PlanarRobot, a non-empty list of them, or None (the paper's arm)")
+    raise OptionsError(
+        "robot", _what(robot, PlanarRobot), "a PlanarRobot, a non-empty list of them, or None (the paper's arm)"
+    )
 
 
 def _what(value: Any, kind: type) -> str:
@@ -401,7 +447,11 @@ def _paths(paths: Any) -> list[Path]:
         return [paths]
     if isinstance(paths, (list, tuple)) and paths and all(isinstance(p, Path) for p in paths):
         return list(paths)
-    raise OptionsError("paths", _what(paths, Path), "a planar_redundant.Path, a non-empty list of them, or None (the paper's line and circle)")
+    raise OptionsError(
+        "paths",
+        _what(paths, Path),
+        "a planar_redundant.Path, a non-empty list of them, or None (the paper's line and circle)",
+    )
 
 
 def _methods(methods: Any) -> list[str]:
@@ -413,7 +463,11 @@ def _methods(methods: Any) -> list[str]:
 
 def _formulations(value: Any) -> list[str]:
     items = [value] if isinstance(value, str) else value
-    if not isinstance(items, (list, tuple)) or not items or not all(isinstance(f, str) and f in FORMULATIONS for f in items):
+    if (
+        not isinstance(items, (list, tuple))
+        or not items
+        or not all(isinstance(f, str) and f in FORMULATIONS for f in items)
+    ):
         raise OptionsError("formulation", value, f"one of {list(FORMULATIONS)} or a non-empty list of them")
     return list(dict.fromkeys(items))
 
@@ -424,8 +478,12 @@ def _seeds(seeds: Any) -> list[int]:
         values = list(items)
     except TypeError:
         values = None
-    if not values or not all(isinstance(s, (int, np.integer)) and not isinstance(s, (bool, np.bool_)) and s >= 0 for s in values):
-        raise OptionsError("seeds", seeds, "integers >= 0, e.g. range(100) (one plan per seed; None is refused: one seed, one result)")
+    if not values or not all(
+        isinstance(s, (int, np.integer)) and not isinstance(s, (bool, np.bool_)) and s >= 0 for s in values
+    ):
+        raise OptionsError(
+            "seeds", seeds, "integers >= 0, e.g. range(100) (one plan per seed; None is refused: one seed, one result)"
+        )
     values = [int(s) for s in values]
     if len(set(values)) != len(values):
         raise OptionsError("seeds", seeds, "distinct seeds (a repeated seed repeats its plan bit for bit)")
@@ -440,7 +498,9 @@ def _several_weights(weights: Any) -> bool:
         items = list(weights)
     except TypeError:
         return False
-    if items and all(isinstance(w, Weights) or (isinstance(w, (list, tuple, np.ndarray)) and not isinstance(w, str)) for w in items):
+    if items and all(
+        isinstance(w, Weights) or (isinstance(w, (list, tuple, np.ndarray)) and not isinstance(w, str)) for w in items
+    ):
         return True
     return False
 
@@ -450,7 +510,11 @@ def _check_options(options: dict[str, Any], robots: list[PlanarRobot]) -> None:
     accepted = [p for p in inspect.signature(plan).parameters if p not in _OWN]
     for name in options:
         if name in _OWN:
-            raise OptionsError(name, options[name], f"not a study option: study() sets {name} itself (use robot, paths, methods, seeds)")
+            raise OptionsError(
+                name,
+                options[name],
+                f"not a study option: study() sets {name} itself (use robot, paths, methods, seeds)",
+            )
         if name not in accepted:
             raise OptionsError("plan option", name, f"one of plan()'s options {accepted}")
     if options.get("ga_options") is not None and not isinstance(options["ga_options"], GAOptions):
@@ -475,7 +539,11 @@ def _unique(names: list[str]) -> list[str]:
 def _is_paper_path(path: Path) -> bool:
     """The paper's line or circle (the presets of pr.paper, same via points and times)."""
     for preset in (paper.line_path(), paper.circle_path()):
-        if path.name == preset.name and np.array_equal(path.points, preset.points) and np.array_equal(path.times, preset.times):
+        if (
+            path.name == preset.name
+            and np.array_equal(path.points, preset.points)
+            and np.array_equal(path.times, preset.times)
+        ):
             return True
     return False
 
@@ -545,7 +613,11 @@ class Study:
     @property
     def group_keys(self) -> tuple[str, ...]:
         """The record keys of one setting (everything but the seed)."""
-        return tuple(k for k in ("robot", "path", "method", "formulation", "weights") if k in ("path", "method", "formulation") or k in self.varying)
+        return tuple(
+            k
+            for k in ("robot", "path", "method", "formulation", "weights")
+            if k in ("path", "method", "formulation") or k in self.varying
+        )
 
     def summary(self) -> list[dict[str, Any]]:
         """Statistics per setting (robot x path x method x formulation x weights), in record order.
@@ -564,7 +636,11 @@ class Study:
         for key, recs in groups.items():
             row: dict[str, Any] = dict(zip(keys, key, strict=True))
             ok = [r for r in recs if not r["error"]]
-            row.update(plans=len(recs), errors=len(recs) - len(ok), success_rate=sum(bool(r["success"]) for r in recs) / len(recs))
+            row.update(
+                plans=len(recs),
+                errors=len(recs) - len(ok),
+                success_rate=sum(bool(r["success"]) for r in recs) / len(recs),
+            )
             for m in METRICS:
                 values = np.array([r[m] for r in ok], dtype=float)
                 values = values[np.isfinite(values)]
@@ -572,15 +648,32 @@ class Study:
                     low, q25, median, q75, high = (float(v) for v in np.percentile(values, [0, 25, 50, 75, 100]))
                 else:
                     low = q25 = median = q75 = high = math.nan
-                row.update({f"{m}_median": median, f"{m}_q25": q25, f"{m}_q75": q75, f"{m}_iqr": q75 - q25, f"{m}_min": low, f"{m}_max": high})
+                row.update(
+                    {
+                        f"{m}_median": median,
+                        f"{m}_q25": q25,
+                        f"{m}_q75": q75,
+                        f"{m}_iqr": q75 - q25,
+                        f"{m}_min": low,
+                        f"{m}_max": high,
+                    }
+                )
             rows.append(row)
         return rows
 
     def to_markdown(self) -> str:
         """The summary as a Markdown table: success rate, median [q25, q75] of E_e, max error, D_j and time, and the worst max error."""
         keys = self.group_keys
-        head = [*keys, "plans", "success", *(f"{_LABELS[m]} median [q25, q75]{f' [{_UNITS[m]}]' if _UNITS[m] else ''}"
-                                                for m in ("E_e", "max_error", "D_j", "time")), "worst max error [m]"]
+        head = [
+            *keys,
+            "plans",
+            "success",
+            *(
+                f"{_LABELS[m]} median [q25, q75]{f' [{_UNITS[m]}]' if _UNITS[m] else ''}"
+                for m in ("E_e", "max_error", "D_j", "time")
+            ),
+            "worst max error [m]",
+        ]
         lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for row in self.summary():
             cells = [_cell(row[k]) for k in keys]
@@ -613,16 +706,34 @@ class Study:
         if out.exists() and not out.is_dir():
             raise OptionsError("directory", str(out), "a directory (it exists and is not one)")
         csv_text = self.to_csv()
-        doc = {"format": FORMAT, "total": self.total, "interrupted": self.interrupted, "varying": list(self.varying),
-               "meta": _encode(self.meta), "summary": _encode(self.summary()), "records": _encode(self.records)}
-        status = f"interrupted: {len(self.records)} of {self.total} plans" if self.interrupted else f"{len(self.records)} plans"
+        doc = {
+            "format": FORMAT,
+            "total": self.total,
+            "interrupted": self.interrupted,
+            "varying": list(self.varying),
+            "meta": _encode(self.meta),
+            "summary": _encode(self.summary()),
+            "records": _encode(self.records),
+        }
+        status = (
+            f"interrupted: {len(self.records)} of {self.total} plans"
+            if self.interrupted
+            else f"{len(self.records)} plans"
+        )
         md = f"Seed study ({status}); seeds {self.meta.get('seeds', '?')}.\n\n{self.to_markdown()}\n"
-        return [atomic_write_text(out / f"{name}.csv", csv_text), atomic_write_text(out / f"{name}.json", json.dumps(doc, indent=1) + "\n"),
-                atomic_write_text(out / f"{name}.md", md)]
+        return [
+            atomic_write_text(out / f"{name}.csv", csv_text),
+            atomic_write_text(out / f"{name}.json", json.dumps(doc, indent=1) + "\n"),
+            atomic_write_text(out / f"{name}.md", md),
+        ]
 
     def to_csv(self) -> str:
         """The records as CSV text, one row per plan (columns in record order)."""
-        columns = [k for k in _ORDER if k in self.records[0]] if self.records else [k for k in _ORDER if k not in ("robot", "weights")]
+        columns = (
+            [k for k in _ORDER if k in self.records[0]]
+            if self.records
+            else [k for k in _ORDER if k not in ("robot", "weights")]
+        )
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
         writer.writerow(columns)
@@ -638,7 +749,9 @@ class Study:
             if doc.get("format") != FORMAT:
                 raise PlanarRedundantError(f"{filename}: format {doc.get('format')!r}, expected {FORMAT!r}")
             records = [_decode_record(r) for r in doc["records"]]
-            return cls(records, tuple(doc["varying"]), int(doc["total"]), bool(doc["interrupted"]), _decode(doc["meta"]))
+            return cls(
+                records, tuple(doc["varying"]), int(doc["total"]), bool(doc["interrupted"]), _decode(doc["meta"])
+            )
         except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
             raise PlanarRedundantError(f"{filename}: not a study file ({type(exc).__name__}: {exc})") from None
 
@@ -683,7 +796,9 @@ class Study:
                 ax.set_title(f"{label}: {_LABELS[m]}{unit}", fontsize=9)
                 ax.grid(True, which="major", axis="y", alpha=0.3)
         n = len(self.records)
-        fig.suptitle(f"Seed study: {n} plans" + (f" of {self.total} (interrupted)" if self.interrupted else ""), fontsize=10)
+        fig.suptitle(
+            f"Seed study: {n} plans" + (f" of {self.total} (interrupted)" if self.interrupted else ""), fontsize=10
+        )
         return fig
 
 

@@ -104,17 +104,27 @@ def _limit_array(name: str, value: np.ndarray | float | None, n: int, joint_name
     try:
         arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
     except (TypeError, ValueError):
-        raise InfeasibleLimitsError(f"{name}={value!r}: expected one limit or one per joint ({n}: {joint_names}), positive") from None
+        raise InfeasibleLimitsError(
+            f"{name}={value!r}: expected one limit or one per joint ({n}: {joint_names}), positive"
+        ) from None
     bad = np.flatnonzero(~(arr >= 0) | np.isnan(arr))
     if bad.size:
         k = int(bad[0])
-        raise InfeasibleLimitsError(f"{name} limit of joint {joint_names[k]!r} is {float(arr[k])!r}: expected a number >= 0 (inf for none)", joint_names[k])
+        raise InfeasibleLimitsError(
+            f"{name} limit of joint {joint_names[k]!r} is {float(arr[k])!r}: expected a number >= 0 (inf for none)",
+            joint_names[k],
+        )
     return arr
 
 
 def retime_motion(
-    motion: Motion, velocity: np.ndarray | float | None, acceleration: np.ndarray | float | None, joint_names: list[str],
-    *, grid_per_knot: int = 8, verify_per_interval: int = 12,
+    motion: Motion,
+    velocity: np.ndarray | float | None,
+    acceleration: np.ndarray | float | None,
+    joint_names: list[str],
+    *,
+    grid_per_knot: int = 8,
+    verify_per_interval: int = 12,
 ) -> tuple[Motion, dict[str, float]]:
     """The fastest timing of ``motion``'s joint path under the limits, verified and corrected (module docstring).
 
@@ -145,7 +155,12 @@ def retime_motion(
         held = np.isin(s_all, pause_mids)
         retimed = motion.retimed(s_all, np.where(held, sd_all, sd_all / scale))
         rv, ra = _ratios(retimed, vmax, amax, verify_per_interval)
-    return retimed, {"duration": retimed.duration, "scale": float(scale), "velocity_ratio": rv, "acceleration_ratio": ra}
+    return retimed, {
+        "duration": retimed.duration,
+        "scale": float(scale),
+        "velocity_ratio": rv,
+        "acceleration_ratio": ra,
+    }
 
 
 #: Rounds of halving the grid intervals where the limits are exceeded between grid points.
@@ -159,13 +174,21 @@ def _check_can_move(motion: Motion, vmax: np.ndarray, amax: np.ndarray, joint_na
         blocked = np.flatnonzero(moving & (limits == 0))
         if blocked.size:
             k = int(blocked[0])
-            raise InfeasibleLimitsError(f"joint {joint_names[k]!r} must move along the path but its {label} limit is 0", joint_names[k])
+            raise InfeasibleLimitsError(
+                f"joint {joint_names[k]!r} must move along the path but its {label} limit is 0", joint_names[k]
+            )
     if not np.any(np.isfinite(vmax[moving])) and not np.any(np.isfinite(amax[moving])):
-        raise InfeasibleLimitsError("no finite velocity or acceleration limit for any joint that moves: nothing bounds the timing")
+        raise InfeasibleLimitsError(
+            "no finite velocity or acceleration limit for any joint that moves: nothing bounds the timing"
+        )
 
 
 def _timing_grid(
-    motion: Motion, vmax: np.ndarray, amax: np.ndarray, grid_per_knot: int, verify_per_interval: int,
+    motion: Motion,
+    vmax: np.ndarray,
+    amax: np.ndarray,
+    grid_per_knot: int,
+    verify_per_interval: int,
 ) -> tuple[np.ndarray, np.ndarray, list[float]]:
     """``(s, sd, pause_mids)``: path parameter [s] and its rate over the whole motion, stretch by stretch.
 
@@ -180,8 +203,10 @@ def _timing_grid(
     big = 1e9  # toppra wants finite numbers; a limit this large never binds
     vlim = np.stack([-np.minimum(vmax, big), np.minimum(vmax, big)], axis=1)
     alim = np.stack([-np.minimum(amax, big), np.minimum(amax, big)], axis=1)
-    constraints = [constraint.JointVelocityConstraint(vlim),
-                   constraint.JointAccelerationConstraint(alim, discretization_scheme=constraint.DiscretizationType.Interpolation)]
+    constraints = [
+        constraint.JointVelocityConstraint(vlim),
+        constraint.JointAccelerationConstraint(alim, discretization_scheme=constraint.DiscretizationType.Interpolation),
+    ]
     knots = motion.knots
     flat = np.all(np.diff(motion.q, axis=0) == 0.0, axis=1)  # pauses: the arm holds still
     grid_s: list[np.ndarray] = []
@@ -203,7 +228,9 @@ def _timing_grid(
         else:
             while j < m - 1 and not flat[j]:
                 j += 1
-            gridpoints, sd_vec = _moving_stretch(algo, constraints, motion, i, j, vmax, amax, grid_per_knot, verify_per_interval)
+            gridpoints, sd_vec = _moving_stretch(
+                algo, constraints, motion, i, j, vmax, amax, grid_per_knot, verify_per_interval
+            )
             grid_s.append(gridpoints)
             grid_sd.append(sd_vec)
         i = j
@@ -213,8 +240,15 @@ def _timing_grid(
 
 
 def _moving_stretch(
-    algo: Any, constraints: list[Any], motion: Motion, i: int, j: int, vmax: np.ndarray, amax: np.ndarray,
-    grid_per_knot: int, verify_per_interval: int,
+    algo: Any,
+    constraints: list[Any],
+    motion: Motion,
+    i: int,
+    j: int,
+    vmax: np.ndarray,
+    amax: np.ndarray,
+    grid_per_knot: int,
+    verify_per_interval: int,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(gridpoints, sd)`` of toppra's timing of knots ``i .. j``, the grid refined where the limits are exceeded between grid points."""
     sub = motion.knots[i : j + 1]
@@ -233,7 +267,9 @@ def _moving_stretch(
 
 def _toppra(algo: Any, constraints: list[Any], path: _JointPath, gridpoints: np.ndarray, i: int, j: int) -> np.ndarray:
     """toppra's path velocities (K,) at ``gridpoints``, rest to rest, or InfeasibleLimitsError."""
-    instance = algo.TOPPRA(constraints, path, gridpoints=gridpoints, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")
+    instance = algo.TOPPRA(
+        constraints, path, gridpoints=gridpoints, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel"
+    )
     sd_vec = None
     try:
         instance.compute_parameterization(0.0, 0.0)
@@ -243,15 +279,21 @@ def _toppra(algo: Any, constraints: list[Any], path: _JointPath, gridpoints: np.
     except Exception as exc:  # toppra raises bare exceptions on degenerate input
         raise InfeasibleLimitsError(f"toppra could not time the path between via points {i} and {j}: {exc}") from None
     if sd_vec is None:
-        raise InfeasibleLimitsError(f"toppra found no timing for the path between via points {i} and {j} ({data.return_code})")
+        raise InfeasibleLimitsError(
+            f"toppra found no timing for the path between via points {i} and {j} ({data.return_code})"
+        )
     sd_vec = np.maximum(sd_vec, 0.0)
     sd_vec[0] = sd_vec[-1] = 0.0
     if np.any((sd_vec[:-1] == 0) & (sd_vec[1:] == 0)):
-        raise InfeasibleLimitsError(f"the limits stop the motion between via points {i} and {j} (zero path velocity over a grid interval)")
+        raise InfeasibleLimitsError(
+            f"the limits stop the motion between via points {i} and {j} (zero path velocity over a grid interval)"
+        )
     return sd_vec
 
 
-def _interval_ratios(motion: Motion, s: np.ndarray, sd: np.ndarray, vmax: np.ndarray, amax: np.ndarray, per: int) -> np.ndarray:
+def _interval_ratios(
+    motion: Motion, s: np.ndarray, sd: np.ndarray, vmax: np.ndarray, amax: np.ndarray, per: int
+) -> np.ndarray:
     """(K - 1,) largest of |qd| / v_max and |qdd| / a_max over each grid interval, sampled at ``per`` + 1 instants."""
     ds = np.diff(s)
     sdd = (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds)
@@ -270,7 +312,9 @@ def _interval_ratios(motion: Motion, s: np.ndarray, sd: np.ndarray, vmax: np.nda
 def _ratios(motion: Motion, vmax: np.ndarray, amax: np.ndarray, per_interval: int) -> tuple[float, float]:
     """Largest |qd| / v_max and |qdd| / a_max over a dense sampling (0 where a limit is infinite)."""
     u = np.arange(per_interval) / per_interval
-    t = np.concatenate([(motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel(), motion.dense_times(2000.0)])
+    t = np.concatenate(
+        [(motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel(), motion.dense_times(2000.0)]
+    )
     _, qd, qdd = motion.sample(t)
     with np.errstate(divide="ignore", invalid="ignore"):
         rv = np.where(np.isfinite(vmax), np.abs(qd) / vmax, 0.0)
@@ -278,8 +322,11 @@ def _ratios(motion: Motion, vmax: np.ndarray, amax: np.ndarray, per_interval: in
     return float(np.nan_to_num(rv, nan=0.0).max()), float(np.nan_to_num(ra, nan=0.0).max())
 
 
-def retime(plan: Plan, velocity: np.ndarray | Sequence[float] | float | None = None,
-           acceleration: np.ndarray | Sequence[float] | float | None = None) -> Plan:
+def retime(
+    plan: Plan,
+    velocity: np.ndarray | Sequence[float] | float | None = None,
+    acceleration: np.ndarray | Sequence[float] | float | None = None,
+) -> Plan:
     """The plan over the same geometric path, as fast as the joint limits allow (see the module docstring).
 
     Args:
@@ -309,7 +356,13 @@ def retime(plan: Plan, velocity: np.ndarray | Sequence[float] | float | None = N
     # Retiming a retimed plan starts again from its joint path: only s(t) changes.
     motion, info = retime_motion(base, v, a, names)
     before = plan.duration
-    stage = Stage("retime", nfev=0, nit=1, wall_time=time.perf_counter() - start,
-                  exit_reason=f"time-optimal under the limits: {before:g} s -> {motion.duration:.6g} s", info=info)
+    stage = Stage(
+        "retime",
+        nfev=0,
+        nit=1,
+        wall_time=time.perf_counter() - start,
+        exit_reason=f"time-optimal under the limits: {before:g} s -> {motion.duration:.6g} s",
+        info=info,
+    )
     limits = {**plan.limits, "retime_velocity": v.tolist(), "retime_acceleration": a.tolist()}
     return replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)

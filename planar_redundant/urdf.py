@@ -27,7 +27,16 @@ import numpy as np
 from planar_redundant._validate import boolean
 from planar_redundant.errors import OptionsError, URDFError
 
-__all__ = ["describe_urdf", "leaf_links", "mesh_files", "missing_meshes", "package_search_dirs", "planar_chain_urdf", "read_urdf", "validate_urdf"]
+__all__ = [
+    "describe_urdf",
+    "leaf_links",
+    "mesh_files",
+    "missing_meshes",
+    "package_search_dirs",
+    "planar_chain_urdf",
+    "read_urdf",
+    "validate_urdf",
+]
 
 #: Joint types of the URDF specification.
 URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
@@ -70,7 +79,11 @@ def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:
             is_dir = False
         if is_dir:
             found = _urdf_files_in(path)
-            inside = f"it holds {', '.join(found)}: pass one of them" if found else "it holds no .urdf file (nor does any sub-directory)"
+            inside = (
+                f"it holds {', '.join(found)}: pass one of them"
+                if found
+                else "it holds no .urdf file (nor does any sub-directory)"
+            )
             raise URDFError(f"is a directory, not a URDF file; {inside}", shown)
         try:
             exists = path.exists()
@@ -79,7 +92,10 @@ def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:
         if exists:  # a FIFO, a device...
             raise URDFError("is not a regular file: expected a .urdf file or XML text starting with '<'", shown)
         hint = _not_found_hint(path)
-        raise URDFError(f"URDF file not found (expected an existing .urdf file or XML text starting with '<', cwd {Path.cwd()}){hint}", shown)
+        raise URDFError(
+            f"URDF file not found (expected an existing .urdf file or XML text starting with '<', cwd {Path.cwd()}){hint}",
+            shown,
+        )
     try:
         data = path.read_bytes()
     except OSError as exc:
@@ -87,7 +103,9 @@ def read_urdf(source: str | os.PathLike[str] | bytes) -> tuple[str, str | None]:
     try:
         return data.decode("utf-8"), str(path)
     except UnicodeDecodeError as exc:
-        raise URDFError(f"is not UTF-8 text (byte {data[exc.start]:#04x} at offset {exc.start}): expected a URDF XML file", shown) from None
+        raise URDFError(
+            f"is not UTF-8 text (byte {data[exc.start]:#04x} at offset {exc.start}): expected a URDF XML file", shown
+        ) from None
 
 
 def _not_found_hint(path: Path) -> str:
@@ -129,7 +147,9 @@ def _urdf_files_in(directory: Path, limit: int = 8) -> list[str]:
 
 def _shorten(text: str, limit: int = 120) -> str:
     """``text`` for a message: as is when short and printable, else the repr of its start."""
-    return text if len(text) <= limit and text.isprintable() else repr(text[:limit]) + ("..." if len(text) > limit else "")
+    return (
+        text if len(text) <= limit and text.isprintable() else repr(text[:limit]) + ("..." if len(text) > limit else "")
+    )
 
 
 def _floats(element: ET.Element, attribute: str, count: int, where: str, default: str | None) -> np.ndarray:
@@ -168,10 +188,15 @@ def validate_urdf(xml: str, source: str | None = None, *, second_opinion: bool =
         URDFError: The first defect found, naming the element and the value.
     """
     if not isinstance(xml, str):
-        raise URDFError(f"xml={type(xml).__name__}: expected the URDF document as a string (read a file with read_urdf)", source)
+        raise URDFError(
+            f"xml={type(xml).__name__}: expected the URDF document as a string (read a file with read_urdf)", source
+        )
     start = xml.lstrip("\ufeff \t\r\n")
     if start and not start.startswith("<"):
-        raise URDFError(f"not XML: it starts with {_shorten(start[:40].splitlines()[0], 40)!r}; expected a URDF document <robot name=...>", source)
+        raise URDFError(
+            f"not XML: it starts with {_shorten(start[:40].splitlines()[0], 40)!r}; expected a URDF document <robot name=...>",
+            source,
+        )
     try:
         root = ET.fromstring(xml)
     except (ET.ParseError, ValueError) as exc:  # ValueError: e.g. an encoding declaration expat cannot use
@@ -180,7 +205,10 @@ def validate_urdf(xml: str, source: str | None = None, *, second_opinion: bool =
         hint = {"sdf": " (an SDF model: convert it to URDF)", "html": " (an HTML page, not a URDF)"}.get(root.tag, "")
         raise URDFError(f"root element is <{root.tag}>, expected <robot>{hint}", source)
     if any(isinstance(e.tag, str) and e.tag.startswith("{") and "xacro" in e.tag for e in root.iter()):
-        raise URDFError("a xacro file (it has xacro: elements): expand it to plain URDF first, e.g. 'xacro arm.urdf.xacro > arm.urdf'", source)
+        raise URDFError(
+            "a xacro file (it has xacro: elements): expand it to plain URDF first, e.g. 'xacro arm.urdf.xacro > arm.urdf'",
+            source,
+        )
     try:
         _check_tree(root)
     except URDFError as exc:
@@ -304,7 +332,9 @@ def mesh_files(xml: str, kind: str = "visual") -> list[str]:
         root = ET.fromstring(xml)
     except (ET.ParseError, ValueError, TypeError) as exc:
         raise URDFError(f"malformed XML ({exc})") from None
-    names = [m.get("filename", "") for link in root.findall("link") for el in link.findall(kind) for m in el.iter("mesh")]
+    names = [
+        m.get("filename", "") for link in root.findall("link") for el in link.findall(kind) for m in el.iter("mesh")
+    ]
     return list(dict.fromkeys(n for n in names if n))
 
 
@@ -346,7 +376,9 @@ def _example_robot_data_share() -> str | None:
     return None
 
 
-def package_search_dirs(xml: str, urdf_path: str | os.PathLike[str] | None = None, package_dirs: Sequence[str] = ()) -> list[str]:
+def package_search_dirs(
+    xml: str, urdf_path: str | os.PathLike[str] | None = None, package_dirs: Sequence[str] = ()
+) -> list[str]:
     """Directories in which ``package://PKG/...`` meshes of ``xml`` are looked up, in order, as Pinocchio users expect.
 
     1. ``package_dirs``, as given (highest priority);
@@ -534,7 +566,9 @@ def planar_chain_urdf(
     n = len(spec.lengths)
     links.append(y.Link(name=spec.tip))
     tip_origin = _origin(u * spec.lengths[-1])
-    joints.append(y.Joint(name=f"{spec.tip}_joint", type="fixed", parent=f"link_{n}", child=spec.tip, origin=tip_origin))
+    joints.append(
+        y.Joint(name=f"{spec.tip}_joint", type="fixed", parent=f"link_{n}", child=spec.tip, origin=tip_origin)
+    )
     robot = y.Robot(name=spec.name, links=links, joints=joints, materials=materials)
     text = y.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml_string().decode()
     element = ET.fromstring(text.split("?>", 1)[-1])
@@ -542,8 +576,18 @@ def planar_chain_urdf(
     return ET.tostring(element, encoding="unicode") + "\n"
 
 
-def _chain_spec(lengths: object, joint_types: object, axis: object, limits: object, base_xyz: object, base_rpy: object,
-                name: object, tip: object, visuals: object, link_radius: object) -> _ChainSpec:
+def _chain_spec(
+    lengths: object,
+    joint_types: object,
+    axis: object,
+    limits: object,
+    base_xyz: object,
+    base_rpy: object,
+    name: object,
+    tip: object,
+    visuals: object,
+    link_radius: object,
+) -> _ChainSpec:
     """Check :func:`planar_chain_urdf`'s arguments (OptionsError naming the first bad one), in its order."""
     checked = _check_lengths(lengths)
     n = len(checked)
@@ -552,7 +596,9 @@ def _chain_spec(lengths: object, joint_types: object, axis: object, limits: obje
     if a is None or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
         raise OptionsError("axis", axis, "a finite non-zero 3-vector")
     bounds = None if limits is None else _reals(limits, (n, 2))
-    if limits is not None and (bounds is None or not np.all(np.isfinite(bounds)) or np.any(bounds[:, 0] > bounds[:, 1])):
+    if limits is not None and (
+        bounds is None or not np.all(np.isfinite(bounds)) or np.any(bounds[:, 0] > bounds[:, 1])
+    ):
         raise OptionsError("limits", limits, f"{n} finite (lower, upper) pairs with lower <= upper [rad or m]")
     for label, value in (("base_xyz", base_xyz), ("base_rpy", base_rpy)):
         v = _reals(value, (3,))
@@ -584,7 +630,13 @@ def _check_joint_types(joint_types: object, n: int) -> list[str]:
     """``n`` joint types ("revolute" for all when None; one name stands for a one-joint arm's list)."""
     if isinstance(joint_types, str):
         joint_types = [joint_types]  # one type name, not its letters
-    types = list(joint_types) if isinstance(joint_types, (list, tuple)) else ["revolute"] * n if joint_types is None else None
+    types = (
+        list(joint_types)
+        if isinstance(joint_types, (list, tuple))
+        else ["revolute"] * n
+        if joint_types is None
+        else None
+    )
     known = ("revolute", "continuous", "prismatic")
     if types is None or len(types) != n or any(not isinstance(t, str) or t not in known for t in types):
         raise OptionsError("joint_types", joint_types, f"{n} of 'revolute', 'continuous', 'prismatic'")

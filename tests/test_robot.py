@@ -18,7 +18,14 @@ import pinocchio as pin
 import pytest
 from _helpers import rpy_matrix
 
-from planar_redundant.errors import InvalidPathError, NotPlanarError, OptionsError, PlanarRedundantError, UnreachableError, URDFError
+from planar_redundant.errors import (
+    InvalidPathError,
+    NotPlanarError,
+    OptionsError,
+    PlanarRedundantError,
+    UnreachableError,
+    URDFError,
+)
 from planar_redundant.robot import PlanarRobot, default_urdf_path
 from planar_redundant.urdf import planar_chain_urdf
 

@@ -20,7 +20,14 @@ import planar_redundant as pr
 from planar_redundant import cli
 from planar_redundant.errors import OptionsError, URDFError
 from planar_redundant.robot import PlanarRobot, example_robot_data_urdf
-from planar_redundant.urdf import mesh_files, missing_meshes, package_search_dirs, planar_chain_urdf, read_urdf, validate_urdf
+from planar_redundant.urdf import (
+    mesh_files,
+    missing_meshes,
+    package_search_dirs,
+    planar_chain_urdf,
+    read_urdf,
+    validate_urdf,
+)
 from planar_redundant.viz.scene import RobotDrawing, SceneStyle
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -34,7 +34,9 @@ def check_real(
     """``value`` as a ``float`` in the interval ``low .. high`` (ends excluded when open); see :func:`_validate.real`."""
     left, right = "(" if low_open else "[", ")" if high_open else "]"
     expected = f"a real number in {left}{low:g}, {high:g}{right}" + (", finite" if finite else "")
-    return real(name, value, low=low, high=high, low_open=low_open, high_open=high_open, finite=finite, expected=expected)
+    return real(
+        name, value, low=low, high=high, low_open=low_open, high_open=high_open, finite=finite, expected=expected
+    )
 
 
 def matlab_round(value: float) -> int:

@@ -24,4 +24,6 @@ def as_generator(seed: SeedLike) -> np.random.Generator:
         return seed
     if seed is None:
         return np.random.default_rng()
-    return np.random.default_rng(integer("seed", seed, 0, expected="a non-negative int, a numpy.random.Generator or None"))
+    return np.random.default_rng(
+        integer("seed", seed, 0, expected="a non-negative int, a numpy.random.Generator or None")
+    )

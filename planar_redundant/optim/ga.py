@@ -99,7 +99,9 @@ def ga(
     nfev = result.nfev + int(refined.nfev)
     if refined.fun < result.fun:
         message = f"{result.message}; hybrid pattern search improved f to {refined.fun:.6g} ({refined.message})"
-        return replace(result, x=refined.x, fun=refined.fun, nfev=nfev, message=message, hybrid=refined, hybrid_accepted=True)
+        return replace(
+            result, x=refined.x, fun=refined.fun, nfev=nfev, message=message, hybrid=refined, hybrid_accepted=True
+        )
     message = f"{result.message}; hybrid pattern search did not improve ({refined.message})"
     return replace(result, nfev=nfev, message=message, hybrid=refined)
 
@@ -120,7 +122,9 @@ def _initial_population(value: Any, total: int, lower: np.ndarray, upper: np.nda
     except (TypeError, ValueError):
         raise OptionsError("initial_population", value, f"an array of real numbers of shape (k, {n})") from None
     if population.ndim != 2 or population.shape[1] != n or not 1 <= population.shape[0] <= total:
-        raise OptionsError("initial_population", population, f"shape (k, {n}) with 1 <= k <= {total}, got shape {population.shape}")
+        raise OptionsError(
+            "initial_population", population, f"shape (k, {n}) with 1 <= k <= {total}, got shape {population.shape}"
+        )
     if not np.isfinite(population).all():
         raise OptionsError("initial_population", population, "finite entries")
     outside = (population < lower) | (population > upper)

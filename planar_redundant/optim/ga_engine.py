@@ -195,13 +195,23 @@ def _initial(
     )
 
 
-def _next_generation(run: _Run, fun: Objective, layout: _Layout, options: GAOptions, resolved: ResolvedGA,
-                     rng: np.random.Generator) -> None:
+def _next_generation(
+    run: _Run, fun: Objective, layout: _Layout, options: GAOptions, resolved: ResolvedGA, rng: np.random.Generator
+) -> None:
     """Breed every block into the spare buffers, score the children in one call, swap, and migrate when due."""
     run.generation += 1
     for block in layout.blocks:
-        _breed(block, run.population, run.scores, run.spare_population, run.spare_scores, run.generation,
-               resolved.max_generations, options, rng)
+        _breed(
+            block,
+            run.population,
+            run.scores,
+            run.spare_population,
+            run.spare_scores,
+            run.generation,
+            resolved.max_generations,
+            options,
+            rng,
+        )
     run.spare_scores[layout.child_rows] = evaluate(fun, run.spare_population[layout.child_rows], (layout.n_children,))
     run.nfev += layout.n_children
     run.population, run.spare_population = run.spare_population, run.population
@@ -225,11 +235,20 @@ def _record(run: _Run) -> None:
 def _stop(run: _Run, options: GAOptions, max_generations: int, callback: Callback | None) -> tuple[int, str] | None:
     """The callback's verdict, then MATLAB's stopping tests: ``(exit_flag, message)``, or ``None`` to go on."""
     elapsed = time.perf_counter() - run.started
-    if callback is not None and callback(_state(run.generation, run.population, run.scores, run.index, run.nfev,
-                                                elapsed)):
+    if callback is not None and callback(
+        _state(run.generation, run.population, run.scores, run.index, run.nfev, elapsed)
+    ):
         return -1, f"stopped by the callback at generation {run.generation}"
-    return _stopping(run.generation, elapsed, run.last_improvement, run.best_now, run.history, options, max_generations,
-                     options.max_stall_generations)
+    return _stopping(
+        run.generation,
+        elapsed,
+        run.last_improvement,
+        run.best_now,
+        run.history,
+        options,
+        max_generations,
+        options.max_stall_generations,
+    )
 
 
 def _breed(
@@ -261,8 +280,9 @@ def _breed(
         out[n_elites + n_xover :] = _mutate(block, mutation_parents, generation, max_generations, options, rng)
 
 
-def _select_parents(block: _Block, score: np.ndarray, order: np.ndarray, options: GAOptions,
-                    rng: np.random.Generator) -> np.ndarray:
+def _select_parents(
+    block: _Block, score: np.ndarray, order: np.ndarray, options: GAOptions, rng: np.random.Generator
+) -> np.ndarray:
     """Fitness scaling then selection: ``block.n_parents`` row indices into the block, in random order."""
     n_parents = block.n_parents
     if options.scaling == "rank":
@@ -281,8 +301,9 @@ def _select_parents(block: _Block, score: np.ndarray, order: np.ndarray, options
     return rng.permutation(parents)
 
 
-def _crossover(block: _Block, pop: np.ndarray, score: np.ndarray, parents: np.ndarray, options: GAOptions,
-               rng: np.random.Generator) -> np.ndarray:
+def _crossover(
+    block: _Block, pop: np.ndarray, score: np.ndarray, parents: np.ndarray, options: GAOptions, rng: np.random.Generator
+) -> np.ndarray:
     """``block.n_xover`` children ``(n_xover, n)``, in the box, of the parent pairs ``(parents[0], parents[1])``,
     ``(parents[2], parents[3])``, ... (row indices into ``pop``)."""
     first_rows, second_rows = parents[0::2], parents[1::2]
@@ -297,11 +318,18 @@ def _crossover(block: _Block, pop: np.ndarray, score: np.ndarray, parents: np.nd
     return reflect_into_bounds(children, block.lower, block.upper)
 
 
-def _mutate(block: _Block, parents: np.ndarray, generation: int, max_generations: int, options: GAOptions,
-            rng: np.random.Generator) -> np.ndarray:
+def _mutate(
+    block: _Block,
+    parents: np.ndarray,
+    generation: int,
+    max_generations: int,
+    options: GAOptions,
+    rng: np.random.Generator,
+) -> np.ndarray:
     """Gaussian mutants of ``parents (n_mutants, n)``, spread shrinking with the generation, repaired into the box."""
-    sigma = gaussian_mutation_sigma(options.mutation_scale, options.mutation_shrink, generation, max_generations,
-                                    block.lower, block.upper)
+    sigma = gaussian_mutation_sigma(
+        options.mutation_scale, options.mutation_shrink, generation, max_generations, block.lower, block.upper
+    )
     mutants = gaussian_mutation(parents, sigma, rng.standard_normal(parents.shape))
     return reflect_into_bounds(mutants, block.lower, block.upper)
 
@@ -317,7 +345,9 @@ def random_bits(rng: np.random.Generator, shape: tuple[int, int]) -> np.ndarray:
     return np.unpackbits(raw, count=count).view(bool).reshape(shape)
 
 
-def _state(generation: int, population: np.ndarray, scores: np.ndarray, index: int, nfev: int, elapsed: float) -> GAState:
+def _state(
+    generation: int, population: np.ndarray, scores: np.ndarray, index: int, nfev: int, elapsed: float
+) -> GAState:
     pop_view, score_view = population.view(), scores.view()
     pop_view.flags.writeable = False
     score_view.flags.writeable = False

@@ -420,7 +420,10 @@ def _result(solved: dict[str, Any], *, batched: bool) -> PatternSearchResult:
             mesh_size=float(solved["mesh_size"][0]),
         )
     counts = Counter(int(code) for code in why)
-    summary = "; ".join(f"{count} x {_reason(code, limits, tolerance)} (exit {0 if code >= _ITERATIONS else code})" for code, count in sorted(counts.items()))
+    summary = "; ".join(
+        f"{count} x {_reason(code, limits, tolerance)} (exit {0 if code >= _ITERATIONS else code})"
+        for code, count in sorted(counts.items())
+    )
     return PatternSearchResult(
         x=solved["x"],
         fun=solved["fun"],

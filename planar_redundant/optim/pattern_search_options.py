@@ -84,7 +84,9 @@ class PatternSearchOptions:
         initial = check_real("initial_mesh_size", self.initial_mesh_size, low=0.0, low_open=True, finite=True)
         put(self, "initial_mesh_size", initial)
         put(self, "expansion_factor", check_real("expansion_factor", self.expansion_factor, low=1.0, finite=True))
-        contraction = check_real("contraction_factor", self.contraction_factor, low=0.0, high=1.0, low_open=True, high_open=True)
+        contraction = check_real(
+            "contraction_factor", self.contraction_factor, low=0.0, high=1.0, low_open=True, high_open=True
+        )
         put(self, "contraction_factor", contraction)
         put(self, "max_mesh_size", check_real("max_mesh_size", self.max_mesh_size, low=0.0, low_open=True))
         if self.initial_mesh_size > self.max_mesh_size:

@@ -20,7 +20,9 @@ from planar_redundant.optim.ga_engine import run_ga
 from planar_redundant.optim.ga_options import GAOptions
 
 
-def search_box(x: np.ndarray, mesh: np.ndarray, scale: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def search_box(
+    x: np.ndarray, mesh: np.ndarray, scale: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Finite region searched for each problem, shapes ``(m, n)`` each."""
     reach = mesh[:, None] * scale
     return np.where(np.isfinite(lower), lower, x - reach), np.where(np.isfinite(upper), upper, x + reach)

@@ -27,4 +27,13 @@ from planar_redundant.viz.scene import LINK_COLOURS, SceneStyle
 from planar_redundant.viz.server import MeshcatServer, ViewerError, live_servers
 from planar_redundant.viz.viewer import Playback, Viewer
 
-__all__ = ["LINK_COLOURS", "MeshcatServer", "Playback", "SceneStyle", "Viewer", "ViewerError", "export_html", "live_servers"]
+__all__ = [
+    "LINK_COLOURS",
+    "MeshcatServer",
+    "Playback",
+    "SceneStyle",
+    "Viewer",
+    "ViewerError",
+    "export_html",
+    "live_servers",
+]

@@ -19,13 +19,23 @@ from planar_redundant._validate import real
 from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat
-from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, build_animation, css_colour, draw_plan, sample_motion
+from planar_redundant.viz.scene import (
+    ROOT,
+    RobotDrawing,
+    SceneStyle,
+    build_animation,
+    css_colour,
+    draw_plan,
+    sample_motion,
+)
 from planar_redundant.viz.static import SceneRecorder
 
 __all__ = ["export_html", "static_html"]
 
 
-def static_html(robot: PlanarRobot, plan: Plan, *, loop: bool = True, fps: float = 30.0, style: SceneStyle | None = None) -> str:
+def static_html(
+    robot: PlanarRobot, plan: Plan, *, loop: bool = True, fps: float = 30.0, style: SceneStyle | None = None
+) -> str:
     """The HTML page of :func:`export_html`, as a string.
 
     Raises:
@@ -35,7 +45,9 @@ def static_html(robot: PlanarRobot, plan: Plan, *, loop: bool = True, fps: float
     style = style if style is not None else SceneStyle()
     motion = sample_motion(robot, plan, float(fps))  # checks that the plan is for this robot
     drawing = RobotDrawing(robot, style)
-    recorder = SceneRecorder(title=f"{robot.name}: {plan.path.name}, {plan.method}", background=css_colour(style.background))
+    recorder = SceneRecorder(
+        title=f"{robot.name}: {plan.path.name}, {plan.method}", background=css_colour(style.background)
+    )
     vis = meshcat.Visualizer(window=recorder)
     root = vis[ROOT]
     drawing.load(root)

@@ -174,10 +174,14 @@ class RobotDrawing:
             self.reason = "the robot was not built from a URDF"
         else:
             try:
-                model = pin.buildGeomFromUrdfString(robot.model, robot.urdf_xml, pin.VISUAL, package_dirs=robot.package_dirs)
+                model = pin.buildGeomFromUrdfString(
+                    robot.model, robot.urdf_xml, pin.VISUAL, package_dirs=robot.package_dirs
+                )
             except (ValueError, RuntimeError) as exc:
                 self.reason = f"its visual geometry cannot be loaded ({exc})"
-                warnings.warn(f"{robot.name}: {self.reason}; drawing each link as a cylinder", UserWarning, stacklevel=3)
+                warnings.warn(
+                    f"{robot.name}: {self.reason}; drawing each link as a cylinder", UserWarning, stacklevel=3
+                )
             else:
                 if model.ngeoms == 0:
                     self.reason = "the URDF has no <visual> elements"
@@ -202,7 +206,9 @@ class RobotDrawing:
             viz = MeshcatVisualizer(self.robot.model, None, self.visual_model)
             viz.initViewer(viewer=root)
             viz.loadViewerModel(rootNodeName="robot")
-            self._names = [viz.getViewerNodeName(obj, pin.GeometryType.VISUAL) for obj in self.visual_model.geometryObjects]
+            self._names = [
+                viz.getViewerNodeName(obj, pin.GeometryType.VISUAL) for obj in self.visual_model.geometryObjects
+            ]
             self.pin_viz = viz
         else:
             colours = self.style.link_colours
@@ -222,7 +228,6 @@ class RobotDrawing:
     @staticmethod
     def _joint_node(k: int) -> str:
         return f"robot/joints/joint_{k + 1}"
-
 
     # -- poses ---------------------------------------------------------------------------
     def poses(self, q: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
@@ -246,7 +251,9 @@ class RobotDrawing:
             length = float(np.linalg.norm(b - a))
             # Links of zero length (coincident joint origins) are shrunk out of sight.
             direction = (b - a) / length if length > 1e-12 else self.robot.e1
-            out.append((self._link_node(k), _frame(0.5 * (a + b), direction, normal), np.array([1.0, max(length, 1e-9), 1.0])))
+            out.append(
+                (self._link_node(k), _frame(0.5 * (a + b), direction, normal), np.array([1.0, max(length, 1e-9), 1.0]))
+            )
         return out
 
     def joint_poses(self, q: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
@@ -338,14 +345,18 @@ def ribbon(points: np.ndarray, normal: np.ndarray, width: float) -> mg.Triangula
     return mg.TriangularMeshGeometry(vertices, faces)
 
 
-def draw_paths(root: meshcat.Visualizer, robot: PlanarRobot, targets: np.ndarray, traced: np.ndarray, style: SceneStyle) -> None:
+def draw_paths(
+    root: meshcat.Visualizer, robot: PlanarRobot, targets: np.ndarray, traced: np.ndarray, style: SceneStyle
+) -> None:
     """Desired polyline, via point spheres and traced polyline, all in plane coordinates (n, 2) [m]."""
     unit = arm_length(robot)
     normal = robot.normal
     desired_material = mg.MeshBasicMaterial(color=hex_colour(style.desired_colour))
     traced_material = mg.MeshBasicMaterial(color=hex_colour(style.traced_colour))
     root["paths"].delete()
-    root["paths/desired"].set_object(mg.Mesh(ribbon(robot.to_world(targets), normal, style.desired_width * unit), desired_material))
+    root["paths/desired"].set_object(
+        mg.Mesh(ribbon(robot.to_world(targets), normal, style.desired_width * unit), desired_material)
+    )
     lifted = robot.to_world(traced) + 0.0005 * normal
     root["paths/traced"].set_object(mg.Mesh(ribbon(lifted, normal, style.traced_width * unit), traced_material))
     sphere = mg.Sphere(style.via_radius * unit)
@@ -372,7 +383,9 @@ class CameraView:
     half_extent: tuple[float, float]
 
 
-def camera_for(robot: PlanarRobot, plane_points: np.ndarray, style: SceneStyle, min_aspect: float = 4 / 3) -> CameraView:
+def camera_for(
+    robot: PlanarRobot, plane_points: np.ndarray, style: SceneStyle, min_aspect: float = 4 / 3
+) -> CameraView:
     """Frame ``plane_points`` (..., 2) [m] for a window at least ``min_aspect`` wide, looking along -normal.
 
     With vertical field of view ``f``, a half height ``h`` fills the view at the
@@ -416,14 +429,18 @@ def sample_motion(robot: PlanarRobot, plan: Plan, fps: float) -> SampledMotion:
     return sample_plan(robot, plan, fps)
 
 
-def draw_plan(vis: meshcat.Visualizer, robot: PlanarRobot, plan: Plan, motion: SampledMotion, style: SceneStyle) -> None:
+def draw_plan(
+    vis: meshcat.Visualizer, robot: PlanarRobot, plan: Plan, motion: SampledMotion, style: SceneStyle
+) -> None:
     """Draw the plan's desired path, via points and traced tip path, and frame the whole motion (camera, background)."""
     draw_paths(vis[ROOT], robot, plan.targets, motion.tip, style)
     swept = np.concatenate([plan.targets, motion.tip, robot.joint_positions(motion.q).reshape(-1, 2)])
     apply_camera(vis, camera_for(robot, swept, style), style)
 
 
-def build_animation(drawing: RobotDrawing, root: meshcat.Visualizer, motion: SampledMotion) -> meshcat.animation.Animation:
+def build_animation(
+    drawing: RobotDrawing, root: meshcat.Visualizer, motion: SampledMotion
+) -> meshcat.animation.Animation:
     """A ``meshcat.animation.Animation`` of the robot's nodes over ``motion`` (frame k at (t_k - t_0) * fps)."""
     animation = meshcat.animation.Animation(default_framerate=motion.fps)
     for t, q in zip(motion.times, motion.q, strict=True):

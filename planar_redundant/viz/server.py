@@ -166,7 +166,9 @@ class MeshcatServer:
         web_url: Where a browser shows the scene.
     """
 
-    def __init__(self, visualizer: meshcat.Visualizer, process: subprocess.Popen | None, timeout: float = COMMAND_TIMEOUT) -> None:
+    def __init__(
+        self, visualizer: meshcat.Visualizer, process: subprocess.Popen | None, timeout: float = COMMAND_TIMEOUT
+    ) -> None:
         self.visualizer = visualizer
         self.process = process
         self.zmq_url: str = visualizer.window.zmq_url
@@ -238,4 +240,3 @@ def live_servers() -> list[MeshcatServer]:
     """Servers started by this process that are not closed yet."""
     with _LIVE_LOCK:
         return [s for s in _LIVE if not s.closed]
-

@@ -185,7 +185,9 @@ def static_page(commands: Iterable[bytes], *, title: str = "MeshCat", background
         background: CSS colour of the page behind the canvas (seen while the viewer loads).
     """
     script = "".join(_COMMAND.format(base64.b64encode(c).decode("ascii")) for c in commands)
-    return _PAGE.format(title=html.escape(title), javascript=viewer_javascript(), commands=script, background=html.escape(background))
+    return _PAGE.format(
+        title=html.escape(title), javascript=viewer_javascript(), commands=script, background=html.escape(background)
+    )
 
 
 def scene_commands(html: str) -> list[dict]:

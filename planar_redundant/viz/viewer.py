@@ -34,7 +34,17 @@ from planar_redundant.interpolate import SampledMotion
 from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat, zmq
-from planar_redundant.viz.scene import ROOT, RobotDrawing, SceneStyle, apply_camera, arm_length, build_animation, camera_for, draw_plan, sample_motion
+from planar_redundant.viz.scene import (
+    ROOT,
+    RobotDrawing,
+    SceneStyle,
+    apply_camera,
+    arm_length,
+    build_animation,
+    camera_for,
+    draw_plan,
+    sample_motion,
+)
 from planar_redundant.viz.server import COMMAND_TIMEOUT, MeshcatServer, ViewerError
 
 __all__ = ["Playback", "Viewer", "build_animation"]
@@ -204,7 +214,9 @@ class Viewer:
     def _pose(self, q: np.ndarray | None) -> np.ndarray:
         pose = np.asarray(q, dtype=float) if q is not None else None
         if pose is None or pose.shape != (self.robot.n_joints,) or not np.all(np.isfinite(pose)):
-            raise OptionsError("q", q, f"({self.robot.n_joints},) finite joint values for {self.robot.joint_names} [rad or m]")
+            raise OptionsError(
+                "q", q, f"({self.robot.n_joints},) finite joint values for {self.robot.joint_names} [rad or m]"
+            )
         return pose
 
     def display(self, q: np.ndarray) -> None:
@@ -221,7 +233,9 @@ class Viewer:
         return self._motion
 
     # -- real-time playback ----------------------------------------------------------------
-    def play(self, plan: Plan | None = None, *, loop: bool = False, speed: float = 1.0, block: bool | None = None) -> Playback:
+    def play(
+        self, plan: Plan | None = None, *, loop: bool = False, speed: float = 1.0, block: bool | None = None
+    ) -> Playback:
         """Play ``plan`` (or the plan on show) in real time.
 
         Args:
@@ -245,7 +259,9 @@ class Viewer:
             if playback.error is not None:
                 raise playback.error
             return playback
-        playback._thread = threading.Thread(target=self._run, args=(playback, motion, speed), name="planar_redundant-playback", daemon=True)
+        playback._thread = threading.Thread(
+            target=self._run, args=(playback, motion, speed), name="planar_redundant-playback", daemon=True
+        )
         self._playback = playback
         playback._thread.start()
         return playback
@@ -337,4 +353,3 @@ class Viewer:
 
     def __repr__(self) -> str:
         return f"Viewer({self.robot.name!r}, {self.server!r}, drawing={self.drawing.kind!r})"
-
