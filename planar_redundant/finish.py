@@ -24,7 +24,7 @@ from planar_redundant.paths import Path
 from planar_redundant.request import PlanRequest
 from planar_redundant.result import Plan, Stage
 from planar_redundant.robot import PlanarRobot
-from planar_redundant.timing import retime_motion
+from planar_redundant.timing import retime_stage
 
 __all__ = ["finish", "make_plan"]
 
@@ -133,21 +133,14 @@ def _retime_step(
     motion: Motion, path: Path, limits: dict[str, Any], joint_names: list[str], stages: list[Stage]
 ) -> Motion:
     """The time-optimal motion under ``limits['retime_velocity']`` / ``['retime_acceleration']`` (TOPP-RA)."""
-    start = time.perf_counter()
-    before = path.duration
-    retimed, info = retime_motion(
-        motion, np.array(limits["retime_velocity"]), np.array(limits["retime_acceleration"]), joint_names
+    retimed, stage = retime_stage(
+        motion,
+        np.array(limits["retime_velocity"]),
+        np.array(limits["retime_acceleration"]),
+        joint_names,
+        before=path.duration,
     )
-    stages.append(
-        Stage(
-            "retime",
-            nfev=0,
-            nit=1,
-            wall_time=time.perf_counter() - start,
-            exit_reason=f"time-optimal under the limits: {before:g} s -> {retimed.duration:.6g} s",
-            info=info,
-        )
-    )
+    stages.append(stage)
     return retimed
 
 

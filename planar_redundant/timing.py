@@ -41,7 +41,7 @@ from planar_redundant.errors import PlanarRedundantError
 from planar_redundant.motion import Motion
 from planar_redundant.result import Plan, Stage
 
-__all__ = ["InfeasibleLimitsError", "retime", "retime_motion"]
+__all__ = ["InfeasibleLimitsError", "retime", "retime_motion", "retime_stage"]
 
 
 class InfeasibleLimitsError(PlanarRedundantError, ValueError):
@@ -322,6 +322,23 @@ def _ratios(motion: Motion, vmax: np.ndarray, amax: np.ndarray, per_interval: in
     return float(np.nan_to_num(rv, nan=0.0).max()), float(np.nan_to_num(ra, nan=0.0).max())
 
 
+def retime_stage(
+    motion: Motion, velocity: np.ndarray, acceleration: np.ndarray, joint_names: list[str], before: float
+) -> tuple[Motion, Stage]:
+    """:func:`retime_motion` and its ``"retime"`` stage record (``before``: the duration it replaces [s])."""
+    start = time.perf_counter()
+    retimed, info = retime_motion(motion, velocity, acceleration, joint_names)
+    stage = Stage(
+        "retime",
+        nfev=0,
+        nit=1,
+        wall_time=time.perf_counter() - start,
+        exit_reason=f"time-optimal under the limits: {before:g} s -> {retimed.duration:.6g} s",
+        info=info,
+    )
+    return retimed, stage
+
+
 def retime(
     plan: Plan,
     velocity: np.ndarray | Sequence[float] | float | None = None,
@@ -351,18 +368,7 @@ def retime(
         velocity = np.asarray(plan.limits.get("velocity", [np.inf] * n), dtype=float)
     v = _limit_array("velocity", velocity, n, names)
     a = _limit_array("acceleration", acceleration, n, names)
-    start = time.perf_counter()
-    base = plan.trajectory
     # Retiming a retimed plan starts again from its joint path: only s(t) changes.
-    motion, info = retime_motion(base, v, a, names)
-    before = plan.duration
-    stage = Stage(
-        "retime",
-        nfev=0,
-        nit=1,
-        wall_time=time.perf_counter() - start,
-        exit_reason=f"time-optimal under the limits: {before:g} s -> {motion.duration:.6g} s",
-        info=info,
-    )
+    motion, stage = retime_stage(plan.trajectory, v, a, names, before=plan.duration)
     limits = {**plan.limits, "retime_velocity": v.tolist(), "retime_acceleration": a.tolist()}
     return replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)
