@@ -37,24 +37,31 @@ def chromium() -> str:
     pytest.fail("Chromium is not installed: run `make test` (it installs Debian's `chromium` package) or `sudo apt-get install chromium`")
 
 
-def screenshot(url: str, png: Path, budget_ms: int, timeout: float = 180.0) -> np.ndarray:
-    """Render ``url`` headless after ``budget_ms`` of virtual time; the (h, w, 3) uint8 picture."""
-    with tempfile.TemporaryDirectory(prefix="chromium-profile-") as profile:
-        command = [
-            chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
-            f"--virtual-time-budget={budget_ms}", f"--screenshot={png}", f"--window-size={WINDOW[0]},{WINDOW[1]}",
-            "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
-            f"--user-data-dir={profile}", url,
-        ]  # fmt: skip
-        # Its own session, so that on a timeout exactly this browser's process group is ended.
-        browser = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
-        try:
-            _, stderr = browser.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            server.terminate_process_group(browser)
-            pytest.fail(f"Chromium did not finish within {timeout:g} s rendering {url}")
-        finally:
-            server.terminate_process_group(browser)
+def screenshot(url: str, png: Path, budget_ms: int, timeout: float = 120.0, attempts: int = 2) -> np.ndarray:
+    """Render ``url`` headless after ``budget_ms`` of virtual time; the (h, w, 3) uint8 picture.
+
+    Headless Chromium with a virtual-time budget now and then never exits on a loaded machine
+    (seen once in a CI run: 180 s, while the same page rendered in 2 s before and after); such a
+    hang gets one more try in a fresh profile, and the test fails if that one hangs too.
+    """
+    for attempt in range(1, attempts + 1):
+        with tempfile.TemporaryDirectory(prefix="chromium-profile-") as profile:
+            command = [
+                chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--enable-unsafe-swiftshader",
+                "--use-angle=swiftshader", f"--virtual-time-budget={budget_ms}", f"--screenshot={png}",
+                f"--window-size={WINDOW[0]},{WINDOW[1]}", "--disable-background-networking", "--disable-component-update",
+                "--disable-sync", "--no-first-run", f"--user-data-dir={profile}", url,
+            ]  # fmt: skip
+            # Its own session, so that on a timeout exactly this browser's process group is ended.
+            browser = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+            try:
+                _, stderr = browser.communicate(timeout=timeout)
+                break
+            except subprocess.TimeoutExpired:
+                if attempt == attempts:
+                    pytest.fail(f"Chromium did not finish within {timeout:g} s rendering {url} ({attempts} attempts)")
+            finally:
+                server.terminate_process_group(browser)
     if not png.is_file():
         pytest.fail(f"Chromium wrote no screenshot (exit code {browser.returncode}): {stderr.decode(errors='replace')[-2000:]}")
     image = matplotlib.image.imread(png)[..., :3]
