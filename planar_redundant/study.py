@@ -40,6 +40,7 @@ import inspect
 import io
 import json
 import math
+import pathlib
 import pickle
 import signal
 import sys
@@ -47,13 +48,12 @@ import threading
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path as FsPath
 from typing import Any
 
 import numpy as np
 
 from planar_redundant import paper
-from planar_redundant._io import atomic_write_text
+from planar_redundant._io import atomic_write_text, decode, encode
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.fitness import Weights, check_weights
 from planar_redundant.optim import GAOptions, PatternSearchOptions
@@ -689,7 +689,7 @@ class Study:
     def __str__(self) -> str:
         return self.to_markdown()
 
-    def save(self, directory: str | FsPath, name: str = "study") -> list[FsPath]:
+    def save(self, directory: str | pathlib.Path, name: str = "study") -> list[pathlib.Path]:
         """Write ``<name>.csv`` (the records), ``<name>.json`` (records, summary, meta) and ``<name>.md`` (the summary table).
 
         Each file is written atomically (see :func:`planar_redundant._io.atomic_write_text`):
@@ -702,7 +702,7 @@ class Study:
         """
         if not isinstance(name, str) or not name or "/" in name or name.startswith("."):
             raise OptionsError("name", name, "a file name stem such as 'study'")
-        out = FsPath(directory)
+        out = pathlib.Path(directory)
         if out.exists() and not out.is_dir():
             raise OptionsError("directory", str(out), "a directory (it exists and is not one)")
         csv_text = self.to_csv()
@@ -711,9 +711,9 @@ class Study:
             "total": self.total,
             "interrupted": self.interrupted,
             "varying": list(self.varying),
-            "meta": _encode(self.meta),
-            "summary": _encode(self.summary()),
-            "records": _encode(self.records),
+            "meta": encode(self.meta),
+            "summary": encode(self.summary()),
+            "records": encode(self.records),
         }
         status = (
             f"interrupted: {len(self.records)} of {self.total} plans"
@@ -742,16 +742,14 @@ class Study:
         return buffer.getvalue()
 
     @classmethod
-    def load(cls, filename: str | FsPath) -> Study:
+    def load(cls, filename: str | pathlib.Path) -> Study:
         """Read a study back from the JSON written by :meth:`save` (records bit for bit)."""
         try:
-            doc = json.loads(FsPath(filename).read_text())
+            doc = json.loads(pathlib.Path(filename).read_text())
             if doc.get("format") != FORMAT:
                 raise PlanarRedundantError(f"{filename}: format {doc.get('format')!r}, expected {FORMAT!r}")
             records = [_decode_record(r) for r in doc["records"]]
-            return cls(
-                records, tuple(doc["varying"]), int(doc["total"]), bool(doc["interrupted"]), _decode(doc["meta"])
-            )
+            return cls(records, tuple(doc["varying"]), int(doc["total"]), bool(doc["interrupted"]), decode(doc["meta"]))
         except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
             raise PlanarRedundantError(f"{filename}: not a study file ({type(exc).__name__}: {exc})") from None
 
@@ -818,32 +816,8 @@ def _csv_value(value: Any) -> str:
     return str(value)
 
 
-def _encode(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {str(k): _encode(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_encode(v) for v in value]
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else repr(float(value))
-    return value
-
-
-def _decode(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _decode(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_decode(v) for v in value]
-    if value in ("nan", "inf", "-inf"):
-        return float(value)
-    return value
-
-
 def _decode_record(r: dict[str, Any]) -> dict[str, Any]:
-    out = dict(r)
+    out = decode(r)
     for k in (*_TERMS, "max_error", "time"):
         out[k] = float(out[k])
     if "weights" in out:
