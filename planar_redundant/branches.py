@@ -23,6 +23,9 @@ Steps of continuous joints are measured modulo a full turn.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 from planar_redundant import ik
@@ -51,6 +54,8 @@ def least_motion_chain(
     upper: np.ndarray,
     beam: int = 6,
     substeps: int = 8,
+    admissible: Callable[[np.ndarray], np.ndarray] | None = None,
+    scene: Any = None,
 ) -> tuple[np.ndarray, dict[str, int]]:
     """The chain of exact configurations with the least summed squared joint step (see the module docstring).
 
@@ -62,6 +67,12 @@ def least_motion_chain(
         lower, upper: (n_joints,) joint limits.
         beam: Candidates kept per via point.
         substeps: Intermediate tip positions at most when following a candidate to the next via point.
+        admissible: ``(m, n_joints) -> (m,)`` bool, the candidates allowed (e.g. clear of obstacles);
+            ``q_points[i]`` is kept when none is.
+        scene: Obstacles (a :class:`~planar_redundant.obstacles.Scene`): candidates are followed
+            with the null-space avoidance term (:func:`planar_redundant.avoid.follow`), and a step
+            whose straight joint-space move comes closer than the clearance costs 1e6 per metre
+            short, so that the chain keeps clear between via points wherever a clear chain exists.
 
     Returns:
         ``(q, info)``: (n, n_joints) joints (continuous joints unwrapped from
@@ -84,9 +95,17 @@ def least_motion_chain(
     evaluated = 0
     for i in range(n):
         u = np.linspace(0.0, 1.0, int(counts[i]) + 1)[1:]
-        cands, found = _candidates(robot, path, i, q_init, prev, q_points[i], lower, upper, u)
+        cands, found = _candidates(robot, path, i, q_init, prev, q_points[i], lower, upper, u, scene)
         evaluated += found
+        if admissible is not None:
+            ok = np.asarray(admissible(cands), dtype=bool)
+            ok[0] |= not ok.any()  # the per-point solution stays when nothing is admissible
+            cands = cands[ok]
         total = cost[:, None] + _steps(prev, cands, continuous)
+        if scene is not None:
+            from planar_redundant.avoid import transition_clearance
+
+            total += 1e6 * np.maximum(scene.clearance - transition_clearance(scene, prev, cands), 0.0)
         parent = np.argmin(total, axis=0)
         c_cost = total[parent, np.arange(cands.shape[0])]
         order = np.argsort(c_cost, kind="stable")[:beam]
@@ -117,6 +136,7 @@ def _candidates(
     lower: np.ndarray,
     upper: np.ndarray,
     u: np.ndarray,
+    scene: Any = None,
 ) -> tuple[np.ndarray, int]:
     """``(cands, found)``: (m, n_joints) exact candidates at via point ``i`` (``q_point`` first, then ``prev``
     followed along the path, near-duplicates merged) and how many were found before merging.
@@ -130,7 +150,12 @@ def _candidates(
         waypoints = start + u[:, None] * (path.points[0] - start)
     else:
         waypoints = path.point_on_segment(np.full(u.size, i - 1), u)
-    followed, err = ik.follow(robot, prev, waypoints, lower, upper)
+    if scene is None:
+        followed, err = ik.follow(robot, prev, waypoints, lower, upper)
+    else:
+        from planar_redundant.avoid import follow
+
+        followed, err = follow(robot, scene, prev, waypoints, lower, upper)
     cands = np.concatenate([q_point[None], followed[err <= EXACT]])
     found = cands.shape[0]
     # Merge near-duplicates (same configuration reached twice), keeping the first.

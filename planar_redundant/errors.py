@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 __all__ = [
+    "CollisionError",
     "InvalidPathError",
     "NotPlanarError",
     "OptionsError",
@@ -70,6 +71,23 @@ class UnreachableError(PlanarRedundantError, ValueError):
 
     def __init__(self, message: str, indices: Any = ()) -> None:
         self.indices = tuple(int(i) for i in indices)
+        super().__init__(message)
+
+
+class CollisionError(PlanarRedundantError, ValueError):
+    """No collision-free motion was found: a via point inside an obstacle, an obstacle over the base,
+    or a passage too narrow for the arm at the clearance asked for.
+
+    Attributes:
+        indices: The via points concerned (for a stretch of motion, the via points at its ends).
+        obstacle: The obstacle's name (or the other link's, for a self-collision).
+        plan: The best plan found, colliding (``success`` False), or None when none was searched.
+    """
+
+    def __init__(self, message: str, indices: Any = (), obstacle: str = "", plan: Any = None) -> None:
+        self.indices = tuple(int(i) for i in indices)
+        self.obstacle = obstacle
+        self.plan = plan
         super().__init__(message)
 
 

@@ -17,7 +17,15 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant.deviation import DEFAULT_DEVIATION, bound_deviation, deviation_profile
+from planar_redundant import avoid, ik
+from planar_redundant.deviation import (
+    DEFAULT_DEVIATION,
+    _insert_middles,
+    bound_deviation,
+    deviation_profile,
+    sample_times,
+)
+from planar_redundant.errors import CollisionError
 from planar_redundant.fitness import Fitness
 from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
@@ -144,6 +152,153 @@ def _retime_step(
     return retimed
 
 
+#: Rounds of via point insertion at most for the clearance between via points.
+CLEARANCE_ROUNDS = 8
+#: Slack [m] below the clearance that still counts as keeping it (rounding of the distances).
+CLEARANCE_TOL = 1e-9
+
+
+def clearance_profile(
+    scene: Any, motion: Motion, times: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(times, distances, segment)``: (m,) sample times [s] (:func:`~planar_redundant.deviation.sample_times`
+    by default), (m, n_pairs) signed distances [m] of every checked pair, (m,) the segment each sample is in."""
+    t = sample_times(motion) if times is None else np.asarray(times, dtype=float)
+    d = scene.distances(motion.sample(t)[0])
+    arrival = motion.arrival_times
+    segment = np.clip(np.searchsorted(arrival, t, side="right") - 1, 0, max(arrival.size - 2, 0))
+    return t, d, segment
+
+
+def min_clearance(scene: Any, motion: Motion) -> Any:
+    """The closest approach along ``motion``: a :class:`~planar_redundant.obstacles.Contact` with its time and segment."""
+    from planar_redundant.obstacles import Contact
+
+    t, d, segment = clearance_profile(scene, motion)
+    if d.shape[1] == 0:
+        return Contact(float("inf"), "", "", False, None, None)
+    flat = int(np.argmin(d))
+    k, pair = divmod(flat, d.shape[1])
+    link, other = scene.pair_names[pair]
+    return Contact(float(d[k, pair]), link, other, pair >= scene.n_obstacle_pairs, float(t[k]), int(segment[k]))
+
+
+def _clearance_step(
+    req: PlanRequest,
+    path: Path,
+    q: np.ndarray,
+    inserted: np.ndarray | None,
+    continuous: np.ndarray,
+    stages: list[Stage],
+) -> tuple[Path, np.ndarray, np.ndarray | None]:
+    """Via points inserted where the motion between two clear via points comes closer than the clearance.
+
+    As for the deviation bound: the middle of the desired segment, solved by damped Newton from
+    the motion's configuration there, then moved clear along its self-motion manifold
+    (:func:`planar_redundant.avoid.clear`); repeated for at most :data:`CLEARANCE_ROUNDS` rounds.
+    """
+    scene, robot = req.scene, req.robot
+    start = time.perf_counter()
+    mask = np.zeros(path.n, dtype=bool) if inserted is None else inserted.copy()
+    original = np.arange(path.n - 1)
+    # Via points inserted for the deviation bound (solved without the obstacles) are moved clear first.
+    q = np.array(q, dtype=float, copy=True)
+    colliding = np.flatnonzero(scene.min_distance(q) < scene.clearance - CLEARANCE_TOL)
+    if colliding.size:
+        q_new, err, dist = avoid.clear(robot, scene, q[colliding], path.points[colliding], robot.lower, robot.upper)
+        ok = (err <= 1e-12) & (dist >= scene.clearance)
+        q[colliding[ok]] = q_new[ok]
+    added = 0
+    for _ in range(CLEARANCE_ROUNDS):
+        motion = Motion.through(path.times, q, continuous)
+        _, d, segment = clearance_profile(scene, motion)
+        worst = np.full(path.n - 1, np.inf)
+        np.minimum.at(worst, segment, d.min(axis=1))
+        bad = np.flatnonzero(worst < scene.clearance - CLEARANCE_TOL)
+        # Only segments whose both ends are clear: a colliding via point is not fixed by inserting.
+        ends = scene.min_distance(q) >= scene.clearance - CLEARANCE_TOL
+        bad = bad[ends[bad] & ends[bad + 1]]
+        if bad.size == 0:
+            break
+        q_mid, ok = _clear_middles(robot, scene, path, q, motion, bad)
+        if not ok.any():
+            break
+        bad, q_mid = bad[ok], q_mid[ok]
+        path, q, mask, original = _insert_middles(path, q, mask, original, bad, q_mid)
+        added += int(bad.size)
+    stages.append(
+        Stage(
+            "clearance",
+            nfev=added,
+            nit=added,
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"{added} via point(s) inserted to keep {scene.clearance:g} m between via points",
+            info={"inserted": added, "clearance": scene.clearance},
+        )
+    )
+    return path, q, (mask if mask.any() else None)
+
+
+def _clear_middles(
+    robot: PlanarRobot, scene: Any, path: Path, q: np.ndarray, motion: Motion, bad: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Clear configurations at the middle of segments ``bad``: ``(q_mid, ok)``, (k, n_joints) and (k,) bool.
+
+    Three candidates per segment, each moved clear (:func:`planar_redundant.avoid.clear`): Newton
+    from the motion's configuration there, and the arm followed along the desired segment from
+    either end (which keeps that end's branch). The one whose straight joint-space moves to both
+    neighbours keep the most clearance wins.
+    """
+    targets = path.point_on_segment(bad, 0.5)
+    mid_t = path.times[bad] + 0.5 * (path.times[bad + 1] - path.times[bad])
+    u = np.linspace(0.0, 0.5, 9)[1:]
+    starts = [ik.solve(robot, motion.sample(mid_t)[0], targets, robot.lower, robot.upper)[0]]
+    for end, fractions in ((bad, u), (bad + 1, 1.0 - u)):
+        followed = np.empty((bad.size, robot.n_joints))
+        for k, (i, e) in enumerate(zip(bad, end, strict=True)):
+            waypoints = path.point_on_segment(np.full(fractions.size, i), fractions)
+            followed[k] = ik.follow(robot, q[e][None], waypoints, robot.lower, robot.upper)[0][0]
+        starts.append(followed)
+    best = np.empty((bad.size, robot.n_joints))
+    score = np.full(bad.size, -np.inf)
+    s = np.linspace(0.0, 1.0, 17)[:, None, None]
+    for start in starts:
+        cand, err, dist = avoid.clear(robot, scene, start, targets, robot.lower, robot.upper)
+        good = (err <= 1e-12) & (dist >= scene.clearance)
+        # Clearance along the straight joint-space moves to both ends (the motion is close to them).
+        lo = scene.min_distance(q[bad][None] + s * (cand - q[bad])[None]).min(axis=0)
+        hi = scene.min_distance(cand[None] + s * (q[bad + 1] - cand)[None]).min(axis=0)
+        value = np.where(good, np.minimum(lo, hi), -np.inf)
+        better = value > score
+        best[better], score[better] = cand[better], value[better]
+    return best, np.isfinite(score)
+
+
+def _collision_error(scene: Any, plan: Plan, contact: Any) -> CollisionError:
+    """The error naming where the best plan collides: via points, or the stretch of motion, and the obstacle."""
+    d = scene.distances(plan.q)
+    colliding = np.flatnonzero(d.min(axis=1) < scene.clearance - CLEARANCE_TOL)
+    what = "touches" if contact.self_collision else "comes within"
+    if colliding.size:
+        k = int(colliding[0])
+        pair = int(np.argmin(d[k]))
+        link, other = scene.pair_names[pair]
+        shown = ", ".join(f"#{i}" for i in colliding[:10]) + (" ..." if colliding.size > 10 else "")
+        message = (
+            f"no collision-free configuration found at via point(s) {shown}: {link} {what} {other} "
+            f"({d[k, pair]:.4g} m, clearance {scene.clearance:g} m) with method {plan.method!r}; "
+            "the passage may be too narrow for the arm: lower clearance=, move the obstacle or the path"
+        )
+        return CollisionError(message, colliding, other, plan)
+    seg = contact.segment
+    message = (
+        f"the motion between via points {seg} and {seg + 1} collides: {contact.link} {what} {contact.other} "
+        f"({contact.distance:.4g} m at t = {contact.time:.4g} s, clearance {scene.clearance:g} m) with method "
+        f"{plan.method!r}, although both via points are clear; add via points there or lower clearance="
+    )
+    return CollisionError(message, [seg, seg + 1], contact.other, plan)
+
+
 def finish(
     req: PlanRequest, formulation: str, q: np.ndarray, stages: list[Stage], seed: int | None, note: str = ""
 ) -> Plan:
@@ -158,12 +313,27 @@ def finish(
         path, q, inserted, measured, missed_note = _deviation_step(req, q, continuous, stages)
         if missed_note:
             note = (note + "; " if note else "") + missed_note
+    scene = req.scene if req.scene is not None and not req.scene.empty else None
+    if scene is not None and exact:
+        path, q, inserted = _clearance_step(req, path, q, inserted, continuous, stages)
+        measured = None
     motion = Motion.through(path.times, q, continuous)
     if measured is None:
         measured = float(deviation_profile(robot, motion, path)[1].max())
     if "retime_velocity" in req.limits:
         motion = _retime_step(motion, path, req.limits, list(robot.joint_names), stages)
-    fitness = Fitness(robot, path.points, req.q_init, req.weights)
+    fitness = Fitness(robot, path.points, req.q_init, req.weights, req.scene)
     result = make_plan(robot, path, req.method, formulation, q, fitness, stages, seed, req.tolerance, note=note)
     result.motion, result.inserted, result.deviation, result.limits = motion, inserted, measured, req.limits
+    if req.scene is not None:
+        result.obstacles, result.clearance, result.link_radius = (
+            req.scene.obstacles,
+            req.scene.clearance,
+            req.link_radius,
+        )
+        result.min_clearance = contact = min_clearance(req.scene, motion)
+        if contact.distance < req.scene.clearance - CLEARANCE_TOL:
+            result.success = False
+            result.message = (result.message + "; " if result.message else "") + f"collides: {contact.describe()}"
+            raise _collision_error(req.scene, result, contact)
     return result

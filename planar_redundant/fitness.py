@@ -16,6 +16,13 @@ lengths, so constant speed) and each via point's total joint step should equal
 the previous one (constant joint speed). Both are sums of squares, zero exactly
 when the motion is uniform.
 
+With obstacles (a :class:`~planar_redundant.obstacles.Scene`), F gains the
+penalty ``P_o = OBSTACLE_WEIGHT * sum_i I(q_i)``, ``I`` the summed intrusion
+``sum max(0, c - d)`` [m] of every link into the clearance ``c`` of every obstacle
+and of its non-adjacent links: zero when the via points are clear, and steep
+enough (100 per metre against C1 <= 1 per metre of tracking error) that the GA
+prefers any clear configuration to a colliding one near the target.
+
 Every term is a sum over via points of a part that involves only ``q_i`` and
 ``q_{i-1}``; :meth:`Fitness.point` evaluates via point ``i``'s share for the
 "sequential" formulation, and the shares add up to the "trajectory" ``F``.
@@ -33,7 +40,10 @@ from planar_redundant._validate import array, integer, is_real, real
 from planar_redundant.errors import OptionsError
 from planar_redundant.robot import PlanarRobot
 
-__all__ = ["TERMS", "Fitness", "Weights", "check_weights"]
+__all__ = ["OBSTACLE_WEIGHT", "TERMS", "Fitness", "Weights", "check_weights"]
+
+#: Weight of the obstacle intrusion in F [1/m] (see the module docstring).
+OBSTACLE_WEIGHT = 100.0
 
 #: Names of the terms, in the order of eq. (8).
 TERMS = ("E_e", "D_j", "V_e", "V_j")
@@ -92,6 +102,7 @@ class Fitness:
         targets: (n, 2) via points [m].
         q_init: (n_joints,) configuration before the first via point [rad or m].
         weights: C1..C4 (a :class:`Weights` or four numbers).
+        scene: Obstacles and clearance for the penalty ``P_o``; None for none.
 
     Raises:
         OptionsError: A bad robot, ``targets`` not a finite (n, 2) array with
@@ -99,7 +110,12 @@ class Fitness:
     """
 
     def __init__(
-        self, robot: PlanarRobot, targets: np.ndarray, q_init: np.ndarray, weights: Weights | Sequence[float]
+        self,
+        robot: PlanarRobot,
+        targets: np.ndarray,
+        q_init: np.ndarray,
+        weights: Weights | Sequence[float],
+        scene: Any = None,
     ) -> None:
         if not isinstance(robot, PlanarRobot):
             raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
@@ -113,6 +129,8 @@ class Fitness:
         self.desired_steps = np.linalg.norm(np.diff(self.targets, axis=0), axis=1)
         self._c = np.array(weights.as_tuple())
         self._tx, self._ty = self.targets[:, :1].copy(), self.targets[:, 1:].copy()  # (n, 1) columns
+        #: The obstacles' scene, or None; a scene with nothing to check counts as None.
+        self.scene = scene if scene is not None and not scene.empty else None
 
     # -- whole trajectory ---------------------------------------------------------------
     def terms(self, Q: np.ndarray) -> dict[str, np.ndarray]:
@@ -122,7 +140,8 @@ class Fitness:
             Q: (..., n, n_joints) joints at the via points.
 
         Returns:
-            Dict of (...,) arrays: ``E_e``, ``D_j``, ``V_e``, ``V_j``, ``F``.
+            Dict of (...,) arrays: ``E_e``, ``D_j``, ``V_e``, ``V_j``, ``F``; with a scene also
+            ``I_o`` (summed intrusion [m]) and ``P_o`` (its penalty in F).
         """
         Q = _as_floats("Q", Q, f"shape (..., {self.n_points}, {self.n_joints}): joints at every via point")
         if Q.ndim < 2 or Q.shape[-2:] != (self.n_points, self.n_joints):
@@ -147,7 +166,11 @@ class Fitness:
         a = np.abs(steps).sum(axis=-1)
         V_j = np.square(np.diff(a, axis=-1)).sum(axis=-1)
         F = self._c[0] * E_e + self._c[1] * D_j + self._c[2] * V_e + self._c[3] * V_j
-        return {"E_e": E_e, "D_j": D_j, "V_e": V_e, "V_j": V_j, "F": F}
+        if self.scene is None:
+            return {"E_e": E_e, "D_j": D_j, "V_e": V_e, "V_j": V_j, "F": F}
+        I_o = self.scene.intrusion(Q).sum(axis=-1)
+        P_o = OBSTACLE_WEIGHT * I_o
+        return {"E_e": E_e, "D_j": D_j, "V_e": V_e, "V_j": V_j, "I_o": I_o, "P_o": P_o, "F": F + P_o}
 
     def trajectory(self, X: np.ndarray) -> np.ndarray:
         """F for flat decision vectors X (m, n * n_joints) -> (m,): the "trajectory" formulation."""
@@ -191,6 +214,7 @@ class Fitness:
 
         tx, ty = float(target[0]), float(target[1])
         fk = self.robot.fk_unchecked
+        scene = self.scene
         if p_prev is not None:
             px, py = float(p_prev[0]), float(p_prev[1])
 
@@ -205,13 +229,19 @@ class Fitness:
                 f += c3 * (np.hypot(x - px, y - py) - desired) ** 2
             if a_prev is not None:
                 f += c4 * (np.abs(step).sum(axis=1) - a_prev) ** 2
+            if scene is not None:
+                f += OBSTACLE_WEIGHT * scene.intrusion(X)
             return f
 
         return share
 
     # -- position error only (pattern search stage, eq. 13) ----------------------------
     def point_errors(self, X: np.ndarray) -> np.ndarray:
-        """Per-via-point position error for batched trial points X (n, k, n_joints) -> (n, k) [m]."""
+        """Per-via-point position error for batched trial points X (n, k, n_joints) -> (n, k) [m].
+
+        With a scene, the exact penalty ``OBSTACLE_WEIGHT * I(x)`` [m] is added: zero where the
+        arm is clear, so that a clear configuration on target still scores 0.
+        """
         X = _as_floats("X", X, f"shape ({self.n_points}, k, {self.n_joints}): k trial points per via point")
         if X.ndim != 3 or X.shape[0] != self.n_points or X.shape[2] != self.n_joints:
             raise OptionsError(
@@ -220,7 +250,10 @@ class Fitness:
                 f"shape ({self.n_points}, k, {self.n_joints}): k trial points per via point",
             )
         P = self.robot.fk_unchecked(X)
-        return np.hypot(P[..., 0] - self._tx, P[..., 1] - self._ty)
+        err = np.hypot(P[..., 0] - self._tx, P[..., 1] - self._ty)
+        if self.scene is not None:
+            err = err + OBSTACLE_WEIGHT * self.scene.intrusion(X)
+        return err
 
 
 def _as_floats(name: str, value: Any, expected: str) -> np.ndarray:

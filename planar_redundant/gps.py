@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 
+from planar_redundant.fitness import OBSTACLE_WEIGHT
 from planar_redundant.optim import pattern_search
 from planar_redundant.result import Stage
 from planar_redundant.robot import PlanarRobot
@@ -70,7 +71,10 @@ def gps_stage(run: Run) -> None:
 
         def errors_for(X: np.ndarray, idx: np.ndarray = idx) -> np.ndarray:
             P = robot.fk_unchecked(X)
-            return np.sqrt(np.sum((P - fitness.targets[idx][:, None, :]) ** 2, axis=-1))
+            err = np.sqrt(np.sum((P - fitness.targets[idx][:, None, :]) ** 2, axis=-1))
+            if fitness.scene is not None:  # the same exact penalty as Fitness.point_errors
+                err = err + OBSTACLE_WEIGHT * fitness.scene.intrusion(X)
+            return err
 
         r2 = pattern_search(errors_for, X0, ps_lower, ps_upper, options=options)
         nfev += int(np.sum(r2.nfev))

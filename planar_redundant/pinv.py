@@ -26,6 +26,7 @@ started: see the drift study.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
@@ -51,6 +52,17 @@ def _dls_step(J: np.ndarray, dx: np.ndarray, damping: float) -> np.ndarray:
     return dq * (MAX_STEP / largest) if largest > MAX_STEP else dq
 
 
+def _step(robot: PlanarRobot, scene: Any, q: np.ndarray, dx: np.ndarray, damping: float) -> np.ndarray:
+    """The damped rate step, plus the null-space avoidance term when there are obstacles."""
+    if scene is None or scene.empty:
+        return _dls_step(robot.jacobian(q), dx, damping)
+    from planar_redundant.avoid import null_space_step
+
+    dq = null_space_step(robot, scene, q[None], dx[None], damping)[0]
+    largest = float(np.max(np.abs(dq)))
+    return dq * (MAX_STEP / largest) if largest > MAX_STEP else dq
+
+
 def track(
     robot: PlanarRobot,
     targets: np.ndarray,
@@ -60,6 +72,7 @@ def track(
     damping: float = 1e-4,
     tolerance: float = 1e-14,
     max_newton: int = 50,
+    scene: Any = None,
 ) -> tuple[np.ndarray, dict[str, object]]:
     """Track ``targets`` from ``q_init`` with damped pseudo-inverse resolved rates.
 
@@ -72,6 +85,11 @@ def track(
         damping: Damped-least-squares factor lambda [m] (>= 0).
         tolerance: Per-via-point position error [m] at which Newton stops.
         max_newton: Newton iterations at most per via point.
+        scene: Obstacles (a :class:`~planar_redundant.obstacles.Scene`): each update adds the
+            null-space avoidance term of :func:`planar_redundant.avoid.null_space_step`
+            (Maciejewski and Klein), which moves the links away from the obstacles without
+            moving the tip to first order; Newton at the via points keeps it while a link is
+            inside the clearance.
 
     Returns:
         ``(q, info)``: (n, n_joints) joints and a dict with ``nfev`` (Jacobian
@@ -106,10 +124,14 @@ def track(
             x_des = x_prev + (target - x_prev) * (s / substeps)
             dx_feed = (target - x_prev) / substeps
             e = x_des - robot.fk(q) - dx_feed  # error to the previous increment's goal
-            q = np.clip(q + _dls_step(robot.jacobian(q), dx_feed + e, damping), lower, upper)
+            q = np.clip(q + _step(robot, scene, q, dx_feed + e, damping), lower, upper)
             n_jac += 1
         for _ in range(max_newton):
             e = target - robot.fk(q)
+            if scene is not None and scene.min_distance(q) < scene.clearance:
+                q = np.clip(q + _step(robot, scene, q, e, damping), lower, upper)
+                n_jac += 1
+                continue
             if np.hypot(*e) <= tolerance:
                 break
             # Undamped near the solution converges quadratically; keep a floor of

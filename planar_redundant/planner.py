@@ -66,6 +66,7 @@ from planar_redundant.stages import (
     Run,
     analytic_stage,
     branch_stage,
+    clear_stage,
     ga_bounds,
     ga_stage,
     interrupted_stage,
@@ -96,8 +97,8 @@ _DIRECT: dict[str, StageFn] = {"analytic": analytic_stage, "pinv": pinv_stage}
 #: Methods run as a chain of stages, each named by its function (``ga_stage`` -> ``"ga"``).
 _PIPELINES: dict[str, tuple[StageFn, ...]] = {
     "ga": (ga_stage,),
-    "gps": (ga_stage, gps_stage),
-    "gps+smooth": (ga_stage, gps_stage, branch_stage, smooth_stage),
+    "gps": (ga_stage, gps_stage, clear_stage),
+    "gps+smooth": (ga_stage, gps_stage, clear_stage, branch_stage, smooth_stage),
 }
 #: What the plan's message says about a method's result.
 _NOTES = {"ga": "the GA alone does not track the path exactly; method='gps' refines it"}
@@ -130,6 +131,9 @@ def plan(
     deviation: float | str | None = "auto",
     velocity: float | Sequence[float] | None = None,
     acceleration: float | Sequence[float] | None = None,
+    obstacles: Sequence[Any] | None = None,
+    clearance: float | None = None,
+    link_radius: float | None = None,
     progress: ProgressFn | None = None,
 ) -> Plan:
     """Plan the joints at every via point of ``path``.
@@ -170,6 +174,17 @@ def plan(
             retiming (see :func:`planar_redundant.timing.retime`); None: the URDF's
             ``<limit velocity>`` when ``acceleration`` is given, else no retiming.
         acceleration: Joint acceleration limits [rad/s^2 or m/s^2] for retiming; None for none.
+        obstacles: :class:`~planar_redundant.obstacles.Circle` / ``Polygon`` obstacles in plane
+            coordinates (see :mod:`planar_redundant.obstacles`, also for URDF and coal geometry).
+            Every link keeps ``clearance`` from every obstacle and from its non-adjacent links,
+            at every via point and along the motion between them (via points are inserted where
+            needed); ``Plan.min_clearance`` reports the closest approach. The GA penalises
+            intrusion, the pattern search solves the penalised problem exactly, ``gps+smooth``
+            keeps the clearance as a constraint and ``pinv`` adds a null-space avoidance term.
+        clearance: Least distance [m] kept (0 when obstacles are given without it). A clearance
+            alone checks self-collision only.
+        link_radius: Radius [m] of a capsule around each link; None: the URDF's ``<collision>``
+            geometry when it has some, else 0.
         progress: Called with a dict (``stage``, ``generation``, ``best``, ``E_e``...) during searches.
 
     Returns:
@@ -179,6 +194,8 @@ def plan(
         UnreachableError: Via points outside the arm's reach (before any search),
             or, for ``"analytic"``, outside the reach of the prescribed phi.
         OptionsError: Unknown method / formulation, bad weights, q_init...
+        CollisionError: A via point inside an obstacle or within the clearance of one, an obstacle
+            over the base, or no collision-free motion found (``.plan`` is the best plan, colliding).
         PlanInterrupted: Ctrl-C; its ``.plan`` is the best plan so far.
     """
     request = PlanRequest.from_arguments(
@@ -200,13 +217,21 @@ def plan(
         velocity=velocity,
         acceleration=acceleration,
         progress=progress,
+        obstacles=obstacles,
+        clearance=clearance,
+        link_radius=link_radius,
     )
     run = Run.start(request)
+    stages = _PIPELINES.get(method, ())
+    if method == "gps" and request.scene is not None and not request.scene.empty:
+        # Among obstacles, per-via-point solutions that jump between branches sweep links through
+        # the obstacles between via points: gps then also chooses its branches globally.
+        stages = (*stages, branch_stage)
     if method in _DIRECT:
         _DIRECT[method](run)
         return finish(request, "", run.q, run.stages, None)
     try:
-        for stage in _PIPELINES[method]:
+        for stage in stages:
             run.begin(stage.__name__.removesuffix("_stage"))
             stage(run)
     except KeyboardInterrupt:

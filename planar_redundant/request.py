@@ -21,8 +21,9 @@ from typing import Any
 import numpy as np
 
 from planar_redundant import _validate as check
-from planar_redundant.errors import OptionsError
+from planar_redundant.errors import CollisionError, OptionsError
 from planar_redundant.fitness import Weights, check_weights
+from planar_redundant.obstacles import Scene
 from planar_redundant.optim import GAOptions, PatternSearchOptions
 from planar_redundant.optim._rng import as_generator
 from planar_redundant.paths import Path, cubic_rest_to_rest
@@ -143,6 +144,8 @@ class PlanRequest:
     deviation: float | str | None
     limits: dict[str, Any]
     progress: ProgressFn | None
+    scene: Scene | None = None
+    link_radius: float | None = None
 
     @property
     def seed_value(self) -> int | None:
@@ -174,6 +177,9 @@ class PlanRequest:
         velocity: Any,
         acceleration: Any,
         progress: Any,
+        obstacles: Any = None,
+        clearance: Any = None,
+        link_radius: Any = None,
     ) -> PlanRequest:
         """Check ``plan()``'s arguments (OptionsError, or UnreachableError for via points out of reach) and build the request."""
         if not isinstance(robot, PlanarRobot):
@@ -217,6 +223,7 @@ class PlanRequest:
         robot.check_reachable(path.points)
         as_generator(seed)  # refuses what is not None, an int >= 0 or a Generator (each run makes its own)
         phi_values = _analytic_phi(robot, path, phi) if method == "analytic" else None
+        scene = _scene(robot, path, obstacles, clearance, link_radius)
         return cls(
             robot=robot,
             path=path,
@@ -236,6 +243,8 @@ class PlanRequest:
             deviation=deviation,
             limits=limits,
             progress=progress,
+            scene=scene,
+            link_radius=None if link_radius is None else float(link_radius),
         )
 
 
@@ -270,6 +279,41 @@ def check_q_init(robot: PlanarRobot, q_init: Any) -> np.ndarray:
             f"[{robot.lower[k]:.6g}, {robot.upper[k]:.6g}] {unit}{degrees}",
         )
     return q
+
+
+def _scene(robot: PlanarRobot, path: Path, obstacles: Any, clearance: Any, link_radius: Any) -> Scene | None:
+    """The collision scene (None when neither obstacles nor a clearance are given), after the checks that need no search.
+
+    Raises:
+        CollisionError: An obstacle over the arm's base or its fixed geometry, or via points
+            closer than the clearance to an obstacle (the tracked point itself would collide).
+    """
+    if obstacles is None and clearance is None and link_radius is None:
+        return None
+    scene = Scene(robot, obstacles, 0.0 if clearance is None else clearance, link_radius)
+    fixed = scene.fixed_contacts()
+    if fixed:
+        link, name, d = fixed[0]
+        raise CollisionError(
+            f"{name} is over {link}: {'penetration' if d < 0 else 'distance'} {abs(d):.4g} m "
+            f"(clearance {scene.clearance:g} m); no motion of the arm can clear it",
+            (),
+            name,
+        )
+    hits = scene.point_contacts(path.points)
+    if hits:
+        name = hits[0][1]
+        idx = sorted({i for i, o, _ in hits if o == name})
+        shown = ", ".join(f"#{i}" for i in idx[:10]) + (" ..." if len(idx) > 10 else "")
+        worst = min(d for _, o, d in hits if o == name)
+        raise CollisionError(
+            f"via point(s) {shown} lie {'inside' if worst < 0 else 'within the clearance of'} {name} "
+            f"({'depth' if worst < 0 else 'distance'} {abs(worst):.4g} m, clearance {scene.clearance:g} m): "
+            "the tracked point cannot get there without colliding; move the via points or the obstacle",
+            idx,
+            name,
+        )
+    return scene
 
 
 def _analytic_phi(robot: PlanarRobot, path: Path, phi: Any) -> np.ndarray | None:

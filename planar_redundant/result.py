@@ -24,6 +24,8 @@ from planar_redundant._io import encode as _encode
 from planar_redundant._validate import real
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.motion import Motion
+from planar_redundant.obstacles.scene import Contact
+from planar_redundant.obstacles.shapes import obstacle_from_dict
 from planar_redundant.paths import Path
 
 __all__ = ["Plan", "Stage"]
@@ -115,6 +117,12 @@ class Plan:
         limits: The arm's joint limits when planned: ``lower``, ``upper`` [rad or m], ``velocity``
             [rad/s or m/s] (inf where the URDF gives none), and after retiming the
             ``retime_velocity`` / ``retime_acceleration`` limits used.
+        obstacles: The obstacles planned around (:mod:`planar_redundant.obstacles`); empty for none.
+        clearance: The clearance asked for [m]; None when the plan was made without collision checks.
+        min_clearance: The closest approach measured along the motion (1 kHz and at least 64
+            samples per segment): distance [m], link, obstacle (or other link), time [s] and segment;
+            None without collision checks.
+        link_radius: The capsule radius [m] used for links (None: the URDF's collision geometry or 0).
     """
 
     robot_name: str
@@ -137,6 +145,10 @@ class Plan:
     inserted: np.ndarray | None = None
     deviation: float | None = None
     limits: dict[str, Any] = field(default_factory=dict)
+    obstacles: tuple[Any, ...] = ()
+    clearance: float | None = None
+    min_clearance: Contact | None = None
+    link_radius: float | None = None
 
     @property
     def targets(self) -> np.ndarray:
@@ -236,9 +248,10 @@ class Plan:
     def summary(self) -> str:
         t = self.terms
         flag = "ok" if self.success else f"FAILED ({self.message})"
+        clear = "" if self.min_clearance is None else f"  clearance={self.min_clearance.distance:.4g} m"
         return (
             f"{self.method:<11} {self.formulation or '-':<11} E_e={t['E_e']:.3e} m  D_j={t['D_j']:.4f}  "
-            f"F={t['F']:.4e}  {self.wall_time * 1e3:8.1f} ms  {flag}"
+            f"F={t['F']:.4e}{clear}  {self.wall_time * 1e3:8.1f} ms  {flag}"
         )
 
     # -- JSON -----------------------------------------------------------------------------
@@ -267,6 +280,10 @@ class Plan:
             "inserted": None if self.inserted is None else [bool(v) for v in np.asarray(self.inserted)],
             "deviation": None if self.deviation is None else _encode(float(self.deviation)),
             "limits": _encode(self.limits),
+            "obstacles": [_encode(o.to_dict()) for o in self.obstacles],
+            "clearance": None if self.clearance is None else _encode(float(self.clearance)),
+            "min_clearance": None if self.min_clearance is None else _encode(self.min_clearance.to_dict()),
+            "link_radius": None if self.link_radius is None else _encode(float(self.link_radius)),
         }
 
     @classmethod
@@ -296,6 +313,12 @@ class Plan:
                 inserted=None if d.get("inserted") is None else np.asarray(d["inserted"], dtype=bool),
                 deviation=None if d.get("deviation") is None else float(_decode(d["deviation"])),
                 limits=_decode(d.get("limits", {})),
+                obstacles=tuple(obstacle_from_dict(_decode(o)) for o in d.get("obstacles", [])),
+                clearance=None if d.get("clearance") is None else float(_decode(d["clearance"])),
+                min_clearance=None
+                if d.get("min_clearance") is None
+                else Contact.from_dict(_decode(d["min_clearance"])),
+                link_radius=None if d.get("link_radius") is None else float(_decode(d["link_radius"])),
             )
         except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
             raise PlanarRedundantError(f"malformed plan file: {type(exc).__name__}: {exc}") from None

@@ -40,7 +40,13 @@ from planar_redundant import _validate as check
 from planar_redundant.errors import OptionsError
 from planar_redundant.robot import PlanarRobot
 
-__all__ = ["loop_ties", "minimise_displacement", "minimise_displacement_within_limits", "project_onto_targets"]
+__all__ = [
+    "loop_ties",
+    "minimise_displacement",
+    "minimise_displacement_clear",
+    "minimise_displacement_within_limits",
+    "project_onto_targets",
+]
 
 
 def project_onto_targets(
@@ -313,3 +319,85 @@ def minimise_displacement_within_limits(
         options={"maxiter": 300, "ftol": 1e-14},
     )
     return np.clip(res.x.reshape(n, nj), lower, upper)
+
+
+#: Slack [m] added to the clearance in the constrained smoothing, so that the final projection onto the targets keeps it.
+CLEARANCE_SLACK = 1e-6
+#: Largest problem (n * n_joints variables) solved with the clearance constraints by SLSQP (dense).
+MAX_CONSTRAINED_VARIABLES = 1200
+
+
+def minimise_displacement_clear(
+    robot: PlanarRobot,
+    q: np.ndarray,
+    targets: np.ndarray,
+    q_init: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    scene: object,
+) -> tuple[np.ndarray, dict[str, object]]:
+    """Least D_j with every via point on target, inside the limits and clear of the obstacles.
+
+    The problem of :func:`minimise_displacement_within_limits` plus the inequalities
+    ``d_p(q_i) >= c`` for every checked pair ``p`` of the scene (link-obstacle and
+    self-collision) at every via point, by SciPy's SLSQP. The inequality Jacobian is
+    block-diagonal by via point; its blocks come from forward differences of the
+    batched distances. Larger problems (more than :data:`MAX_CONSTRAINED_VARIABLES`
+    variables) take the unconstrained SQP instead, kept only if it stays clear.
+
+    Args:
+        q: (n, n_joints) clear start on target [rad or m]; targets: (n, 2) [m]; q_init: (n_joints,);
+        lower, upper: (n_joints,) joint limits; scene: a :class:`~planar_redundant.obstacles.Scene`.
+
+    Returns:
+        ``(Q, info)``: (n, n_joints) and ``nit``, ``violation`` (largest position error [m]), ``solver``.
+    """
+    import scipy.sparse as sp
+    from scipy.optimize import minimize
+
+    n, nj = q.shape
+    c = scene.clearance + CLEARANCE_SLACK
+    if n * nj > MAX_CONSTRAINED_VARIABLES:
+        Q, info = minimise_displacement(robot, q, targets, q_init)
+        return Q, {**info, "solver": "sqp (checked clear)"}
+    h = 1e-7
+
+    def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
+        Q = x.reshape(n, nj)
+        steps = np.diff(Q, axis=0, prepend=q_init[None])
+        grad = 2 * steps
+        grad[:-1] -= 2 * steps[1:]
+        return float(np.sum(steps**2)), grad.reshape(-1)
+
+    def eq(x: np.ndarray) -> np.ndarray:
+        return (robot.fk_unchecked(x.reshape(n, nj)) - targets).reshape(-1)
+
+    def eq_jac(x: np.ndarray) -> np.ndarray:
+        return sp.block_diag(list(robot.jacobian_unchecked(x.reshape(n, nj)))).toarray()
+
+    def ineq(x: np.ndarray) -> np.ndarray:
+        return (scene.distances(x.reshape(n, nj)) - c).reshape(-1)
+
+    def ineq_jac(x: np.ndarray) -> np.ndarray:
+        Q = x.reshape(n, nj)
+        trial = np.repeat(Q[:, None, :], nj + 1, axis=1)
+        trial[:, 1:, :] += h * np.eye(nj)
+        d = scene.distances(trial)  # (n, nj + 1, pairs)
+        blocks = np.swapaxes((d[:, 1:, :] - d[:, :1, :]) / h, 1, 2)  # (n, pairs, nj)
+        return sp.block_diag(list(blocks)).toarray()
+
+    lo = [None if not np.isfinite(v) else float(v) for v in np.tile(lower, n)]
+    hi = [None if not np.isfinite(v) else float(v) for v in np.tile(upper, n)]
+    res = minimize(
+        fun,
+        np.clip(q, lower, upper).reshape(-1),
+        jac=True,
+        method="SLSQP",
+        bounds=list(zip(lo, hi, strict=True)),
+        constraints=[{"type": "eq", "fun": eq, "jac": eq_jac}, {"type": "ineq", "fun": ineq, "jac": ineq_jac}],
+        options={"maxiter": 300, "ftol": 1e-14},
+    )
+    Q = project_onto_targets(robot, np.clip(res.x.reshape(n, nj), lower, upper), targets)
+    Q = np.clip(Q, lower, upper)
+    violation = float(np.max(np.abs(robot.fk_unchecked(Q) - targets)))
+    return Q, {"nit": int(res.nit), "violation": violation, "solver": "slsqp (clearance constraints)"}

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant import analytic
+from planar_redundant import analytic, avoid
 from planar_redundant.branches import least_motion_chain
 from planar_redundant.errors import OptionsError
 from planar_redundant.fitness import Fitness
@@ -32,6 +32,7 @@ from planar_redundant.robot import PlanarRobot
 from planar_redundant.smooth import (
     loop_ties,
     minimise_displacement,
+    minimise_displacement_clear,
     minimise_displacement_within_limits,
     project_onto_targets,
 )
@@ -40,6 +41,7 @@ __all__ = [
     "Run",
     "analytic_stage",
     "branch_stage",
+    "clear_stage",
     "ga_bounds",
     "ga_stage",
     "interrupted_stage",
@@ -98,7 +100,7 @@ class Run:
         lower, upper = ga_bounds(robot, q0, path.points)
         return cls(
             request,
-            Fitness(robot, path.points, q0, request.weights),
+            Fitness(robot, path.points, q0, request.weights, request.scene),
             request.rng(),
             np.tile(q0, (path.n, 1)),
             lower,
@@ -164,15 +166,15 @@ def analytic_stage(run: Run) -> None:
 def pinv_stage(run: Run) -> None:
     """Damped pseudo-inverse resolved rates from ``q_init`` (:func:`planar_redundant.pinv.track`)."""
     req = run.request
-    run.q, info = track(req.robot, req.path.points, req.q_init)
+    run.q, info = track(req.robot, req.path.points, req.q_init, scene=req.scene)
     run.stages.append(
         Stage(
             "pinv",
             nfev=int(info["nfev"]),
             nit=int(info["nit"]),
             wall_time=float(info["wall_time"]),
-            exit_reason="tracked every via point",
-            info={"substeps": 10, "damping": 1e-4},
+            exit_reason="tracked every via point" + (" with null-space obstacle avoidance" if req.scene else ""),
+            info={"substeps": 10, "damping": 1e-4, "avoidance": req.scene is not None},
         )
     )
 
@@ -295,11 +297,72 @@ def _ga_sequential(run: Run) -> None:
 
 
 # -- after GA + GPS ---------------------------------------------------------------------------
-def branch_stage(run: Run) -> None:
-    """The least-motion choice of solution branch (see :mod:`planar_redundant.branches`), before the smoothing."""
-    robot, path = run.request.robot, run.request.path
+#: Per-via-point error [m] below which a via point counts as on target (the pattern search's POINT_TOL).
+ON_TARGET = 1e-13
+
+
+def clear_stage(run: Run) -> None:
+    """With obstacles: via points left colliding (or off target) by the pattern search are moved
+    clear along their self-motion manifold (:func:`planar_redundant.avoid.clear`). No record without obstacles."""
+    scene, robot = run.request.scene, run.request.robot
+    if scene is None or scene.empty:
+        return
     start = time.perf_counter()
-    run.q, info = least_motion_chain(robot, path, run.request.q_init, run.q, robot.lower, robot.upper)
+    targets = run.fitness.targets
+    q = np.array(run.q, dtype=float, copy=True)
+    err = np.linalg.norm(robot.fk_unchecked(q) - targets, axis=1)
+    dist = scene.min_distance(q)
+    bad = np.flatnonzero((dist < scene.clearance) | (err > ON_TARGET))
+    fixed = 0
+    if bad.size:
+        q_new, err_new, d_new = avoid.clear(robot, scene, q[bad], targets[bad], robot.lower, robot.upper)
+        ok = (d_new >= scene.clearance) & (err_new <= ON_TARGET)
+        q[bad[ok]] = q_new[ok]
+        fixed = int(ok.sum())
+        dist = scene.min_distance(q)
+        err = np.linalg.norm(robot.fk_unchecked(q) - targets, axis=1)
+    run.q = q
+    left = np.flatnonzero(dist < scene.clearance)
+    run.stages.append(
+        Stage(
+            "clear",
+            nfev=int(bad.size),
+            nit=int(bad.size),
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"{fixed} of {bad.size} colliding or off-target via point(s) moved clear"
+            + (f"; via point(s) {left[:10].tolist()} still collide" if left.size else ""),
+            info={
+                "moved": fixed,
+                "checked": int(bad.size),
+                "colliding": left.tolist(),
+                "min_distance": float(dist.min()),
+            },
+        )
+    )
+
+
+def branch_stage(run: Run) -> None:
+    """The least-motion choice of solution branch (see :mod:`planar_redundant.branches`), before the smoothing.
+
+    With obstacles, only candidates that keep the clearance take part."""
+    robot, path, scene = run.request.robot, run.request.path, run.request.scene
+    start = time.perf_counter()
+    admissible = None
+    if scene is not None and not scene.empty:
+
+        def admissible(c: np.ndarray) -> np.ndarray:
+            return scene.min_distance(c) >= scene.clearance
+
+    run.q, info = least_motion_chain(
+        robot,
+        path,
+        run.request.q_init,
+        run.q,
+        robot.lower,
+        robot.upper,
+        admissible=admissible,
+        scene=scene if admissible is not None else None,
+    )
     run.stages.append(
         Stage(
             "branch",
@@ -336,9 +399,15 @@ def smooth_stage(run: Run) -> None:
         q_start = q.copy()
         for a, _ in ties:
             q_start[a : a + period + 1] = q[: period + 1]
-    Q, info = minimise_displacement(robot, q_start, targets, q_init, ties=ties)
-    used = "sqp"
-    inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12))
+    scene = run.request.scene
+    if scene is not None and not scene.empty:
+        Q, info = minimise_displacement_clear(robot, q, targets, q_init, robot.lower, robot.upper, scene)
+        used = info["solver"]
+        inside = True
+    else:
+        Q, info = minimise_displacement(robot, q_start, targets, q_init, ties=ties)
+        used = "sqp"
+        inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12))
     if not inside:
         Q = project_onto_targets(
             robot, minimise_displacement_within_limits(robot, q, targets, q_init, run.lower, run.upper), targets
@@ -348,6 +417,8 @@ def smooth_stage(run: Run) -> None:
     after = fitness.terms(Q)
     # A cyclic solution may cost more D_j than a drifting one: zero drift is what was asked.
     kept = bool((ties or after["D_j"] <= before["D_j"]) and after["E_e"] <= max(before["E_e"], 1e-12))
+    if kept and scene is not None and not scene.empty:
+        kept = bool(scene.min_distance(Q).min() >= min(scene.clearance, scene.min_distance(q).min()))
     if not kept:
         Q = q
         after = before
