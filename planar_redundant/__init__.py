@@ -24,8 +24,9 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from planar_redundant import analytic, fitness, optim, paper, paths, planner, urdf
+from planar_redundant import analytic, fitness, obstacles, optim, paper, paths, planner, urdf
 from planar_redundant.errors import (
+    CollisionError,
     InvalidPathError,
     NotPlanarError,
     OptionsError,
@@ -58,6 +59,7 @@ __all__ = [
     "DEFAULT_PS_OPTIONS",
     "FORMULATIONS",
     "METHODS",
+    "CollisionError",
     "InfeasibleLimitsError",
     "InvalidPathError",
     "Motion",
@@ -78,6 +80,7 @@ __all__ = [
     "analytic",
     "drift",
     "fitness",
+    "obstacles",
     "optim",
     "paper",
     "paths",

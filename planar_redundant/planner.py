@@ -97,7 +97,15 @@ _DIRECT: dict[str, StageFn] = {"analytic": analytic_stage, "pinv": pinv_stage}
 #: Methods run as a chain of stages, each named by its function (``ga_stage`` -> ``"ga"``).
 _PIPELINES: dict[str, tuple[StageFn, ...]] = {
     "ga": (ga_stage,),
-    "gps": (ga_stage, gps_stage, clear_stage),
+    "gps": (ga_stage, gps_stage),
+    "gps+smooth": (ga_stage, gps_stage, branch_stage, smooth_stage),
+}
+#: The same among obstacles: via points left colliding are moved clear after the pattern search, and
+#: ``gps`` also chooses its branches globally (per-via-point solutions that jump between branches
+#: sweep links through the obstacles between via points).
+_AMONG_OBSTACLES: dict[str, tuple[StageFn, ...]] = {
+    "ga": (ga_stage,),
+    "gps": (ga_stage, gps_stage, clear_stage, branch_stage),
     "gps+smooth": (ga_stage, gps_stage, clear_stage, branch_stage, smooth_stage),
 }
 #: What the plan's message says about a method's result.
@@ -222,11 +230,8 @@ def plan(
         link_radius=link_radius,
     )
     run = Run.start(request)
-    stages = _PIPELINES.get(method, ())
-    if method == "gps" and request.scene is not None and not request.scene.empty:
-        # Among obstacles, per-via-point solutions that jump between branches sweep links through
-        # the obstacles between via points: gps then also chooses its branches globally.
-        stages = (*stages, branch_stage)
+    obstacles = request.scene is not None and not request.scene.empty
+    stages = (_AMONG_OBSTACLES if obstacles else _PIPELINES).get(method, ())
     if method in _DIRECT:
         _DIRECT[method](run)
         return finish(request, "", run.q, run.stages, None)

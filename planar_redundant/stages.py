@@ -303,10 +303,8 @@ ON_TARGET = 1e-13
 
 def clear_stage(run: Run) -> None:
     """With obstacles: via points left colliding (or off target) by the pattern search are moved
-    clear along their self-motion manifold (:func:`planar_redundant.avoid.clear`). No record without obstacles."""
+    clear along their self-motion manifold (:func:`planar_redundant.avoid.clear`)."""
     scene, robot = run.request.scene, run.request.robot
-    if scene is None or scene.empty:
-        return
     start = time.perf_counter()
     targets = run.fitness.targets
     q = np.array(run.q, dtype=float, copy=True)
