@@ -120,12 +120,24 @@ def track(
     out = np.empty((targets.shape[0], robot.n_joints))
     n_jac = 0
     for i, target in enumerate(targets):
-        for s in range(1, substeps + 1):
-            x_des = x_prev + (target - x_prev) * (s / substeps)
-            dx_feed = (target - x_prev) / substeps
+        steps = substeps
+        if scene is not None and not scene.empty:
+            # Among obstacles the links must be steered around them while the tip moves: at most
+            # 5 mm of tip motion per increment, so that the avoidance term keeps up.
+            steps = max(substeps, int(np.ceil(np.linalg.norm(target - x_prev) / 0.005)))
+        for s in range(1, steps + 1):
+            x_des = x_prev + (target - x_prev) * (s / steps)
+            dx_feed = (target - x_prev) / steps
             e = x_des - robot.fk(q) - dx_feed  # error to the previous increment's goal
             q = np.clip(q + _step(robot, scene, q, dx_feed + e, damping), lower, upper)
             n_jac += 1
+            for _ in range(
+                20 if scene is not None else 0
+            ):  # extra null-space pushes while a link is inside the clearance
+                if scene.min_distance(q) >= scene.clearance:
+                    break
+                q = np.clip(q + _step(robot, scene, q, x_des - robot.fk(q), damping), lower, upper)
+                n_jac += 1
         for _ in range(max_newton):
             e = target - robot.fk(q)
             if scene is not None and scene.min_distance(q) < scene.clearance:

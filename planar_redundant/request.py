@@ -313,6 +313,22 @@ def _scene(robot: PlanarRobot, path: Path, obstacles: Any, clearance: Any, link_
             idx,
             name,
         )
+    # The desired path between via points (segment or arc), sampled every 1 % of each segment.
+    if path.n > 1:
+        u = np.linspace(0.0, 1.0, 101)[1:-1]
+        seg = np.repeat(np.arange(path.n - 1), u.size)
+        points = path.point_on_segment(seg, np.tile(u, path.n - 1))
+        hits = scene.point_contacts(points)
+        if hits:
+            k, name, d = hits[0]
+            i = int(seg[k])
+            raise CollisionError(
+                f"the desired path between via points {i} and {i + 1} passes {'through' if d < 0 else 'within the clearance of'} "
+                f"{name} at {np.round(points[k], 4).tolist()} m ({'depth' if d < 0 else 'distance'} {abs(d):.4g} m, "
+                f"clearance {scene.clearance:g} m): the tracked point cannot follow it; move the path or the obstacle",
+                [i, i + 1],
+                name,
+            )
     return scene
 
 
