@@ -66,7 +66,7 @@ class Circle:
         return f"circle at {np.round(self.center, 6).tolist()} m, radius {self.radius:g} m"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Polygon:
     """A simple polygon (convex or not) in the arm's plane.
 
@@ -93,10 +93,6 @@ class Polygon:
         if np.any(np.all(v == np.roll(v, -1, axis=0), axis=1)):
             k = int(np.flatnonzero(np.all(v == np.roll(v, -1, axis=0), axis=1))[0])
             raise OptionsError("vertices", v.tolist(), f"distinct consecutive vertices (vertex {k} is repeated)")
-        area = _signed_area(v)
-        scale = float(np.ptp(v, axis=0).max())
-        if abs(area) <= 1e-12 * scale * scale:
-            raise OptionsError("vertices", v.tolist(), "a polygon of positive area (these vertices are collinear)")
         crossing = _first_crossing(v)
         if crossing is not None:
             a, b = crossing
@@ -105,6 +101,10 @@ class Polygon:
                 v.tolist(),
                 f"a simple polygon: edge {a} ({a}-{(a + 1) % len(v)}) crosses edge {b} ({b}-{(b + 1) % len(v)})",
             )
+        area = _signed_area(v)
+        scale = float(np.ptp(v, axis=0).max())
+        if abs(area) <= 1e-12 * scale * scale:
+            raise OptionsError("vertices", v.tolist(), "a polygon of positive area (these vertices are collinear)")
         if area < 0:
             v = v[::-1]
         v = np.ascontiguousarray(v, dtype=float)
@@ -114,6 +114,14 @@ class Polygon:
         object.__setattr__(self, "parts", (v,) if _is_convex(v) else tuple(_ear_clip(v)))
 
     kind = "polygon"
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Polygon):
+            return NotImplemented
+        return self.name == other.name and np.array_equal(self.vertices, other.vertices)
+
+    def __hash__(self) -> int:
+        return hash((self.name, self.vertices.tobytes()))
 
     @property
     def convex(self) -> bool:
@@ -164,7 +172,11 @@ def as_obstacles(obstacles: Any) -> tuple[Obstacle, ...]:
     """Validate a sequence of obstacles (``Circle``, ``Polygon`` or their dicts); names default to ``obstacle #k``."""
     if obstacles is None:
         return ()
-    if isinstance(obstacles, (Circle, Polygon, dict, str, bytes)):
+    if isinstance(obstacles, (str, bytes)):
+        raise OptionsError(
+            "obstacles", obstacles, "a list of pr.obstacles.Circle / Polygon (a file: pr.obstacles.read(path))"
+        )
+    if isinstance(obstacles, (Circle, Polygon, dict)):
         obstacles = [obstacles]
     try:
         items = list(obstacles)
@@ -178,7 +190,7 @@ def as_obstacles(obstacles: Any) -> tuple[Obstacle, ...]:
             item = obstacle_from_dict(item)
         if not isinstance(item, (Circle, Polygon)):
             raise OptionsError(
-                f"obstacles[{k}]", type(item).__name__, "a pr.obstacles.Circle or Polygon (see pr.obstacles)"
+                f"obstacles[{k}]", item, "a pr.obstacles.Circle((x, y), r) or Polygon(vertices) (see pr.obstacles)"
             )
         if item.name is None:
             item = Circle(item.center, item.radius, f"obstacle #{k}") if isinstance(item, Circle) else _renamed(item, k)
