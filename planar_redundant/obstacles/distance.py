@@ -30,26 +30,32 @@ def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
+def _point_segment_xy(px, py, ax, ay, bx, by):
+    # Components, not (..., 2) arrays: the last axis of 2 makes einsum and reductions slow.
+    abx, aby = bx - ax, by - ay
+    apx, apy = px - ax, py - ay
+    den = abx * abx + aby * aby
+    u = np.clip((apx * abx + apy * aby) / np.where(den > 0, den, 1.0), 0.0, 1.0)
+    return np.hypot(apx - u * abx, apy - u * aby)
+
+
 def point_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance [m] from points ``p`` to segments ``a``-``b`` (degenerate segments are points), broadcast."""
-    ab = b - a
-    ap = p - a
-    den = np.einsum("...i,...i->...", ab, ab)
-    u = np.einsum("...i,...i->...", ap, ab) / np.where(den > 0, den, 1.0)
-    u = np.clip(np.where(den > 0, u, 0.0), 0.0, 1.0)
-    d = ap - u[..., None] * ab
-    return np.hypot(d[..., 0], d[..., 1])
+    return _point_segment_xy(p[..., 0], p[..., 1], a[..., 0], a[..., 1], b[..., 0], b[..., 1])
 
 
 def segment_segment(a1: np.ndarray, b1: np.ndarray, a2: np.ndarray, b2: np.ndarray) -> np.ndarray:
     """Signed distance [m] between segments ``a1``-``b1`` and ``a2``-``b2`` (negative when they cross)."""
+    a1x, a1y, b1x, b1y = a1[..., 0], a1[..., 1], b1[..., 0], b1[..., 1]
+    a2x, a2y, b2x, b2y = a2[..., 0], a2[..., 1], b2[..., 0], b2[..., 1]
     d = np.minimum(
-        np.minimum(point_segment(a1, a2, b2), point_segment(b1, a2, b2)),
-        np.minimum(point_segment(a2, a1, b1), point_segment(b2, a1, b1)),
+        np.minimum(_point_segment_xy(a1x, a1y, a2x, a2y, b2x, b2y), _point_segment_xy(b1x, b1y, a2x, a2y, b2x, b2y)),
+        np.minimum(_point_segment_xy(a2x, a2y, a1x, a1y, b1x, b1y), _point_segment_xy(b2x, b2y, a1x, a1y, b1x, b1y)),
     )
-    e1, e2 = b1 - a1, b2 - a2
-    crossing = (_cross(e1, a2 - a1) * _cross(e1, b2 - a1) < 0) & (_cross(e2, a1 - a2) * _cross(e2, b1 - a2) < 0)
-    return np.where(crossing, -d, d)
+    e1x, e1y, e2x, e2y = b1x - a1x, b1y - a1y, b2x - a2x, b2y - a2y
+    c1 = (e1x * (a2y - a1y) - e1y * (a2x - a1x)) * (e1x * (b2y - a1y) - e1y * (b2x - a1x))
+    c2 = (e2x * (a1y - a2y) - e2y * (a1x - a2x)) * (e2x * (b1y - a2y) - e2y * (b1x - a2x))
+    return np.where((c1 < 0) & (c2 < 0), -d, d)
 
 
 def pack_polygons(parts: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -82,35 +88,35 @@ def segment_polygon(a: np.ndarray, b: np.ndarray, V: np.ndarray, valid: np.ndarr
     Returns:
         (S, P) signed distances: positive apart, minus the penetration depth when overlapping.
     """
-    a, b = a[:, None, None, :], b[:, None, None, :]  # (S, 1, 1, 2)
-    v0 = V[None]  # (1, P, K, 2)
-    v1 = np.roll(V, -1, axis=1)[None]
+    ax, ay = a[:, 0, None, None], a[:, 1, None, None]  # (S, 1, 1)
+    bx, by = b[:, 0, None, None], b[:, 1, None, None]
+    vx, vy = V[None, :, :, 0], V[None, :, :, 1]  # (1, P, K)
+    wx, wy = np.roll(vx, -1, axis=2), np.roll(vy, -1, axis=2)
     # Distance when apart: least over the real edges of the segment-to-edge distance.
-    d_edges = np.abs(segment_segment(a, b, v0, v1))  # (S, P, K)
+    d_edges = np.abs(
+        segment_segment(
+            np.stack(np.broadcast_arrays(ax, ay), -1),
+            np.stack(np.broadcast_arrays(bx, by), -1),
+            np.stack((vx, vy), -1),
+            np.stack((wx, wy), -1),
+        )
+    )  # (S, P, K)
     d_apart = np.where(valid[None], d_edges, np.inf).min(axis=-1)
-    # SAT gaps along the edge normals (outward for counter-clockwise polygons) and the segment's normal.
-    e = v1 - v0
-    n_edge = np.stack([e[..., 1], -e[..., 0]], axis=-1)
-    n_edge = n_edge / np.maximum(np.linalg.norm(n_edge, axis=-1, keepdims=True), 1e-300)
-    s = b[..., 0, :] - a[..., 0, :]  # (S, 1, 2)
-    n_seg = np.stack([-s[..., 1], s[..., 0]], axis=-1)
-    seg_len = np.linalg.norm(n_seg, axis=-1, keepdims=True)
-    n_seg = n_seg / np.maximum(seg_len, 1e-300)
-    normals = np.concatenate(
-        [np.broadcast_to(n_edge, (a.shape[0], *n_edge.shape[1:])), n_seg[:, :, None, :].repeat(V.shape[0], 1)], axis=2
-    )
-    axis_ok = np.concatenate(
-        [
-            np.broadcast_to(valid[None], (a.shape[0], *valid.shape)),
-            np.broadcast_to(seg_len[:, :, None, 0] > 0, (a.shape[0], V.shape[0], 1)),
-        ],
-        axis=2,
-    )  # (S, P, K + 1)
-    proj_poly = np.einsum("spkd,pjd->spkj", normals, V)  # (S, P, K+1, K): every vertex on every axis
-    pmin, pmax = proj_poly.min(axis=-1), proj_poly.max(axis=-1)
-    pa = np.einsum("spkd,sd->spk", normals, a[:, 0, 0, :])
-    pb = np.einsum("spkd,sd->spk", normals, b[:, 0, 0, :])
-    smin, smax = np.minimum(pa, pb), np.maximum(pa, pb)
-    gap = np.maximum(smin - pmax, pmin - smax)
-    gap = np.where(axis_ok, gap, -np.inf).max(axis=-1)  # (S, P)
+    # SAT gaps along the polygon's outward edge normals (counter-clockwise: (ey, -ex)).
+    ex, ey = wx - vx, wy - vy
+    norm = np.maximum(np.hypot(ex, ey), 1e-300)
+    nx, ny = ey / norm, -ex / norm  # (1, P, K)
+    proj = nx[..., None] * V[None, :, None, :, 0] + ny[..., None] * V[None, :, None, :, 1]  # (1, P, K, K)
+    pmin, pmax = proj.min(axis=-1), proj.max(axis=-1)  # (1, P, K)
+    pa, pb = nx * ax + ny * ay, nx * bx + ny * by  # (S, P, K)
+    gap = np.maximum(np.minimum(pa, pb) - pmax, pmin - np.maximum(pa, pb))
+    gap = np.where(valid[None], gap, -np.inf).max(axis=-1)  # (S, P)
+    # ... and along the segment's normal (none for a point).
+    sx, sy = (bx - ax)[..., 0, 0], (by - ay)[..., 0, 0]  # (S,)
+    slen = np.hypot(sx, sy)
+    mx, my = -sy / np.maximum(slen, 1e-300), sx / np.maximum(slen, 1e-300)
+    q = mx[:, None, None] * V[None, :, :, 0] + my[:, None, None] * V[None, :, :, 1]  # (S, P, K)
+    s0 = (mx * a[:, 0] + my * a[:, 1])[:, None]  # (S, 1): both endpoints project to the same value
+    seg_gap = np.maximum(q.min(axis=-1) - s0, s0 - q.max(axis=-1))
+    gap = np.where((slen > 0)[:, None], np.maximum(gap, seg_gap), gap)
     return np.where(gap > 0, d_apart, gap)
