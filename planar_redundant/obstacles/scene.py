@@ -121,6 +121,33 @@ class Scene:
         self.n_obstacle_pairs = m * len(others)
         self.n_pairs = len(self.pair_names)
         self._order = [*circles, *polygons]  # the obstacles in pair order
+        self._kernel_args = self._pack(parts, counts)
+
+    def _pack(self, parts: list[np.ndarray], counts: list[int]) -> tuple[Any, ...]:
+        """The compiled kernel's arrays (contiguous, fixed dtypes)."""
+        robot, arm = self.robot, self.arm
+        K = max([p.shape[0] for p in parts], default=3)
+        packed = np.zeros((len(parts), K, 2))
+        for i, p in enumerate(parts):
+            packed[i, : p.shape[0]] = p
+        owner = np.repeat(np.arange(len(counts)), counts).astype(np.int64)
+        return (
+            np.ascontiguousarray(robot.axis_signs, dtype=float),
+            np.ascontiguousarray(robot._revolute, dtype=np.bool_),
+            np.ascontiguousarray(np.stack([robot._c.real, robot._c.imag], axis=1)),
+            np.ascontiguousarray(np.stack([robot._d.real, robot._d.imag], axis=1)),
+            np.ascontiguousarray(np.stack([arm._a0.real, arm._a0.imag], axis=1)).reshape(-1, 2),
+            np.ascontiguousarray(np.stack([arm._b0.real, arm._b0.imag], axis=1)).reshape(-1, 2),
+            np.ascontiguousarray(arm._a_link, dtype=np.int64),
+            np.ascontiguousarray(arm._b_link, dtype=np.int64),
+            np.ascontiguousarray(arm.radii, dtype=float),
+            np.ascontiguousarray(self._circles, dtype=float),
+            packed,
+            np.array([p.shape[0] for p in parts], dtype=np.int64),
+            owner,
+            len(counts),
+            np.ascontiguousarray(self._pairs_self, dtype=np.int64).reshape(-1, 2),
+        )
 
     @property
     def empty(self) -> bool:
@@ -128,7 +155,19 @@ class Scene:
         return self.n_pairs == 0
 
     def distances(self, q: np.ndarray) -> np.ndarray:
-        """Signed distances minus radii [m] of every checked pair, (..., n_pairs), for ``q`` (..., n_joints)."""
+        """Signed distances minus radii [m] of every checked pair, (..., n_pairs), for ``q`` (..., n_joints).
+
+        Compiled (:mod:`planar_redundant.obstacles._kernels`); :meth:`distances_reference` is the
+        NumPy version it is tested against.
+        """
+        from planar_redundant.obstacles._kernels import scene_distances
+
+        q = np.asarray(q, dtype=float)
+        flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
+        return scene_distances(flat, *self._kernel_args).reshape(*q.shape[:-1], self.n_pairs)
+
+    def distances_reference(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`distances` in NumPy (:mod:`planar_redundant.obstacles.distance`), the reference."""
         q = np.asarray(q, dtype=float)
         lead = q.shape[:-1]
         a, b = self.arm.segments(self.robot, q.reshape(-1, q.shape[-1]))  # (B, m, 2)
