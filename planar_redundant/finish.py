@@ -203,10 +203,14 @@ def _clearance_step(
     original = np.arange(path.n - 1)
     # Via points inserted for the deviation bound (solved without the obstacles) are moved clear first.
     q = np.array(q, dtype=float, copy=True)
-    colliding = np.flatnonzero(scene.min_distance(q) < scene.clearance - CLEARANCE_TOL)
-    if colliding.size:
-        q_new, err, dist = avoid.clear(robot, scene, q[colliding], path.points[colliding], robot.lower, robot.upper)
-        ok = (err <= 1e-12) & (dist >= scene.clearance)
+    # Rounds: a via point fixed in one round is a clear neighbour to approach from in the next.
+    for _ in range(path.n):
+        colliding = np.flatnonzero(scene.min_distance(q) < scene.clearance - CLEARANCE_TOL)
+        if colliding.size == 0:
+            break
+        q_new, ok = _clear_via_points(robot, scene, path, q, colliding)
+        if not ok.any():
+            break
         q[colliding[ok]] = q_new[ok]
     added = 0
     for _ in range(CLEARANCE_ROUNDS):
@@ -244,31 +248,74 @@ def _clear_middles(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Clear configurations at the middle of segments ``bad``: ``(q_mid, ok)``, (k, n_joints) and (k,) bool.
 
-    Three candidates per segment, each moved clear (:func:`planar_redundant.avoid.clear`): Newton
-    from the motion's configuration there, and the arm followed along the desired segment from
-    either end (which keeps that end's branch). The one whose straight joint-space moves to both
-    neighbours keep the most clearance wins.
+    Candidates (see :func:`_clear_between`): Newton from the motion's configuration there, and the
+    arm followed with avoidance along the desired segment from either end.
     """
-    targets = path.point_on_segment(bad, 0.5)
     mid_t = path.times[bad] + 0.5 * (path.times[bad + 1] - path.times[bad])
-    u = np.linspace(0.0, 0.5, 9)[1:]
-    starts = [ik.solve(robot, motion.sample(mid_t)[0], targets, robot.lower, robot.upper)[0]]
-    for end, fractions in ((bad, u), (bad + 1, 1.0 - u)):
-        followed = np.empty((bad.size, robot.n_joints))
-        for k, (i, e) in enumerate(zip(bad, end, strict=True)):
-            waypoints = path.point_on_segment(np.full(fractions.size, i), fractions)
-            followed[k] = ik.follow(robot, q[e][None], waypoints, robot.lower, robot.upper)[0][0]
+    targets = path.point_on_segment(bad, 0.5)
+    guess = ik.solve(robot, motion.sample(mid_t)[0], targets, robot.lower, robot.upper)[0]
+    lefts = [(int(i), int(i), 0.0, 0.5) for i in bad]
+    rights = [(int(i) + 1, int(i), 1.0, 0.5) for i in bad]
+    return _clear_between(robot, scene, path, q, targets, guess, lefts, rights)
+
+
+def _clear_via_points(
+    robot: PlanarRobot, scene: Any, path: Path, q: np.ndarray, idx: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Clear configurations for the colliding via points ``idx``: ``(q_new, ok)``: moved clear from where
+    they are, or reached with avoidance from a clear neighbour along the desired path."""
+    clear = scene.min_distance(q) >= scene.clearance
+    lefts = [(int(k) - 1, int(k) - 1, 0.0, 1.0) if k > 0 and clear[k - 1] else None for k in idx]
+    rights = [(int(k) + 1, int(k), 1.0, 0.0) if k < path.n - 1 and clear[k + 1] else None for k in idx]
+    return _clear_between(robot, scene, path, q, path.points[idx], q[idx], lefts, rights)
+
+
+def _clear_between(
+    robot: PlanarRobot,
+    scene: Any,
+    path: Path,
+    q: np.ndarray,
+    targets: np.ndarray,
+    guess: np.ndarray,
+    lefts: list[tuple[int, int, float, float] | None],
+    rights: list[tuple[int, int, float, float] | None],
+) -> tuple[np.ndarray, np.ndarray]:
+    """The best clear configuration on each target among up to three candidates.
+
+    Each candidate is moved clear along its self-motion manifold (:func:`planar_redundant.avoid.clear`):
+    ``guess`` itself, and the configurations of the neighbours ``lefts[k]`` / ``rights[k]``
+    (``(via point, segment, u_from, u_to)``) followed with the avoidance term along the desired
+    segment from ``u_from`` to ``u_to`` (which keeps that neighbour's branch). The winner is the
+    candidate whose straight joint-space moves to its neighbours keep the most clearance.
+
+    Returns:
+        ``(q_new, ok)``: (k, n_joints) and (k,) whether a clear candidate on target was found.
+    """
+    b = targets.shape[0]
+    starts = [guess]
+    for side in (lefts, rights):
+        followed = guess.copy()
+        for k, spec in enumerate(side):
+            if spec is None:
+                continue
+            j, seg, u0, u1 = spec
+            u = u0 + (u1 - u0) * np.linspace(0.0, 1.0, 9)[1:]
+            waypoints = path.point_on_segment(np.full(u.size, seg), u)
+            followed[k] = avoid.follow(robot, scene, q[j][None], waypoints, robot.lower, robot.upper)[0][0]
         starts.append(followed)
-    best = np.empty((bad.size, robot.n_joints))
-    score = np.full(bad.size, -np.inf)
     s = np.linspace(0.0, 1.0, 17)[:, None, None]
+    best, score = guess.copy(), np.full(b, -np.inf)
     for start in starts:
         cand, err, dist = avoid.clear(robot, scene, start, targets, robot.lower, robot.upper)
-        good = (err <= 1e-12) & (dist >= scene.clearance)
-        # Clearance along the straight joint-space moves to both ends (the motion is close to them).
-        lo = scene.min_distance(q[bad][None] + s * (cand - q[bad])[None]).min(axis=0)
-        hi = scene.min_distance(cand[None] + s * (q[bad + 1] - cand)[None]).min(axis=0)
-        value = np.where(good, np.minimum(lo, hi), -np.inf)
+        value = np.where((err <= 1e-12) & (dist >= scene.clearance), dist, -np.inf)
+        for side in (lefts, rights):
+            # Clearance along the straight joint-space move to the neighbour (the motion is close to it).
+            idx = np.array([spec[0] if spec is not None else -1 for spec in side])
+            has = idx >= 0
+            if has.any():
+                other = q[np.where(has, idx, 0)]
+                along = scene.min_distance(other[None] + s * (cand - other)[None]).min(axis=0)
+                value = np.where(has, np.minimum(value, along), value)
         better = value > score
         best[better], score[better] = cand[better], value[better]
     return best, np.isfinite(score)

@@ -352,15 +352,64 @@ def minimise_displacement_clear(
     Returns:
         ``(Q, info)``: (n, n_joints) and ``nit``, ``violation`` (largest position error [m]), ``solver``.
     """
-    import scipy.sparse as sp
-    from scipy.optimize import minimize
-
     n, nj = q.shape
     c = scene.clearance + CLEARANCE_SLACK
     if n * nj > MAX_CONSTRAINED_VARIABLES:
         Q, info = minimise_displacement(robot, q, targets, q_init)
         return Q, {**info, "solver": "sqp (checked clear)"}
+    # The clearance is constrained at every via point and at 1/4, 1/2 and 3/4 of the straight joint-space
+    # move between consecutive ones (the motion between two via points stays in the box they span, since
+    # its cubics are monotone): without the moves, least displacement can put consecutive via points on
+    # either side of an obstacle. Only pairs near contact at the start are constraints (an active-set guess;
+    # SLSQP's cost grows with their number); if the solution brings another inside the clearance, the
+    # problem is solved again with every pair.
+    a, b, w = _clearance_samples(n)
+    start = (1 - w)[:, None] * q[a] + w[:, None] * q[b]
+    near = scene.distances(start) < c + NEAR_PAIRS
+    Q, nit = _slsqp_clear(robot, scene, q, targets, q_init, lower, upper, c, near)
+    after = (1 - w)[:, None] * Q[a] + w[:, None] * Q[b]
+    if scene.min_distance(after).min() < c - CLEARANCE_SLACK:
+        Q, more = _slsqp_clear(robot, scene, q, targets, q_init, lower, upper, c, np.ones_like(near))
+        nit += more
+    violation = float(np.max(np.abs(robot.fk_unchecked(Q) - targets)))
+    return Q, {"nit": nit, "violation": violation, "solver": "slsqp (clearance constraints)"}
+
+
+#: Pairs closer than the clearance plus this [m] at the start are the constraints of the first solve.
+NEAR_PAIRS = 0.05
+#: Fractions of the straight joint-space move between consecutive via points where the clearance is constrained.
+MOVE_FRACTIONS = (0.25, 0.5, 0.75)
+
+
+def _clearance_samples(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Constrained configurations ``(1 - w) Q[a] + w Q[b]``: the n via points, then the moves between them."""
+    i = np.arange(n - 1)
+    a = np.concatenate([np.arange(n), np.tile(i, len(MOVE_FRACTIONS))])
+    b = np.concatenate([np.arange(n), np.tile(i + 1, len(MOVE_FRACTIONS))])
+    w = np.concatenate([np.zeros(n), np.repeat(MOVE_FRACTIONS, n - 1)])
+    return a, b, w
+
+
+def _slsqp_clear(
+    robot: PlanarRobot,
+    scene: object,
+    q: np.ndarray,
+    targets: np.ndarray,
+    q_init: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    c: float,
+    near: np.ndarray,
+) -> tuple[np.ndarray, int]:
+    """SLSQP of :func:`minimise_displacement_clear` with the pairs ``near`` (samples, pairs) as inequalities."""
+    import scipy.sparse as sp
+    from scipy.optimize import minimize
+
+    n, nj = q.shape
     h = 1e-7
+    a, b, w = _clearance_samples(n)
+    rows = np.flatnonzero(near.reshape(-1))
+    sample = rows // near.shape[1]  # the constrained configuration of each row
 
     def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
         Q = x.reshape(n, nj)
@@ -375,16 +424,29 @@ def minimise_displacement_clear(
     def eq_jac(x: np.ndarray) -> np.ndarray:
         return sp.block_diag(list(robot.jacobian_unchecked(x.reshape(n, nj)))).toarray()
 
+    def configs(x: np.ndarray) -> np.ndarray:
+        Q = x.reshape(n, nj)
+        return (1 - w)[:, None] * Q[a] + w[:, None] * Q[b]
+
     def ineq(x: np.ndarray) -> np.ndarray:
-        return (scene.distances(x.reshape(n, nj)) - c).reshape(-1)
+        return (scene.distances(configs(x)) - c).reshape(-1)[rows]
 
     def ineq_jac(x: np.ndarray) -> np.ndarray:
-        Q = x.reshape(n, nj)
-        trial = np.repeat(Q[:, None, :], nj + 1, axis=1)
+        X = configs(x)
+        trial = np.repeat(X[:, None, :], nj + 1, axis=1)
         trial[:, 1:, :] += h * np.eye(nj)
-        d = scene.distances(trial)  # (n, nj + 1, pairs)
-        blocks = np.swapaxes((d[:, 1:, :] - d[:, :1, :]) / h, 1, 2)  # (n, pairs, nj)
-        return sp.block_diag(list(blocks)).toarray()
+        d = scene.distances(trial)  # (samples, nj + 1, pairs)
+        grads = np.swapaxes((d[:, 1:, :] - d[:, :1, :]) / h, 1, 2).reshape(-1, nj)[rows]  # (k, nj)
+        J = np.zeros((rows.size, n * nj))
+        r = np.arange(rows.size)
+        for j in range(nj):
+            np.add.at(J, (r, a[sample] * nj + j), (1 - w[sample]) * grads[:, j])
+            np.add.at(J, (r, b[sample] * nj + j), w[sample] * grads[:, j])
+        return J
+
+    constraints = [{"type": "eq", "fun": eq, "jac": eq_jac}]
+    if rows.size:
+        constraints.append({"type": "ineq", "fun": ineq, "jac": ineq_jac})
 
     lo = [None if not np.isfinite(v) else float(v) for v in np.tile(lower, n)]
     hi = [None if not np.isfinite(v) else float(v) for v in np.tile(upper, n)]
@@ -394,10 +456,8 @@ def minimise_displacement_clear(
         jac=True,
         method="SLSQP",
         bounds=list(zip(lo, hi, strict=True)),
-        constraints=[{"type": "eq", "fun": eq, "jac": eq_jac}, {"type": "ineq", "fun": ineq, "jac": ineq_jac}],
+        constraints=constraints,
         options={"maxiter": 300, "ftol": 1e-14},
     )
     Q = project_onto_targets(robot, np.clip(res.x.reshape(n, nj), lower, upper), targets)
-    Q = np.clip(Q, lower, upper)
-    violation = float(np.max(np.abs(robot.fk_unchecked(Q) - targets)))
-    return Q, {"nit": int(res.nit), "violation": violation, "solver": "slsqp (clearance constraints)"}
+    return np.clip(Q, lower, upper), int(res.nit)
