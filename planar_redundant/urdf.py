@@ -510,6 +510,7 @@ class _ChainSpec:
     name: str
     tip: str
     visuals: bool
+    collisions: bool
     link_radius: object  # as given (written into the cylinders unchanged)
 
 
@@ -525,6 +526,7 @@ def planar_chain_urdf(
     tip: str = "tool0",
     visuals: bool = True,
     link_radius: float = 0.02,
+    collisions: bool | None = None,
 ) -> str:
     """Write the URDF of a serial planar arm with yourdfpy.
 
@@ -546,13 +548,19 @@ def planar_chain_urdf(
         tip: Name of the end-effector link.
         visuals: Give every link a cylinder of a distinct colour.
         link_radius: Cylinder radius [m].
+        collisions: Give every link a ``<collision>`` cylinder equal to its visual one
+            (same origin, radius and length), which
+            :func:`planar_redundant.obstacles.urdf_link_capsules` reads as the link's
+            capsule; None (default): when ``visuals`` is true.
 
     Returns:
         The URDF document as a string.
     """
     import yourdfpy as y
 
-    spec = _chain_spec(lengths, joint_types, axis, limits, base_xyz, base_rpy, name, tip, visuals, link_radius)
+    spec = _chain_spec(
+        lengths, joint_types, axis, limits, base_xyz, base_rpy, name, tip, visuals, link_radius, collisions
+    )
     u, visual_rpy = _link_direction(spec.axis)
     links = [y.Link(name="base_link")]
     joints = []
@@ -587,6 +595,7 @@ def _chain_spec(
     tip: object,
     visuals: object,
     link_radius: object,
+    collisions: object = None,
 ) -> _ChainSpec:
     """Check :func:`planar_chain_urdf`'s arguments (OptionsError naming the first bad one), in its order."""
     checked = _check_lengths(lengths)
@@ -608,13 +617,14 @@ def _chain_spec(
         if not isinstance(text, str) or not text.strip():
             raise OptionsError(label, text, "a non-empty string")
     show = boolean("visuals", visuals)
+    collide = show if collisions is None else boolean("collisions", collisions)
     radius = _reals(link_radius, ())
     if radius is None or not (np.isfinite(radius) and radius > 0):
         raise OptionsError("link_radius", link_radius, "a finite radius > 0 [m]")
     xyz = tuple(float(v) for v in np.asarray(base_xyz, dtype=float))
     rpy = tuple(float(v) for v in np.asarray(base_rpy, dtype=float))
     unit = a / np.linalg.norm(a)
-    return _ChainSpec(checked, types, unit, bounds, xyz, rpy, name, tip, show, link_radius)  # type: ignore[arg-type]
+    return _ChainSpec(checked, types, unit, bounds, xyz, rpy, name, tip, show, collide, link_radius)  # type: ignore[arg-type]
 
 
 def _check_lengths(lengths: object) -> list[float]:
@@ -656,20 +666,34 @@ def _link_direction(a: np.ndarray) -> tuple[np.ndarray, tuple[float, float, floa
 
 
 def _chain_link(spec: _ChainSpec, i: int, u: np.ndarray, visual_rpy: tuple[float, float, float]) -> tuple[Any, Any]:
-    """Link ``i + 1`` (a yourdfpy ``Link``) with its cylinder along ``u``, and its material (None without visuals)."""
+    """Link ``i + 1`` (a yourdfpy ``Link``) with its cylinder along ``u`` (visual and / or collision), and its
+    material (None without visuals)."""
     import yourdfpy as y
 
     length = spec.lengths[i]
+    origin = _origin(u * length / 2, visual_rpy)
+    # The collision cylinder is the visual one: what is drawn is what is checked.
+    collisions = (
+        [
+            y.Collision(
+                name=f"link_{i + 1}_collision",
+                origin=origin.copy(),
+                geometry=y.Geometry(cylinder=y.Cylinder(radius=spec.link_radius, length=length)),
+            )
+        ]
+        if spec.collisions
+        else []
+    )
     if not spec.visuals:
-        return y.Link(name=f"link_{i + 1}", visuals=[]), None
+        return y.Link(name=f"link_{i + 1}", visuals=[], collisions=collisions), None
     material = y.Material(name=f"colour_{i + 1}", color=y.Color(rgba=np.array([*_COLOURS[i % 5], 1.0])))
     visual = y.Visual(
         name=f"link_{i + 1}_visual",
-        origin=_origin(u * length / 2, visual_rpy),
+        origin=origin,
         geometry=y.Geometry(cylinder=y.Cylinder(radius=spec.link_radius, length=length)),
         material=y.Material(name=material.name),
     )
-    return y.Link(name=f"link_{i + 1}", visuals=[visual]), material
+    return y.Link(name=f"link_{i + 1}", visuals=[visual], collisions=collisions), material
 
 
 def _chain_joint(spec: _ChainSpec, i: int, u: np.ndarray) -> Any:
