@@ -5,7 +5,10 @@
   capsule per link with ``link_radius``);
 * :class:`Scene`: signed distances of every link to every obstacle and to its
   non-adjacent links, batched over configurations;
-* :func:`read`: obstacles from a JSON or CSV file.
+* :func:`read`: obstacles from a JSON or CSV file;
+* :func:`from_geometry`, :func:`from_urdf`: obstacles from coal / Pinocchio shapes
+  or a URDF of fixed objects, sliced by the arm's plane;
+* :func:`urdf_link_capsules`: the arm's URDF ``<collision>`` elements as capsules.
 
 ``pr.plan(robot, path, obstacles=[...], clearance=c)`` keeps every link at least
 ``c`` from every obstacle at every via point and along the motion between them.
@@ -14,6 +17,7 @@
 from __future__ import annotations
 
 from planar_redundant.obstacles.arm import ArmGeometry, Capsule, arm_geometry, link_capsules, link_frames
+from planar_redundant.obstacles.geometry3d import from_geometry, from_urdf, urdf_link_capsules
 from planar_redundant.obstacles.scene import Contact, Scene
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon, as_obstacles, obstacle_from_dict
 
@@ -27,7 +31,10 @@ __all__ = [
     "Scene",
     "arm_geometry",
     "as_obstacles",
+    "from_geometry",
+    "from_urdf",
     "link_capsules",
     "link_frames",
     "obstacle_from_dict",
+    "urdf_link_capsules",
 ]

@@ -1,16 +1,646 @@
 """Geometry in three dimensions brought into the arm's plane: URDF collision elements, Pinocchio / coal shapes.
 
-(Filled in by the collision-geometry work: the arm's ``<collision>`` elements as
-capsules, and obstacles sliced by the arm's plane.)
+Two operations, both conservative (the planar result always covers the true 3D
+geometry, so a plan that clears the planar shapes clears the 3D ones):
+
+* **Projection** (the arm's own links, :func:`urdf_link_capsules`). A link moves
+  in its plane, so a 3D link part ``K`` collides with an obstacle of the plane
+  only through its orthogonal projection ``P(K)`` on the plane. Each shape is
+  written as a *core* (a few local points) Minkowski-summed with a ball of radius
+  ``r``: a cylinder, capsule or cone is its axis segment plus its radius (the
+  end discs and the base disc lie in that ball around their centres), a sphere
+  its centre plus its radius, a box or a mesh its vertices plus 0. As the
+  projection of a ball of radius ``r`` is a disc of radius ``r``,
+  ``P(K)`` lies within ``r`` of ``P(core)``, and the capsule returned is the one
+  that encloses ``P(core)`` (a segment along its principal axis, see
+  :func:`_enclosing_capsule`) with ``r`` added. A cylinder lying along its link
+  is therefore exactly the capsule of its radius around its axis.
+* **Slicing** (fixed obstacles, :func:`from_geometry`, :func:`from_urdf`). The arm
+  moves in the plane ``x . normal = offset`` through its tracked point, so an
+  obstacle matters through its cross-section with that plane. A sphere gives
+  the exact circle ``sqrt(R^2 - h^2)`` (``h`` the centre's distance to the plane);
+  a box, a convex mesh or a triangle mesh the exact convex polygon spanned by
+  where its edges cross the plane (the convex hull of the slice for a
+  non-convex mesh: the region between its parts counts as obstacle); a
+  cylinder, capsule or cone cut square to its axis the exact circle; any other
+  curved cut a polygon *circumscribed* about the exact slice, from its support
+  function (see :func:`_slice_support`), so that it contains the slice.
 """
 
 from __future__ import annotations
 
-from planar_redundant.robot import PlanarRobot
+import os
+from collections.abc import Sequence
+from typing import Any
 
-__all__ = ["urdf_link_capsules"]
+import numpy as np
+import pinocchio as pin
+
+from planar_redundant import _validate as check
+from planar_redundant.errors import OptionsError, URDFError
+from planar_redundant.obstacles.arm import Capsule, link_names
+from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon
+from planar_redundant.robot import PlanarRobot, _quiet_stderr
+
+try:  # Pinocchio >= 3.4 ships coal; older releases its predecessor hpp-fcl, the same API.
+    import coal
+except ImportError:  # pragma: no cover - depends on the installed Pinocchio
+    import hppfcl as coal  # type: ignore[no-redef]
+
+__all__ = ["from_geometry", "from_urdf", "urdf_link_capsules"]
+
+#: How far [m] the polygon circumscribed about a curved slice may stick out beyond it
+#: (measured along the bisecting support directions, see ``_slice_support``).
+DEFAULT_TOLERANCE = 2e-4
 
 
-def urdf_link_capsules(robot: PlanarRobot) -> list:
-    """The arm's ``<collision>`` elements as capsules in the plane; [] when the URDF has none."""
-    return []
+# -- shapes as data ----------------------------------------------------------------------------
+def _support(shape: Any, w: np.ndarray) -> np.ndarray:
+    """Support function ``h_K(w) = max_{y in K} w . y`` of a coal shape in its own frame, for w (..., 3)."""
+    norm = np.linalg.norm(w, axis=-1)
+    swept = _swept(shape)
+    if isinstance(shape, coal.Sphere):
+        h = float(shape.radius) * norm
+    elif isinstance(shape, coal.Ellipsoid):
+        h = np.linalg.norm(w * np.asarray(shape.radii, dtype=float), axis=-1)
+    elif isinstance(shape, coal.Box):
+        h = np.abs(w) @ np.asarray(shape.halfSide, dtype=float)
+    elif isinstance(shape, coal.Cylinder):
+        h = float(shape.radius) * np.hypot(w[..., 0], w[..., 1]) + float(shape.halfLength) * np.abs(w[..., 2])
+    elif isinstance(shape, coal.Capsule):
+        h = float(shape.radius) * norm + float(shape.halfLength) * np.abs(w[..., 2])
+    elif isinstance(shape, coal.Cone):
+        # coal's cone: base disc of radius r at z = -h, apex at z = +h; the hull of the two.
+        hl, r = float(shape.halfLength), float(shape.radius)
+        h = np.maximum(hl * w[..., 2], -hl * w[..., 2] + r * np.hypot(w[..., 0], w[..., 1]))
+    else:
+        h = (w @ _vertices(shape).T).max(axis=-1)
+    return h + swept * norm
+
+
+def _swept(shape: Any) -> float:
+    """coal's swept-sphere radius [m]: the shape is inflated by a ball of that radius (0 for meshes)."""
+    return float(shape.getSweptSphereRadius()) if hasattr(shape, "getSweptSphereRadius") else 0.0
+
+
+def _kind(shape: Any) -> str:
+    """``"sphere"``, ``"axial"`` (cylinder, capsule, cone), ``"ellipsoid"``, ``"polytope"`` (box, convex, mesh)."""
+    if isinstance(shape, coal.Sphere):
+        return "sphere"
+    if isinstance(shape, (coal.Cylinder, coal.Capsule, coal.Cone)):
+        return "axial"
+    if isinstance(shape, coal.Ellipsoid):
+        return "ellipsoid"
+    if isinstance(shape, (coal.Box, coal.ConvexBase, coal.BVHModelBase)):
+        return "polytope"
+    raise OptionsError(
+        "shape",
+        type(shape).__name__,
+        "a coal Box, Sphere, Ellipsoid, Cylinder, Capsule, Cone, Convex or BVHModel (mesh) shape",
+    )
+
+
+def _vertices(shape: Any) -> np.ndarray:
+    """(m, 3) vertices of a polytope shape in its frame [m]."""
+    if isinstance(shape, coal.Box):
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+        return signs * np.asarray(shape.halfSide, dtype=float)
+    if isinstance(shape, coal.ConvexBase):
+        v = np.array(shape.points(), dtype=float).reshape(-1, 3)
+    else:
+        v = np.array(shape.vertices(), dtype=float).reshape(-1, 3)
+    if v.shape[0] == 0:
+        raise OptionsError("shape", f"{type(shape).__name__} without vertices", "a mesh with at least one vertex")
+    return v
+
+
+def _edges(shape: Any) -> np.ndarray:
+    """(e, 2) vertex index pairs of a polytope's edges (a mesh: its triangles' sides)."""
+    if isinstance(shape, coal.Box):
+        # Corners k = 4 ix + 2 iy + iz: an edge flips one bit.
+        return np.array([(k, k | bit) for k in range(8) for bit in (1, 2, 4) if not k & bit])
+    if isinstance(shape, coal.ConvexBase):
+        pairs = [(i, j) for i in range(shape.num_points) for j in shape.neighbors(i) if i < j]
+        if not pairs:  # a convex of 1 or 2 points: every pair
+            m = shape.num_points
+            pairs = [(i, j) for i in range(m) for j in range(i + 1, m)]
+        return np.array(pairs, dtype=int).reshape(-1, 2)
+    if shape.num_tris == 0:  # a point cloud: every pair spans its convex hull
+        m = shape.num_vertices
+        i, j = np.triu_indices(m, k=1)
+        return np.stack([i, j], axis=1)
+    tris = np.array([[t[0], t[1], t[2]] for t in (shape.tri_indices(k) for k in range(shape.num_tris))], dtype=int)
+    e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    return np.unique(np.sort(e, axis=1), axis=0)
+
+
+def _core(shape: Any) -> tuple[np.ndarray, float]:
+    """``(points, r)``: the shape is inside the points' convex hull plus a ball of radius ``r`` [m] (local frame)."""
+    swept = _swept(shape)
+    kind = _kind(shape)
+    if kind == "sphere":
+        return np.zeros((1, 3)), float(shape.radius) + swept
+    if kind == "ellipsoid":
+        return np.zeros((1, 3)), float(np.max(shape.radii)) + swept
+    if kind == "axial":
+        hl = float(shape.halfLength)
+        return np.array([[0.0, 0.0, -hl], [0.0, 0.0, hl]]), float(shape.radius) + swept
+    return _vertices(shape), swept
+
+
+def _placement(placement: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(R, p)``: rotation (3, 3) and translation (3,) [m] of a pin.SE3, coal.Transform3s or 4x4 matrix."""
+    if placement is None:
+        return np.eye(3), np.zeros(3)
+    if isinstance(placement, pin.SE3):
+        return np.array(placement.rotation), np.array(placement.translation)
+    if hasattr(coal, "Transform3s") and isinstance(placement, coal.Transform3s):
+        return np.array(placement.getRotation()), np.array(placement.getTranslation())
+    try:
+        T = np.asarray(placement, dtype=float)
+    except (TypeError, ValueError):
+        T = None
+    if T is None or T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        raise OptionsError("placement", placement, "a pin.SE3, a coal.Transform3s or a finite 4x4 homogeneous matrix")
+    R = T[:3, :3]
+    if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+        raise OptionsError("placement", T.tolist(), "a rigid placement (its 3x3 block a rotation)")
+    return R, T[:3, 3].copy()
+
+
+# -- the arm's links: projection and enclosing capsule ---------------------------------------
+def _enclosing_capsule(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """A capsule ``(a, b, R)`` containing every (m, 2) point [m]: a segment ``a``-``b`` and radius ``R``.
+
+    Along the points' principal axis ``d`` (its normal ``e``) a point has
+    coordinates ``(s, t)``. The segment lies on the line ``t = t0`` (the middle of
+    the points' t-range, half-width ``w``); for a radius ``R >= w`` a point is
+    covered by the segment ``[s_a, s_b]`` when ``|s - clip(s, s_a, s_b)| <= g`` with
+    ``g = sqrt(R^2 - (t - t0)^2)``, hence ``s_a = min(s + g)``, ``s_b = max(s - g)``
+    (a point with ``|t - t0| = w`` has ``g = 0`` at ``R = w``, so then ``s_a <= s_b``;
+    when ``s_a > s_b`` any single point of ``[s_b, s_a]`` covers them all). Among a
+    few radii from ``w`` to the bounding circle's the capsule of least area is kept:
+    for points on a line (a cylinder's axis) that is the segment itself, ``R = 0``.
+    """
+    c = pts.mean(axis=0)
+    x = pts - c
+    if np.ptp(x, axis=0).max() <= 0.0:
+        return c.copy(), c.copy(), 0.0
+    _, _, vt = np.linalg.svd(x, full_matrices=False)
+    d = vt[0]
+    e = np.array([-d[1], d[0]])
+    s, t = x @ d, x @ e
+    t0 = 0.5 * (t.max() + t.min())
+    dt = np.abs(t - t0)
+    w = float(dt.max())
+    s0 = 0.5 * (s.max() + s.min())
+    r_circle = float(np.hypot(s - s0, dt).max())
+    best: tuple[float, float, float, float] | None = None
+    for R in np.unique(np.linspace(w, max(w, r_circle), 9)):
+        g = np.sqrt(np.maximum(R * R - dt * dt, 0.0))
+        sa, sb = float((s + g).min()), float((s - g).max())
+        if sa > sb:
+            sa = sb = 0.5 * (sa + sb)
+        area = 2.0 * R * (sb - sa) + np.pi * R * R
+        if best is None or area < best[0] - 1e-15:
+            best = (area, sa, sb, float(R))
+    assert best is not None
+    _, sa, sb, R = best
+    a = c + sa * d + t0 * e
+    b = c + sb * d + t0 * e
+    # Rounding: make sure every point is covered (a few ulps at most).
+    from planar_redundant.obstacles.distance import point_segment
+
+    R = max(R, float(point_segment(pts, a, b).max()))
+    return a, b, R
+
+
+def _geometry_model(model: pin.Model, xml: str, path: str | None, package_dirs: Sequence[str]) -> pin.GeometryModel:
+    """The URDF's collision GeometryModel for ``model`` (URDFError for Pinocchio's failures, e.g. a missing mesh)."""
+    dirs = [os.fspath(d) for d in package_dirs]
+    try:
+        with _quiet_stderr():
+            if path is not None and os.path.isfile(path):
+                # From the file, so that relative mesh paths resolve beside it.
+                return pin.buildGeomFromUrdf(model, path, pin.GeometryType.COLLISION, None, dirs)
+            return pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.COLLISION, None, dirs)
+    except Exception as exc:  # urdfdom / coal report missing or unreadable meshes as assorted C++ exceptions
+        raise URDFError(
+            f"Pinocchio cannot read its <collision> geometry: {type(exc).__name__}: {exc} "
+            "(check the mesh files and package_dirs)",
+            path,
+        ) from None
+
+
+def urdf_link_capsules(robot: PlanarRobot) -> list[Capsule]:
+    """The arm's URDF ``<collision>`` elements as capsules in its plane, each enclosing the element's projection.
+
+    Read through Pinocchio's GeometryModel of :attr:`PlanarRobot.model` (the chain to
+    the tip; links of other branches are locked there at their neutral position and
+    keep their geometry), placed at ``q = 0``. Each element is carried by the link of
+    its parent joint (0 for the base, ``k`` after joint ``k``). Its capsule encloses
+    the orthogonal projection of the 3D shape on the plane (see the module's
+    docstring): a cylinder, capsule or cone gives the capsule of its radius around
+    its projected axis (exact for a cylinder along its link), a sphere a disc, a box
+    or mesh the capsule enclosing its projected vertices. Named after the link, or
+    after the geometry (``<link>_<i>``) when a link has several.
+
+    Returns:
+        One :class:`~planar_redundant.obstacles.Capsule` per element, endpoints at
+        ``q = 0`` in plane coordinates [m]; [] when the robot has no URDF or its URDF
+        no ``<collision>`` element.
+
+    Raises:
+        URDFError: Pinocchio cannot load the collision geometry (e.g. a missing mesh).
+        OptionsError: An element of a shape that cannot be projected (a half-space, a plane, an octree...).
+    """
+    xml = robot.urdf_xml
+    if xml is None or "<collision" not in xml:
+        return []
+    source = robot.source if robot.source and not robot.source.startswith("<") else None
+    if source is not None:
+        try:
+            with open(source, encoding="utf-8") as fh:
+                if fh.read() != xml:
+                    source = None
+        except OSError:
+            source = None
+    model = robot.model
+    gmodel = _geometry_model(model, xml, source, robot.package_dirs)
+    if gmodel.ngeoms == 0:
+        return []
+    data, gdata = model.createData(), gmodel.createData()
+    pin.updateGeometryPlacements(model, data, gmodel, gdata, robot.pin_configuration(np.zeros(robot.n_joints)))
+    link_of_joint = {0: 0, **{model.getJointId(name): k + 1 for k, name in enumerate(robot.joint_names)}}
+    frames = [model.frames[obj.parentFrame].name for obj in gmodel.geometryObjects]
+    names = link_names(robot)
+    capsules = []
+    for obj, frame, M in zip(gmodel.geometryObjects, frames, gdata.oMg, strict=True):
+        k = link_of_joint[int(obj.parentJoint)]
+        try:
+            points, r = _core(obj.geometry)
+        except OptionsError as exc:
+            raise OptionsError(f"collision geometry {obj.name!r}", type(obj.geometry).__name__, exc.expected) from None
+        world = points @ np.array(M.rotation).T + np.array(M.translation)
+        a, b, R = _enclosing_capsule(robot.to_plane(world))
+        name = frame if frames.count(frame) == 1 else obj.name
+        if not name:
+            name = names[k]
+        capsules.append(Capsule(name, k, k, k, (float(a[0]), float(a[1])), (float(b[0]), float(b[1])), float(R + r)))
+    return capsules
+
+
+# -- obstacles: slices of 3D shapes by the arm's plane ---------------------------------------
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (k, 2) of (m, 2) points, counter-clockwise, collinear points dropped (Andrew's monotone chain)."""
+    p = np.unique(points, axis=0)
+    if p.shape[0] <= 2:
+        return p
+
+    def half(seq: np.ndarray) -> list[np.ndarray]:
+        out: list[np.ndarray] = []
+        for q in seq:
+            while len(out) >= 2:
+                o, a = out[-2], out[-1]
+                if (a[0] - o[0]) * (q[1] - o[1]) - (a[1] - o[1]) * (q[0] - o[0]) > 0:
+                    break
+                out.pop()
+            out.append(q)
+        return out
+
+    lower, upper = half(p), half(p[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def _region(points: np.ndarray, name: str | None) -> Obstacle | None:
+    """The obstacle covering the (m, 2) points of a slice: their convex hull, or the smallest centred disc
+    when the hull has (nearly) no area (a plane grazing an edge or a vertex); None for no point."""
+    if points.shape[0] == 0:
+        return None
+    hull = _hull(points)
+    scale = max(float(np.ptp(points, axis=0).max()), 1e-300)
+    if hull.shape[0] >= 3:
+        # Merge vertices closer than 1e-12 of the size (Polygon refuses touching edges).
+        keep = [hull[0]]
+        for v in hull[1:]:
+            if np.abs(v - keep[-1]).max() > 1e-12 * scale:
+                keep.append(v)
+        if len(keep) > 3 and np.abs(keep[-1] - keep[0]).max() <= 1e-12 * scale:
+            keep.pop()
+        hull = np.array(keep)
+        x, y = hull[:, 0], hull[:, 1]
+        area = 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+        if hull.shape[0] >= 3 and area > 1e-9 * scale * scale:
+            return Polygon(hull, name)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    centre = 0.5 * (lo + hi)
+    return Circle(centre, float(np.hypot(*(points - centre).T).max()), name)
+
+
+def _plane_in_shape_frame(robot: PlanarRobot, R: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
+    """``(m, c)``: the arm's plane ``x . normal = offset`` written ``y . m = c`` in the shape's frame (x = R y + p)."""
+    return R.T @ robot.normal, float(robot.offset - robot.normal @ p)
+
+
+def _slice_polytope(robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, name: str | None) -> Obstacle | None:
+    """Exact slice of a box / convex / mesh: the hull of its vertices on the plane and of its edges' crossings."""
+    m, c = _plane_in_shape_frame(robot, R, p)
+    v = _vertices(shape)
+    s = v @ m - c
+    scale = max(float(np.ptp(v, axis=0).max()), 1e-300)
+    tol = 1e-12 * scale
+    on = np.abs(s) <= tol
+    if not on.any() and (s.min() > 0 or s.max() < 0):
+        return None
+    e = _edges(shape)
+    si, sj = s[e[:, 0]], s[e[:, 1]]
+    cross = ((si < -tol) & (sj > tol)) | ((si > tol) & (sj < -tol))
+    i, j = e[cross, 0], e[cross, 1]
+    u = (si[cross] / (si[cross] - sj[cross]))[:, None]
+    local = np.concatenate([v[on], v[i] + u * (v[j] - v[i])])
+    return _region(robot.to_plane(local @ R.T + p), name)
+
+
+def _slice_support(
+    robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, name: str | None, tolerance: float
+) -> Obstacle | None:
+    """Polygon circumscribed about the slice ``S`` of a convex shape ``K``, from support functions.
+
+    For a plane direction ``d`` (in the shape's frame the vector ``w`` of the plane
+    with plane coordinates ``d``), the slice's support is, by Lagrange duality,
+    ``h_S(w) = min_t h_K(w + t m) - t c`` for the plane ``y . m = c``; *every* ``t``
+    gives an upper bound, so each half-plane ``d . x <= h`` found by the minimisation
+    (golden section, the function being convex in ``t``) contains ``S`` whatever the
+    rounding, and so does their intersection, the polygon returned (the convex hull
+    of the intersections of consecutive support lines). Directions start at 16,
+    evenly spaced; a bisecting direction is added between two neighbours wherever
+    the polygon's vertex between them sticks out beyond the support line along it by
+    more than ``tolerance`` [m], until none does (or 4096 directions).
+    """
+    m, c = _plane_in_shape_frame(robot, R, p)
+    c_max, c_min = float(_support(shape, m)), -float(_support(shape, -m))
+    if not c_min <= c <= c_max:
+        return None
+    gap = min(c_max - c, c - c_min)
+    size = float(np.max(_support(shape, np.vstack([np.eye(3), -np.eye(3)])))) * np.sqrt(3.0)  # >= max |y| on K
+    if gap <= 1e-12 * max(size, 1e-300):
+        # Grazing: the slice is a face, an edge or a point of the boundary; the plane's
+        # support is then the limit t -> +-inf, which no finite search reaches.
+        return _grazing(robot, shape, R, p, m, c, name)
+    # phi(t) >= phi(0) once |t| > 2 size / gap (phi(t) >= -size + |t| gap, phi(0) <= size): bracket the minimum.
+    T = 4.0 * size / gap + 1.0
+    base = robot.to_plane(p)  # x = R y + p has plane coordinates B R y + B p
+
+    def support(angles: np.ndarray) -> np.ndarray:
+        # Plane coordinates (cos a, sin a) are the world vector cos a e1 + sin a e2.
+        d = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        w = (d @ robot._basis) @ R  # (k, 3) in the shape's frame
+        h = _golden_minimum(lambda t: _support(shape, w + t[:, None] * m) - t * c, -T, T, len(angles))
+        return h + d @ base
+
+    angles = 2.0 * np.pi * np.arange(16) / 16
+    h = support(angles)
+    while True:
+        vertices = _consecutive_intersections(angles, h)
+        mid = angles + 0.5 * np.diff(np.append(angles, angles[0] + 2.0 * np.pi))
+        h_mid = support(mid)
+        # Vertex i (between lines i and i + 1) beyond the bisecting support line.
+        excess = vertices[:, 0] * np.cos(mid) + vertices[:, 1] * np.sin(mid) - h_mid
+        refine = excess > tolerance
+        if not refine.any() or angles.size >= 4096:
+            break
+        order = np.argsort(np.concatenate([angles, mid[refine]]))
+        angles = np.concatenate([angles, mid[refine]])[order]
+        h = np.concatenate([h, h_mid[refine]])[order]
+    return _region(vertices, name)
+
+
+def _consecutive_intersections(angles: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """(k, 2) intersections of the support lines ``(cos a_i, sin a_i) . x = h_i`` and ``i + 1`` (angles increasing, gaps < pi).
+
+    When every line touches the set, these are the vertices of the polygon of the
+    half-planes; a line made redundant by rounding only adds points outside it, so
+    their convex hull still contains the polygon.
+    """
+    a0, a1 = angles, np.roll(angles, -1)
+    h0, h1 = h, np.roll(h, -1)
+    # Solve [cos a0, sin a0; cos a1, sin a1] x = [h0, h1]: determinant sin(a1 - a0).
+    det = np.sin(a1 - a0)
+    x = (h0 * np.sin(a1) - h1 * np.sin(a0)) / det
+    y = (h1 * np.cos(a0) - h0 * np.cos(a1)) / det
+    return np.stack([x, y], axis=1)
+
+
+def _golden_minimum(phi: Any, lo: float, hi: float, n: int, iterations: int = 160) -> np.ndarray:
+    """(n,) least values found of n convex functions ``phi(t)`` (t (n,) -> (n,)) on ``[lo, hi]`` by golden section.
+
+    Every value returned is a value of ``phi`` (the least one evaluated), so an upper
+    bound on the minimum; 160 steps shrink the bracket by 0.618^160 = 1e-33.
+    """
+    ratio = 0.5 * (np.sqrt(5.0) - 1.0)
+    a, b = np.full(n, lo), np.full(n, hi)
+    x1, x2 = b - ratio * (b - a), a + ratio * (b - a)
+    f1, f2 = phi(x1), phi(x2)
+    best = np.minimum(f1, f2)
+    for _ in range(iterations):
+        left = f1 <= f2  # the minimum lies in [a, x2]: drop (x2, b]; else in [x1, b]: drop [a, x1)
+        b = np.where(left, x2, b)
+        a = np.where(left, a, x1)
+        new = np.where(left, b - ratio * (b - a), a + ratio * (b - a))
+        fn = phi(new)
+        best = np.minimum(best, fn)
+        x1, f1, x2, f2 = (
+            np.where(left, new, x2),
+            np.where(left, fn, f2),
+            np.where(left, x1, new),
+            np.where(left, f1, fn),
+        )
+    return best
+
+
+def _grazing(
+    robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, m: np.ndarray, c: float, name: str | None
+) -> Obstacle | None:
+    """A plane that only touches the shape: the touching points (a polytope's face, else the support point)."""
+    if _kind(shape) == "polytope" and _swept(shape) == 0.0:
+        return _slice_polytope(robot, shape, R, p, name)
+    # A strictly convex or axial shape touches along at most a segment; its support
+    # point in the direction of the normal (sign chosen by the side) is on the plane.
+    side = 1.0 if abs(float(_support(shape, m)) - c) <= abs(-float(_support(shape, -m)) - c) else -1.0
+    pts = _support_points(shape, side * m)
+    return _region(robot.to_plane(pts @ R.T + p), name)
+
+
+def _support_points(shape: Any, n: np.ndarray) -> np.ndarray:
+    """Points of the shape (local frame) where the support in direction ``n`` is reached (an edge's two ends or one point)."""
+    hl = float(getattr(shape, "halfLength", 0.0))
+    r = float(getattr(shape, "radius", 0.0))
+    n = n / np.linalg.norm(n)
+    radial = np.array([n[0], n[1], 0.0])
+    rn = np.linalg.norm(radial)
+    ru = radial / rn if rn > 1e-15 else np.zeros(3)
+    if isinstance(shape, coal.Sphere):
+        return (r * n)[None]
+    if isinstance(shape, coal.Ellipsoid):
+        a = np.asarray(shape.radii, dtype=float)
+        return (a * a * n / np.linalg.norm(a * n))[None]
+    if isinstance(shape, coal.Cylinder):
+        if abs(n[2]) < 1e-12:  # a line along the side
+            return np.array([r * ru + [0, 0, -hl], r * ru + [0, 0, hl]])
+        return (r * ru + [0.0, 0.0, np.sign(n[2]) * hl])[None]
+    if isinstance(shape, coal.Capsule):
+        if abs(n[2]) < 1e-12:
+            return np.array([r * n + [0, 0, -hl], r * n + [0, 0, hl]])
+        return (r * n + [0.0, 0.0, np.sign(n[2]) * hl])[None]
+    # Cone: apex, or a base rim point, or the generatrix between them.
+    apex, rim = np.array([0.0, 0.0, hl]), r * ru + [0.0, 0.0, -hl]
+    ha, hr = apex @ n, rim @ n
+    if abs(ha - hr) <= 1e-12 * max(hl, r):
+        return np.array([apex, rim])
+    return (apex if ha > hr else rim)[None]
+
+
+def _square_cut(robot: PlanarRobot, shape: Any, R: np.ndarray) -> bool:
+    """Whether the plane is square to the axis (local z) of a cylinder / capsule / cone without swept sphere."""
+    return _swept(shape) == 0.0 and abs(abs(float((R.T @ robot.normal)[2])) - 1.0) <= 1e-12
+
+
+def _slice_circle(robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, name: str | None) -> Obstacle | None:
+    """Exact circle of a sphere, or of a cylinder / capsule / cone cut square to its axis; None when missed."""
+    m, c = _plane_in_shape_frame(robot, R, p)
+    if isinstance(shape, coal.Sphere):
+        # The centre's distance to the plane is |c| (m is unit); the circle is centred at the centre's foot.
+        rad2 = (float(shape.radius) + _swept(shape)) ** 2 - c * c
+        return Circle(robot.to_plane(p), float(np.sqrt(rad2)), name) if rad2 >= 0 else None
+    z = c * float(np.sign(m[2]))  # the plane is z = const in the shape's frame
+    hl, r = float(shape.halfLength), float(shape.radius)
+    centre = robot.to_plane(R @ np.array([0.0, 0.0, z]) + p)
+    if isinstance(shape, coal.Cylinder):
+        return Circle(centre, r, name) if abs(z) <= hl else None
+    if isinstance(shape, coal.Capsule):
+        over = max(abs(z) - hl, 0.0)  # beyond the cylinder part: a slice of an end sphere
+        return Circle(centre, float(np.sqrt(r * r - over * over)), name) if over <= r else None
+    # Cone: radius r (hl - z) / (2 hl) from the base (z = -hl) to the apex (z = hl).
+    return Circle(centre, r * (hl - z) / (2.0 * hl), name) if abs(z) <= hl else None
+
+
+def from_geometry(
+    robot: PlanarRobot,
+    shape: Any,
+    placement: Any = None,
+    name: str | None = None,
+    *,
+    tolerance: float = DEFAULT_TOLERANCE,
+) -> list[Obstacle]:
+    """The obstacle a 3D shape makes in the arm's plane: its slice by the plane through the tracked point.
+
+    The plane is ``x . robot.normal = robot.offset`` (world coordinates). The slice:
+
+    * a sphere: the exact :class:`~planar_redundant.obstacles.Circle` of radius ``sqrt(R^2 - h^2)``;
+    * a box, a ``coal.Convex`` or a mesh (``BVHModel``): the exact convex
+      :class:`~planar_redundant.obstacles.Polygon` of where its edges cross the plane.
+      A non-convex mesh gives the *convex hull* of its slice (conservative: the
+      space between its parts in the plane counts as obstacle);
+    * a cylinder, capsule or cone cut square to its axis: the exact circle; cut
+      otherwise, and an ellipsoid: a polygon circumscribed about the exact slice (it
+      contains it and sticks out beyond it by at most about ``tolerance``);
+    * a plane that only grazes the shape (a slice of no area) gives the smallest
+      centred disc covering the touching points.
+
+    Args:
+        robot: The arm, whose plane cuts the shape.
+        shape: A coal shape (Box, Sphere, Ellipsoid, Cylinder, Capsule, Cone, Convex,
+            BVHModel) in its own frame, or a ``pin.GeometryObject`` (its ``geometry``,
+            ``placement`` and ``name``; its placement is taken as a world placement, as for an
+            object fixed to the universe).
+        placement: World placement of the shape's frame: a ``pin.SE3``, a ``coal.Transform3s``
+            or a 4x4 homogeneous matrix [m]; None: the identity (or the GeometryObject's).
+        name: The obstacle's name (default: the GeometryObject's name, else None).
+        tolerance: How far [m] the polygon of a curved cut may stick out beyond the
+            exact slice, > 0 (its vertices are added until it does no more, up to 4096).
+
+    Returns:
+        [] when the plane misses the shape, else one obstacle.
+
+    Raises:
+        OptionsError: An unsupported shape (half-space, plane, octree, height field),
+            a bad placement or ``tolerance``.
+    """
+    if not isinstance(robot, PlanarRobot):
+        raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
+    tolerance = check.real(
+        "tolerance", tolerance, low=0, low_open=True, finite=True, expected="a finite distance > 0 [m]"
+    )
+    if isinstance(shape, pin.GeometryObject):
+        if placement is None:
+            placement = shape.placement
+        if name is None:
+            name = shape.name
+        shape = shape.geometry
+    kind = _kind(shape)
+    R, p = _placement(placement)
+    if kind == "sphere" or (kind == "axial" and _square_cut(robot, shape, R)):
+        obstacle = _slice_circle(robot, shape, R, p, name)
+    elif kind == "polytope" and _swept(shape) == 0.0:
+        obstacle = _slice_polytope(robot, shape, R, p, name)
+    else:
+        obstacle = _slice_support(robot, shape, R, p, name, float(tolerance))
+    return [] if obstacle is None else [obstacle]
+
+
+def from_urdf(
+    robot: PlanarRobot,
+    urdf: str | os.PathLike[str],
+    package_dirs: str | os.PathLike[str] | Sequence[str | os.PathLike[str]] | None = None,
+    *,
+    tolerance: float = DEFAULT_TOLERANCE,
+) -> list[Obstacle]:
+    """Obstacles from a URDF of fixed objects: every link's ``<collision>`` geometry sliced by the arm's plane.
+
+    Each link sits at the world placement its joints give at the model's neutral
+    configuration (a URDF of fixed joints only, e.g. a table and a few boxes, is the
+    intended use; its root link is the world frame, the same world as the arm's).
+    Each element is sliced as in :func:`from_geometry` and named after Pinocchio's
+    geometry object (``<link>_<i>``); elements the plane misses are left out.
+
+    Args:
+        robot: The arm.
+        urdf: Path to a ``.urdf`` file, or the XML text.
+        package_dirs: Where ``package://`` meshes are looked up first (then as for
+            :meth:`PlanarRobot.from_urdf`).
+        tolerance: As in :func:`from_geometry` [m].
+
+    Raises:
+        URDFError: The URDF cannot be read or parsed, has no ``<collision>`` element,
+            or Pinocchio cannot load its geometry (a missing mesh).
+        OptionsError: An unsupported shape, or a bad ``tolerance``.
+    """
+    from planar_redundant.robot import _as_dirs
+    from planar_redundant.urdf import package_search_dirs, read_urdf, validate_urdf
+
+    if not isinstance(robot, PlanarRobot):
+        raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
+    xml, path = read_urdf(urdf)
+    root = validate_urdf(xml, path)
+    if not any(link.findall("collision") for link in root.findall("link")):
+        raise URDFError("no <collision> element: obstacles are read from the links' collision geometry", path)
+    dirs = package_search_dirs(xml, path, _as_dirs(package_dirs))
+    try:
+        with _quiet_stderr():
+            model = pin.buildModelFromXML(xml)
+    except Exception as exc:  # urdfdom / Pinocchio report defects as assorted C++ exceptions
+        raise URDFError(f"Pinocchio cannot build a model from it: {type(exc).__name__}: {exc}", path) from None
+    gmodel = _geometry_model(model, xml, path, dirs)
+    data, gdata = model.createData(), gmodel.createData()
+    pin.updateGeometryPlacements(model, data, gmodel, gdata, pin.neutral(model))
+    out: list[Obstacle] = []
+    for obj, M in zip(gmodel.geometryObjects, gdata.oMg, strict=True):
+        try:
+            out += from_geometry(robot, obj.geometry, M, obj.name, tolerance=tolerance)
+        except OptionsError as exc:
+            if exc.name != "shape":
+                raise
+            raise URDFError(
+                f"collision geometry {obj.name!r} is a {type(obj.geometry).__name__}: expected {exc.expected}", path
+            ) from None
+    return out
