@@ -601,7 +601,8 @@ def from_urdf(
     configuration (a URDF of fixed joints only, e.g. a table and a few boxes, is the
     intended use; its root link is the world frame, the same world as the arm's).
     Each element is sliced as in :func:`from_geometry` and named after Pinocchio's
-    geometry object (``<link>_<i>``); elements the plane misses are left out.
+    geometry object (``<link>_<i>``); elements the plane misses are left out. The
+    obstacles come in the URDF's order of links.
 
     Args:
         robot: The arm.
@@ -633,8 +634,14 @@ def from_urdf(
     gmodel = _geometry_model(model, xml, path, dirs)
     data, gdata = model.createData(), gmodel.createData()
     pin.updateGeometryPlacements(model, data, gmodel, gdata, pin.neutral(model))
+    # In the URDF's order of links (Pinocchio visits the tree depth first).
+    order = {link.get("name"): k for k, link in enumerate(root.findall("link"))}
+    placed = sorted(
+        zip(gmodel.geometryObjects, gdata.oMg, strict=True),
+        key=lambda item: order.get(model.frames[item[0].parentFrame].name, len(order)),
+    )
     out: list[Obstacle] = []
-    for obj, M in zip(gmodel.geometryObjects, gdata.oMg, strict=True):
+    for obj, M in placed:
         try:
             out += from_geometry(robot, obj.geometry, M, obj.name, tolerance=tolerance)
         except OptionsError as exc:
