@@ -39,6 +39,7 @@ import pinocchio as pin
 from planar_redundant import _validate as check
 from planar_redundant.errors import OptionsError, URDFError
 from planar_redundant.obstacles.arm import Capsule, link_names
+from planar_redundant.obstacles.distance import point_segment
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon
 from planar_redundant.robot import PlanarRobot, _quiet_stderr
 
@@ -195,22 +196,19 @@ def _enclosing_capsule(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     w = float(dt.max())
     s0 = 0.5 * (s.max() + s.min())
     r_circle = float(np.hypot(s - s0, dt).max())
-    best: tuple[float, float, float, float] | None = None
+    best = (np.inf, 0.0, 0.0, 0.0)  # (area, s_a, s_b, R)
     for R in np.unique(np.linspace(w, max(w, r_circle), 9)):
         g = np.sqrt(np.maximum(R * R - dt * dt, 0.0))
         sa, sb = float((s + g).min()), float((s - g).max())
         if sa > sb:
             sa = sb = 0.5 * (sa + sb)
         area = 2.0 * R * (sb - sa) + np.pi * R * R
-        if best is None or area < best[0] - 1e-15:
+        if area < best[0] - 1e-15:
             best = (area, sa, sb, float(R))
-    assert best is not None
     _, sa, sb, R = best
     a = c + sa * d + t0 * e
     b = c + sb * d + t0 * e
     # Rounding: make sure every point is covered (a few ulps at most).
-    from planar_redundant.obstacles.distance import point_segment
-
     R = max(R, float(point_segment(pts, a, b).max()))
     return a, b, R
 
