@@ -337,3 +337,23 @@ def test_from_urdf_refuses_a_urdf_without_collision_geometry_or_with_a_missing_m
         from_urdf(paper_robot, missing)
     with pytest.raises(URDFError, match=r"URDF file not found"):
         from_urdf(paper_robot, tmp_path / "absent.urdf")
+
+
+def test_from_urdf_reads_meshes_beside_the_file_with_their_scale(paper_robot, tmp_path):
+    """A mesh named relative to the URDF file is found beside it, and its scale counts: a 0.1 m cube scaled
+    (2, 1, 1) at x = 0.5 m slices to the rectangle [0.4, 0.6] x [-0.05, 0.05] m."""
+    import trimesh
+
+    (tmp_path / "meshes").mkdir()
+    trimesh.creation.box((0.1, 0.1, 0.1)).export(tmp_path / "meshes" / "cube.stl")
+    xml = """<robot name="crate">
+      <link name="world"/>
+      <link name="crate">
+        <collision><origin xyz="0.5 0 0"/><geometry><mesh filename="meshes/cube.stl" scale="2 1 1"/></geometry></collision>
+      </link>
+      <joint name="fix" type="fixed"><parent link="world"/><child link="crate"/></joint>
+    </robot>"""
+    (tmp_path / "crate.urdf").write_text(xml)
+    (crate,) = from_urdf(paper_robot, tmp_path / "crate.urdf")
+    assert crate.name == "crate_0" and len(crate.vertices) == 4
+    np.testing.assert_allclose(crate.bounds(), [[0.4, -0.05], [0.6, 0.05]], rtol=0, atol=1e-8)  # STL: float32
