@@ -185,8 +185,9 @@ def test_cylinder_slices_by_hand(paper_robot):
 )
 def test_slices_contain_the_true_section_and_hug_it(paper_robot, shape):
     """At random placements, every point of the plane inside the shape (coal's signed distance < 0) is inside the
-    slice, the slice's boundary lies on the shape's surface (exactly for boxes and spheres, within twice the
-    tolerance for curved cuts) and a plane that misses the shape gives []."""
+    slice, every point inside the slice is inside the shape (within the tolerance for curved cuts), the slice's
+    boundary lies on the shape's surface (exactly for boxes and spheres, within twice the tolerance for curved
+    cuts) and a plane that misses the shape gives []."""
     rng = np.random.default_rng(sum(map(ord, type(shape).__name__)))  # one seed per shape, the same every run
     exact = isinstance(shape, (coal.Box, coal.Sphere))
     tested = 0
@@ -194,13 +195,15 @@ def test_slices_contain_the_true_section_and_hug_it(paper_robot, shape):
         M = _placement(rng)
         obstacles = from_geometry(paper_robot, shape, M, "shape")
         pts = paper_robot.to_plane(M.translation) + rng.uniform(-0.3, 0.3, (150, 2))
-        inside = np.array([_signed_distance(shape, M, x) < -1e-9 for x in paper_robot.to_world(pts)])
+        sd = np.array([_signed_distance(shape, M, x) for x in paper_robot.to_world(pts)])
+        inside = sd < -1e-9
         if not obstacles:
             assert not inside.any()
             continue
         (o,) = obstacles
         tested += 1
-        assert np.all(o.contains(pts)[inside])
+        assert np.all(o.contains(pts)[inside])  # conservative: the shape's section is inside the slice
+        assert np.all(sd[o.contains(pts)] <= (1e-9 if exact else 4e-4))  # and the slice is (nearly) inside the shape
         if isinstance(o, Polygon):
             boundary = o.vertices
         else:
