@@ -360,3 +360,37 @@ def test_from_urdf_reads_meshes_beside_the_file_with_their_scale(paper_robot, tm
     (crate,) = from_urdf(paper_robot, tmp_path / "crate.urdf")
     assert crate.name == "crate_0" and len(crate.vertices) == 4
     np.testing.assert_allclose(crate.bounds(), [[0.4, -0.05], [0.6, 0.05]], rtol=0, atol=1e-8)  # STL: float32
+
+
+def test_grazing_planes_give_the_touching_face_edge_or_point(paper_robot):
+    """A plane on a box's face gives the face; along a box's edge or a cylinder's side line, a rectangle of no
+    width around that segment (it still blocks the arm); through a cone's apex a circle of radius 0; just beyond
+    the cylinder, nothing."""
+    (face,) = from_geometry(paper_robot, coal.Box(0.2, 0.2, 0.2), pin.SE3(np.eye(3), np.array([0.5, 0.2, 0.1])))
+    np.testing.assert_allclose(face.bounds(), [[0.4, 0.1], [0.6, 0.3]], atol=1e-15)
+    edge_on = pin.SE3(pin.rpy.rpyToMatrix(math.pi / 4, 0, 0), np.array([0.5, 0.2, 0.1 * math.sqrt(2)]))
+    (edge,) = from_geometry(paper_robot, coal.Box(0.2, 0.2, 0.2), edge_on)
+    lo, hi = edge.bounds()
+    np.testing.assert_allclose([lo[0], hi[0]], [0.4, 0.6], atol=1e-15)
+    assert hi[1] - lo[1] < 1e-8 and lo[1] <= 0.2 <= hi[1]
+    lying = pin.rpy.rpyToMatrix(0.0, math.pi / 2, 0.0)  # axis along world x
+    (side,) = from_geometry(paper_robot, coal.Cylinder(0.1, 0.4), pin.SE3(lying, np.array([0.5, 0.2, 0.1])))
+    lo, hi = side.bounds()
+    np.testing.assert_allclose([lo[0], hi[0]], [0.3, 0.7], atol=1e-15)
+    assert hi[1] - lo[1] < 1e-8 and lo[1] <= 0.2 <= hi[1]
+    assert from_geometry(paper_robot, coal.Cylinder(0.1, 0.4), pin.SE3(lying, np.array([0.5, 0.2, 0.1 + 1e-12]))) == []
+    (apex,) = from_geometry(paper_robot, coal.Cone(0.1, 0.4), pin.SE3(np.eye(3), np.array([0.5, 0.2, -0.2])))
+    assert isinstance(apex, Circle) and apex.radius == pytest.approx(0.0, abs=1e-15)
+
+
+def test_swept_sphere_radius_inflates_the_slice(paper_robot):
+    """A 0.2 m box with coal's swept-sphere radius 0.05 m slices (through its centre) to the rounded square of
+    half-side 0.15 m: the polygon contains it and its corners are the rounded ones, not the square's."""
+    box = coal.Box(0.2, 0.2, 0.2)
+    box.setSweptSphereRadius(0.05)
+    (rounded,) = from_geometry(paper_robot, box, pin.SE3(np.eye(3), np.array([0.5, 0.2, 0.0])))
+    lo, hi = rounded.bounds()
+    assert np.all(lo <= [0.35, 0.05]) and np.all(hi >= [0.65, 0.35])
+    np.testing.assert_allclose([lo, hi], [[0.35, 0.05], [0.65, 0.35]], atol=2e-4)
+    assert not rounded.contains(np.array([[0.649, 0.349]]))[0]  # the square's corner is cut off
+    assert rounded.contains(np.array([[0.5 + 0.1 + 0.05 / math.sqrt(2) - 1e-6, 0.3 + 0.05 / math.sqrt(2) - 1e-6]]))[0]

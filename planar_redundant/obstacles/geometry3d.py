@@ -311,12 +311,18 @@ def _hull(points: np.ndarray) -> np.ndarray:
 
 
 def _region(points: np.ndarray, name: str | None) -> Obstacle | None:
-    """The obstacle covering the (m, 2) points of a slice: their convex hull, or the smallest centred disc
-    when the hull has (nearly) no area (a plane grazing an edge or a vertex); None for no point."""
+    """The obstacle covering the (m, 2) points of a slice: their convex hull; None for no point.
+
+    A hull of (nearly) no area (a plane grazing an edge or a side line) becomes the thin
+    rectangle around the points' segment, 1e-9 of its length wide (or as wide as the points
+    stray from it); points that all coincide (a plane touching a vertex) a circle of radius 0.
+    """
     if points.shape[0] == 0:
         return None
     hull = _hull(points)
-    scale = max(float(np.ptp(points, axis=0).max()), 1e-300)
+    scale = float(np.ptp(points, axis=0).max())
+    if scale == 0.0:
+        return Circle(points[0], 0.0, name)
     if hull.shape[0] >= 3:
         # Merge vertices closer than 1e-12 of the size (Polygon refuses touching edges).
         keep = [hull[0]]
@@ -328,11 +334,17 @@ def _region(points: np.ndarray, name: str | None) -> Obstacle | None:
         hull = np.array(keep)
         x, y = hull[:, 0], hull[:, 1]
         area = 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-        if hull.shape[0] >= 3 and area > 1e-9 * scale * scale:
+        if hull.shape[0] >= 3 and area > 1e-8 * scale * scale:
             return Polygon(hull, name)
-    lo, hi = points.min(axis=0), points.max(axis=0)
-    centre = 0.5 * (lo + hi)
-    return Circle(centre, float(np.hypot(*(points - centre).T).max()), name)
+    # Nearly a segment: along its principal direction d, from s_min to s_max, within w of it.
+    c = points.mean(axis=0)
+    _, _, vt = np.linalg.svd(points - c, full_matrices=False)
+    d = vt[0]
+    e = np.array([-d[1], d[0]])
+    s, t = (points - c) @ d, (points - c) @ e
+    w = max(float(np.abs(t).max()), 1e-9 * scale)
+    s0, s1 = float(s.min()), float(s.max())
+    return Polygon(np.array([c + s0 * d - w * e, c + s1 * d - w * e, c + s1 * d + w * e, c + s0 * d + w * e]), name)
 
 
 def _plane_in_shape_frame(robot: PlanarRobot, R: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
