@@ -471,43 +471,62 @@ def _golden_minimum(phi: Any, lo: float, hi: float, n: int, iterations: int = 16
 def _grazing(
     robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, m: np.ndarray, c: float, name: str | None
 ) -> Obstacle | None:
-    """A plane that only touches the shape: the touching points (a polytope's face, else the support point)."""
+    """A plane that only touches the shape: the set where they touch (a face, a segment or a point)."""
     if _kind(shape) == "polytope" and _swept(shape) == 0.0:
         return _slice_polytope(robot, shape, R, p, name)
-    # A strictly convex or axial shape touches along at most a segment; its support
-    # point in the direction of the normal (sign chosen by the side) is on the plane.
+    # The plane is a support plane of the shape, on the side of +m or of -m.
     side = 1.0 if abs(float(_support(shape, m)) - c) <= abs(-float(_support(shape, -m)) - c) else -1.0
-    pts = _support_points(shape, side * m)
+    n = side * m / np.linalg.norm(m)
+    disc = _support_disc(shape, n)
+    if disc is not None:  # a cylinder's end face, a cone's base: a disc of the shape's radius
+        centre, radius = disc
+        return Circle(robot.to_plane(R @ centre + p), radius, name)
+    pts = _support_points(shape, n)
     return _region(robot.to_plane(pts @ R.T + p), name)
 
 
+def _support_disc(shape: Any, n: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """``(centre, radius)`` (local frame) when a cylinder or cone touches its support plane along a flat end disc."""
+    if not isinstance(shape, (coal.Cylinder, coal.Cone)) or abs(abs(n[2]) - 1.0) > 1e-12:
+        return None
+    hl, r = float(shape.halfLength), float(shape.radius)
+    if isinstance(shape, coal.Cone) and n[2] > 0:
+        return None  # the apex side: a point
+    return np.array([0.0, 0.0, np.sign(n[2]) * hl]) + _swept(shape) * n, r
+
+
 def _support_points(shape: Any, n: np.ndarray) -> np.ndarray:
-    """Points of the shape (local frame) where the support in direction ``n`` is reached (an edge's two ends or one point)."""
+    """Points of the shape (local frame) where the support in the unit direction ``n`` is reached: the ends of a
+    touching segment (a side line, a cone's generatrix, a box's edge) or one point; a face of a polytope (its
+    vertices). A swept-sphere radius ``s`` moves them by ``s n``."""
     hl = float(getattr(shape, "halfLength", 0.0))
     r = float(getattr(shape, "radius", 0.0))
-    n = n / np.linalg.norm(n)
+    z = np.array([0.0, 0.0, 1.0])
     radial = np.array([n[0], n[1], 0.0])
     rn = np.linalg.norm(radial)
     ru = radial / rn if rn > 1e-15 else np.zeros(3)
     if isinstance(shape, coal.Sphere):
-        return (r * n)[None]
-    if isinstance(shape, coal.Ellipsoid):
+        pts = (r * n)[None]
+    elif isinstance(shape, coal.Ellipsoid):
         a = np.asarray(shape.radii, dtype=float)
-        return (a * a * n / np.linalg.norm(a * n))[None]
-    if isinstance(shape, coal.Cylinder):
+        pts = (a * a * n / np.linalg.norm(a * n))[None]
+    elif isinstance(shape, (coal.Cylinder, coal.Capsule)):
+        # The cylinder's rim point r ru, the capsule's sphere point r n, over the axis ends.
+        near = r * ru if isinstance(shape, coal.Cylinder) else r * n
         if abs(n[2]) < 1e-12:  # a line along the side
-            return np.array([r * ru + [0, 0, -hl], r * ru + [0, 0, hl]])
-        return (r * ru + [0.0, 0.0, np.sign(n[2]) * hl])[None]
-    if isinstance(shape, coal.Capsule):
-        if abs(n[2]) < 1e-12:
-            return np.array([r * n + [0, 0, -hl], r * n + [0, 0, hl]])
-        return (r * n + [0.0, 0.0, np.sign(n[2]) * hl])[None]
-    # Cone: apex, or a base rim point, or the generatrix between them.
-    apex, rim = np.array([0.0, 0.0, hl]), r * ru + [0.0, 0.0, -hl]
-    ha, hr = apex @ n, rim @ n
-    if abs(ha - hr) <= 1e-12 * max(hl, r):
-        return np.array([apex, rim])
-    return (apex if ha > hr else rim)[None]
+            pts = np.array([near - hl * z, near + hl * z])
+        else:
+            pts = (near + np.sign(n[2]) * hl * z)[None]
+    elif isinstance(shape, coal.Cone):
+        # The apex, a base rim point, or the generatrix between them.
+        apex, rim = hl * z, r * ru - hl * z
+        ha, hr = apex @ n, rim @ n
+        pts = np.array([apex, rim]) if abs(ha - hr) <= 1e-12 * max(hl, r) else (apex if ha > hr else rim)[None]
+    else:  # a polytope: its vertices on the support plane
+        v = _vertices(shape)
+        top = v @ n
+        pts = v[top >= top.max() - 1e-12 * max(float(np.ptp(v, axis=0).max()), 1e-300)]
+    return pts + _swept(shape) * n
 
 
 def _square_cut(robot: PlanarRobot, shape: Any, R: np.ndarray) -> bool:
