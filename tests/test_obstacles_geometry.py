@@ -107,6 +107,24 @@ def test_arms_without_collision_elements_have_no_urdf_capsules():
     assert arm_geometry(model_only).source == "links"
 
 
+def test_planar_chain_urdf_collisions_follow_visuals_unless_asked(tmp_path):
+    """planar_chain_urdf writes a <collision> cylinder equal to each visual one (same origin and size) by default,
+    none with visuals=False, and collision without visuals when asked; a non-boolean is refused."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(planar_chain_urdf([0.4, 0.3], link_radius=0.03))
+    for link in root.findall("link")[1:-1]:
+        (visual,), (collision,) = link.findall("visual"), link.findall("collision")
+        for part in ("geometry/cylinder", "origin"):
+            assert visual.find(part).attrib == collision.find(part).attrib
+        assert visual.find("geometry/cylinder").get("radius") == "0.03"
+    assert "<collision" not in planar_chain_urdf([0.4], visuals=False)
+    only = PlanarRobot.from_urdf(planar_chain_urdf([0.4, 0.3], visuals=False, collisions=True))
+    assert "<visual" not in only.urdf_xml and [c.radius for c in urdf_link_capsules(only)] == [0.02, 0.02]
+    with pytest.raises(OptionsError, match=r"collisions='yes': expected True or False"):
+        planar_chain_urdf([0.4], collisions="yes")
+
+
 def test_mesh_collision_capsules_enclose_every_projected_vertex(random_q):
     """example-robot-data's double pendulum has STL collision meshes: every vertex, placed by Pinocchio at random
     configurations and projected on the plane, lies inside its link's capsule (the capsules are conservative)."""
