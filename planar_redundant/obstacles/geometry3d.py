@@ -322,7 +322,7 @@ def _region(points: np.ndarray, name: str | None) -> Obstacle | None:
     hull = _hull(points)
     scale = float(np.ptp(points, axis=0).max())
     if scale == 0.0:
-        return Circle(points[0], 0.0, name)
+        return Circle(_xy(points[0]), 0.0, name)
     if hull.shape[0] >= 3:
         # Merge vertices closer than 1e-12 of the size (Polygon refuses touching edges).
         keep = [hull[0]]
@@ -345,6 +345,10 @@ def _region(points: np.ndarray, name: str | None) -> Obstacle | None:
     w = max(float(np.abs(t).max()), 1e-9 * scale)
     s0, s1 = float(s.min()), float(s.max())
     return Polygon(np.array([c + s0 * d - w * e, c + s1 * d - w * e, c + s1 * d + w * e, c + s0 * d + w * e]), name)
+
+
+def _xy(v: np.ndarray) -> tuple[float, float]:
+    return float(v[0]), float(v[1])
 
 
 def _plane_in_shape_frame(robot: PlanarRobot, R: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
@@ -480,7 +484,7 @@ def _grazing(
     disc = _support_disc(shape, n)
     if disc is not None:  # a cylinder's end face, a cone's base: a disc of the shape's radius
         centre, radius = disc
-        return Circle(robot.to_plane(R @ centre + p), radius, name)
+        return Circle(_xy(robot.to_plane(R @ centre + p)), radius, name)
     pts = _support_points(shape, n)
     return _region(robot.to_plane(pts @ R.T + p), name)
 
@@ -540,10 +544,10 @@ def _slice_circle(robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, 
     if isinstance(shape, coal.Sphere):
         # The centre's distance to the plane is |c| (m is unit); the circle is centred at the centre's foot.
         rad2 = (float(shape.radius) + _swept(shape)) ** 2 - c * c
-        return Circle(robot.to_plane(p), float(np.sqrt(rad2)), name) if rad2 >= 0 else None
+        return Circle(_xy(robot.to_plane(p)), float(np.sqrt(rad2)), name) if rad2 >= 0 else None
     z = c * float(np.sign(m[2]))  # the plane is z = const in the shape's frame
     hl, r = float(shape.halfLength), float(shape.radius)
-    centre = robot.to_plane(R @ np.array([0.0, 0.0, z]) + p)
+    centre = _xy(robot.to_plane(R @ np.array([0.0, 0.0, z]) + p))
     if isinstance(shape, coal.Cylinder):
         return Circle(centre, r, name) if abs(z) <= hl else None
     if isinstance(shape, coal.Capsule):
