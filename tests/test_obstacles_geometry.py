@@ -10,7 +10,15 @@ import pinocchio as pin
 import pytest
 
 from planar_redundant.errors import OptionsError, URDFError
-from planar_redundant.obstacles import Circle, Polygon, arm_geometry, from_geometry, from_urdf, urdf_link_capsules
+from planar_redundant.obstacles import (
+    Circle,
+    Polygon,
+    arm_geometry,
+    arm_half_thickness,
+    from_geometry,
+    from_urdf,
+    urdf_link_capsules,
+)
 from planar_redundant.obstacles.distance import point_segment
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.urdf import planar_chain_urdf
@@ -297,9 +305,13 @@ def test_arm_in_another_plane_slices_in_its_own_plane():
             lambda r: from_geometry(r, coal.Cone(0.1, 0.2), tolerance=0.0),
             r"tolerance=0.0: expected a finite distance > 0",
         ),
+        (
+            lambda r: from_geometry(r, coal.Sphere(0.1), half_thickness=-0.01),
+            r"half_thickness=-0.01: expected a finite distance >= 0",
+        ),
         (lambda r: from_geometry("arm", coal.Sphere(0.1)), r"robot='str': expected a PlanarRobot"),
     ],
-    ids=["halfspace", "placement-shape", "placement-scaled", "tolerance", "robot"],
+    ids=["halfspace", "placement-shape", "placement-scaled", "tolerance", "half-thickness", "robot"],
 )
 def test_from_geometry_refuses_bad_input(paper_robot, call, match):
     with pytest.raises(OptionsError, match=match):
@@ -412,3 +424,90 @@ def test_swept_sphere_radius_inflates_the_slice(paper_robot):
     np.testing.assert_allclose([lo, hi], [[0.35, 0.05], [0.65, 0.35]], atol=2e-4)
     assert not rounded.contains(np.array([[0.649, 0.349]]))[0]  # the square's corner is cut off
     assert rounded.contains(np.array([[0.5 + 0.1 + 0.05 / math.sqrt(2) - 1e-6, 0.3 + 0.05 / math.sqrt(2) - 1e-6]]))[0]
+
+
+# -- slabs: obstacles where the links' solid reaches ------------------------------------------------
+def test_arm_half_thickness_is_how_far_the_collision_geometry_reaches_off_the_plane(paper_robot):
+    """The shipped arm's cylinders of radius 0.02 m centred on the plane reach 0.02 m off it; an arm without collision
+    geometry 0; the double pendulum's meshes as far as their vertices go (checked on the vertices)."""
+    assert arm_half_thickness(paper_robot) == pytest.approx(0.02, abs=1e-15)
+    assert arm_half_thickness(PlanarRobot.from_urdf(planar_chain_urdf([0.3], collisions=False))) == 0.0
+    robot = PlanarRobot.from_example_robot_data("double_pendulum")
+    gmodel = pin.buildGeomFromUrdfString(
+        robot.model, robot.urdf_xml, pin.GeometryType.COLLISION, None, robot.package_dirs
+    )
+    data, gdata = robot.model.createData(), gmodel.createData()
+    pin.updateGeometryPlacements(robot.model, data, gmodel, gdata, robot.pin_configuration(np.zeros(2)))
+    reach = max(
+        float(
+            np.abs(
+                (np.array(obj.geometry.vertices()) @ np.array(M.rotation).T + M.translation) @ robot.normal
+                - robot.offset
+            ).max()
+        )
+        for obj, M in zip(gmodel.geometryObjects, gdata.oMg, strict=True)
+    )
+    assert arm_half_thickness(robot) == pytest.approx(reach, rel=1e-12)
+
+
+def test_half_thickness_projects_the_part_of_the_shape_within_the_slab(paper_robot):
+    """A sphere (R = 0.1 m) 0.06 m off the plane: within 0.02 m of the plane its largest section has radius
+    sqrt(0.1^2 - 0.04^2); within 0.07 m, the full 0.1 m. A 0.2 m cube turned 45 degrees about x, centred 0.1 m
+    off the plane: its slice is 2 (0.1 sqrt(2) - 0.1) wide, its part within 0.05 m projects 2 (0.1 sqrt(2) - 0.05)
+    wide. A sphere 0.13 m off is missed by the plane but not by a 0.04 m slab."""
+    ball = pin.SE3(np.eye(3), np.array([0.5, 0.2, 0.06]))
+    (c,) = from_geometry(paper_robot, coal.Sphere(0.1), ball, half_thickness=0.02)
+    assert c.radius == pytest.approx(math.sqrt(0.1**2 - 0.04**2), abs=1e-15)
+    (full,) = from_geometry(paper_robot, coal.Sphere(0.1), ball, half_thickness=0.07)
+    assert full.radius == 0.1
+    far = pin.SE3(np.eye(3), np.array([0.5, 0.2, -0.13]))
+    assert from_geometry(paper_robot, coal.Sphere(0.1), far, half_thickness=0.02) == []
+    (edge,) = from_geometry(paper_robot, coal.Sphere(0.1), far, half_thickness=0.04)
+    assert edge.radius == pytest.approx(math.sqrt(0.1**2 - 0.09**2), abs=1e-15)
+    cube = pin.SE3(pin.rpy.rpyToMatrix(math.pi / 4, 0, 0), np.array([0.5, 0.2, 0.1]))
+    (thin,) = from_geometry(paper_robot, coal.Box(0.2, 0.2, 0.2), cube)
+    (thick,) = from_geometry(paper_robot, coal.Box(0.2, 0.2, 0.2), cube, half_thickness=0.05)
+    for poly, half in ((thin, 0.1 * math.sqrt(2) - 0.1), (thick, 0.1 * math.sqrt(2) - 0.05)):
+        np.testing.assert_allclose(poly.bounds(), [[0.4, 0.2 - half], [0.6, 0.2 + half]], atol=1e-15)
+    # A cylinder square to the plane, its end 0.03 m beyond it: missed by the plane, not by a 0.03 m slab.
+    post = pin.SE3(np.eye(3), np.array([0.0, 0.5, 0.23]))
+    assert from_geometry(paper_robot, coal.Cylinder(0.05, 0.4), post) == []
+    (top,) = from_geometry(paper_robot, coal.Cylinder(0.05, 0.4), post, half_thickness=0.03)
+    assert top.radius == 0.05 and top.center == pytest.approx((0.0, 0.5))
+
+
+def _hits_the_slab(shape, placement: pin.SE3, robot: PlanarRobot, x: np.ndarray, d: float) -> float:
+    """coal's distance [m] between the shape and the thin segment of the slab's normal through plane point x."""
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    req.gjk_tolerance = 1e-12
+    req.enable_signed_distance = True
+    needle = coal.Capsule(1e-12, 2 * d)  # along its z: make z the plane's normal
+    R = np.stack([robot.e1, robot.e2, robot.normal], axis=1)
+    T = coal.Transform3s(R, robot.to_world(x))
+    Ts = coal.Transform3s(placement.rotation, placement.translation)
+    return float(coal.distance(shape, Ts, needle, T, req, res))
+
+
+@pytest.mark.parametrize(
+    "shape",
+    [coal.Box(0.2, 0.1, 0.3), coal.Cylinder(0.1, 0.4), coal.Cone(0.1, 0.4), coal.Sphere(0.12)],
+    ids=["box", "cylinder", "cone", "sphere"],
+)
+def test_slab_projections_contain_every_point_whose_normal_segment_meets_the_shape(paper_robot, shape):
+    """With half_thickness d, a plane point whose normal segment of half-length d meets the shape (coal) is inside the
+    obstacle, and every point of the obstacle is (nearly) such a point: the projection of the slab's part."""
+    rng = np.random.default_rng(sum(map(ord, type(shape).__name__)) + 1)
+    d = 0.03
+    exact = isinstance(shape, (coal.Box, coal.Sphere))
+    for _ in range(4):
+        M = _placement(rng, spread=0.15)
+        obstacles = from_geometry(paper_robot, shape, M, half_thickness=d)
+        pts = paper_robot.to_plane(M.translation) + rng.uniform(-0.3, 0.3, (120, 2))
+        dist = np.array([_hits_the_slab(shape, M, paper_robot, x, d) for x in pts])
+        if not obstacles:
+            assert np.all(dist > -1e-9)
+            continue
+        (o,) = obstacles
+        inside = o.contains(pts)
+        assert np.all(inside[dist < -1e-9])
+        assert np.all(dist[inside] <= (1e-9 if exact else 4e-4))

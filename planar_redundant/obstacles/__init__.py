@@ -8,7 +8,8 @@
 * :func:`read`: obstacles from a JSON or CSV file;
 * :func:`from_geometry`, :func:`from_urdf`: obstacles from coal / Pinocchio shapes
   or a URDF of fixed objects, sliced by the arm's plane;
-* :func:`urdf_link_capsules`: the arm's URDF ``<collision>`` elements as capsules.
+* :func:`urdf_link_capsules`: the arm's URDF ``<collision>`` elements as capsules, and
+  :func:`arm_half_thickness`: how far they reach off the plane.
 
 ``pr.plan(robot, path, obstacles=[...], clearance=c)`` keeps every link at least
 ``c`` from every obstacle at every via point and along the motion between them.
@@ -17,7 +18,7 @@
 from __future__ import annotations
 
 from planar_redundant.obstacles.arm import ArmGeometry, Capsule, arm_geometry, link_capsules, link_frames
-from planar_redundant.obstacles.geometry3d import from_geometry, from_urdf, urdf_link_capsules
+from planar_redundant.obstacles.geometry3d import arm_half_thickness, from_geometry, from_urdf, urdf_link_capsules
 from planar_redundant.obstacles.scene import Contact, Scene
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon, as_obstacles, obstacle_from_dict
 
@@ -30,6 +31,7 @@ __all__ = [
     "Polygon",
     "Scene",
     "arm_geometry",
+    "arm_half_thickness",
     "as_obstacles",
     "from_geometry",
     "from_urdf",

@@ -48,7 +48,7 @@ try:  # Pinocchio >= 3.4 ships coal; older releases its predecessor hpp-fcl, the
 except ImportError:  # pragma: no cover - depends on the installed Pinocchio
     import hppfcl as coal  # type: ignore[no-redef]
 
-__all__ = ["from_geometry", "from_urdf", "urdf_link_capsules"]
+__all__ = ["arm_half_thickness", "from_geometry", "from_urdf", "urdf_link_capsules"]
 
 #: How far [m] the polygon circumscribed about a curved slice may stick out beyond it
 #: (measured along the bisecting support directions, see ``_slice_support``).
@@ -230,6 +230,47 @@ def _geometry_model(model: pin.Model, xml: str, path: str | None, package_dirs: 
         ) from None
 
 
+def _arm_collision_objects(robot: PlanarRobot) -> list[tuple[pin.GeometryObject, pin.SE3]]:
+    """The arm's collision geometry objects and their world placements at ``q = 0`` ([] without any)."""
+    xml = robot.urdf_xml
+    if xml is None or "<collision" not in xml:
+        return []
+    source = robot.source if robot.source and not robot.source.startswith("<") else None
+    if source is not None:
+        try:
+            with open(source, encoding="utf-8") as fh:
+                if fh.read() != xml:
+                    source = None
+        except OSError:
+            source = None
+    model = robot.model
+    gmodel = _geometry_model(model, xml, source, robot.package_dirs)
+    data, gdata = model.createData(), gmodel.createData()
+    pin.updateGeometryPlacements(model, data, gmodel, gdata, robot.pin_configuration(np.zeros(robot.n_joints)))
+    return [(obj, pin.SE3(M)) for obj, M in zip(gmodel.geometryObjects, gdata.oMg, strict=True)]
+
+
+def arm_half_thickness(robot: PlanarRobot) -> float:
+    """How far [m] the arm's URDF collision geometry reaches off its plane, on either side (0 without any).
+
+    The largest ``|x . normal - offset|`` over the collision shapes (from their support
+    functions): the same at every configuration, as the joints move the links within
+    planes parallel to the arm's. Pass it as ``half_thickness`` to :func:`from_geometry`
+    / :func:`from_urdf` so that obstacles count wherever the links' solid reaches:
+    0.02 m for the shipped arm (cylinders of radius 0.02 m centred on the plane).
+    """
+    extent = 0.0
+    for obj, M in _arm_collision_objects(robot):
+        m = np.array(M.rotation).T @ robot.normal
+        centre = float(robot.normal @ np.array(M.translation)) - robot.offset
+        try:
+            up, down = float(_support(obj.geometry, m)), float(_support(obj.geometry, -m))
+        except OptionsError as exc:
+            raise OptionsError(f"collision geometry {obj.name!r}", type(obj.geometry).__name__, exc.expected) from None
+        extent = max(extent, centre + up, down - centre)
+    return extent
+
+
 def urdf_link_capsules(robot: PlanarRobot) -> list[Capsule]:
     """The arm's URDF ``<collision>`` elements as capsules in its plane, each enclosing the element's projection.
 
@@ -252,28 +293,15 @@ def urdf_link_capsules(robot: PlanarRobot) -> list[Capsule]:
         URDFError: Pinocchio cannot load the collision geometry (e.g. a missing mesh).
         OptionsError: An element of a shape that cannot be projected (a half-space, a plane, an octree...).
     """
-    xml = robot.urdf_xml
-    if xml is None or "<collision" not in xml:
+    placed = _arm_collision_objects(robot)
+    if not placed:
         return []
-    source = robot.source if robot.source and not robot.source.startswith("<") else None
-    if source is not None:
-        try:
-            with open(source, encoding="utf-8") as fh:
-                if fh.read() != xml:
-                    source = None
-        except OSError:
-            source = None
     model = robot.model
-    gmodel = _geometry_model(model, xml, source, robot.package_dirs)
-    if gmodel.ngeoms == 0:
-        return []
-    data, gdata = model.createData(), gmodel.createData()
-    pin.updateGeometryPlacements(model, data, gmodel, gdata, robot.pin_configuration(np.zeros(robot.n_joints)))
     link_of_joint = {0: 0, **{model.getJointId(name): k + 1 for k, name in enumerate(robot.joint_names)}}
-    frames = [model.frames[obj.parentFrame].name for obj in gmodel.geometryObjects]
+    frames = [model.frames[obj.parentFrame].name for obj, _ in placed]
     names = link_names(robot)
     capsules = []
-    for obj, frame, M in zip(gmodel.geometryObjects, frames, gdata.oMg, strict=True):
+    for (obj, M), frame in zip(placed, frames, strict=True):
         k = link_of_joint[int(obj.parentJoint)]
         try:
             points, r = _core(obj.geometry)
@@ -356,27 +384,36 @@ def _plane_in_shape_frame(robot: PlanarRobot, R: np.ndarray, p: np.ndarray) -> t
     return R.T @ robot.normal, float(robot.offset - robot.normal @ p)
 
 
-def _slice_polytope(robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, name: str | None) -> Obstacle | None:
-    """Exact slice of a box / convex / mesh: the hull of its vertices on the plane and of its edges' crossings."""
+def _slice_polytope(
+    robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, name: str | None, slab: float = 0.0
+) -> Obstacle | None:
+    """Exact slice of a box / convex / mesh: the hull of its vertices on the plane and of its edges' crossings.
+
+    With ``slab = d > 0``, the exact projection of its part within ``d`` of the plane: the hull of its
+    vertices in the slab and of its edges' crossings with the slab's two faces, projected.
+    """
     m, c = _plane_in_shape_frame(robot, R, p)
     v = _vertices(shape)
     s = v @ m - c
     scale = max(float(np.ptp(v, axis=0).max()), 1e-300)
     tol = 1e-12 * scale
-    on = np.abs(s) <= tol
-    if not on.any() and (s.min() > 0 or s.max() < 0):
+    on = np.abs(s) <= slab + tol
+    if not on.any() and (s.min() > slab or s.max() < -slab):
         return None
     e = _edges(shape)
-    si, sj = s[e[:, 0]], s[e[:, 1]]
-    cross = ((si < -tol) & (sj > tol)) | ((si > tol) & (sj < -tol))
-    i, j = e[cross, 0], e[cross, 1]
-    u = (si[cross] / (si[cross] - sj[cross]))[:, None]
-    local = np.concatenate([v[on], v[i] + u * (v[j] - v[i])])
-    return _region(robot.to_plane(local @ R.T + p), name)
+    pieces = [v[on]]
+    for level in (-slab, slab) if slab > 0 else (0.0,):
+        si, sj = s[e[:, 0]] - level, s[e[:, 1]] - level
+        cross = ((si < -tol) & (sj > tol)) | ((si > tol) & (sj < -tol))
+        i, j = e[cross, 0], e[cross, 1]
+        u = (si[cross] / (si[cross] - sj[cross]))[:, None]
+        pieces.append(v[i] + u * (v[j] - v[i]))
+    # to_plane drops the normal coordinate: the orthogonal projection on the plane.
+    return _region(robot.to_plane(np.concatenate(pieces) @ R.T + p), name)
 
 
 def _slice_support(
-    robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, name: str | None, tolerance: float
+    robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, name: str | None, tolerance: float, slab: float = 0.0
 ) -> Obstacle | None:
     """Polygon circumscribed about the slice ``S`` of a convex shape ``K``, from support functions.
 
@@ -390,17 +427,21 @@ def _slice_support(
     evenly spaced; a bisecting direction is added between two neighbours wherever
     the polygon's vertex between them sticks out beyond the support line along it by
     more than ``tolerance`` [m], until none does (or 4096 directions).
+
+    With ``slab = d > 0`` it is the projection of ``K``'s part within ``d`` of the plane
+    (``|y . m - c| <= d``), whose support is ``min_t h_K(w + t m) - t c + d |t|`` (the
+    same duality with two constraints; again any ``t`` gives an upper bound).
     """
     m, c = _plane_in_shape_frame(robot, R, p)
     c_max, c_min = float(_support(shape, m)), -float(_support(shape, -m))
-    if not c_min <= c <= c_max:
+    if not (c - slab <= c_max and c + slab >= c_min):
         return None
-    gap = min(c_max - c, c - c_min)
+    gap = min(c_max - (c - slab), (c + slab) - c_min)
     size = float(np.max(_support(shape, np.vstack([np.eye(3), -np.eye(3)])))) * np.sqrt(3.0)  # >= max |y| on K
     if gap <= 1e-12 * max(size, 1e-300):
         # Grazing: the slice is a face, an edge or a point of the boundary; the plane's
         # support is then the limit t -> +-inf, which no finite search reaches.
-        return _grazing(robot, shape, R, p, m, c, name)
+        return _grazing(robot, shape, R, p, m, c, name, slab)
     # phi(t) >= phi(0) once |t| > 2 size / gap (phi(t) >= -size + |t| gap, phi(0) <= size): bracket the minimum.
     T = 4.0 * size / gap + 1.0
     base = robot.to_plane(p)  # x = R y + p has plane coordinates B R y + B p
@@ -409,7 +450,9 @@ def _slice_support(
         # Plane coordinates (cos a, sin a) are the world vector cos a e1 + sin a e2.
         d = np.stack([np.cos(angles), np.sin(angles)], axis=1)
         w = (d @ robot._basis) @ R  # (k, 3) in the shape's frame
-        h = _golden_minimum(lambda t: _support(shape, w + t[:, None] * m) - t * c, -T, T, len(angles))
+        h = _golden_minimum(
+            lambda t: _support(shape, w + t[:, None] * m) - t * c + slab * np.abs(t), -T, T, len(angles)
+        )
         return h + d @ base
 
     angles = 2.0 * np.pi * np.arange(16) / 16
@@ -473,13 +516,21 @@ def _golden_minimum(phi: Any, lo: float, hi: float, n: int, iterations: int = 16
 
 
 def _grazing(
-    robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, m: np.ndarray, c: float, name: str | None
+    robot: PlanarRobot,
+    shape: Any,
+    R: np.ndarray,
+    p: np.ndarray,
+    m: np.ndarray,
+    c: float,
+    name: str | None,
+    slab: float = 0.0,
 ) -> Obstacle | None:
-    """A plane that only touches the shape: the set where they touch (a face, a segment or a point)."""
+    """A plane (or a slab's face) that only touches the shape: the set where they touch (a face, a segment or a point)."""
     if _kind(shape) == "polytope" and _swept(shape) == 0.0:
-        return _slice_polytope(robot, shape, R, p, name)
-    # The plane is a support plane of the shape, on the side of +m or of -m.
-    side = 1.0 if abs(float(_support(shape, m)) - c) <= abs(-float(_support(shape, -m)) - c) else -1.0
+        return _slice_polytope(robot, shape, R, p, name, slab)
+    # The slab's face c - slab touches the top (support along +m) or its face c + slab the bottom.
+    top, bottom = float(_support(shape, m)), -float(_support(shape, -m))
+    side = 1.0 if abs(top - (c - slab)) <= abs(bottom - (c + slab)) else -1.0
     n = side * m / np.linalg.norm(m)
     disc = _support_disc(shape, n)
     if disc is not None:  # a cylinder's end face, a cone's base: a disc of the shape's radius
@@ -538,23 +589,32 @@ def _square_cut(robot: PlanarRobot, shape: Any, R: np.ndarray) -> bool:
     return _swept(shape) == 0.0 and abs(abs(float((R.T @ robot.normal)[2])) - 1.0) <= 1e-12
 
 
-def _slice_circle(robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, name: str | None) -> Obstacle | None:
-    """Exact circle of a sphere, or of a cylinder / capsule / cone cut square to its axis; None when missed."""
+def _slice_circle(
+    robot: PlanarRobot, shape: Any, R: np.ndarray, p: np.ndarray, name: str | None, slab: float = 0.0
+) -> Obstacle | None:
+    """Exact circle of a sphere, or of a cylinder / capsule / cone cut square to its axis; None when missed.
+
+    With ``slab = d > 0``: the largest of the (concentric) sections within ``d`` of the plane.
+    """
     m, c = _plane_in_shape_frame(robot, R, p)
     if isinstance(shape, coal.Sphere):
         # The centre's distance to the plane is |c| (m is unit); the circle is centred at the centre's foot.
-        rad2 = (float(shape.radius) + _swept(shape)) ** 2 - c * c
+        h = max(abs(c) - slab, 0.0)
+        rad2 = (float(shape.radius) + _swept(shape)) ** 2 - h * h
         return Circle(_xy(robot.to_plane(p)), float(np.sqrt(rad2)), name) if rad2 >= 0 else None
-    z = c * float(np.sign(m[2]))  # the plane is z = const in the shape's frame
+    z = c * float(np.sign(m[2]))  # the plane is z = const in the shape's frame; the slab z +- slab
+    lo, hi = z - slab, z + slab
     hl, r = float(shape.halfLength), float(shape.radius)
-    centre = _xy(robot.to_plane(R @ np.array([0.0, 0.0, z]) + p))
+    centre = _xy(robot.to_plane(p))  # the axis is along the normal: every section is centred on it
     if isinstance(shape, coal.Cylinder):
-        return Circle(centre, r, name) if abs(z) <= hl else None
+        return Circle(centre, r, name) if lo <= hl and hi >= -hl else None
     if isinstance(shape, coal.Capsule):
-        over = max(abs(z) - hl, 0.0)  # beyond the cylinder part: a slice of an end sphere
+        over = max(lo - hl, -hl - hi, 0.0)  # from the slab to the cylinder part; beyond it a slice of an end sphere
         return Circle(centre, float(np.sqrt(r * r - over * over)), name) if over <= r else None
-    # Cone: radius r (hl - z) / (2 hl) from the base (z = -hl) to the apex (z = hl).
-    return Circle(centre, r * (hl - z) / (2.0 * hl), name) if abs(z) <= hl else None
+    # Cone: radius r (hl - z) / (2 hl) from the base (z = -hl) to the apex (z = hl), largest at the lowest z.
+    if lo > hl or hi < -hl:
+        return None
+    return Circle(centre, r * (hl - max(lo, -hl)) / (2.0 * hl), name)
 
 
 def from_geometry(
@@ -564,6 +624,7 @@ def from_geometry(
     name: str | None = None,
     *,
     tolerance: float = DEFAULT_TOLERANCE,
+    half_thickness: float = 0.0,
 ) -> list[Obstacle]:
     """The obstacle a 3D shape makes in the arm's plane: its slice by the plane through the tracked point.
 
@@ -577,8 +638,17 @@ def from_geometry(
     * a cylinder, capsule or cone cut square to its axis: the exact circle; cut
       otherwise, and an ellipsoid: a polygon circumscribed about the exact slice (it
       contains it and sticks out beyond it by at most about ``tolerance``);
-    * a plane that only grazes the shape (a slice of no area) gives the smallest
-      centred disc covering the touching points.
+    * a plane that only grazes the shape gives where they touch: a face (its polygon,
+      or the disc of a cylinder's end), a segment (a box's edge, a cylinder's side
+      line: a rectangle 1e-9 of its length wide) or a point (a circle of radius 0).
+
+    Links are solids: a link reaching ``d`` off the plane on either side (0.02 m for
+    the shipped arm's cylinders, see :func:`arm_half_thickness`) meets an obstacle
+    wherever the obstacle's sections within ``d`` of the plane reach. With
+    ``half_thickness=d`` the obstacle is the projection on the plane of the shape's
+    part in the slab ``|x . normal - offset| <= d`` (exact for spheres, square cuts
+    and polytopes, circumscribed otherwise): conservative for links within the slab.
+    The default 0 is the plain slice, exact for links drawn as segments in the plane.
 
     Args:
         robot: The arm, whose plane cuts the shape.
@@ -591,19 +661,22 @@ def from_geometry(
         name: The obstacle's name (default: the GeometryObject's name, else None).
         tolerance: How far [m] the polygon of a curved cut may stick out beyond the
             exact slice, > 0 (its vertices are added until it does no more, up to 4096).
+        half_thickness: Half-thickness [m] of the slab around the plane whose part of the
+            shape counts, >= 0 (0: the plane's slice).
 
     Returns:
-        [] when the plane misses the shape, else one obstacle.
+        [] when the plane (the slab) misses the shape, else one obstacle.
 
     Raises:
         OptionsError: An unsupported shape (half-space, plane, octree, height field),
-            a bad placement or ``tolerance``.
+            a bad placement, ``tolerance`` or ``half_thickness``.
     """
     if not isinstance(robot, PlanarRobot):
         raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")
     tolerance = check.real(
         "tolerance", tolerance, low=0, low_open=True, finite=True, expected="a finite distance > 0 [m]"
     )
+    slab = check.real("half_thickness", half_thickness, low=0, finite=True, expected="a finite distance >= 0 [m]")
     if isinstance(shape, pin.GeometryObject):
         if placement is None:
             placement = shape.placement
@@ -613,11 +686,11 @@ def from_geometry(
     kind = _kind(shape)
     R, p = _placement(placement)
     if kind == "sphere" or (kind == "axial" and _square_cut(robot, shape, R)):
-        obstacle = _slice_circle(robot, shape, R, p, name)
+        obstacle = _slice_circle(robot, shape, R, p, name, float(slab))
     elif kind == "polytope" and _swept(shape) == 0.0:
-        obstacle = _slice_polytope(robot, shape, R, p, name)
+        obstacle = _slice_polytope(robot, shape, R, p, name, float(slab))
     else:
-        obstacle = _slice_support(robot, shape, R, p, name, float(tolerance))
+        obstacle = _slice_support(robot, shape, R, p, name, float(tolerance), float(slab))
     return [] if obstacle is None else [obstacle]
 
 
@@ -627,6 +700,7 @@ def from_urdf(
     package_dirs: str | os.PathLike[str] | Sequence[str | os.PathLike[str]] | None = None,
     *,
     tolerance: float = DEFAULT_TOLERANCE,
+    half_thickness: float = 0.0,
 ) -> list[Obstacle]:
     """Obstacles from a URDF of fixed objects: every link's ``<collision>`` geometry sliced by the arm's plane.
 
@@ -642,12 +716,12 @@ def from_urdf(
         urdf: Path to a ``.urdf`` file, or the XML text.
         package_dirs: Where ``package://`` meshes are looked up first (then as for
             :meth:`PlanarRobot.from_urdf`).
-        tolerance: As in :func:`from_geometry` [m].
+        tolerance, half_thickness: As in :func:`from_geometry` [m].
 
     Raises:
         URDFError: The URDF cannot be read or parsed, has no ``<collision>`` element,
             or Pinocchio cannot load its geometry (a missing mesh).
-        OptionsError: An unsupported shape, or a bad ``tolerance``.
+        OptionsError: An unsupported shape, or a bad ``tolerance`` or ``half_thickness``.
     """
     from planar_redundant.robot import _as_dirs
     from planar_redundant.urdf import package_search_dirs, read_urdf, validate_urdf
@@ -676,7 +750,7 @@ def from_urdf(
     out: list[Obstacle] = []
     for obj, M in placed:
         try:
-            out += from_geometry(robot, obj.geometry, M, obj.name, tolerance=tolerance)
+            out += from_geometry(robot, obj.geometry, M, obj.name, tolerance=tolerance, half_thickness=half_thickness)
         except OptionsError as exc:
             if exc.name != "shape":
                 raise
