@@ -1,7 +1,7 @@
 """Geometry in three dimensions brought into the arm's plane: URDF collision elements, Pinocchio / coal shapes.
 
-Two operations, both conservative (the planar result always covers the true 3D
-geometry, so a plan that clears the planar shapes clears the 3D ones):
+Two operations, both conservative (the planar shape always covers what matters of
+the 3D one):
 
 * **Projection** (the arm's own links, :func:`urdf_link_capsules`). A link moves
   in its plane, so a 3D link part ``K`` collides with an obstacle of the plane
@@ -25,6 +25,10 @@ geometry, so a plan that clears the planar shapes clears the 3D ones):
   cylinder, capsule or cone cut square to its axis the exact circle; any other
   curved cut a polygon *circumscribed* about the exact slice, from its support
   function (see :func:`_slice_support`), so that it contains the slice.
+  Links are solids, though: with ``half_thickness = d`` an obstacle is instead
+  the projection of its part within ``d`` of the plane, which a link reaching
+  ``d`` off the plane (:func:`arm_half_thickness`) can meet; then clearing the
+  planar obstacles with the capsules clears the 3D shapes.
 """
 
 from __future__ import annotations
