@@ -28,7 +28,10 @@ the 3D one):
   Links are solids, though: with ``half_thickness = d`` an obstacle is instead
   the projection of its part within ``d`` of the plane, which a link reaching
   ``d`` off the plane (:func:`arm_half_thickness`) can meet; then clearing the
-  planar obstacles with the capsules clears the 3D shapes.
+  planar obstacles with the capsules clears the 3D shapes. For a clearance ``c``
+  take ``d`` = the arm's half-thickness + ``c``: a link point ``x`` within ``c`` of
+  an obstacle point ``y`` puts ``y`` within ``d`` of the plane, and their
+  projections are at most ``|x - y|`` apart.
 """
 
 from __future__ import annotations
@@ -260,8 +263,9 @@ def arm_half_thickness(robot: PlanarRobot) -> float:
     The largest ``|x . normal - offset|`` over the collision shapes (from their support
     functions): the same at every configuration, as the joints move the links within
     planes parallel to the arm's. Pass it as ``half_thickness`` to :func:`from_geometry`
-    / :func:`from_urdf` so that obstacles count wherever the links' solid reaches:
-    0.02 m for the shipped arm (cylinders of radius 0.02 m centred on the plane).
+    / :func:`from_urdf` so that obstacles count wherever the links' solid reaches
+    (plus the clearance asked for, see the module's docstring): 0.02 m for the
+    shipped arm (cylinders of radius 0.02 m centred on the plane).
     """
     extent = 0.0
     for obj, M in _arm_collision_objects(robot):
