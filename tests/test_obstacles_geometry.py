@@ -13,6 +13,7 @@ from planar_redundant.errors import OptionsError, URDFError
 from planar_redundant.obstacles import (
     Circle,
     Polygon,
+    Scene,
     arm_geometry,
     arm_half_thickness,
     from_geometry,
@@ -61,6 +62,15 @@ def test_shipped_arm_capsules_are_its_visual_cylinders(paper_robot):
     arm = arm_geometry(paper_robot)
     assert arm.source == "urdf collision" and [(i, j) for i, j in arm.self_pairs] == [(0, 2)]
     assert arm_geometry(paper_robot, link_radius=0.0).source == "links"  # a radius asks for the link capsules
+
+
+def test_shipped_arm_scene_uses_its_collision_cylinders(paper_robot):
+    """By default a Scene on the shipped arm checks its 0.02 m cylinders: a 1 cm circle 5 mm above link 1 intrudes
+    2.5 cm (5 mm into the segment plus the radius); stretched out, links 1 and 3 are 0.3 - 2 x 0.02 m apart."""
+    scene = Scene(paper_robot, [Circle((0.2, 0.005), 0.01)])
+    d = scene.distances(np.zeros(3))
+    assert scene.pair_names[0] == ("link_1", "obstacle #0") and d[0] == pytest.approx(-0.025, abs=1e-15)
+    assert scene.pair_names[-1] == ("link_1", "link_3") and d[-1] == pytest.approx(0.26, abs=1e-15)
 
 
 def _world_axis_ends(robot: PlanarRobot, q: np.ndarray) -> np.ndarray:

@@ -152,7 +152,7 @@ def test_the_obstacle_pipelines_add_the_clear_stage(paper_robot: pr.PlanarRobot)
 def test_fitness_penalises_intrusion_by_hand(paper_robot: pr.PlanarRobot) -> None:
     """Arm stretched along x (q = 0): a circle of radius 1 cm centred 5 mm above link 1 at x = 0.2
     intrudes 5 mm into link 1 and nothing else (links 2 and 3 start at x = 0.4)."""
-    scene = Scene(paper_robot, [Circle((0.2, 0.005), 0.01)], 0.0)
+    scene = Scene(paper_robot, [Circle((0.2, 0.005), 0.01)], 0.0, link_radius=0.0)  # links as segments
     q = np.zeros((1, 3))
     d = scene.distances(q)[0]
     assert d[0] == pytest.approx(-0.005, abs=1e-15)
@@ -173,7 +173,7 @@ def test_fitness_penalises_intrusion_by_hand(paper_robot: pr.PlanarRobot) -> Non
 def test_self_collision_of_a_folded_arm(paper_robot: pr.PlanarRobot) -> None:
     """q = (0, 2.8, 2.8): link 3 folds back across link 1 (crossing segments: negative distance);
     links 1-2 and 2-3 are adjacent and never checked."""
-    scene = Scene(paper_robot, [], 0.0)
+    scene = Scene(paper_robot, [], 0.0, link_radius=0.0)  # links as segments
     assert scene.pair_names == [("link_1", "link_3")]
     folded = np.array([[0.0, 2.8, 2.8]])
     assert scene.distances(folded)[0, 0] < 0
