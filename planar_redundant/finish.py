@@ -343,6 +343,11 @@ def _collision_error(scene: Any, plan: Plan, contact: Any) -> CollisionError:
         f"({contact.distance:.4g} m at t = {contact.time:.4g} s, clearance {scene.clearance:g} m) with method "
         f"{plan.method!r}, although both via points are clear; add via points there or lower clearance="
     )
+    if np.max(plan.errors) > plan.tolerance:
+        message = (
+            f"the plan does not track its via points (via point #{int(np.argmax(plan.errors))} is "
+            f"{np.max(plan.errors):.3e} m off), so no via points were inserted to clear it, and "
+        ) + message[4:]
     return CollisionError(message, [seg, seg + 1], contact.other, plan)
 
 
