@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 from planar_redundant.obstacles.arm import ArmGeometry, Capsule, arm_geometry, link_capsules, link_frames
+from planar_redundant.obstacles.files import read, write
 from planar_redundant.obstacles.scene import Contact, Scene
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon, as_obstacles, obstacle_from_dict
 
@@ -30,4 +31,6 @@ __all__ = [
     "link_capsules",
     "link_frames",
     "obstacle_from_dict",
+    "read",
+    "write",
 ]
