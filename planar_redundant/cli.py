@@ -103,6 +103,13 @@ def _deviation(text: str) -> float | str | None:
         raise argparse.ArgumentTypeError(f"expected a distance > 0 [m], 'auto' or 'none', got {text!r}") from None
 
 
+def _distance(text: str) -> float:
+    value = _real(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a distance >= 0 [m], got {text!r}")
+    return value
+
+
 def _positive(text: str) -> float:
     value = _real(text)
     if value <= 0:
@@ -356,6 +363,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="HZ",
         help="sampling rate of trajectory.csv / trajectory.json [1/s] (default 100)",
     )
+    _obstacle_flags(pl.add_argument_group("obstacles (plane coordinates [m], like the path)"))
     out = pl.add_argument_group("output")
     out.add_argument(
         "--out",
@@ -394,6 +402,7 @@ def build_parser() -> argparse.ArgumentParser:
     source = inf.add_mutually_exclusive_group()
     source.add_argument("urdf", type=Path, nargs="?", metavar="FILE.urdf", help="the URDF file (or use --robot NAME)")
     _add_robot_flags(inf, source, tip_help="analyse this tip only (default: every leaf link)")
+    _obstacle_flags(inf.add_argument_group("collision geometry and obstacles (reported, as plan would use them)"))
 
     st = sub.add_parser(
         "study",
@@ -481,6 +490,60 @@ def _output_flags(group: argparse._ActionsContainer) -> None:
     group.add_argument(
         "--no-html", dest="html", action="store_false", help="do not write the playback HTML (faster: no meshcat)"
     )
+
+
+def _obstacle_flags(group: argparse._ActionsContainer) -> None:
+    """--obstacle, --obstacles, --clearance and --link-radius, shared by plan and info."""
+    group.add_argument(
+        "--obstacle",
+        nargs=3,
+        action="append",
+        type=_real,
+        metavar=("X", "Y", "R"),
+        help="a circular obstacle of radius R [m] centred at (X, Y) [m] (repeatable)",
+    )
+    group.add_argument(
+        "--obstacles",
+        action="append",
+        type=Path,
+        metavar="FILE",
+        help='obstacles from a JSON file (a list of {"type": "circle", "center": [x, y], "radius": r} or '
+        '{"type": "polygon", "vertices": [[x, y], ...]}) or a CSV file (header x,y,r: one circle a row; '
+        "header polygon,x,y: polygon vertices, one polygon per id) (repeatable, combines with --obstacle)",
+    )
+    group.add_argument(
+        "--clearance",
+        type=_distance,
+        metavar="C",
+        help="least distance [m] every link keeps from every obstacle and from its non-adjacent links, at every "
+        "instant of the motion (default 0 with obstacles; alone: self-collision only)",
+    )
+    group.add_argument(
+        "--link-radius",
+        type=_distance,
+        metavar="R",
+        help="radius [m] of the capsule around each link (default: the URDF's <collision> geometry, else 0)",
+    )
+
+
+def _obstacles(args: argparse.Namespace) -> tuple[pr.obstacles.Obstacle, ...] | None:
+    """The obstacles of --obstacles FILE (in order) then --obstacle X Y R; None when neither is given."""
+    if not args.obstacles and not args.obstacle:
+        return None
+    found: list[Any] = []
+    for filename in args.obstacles or ():
+        if not Path(filename).exists():
+            raise CommandLineError(f"--obstacles {str(filename)!r}: expected an existing JSON or CSV file of obstacles")
+        found.extend(pr.obstacles.read(filename))
+    for x, y, r in args.obstacle or ():
+        try:
+            found.append(pr.obstacles.Circle((x, y), r))
+        except OptionsError as exc:
+            raise CommandLineError(f"--obstacle {x:g} {y:g} {r:g}: expected {exc.expected}") from None
+    try:
+        return pr.obstacles.as_obstacles(found)
+    except OptionsError as exc:  # two obstacles of one name (from two files)
+        raise CommandLineError(f"--obstacles: two obstacles are named {exc.value!r}; expected {exc.expected}") from None
 
 
 #: example-robot-data's planar arms, named in --robot's help.
@@ -661,6 +724,7 @@ def _plan(args: argparse.Namespace) -> int:
     shipped = args.urdf is None and args.robot is None and args.tip_offset is None
     q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if shipped else None)
     ga_options, ps_options = _options(args)
+    obstacles = _obstacles(args)
     say(
         f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
         f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}"
@@ -683,12 +747,23 @@ def _plan(args: argparse.Namespace) -> int:
                     deviation=args.deviation,
                     velocity=_limits(args.max_velocity, robot, "--max-velocity"),
                     acceleration=_limits(args.max_acceleration, robot, "--max-acceleration"),
+                    obstacles=obstacles,
+                    clearance=args.clearance,
+                    link_radius=args.link_radius,
                 )
         except pr.PlanInterrupted as stop:
             bar.close()
             code = _save_interrupted(stop.plan, args.out / "plan.json", "plan")
             _write_run(args.out / RUN_FILE, args, robot)
             return code
+        except pr.CollisionError as exc:
+            if exc.plan is None:  # refused before any search (a via point inside an obstacle...): exit 2
+                raise
+            # No collision-free motion found: the best plan, colliding, is written as a plan that is not a success.
+            bar.close()
+            collision, result = exc, exc.plan
+        else:
+            collision = None
     written = (
         ["plan.json", RUN_FILE, "trajectory.csv", "trajectory.json"]
         + (["figures/"] if args.figures else [])
@@ -716,12 +791,30 @@ def _plan(args: argparse.Namespace) -> int:
     say(result.summary())
     for stage in result.stages:
         say(_stage_line(stage))
+    if result.min_clearance is not None:
+        say(_clearance_line(result))
     say(f"wrote {args.out}/: {', '.join(written)}")
+    if collision is not None:
+        say(
+            f"{PROG} plan: error: {_one_line(collision)} (the best plan found, colliding, is written; "
+            f"exit status {EXIT_NOT_SUCCESS})",
+            err=True,
+        )
+        return EXIT_NOT_SUCCESS
     if not result.success:
         reason = result.message.replace("method='gps'", "--method gps")
         say(f"note: not a success (exit status {EXIT_NOT_SUCCESS}): {reason}")
         return EXIT_NOT_SUCCESS
     return EXIT_OK
+
+
+def _clearance_line(plan: pr.Plan) -> str:
+    """The closest approach along the motion: distance [m], link, obstacle (or other link), time and segment."""
+    contact = plan.min_clearance
+    if contact is None or not math.isfinite(contact.distance):
+        return "min clearance: nothing to check (no obstacle, no pair of non-adjacent links)"
+    asked = f"; asked for {plan.clearance:g} m" if plan.clearance is not None else ""
+    return f"min clearance: {contact.describe()}{asked}"
 
 
 #: What the optimizers' exit flags mean, in the command line's words (see pr.optim.GA_EXIT_FLAGS).
@@ -799,6 +892,8 @@ FLAGS = {
     "deviation": "--deviation",
     "velocity": "--max-velocity",
     "acceleration": "--max-acceleration",
+    "clearance": "--clearance",
+    "link_radius": "--link-radius",
 }
 
 
@@ -1096,6 +1191,7 @@ def _info(args: argparse.Namespace) -> int:
                 f"--package-dir {str(d)!r}: expected an existing directory (one that holds the package of package://PKG/...)"
             )
         given.append(str(Path(d).resolve()))
+    obstacles = _obstacles(args)
     description = pr.urdf.describe_urdf(source)
     print(f"URDF    {source}" + (f" (example-robot-data's {args.robot})" if args.robot else ""))
     print(f"robot   {description['name']}")
@@ -1148,9 +1244,44 @@ def _info(args: argparse.Namespace) -> int:
         print(f"  reach   {inner:.4g} m <= r <= {outer:.4g} m around the base (joint limits ignored)")
         if robot.idle_joints:
             print(f"  warning {_idle_warning(robot)}")
+        for line in _collision_lines(robot, obstacles, args.clearance, args.link_radius):
+            print("  " + line)
+    if obstacles:
+        print(f"obstacles {len(obstacles)} (plane coordinates), clearance {args.clearance or 0:g} m")
+        for o in obstacles:
+            print(f"  {o.name}: {o.describe()}")
     if not usable:
         raise CommandLineError(failures[0] if failures else f"{source}: no leaf link to use as a tip")
     return 0
+
+
+def _collision_lines(
+    robot: pr.PlanarRobot, obstacles: Sequence[Any] | None, clearance: float | None, link_radius: float | None
+) -> list[str]:
+    """info: the arm's collision geometry as plan uses it (pr.obstacles.arm_geometry), and obstacles over its base."""
+    arm = pr.obstacles.arm_geometry(robot, link_radius)
+    if arm.source == "links":
+        given = "--link-radius" if link_radius is not None else "default 0; --link-radius R to change it"
+        source = (
+            f"one capsule per link around its joint-to-joint segment, radius {arm.capsules[0].radius:g} m ({given})"
+        )
+    else:
+        source = "the URDF's <collision> elements, each as the capsule around its outline in the plane"
+    pairs = arm.self_pairs.shape[0]
+    lines = [f"geometry {len(arm.capsules)} capsules for collisions: {source}"]
+    lines += [" " * 9 + d for d in arm.describe()]
+    lines.append(
+        f"         self-collision: {pairs} pair{'s' if pairs != 1 else ''} of non-adjacent links checked"
+        + (f" ({', '.join(f'{arm.names[i]}-{arm.names[j]}' for i, j in arm.self_pairs)})" if pairs else "")
+    )
+    if obstacles:
+        scene = pr.obstacles.Scene(robot, obstacles, clearance or 0.0, link_radius, arm=arm)
+        for link, name, d in scene.fixed_contacts():
+            lines.append(
+                f"warning {name} is {'over' if d < 0 else 'within the clearance of'} {link} ({d:.4g} m), "
+                "which no joint moves: plan will refuse it"
+            )
+    return lines
 
 
 def _joint_line(j: dict[str, Any]) -> str:
