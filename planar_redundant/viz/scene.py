@@ -8,6 +8,8 @@ Layout of the meshcat tree (all in world coordinates, under one root node)::
         robot/joints/joint_<k>           a sphere at each joint origin (k from 1, as the links)
         paths/desired, paths/via/<i>     desired polyline and via points (one colour)
         paths/traced                     tip path of the interpolated motion (another colour)
+        obstacles/<k>                    the plan's obstacles (k from 0, as plan.obstacles): circles
+                                         as cylinders, polygons as prisms, across the arm's plane
 
 Camera: meshcat's orbit controls always look at the scene origin, so the scene is
 translated to put the centre of the framed area there, and the camera sits on the
@@ -19,6 +21,13 @@ it in its default light grey, which a light page swallows) takes the link colour
 its joint from :attr:`SceneStyle.link_colours`, as the cylinder fallback does. The
 background is a dark slate, against which both light and saturated arms, the
 off-white joint spheres, the magenta desired path and the mint traced path read.
+Obstacles are a warm stone grey (unlit, so one flat colour whatever the view):
+unsaturated, unlike every link colour and both paths, darker than the joint spheres
+and about 6:1 in contrast against the background.
+
+Obstacles are solids through the arm's plane: ``SceneStyle.obstacle_height`` thick,
+centred on the plane (at ``robot.offset`` along its normal), so that from the camera
+on the normal they show their true outline in plane coordinates.
 
 The motion between via points comes from :func:`sample_motion`, the one place
 the viewer asks for the interpolated joints.
@@ -32,6 +41,7 @@ error) the desired path shows as a border around the traced one.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +49,7 @@ import pinocchio as pin
 
 from planar_redundant.errors import OptionsError
 from planar_redundant.interpolate import SampledMotion, sample_plan
+from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon
 from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 from planar_redundant.viz._meshcat import meshcat, mg
@@ -55,9 +66,11 @@ __all__ = [
     "build_animation",
     "camera_for",
     "css_colour",
+    "draw_obstacles",
     "draw_paths",
     "draw_plan",
     "hex_colour",
+    "obstacle_mesh",
     "ribbon",
     "sample_motion",
 ]
@@ -99,11 +112,13 @@ class SceneStyle:
         background: Background colour (dark slate: light, white and saturated arms read against it).
         link_colours: Colours of the fallback cylinders and of URDF visuals without a material, by joint, cycled.
         joint_colour: The spheres marking the joint origins (off-white).
+        obstacle_colour: Obstacles (warm stone grey, unlit).
         desired_width: Width of the desired path ribbon [arm lengths].
         traced_width: Width of the traced path ribbon [arm lengths].
         via_radius: Radius of the via point spheres [arm lengths].
         link_radius: Radius of the fallback cylinders [arm lengths].
         joint_radius: Radius of the joint spheres [arm lengths].
+        obstacle_height: Thickness of the obstacle solids across the plane [arm lengths].
         margin: Free border around the framed area [fraction of its size].
     """
 
@@ -112,21 +127,23 @@ class SceneStyle:
     background: tuple[float, float, float] = (0.16, 0.18, 0.22)
     link_colours: tuple[tuple[float, float, float], ...] = LINK_COLOURS
     joint_colour: tuple[float, float, float] = (0.93, 0.92, 0.86)
+    obstacle_colour: tuple[float, float, float] = (0.66, 0.60, 0.56)
     desired_width: float = 0.012
     traced_width: float = 0.005
     via_radius: float = 0.009
     link_radius: float = 0.015
     joint_radius: float = 0.026
+    obstacle_height: float = 0.04
     margin: float = 0.08
 
     def __post_init__(self) -> None:
-        for name in ("desired_colour", "traced_colour", "background", "joint_colour"):
+        for name in ("desired_colour", "traced_colour", "background", "joint_colour", "obstacle_colour"):
             _rgb(getattr(self, name), name)
         if not self.link_colours:
             raise OptionsError("link_colours", self.link_colours, "at least one (r, g, b) colour")
         for colour in self.link_colours:
             _rgb(colour, "link_colours")
-        for name in ("desired_width", "traced_width", "via_radius", "link_radius", "joint_radius"):
+        for name in ("desired_width", "traced_width", "via_radius", "link_radius", "joint_radius", "obstacle_height"):
             value = getattr(self, name)
             if not (np.isfinite(value) and 0 < value < 1):
                 raise OptionsError(name, value, "a size in (0, 1) arm lengths")
@@ -368,6 +385,76 @@ def draw_paths(
         node.set_transform(T)
 
 
+def obstacle_mesh(robot: PlanarRobot, polygon: Polygon, height: float) -> mg.TriangularMeshGeometry:
+    """A polygon as a prism ``height`` [m] thick, centred on the arm's plane, in world coordinates.
+
+    The caps are the triangles of the polygon's convex parts (a fan over each part, all
+    counter-clockwise), the sides two triangles per edge of its outline; the caps face
+    out along +-normal and the sides outward (counter-clockwise outline seen from the
+    side of ``e1 x e2``).
+    """
+    n = robot.normal
+    flip = float(np.dot(np.cross(robot.e1, robot.e2), n)) < 0  # plane coordinates left-handed about the normal
+    up, down = 0.5 * height * n, -0.5 * height * n
+    triangles = []
+    for part in polygon.parts:
+        world = robot.to_world(part)
+        for k in range(1, len(part) - 1):
+            a, b, c = world[0], world[k], world[k + 1]
+            triangles.append((a + up, b + up, c + up))
+            triangles.append((a + down, c + down, b + down))
+    outline = robot.to_world(polygon.vertices)
+    for a, b in zip(outline, np.roll(outline, -1, axis=0), strict=True):
+        triangles.append((a + down, b + down, b + up))
+        triangles.append((a + down, b + up, a + up))
+    vertices = np.array(triangles, dtype=float)  # (m, 3, 3)
+    if flip:
+        vertices = vertices[:, ::-1]
+    faces = np.arange(3 * len(vertices)).reshape(-1, 3)
+    return mg.TriangularMeshGeometry(vertices.reshape(-1, 3), faces)
+
+
+def draw_obstacles(
+    root: meshcat.Visualizer, robot: PlanarRobot, obstacles: Sequence[Obstacle], style: SceneStyle
+) -> list[str]:
+    """Draw ``obstacles`` (plane coordinates [m]) as solids across the arm's plane; their node names under ``root``.
+
+    Circles are cylinders (meshcat's axis is the local y, turned onto the plane's normal),
+    polygons prisms (:func:`obstacle_mesh`); both ``style.obstacle_height`` arm lengths thick,
+    centred on the plane. The previous obstacles are removed first.
+    """
+    height = style.obstacle_height * arm_length(robot)
+    material = mg.MeshBasicMaterial(color=hex_colour(style.obstacle_colour))
+    root["obstacles"].delete()
+    names = []
+    for k, obstacle in enumerate(obstacles):
+        name = f"obstacles/{k}"
+        node = root[name]
+        if isinstance(obstacle, Circle):
+            # A zero radius (a point obstacle) is drawn as a thin post, so that it shows.
+            radius = max(obstacle.radius, 0.25 * style.via_radius * arm_length(robot))
+            node.set_object(mg.Cylinder(height, radius), material)
+            node.set_transform(_frame(robot.to_world(obstacle.center), robot.normal, robot.e1))
+        else:
+            node.set_object(obstacle_mesh(robot, obstacle, height), material)
+        names.append(name)
+    return names
+
+
+def _obstacle_points(robot: PlanarRobot, obstacles: Sequence[Obstacle]) -> np.ndarray:
+    """(m, 2) corners of the obstacles' bounding boxes [m], clipped to the square around the arm's reach:
+    the camera frames the obstacles near the arm, not a whole room of them."""
+    if not obstacles:
+        return np.zeros((0, 2))
+    corners = []
+    for o in obstacles:
+        lo, hi = o.bounds()
+        corners += [lo, hi, (lo[0], hi[1]), (hi[0], lo[1])]
+    outer = robot.reach()[1]
+    radius = outer if np.isfinite(outer) else arm_length(robot)
+    return np.clip(np.array(corners, dtype=float), robot.base - radius, robot.base + radius)
+
+
 @dataclass(frozen=True)
 class CameraView:
     """Where the scene root goes and where the camera sits.
@@ -432,9 +519,17 @@ def sample_motion(robot: PlanarRobot, plan: Plan, fps: float) -> SampledMotion:
 def draw_plan(
     vis: meshcat.Visualizer, robot: PlanarRobot, plan: Plan, motion: SampledMotion, style: SceneStyle
 ) -> None:
-    """Draw the plan's desired path, via points and traced tip path, and frame the whole motion (camera, background)."""
+    """Draw the plan's desired path, via points, traced tip path and obstacles, and frame the whole motion (camera, background)."""
     draw_paths(vis[ROOT], robot, plan.targets, motion.tip, style)
-    swept = np.concatenate([plan.targets, motion.tip, robot.joint_positions(motion.q).reshape(-1, 2)])
+    draw_obstacles(vis[ROOT], robot, plan.obstacles, style)
+    swept = np.concatenate(
+        [
+            plan.targets,
+            motion.tip,
+            robot.joint_positions(motion.q).reshape(-1, 2),
+            _obstacle_points(robot, plan.obstacles),
+        ]
+    )
     apply_camera(vis, camera_for(robot, swept, style), style)
 
 

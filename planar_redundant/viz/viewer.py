@@ -197,6 +197,7 @@ class Viewer:
             if plan is None:
                 self._plan = self._motion = None
                 self._root["paths"].delete()
+                self._root["obstacles"].delete()
                 q = self.robot.neutral() if q is None else q
                 outer = self.robot.reach()[1]
                 radius = outer if np.isfinite(outer) else arm_length(self.robot)  # an unlimited slider reaches anywhere
