@@ -8,13 +8,18 @@ For every path (plans grouped by ``plan.path.name``) and every plan on it:
   motion the arm executes (:func:`joint_motion`, i.e. :meth:`Plan.sample`) with the via
   points marked; revolute joints in [deg], prismatic ones in [m] on a second axis;
 - with ``motion=True``, ``<path>_<method>_motion``: velocities and accelerations against
-  their limits and the tip's deviation from the path (:func:`motion_figure`);
+  their limits and the tip's deviation from the path (:func:`motion_figure`), and for a
+  plan made among obstacles the clearance along the motion;
 
 and per path one ``<path>_tracking_error`` (Figs. 3c, 4c, 5c, 6c): the error at each
 via point on a log axis, one line per plan (analytic, GA, GA+GPS, pinv, ...). Errors
 below ``error_floor`` (1e-17 m by default; the paper's GA+GPS reaches exactly 0 at
 some points) are drawn at the floor, and the axes say so. Via points are numbered
 from 0, as in the planner's messages ("via point #3") and ``plan.json``.
+
+A plan made among obstacles (``plan.obstacles``) has them drawn in its configuration
+figure as filled patches (:func:`draw_obstacles`), with the clearance kept around each
+as a dashed outline.
 
 Titles carry the paper's figure numbers ("(Fig. 4a)") only for the paper's set-up:
 the paper's line or circle (:func:`planar_redundant.paper.line_path`,
@@ -47,6 +52,8 @@ from matplotlib import colormaps, colors
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.cm import ScalarMappable
 from matplotlib.figure import Figure
+from matplotlib.patches import Circle as CirclePatch
+from matplotlib.patches import Polygon as PolygonPatch
 from matplotlib.ticker import LogFormatterSciNotation, MaxNLocator
 
 from planar_redundant import paper
@@ -62,9 +69,11 @@ __all__ = [
     "METHOD_LABELS",
     "PaperFigures",
     "configuration_figure",
+    "draw_obstacles",
     "is_paper_setup",
     "joint_angles_figure",
     "joint_motion",
+    "motion_figure",
     "paper_figures",
     "tracking_error_figure",
 ]
@@ -254,6 +263,8 @@ def configuration_figure(
     )
     ax.plot(plan.positions[:, 0], plan.positions[:, 1], "x", color="black", ms=5, label="reached tip", gid="reached")
     ax.scatter([robot.base[0]], [robot.base[1]], marker="s", s=40, color="dimgray", zorder=3, label="base")
+    if plan.obstacles:
+        draw_obstacles(ax, plan.obstacles, (plan.clearance or 0.0) + (plan.link_radius or 0.0))
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel(f"{_axis_name(robot.e1, 'e1')} [m]")
     ax.set_ylabel(f"{_axis_name(robot.e2, 'e2')} [m]")
@@ -264,6 +275,83 @@ def configuration_figure(
     )
     ax.set_title(title or f"{plan.path.name}: robot configurations, {method_label(plan)}")
     return fig
+
+
+#: Obstacle fill and edge, and the clearance outline (a grey that the arm's viridis colours and the red path stand out from).
+OBSTACLE_FACE, OBSTACLE_EDGE, CLEARANCE_EDGE = "0.72", "0.35", "0.45"
+
+
+def draw_obstacles(ax: Any, obstacles: Iterable[Any], clearance: float = 0.0) -> None:
+    """Draw obstacles (plane coordinates [m]) on ``ax`` as filled patches, below the arm, and the clearance outline.
+
+    Patches have ``gid`` ``"obstacle:<name>"``; with ``clearance`` > 0 [m], a dashed
+    outline (``gid`` ``"clearance:<name>"``) marks the points at that distance from the
+    obstacle, which the links' axes do not cross: a circle of radius ``r + clearance``, or
+    for a polygon its offset curve (the level ``clearance`` of the signed distance).
+    ``configuration_figure`` passes the plan's clearance plus its link radius.
+    """
+    clearance = real("clearance", clearance, low=0.0, finite=True, expected="a distance >= 0 [m]")
+    for k, obstacle in enumerate(obstacles):
+        name = obstacle.name or f"obstacle #{k}"
+        first = k == 0
+        if obstacle.kind == "circle":
+            patch = CirclePatch(obstacle.center, obstacle.radius)
+        else:
+            patch = PolygonPatch(obstacle.vertices, closed=True)
+        patch.set(
+            facecolor=OBSTACLE_FACE, edgecolor=OBSTACLE_EDGE, lw=1.0, zorder=1, gid=f"obstacle:{name}",
+            label="obstacle" if first else None,
+        )  # fmt: skip
+        ax.add_patch(patch)
+        if clearance <= 0:
+            continue
+        outlines = (
+            [CirclePatch(obstacle.center, obstacle.radius + clearance)]
+            if obstacle.kind == "circle"
+            else [PolygonPatch(ring, closed=True) for ring in _offset_outline(obstacle, clearance)]
+        )
+        for j, outline in enumerate(outlines):
+            outline.set(
+                fill=False, edgecolor=CLEARANCE_EDGE, ls="--", lw=0.9, zorder=1, gid=f"clearance:{name}",
+                label=f"clearance {clearance:g} m" if first and j == 0 else None,
+            )  # fmt: skip
+            ax.add_patch(outline)
+
+
+def _offset_outline(polygon: Any, distance: float, cells: int = 240) -> list[np.ndarray]:
+    """The curve at ``distance`` [m] outside a polygon: closed (m, 2) rings [m].
+
+    The level ``distance`` of the polygon's signed distance (negative inside), traced by
+    contourpy on a grid of ``cells`` per side over the polygon's box grown by twice the
+    distance: straight where it runs along an edge, round around the convex corners, to
+    within a grid cell.
+    """
+    import contourpy
+
+    from planar_redundant.obstacles.distance import point_segment
+
+    lo, hi = polygon.bounds()
+    lo, hi = lo - 2 * distance, hi + 2 * distance
+    x = np.linspace(lo[0], hi[0], cells + 1)
+    y = np.linspace(lo[1], hi[1], cells + 1)
+    X, Y = np.meshgrid(x, y)
+    P = np.stack([X.ravel(), Y.ravel()], axis=1)
+    V = polygon.vertices
+    d = point_segment(P[:, None, :], V[None], np.roll(V, -1, axis=0)[None]).min(axis=1)
+    d = np.where(_inside(V, P), -d, d).reshape(X.shape)
+    lines = contourpy.contour_generator(x, y, d).lines(distance)
+    # Closed rings only (contourpy repeats their first point): the level lies inside the grid.
+    return [np.asarray(line) for line in lines if len(line) >= 4 and np.array_equal(line[0], line[-1])]
+
+
+def _inside(V: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """(m,) whether the points P (m, 2) are inside the simple polygon V (k, 2): even-odd rule, a ray along +x."""
+    a, b = V[None], np.roll(V, -1, axis=0)[None]
+    p = P[:, None]
+    straddles = (a[..., 1] > p[..., 1]) != (b[..., 1] > p[..., 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_cross = a[..., 0] + (p[..., 1] - a[..., 1]) * (b[..., 0] - a[..., 0]) / (b[..., 1] - a[..., 1])
+    return (np.count_nonzero(straddles & (p[..., 0] < x_cross), axis=1) % 2) == 1
 
 
 def joint_angles_figure(robot: PlanarRobot, plan: Plan, *, samples: int = 200, title: str | None = None) -> Figure:
@@ -476,8 +564,9 @@ def motion_figure(robot: PlanarRobot, plan: Plan, *, rate: float = 1000.0, title
     t = np.append(np.arange(0.0, plan.duration, 1.0 / rate), plan.duration)
     _, qd, qdd = plan.sample(t)
     _, dev, _ = deviation_profile(robot, plan.trajectory, plan.path, t)
-    fig = _new_figure((6.4, 7.2))
-    axes = fig.subplots(3, 1, sharex=True)
+    among = bool(plan.obstacles) or plan.clearance is not None
+    fig = _new_figure((6.4, 9.4 if among else 7.2))
+    axes = fig.subplots(4 if among else 3, 1, sharex=True)
     colours = colormaps["tab10"]
     vlim = np.asarray(
         plan.limits.get("retime_velocity", plan.limits.get("velocity", [np.inf] * robot.n_joints)), dtype=float
@@ -499,7 +588,9 @@ def motion_figure(robot: PlanarRobot, plan: Plan, *, rate: float = 1000.0, title
         axes[2].axhline(bound * 1e3, color="tab:red", ls=":", label=f"bound {bound * 1e3:g} mm")
         axes[2].legend(loc="best", fontsize="small")
     axes[2].set_ylabel("tip deviation\nfrom the path [mm]")
-    axes[2].set_xlabel("time [s]")
+    if among:
+        _clearance_panel(axes[3], robot, plan, t)
+    axes[-1].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(True, alpha=0.3)
         # The via points' arrival times, as one collection (60 separate lines cost 0.1 s to draw).
@@ -507,6 +598,28 @@ def motion_figure(robot: PlanarRobot, plan: Plan, *, rate: float = 1000.0, title
     axes[0].legend(loc="best", fontsize="small", ncols=2 if robot.n_joints > 4 else 1)
     axes[0].set_title(title or f"{plan.path.name}: motion, {method_label(plan)} ({plan.duration:.3g} s)")
     return fig
+
+
+def _clearance_panel(ax: Any, robot: PlanarRobot, plan: Plan, t: np.ndarray) -> None:
+    """The least distance [mm] over every checked pair (links to obstacles, non-adjacent links) against time.
+
+    The scene is rebuilt from the plan (its obstacles, clearance and link radius) and measured
+    on ``t`` with :func:`planar_redundant.finish.clearance_profile`; the clearance asked for is dashed.
+    """
+    from planar_redundant.finish import clearance_profile
+    from planar_redundant.obstacles import Scene
+
+    clearance = plan.clearance or 0.0
+    scene = Scene(robot, plan.obstacles, clearance, plan.link_radius)
+    if scene.n_pairs:
+        _, d, _ = clearance_profile(scene, plan.trajectory, t)
+        ax.plot(t, d.min(axis=1) * 1e3, color="black", gid="clearance")
+    ax.axhline(
+        clearance * 1e3, color="tab:red", ls="--", lw=0.9, label=f"clearance {clearance:g} m", gid="clearance_limit"
+    )
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_ylabel("least distance to obstacles\nand other links [mm]")
 
 
 def is_paper_setup(robot: PlanarRobot, plan: Plan) -> str:
