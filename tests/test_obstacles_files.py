@@ -143,7 +143,7 @@ def test_read_obstacles_plan_like_the_same_obstacles_given_directly(tmp_path: Pa
     """What read returns is what pr.plan takes: the same plan from the file as from the objects."""
     robot = pr.PlanarRobot.default()
     path = pr.paths.line((0.8, 0.4), (0.1, 0.9), n=5)
-    obstacles = [Circle((0.3, 0.2), 0.05), Polygon(np.array(L_SHAPE) + [0.2, -0.1], "ell")]
+    obstacles = [Circle((0.3, 0.2), 0.05), Polygon(np.array(L_SHAPE) + np.array([0.2, -0.1]), "ell")]
     file = pr.obstacles.write(tmp_path / "o.json", obstacles)
     a = pr.plan(robot, path, "pinv", q_init=pr.paper.Q_INIT, obstacles=obstacles, clearance=0.01)
     b = pr.plan(robot, path, "pinv", q_init=pr.paper.Q_INIT, obstacles=pr.obstacles.read(file), clearance=0.01)
