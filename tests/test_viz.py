@@ -567,3 +567,87 @@ def test_page_title_names_robot_path_and_method_safely(robot, line_plan):
     odd = replace(line_plan, path=replace(line_plan.path, name="a<b>&c"))
     html = static_html(robot, odd)
     assert f"<title>{robot.name}: a&lt;b&gt;&amp;c, analytic</title>" in html
+
+
+# -- obstacles ---------------------------------------------------------------------------------
+
+#: A non-convex (L-shaped) polygon and a circle, in plane coordinates [m] relative to the base.
+OBSTACLE_L = np.array([[0.3, 0.1], [0.45, 0.1], [0.45, 0.3], [0.4, 0.3], [0.4, 0.15], [0.3, 0.15]])
+
+
+def _obstacles(arm: pr.PlanarRobot) -> tuple:
+    return (pr.obstacles.Circle(arm.base + np.array([-0.2, 0.5]), 0.04, "post"), pr.obstacles.Polygon(arm.base + OBSTACLE_L, "ell"))
+
+
+@pytest.mark.parametrize("urdf", ["paper", "tests/data/planar_xz.urdf", "tests/data/planar_yz.urdf"], ids=["xy", "xz", "yz"])
+def test_obstacles_are_solids_across_the_plane_of_the_arm(urdf):
+    """Circles are cylinders on the plane's normal at robot.to_world(centre); polygons prisms whose caps cover the
+    polygon once on each side and whose faces point out; both obstacle_height arm lengths thick, centred on the plane."""
+    arm = pr.PlanarRobot.default() if urdf == "paper" else pr.PlanarRobot.from_urdf(urdf)
+    style = SceneStyle()
+    height = style.obstacle_height * scene.arm_length(arm)
+    post, ell = _obstacles(arm)
+    recorder = SceneRecorder()
+    root = meshcat.Visualizer(window=recorder)[scene.ROOT]
+    assert scene.draw_obstacles(root, arm, [post, ell], style) == ["obstacles/0", "obstacles/1"]
+    commands = {(c["type"], c["path"]): c for c in scene_commands(recorder.get_scene())}
+    cylinder = commands["set_object", f"{scene.ROOT}/obstacles/0"]["object"]
+    geometry = cylinder["geometries"][0]
+    assert geometry["type"] == "CylinderGeometry" and geometry["radiusTop"] == pytest.approx(0.04) and geometry["height"] == pytest.approx(height)
+    assert cylinder["materials"][0]["color"] == scene.hex_colour(style.obstacle_colour)
+    T = np.array(commands["set_transform", f"{scene.ROOT}/obstacles/0"]["matrix"], dtype=float).reshape(4, 4).T  # column-major
+    np.testing.assert_allclose(T[:3, 1], arm.normal, atol=1e-12)  # meshcat's cylinder axis: local y
+    np.testing.assert_allclose(T[:3, 3], arm.to_world(post.center), atol=1e-12)
+    np.testing.assert_allclose(T[:3, :3].T @ T[:3, :3], np.eye(3), atol=1e-12)
+
+    mesh = scene.obstacle_mesh(arm, ell, height)
+    tri = mesh.vertices.astype(float)[mesh.faces]  # (m, 3, 3)
+    along = (tri - arm.to_world(np.zeros(2))) @ arm.normal
+    assert set(np.round(along.ravel() / height, 5)) == {-0.5, 0.5}
+    np.testing.assert_allclose(np.unique(np.round(arm.to_plane(tri.reshape(-1, 3)), 5), axis=0), np.unique(np.round(ell.vertices, 5), axis=0))
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    cap = np.abs(normal @ arm.normal) > 1e-12
+    area = 0.5 * np.abs(normal[cap] @ arm.normal)
+    x, y = ell.vertices.T
+    polygon_area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    assert area.sum() == pytest.approx(2 * polygon_area, rel=1e-5)
+    # Caps face away from the plane; side faces point out of the polygon.
+    assert np.all(np.sign(normal[cap] @ arm.normal) == np.sign(along[cap].mean(axis=1)))
+    centre = tri[~cap].mean(axis=1)
+    step = 1e-3 * normal[~cap] / np.linalg.norm(normal[~cap], axis=1, keepdims=True)
+    assert not ell.contains(arm.to_plane(centre + step)).any() and ell.contains(arm.to_plane(centre - step)).all()
+
+
+def test_playback_draws_the_plan_obstacles_and_frames_them(robot, line_plan):
+    """The static page of a plan with obstacles holds one node per obstacle; the camera backs off to show them."""
+    far = pr.obstacles.Polygon(np.array([[-0.9, -0.3], [-0.7, -0.3], [-0.7, -0.1]]), "far")
+    with_obstacles = replace(line_plan, obstacles=(*_obstacles(robot), far))
+    commands = scene_commands(static_html(robot, with_obstacles, loop=False))
+    nodes = [c["path"] for c in commands if c["type"] == "set_object" and "/obstacles/" in c["path"]]
+    assert nodes == [f"{scene.ROOT}/obstacles/{k}" for k in range(3)]
+    assert not any("/obstacles/" in c["path"] for c in scene_commands(static_html(robot, line_plan, loop=False)))
+
+    def eye(cmds):
+        camera = next(c for c in cmds if c["type"] == "set_property" and c["path"].startswith("/Cameras/default"))
+        return np.linalg.norm(camera["value"])
+
+    assert eye(commands) > 1.2 * eye(scene_commands(static_html(robot, line_plan, loop=False)))
+
+
+def test_live_viewer_draws_obstacles_and_removes_them_with_the_plan(robot, line_plan):
+    with pr.viz.Viewer(robot, quiet=True) as viewer:
+        viewer.show(replace(line_plan, obstacles=_obstacles(robot)))
+        objects = {c["path"] for c in scene_commands(viewer.static_html()) if c["type"] == "set_object"}
+        assert {f"{scene.ROOT}/obstacles/0", f"{scene.ROOT}/obstacles/1"} <= objects
+        viewer.show(line_plan)
+        objects = {c["path"] for c in scene_commands(viewer.static_html()) if c["type"] == "set_object"}
+        assert not any("/obstacles/" in p for p in objects)
+        process = viewer.server.process
+    assert_gone(process)
+
+
+def test_scene_style_rejects_a_bad_obstacle_colour_and_height():
+    with pytest.raises(pr.OptionsError, match="obstacle_colour"):
+        SceneStyle(obstacle_colour=(1.2, 0.0, 0.0))
+    with pytest.raises(pr.OptionsError, match="obstacle_height"):
+        SceneStyle(obstacle_height=0.0)
