@@ -308,3 +308,81 @@ def test_motion_figure_shows_velocities_accelerations_limits_and_deviation() -> 
     np.testing.assert_allclose(velocity.get_ydata(), plan.sample(t)[1][:, 0])
     figures = pr.plots.paper_figures([plan], robot, motion=True)
     assert any(name.endswith("_motion") for name in figures.figures)
+
+
+# -- obstacles ---------------------------------------------------------------------------------
+ELL = np.array([[0.3, 0.1], [0.45, 0.1], [0.45, 0.3], [0.4, 0.3], [0.4, 0.15], [0.3, 0.15]])
+
+
+@pytest.fixture(scope="module")
+def obstacle_plan() -> Plan:
+    """A pinv plan on a short line among a circle and an L-shaped polygon, 1 cm clearance."""
+    robot = pr.PlanarRobot.default()
+    obstacles = [pr.obstacles.Circle((-0.1, 0.45), 0.04, "post"), pr.obstacles.Polygon(ELL, "ell")]
+    return pr.plan(robot, pr.paths.line((0.8, 0.4), (0.1, 0.9), n=6), "pinv", q_init=pr.paper.Q_INIT, obstacles=obstacles, clearance=0.01)
+
+
+def patches(fig, prefix: str) -> list:
+    return [p for ax in fig.axes for p in ax.patches if (p.get_gid() or "").startswith(prefix)]
+
+
+def test_configuration_figure_fills_the_obstacles_and_dashes_the_clearance(obstacle_plan):
+    """Each obstacle is a filled patch under the arms; the clearance is a dashed outline at that distance from it."""
+    robot = pr.PlanarRobot.default()
+    fig = plots.configuration_figure(robot, obstacle_plan)
+    (post,) = patches(fig, "obstacle:post")
+    (ell,) = patches(fig, "obstacle:ell")
+    assert post.get_fill() and ell.get_fill() and post.center == (-0.1, 0.45) and post.radius == 0.04
+    np.testing.assert_array_equal(ell.get_xy()[: len(ELL)], ELL)
+    arms = lines(fig, "arm")
+    assert max(post.get_zorder(), ell.get_zorder()) < min(a.get_zorder() for a in arms)
+    (ring,) = patches(fig, "clearance:post")
+    assert not ring.get_fill() and ring.get_linestyle() == "--" and ring.radius == pytest.approx(0.05)
+    outlines = patches(fig, "clearance:ell")
+    assert len(outlines) == 1 and not outlines[0].get_fill() and outlines[0].get_linestyle() == "--"
+    # Every point of the outline is 1 cm from the polygon (to the grid's resolution) and outside it.
+    from planar_redundant.obstacles.distance import point_segment
+
+    xy = outlines[0].get_xy()
+    d = point_segment(xy[:, None], ELL[None], np.roll(ELL, -1, axis=0)[None]).min(axis=1)
+    cell = (np.ptp(ELL, axis=0).max() + 0.04) / 240
+    assert np.abs(d - 0.01).max() < cell and not pr.obstacles.Polygon(ELL).contains(xy).any()
+    # Drawn: the circle's fill shows at its centre (grey, not the white background).
+    image = render(fig, dpi=100)
+    ax = main_axes(fig, "configuration")
+    fig.canvas.draw()
+    x, y = ax.transData.transform(post.center) * image.shape[0] / fig.bbox.height
+    pixel = image[int(image.shape[0] - y), int(x)]
+    np.testing.assert_allclose(pixel, float(plots.OBSTACLE_FACE), atol=0.06)
+    labels = ax.get_legend_handles_labels()[1]
+    assert "obstacle" in labels and "clearance 0.01 m" in labels
+
+
+def test_clearance_outline_adds_the_link_radius_and_is_left_out_at_zero(obstacle_plan):
+    robot = pr.PlanarRobot.default()
+    thick = replace(obstacle_plan, link_radius=0.02)
+    (ring,) = patches(plots.configuration_figure(robot, thick), "clearance:post")
+    assert ring.radius == pytest.approx(0.04 + 0.01 + 0.02)
+    bare = replace(obstacle_plan, clearance=0.0)
+    fig = plots.configuration_figure(robot, bare)
+    assert len(patches(fig, "obstacle:")) == 2 and patches(fig, "clearance:") == []
+    assert patches(plots.configuration_figure(robot, replace(obstacle_plan, obstacles=())), "") == []
+
+
+def test_motion_figure_shows_the_clearance_along_time(obstacle_plan):
+    """Among obstacles the motion figure has a fourth panel: the least distance [mm] against time, the clearance dashed."""
+    robot = pr.PlanarRobot.default()
+    fig = plots.motion_figure(robot, obstacle_plan)
+    assert len(fig.axes) == 4
+    (line,) = [ln for ln in lines(fig, "clearance") if ln.get_gid() == "clearance"]
+    assert np.min(line.get_ydata()) == pytest.approx(obstacle_plan.min_clearance.distance * 1e3, abs=0.05)
+    (limit,) = lines(fig, "clearance_limit")
+    assert limit.get_ydata()[0] == pytest.approx(10.0)
+    assert "[mm]" in fig.axes[3].get_ylabel()
+    assert len(plots.motion_figure(robot, replace(obstacle_plan, obstacles=(), clearance=None)).axes) == 3
+
+
+def test_draw_obstacles_refuses_a_negative_clearance():
+    fig = plots._new_figure((3, 3))
+    with pytest.raises(pr.OptionsError, match="clearance"):
+        plots.draw_obstacles(fig.add_subplot(), [pr.obstacles.Circle((0, 0), 1)], clearance=-1.0)
