@@ -187,3 +187,25 @@ def test_live_viewer_shows_the_pose_it_is_given(paper_line_plan, tmp_path):
         process = viewer.server.process
     assert process.poll() is not None
     assert_moved(check_scene(first, robot.n_joints), check_scene(last, robot.n_joints))
+
+
+def test_obstacles_show_in_their_own_colour_against_the_background(paper_line_plan, tmp_path):
+    """A circle and an L-shaped polygon: drawn in the obstacle colour (unlit: that exact colour), about their true size,
+    contrasting with the background and leaving the links, joints and paths as they were."""
+    from dataclasses import replace
+
+    robot, plan = paper_line_plan
+    ell = np.array([[0.3, 0.1], [0.45, 0.1], [0.45, 0.3], [0.4, 0.3], [0.4, 0.15], [0.3, 0.15]])
+    obstacles = (pr.obstacles.Circle((0.6, 0.1), 0.05, "post"), pr.obstacles.Polygon(ell, "ell"))
+    html = pr.viz.export_html(robot, replace(plan, obstacles=obstacles), tmp_path / "obstacles.html", loop=False)
+    image = screenshot(html.as_uri(), tmp_path / "obstacles.png", budget_ms=8000)
+    check_scene(image, robot.n_joints)
+    seen = colour_mask(image, STYLE.obstacle_colour, tolerance=12)
+    # Their areas (pi 0.05^2 + 0.0225 m^2) in pixels of the view, to within a quarter (edges, perspective).
+    view = pr.viz.scene.camera_for(robot, np.concatenate([plan.targets, robot.joint_positions(plan.q).reshape(-1, 2), ell]), STYLE)
+    metres_per_pixel = 2 * view.half_extent[1] / WINDOW[1]
+    expected = (np.pi * 0.05**2 + 0.0225) / metres_per_pixel**2
+    assert 0.75 * expected < seen.sum() < 1.25 * expected, (seen.sum(), expected)
+    assert contrast(np.asarray(STYLE.obstacle_colour), STYLE.background) > 3
+    for colour in (*STYLE.link_colours, STYLE.desired_colour, STYLE.traced_colour, STYLE.joint_colour):
+        assert np.abs(np.subtract(colour, STYLE.obstacle_colour)).max() > 0.2, f"{colour} is too close to the obstacle colour"
