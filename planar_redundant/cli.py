@@ -4,6 +4,7 @@ Sub-commands::
 
     planar-redundant reproduce --out results/     # the paper: table, plans, figures, playback HTML
     planar-redundant plan --path circle --method gps --out out/
+    planar-redundant plan --path line --obstacle -0.042 0.603 0.04 --clearance 0.01 --out out/   # among obstacles
     planar-redundant show out/plan.json           # live meshcat playback until Ctrl-C
     planar-redundant info my_arm.urdf             # joints, limits, plane, tip candidates, reach
     planar-redundant info --robot double_pendulum --tip-offset 0 0 0.2   # an example-robot-data model
@@ -13,9 +14,11 @@ Exit status (also in ``--help``)::
 
     0    done: every file promised is in --out, and a plan met its tolerance
     2    bad input: one line on stderr naming the option (a missing URDF, an
-         unreachable path, a bad number), nothing written
+         unreachable path, a bad number, a via point inside an obstacle), nothing written
     3    plan: the files are written but the plan is not a success (a via point
-         is farther than --tolerance from its target, e.g. --method ga alone)
+         is farther than --tolerance from its target, e.g. --method ga alone; or
+         no collision-free motion was found among --obstacle(s): the best plan
+         found, colliding, is written and the collision is one line on stderr)
     130  Ctrl-C (SIGINT); 143 SIGTERM; 129 SIGHUP (128 + the signal number): a
          search still writes its best plan so far, marked ``interrupted``; once the
          search is done, plan.json and run.json are kept even if the figures and
@@ -165,7 +168,8 @@ EPILOG = """exit status:
   0    done: every file promised is in --out (and, for plan, the plan met --tolerance)
   2    bad input: one line on stderr naming the option; nothing written
   3    plan: files written, but the plan is not a success (a via point is farther than
-       --tolerance from its target, e.g. --method ga alone); the reason is on stdout
+       --tolerance from its target, e.g. --method ga alone); the reason is on stdout; or no
+       collision-free motion found: the best plan (colliding) is written, the collision on stderr
   130  Ctrl-C; 143 SIGTERM; 129 SIGHUP: the best plan so far is written (interrupted=true),
        or, after the search, plan.json and run.json are kept; servers started are ended
   1    a bug (traceback on stderr)
