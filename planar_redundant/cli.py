@@ -504,7 +504,8 @@ def _obstacle_flags(group: argparse._ActionsContainer) -> None:
         action="append",
         type=_real,
         metavar=("X", "Y", "R"),
-        help="a circular obstacle of radius R [m] centred at (X, Y) [m] (repeatable)",
+        help="a circular obstacle of radius R [m] centred at (X, Y) [m] (repeatable); reports name it 'obstacle #k', "
+        "k its place among all obstacles (those of --obstacles files first)",
     )
     group.add_argument(
         "--obstacles",
