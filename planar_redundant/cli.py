@@ -1264,7 +1264,10 @@ def _collision_lines(
     robot: pr.PlanarRobot, obstacles: Sequence[Any] | None, clearance: float | None, link_radius: float | None
 ) -> list[str]:
     """info: the arm's collision geometry as plan uses it (pr.obstacles.arm_geometry), and obstacles over its base."""
-    arm = pr.obstacles.arm_geometry(robot, link_radius)
+    try:
+        arm = pr.obstacles.arm_geometry(robot, link_radius)
+    except PlanarRedundantError as exc:  # info reports what it can: the rest of the arm is still described
+        return [f"geometry cannot be read for collisions: {_one_line(exc)}"]
     if arm.source == "links":
         given = "--link-radius" if link_radius is not None else "default 0; --link-radius R to change it"
         source = (

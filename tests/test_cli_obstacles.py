@@ -213,10 +213,15 @@ def test_info_reports_the_collision_geometry_and_the_obstacles_given(tmp_path: P
     urdf = str(pr.robot.default_urdf_path())
     code, stdout, err = main(["info", urdf], capsys)
     assert code == 0, err
+    # Without flags: the geometry plan uses by default (the URDF's <collision> elements if it has any, else bare links).
+    arm = pr.obstacles.arm_geometry(pr.PlanarRobot.default())
+    assert f"geometry {len(arm.capsules)} capsules for collisions: " in stdout
+    assert all(f"  {line}\n" in stdout for line in arm.describe())
+    assert "obstacles" not in stdout
+    code, stdout, err = main(["info", urdf, "--link-radius", "0"], capsys)
     assert "geometry 3 capsules for collisions: one capsule per link around its joint-to-joint segment, radius 0 m" in stdout
     assert "link_2: capsule radius 0 m from [0.4, 0.0] to [0.7, 0.0] m at q = 0" in stdout
     assert "self-collision: 1 pair of non-adjacent links checked (link_1-link_3)" in stdout
-    assert "obstacles" not in stdout
     (tmp_path / "o.csv").write_text("polygon,x,y\nP,0.3,0.1\nP,0.4,0.1\nP,0.35,0.2\n")
     code, stdout, err = main(["info", urdf, "--obstacles", str(tmp_path / "o.csv"), "--obstacle", "0", "0", "0.01",
                               "--clearance", "0.01", "--link-radius", "0.02"], capsys)  # fmt: skip
