@@ -513,8 +513,9 @@ def _obstacle_flags(group: argparse._ActionsContainer) -> None:
         type=Path,
         metavar="FILE",
         help='obstacles from a JSON file (a list of {"type": "circle", "center": [x, y], "radius": r} or '
-        '{"type": "polygon", "vertices": [[x, y], ...]}) or a CSV file (header x,y,r: one circle a row; '
-        "header polygon,x,y: polygon vertices, one polygon per id) (repeatable, combines with --obstacle)",
+        '{"type": "polygon", "vertices": [[x, y], ...]}), a CSV file (header x,y,r: one circle a row; '
+        "header polygon,x,y: polygon vertices, one polygon per id) or a URDF of fixed objects (their <collision> "
+        "geometry sliced by the arm's plane) (repeatable, combines with --obstacle)",
     )
     group.add_argument(
         "--clearance",
@@ -531,15 +532,33 @@ def _obstacle_flags(group: argparse._ActionsContainer) -> None:
     )
 
 
-def _obstacles(args: argparse.Namespace) -> tuple[pr.obstacles.Obstacle, ...] | None:
-    """The obstacles of --obstacles FILE (in order) then --obstacle X Y R; None when neither is given."""
+def _obstacles(args: argparse.Namespace, robot: pr.PlanarRobot) -> tuple[pr.obstacles.Obstacle, ...] | None:
+    """The obstacles of --obstacles FILE (in order) then --obstacle X Y R; None when neither is given.
+
+    A ``.urdf`` file holds fixed objects in 3D (:func:`pr.obstacles.from_urdf`): their collision
+    geometry within ``d`` of the arm's plane counts, ``d`` the links' half-thickness (--link-radius,
+    else the reach of the arm's URDF collision geometry off the plane) plus --clearance.
+    """
     if not args.obstacles and not args.obstacle:
         return None
     found: list[Any] = []
     for filename in args.obstacles or ():
         if not Path(filename).exists():
-            raise CommandLineError(f"--obstacles {str(filename)!r}: expected an existing JSON or CSV file of obstacles")
-        found.extend(pr.obstacles.read(filename))
+            raise CommandLineError(
+                f"--obstacles {str(filename)!r}: expected an existing JSON, CSV or URDF file of obstacles"
+            )
+        if Path(filename).suffix.lower() == ".urdf":
+            reach = args.link_radius if args.link_radius is not None else pr.obstacles.arm_half_thickness(robot)
+            found.extend(
+                pr.obstacles.from_urdf(
+                    robot,
+                    filename,
+                    package_dirs=[str(d) for d in args.package_dir or ()],
+                    half_thickness=reach + (args.clearance or 0.0),
+                )
+            )
+        else:
+            found.extend(pr.obstacles.read(filename))
     for x, y, r in args.obstacle or ():
         try:
             found.append(pr.obstacles.Circle((x, y), r))
@@ -729,7 +748,7 @@ def _plan(args: argparse.Namespace) -> int:
     shipped = args.urdf is None and args.robot is None and args.tip_offset is None
     q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if shipped else None)
     ga_options, ps_options = _options(args)
-    obstacles = _obstacles(args)
+    obstacles = _obstacles(args, robot)
     say(
         f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
         f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}"
@@ -1196,7 +1215,7 @@ def _info(args: argparse.Namespace) -> int:
                 f"--package-dir {str(d)!r}: expected an existing directory (one that holds the package of package://PKG/...)"
             )
         given.append(str(Path(d).resolve()))
-    obstacles = _obstacles(args)
+    obstacles = None
     description = pr.urdf.describe_urdf(source)
     print(f"URDF    {source}" + (f" (example-robot-data's {args.robot})" if args.robot else ""))
     print(f"robot   {description['name']}")
@@ -1249,6 +1268,8 @@ def _info(args: argparse.Namespace) -> int:
         print(f"  reach   {inner:.4g} m <= r <= {outer:.4g} m around the base (joint limits ignored)")
         if robot.idle_joints:
             print(f"  warning {_idle_warning(robot)}")
+        # Obstacles of a URDF are sliced by this tip's plane: read for each tip (the last one is listed).
+        obstacles = _obstacles(args, robot)
         for line in _collision_lines(robot, obstacles, args.clearance, args.link_radius):
             print("  " + line)
     if obstacles:

@@ -128,6 +128,39 @@ def test_obstacle_files_and_flags_combine_in_order(tmp_path: Path, capsys: pytes
     assert "min clearance: " in stdout
 
 
+SCENE_URDF = """<?xml version="1.0"?>
+<robot name="table">
+  <link name="world"/>
+  <link name="box"><collision><geometry><box size="0.1 0.1 0.3"/></geometry></collision></link>
+  <link name="ball"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="lamp"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="box_joint" type="fixed"><parent link="world"/><child link="box"/><origin xyz="0.5 -0.2 0"/></joint>
+  <joint name="ball_joint" type="fixed"><parent link="world"/><child link="ball"/><origin xyz="-0.5 0.3 0.03"/></joint>
+  <joint name="lamp_joint" type="fixed"><parent link="world"/><child link="lamp"/><origin xyz="0 0.5 0.5"/></joint>
+</robot>
+"""
+
+
+def test_a_urdf_of_fixed_objects_gives_the_obstacles_its_collision_geometry_makes_in_the_plane(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """--obstacles FILE.urdf: each collision shape's part within reach of the links (their half-thickness plus the
+    clearance) projected on the arm's plane: a box standing on it its square, a ball 3 cm off it its whole disc (the
+    shipped links reach 2 cm off the plane, plus 1 cm clearance), a lamp far above it nothing."""
+    (tmp_path / "scene.urdf").write_text(SCENE_URDF)
+    out = tmp_path / "out"
+    code, _, err = main(["plan", "--path", "line", "--points", "5", "--method", "pinv", "--obstacles", str(tmp_path / "scene.urdf"),
+                         "--clearance", "0.01", "--no-figures", "--no-html", "--quiet", "--out", str(out)], capsys)  # fmt: skip
+    assert code == 0, err
+    box, ball = pr.Plan.load(out / "plan.json").obstacles
+    assert (box.name, ball.name) == ("box_0", "ball_0")
+    np.testing.assert_allclose(box.bounds(), [[0.45, -0.25], [0.55, -0.15]], atol=1e-12)
+    assert ball.center == pytest.approx((-0.5, 0.3)) and ball.radius == pytest.approx(0.05)
+    code, stdout, err = main(["info", str(pr.robot.default_urdf_path()), "--obstacles", str(tmp_path / "scene.urdf")], capsys)
+    assert code == 0, err
+    assert "obstacles 2 (plane coordinates)" in stdout and "  box_0: convex polygon of 4 vertices" in stdout
+
+
 def test_link_radius_and_clearance_alone_reach_the_plan(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """--link-radius R makes each link a capsule of radius R [m]; --clearance without obstacles checks self-collision."""
     out = tmp_path / "out"
@@ -153,7 +186,7 @@ BAD = {
     "negative clearance": (["--clearance", "-0.01"], "argument --clearance: expected a distance >= 0 [m], got '-0.01'"),
     "infinite clearance": (["--clearance", "inf"], "argument --clearance: expected a finite number, got 'inf'"),
     "negative link radius": (["--link-radius", "-1"], "argument --link-radius: expected a distance >= 0 [m], got '-1'"),
-    "missing file": (["--obstacles", "{d}/missing.json"], "--obstacles '{d}/missing.json': expected an existing JSON or CSV file"),
+    "missing file": (["--obstacles", "{d}/missing.json"], "--obstacles '{d}/missing.json': expected an existing JSON, CSV or URDF file"),
     "bad csv line": (["--obstacles", "{d}/bad.csv"], "{d}/bad.csv line 3, field 3 (r): '-0.1': expected a finite radius >= 0 [m]"),
     "bad json entry": (["--obstacles", "{d}/bad.json"], "{d}/bad.json line 2, obstacle #0, field 'vertices'"),
     "same name twice": (["--obstacles", "{d}/named.json", "--obstacles", "{d}/named.json"], "two obstacles are named 'post'"),
