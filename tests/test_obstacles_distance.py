@@ -297,3 +297,14 @@ def test_folded_arm_self_collides_and_a_straight_one_does_not():
     # Joint 3 at pi - 0.3: link 3 comes back over link 1 (crossing it for a small angle off the straight fold).
     folded = scene.distances(np.array([0.0, np.pi / 2, np.pi / 2 + 0.3, 0.0]))
     assert folded[0] < 0, scene.pair_names[0]
+
+
+def test_ear_clipping_drops_flat_ears_and_keeps_the_area() -> None:
+    """Three consecutive collinear vertices (through the reflex vertex (0.4, 0.15)) make no zero-area part:
+    a flat triangle would count its line as inside the polygon."""
+    from planar_redundant.obstacles.shapes import _signed_area
+
+    poly = Polygon([[0.3, 0.1], [0.45, 0.1], [0.45, 0.3], [0.4, 0.15], [0.3, 0.25]])
+    assert all(_signed_area(t) > 1e-9 for t in poly.parts)
+    assert sum(_signed_area(t) for t in poly.parts) == pytest.approx(_signed_area(poly.vertices), abs=1e-15)
+    assert poly.contains(np.array([[0.28, 0.27], [0.35, 0.15], [0.44, 0.25]])).tolist() == [False, True, True]

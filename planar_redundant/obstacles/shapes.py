@@ -258,14 +258,24 @@ def _is_convex(v: np.ndarray) -> bool:
 
 
 def _ear_clip(v: np.ndarray) -> list[np.ndarray]:
-    """Triangles (3, 2) of a simple counter-clockwise polygon by ear clipping (O(k^3), k is small)."""
+    """Triangles (3, 2) of a simple counter-clockwise polygon by ear clipping (O(k^3), k is small).
+
+    Flat ears (three collinear vertices, which enclose no area) are clipped without a triangle:
+    a zero-area part would count its line as inside.
+    """
+    scale = float(np.ptp(v, axis=0).max())
+    flat = 1e-12 * scale * scale
     idx = list(range(v.shape[0]))
     triangles = []
     while len(idx) > 3:
         for m in range(len(idx)):
             i0, i1, i2 = idx[m - 1], idx[m], idx[(m + 1) % len(idx)]
             a, b, c = v[i0], v[i1], v[i2]
-            if _cross(a, b, c) <= 0:  # reflex or flat: not an ear
+            turn = _cross(a, b, c)
+            if abs(turn) <= flat:  # collinear: drop the middle vertex, no area lost
+                del idx[m]
+                break
+            if turn < 0:  # reflex: not an ear
                 continue
             others = [v[k] for k in idx if k not in (i0, i1, i2)]
             if others:
@@ -278,6 +288,6 @@ def _ear_clip(v: np.ndarray) -> list[np.ndarray]:
             break
         else:  # numerically flat remainder: nothing left worth a triangle
             break
-    if len(idx) == 3 and _cross(v[idx[0]], v[idx[1]], v[idx[2]]) > 0:
+    if len(idx) == 3 and _cross(v[idx[0]], v[idx[1]], v[idx[2]]) > flat:
         triangles.append(v[idx])
     return triangles
