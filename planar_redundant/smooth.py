@@ -37,6 +37,7 @@ if TYPE_CHECKING:
     import scipy.sparse as sp
 
 from planar_redundant import _validate as check
+from planar_redundant._threads import single_blas_thread
 from planar_redundant.errors import OptionsError
 from planar_redundant.robot import PlanarRobot
 
@@ -309,15 +310,16 @@ def minimise_displacement_within_limits(
         J = robot.jacobian_unchecked(x.reshape(n, nj))
         return sp.block_diag(list(J)).toarray()
 
-    res = minimize(
-        fun,
-        np.clip(q, lower, upper).reshape(-1),
-        jac=True,
-        method="SLSQP",
-        bounds=list(zip(np.tile(lower, n), np.tile(upper, n), strict=True)),
-        constraints=[{"type": "eq", "fun": cons, "jac": cons_jac}],
-        options={"maxiter": 300, "ftol": 1e-14},
-    )
+    with single_blas_thread():  # see planar_redundant._threads
+        res = minimize(
+            fun,
+            np.clip(q, lower, upper).reshape(-1),
+            jac=True,
+            method="SLSQP",
+            bounds=list(zip(np.tile(lower, n), np.tile(upper, n), strict=True)),
+            constraints=[{"type": "eq", "fun": cons, "jac": cons_jac}],
+            options={"maxiter": 300, "ftol": 1e-14},
+        )
     return np.clip(res.x.reshape(n, nj), lower, upper)
 
 
@@ -366,10 +368,10 @@ def minimise_displacement_clear(
     a, b, w = _clearance_samples(n)
     start = (1 - w)[:, None] * q[a] + w[:, None] * q[b]
     near = scene.distances(start) < c + NEAR_PAIRS
-    Q, nit = _slsqp_clear(robot, scene, q, targets, q_init, lower, upper, c, near)
+    Q, nit, converged = _slsqp_clear(robot, scene, q, targets, q_init, lower, upper, c, near)
     after = (1 - w)[:, None] * Q[a] + w[:, None] * Q[b]
-    if scene.min_distance(after).min() < c - CLEARANCE_SLACK:
-        Q, more = _slsqp_clear(robot, scene, q, targets, q_init, lower, upper, c, np.ones_like(near))
+    if converged and scene.min_distance(after).min() < c - CLEARANCE_SLACK:
+        Q, more, _ = _slsqp_clear(robot, scene, q, targets, q_init, lower, upper, c, np.ones_like(near))
         nit += more
     violation = float(np.max(np.abs(robot.fk_unchecked(Q) - targets)))
     return Q, {"nit": nit, "violation": violation, "solver": "slsqp (clearance constraints)"}
@@ -400,8 +402,10 @@ def _slsqp_clear(
     upper: np.ndarray,
     c: float,
     near: np.ndarray,
-) -> tuple[np.ndarray, int]:
-    """SLSQP of :func:`minimise_displacement_clear` with the pairs ``near`` (samples, pairs) as inequalities."""
+) -> tuple[np.ndarray, int, bool]:
+    """SLSQP of :func:`minimise_displacement_clear` with the pairs ``near`` (samples, pairs) as inequalities:
+    ``(Q, iterations, converged)``. At most 100 iterations: from a start that collides (when no clear
+    configuration was found) SLSQP rarely recovers, and each iteration costs a dense subproblem."""
     import scipy.sparse as sp
     from scipy.optimize import minimize
 
@@ -450,14 +454,15 @@ def _slsqp_clear(
 
     lo = [None if not np.isfinite(v) else float(v) for v in np.tile(lower, n)]
     hi = [None if not np.isfinite(v) else float(v) for v in np.tile(upper, n)]
-    res = minimize(
-        fun,
-        np.clip(q, lower, upper).reshape(-1),
-        jac=True,
-        method="SLSQP",
-        bounds=list(zip(lo, hi, strict=True)),
-        constraints=constraints,
-        options={"maxiter": 300, "ftol": 1e-14},
-    )
+    with single_blas_thread():  # see planar_redundant._threads
+        res = minimize(
+            fun,
+            np.clip(q, lower, upper).reshape(-1),
+            jac=True,
+            method="SLSQP",
+            bounds=list(zip(lo, hi, strict=True)),
+            constraints=constraints,
+            options={"maxiter": 100, "ftol": 1e-14},
+        )
     Q = project_onto_targets(robot, np.clip(res.x.reshape(n, nj), lower, upper), targets)
-    return np.clip(Q, lower, upper), int(res.nit)
+    return np.clip(Q, lower, upper), int(res.nit), bool(res.success)
