@@ -77,3 +77,21 @@ def test_bench_study_quick_prints_its_table(tmp_path: Path) -> None:
     rows = [line for line in text.splitlines() if line.startswith(("| 1 process |", "| ProcessPoolExecutor(2) |", "| Dask LocalCluster"))]
     assert len(rows) == 3 and all(row.endswith("| yes |") for row in rows), rows
     assert out.read_text() == text
+
+
+@pytest.mark.slow
+def test_bench_obstacles_quick_prints_its_tables(tmp_path: Path) -> None:
+    """bench_obstacles.py --quick runs every method and peer on both paths and writes the report it prints."""
+    out = tmp_path / "bench_obstacles.md"
+    text = _run("bench_obstacles.py", "--out", str(out))
+    lines = text.splitlines()
+    assert "| path | method | E_e [m] | D_j [rad^2] | inserted | at via points [m] |" in text
+    assert "| path | solver | start | result | E_e [m] | clearance at via points [m] | clearance along motion [m] |" in text
+    for path in ("line", "circle"):
+        for method in ("gps+smooth", "gps", "pinv"):
+            assert any(line.startswith(f"| {path} | {method} |") for line in lines), (path, method)
+            assert any(line.startswith(f"| {path} | ours {method} |") for line in lines), (path, method)
+        for peer in ("scipy SLSQP | q_init at every via point", "scipy SLSQP | obstacle-free pinv", "pymoo GA", "pymoo ISRES"):
+            assert any(line.startswith(f"| {path} | {peer} |") for line in lines), (path, peer)
+    assert "load average" in text and "speed probe" in text
+    assert out.read_text() == text
