@@ -507,25 +507,41 @@ def run(args: argparse.Namespace) -> str:
                 r["ratio"] = r["time"] / reference["gps+smooth"]
                 r["ratio_pinv"] = r["time"] / reference["pinv"]
 
-    emit("## 1. Without obstacles every method hits them")
+    emit("## 1. Without obstacles: the plans pass through the obstacles")
     emit()
     emit(
         "The plans made without obstacles (seed 0), with the obstacles placed afterwards: the least signed distance "
-        f"[m] of any link to each obstacle along the motion ({RATE:g} Hz), negative = the link passes through it."
+        f"[m] of any link to each obstacle along the motion ({RATE:g} Hz), negative = a link passes through it "
+        "(-0.04 m: through its centre)."
     )
     emit()
     names = {name: [o.name for o in make_case(name).scene.obstacles] for name in args.paths}
     emit(
-        "| path | method | E_e [m] | D_j [rad^2] | inserted | at via points [m] | obstacle #0 [m] | obstacle #1 [m] | closest pair | time [s] |"
+        "| path | method | E_e [m] | D_j [rad^2] | inserted | at via points [m] | obstacle #0 [m] | obstacle #1 [m] "
+        "| obstacles hit | closest pair | time [s] |"
     )
-    emit("|" + "---|" * 10)
+    emit("|" + "---|" * 11)
+    missed: list[str] = []
     for r in free_rows:
         per = r["along"]["per_obstacle"]
+        hit = [o for o in names[r["path"]] if per[o] < 0]
+        missed += [f"{r['path']} / {r['method']} misses {o} ({per[o]:+.4f} m)" for o in names[r["path"]] if per[o] >= 0]
         emit(
             f"| {r['path']} | {r['method']} | {r['E_e']:.2e} | {r['D_j']:.4f} | {r['inserted']} | {r['via']:.4f} | "
             + " | ".join(f"{per[o]:.4f}" for o in names[r["path"]][:2])
-            + f" | {r['along']['pair']} | {fmt_time(r['time'])} |"
+            + f" | {len(hit)} of {len(per)} | {r['along']['pair']} | {fmt_time(r['time'])} |"
         )
+    emit()
+    emit(
+        "Every obstacle-free plan hits "
+        + ("every obstacle." if not missed else "at least one obstacle; " + "; ".join(missed) + ".")
+        if all(r["along"]["min"] < 0 for r in free_rows)
+        else "Not every obstacle-free plan hits an obstacle: "
+        + "; ".join(
+            f"{r['path']} / {r['method']} ({r['along']['min']:+.4f} m)" for r in free_rows if r["along"]["min"] >= 0
+        )
+        + "."
+    )
     emit()
     emit("## 2. Among the obstacles: ours and the peers")
     emit()
