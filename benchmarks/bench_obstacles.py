@@ -284,6 +284,26 @@ def slsqp(case: Case, x0: np.ndarray, budget: Budget, obstacles: bool = True) ->
     }
 
 
+def _seeded_isres() -> type:
+    """pymoo's ISRES, seeded.
+
+    pymoo 0.6.2's ``SRES._advance`` calls ``self.survival.do`` without the algorithm's
+    ``random_state``, so the stochastic ranking draws from a fresh unseeded generator
+    (``default_random_state``) and ``minimize(..., seed=...)`` does not repeat. This
+    subclass is the same ``_advance`` passing ``random_state``.
+    """
+    from pymoo.algorithms.soo.nonconvex.isres import ISRES
+    from pymoo.core.population import Population
+
+    class SeededISRES(ISRES):
+        def _advance(self, infills: Any = None, **kwargs: Any) -> None:
+            if len(infills) < self.pop_size:
+                infills = Population.merge(infills, self.pop)
+            self.pop = self.survival.do(self.problem, infills, n_survive=self.pop_size, random_state=self.random_state)
+
+    return SeededISRES
+
+
 def pymoo_peer(case: Case, algorithm: str, budget: Budget, seed: int, obstacles: bool = True) -> dict[str, Any]:
     from pymoo.core.problem import Problem as PymooProblem
     from pymoo.optimize import minimize
@@ -316,9 +336,7 @@ def pymoo_peer(case: Case, algorithm: str, budget: Budget, seed: int, obstacles:
 
         algo: Any = GA(pop_size=budget.pymoo_pop)
     else:
-        from pymoo.algorithms.soo.nonconvex.isres import ISRES
-
-        algo = ISRES(n_offsprings=budget.pymoo_pop, rule=1.0 / 7.0, gamma=0.85, alpha=0.2)
+        algo = _seeded_isres()(n_offsprings=budget.pymoo_pop, rule=1.0 / 7.0, gamma=0.85, alpha=0.2)
     t0 = time.perf_counter()
     res = minimize(Constrained(), algo, ("n_gen", budget.pymoo_gens), seed=seed)
     elapsed = time.perf_counter() - t0
