@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["scene_distances"]
+__all__ = ["row_distances", "scene_distances", "work_size"]
 
 
 @njit(cache=True, nogil=True)
@@ -80,6 +80,96 @@ def _segment_polygon(ax: float, ay: float, bx: float, by: float, V: np.ndarray, 
 
 
 @njit(cache=True, nogil=True)
+def row_distances(
+    q: np.ndarray,
+    signs: np.ndarray,
+    revolute: np.ndarray,
+    c: np.ndarray,
+    d: np.ndarray,
+    a0: np.ndarray,
+    b0: np.ndarray,
+    a_link: np.ndarray,
+    b_link: np.ndarray,
+    radii: np.ndarray,
+    circles: np.ndarray,
+    parts: np.ndarray,
+    part_sizes: np.ndarray,
+    part_owner: np.ndarray,
+    n_polygons: int,
+    pairs: np.ndarray,
+    out: np.ndarray,
+    work: np.ndarray,
+) -> None:
+    """One configuration ``q`` (n,): its pairs' signed distances into ``out`` (n_pairs,).
+
+    ``work`` is scratch space of at least :func:`work_size` floats (no allocation here, so that
+    other compiled loops can call this per row).
+    """
+    n = q.shape[0]
+    m = a0.shape[0]
+    C = circles.shape[0]
+    P = parts.shape[0]
+    S = pairs.shape[0]
+    Ec, Es, tx, ty = work[0 : n + 1], work[n + 1 : 2 * n + 2], work[2 * n + 2 : 3 * n + 3], work[3 * n + 3 : 4 * n + 4]
+    base = 4 * n + 4
+    A = work[base : base + 2 * m].reshape((m, 2))
+    Bp = work[base + 2 * m : base + 4 * m].reshape((m, 2))
+    poly_d = work[base + 4 * m : base + 4 * m + m * max(n_polygons, 1)].reshape((m, max(n_polygons, 1)))
+    # Link poses: E_k = exp(i Phi_k), t_k (see arm.link_frames).
+    Ec[0], Es[0], tx[0], ty[0] = 1.0, 0.0, 0.0, 0.0
+    phi = 0.0
+    for j in range(n):
+        if revolute[j]:
+            phi += signs[j] * q[j]
+            ec, es = math.cos(phi), math.sin(phi)
+            # t += (E_prev - E) c_j
+            ux, uy = Ec[j] - ec, Es[j] - es
+            tx[j + 1] = tx[j] + ux * c[j, 0] - uy * c[j, 1]
+            ty[j + 1] = ty[j] + ux * c[j, 1] + uy * c[j, 0]
+            Ec[j + 1], Es[j + 1] = ec, es
+        else:
+            # t += E_prev q_j d_j
+            tx[j + 1] = tx[j] + q[j] * (Ec[j] * d[j, 0] - Es[j] * d[j, 1])
+            ty[j + 1] = ty[j] + q[j] * (Ec[j] * d[j, 1] + Es[j] * d[j, 0])
+            Ec[j + 1], Es[j + 1] = Ec[j], Es[j]
+    for i in range(m):
+        k = a_link[i]
+        A[i, 0] = Ec[k] * a0[i, 0] - Es[k] * a0[i, 1] + tx[k]
+        A[i, 1] = Ec[k] * a0[i, 1] + Es[k] * a0[i, 0] + ty[k]
+        k = b_link[i]
+        Bp[i, 0] = Ec[k] * b0[i, 0] - Es[k] * b0[i, 1] + tx[k]
+        Bp[i, 1] = Ec[k] * b0[i, 1] + Es[k] * b0[i, 0] + ty[k]
+    col = 0
+    for o in range(C):
+        for i in range(m):
+            dist = _point_segment(circles[o, 0], circles[o, 1], A[i, 0], A[i, 1], Bp[i, 0], Bp[i, 1])
+            out[col] = dist - circles[o, 2] - radii[i]
+            col += 1
+    if n_polygons:
+        poly_d[:, :] = np.inf
+        for p in range(P):
+            o = part_owner[p]
+            for i in range(m):
+                dist = _segment_polygon(A[i, 0], A[i, 1], Bp[i, 0], Bp[i, 1], parts[p], part_sizes[p])
+                poly_d[i, o] = min(poly_d[i, o], dist)
+        for o in range(n_polygons):
+            for i in range(m):
+                out[col] = poly_d[i, o] - radii[i]
+                col += 1
+    for s in range(S):
+        i, j = pairs[s, 0], pairs[s, 1]
+        dist = _segment_segment(A[i, 0], A[i, 1], Bp[i, 0], Bp[i, 1], A[j, 0], A[j, 1], Bp[j, 0], Bp[j, 1])
+        out[col] = dist - radii[i] - radii[j]
+        col += 1
+
+
+@njit(cache=True, nogil=True)
+def work_size(n_joints: int, n_capsules: int, n_polygons: int) -> int:
+    """Floats of scratch space :func:`row_distances` needs."""
+    return 4 * n_joints + 4 + 4 * n_capsules + n_capsules * max(n_polygons, 1)
+
+
+@njit(cache=True, nogil=True)
 def scene_distances(
     q: np.ndarray,
     signs: np.ndarray,
@@ -109,62 +199,27 @@ def scene_distances(
     """
     B, n = q.shape
     m = a0.shape[0]
-    C = circles.shape[0]
-    P = parts.shape[0]
-    S = pairs.shape[0]
-    out = np.empty((B, m * (C + n_polygons) + S))
-    Ec = np.empty(n + 1)
-    Es = np.empty(n + 1)
-    tx = np.empty(n + 1)
-    ty = np.empty(n + 1)
-    A = np.empty((m, 2))
-    Bp = np.empty((m, 2))
-    poly_d = np.empty((m, max(n_polygons, 1)))
+    out = np.empty((B, m * (circles.shape[0] + n_polygons) + pairs.shape[0]))
+    work = np.empty(work_size(n, m, n_polygons))
     for r in range(B):
-        # Link poses: E_k = exp(i Phi_k), t_k (see arm.link_frames).
-        Ec[0], Es[0], tx[0], ty[0] = 1.0, 0.0, 0.0, 0.0
-        phi = 0.0
-        for j in range(n):
-            if revolute[j]:
-                phi += signs[j] * q[r, j]
-                ec, es = math.cos(phi), math.sin(phi)
-                # t += (E_prev - E) c_j
-                ux, uy = Ec[j] - ec, Es[j] - es
-                tx[j + 1] = tx[j] + ux * c[j, 0] - uy * c[j, 1]
-                ty[j + 1] = ty[j] + ux * c[j, 1] + uy * c[j, 0]
-                Ec[j + 1], Es[j + 1] = ec, es
-            else:
-                # t += E_prev q_j d_j
-                tx[j + 1] = tx[j] + q[r, j] * (Ec[j] * d[j, 0] - Es[j] * d[j, 1])
-                ty[j + 1] = ty[j] + q[r, j] * (Ec[j] * d[j, 1] + Es[j] * d[j, 0])
-                Ec[j + 1], Es[j + 1] = Ec[j], Es[j]
-        for i in range(m):
-            k = a_link[i]
-            A[i, 0] = Ec[k] * a0[i, 0] - Es[k] * a0[i, 1] + tx[k]
-            A[i, 1] = Ec[k] * a0[i, 1] + Es[k] * a0[i, 0] + ty[k]
-            k = b_link[i]
-            Bp[i, 0] = Ec[k] * b0[i, 0] - Es[k] * b0[i, 1] + tx[k]
-            Bp[i, 1] = Ec[k] * b0[i, 1] + Es[k] * b0[i, 0] + ty[k]
-        col = 0
-        for o in range(C):
-            for i in range(m):
-                dist = _point_segment(circles[o, 0], circles[o, 1], A[i, 0], A[i, 1], Bp[i, 0], Bp[i, 1])
-                out[r, col] = dist - circles[o, 2] - radii[i]
-                col += 1
-        if n_polygons:
-            poly_d[:, :] = np.inf
-            for p in range(P):
-                o = part_owner[p]
-                for i in range(m):
-                    dist = _segment_polygon(A[i, 0], A[i, 1], Bp[i, 0], Bp[i, 1], parts[p], part_sizes[p])
-                    poly_d[i, o] = min(poly_d[i, o], dist)
-            for o in range(n_polygons):
-                for i in range(m):
-                    out[r, col] = poly_d[i, o] - radii[i]
-                    col += 1
-        for s in range(S):
-            i, j = pairs[s, 0], pairs[s, 1]
-            dist = _segment_segment(A[i, 0], A[i, 1], Bp[i, 0], Bp[i, 1], A[j, 0], A[j, 1], Bp[j, 0], Bp[j, 1])
-            out[r, col] = dist - radii[i] - radii[j]
-            col += 1
+        row_distances(
+            q[r],
+            signs,
+            revolute,
+            c,
+            d,
+            a0,
+            b0,
+            a_link,
+            b_link,
+            radii,
+            circles,
+            parts,
+            part_sizes,
+            part_owner,
+            n_polygons,
+            pairs,
+            out[r],
+            work,
+        )
     return out
