@@ -109,7 +109,7 @@ def follow(
             q = np.clip(q + dq * np.minimum(1.0, ik.MAX_STEP / np.maximum(largest, 1e-300)), lower, upper)
     target = np.broadcast_to(waypoints[-1], (q.shape[0], 2))
     q, _ = ik.solve(robot, q, target, lower, upper, tol=tol)
-    q, err, _ = clear(robot, scene, q, target, lower, upper, tol=tol)
+    q, err, _ = clear(robot, scene, q, target, lower, upper, iterations=100, tol=tol)
     return q, err
 
 
