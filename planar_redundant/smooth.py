@@ -273,6 +273,34 @@ def minimise_displacement(
     return Q, {"nit": nit, "violation": float(np.max(np.abs(violation(Q.reshape(-1)))))}
 
 
+def _displacement(q_init: np.ndarray, n: int, nj: int) -> Callable[[np.ndarray], tuple[float, np.ndarray]]:
+    """SLSQP's objective: D_j of the flat joints ``x`` (n * nj,) and its exact gradient."""
+
+    def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
+        Q = x.reshape(n, nj)
+        steps = np.diff(Q, axis=0, prepend=q_init[None])
+        grad = 2 * steps
+        grad[:-1] -= 2 * steps[1:]
+        return float(np.sum(steps**2)), grad.reshape(-1)
+
+    return fun
+
+
+def _on_target(
+    robot: PlanarRobot, targets: np.ndarray, n: int, nj: int
+) -> tuple[Callable[[np.ndarray], np.ndarray], Callable[[np.ndarray], np.ndarray]]:
+    """SLSQP's equalities ``fk(q_i) - t_i = 0`` (2n,) and their block-diagonal Jacobian (2n, n * nj)."""
+    import scipy.sparse as sp
+
+    def eq(x: np.ndarray) -> np.ndarray:
+        return (robot.fk_unchecked(x.reshape(n, nj)) - targets).reshape(-1)
+
+    def eq_jac(x: np.ndarray) -> np.ndarray:
+        return sp.block_diag(list(robot.jacobian_unchecked(x.reshape(n, nj)))).toarray()
+
+    return eq, eq_jac
+
+
 def minimise_displacement_within_limits(
     robot: PlanarRobot,
     q: np.ndarray,
@@ -291,24 +319,11 @@ def minimise_displacement_within_limits(
         (n, n_joints) inside the limits; the via points are on target to SLSQP's
         tolerance (:func:`project_onto_targets` finishes the job).
     """
-    import scipy.sparse as sp
     from scipy.optimize import minimize
 
     n, nj = q.shape
-
-    def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
-        Q = x.reshape(n, nj)
-        steps = np.diff(Q, axis=0, prepend=q_init[None])
-        grad = 2 * steps
-        grad[:-1] -= 2 * steps[1:]
-        return float(np.sum(steps**2)), grad.reshape(-1)
-
-    def cons(x: np.ndarray) -> np.ndarray:
-        return (robot.fk_unchecked(x.reshape(n, nj)) - targets).reshape(-1)
-
-    def cons_jac(x: np.ndarray) -> np.ndarray:
-        J = robot.jacobian_unchecked(x.reshape(n, nj))
-        return sp.block_diag(list(J)).toarray()
+    fun = _displacement(q_init, n, nj)
+    cons, cons_jac = _on_target(robot, targets, n, nj)
 
     with single_blas_thread():  # see planar_redundant._threads
         res = minimize(
@@ -406,7 +421,6 @@ def _slsqp_clear(
     """SLSQP of :func:`minimise_displacement_clear` with the pairs ``near`` (samples, pairs) as inequalities:
     ``(Q, iterations, converged)``. At most 100 iterations: from a start that collides (when no clear
     configuration was found) SLSQP rarely recovers, and each iteration costs a dense subproblem."""
-    import scipy.sparse as sp
     from scipy.optimize import minimize
 
     n, nj = q.shape
@@ -415,18 +429,8 @@ def _slsqp_clear(
     rows = np.flatnonzero(near.reshape(-1))
     sample = rows // near.shape[1]  # the constrained configuration of each row
 
-    def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
-        Q = x.reshape(n, nj)
-        steps = np.diff(Q, axis=0, prepend=q_init[None])
-        grad = 2 * steps
-        grad[:-1] -= 2 * steps[1:]
-        return float(np.sum(steps**2)), grad.reshape(-1)
-
-    def eq(x: np.ndarray) -> np.ndarray:
-        return (robot.fk_unchecked(x.reshape(n, nj)) - targets).reshape(-1)
-
-    def eq_jac(x: np.ndarray) -> np.ndarray:
-        return sp.block_diag(list(robot.jacobian_unchecked(x.reshape(n, nj)))).toarray()
+    fun = _displacement(q_init, n, nj)
+    eq, eq_jac = _on_target(robot, targets, n, nj)
 
     def configs(x: np.ndarray) -> np.ndarray:
         Q = x.reshape(n, nj)
