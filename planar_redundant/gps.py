@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 
+from planar_redundant import _compiled
 from planar_redundant.optim import pattern_search
 from planar_redundant.result import Stage
 from planar_redundant.robot import PlanarRobot
@@ -48,6 +49,8 @@ def _wrap(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, periodic: np.ndar
 
 def gps_stage(run: Run) -> None:
     """Pattern search on the per-via-point errors from ``run.q``, then restarts for the via points left off target."""
+    if _compiled.gps_supported(run):  # the same search on compiled kernels
+        return _compiled.gps_stage(run)
     robot, fitness, options = run.request.robot, run.fitness, run.request.ps_options
     lower, upper = run.lower, run.upper
     start = time.perf_counter()

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant import analytic
+from planar_redundant import _compiled, analytic
 from planar_redundant.branches import least_motion_chain
 from planar_redundant.errors import OptionsError
 from planar_redundant.fitness import Fitness
@@ -179,7 +179,9 @@ def pinv_stage(run: Run) -> None:
 
 # -- GA ---------------------------------------------------------------------------------------
 def ga_stage(run: Run) -> None:
-    """The GA on F of eq. (8), in the request's formulation."""
+    """The GA on F of eq. (8), in the request's formulation (compiled when the run allows, :mod:`planar_redundant._compiled`)."""
+    if _compiled.ga_supported(run):
+        return _compiled.ga_stage(run)
     (_ga_trajectory if run.request.formulation == "trajectory" else _ga_sequential)(run)
 
 

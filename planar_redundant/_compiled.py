@@ -1,0 +1,512 @@
+"""The GA and GPS stages on compiled kernels: the planner's fast path (issue 15).
+
+:func:`planar_redundant.stages.ga_stage` and :func:`planar_redundant.gps.gps_stage`
+dispatch here when :func:`ga_supported` / :func:`gps_supported` say the run can take
+it, and keep their numpy code otherwise. The fast path computes what the numpy path
+computes (the same operators, fitness and stopping tests, the same stage records,
+progress events and interrupt behaviour), in compiled loops
+(:mod:`planar_redundant._fk_kernels` over :mod:`planar_redundant.optim._kernels`).
+
+Random numbers: each GA run's draws are made in bulk by the run's numpy Generator
+(:func:`~planar_redundant.optim._kernels.ga_draws`) before the kernel reads them, so a
+seed gives one plan, bit for bit, in every process; the stream differs from the numpy
+engine's (which draws generation by generation), so for one seed the two paths give
+different, equally valid, plans. The pattern search draws nothing.
+
+What takes the fast path: every :class:`~planar_redundant.robot.PlanarRobot`
+(revolute, continuous, prismatic, any plane, tip offset), both formulations, every
+weight and joint limits, with the GA's rank scaling, stochastic uniform selection,
+scattered crossover and one population (the paper's Table 1 and MATLAB's defaults),
+and GPS without search step in consecutive or success polling order. Anything else
+(other GA operators, subpopulations, a time limit, random polling, a search step, a
+fitness with an obstacle ``scene``, a subclassed fitness or kinematics) keeps the
+numpy path, as does everything when ``PLANAR_REDUNDANT_COMPILED=0`` is set or numba
+cannot be imported.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from planar_redundant.fitness import Fitness
+from planar_redundant.optim.bounds import as_box
+from planar_redundant.optim.pattern_search import _result
+from planar_redundant.optim.pattern_search_options import PatternSearchOptions
+from planar_redundant.optim.poll import mesh_scale, poll_directions
+from planar_redundant.optim.result import GA_EXIT_FLAGS, PatternSearchResult
+from planar_redundant.optim.scaling import _rank_expectations
+from planar_redundant.optim.selection import _pointer_offsets
+from planar_redundant.result import Stage
+from planar_redundant.robot import PlanarRobot
+
+if TYPE_CHECKING:
+    from planar_redundant.stages import Run
+
+__all__ = ["enabled", "ga_stage", "ga_supported", "gps_stage", "gps_supported", "kinematics", "pattern_search_errors"]
+
+#: Set to "0" to keep every stage on the numpy path.
+ENV = "PLANAR_REDUNDANT_COMPILED"
+
+_AVAILABLE: bool | None = None
+
+
+def enabled() -> bool:
+    """Whether the compiled path may be used: numba importable and not switched off by ``PLANAR_REDUNDANT_COMPILED=0``."""
+    global _AVAILABLE
+    if os.environ.get(ENV, "1").strip() == "0":
+        return False
+    if _AVAILABLE is None:
+        try:
+            from planar_redundant import _fk_kernels
+
+            _fk_kernels.warm_up()
+            _AVAILABLE = True
+        except ImportError:
+            _AVAILABLE = False
+    return _AVAILABLE
+
+
+def _standard(run: Run) -> bool:
+    """The fitness and kinematics are ours, unmodified, with no obstacle scene."""
+    fitness = run.fitness
+    return (
+        type(fitness) is Fitness
+        and getattr(fitness, "scene", None) is None
+        and isinstance(fitness.robot, PlanarRobot)
+        and type(fitness.robot).fk_unchecked is PlanarRobot.fk_unchecked
+        and type(fitness.robot)._poe is PlanarRobot._poe
+    )
+
+
+def ga_supported(run: Run) -> bool:
+    """The GA stage can take the compiled path (see the module docstring)."""
+    options = run.request.ga_options
+    n_variables = run.fitness.n_joints * (run.fitness.n_points if run.request.formulation == "trajectory" else 1)
+    return (
+        options.scaling == "rank"
+        and options.selection == "stochastic_uniform"
+        and options.crossover == "scattered"
+        and len(options.resolve(n_variables).sizes) == 1
+        and math.isinf(options.time_limit)
+        and _standard(run)
+        and enabled()
+    )
+
+
+def gps_supported(run: Run) -> bool:
+    """The pattern search stage can take the compiled path (see the module docstring)."""
+    options = run.request.ps_options
+    return (
+        options.search is None and options.polling_order in ("consecutive", "success") and _standard(run) and enabled()
+    )
+
+
+def kinematics(robot: PlanarRobot) -> tuple[Any, ...]:
+    """The FK kernels' constants ``(signs, a_cos, a_sin, w0, d, prismatic)`` of ``robot`` (see ``_fk_kernels``)."""
+    d = np.ascontiguousarray(np.stack([robot._d.real, robot._d.imag], axis=1), dtype=float)
+    return (
+        np.ascontiguousarray(robot.axis_signs, dtype=float),
+        np.ascontiguousarray(robot._A_cos, dtype=float),
+        np.ascontiguousarray(robot._A_sin, dtype=float),
+        np.ascontiguousarray(robot._w0, dtype=float),
+        d,
+        bool(robot._has_prismatic),
+    )
+
+
+# -- GA --------------------------------------------------------------------------------------------
+class _GARun:
+    """One compiled GA run: its arrays, fixed sizes and draws; :meth:`advance` steps it."""
+
+    def __init__(self, run: Run, lower: np.ndarray, upper: np.ndarray, initial: np.ndarray | None) -> None:
+        from planar_redundant.optim._kernels import GA_RUNNING, ga_draws
+
+        options = run.request.ga_options
+        n = lower.shape[0]
+        resolved = options.resolve(n)
+        size, self.elites = resolved.sizes[0], resolved.elites[0]
+        self.n_xover, n_mutants = resolved.n_xover[0], resolved.n_mutants[0]
+        self.max_generations = resolved.max_generations
+        n_parents = 2 * self.n_xover + n_mutants
+        self.lower, self.upper = np.ascontiguousarray(lower), np.ascontiguousarray(upper)
+        self.draws = ga_draws(run.rng, self.max_generations, size, n, self.n_xover, n_mutants)
+        # Generation 0 as optim.population.uniform_creation, the given first rows on top.
+        self.pop = self.lower + self.draws.creation * (self.upper - self.lower)
+        if initial is not None:
+            self.pop[: initial.shape[0]] = initial
+        self.scores = np.zeros(size)
+        self.next_pop, self.next_scores = np.empty_like(self.pop), np.empty(size)
+        self.best_x = np.empty(n)
+        self.history = np.zeros((2, self.max_generations + 1))
+        self.state = np.array([0, 0, 0, 0, GA_RUNNING], dtype=np.int64)
+        self.fstate = np.zeros(2)
+        self.expectation = np.ascontiguousarray(_rank_expectations(size, n_parents))
+        self.offsets = np.ascontiguousarray(_pointer_offsets(n_parents))
+        self.options = np.array(
+            [options.mutation_scale, options.mutation_shrink, options.fitness_limit, options.function_tolerance]
+        )
+        self.limits = np.array([self.max_generations, options.max_stall_generations], dtype=np.int64)
+        self.stall = options.max_stall_generations
+        self.fitness_limit, self.tolerance = options.fitness_limit, options.function_tolerance
+        self.running = GA_RUNNING
+
+    def advance(
+        self,
+        kind: int,
+        until: int,
+        kin: tuple[Any, ...],
+        prm: np.ndarray,
+        vec: np.ndarray,
+        targets: np.ndarray,
+        steps: np.ndarray,
+    ) -> None:
+        from planar_redundant._fk_kernels import ga_run
+
+        d = self.draws
+        ga_run(
+            kind,
+            self.pop,
+            self.scores,
+            self.next_pop,
+            self.next_scores,
+            self.best_x,
+            self.history,
+            self.state,
+            self.fstate,
+            self.lower,
+            self.upper,
+            self.elites,
+            self.n_xover,
+            self.expectation,
+            self.offsets,
+            self.options,
+            self.limits,
+            d.start,
+            d.shuffle,
+            d.words,
+            d.noise,
+            until,
+            *kin,
+            prm,
+            vec,
+            targets,
+            steps,
+        )
+
+    @property
+    def generation(self) -> int:
+        return int(self.state[0])
+
+    @property
+    def nfev(self) -> int:
+        return int(self.state[2])
+
+    @property
+    def exit_flag(self) -> int:
+        return int(self.state[4])
+
+    @property
+    def done(self) -> bool:
+        return self.exit_flag != self.running
+
+    @property
+    def current_best(self) -> np.ndarray:
+        """The best individual of the current generation (``GAState.best_x``)."""
+        return self.pop[int(self.state[3])].copy()
+
+    def message(self) -> str:
+        """``ga_engine._stopping``'s message for the exit flag."""
+        flag, best = self.exit_flag, float(self.fstate[0])
+        if flag == 0:
+            return f"{GA_EXIT_FLAGS[0]} ({self.max_generations})"
+        if flag == 3:
+            return f"{GA_EXIT_FLAGS[3]} ({self.stall}); best {best:.6g}"
+        if flag == 5:
+            return f"{GA_EXIT_FLAGS[5]}: best {best:.6g} <= {self.fitness_limit:g}"
+        generation = self.generation
+        change = abs(float(self.history[0, generation - self.stall]) - best) / (self.stall * max(1.0, abs(best)))
+        return f"{GA_EXIT_FLAGS[1]} ({change:.3g} <= {self.tolerance:g})"
+
+    def run_to_end(
+        self,
+        kind: int,
+        kin: tuple[Any, ...],
+        prm: np.ndarray,
+        vec: np.ndarray,
+        targets: np.ndarray,
+        steps: np.ndarray,
+        step: Any = None,
+    ) -> None:
+        """Advance to the stop; with ``step``, one generation at a time and ``step()`` after each."""
+        if step is None:
+            self.advance(kind, self.max_generations, kin, prm, vec, targets, steps)
+            return
+        self.advance(kind, 0, kin, prm, vec, targets, steps)  # score generation 0
+        while not self.done:
+            self.advance(kind, self.generation + 1, kin, prm, vec, targets, steps)
+            step()
+
+
+def ga_stage(run: Run) -> None:
+    """The GA stage (``stages.ga_stage``) on the compiled kernels, in the request's formulation."""
+    (_ga_trajectory if run.request.formulation == "trajectory" else _ga_sequential)(run)
+
+
+_NO_ROWS = np.zeros((1, 2))
+_NO_STEPS = np.zeros(0)
+
+
+def _ga_sequential(run: Run) -> None:
+    """``stages._ga_sequential`` on the compiled kernels."""
+    from planar_redundant._fk_kernels import SHARE
+
+    fitness, options, lower, upper = run.fitness, run.request.ga_options, run.lower, run.upper
+    robot = fitness.robot
+    kin = kinematics(robot)
+    n, nj = fitness.n_points, fitness.n_joints
+    start = time.perf_counter()
+    q = np.empty((n, nj))
+    q_prev = fitness.q_init
+    nfev = nit = 0
+    solved_error = 0.0
+    best_hist, exits = [], []
+    weights = fitness._c
+    prm = np.zeros(11)
+    prm[:4] = weights
+    for i in range(n):
+        prm[4:6] = fitness.targets[i]
+        ga = _GARun(run, lower, upper, np.clip(q_prev, lower, upper)[None])
+        vec = np.ascontiguousarray(q_prev, dtype=float)
+        step = None
+        if run.request.progress is not None:
+
+            def step(
+                ga: _GARun = ga, i: int = i, solved_error: float = solved_error, nfev: int = nfev, nit: int = nit
+            ) -> None:
+                run.count(nfev + ga.nfev, nit + ga.generation, points_done=i, points=n)
+                best = ga.current_best
+                err = float(np.linalg.norm(robot.fk_unchecked(best) - fitness.targets[i]))
+                run.progress(
+                    {
+                        "stage": "ga",
+                        "point": i,
+                        "of_points": n,
+                        "generation": ga.generation,
+                        "of": options.max_generations,
+                        "best": float(ga.scores[int(ga.state[3])]),
+                        "E_e": solved_error + err,
+                    }
+                )
+
+        ga.run_to_end(SHARE, kin, prm, vec, _NO_ROWS, _NO_STEPS, step)
+        q[i] = ga.best_x
+        run.q = np.concatenate([q[: i + 1], np.tile(q[i], (n - i - 1, 1))])
+        nfev += ga.nfev
+        nit += ga.generation
+        run.count(nfev, nit, points_done=i + 1, points=n)
+        best_hist.append(float(ga.fstate[1]))
+        exits.append(ga.exit_flag)
+        p_prev = robot.fk_unchecked(q[i])
+        solved_error += float(np.linalg.norm(p_prev - fitness.targets[i]))
+        a_prev = float(np.abs(q[i] - q_prev).sum())
+        q_prev = q[i]
+        # The next share's previous tip, desired tip step and previous joint step (Fitness.point).
+        prm[6:8] = p_prev
+        prm[8] = fitness.desired_steps[i] if i + 1 < n else 0.0
+        prm[9] = a_prev
+        prm[10] = 1.0
+    run.q = q
+    run.stages.append(
+        Stage(
+            "ga",
+            nfev=nfev,
+            nit=nit,
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"one GA per via point ({n}); exit flags {sorted(set(exits))}",
+            history={"point_best": np.array(best_hist)},
+            info={"formulation": "sequential", "exit_flags": exits, "n_variables": nj, "compiled": True},
+        )
+    )
+
+
+def _ga_trajectory(run: Run) -> None:
+    """``stages._ga_trajectory`` on the compiled kernels."""
+    from planar_redundant._fk_kernels import TRAJECTORY
+
+    fitness, options = run.fitness, run.request.ga_options
+    n, nj = fitness.n_points, fitness.n_joints
+    start = time.perf_counter()
+    kin = kinematics(fitness.robot)
+    ga = _GARun(run, np.tile(run.lower, n), np.tile(run.upper, n), None)
+    prm = np.ascontiguousarray(fitness._c, dtype=float)
+    vec = np.ascontiguousarray(fitness.q_init, dtype=float)
+    targets = np.ascontiguousarray(fitness.targets, dtype=float)
+    steps = np.ascontiguousarray(fitness.desired_steps, dtype=float)
+
+    def step() -> None:
+        run.q = ga.current_best.reshape(n, nj)
+        run.count(ga.nfev, ga.generation)
+        run.progress(
+            {
+                "stage": "ga",
+                "generation": ga.generation,
+                "of": options.max_generations,
+                "best": float(ga.scores[int(ga.state[3])]),
+                "E_e": float(fitness.terms(run.q)["E_e"]),
+            }
+        )
+
+    ga.run_to_end(TRAJECTORY, kin, prm, vec, targets, steps, step if run.request.progress is not None else None)
+    run.q = ga.best_x.reshape(n, nj).copy()
+    run.count(ga.nfev, ga.generation)
+    run.stages.append(
+        Stage(
+            "ga",
+            nfev=ga.nfev,
+            nit=ga.generation,
+            wall_time=time.perf_counter() - start,
+            exit_reason=ga.message(),
+            history={
+                "best": ga.history[0, : ga.generation + 1].copy(),
+                "mean": ga.history[1, : ga.generation + 1].copy(),
+            },
+            info={"formulation": "trajectory", "exit_flag": ga.exit_flag, "n_variables": n * nj, "compiled": True},
+        )
+    )
+
+
+# -- GPS -------------------------------------------------------------------------------------------
+def pattern_search_errors(
+    robot: PlanarRobot,
+    targets: np.ndarray,
+    x0: np.ndarray,
+    lower: Any,
+    upper: Any,
+    options: PatternSearchOptions,
+    *,
+    kind: int | None = None,
+) -> PatternSearchResult:
+    """``optim.pattern_search`` (batched) of the position errors ``|fk(x_i) - targets_i|`` on the compiled kernels.
+
+    Args:
+        robot: The arm.
+        targets: (m, 2) one target per problem [m].
+        x0: (m, n_joints) start points.
+        lower, upper: Bounds, (n_joints,) or (m, n_joints), may be infinite.
+        options: GPS options without search step, polling order consecutive or success.
+        kind: ``_fk_kernels.HYPOT`` (``Fitness.point_errors``, the default) or ``SQRT``.
+
+    Returns:
+        The batched :class:`~planar_redundant.optim.PatternSearchResult`, with the numpy
+        engine's fields, counts and message.
+    """
+    from planar_redundant._fk_kernels import HYPOT, gps_run
+
+    x0 = np.asarray(x0, dtype=float)
+    m, n = x0.shape
+    low, high = as_box(lower, upper, x0.shape, require_finite=False)
+    max_iterations, max_evaluations, _ = options.resolve(n)
+    x = np.ascontiguousarray(np.clip(x0, low, high))
+    scale = mesh_scale(x, low, high) if options.scale_mesh else np.ones((m, n))
+    directions = np.ascontiguousarray(poll_directions(n, options.poll_method))
+    f, mesh = np.empty(m), np.empty(m)
+    nfev, nit, why = (np.empty(m, dtype=np.int64) for _ in range(3))
+    history = np.empty((2, max_iterations + 1))
+    entries = gps_run(
+        HYPOT if kind is None else kind,
+        x,
+        low,
+        high,
+        np.ascontiguousarray(scale, dtype=float),
+        directions,
+        np.ascontiguousarray(targets, dtype=float),
+        np.array(
+            [
+                options.initial_mesh_size,
+                options.mesh_tolerance,
+                options.step_tolerance,
+                options.function_tolerance,
+                options.expansion_factor,
+                options.contraction_factor,
+                options.max_mesh_size,
+            ],
+            dtype=float,
+        ),
+        np.array([max_iterations, max_evaluations], dtype=np.int64),
+        bool(options.complete_poll),
+        options.polling_order == "success",
+        f,
+        nfev,
+        nit,
+        why,
+        mesh,
+        history,
+        *kinematics(robot),
+    )
+    solved = {
+        "x": x,
+        "fun": f,
+        "nfev": nfev,
+        "nit": nit,
+        "why": why,
+        "mesh_size": mesh,
+        "history": {"best": history[0, :entries].copy(), "max_mesh_size": history[1, :entries].copy()},
+        "limits": (max_iterations, max_evaluations),
+        "tolerances": {1: options.mesh_tolerance, 2: options.step_tolerance, 3: options.function_tolerance},
+    }
+    return _result(solved, batched=True)
+
+
+def gps_stage(run: Run) -> None:
+    """``gps.gps_stage`` on the compiled kernels: the same searches, restarts and record."""
+    from planar_redundant import gps
+    from planar_redundant._fk_kernels import SQRT
+
+    robot, fitness, options = run.request.robot, run.fitness, run.request.ps_options
+    lower, upper = run.lower, run.upper
+    start = time.perf_counter()
+    periodic = gps._periodic(robot, lower, upper)
+    ps_lower = np.where(periodic, -np.inf, robot.lower)
+    ps_upper = np.where(periodic, np.inf, robot.upper)
+    res = pattern_search_errors(robot, fitness.targets, run.q, ps_lower, ps_upper, options)
+    q = gps._wrap(np.asarray(res.x), lower, upper, periodic)
+    err = np.asarray(res.fun, dtype=float)
+    nfev, nit = int(np.sum(res.nfev)), int(np.max(res.nit))
+    boundary = gps._boundary_configurations(robot, fitness.targets, lower, upper, periodic)
+    rounds = 0
+    while rounds < run.request.restarts:
+        off = np.flatnonzero(err > gps.POINT_TOL)
+        if off.size == 0:
+            break
+        rounds += 1
+        X0, idx = gps._restart_points(run.rng, q, err, off, lower, upper, boundary)
+        r2 = pattern_search_errors(robot, fitness.targets[idx], X0, ps_lower, ps_upper, options, kind=SQRT)
+        nfev += int(np.sum(r2.nfev))
+        x2 = gps._wrap(np.asarray(r2.x), lower, upper, periodic)
+        f2 = np.asarray(r2.fun, dtype=float)
+        for k, i in enumerate(idx):
+            if f2[k] < err[i]:
+                q[i], err[i] = x2[k], f2[k]
+    run.q = q
+    run.progress({"stage": "gps", "E_e": float(err.sum()), "iterations": nit})
+    run.stages.append(
+        Stage(
+            "gps",
+            nfev=nfev,
+            nit=nit,
+            wall_time=time.perf_counter() - start,
+            exit_reason=str(res.message) + (f"; {rounds} restart round(s)" if rounds else ""),
+            history={k: np.asarray(v) for k, v in res.history.items()},
+            info={
+                "exit_flags": np.asarray(res.exit_flag).tolist(),
+                "restart_rounds": rounds,
+                "periodic_joints": [robot.joint_names[k] for k in np.flatnonzero(periodic)],
+                "compiled": True,
+            },
+        )
+    )

@@ -1,0 +1,625 @@
+"""Compiled (numba) planar forward kinematics, fitness shares, and the GA / GPS loops over them.
+
+Forward kinematics, for any planar chain (revolute, continuous, prismatic; any plane,
+tip offset), from the constants :class:`~planar_redundant.robot.PlanarRobot` computes
+once (:func:`~planar_redundant.plane.poe_coefficients`)::
+
+    Phi_k = sum_{j<=k} s_j q_j                              (s_j = +-1 revolute, 0 prismatic)
+    p     = w_0 + sum_k (cos Phi_k a_cos_k + sin Phi_k a_sin_k) + sum_{k prismatic} E_{k-1} q_k d_k
+
+with ``E_{k-1} = exp(i Phi_{k-1})`` (``E_0 = 1``) and ``d_k`` the slider's direction in the
+plane: the real form of the POE formula, ``PlanarRobot.fk_unchecked`` within round-off.
+
+Fitness (eq. 8 of the paper): :func:`share_value` is ``Fitness.point``'s share of via
+point i, :func:`trajectory_value` ``Fitness.trajectory``'s F, :func:`distance` one
+via point's position error (``Fitness.point_errors``).
+
+:func:`ga_run` and :func:`gps_run` are the generation / iteration loops of the
+numpy engines (``optim.ga_engine``, ``optim.pattern_search``) written around the
+compiled operators of :mod:`planar_redundant.optim._kernels` with the objective
+called inline: one kernel call per GA run (or per generation, when a progress
+callback wants every generation) and one per batched pattern search.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numba
+import numpy as np
+
+from planar_redundant.optim._kernels import (
+    GA_RUNNING,
+    ga_breed,
+    ga_record,
+    ga_stop,
+    gps_accept,
+    gps_stop_code,
+)
+
+__all__ = [
+    "SHARE",
+    "TRAJECTORY",
+    "distance",
+    "fk_batch",
+    "fk_rows",
+    "ga_run",
+    "gps_run",
+    "share_value",
+    "sincos",
+    "trajectory_value",
+    "warm_up",
+]
+
+_jit = numba.njit(cache=True, nogil=True)
+
+#: Objective kinds of :func:`ga_run`.
+SHARE, TRAJECTORY = 0, 1
+#: Objective kinds of :func:`gps_run`: ``hypot(dx, dy)`` (``Fitness.point_errors``) or
+#: ``sqrt(dx^2 + dy^2)`` (the restart rounds' errors in ``gps.gps_stage``).
+HYPOT, SQRT = 0, 1
+
+
+# -- sin and cos ---------------------------------------------------------------------------------
+# fdlibm's (musl's) kernels: x = k pi/2 + r, |r| <= pi/4, with pi/2 split in two parts
+# (the first with 33 bits, so k * _PIO2_1 is exact for |k| < 2^20), then minimax
+# polynomials in z = r^2 on [-pi/4, pi/4]. Within 1 ulp of libm's sin and cos, and
+# about four times as fast as the two libm calls (they share the reduction); larger
+# |x| (never met by joint angles) goes to libm.
+_INVPIO2 = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e00
+_PIO2_1T = 6.07710050650619224932e-11
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+
+
+@_jit
+def sincos(x: float) -> tuple[float, float]:
+    """``(sin x, cos x)`` for ``|x| <= 1e5`` [rad]; no branch, so that loops over it vectorise."""
+    k = math.floor(x * _INVPIO2 + 0.5)
+    r = (x - k * _PIO2_1) - k * _PIO2_1T
+    z = r * r
+    w = z * z
+    rs = _S2 + z * (_S3 + z * _S4) + z * w * (_S5 + z * _S6)
+    sine = r + z * r * (_S1 + z * rs)
+    rc = z * (_C1 + z * (_C2 + z * _C3)) + w * w * (_C4 + z * (_C5 + z * _C6))
+    hz = 0.5 * z
+    one = 1.0 - hz
+    cosine = one + (((1.0 - one) - hz) + z * rc)
+    # Quadrant k mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s); selects, not
+    # branches, so that the compiler can keep them in registers (no mispredictions).
+    quadrant = int(k) & 3
+    swap = (quadrant & 1) == 1
+    first = cosine if swap else sine
+    second = sine if swap else cosine
+    sin_sign = -1.0 if (quadrant & 2) else 1.0
+    cos_sign = -1.0 if ((quadrant + 1) & 2) else 1.0
+    return sin_sign * first, cos_sign * second
+
+
+#: Largest |Phi| [rad] given to :func:`sincos`; beyond it (never met by joint angles), libm.
+_SMALL_ANGLE = 1e5
+
+
+# -- kinematics --------------------------------------------------------------------------------
+@_jit
+def fk_rows(
+    q: np.ndarray,
+    row0: int,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    w0: np.ndarray,
+    d: np.ndarray,
+    prismatic: bool,
+    work: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Tips ``out[r] = (x, y)`` [m] of the configurations ``q[r] (n_joints,)`` for rows ``r >= row0``.
+
+    Three passes, so that the middle one (sin and cos of every angle) vectorises:
+    the angles ``Phi_k`` into ``work[0]``, then ``sin, cos Phi_k`` into ``work[0], work[1]``
+    (``work (2, >= m n_joints)`` scratch), then the sums of the module docstring.
+    """
+    m, nj = q.shape
+    largest = 0.0
+    for r in range(row0, m):
+        phi = 0.0
+        for k in range(nj):
+            phi += signs[k] * q[r, k]
+            work[0, r * nj + k] = phi
+            if abs(phi) > largest:
+                largest = abs(phi)
+    sines, cosines = work[0], work[1]
+    if largest <= _SMALL_ANGLE:
+        for i in range(row0 * nj, m * nj):
+            sines[i], cosines[i] = sincos(sines[i])
+    else:
+        for i in range(row0 * nj, m * nj):
+            angle = sines[i]
+            sines[i], cosines[i] = math.sin(angle), math.cos(angle)
+    for r in range(row0, m):
+        xc = yc = xs = ys = 0.0
+        base = r * nj
+        for k in range(nj):
+            c, s = cosines[base + k], sines[base + k]
+            xc += c * a_cos[k, 0]
+            yc += c * a_cos[k, 1]
+            xs += s * a_sin[k, 0]
+            ys += s * a_sin[k, 1]
+        x = xc + xs + w0[0]
+        y = yc + ys + w0[1]
+        if prismatic:
+            xp = yp = 0.0
+            for k in range(nj):
+                if d[k, 0] != 0.0 or d[k, 1] != 0.0:
+                    # E_{k-1} q_k d_k with E_{k-1} = cos Phi_{k-1} + i sin Phi_{k-1}, E_0 = 1
+                    ca = 1.0 if k == 0 else cosines[base + k - 1]
+                    sa = 0.0 if k == 0 else sines[base + k - 1]
+                    xp += q[r, k] * (ca * d[k, 0] - sa * d[k, 1])
+                    yp += q[r, k] * (sa * d[k, 0] + ca * d[k, 1])
+            x += xp
+            y += yp
+        out[r, 0] = x
+        out[r, 1] = y
+
+
+@_jit
+def fk_batch(
+    q: np.ndarray,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    w0: np.ndarray,
+    d: np.ndarray,
+    prismatic: bool,
+) -> np.ndarray:
+    """Tips ``(m, 2)`` [m] of configurations ``q (m, n_joints)``: ``PlanarRobot.fk_unchecked`` compiled."""
+    out = np.empty((q.shape[0], 2))
+    fk_rows(q, 0, signs, a_cos, a_sin, w0, d, prismatic, np.empty((2, q.size)), out)
+    return out
+
+
+# -- fitness -----------------------------------------------------------------------------------
+@_jit
+def distance(dx: float, dy: float, kind: int) -> float:
+    """``hypot(dx, dy)`` (kind HYPOT, numpy's) or ``sqrt(dx^2 + dy^2)`` (kind SQRT; vectorises) [m]."""
+    if kind == HYPOT:
+        return math.hypot(dx, dy)
+    return math.sqrt(dx * dx + dy * dy)
+
+
+@_jit
+def share_value(q: np.ndarray, x: float, y: float, prm: np.ndarray, q_prev: np.ndarray) -> float:
+    """Via point i's share of F at ``q (n_joints,)`` with tip ``(x, y)``: ``Fitness.point(i, q_prev, p_prev, a_prev)(q)``.
+
+    ``prm = [C1, C2, C3, C4, t_x, t_y, p_x, p_y, desired step, a_prev, has previous (0/1)]``.
+    NaN reads as +inf (``optim.objective.evaluate``).
+    """
+    f = prm[0] * distance(x - prm[4], y - prm[5], SQRT)
+    squares = 0.0
+    absolute = 0.0
+    for k in range(q.shape[0]):
+        step = q[k] - q_prev[k]
+        squares += step * step
+        absolute += abs(step)
+    f += prm[1] * squares
+    if prm[10] != 0.0:
+        f += prm[2] * (distance(x - prm[6], y - prm[7], SQRT) - prm[8]) ** 2
+        f += prm[3] * (absolute - prm[9]) ** 2
+    return math.inf if math.isnan(f) else f
+
+
+@_jit
+def trajectory_value(
+    q: np.ndarray, tips: np.ndarray, prm: np.ndarray, q_init: np.ndarray, targets: np.ndarray, desired_steps: np.ndarray
+) -> float:
+    """F of eq. (8) for one flat trajectory ``q (n * n_joints,)`` with tips ``(n, 2)``: ``Fitness.trajectory``.
+
+    ``prm = [C1, C2, C3, C4]``; ``targets (n, 2)``, ``desired_steps (n - 1,)``.
+    """
+    n = targets.shape[0]
+    nj = q_init.shape[0]
+    e_e = d_j = v_e = v_j = 0.0
+    a_prev = 0.0
+    for i in range(n):
+        x, y = tips[i, 0], tips[i, 1]
+        e_e += distance(x - targets[i, 0], y - targets[i, 1], SQRT)
+        a = 0.0
+        for k in range(nj):
+            step = q[i * nj + k] - (q_init[k] if i == 0 else q[(i - 1) * nj + k])
+            d_j += step * step
+            a += abs(step)
+        if i > 0:
+            v_e += (distance(x - tips[i - 1, 0], y - tips[i - 1, 1], SQRT) - desired_steps[i - 1]) ** 2
+            v_j += (a - a_prev) ** 2
+        a_prev = a
+    f = prm[0] * e_e + prm[1] * d_j + prm[2] * v_e + prm[3] * v_j
+    return math.inf if math.isnan(f) else f
+
+
+@_jit
+def _score_rows(
+    kind: int,
+    pop: np.ndarray,
+    row0: int,
+    scores: np.ndarray,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    w0: np.ndarray,
+    d: np.ndarray,
+    prismatic: bool,
+    prm: np.ndarray,
+    vec: np.ndarray,
+    targets: np.ndarray,
+    desired_steps: np.ndarray,
+    work: np.ndarray,
+    tips: np.ndarray,
+) -> None:
+    """Scores of rows ``row0 ..`` of ``pop``: shares (kind SHARE) or trajectories (kind TRAJECTORY)."""
+    if kind == SHARE:
+        fk_rows(pop, row0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
+        for r in range(row0, pop.shape[0]):
+            scores[r] = share_value(pop[r], tips[r, 0], tips[r, 1], prm, vec)
+        return
+    n, nj = targets.shape[0], vec.shape[0]
+    for r in range(row0, pop.shape[0]):
+        rows = pop[r].reshape((n, nj))
+        fk_rows(rows, 0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
+        scores[r] = trajectory_value(pop[r], tips, prm, vec, targets, desired_steps)
+
+
+# -- the GA loop ---------------------------------------------------------------------------------
+@_jit
+def ga_run(
+    kind: int,
+    pop: np.ndarray,
+    scores: np.ndarray,
+    next_pop: np.ndarray,
+    next_scores: np.ndarray,
+    best_x: np.ndarray,
+    history: np.ndarray,
+    state: np.ndarray,
+    fstate: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    n_elites: int,
+    n_xover: int,
+    expectation_by_rank: np.ndarray,
+    offsets: np.ndarray,
+    options: np.ndarray,
+    limits: np.ndarray,
+    start: np.ndarray,
+    shuffle_uniforms: np.ndarray,
+    words: np.ndarray,
+    noise: np.ndarray,
+    until: int,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    w0: np.ndarray,
+    d: np.ndarray,
+    prismatic: bool,
+    prm: np.ndarray,
+    vec: np.ndarray,
+    targets: np.ndarray,
+    desired_steps: np.ndarray,
+) -> None:
+    """Advance one GA run (``optim.ga_engine.run_ga``'s loop) up to generation ``until`` or its stop.
+
+    ``state`` (int64) ``[generation, last_improvement, nfev, index, exit_flag]``: a fresh
+    run has generation 0 and nfev 0 (``pop`` the initial population, not yet scored).
+    ``options = [mutation scale, shrink, fitness limit, function tolerance]``,
+    ``limits = [max_generations, max_stall_generations]``. The exit flag stays
+    ``GA_RUNNING`` until a stopping test holds.
+    """
+    size, n = pop.shape
+    max_generations, stall = limits[0], limits[1]
+    # Scratch of the FK: angles / sines and cosines, and tips, per row (SHARE) or per via point (TRAJECTORY).
+    rows = size if kind == SHARE else targets.shape[0]
+    work = np.empty((2, rows * (n if kind == SHARE else vec.shape[0])))
+    tips = np.empty((rows, 2))
+    if state[2] == 0:
+        _score_rows(
+            kind, pop, 0, scores, signs, a_cos, a_sin, w0, d, prismatic, prm, vec, targets, desired_steps, work, tips
+        )
+        state[2] = size
+        ga_record(pop, scores, 0, state, fstate, best_x, history)
+    sigma = np.empty(n)
+    while state[4] == GA_RUNNING and state[0] < until:
+        g = state[0] + 1
+        # sigma_k = Scale (1 - Shrink k / G) (ub - lb), as optim.mutation.gaussian_mutation_sigma
+        factor = options[0] * (1.0 - options[1] * g / max_generations)
+        for c in range(n):
+            sigma[c] = factor * (upper[c] - lower[c])
+        ga_breed(
+            pop,
+            scores,
+            lower,
+            upper,
+            n_elites,
+            n_xover,
+            expectation_by_rank,
+            offsets,
+            sigma,
+            start[g - 1],
+            shuffle_uniforms[g - 1],
+            words[g - 1],
+            noise[g - 1],
+            next_pop,
+            next_scores,
+        )
+        _score_rows(
+            kind,
+            next_pop,
+            n_elites,
+            next_scores,
+            signs,
+            a_cos,
+            a_sin,
+            w0,
+            d,
+            prismatic,
+            prm,
+            vec,
+            targets,
+            desired_steps,
+            work,
+            tips,
+        )
+        state[2] += size - n_elites
+        pop[:, :] = next_pop
+        scores[:] = next_scores
+        ga_record(pop, scores, g, state, fstate, best_x, history)
+        state[4] = ga_stop(g, state[1], fstate[0], history, max_generations, stall, options[2], options[3])
+
+
+# -- the GPS loop --------------------------------------------------------------------------------
+@_jit
+def gps_run(
+    kind: int,
+    x: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    scale: np.ndarray,
+    directions: np.ndarray,
+    targets: np.ndarray,
+    options: np.ndarray,
+    limits: np.ndarray,
+    complete: bool,
+    success_order: bool,
+    f: np.ndarray,
+    nfev: np.ndarray,
+    nit: np.ndarray,
+    why: np.ndarray,
+    mesh: np.ndarray,
+    history: np.ndarray,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    w0: np.ndarray,
+    d: np.ndarray,
+    prismatic: bool,
+) -> int:
+    """Batched GPS on the via points' position errors (``optim.pattern_search._solve`` without search step).
+
+    ``x (m, n)`` start points inside the boxes ``lower, upper (m, n)`` (modified: the
+    solutions); ``scale (m, n)`` the ScaleMesh factors; ``directions (k, n)`` the poll
+    basis in polling order; ``targets (m, 2)``. ``options = [initial mesh, mesh_tolerance,
+    step_tolerance, function_tolerance, expansion, contraction, max_mesh_size]``,
+    ``limits = [max_iterations, max_function_evaluations]``. Outputs ``f, nfev, nit,
+    why (stop code), mesh (m,)`` and ``history (2, H)`` (sum of f, largest running mesh per
+    iteration); returns the number of history entries.
+    """
+    m, n = x.shape
+    k = directions.shape[0]
+    max_iterations, max_evaluations = limits[0], limits[1]
+    order = np.empty((m, k), dtype=np.int64)
+    for p in range(m):
+        for j in range(k):
+            order[p, j] = j
+    running = np.ones(m, dtype=np.bool_)
+    succeeded = np.zeros(m, dtype=np.bool_)
+    step = np.zeros(m)
+    decrease = np.zeros(m)
+    trials = np.empty((k, n))
+    values = np.empty(k)
+    feasible = np.empty(k, dtype=np.bool_)
+    work = np.empty((2, max(m, k) * n))
+    tips = np.empty((max(m, k), 2))
+    fk_rows(x, 0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
+    total = 0.0
+    for p in range(m):
+        value = distance(tips[p, 0] - targets[p, 0], tips[p, 1] - targets[p, 1], kind)
+        f[p] = math.inf if math.isnan(value) else value
+        nfev[p] = 1  # evaluation 1 is x0
+        nit[p] = 0
+        why[p] = 0
+        mesh[p] = options[0]
+        total += f[p]
+    history[0, 0] = total
+    history[1, 0] = options[0]
+    h = 1
+    while True:
+        alive = False
+        for p in range(m):
+            if running[p]:
+                code = gps_stop_code(
+                    mesh[p],
+                    succeeded[p],
+                    step[p],
+                    decrease[p],
+                    nit[p],
+                    nfev[p],
+                    options[1],
+                    options[2],
+                    options[3],
+                    max_iterations,
+                    max_evaluations,
+                )
+                if code != 0:
+                    why[p] = code
+                    running[p] = False
+                else:
+                    alive = True
+        if not alive:
+            break
+        for p in range(m):
+            if not running[p]:
+                succeeded[p] = False
+                step[p] = 0.0
+                decrease[p] = 0.0
+                continue
+            nit[p] += 1
+            # Trial points x + (mesh s) d, in polling order; those outside the box are dropped.
+            for j in range(k):
+                direction = order[p, j]
+                inside = True
+                for c in range(n):
+                    t = x[p, c] + (mesh[p] * scale[p, c]) * directions[direction, c]
+                    trials[j, c] = t
+                    if not (lower[p, c] <= t <= upper[p, c]):
+                        inside = False
+                feasible[j] = inside
+            # Every trial's tip in one pass (the dropped ones' values are never read).
+            fk_rows(trials, 0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
+            for j in range(k):
+                value = distance(tips[j, 0] - targets[p, 0], tips[j, 1] - targets[p, 1], kind)
+                values[j] = math.inf if (math.isnan(value) or not feasible[j]) else value
+            success, position, charged = gps_accept(values, feasible, f[p], max_evaluations - nfev[p], complete)
+            nfev[p] += charged
+            if success:
+                squares = 0.0
+                for c in range(n):
+                    delta = trials[position, c] - x[p, c]
+                    squares += delta * delta
+                    x[p, c] = trials[position, c]
+                step[p] = math.sqrt(squares)
+                decrease[p] = f[p] - values[position]
+                f[p] = values[position]
+                if success_order:  # move the successful direction to the front
+                    chosen = order[p, position]
+                    for j in range(position, 0, -1):
+                        order[p, j] = order[p, j - 1]
+                    order[p, 0] = chosen
+                mesh[p] = min(mesh[p] * options[4], options[6])
+            else:
+                mesh[p] = mesh[p] * options[5]
+                step[p] = 0.0
+                decrease[p] = 0.0
+            succeeded[p] = success
+        total = 0.0
+        largest = 0.0
+        for p in range(m):
+            total += f[p]
+            if running[p] and mesh[p] > largest:
+                largest = mesh[p]
+        if h < history.shape[1]:
+            history[0, h] = total
+            history[1, h] = largest
+            h += 1
+    return h
+
+
+# -- first use -----------------------------------------------------------------------------------
+_WARM = False
+
+
+def warm_up() -> None:
+    """Load (or, once per install, compile) every kernel, with a one-line notice on stderr when compiling.
+
+    numba writes the machine code to ``__pycache__`` next to this file; a kernel with no
+    cached code (first use after installing) takes a few seconds to compile.
+    """
+    global _WARM
+    if _WARM:
+        return
+    kernels = (fk_batch, ga_run, gps_run)
+    if any(not kernel.stats.cache_hits and not kernel.signatures and not _cached(kernel) for kernel in kernels):
+        print("planar_redundant: compiling the numba kernels (once per install) ...", file=sys.stderr, flush=True)
+    _exercise()
+    _WARM = True
+
+
+def _cached(kernel: numba.core.registry.CPUDispatcher) -> bool:
+    """Whether numba's cache holds machine code for ``kernel`` (an index file next to the module)."""
+    try:
+        return bool(kernel._cache._cache_file._load_index())
+    except Exception:  # a private API: when it moves, say nothing rather than fail
+        return True
+
+
+def _exercise() -> None:
+    """Call each kernel once with the argument types the planner uses (loads or compiles them)."""
+    n, size = 2, 4
+    z = np.zeros(n)
+    a = np.zeros((n, 2))
+    w0 = np.zeros(2)
+    fk_batch(np.zeros((1, n)), z, a, a, w0, a, False)
+    pop = np.zeros((size, n))
+    state = np.zeros(5, dtype=np.int64)
+    state[4] = GA_RUNNING
+    ga_run(
+        SHARE,
+        pop,
+        np.zeros(size),
+        np.zeros((size, n)),
+        np.zeros(size),
+        np.zeros(n),
+        np.zeros((2, 2)),
+        state,
+        np.zeros(2),
+        -np.ones(n),
+        np.ones(n),
+        1,
+        1,
+        np.full(size, 0.75),
+        np.arange(3) / 3.0,
+        np.array([1.0, 1.0, -np.inf, 1e-6]),
+        np.array([1, 50], dtype=np.int64),
+        np.zeros(1),
+        np.zeros((1, 2)),
+        np.zeros((1, 1), dtype=np.uint64),
+        np.zeros((1, 2, n)),
+        0,
+        z,
+        a,
+        a,
+        w0,
+        a,
+        False,
+        np.zeros(11),
+        z,
+        np.zeros((1, 2)),
+        np.zeros(0),
+    )
+    m = 1
+    gps_run(
+        HYPOT,
+        np.zeros((m, n)),
+        -np.ones((m, n)),
+        np.ones((m, n)),
+        np.ones((m, n)),
+        np.vstack((np.eye(n), -np.eye(n))),
+        np.zeros((m, 2)),
+        np.array([1.0, 1.0, 1.0, 1.0, 2.0, 0.5, np.inf]),
+        np.array([0, 0], dtype=np.int64),
+        True,
+        False,
+        np.zeros(m),
+        np.zeros(m, dtype=np.int64),
+        np.zeros(m, dtype=np.int64),
+        np.zeros(m, dtype=np.int64),
+        np.zeros(m),
+        np.zeros((2, 2)),
+        z,
+        a,
+        a,
+        w0,
+        a,
+        False,
+    )

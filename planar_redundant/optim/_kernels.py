@@ -1,0 +1,354 @@
+"""Compiled (numba) operators of the GA and of GPS, for objectives that are compiled too.
+
+The operators here are the numpy operators of :mod:`~planar_redundant.optim` written
+as loops over one small population, so that a whole GA run (or a whole batched
+pattern search) runs in compiled code without numpy's per-call overhead. They know
+nothing of robots: a caller that owns a compiled objective (the planner's fitness,
+:mod:`planar_redundant._fk_kernels`) writes the generation / iteration loop around
+them and calls its objective inline.
+
+No random number is drawn here. Every draw of a GA run is made beforehand, in bulk,
+by numpy's Generator (:func:`ga_draws`) and read by the kernels, so that a run is
+deterministic per seed and equal to :mod:`~planar_redundant.optim._reference`, the
+numpy reference fed the same numbers. Each kernel equals its numpy operator bit for
+bit on the same inputs (tests/test_kernels.py):
+
+========================  ===================================================
+kernel                    numpy reference
+========================  ===================================================
+:func:`sus_select`        :func:`~planar_redundant.optim.selection.stochastic_uniform_selection`
+:func:`shuffle`           :func:`~planar_redundant.optim._reference.shuffle`
+:func:`scattered`         :func:`~planar_redundant.optim.crossover.scattered_crossover` on
+                          :func:`~planar_redundant.optim.ga_engine.random_bits`
+:func:`reflect`           :func:`~planar_redundant.optim.bounds.reflect_into_bounds`
+:func:`ga_breed`          one generation of :func:`~planar_redundant.optim._reference.reference_ga`
+:func:`ga_stop`           ``ga_engine._stopping`` (without the time limit)
+:func:`gps_accept`        :func:`~planar_redundant.optim.poll.accept_first_or_best`
+========================  ===================================================
+
+Compiled with ``cache=True``: the machine code is written next to this file once per
+install and loaded by later processes (see :func:`planar_redundant._fk_kernels.warm_up`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+__all__ = [
+    "GA_RUNNING",
+    "GADraws",
+    "ga_breed",
+    "ga_draws",
+    "ga_record",
+    "ga_stop",
+    "gps_accept",
+    "gps_stop_code",
+    "reflect",
+    "scattered",
+    "shuffle",
+    "sus_select",
+]
+
+#: ``ga_stop``'s answer while the run goes on (exit flags are 0, 1, 3, 5).
+GA_RUNNING = -99
+
+_jit = numba.njit(cache=True, nogil=True)
+
+
+# -- random numbers, drawn by numpy ----------------------------------------------------------
+class GADraws:
+    """Every random number one GA run may read, drawn in bulk beforehand.
+
+    Shapes, with ``G`` generations, population ``P``, ``n`` variables, ``n_parents``
+    parents, ``n_xover`` crossover children and ``n_mut`` mutants per generation:
+
+    * ``creation (P, n)``: uniforms of the initial population (``uniform_creation``);
+    * ``start (G,)``: the pointer start of stochastic uniform selection, in ``[0, 1/n_parents)``;
+    * ``shuffle (G, n_parents - 1)``: uniforms of the Fisher-Yates shuffle of the parents;
+    * ``words (G, ceil(n_xover n / 64))``: raw 64-bit words, the coin flips of scattered crossover;
+    * ``noise (G, n_mut, n)``: standard normals of Gaussian mutation.
+
+    The draws of generation ``g`` (1-based) are row ``g - 1``: a run that stops early
+    leaves the rest unread, so its random stream does not depend on when it stops.
+    """
+
+    __slots__ = ("creation", "noise", "shuffle", "start", "words")
+
+    def __init__(
+        self, creation: np.ndarray, start: np.ndarray, shuffle: np.ndarray, words: np.ndarray, noise: np.ndarray
+    ) -> None:
+        self.creation, self.start, self.shuffle, self.words, self.noise = creation, start, shuffle, words, noise
+
+
+def ga_draws(rng: np.random.Generator, generations: int, size: int, n: int, n_xover: int, n_mutants: int) -> GADraws:
+    """Draw one GA run's random numbers, in this fixed order: creation, starts, shuffles, words, noise."""
+    n_parents = 2 * n_xover + n_mutants
+    creation = rng.random((size, n))
+    start = rng.random(generations) / n_parents
+    shuffle_u = rng.random((generations, max(n_parents - 1, 0)))
+    words = rng.bit_generator.random_raw((generations, max((n_xover * n + 63) // 64, 1)))
+    noise = rng.standard_normal((generations, n_mutants, n))
+    return GADraws(creation, start, shuffle_u, words, noise)
+
+
+# -- GA operators ----------------------------------------------------------------------------
+@_jit
+def sus_select(expectation: np.ndarray, start: float, offsets: np.ndarray, out: np.ndarray) -> None:
+    """Stochastic uniform selection: ``out[i]`` = the segment of the wheel that ``start + offsets[i]`` falls in.
+
+    ``offsets`` are ``i / n_parents`` (increasing), so one walk along the wheel finds all
+    picks; the wheel is ``cumsum(expectation) / n_parents`` and a pointer belongs to the
+    first segment whose end is > it (numpy's ``searchsorted(side="right")``), or to the
+    last individual when round-off leaves the wheel's end below it.
+    """
+    count = expectation.shape[0]
+    n_parents = out.shape[0]
+    wheel = np.empty(count)
+    total = 0.0
+    for j in range(count):
+        total += expectation[j]
+        wheel[j] = total / n_parents
+    j = 0
+    for i in range(n_parents):
+        position = start + offsets[i]
+        while j < count and wheel[j] <= position:
+            j += 1
+        out[i] = min(j, count - 1)
+
+
+@_jit
+def shuffle(values: np.ndarray, uniforms: np.ndarray) -> None:
+    """Fisher-Yates shuffle of ``values (k,)`` in place with ``uniforms (k - 1,)`` in [0, 1).
+
+    For i = k-1 .. 1: swap ``values[i]`` with ``values[j]``, ``j = floor(u (i + 1))``, u the
+    (k-1-i)-th uniform: every permutation has probability 1 / k! (up to the 2^-53 grain of u).
+    """
+    k = values.shape[0]
+    for step in range(k - 1):
+        i = k - 1 - step
+        j = int(uniforms[step] * (i + 1))
+        if j > i:  # u * (i + 1) rounds up to i + 1 only for u within 2^-53 of 1
+            j = i
+        values[i], values[j] = values[j], values[i]
+
+
+@_jit
+def coin(words: np.ndarray, k: int) -> bool:
+    """Bit ``k`` of ``random_bits``' unpacking of ``words``: byte ``k // 8`` of the little-endian words, MSB first."""
+    word = words[k >> 6]
+    shift = np.uint64(8 * ((k >> 3) & 7) + 7 - (k & 7))
+    return ((word >> shift) & np.uint64(1)) == np.uint64(1)
+
+
+@_jit
+def scattered(
+    pop: np.ndarray, parents: np.ndarray, words: np.ndarray, out: np.ndarray, row0: int, n_children: int
+) -> None:
+    """Scattered crossover: child ``r`` (row ``row0 + r`` of ``out``) takes gene c from parent
+    ``parents[2r]`` where coin ``r n + c`` is 1, else from ``parents[2r + 1]``."""
+    n = pop.shape[1]
+    for r in range(n_children):
+        first, second = parents[2 * r], parents[2 * r + 1]
+        for c in range(n):
+            out[row0 + r, c] = pop[first, c] if coin(words, r * n + c) else pop[second, c]
+
+
+@_jit
+def reflect(x: float, low: float, high: float) -> float:
+    """``reflect_into_bounds`` for one coordinate: fold ``x`` into [low, high] by mirror reflection, then clip.
+
+    ``t = (x - l) mod 2w`` and ``x' = l + min(t, 2w - t)``; a zero width gives NaN,
+    which the clip (numpy's fmax / fmin) maps to ``l``. Inside: ``x`` unchanged.
+    """
+    if low <= x <= high:
+        return x
+    period = 2.0 * (high - low)
+    cycles = (x - low) / period
+    phase = (cycles - math.floor(cycles)) * period
+    other = period - phase
+    folded = low + (phase if phase <= other else other)  # NaN (zero width) stays NaN, as np.minimum
+    if not folded >= low:  # fmax(folded, low): NaN -> low
+        folded = low
+    if folded > high:
+        folded = high
+    return folded
+
+
+@_jit
+def ga_breed(
+    pop: np.ndarray,
+    scores: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    n_elites: int,
+    n_xover: int,
+    expectation_by_rank: np.ndarray,
+    offsets: np.ndarray,
+    sigma: np.ndarray,
+    start: float,
+    shuffle_uniforms: np.ndarray,
+    words: np.ndarray,
+    noise: np.ndarray,
+    next_pop: np.ndarray,
+    next_scores: np.ndarray,
+) -> None:
+    """One generation of MATLAB's GA (rank scaling, stochastic uniform selection, elites,
+    scattered crossover, Gaussian mutation repaired into the box) into ``next_pop``.
+
+    ``next_scores`` gets the elites' scores; the children's rows ``n_elites ..`` are left to
+    be scored. ``expectation_by_rank (P,)`` is ``n_parents r^(-1/2) / sum_j j^(-1/2)``,
+    ``offsets (n_parents,)`` is ``i / n_parents``, ``sigma (n,)`` the mutation spread of
+    this generation; ``start``, ``shuffle_uniforms``, ``words`` and ``noise`` its draws.
+    """
+    size, n = pop.shape
+    n_parents = offsets.shape[0]
+    order = np.argsort(scores, kind="mergesort")  # stable: ties keep their index order
+    expectation = np.empty(size)
+    for r in range(size):
+        expectation[order[r]] = expectation_by_rank[r]
+    parents = np.empty(n_parents, dtype=np.int64)
+    sus_select(expectation, start, offsets, parents)
+    shuffle(parents, shuffle_uniforms)
+    for e in range(n_elites):
+        next_pop[e, :] = pop[order[e], :]
+        next_scores[e] = scores[order[e]]
+    scattered(pop, parents, words, next_pop, n_elites, n_xover)
+    row = n_elites + n_xover
+    for m in range(size - row):
+        parent = parents[2 * n_xover + m]
+        for c in range(n):
+            next_pop[row + m, c] = reflect(pop[parent, c] + sigma[c] * noise[m, c], lower[c], upper[c])
+
+
+@_jit
+def ga_record(
+    pop: np.ndarray,
+    scores: np.ndarray,
+    generation: int,
+    state: np.ndarray,
+    fstate: np.ndarray,
+    best_x: np.ndarray,
+    history: np.ndarray,
+) -> None:
+    """After generation ``generation`` (0 = the initial population): history, last improvement, best ever.
+
+    ``state`` (int64) is ``[generation, last_improvement, nfev, index, exit_flag]``,
+    ``fstate`` ``[best_now, best_f]``, ``history (2, G + 1)`` rows best and mean.
+    """
+    size = scores.shape[0]
+    index = 0
+    for r in range(1, size):
+        if scores[r] < scores[index]:
+            index = r
+    best_now = scores[index]
+    total = 0.0
+    for r in range(size):
+        total += scores[r]
+    history[0, generation] = best_now
+    history[1, generation] = total / size
+    state[0] = generation
+    state[3] = index
+    if generation == 0:
+        fstate[0] = best_now
+        fstate[1] = best_now
+        best_x[:] = pop[index]
+        return
+    if best_now < fstate[0]:
+        state[1] = generation
+    fstate[0] = best_now
+    if best_now < fstate[1]:  # best ever: with elite_count = 0 MATLAB can lose it
+        fstate[1] = best_now
+        best_x[:] = pop[index]
+
+
+@_jit
+def ga_stop(
+    generation: int,
+    last_improvement: int,
+    best: float,
+    history: np.ndarray,
+    max_generations: int,
+    stall: int,
+    fitness_limit: float,
+    function_tolerance: float,
+) -> int:
+    """MATLAB's gaisdone in its order (the time limit excepted): the exit flag, or ``GA_RUNNING``."""
+    if generation >= max_generations:
+        return 0
+    if generation - last_improvement > stall:
+        return 3
+    if best <= fitness_limit:
+        return 5
+    if generation > stall:
+        # |best(G - S) - best(G)| / (S max(1, |best(G)|)) <= FunctionTolerance
+        change = abs(history[0, generation - stall] - best) / (stall * max(1.0, abs(best)))
+        if change <= function_tolerance:
+            return 1
+    return GA_RUNNING
+
+
+# -- GPS operators ---------------------------------------------------------------------------
+@_jit
+def gps_stop_code(
+    mesh: float,
+    succeeded: bool,
+    step: float,
+    decrease: float,
+    nit: int,
+    nfev: int,
+    mesh_tolerance: float,
+    step_tolerance: float,
+    function_tolerance: float,
+    max_iterations: int,
+    max_evaluations: int,
+) -> int:
+    """``pattern_search._converged`` for one problem: 0 (go on), or the stop code 1, 2, 3, 10, 11 (first true test)."""
+    if mesh < mesh_tolerance:
+        return 1
+    fine = succeeded and mesh < step_tolerance
+    if fine and step < step_tolerance:
+        return 2
+    if fine and decrease < function_tolerance:
+        return 3
+    if nit >= max_iterations:
+        return 10
+    if nfev >= max_evaluations:
+        return 11
+    return 0
+
+
+@_jit
+def gps_accept(
+    values: np.ndarray, feasible: np.ndarray, current: float, budget: int, complete: bool
+) -> tuple[bool, int, int]:
+    """``accept_first_or_best`` for one problem: ``(success, position, charged)``.
+
+    Counted trials: the feasible ones, up to the first ``budget`` of them in polling
+    order. Complete poll: charge them all and take the (first) best if < ``current``;
+    opportunistic: take the first counted one < ``current`` and charge up to it.
+    """
+    k = values.shape[0]
+    rank = 0
+    best_position, best_value = 0, math.inf
+    first = -1
+    first_rank = 0
+    for j in range(k):
+        if not feasible[j]:
+            continue
+        rank += 1
+        if rank > budget:
+            continue
+        v = values[j]
+        if v < best_value:
+            best_value, best_position = v, j
+        if first < 0 and v < current:
+            first, first_rank = j, rank
+    n_counted = min(rank, max(budget, 0))
+    if complete:
+        return best_value < current, best_position, n_counted
+    if first >= 0:
+        return True, first, first_rank
+    return False, 0, n_counted
