@@ -49,6 +49,9 @@ if TYPE_CHECKING:
 
 __all__ = ["enabled", "ga_stage", "ga_supported", "gps_stage", "gps_supported", "kinematics", "pattern_search_errors"]
 
+#: Generations whose random numbers are drawn at once (see ``optim._kernels.GADraws``).
+_CHUNK = 50
+
 #: Set to "0" to keep every stage on the numpy path.
 ENV = "PLANAR_REDUNDANT_COMPILED"
 
@@ -124,7 +127,7 @@ class _GARun:
     """One compiled GA run: its arrays, fixed sizes and draws; :meth:`advance` steps it."""
 
     def __init__(self, run: Run, lower: np.ndarray, upper: np.ndarray, initial: np.ndarray | None) -> None:
-        from planar_redundant.optim._kernels import GA_RUNNING, ga_draws
+        from planar_redundant.optim._kernels import GA_RUNNING
 
         options = run.request.ga_options
         n = lower.shape[0]
@@ -134,11 +137,13 @@ class _GARun:
         self.max_generations = resolved.max_generations
         n_parents = 2 * self.n_xover + n_mutants
         self.lower, self.upper = np.ascontiguousarray(lower), np.ascontiguousarray(upper)
-        self.draws = ga_draws(run.rng, self.max_generations, size, n, self.n_xover, n_mutants)
+        self.rng, self.n = run.rng, n
         # Generation 0 as optim.population.uniform_creation, the given first rows on top.
-        self.pop = self.lower + self.draws.creation * (self.upper - self.lower)
+        self.pop = self.lower + self.rng.random((size, n)) * (self.upper - self.lower)
         if initial is not None:
             self.pop[: initial.shape[0]] = initial
+        self.n_mutants = n_mutants
+        self.draws = self._draw(1)
         self.scores = np.zeros(size)
         self.next_pop, self.next_scores = np.empty_like(self.pop), np.empty(size)
         self.best_x = np.empty(n)
@@ -155,6 +160,12 @@ class _GARun:
         self.fitness_limit, self.tolerance = options.fitness_limit, options.function_tolerance
         self.running = GA_RUNNING
 
+    def _draw(self, first: int) -> Any:
+        from planar_redundant.optim._kernels import ga_draws
+
+        count = min(_CHUNK, self.max_generations - first + 1)
+        return ga_draws(self.rng, first, count, self.n, self.n_xover, self.n_mutants)
+
     def advance(
         self,
         kind: int,
@@ -165,38 +176,45 @@ class _GARun:
         targets: np.ndarray,
         steps: np.ndarray,
     ) -> None:
+        """Breed up to generation ``until`` (or the stop), drawing the random numbers chunk by chunk."""
         from planar_redundant._fk_kernels import ga_run
 
-        d = self.draws
-        ga_run(
-            kind,
-            self.pop,
-            self.scores,
-            self.next_pop,
-            self.next_scores,
-            self.best_x,
-            self.history,
-            self.state,
-            self.fstate,
-            self.lower,
-            self.upper,
-            self.elites,
-            self.n_xover,
-            self.expectation,
-            self.offsets,
-            self.options,
-            self.limits,
-            d.start,
-            d.shuffle,
-            d.words,
-            d.noise,
-            until,
-            *kin,
-            prm,
-            vec,
-            targets,
-            steps,
-        )
+        while True:
+            d = self.draws
+            if self.nfev and not self.done and self.generation == d.last and self.generation < until:
+                d = self.draws = self._draw(d.last + 1)
+            ga_run(
+                kind,
+                self.pop,
+                self.scores,
+                self.next_pop,
+                self.next_scores,
+                self.best_x,
+                self.history,
+                self.state,
+                self.fstate,
+                self.lower,
+                self.upper,
+                self.elites,
+                self.n_xover,
+                self.expectation,
+                self.offsets,
+                self.options,
+                self.limits,
+                d.start,
+                d.shuffle,
+                d.words,
+                d.noise,
+                d.first,
+                min(until, d.last),
+                *kin,
+                prm,
+                vec,
+                targets,
+                steps,
+            )
+            if self.done or self.generation >= until:
+                return
 
     @property
     def generation(self) -> int:

@@ -297,6 +297,7 @@ def ga_run(
     shuffle_uniforms: np.ndarray,
     words: np.ndarray,
     noise: np.ndarray,
+    first: int,
     until: int,
     signs: np.ndarray,
     a_cos: np.ndarray,
@@ -310,6 +311,9 @@ def ga_run(
     desired_steps: np.ndarray,
 ) -> None:
     """Advance one GA run (``optim.ga_engine.run_ga``'s loop) up to generation ``until`` or its stop.
+
+    ``start, shuffle_uniforms, words, noise`` are the draws (``optim._kernels.GADraws``) of
+    generations ``first ..``, which must cover ``until``.
 
     ``state`` (int64) ``[generation, last_improvement, nfev, index, exit_flag]``: a fresh
     run has generation 0 and nfev 0 (``pop`` the initial population, not yet scored).
@@ -346,10 +350,10 @@ def ga_run(
             expectation_by_rank,
             offsets,
             sigma,
-            start[g - 1],
-            shuffle_uniforms[g - 1],
-            words[g - 1],
-            noise[g - 1],
+            start[g - first],
+            shuffle_uniforms[g - first],
+            words[g - first],
+            noise[g - first],
             next_pop,
             next_scores,
         )
@@ -585,6 +589,7 @@ def _exercise() -> None:
         np.zeros((1, 2)),
         np.zeros((1, 1), dtype=np.uint64),
         np.zeros((1, 2, n)),
+        1,
         0,
         z,
         a,

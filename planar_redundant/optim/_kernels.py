@@ -60,38 +60,44 @@ _jit = numba.njit(cache=True, nogil=True)
 
 # -- random numbers, drawn by numpy ----------------------------------------------------------
 class GADraws:
-    """Every random number one GA run may read, drawn in bulk beforehand.
+    """The random numbers of ``G`` consecutive generations of one GA run, drawn in bulk beforehand.
 
-    Shapes, with ``G`` generations, population ``P``, ``n`` variables, ``n_parents``
-    parents, ``n_xover`` crossover children and ``n_mut`` mutants per generation:
+    Shapes, with ``n`` variables, ``n_parents`` parents, ``n_xover`` crossover children and
+    ``n_mut`` mutants per generation:
 
-    * ``creation (P, n)``: uniforms of the initial population (``uniform_creation``);
     * ``start (G,)``: the pointer start of stochastic uniform selection, in ``[0, 1/n_parents)``;
     * ``shuffle (G, n_parents - 1)``: uniforms of the Fisher-Yates shuffle of the parents;
     * ``words (G, ceil(n_xover n / 64))``: raw 64-bit words, the coin flips of scattered crossover;
     * ``noise (G, n_mut, n)``: standard normals of Gaussian mutation.
 
-    The draws of generation ``g`` (1-based) are row ``g - 1``: a run that stops early
-    leaves the rest unread, so its random stream does not depend on when it stops.
+    Row ``g - first`` belongs to generation ``g``. A run draws them ``G`` generations at a
+    time and only when it gets there, so that a run that stops early does not pay for
+    generations it never breeds; since a run stops at the same generation for the same
+    seed, the stream stays one per seed. (The initial population's uniforms are drawn
+    apart, first: ``rng.random((P, n))``, as ``optim.population.uniform_creation`` reads them.)
     """
 
-    __slots__ = ("creation", "noise", "shuffle", "start", "words")
+    __slots__ = ("first", "noise", "shuffle", "start", "words")
 
     def __init__(
-        self, creation: np.ndarray, start: np.ndarray, shuffle: np.ndarray, words: np.ndarray, noise: np.ndarray
+        self, first: int, start: np.ndarray, shuffle: np.ndarray, words: np.ndarray, noise: np.ndarray
     ) -> None:
-        self.creation, self.start, self.shuffle, self.words, self.noise = creation, start, shuffle, words, noise
+        self.first, self.start, self.shuffle, self.words, self.noise = first, start, shuffle, words, noise
+
+    @property
+    def last(self) -> int:
+        """The last generation these draws cover."""
+        return self.first + self.start.shape[0] - 1
 
 
-def ga_draws(rng: np.random.Generator, generations: int, size: int, n: int, n_xover: int, n_mutants: int) -> GADraws:
-    """Draw one GA run's random numbers, in this fixed order: creation, starts, shuffles, words, noise."""
+def ga_draws(rng: np.random.Generator, first: int, generations: int, n: int, n_xover: int, n_mutants: int) -> GADraws:
+    """Draw generations ``first .. first + generations - 1``, in this fixed order: starts, shuffles, words, noise."""
     n_parents = 2 * n_xover + n_mutants
-    creation = rng.random((size, n))
     start = rng.random(generations) / n_parents
     shuffle_u = rng.random((generations, max(n_parents - 1, 0)))
     words = rng.bit_generator.random_raw((generations, max((n_xover * n + 63) // 64, 1)))
     noise = rng.standard_normal((generations, n_mutants, n))
-    return GADraws(creation, start, shuffle_u, words, noise)
+    return GADraws(first, start, shuffle_u, words, noise)
 
 
 # -- GA operators ----------------------------------------------------------------------------
