@@ -35,6 +35,7 @@ import numpy as np
 
 from planar_redundant.fitness import Fitness
 from planar_redundant.optim.bounds import as_box
+from planar_redundant.optim.ga_options import GAOptions
 from planar_redundant.optim.pattern_search import _result
 from planar_redundant.optim.pattern_search_options import PatternSearchOptions
 from planar_redundant.optim.poll import mesh_scale, poll_directions
@@ -47,7 +48,16 @@ from planar_redundant.robot import PlanarRobot
 if TYPE_CHECKING:
     from planar_redundant.stages import Run
 
-__all__ = ["enabled", "ga_stage", "ga_supported", "gps_stage", "gps_supported", "kinematics", "pattern_search_errors"]
+__all__ = [
+    "CompiledGA",
+    "enabled",
+    "ga_stage",
+    "ga_supported",
+    "gps_stage",
+    "gps_supported",
+    "kinematics",
+    "pattern_search_errors",
+]
 
 #: Generations whose random numbers are drawn at once (see ``optim._kernels.GADraws``).
 _CHUNK = 50
@@ -123,13 +133,25 @@ def kinematics(robot: PlanarRobot) -> tuple[Any, ...]:
 
 
 # -- GA --------------------------------------------------------------------------------------------
-class _GARun:
-    """One compiled GA run: its arrays, fixed sizes and draws; :meth:`advance` steps it."""
+class CompiledGA:
+    """One compiled GA run over finite bounds ``lower, upper (n,)``: its arrays, sizes and draws.
 
-    def __init__(self, run: Run, lower: np.ndarray, upper: np.ndarray, initial: np.ndarray | None) -> None:
+    :meth:`advance` breeds it (``optim.ga_engine.run_ga`` with the operators
+    ``ga_supported`` admits); ``best_x``, ``fstate[1]`` (best F), :attr:`nfev`,
+    :attr:`generation`, :attr:`exit_flag` and ``history (2, G + 1)`` are its result.
+    ``initial (k, n)``: the first rows of the initial population (inside the bounds).
+    """
+
+    def __init__(
+        self,
+        options: GAOptions,
+        rng: np.random.Generator,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        initial: np.ndarray | None,
+    ) -> None:
         from planar_redundant.optim._kernels import GA_RUNNING
 
-        options = run.request.ga_options
         n = lower.shape[0]
         resolved = options.resolve(n)
         size, self.elites = resolved.sizes[0], resolved.elites[0]
@@ -137,7 +159,7 @@ class _GARun:
         self.max_generations = resolved.max_generations
         n_parents = 2 * self.n_xover + n_mutants
         self.lower, self.upper = np.ascontiguousarray(lower), np.ascontiguousarray(upper)
-        self.rng, self.n = run.rng, n
+        self.rng, self.n = rng, n
         # Generation 0 as optim.population.uniform_creation, the given first rows on top.
         self.pop = self.lower + self.rng.random((size, n)) * (self.upper - self.lower)
         if initial is not None:
@@ -298,13 +320,13 @@ def _ga_sequential(run: Run) -> None:
     prm[:4] = weights
     for i in range(n):
         prm[4:6] = fitness.targets[i]
-        ga = _GARun(run, lower, upper, np.clip(q_prev, lower, upper)[None])
+        ga = CompiledGA(run.request.ga_options, run.rng, lower, upper, np.clip(q_prev, lower, upper)[None])
         vec = np.ascontiguousarray(q_prev, dtype=float)
         step = None
         if run.request.progress is not None:
 
             def step(
-                ga: _GARun = ga, i: int = i, solved_error: float = solved_error, nfev: int = nfev, nit: int = nit
+                ga: CompiledGA = ga, i: int = i, solved_error: float = solved_error, nfev: int = nfev, nit: int = nit
             ) -> None:
                 run.count(nfev + ga.nfev, nit + ga.generation, points_done=i, points=n)
                 best = ga.current_best
@@ -360,7 +382,7 @@ def _ga_trajectory(run: Run) -> None:
     n, nj = fitness.n_points, fitness.n_joints
     start = time.perf_counter()
     kin = kinematics(fitness.robot)
-    ga = _GARun(run, np.tile(run.lower, n), np.tile(run.upper, n), None)
+    ga = CompiledGA(run.request.ga_options, run.rng, np.tile(run.lower, n), np.tile(run.upper, n), None)
     prm = np.ascontiguousarray(fitness._c, dtype=float)
     vec = np.ascontiguousarray(fitness.q_init, dtype=float)
     targets = np.ascontiguousarray(fitness.targets, dtype=float)
