@@ -52,7 +52,8 @@ __all__ = [
     "warm_up",
 ]
 
-_jit = numba.njit(cache=True, nogil=True)
+# error_model="numpy": x / 0 gives inf or NaN as in numpy (a zero-width bound), not ZeroDivisionError.
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 #: Objective kinds of :func:`ga_run`.
 SHARE, TRAJECTORY = 0, 1

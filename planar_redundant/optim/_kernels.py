@@ -55,7 +55,8 @@ __all__ = [
 #: ``ga_stop``'s answer while the run goes on (exit flags are 0, 1, 3, 5).
 GA_RUNNING = -99
 
-_jit = numba.njit(cache=True, nogil=True)
+# error_model="numpy": x / 0 gives inf or NaN as in numpy (a zero-width bound), not ZeroDivisionError.
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
 # -- random numbers, drawn by numpy ----------------------------------------------------------
