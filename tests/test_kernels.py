@@ -245,7 +245,11 @@ def test_compiled_ga_stepped_one_generation_at_a_time_is_the_same_run() -> None:
     for stepped in (False, True):
         ga = _compiled.CompiledGA(pr.planner.DEFAULT_GA_OPTIONS, np.random.default_rng(5), robot.lower, robot.upper, None)
         seen: list[int] = []
-        ga.run_to_end(_fk_kernels.SHARE, kin, prm, q_prev, np.zeros((1, 2)), np.zeros(0), (lambda: seen.append(ga.generation)) if stepped else None)
+
+        def step(ga: _compiled.CompiledGA = ga, seen: list[int] = seen) -> None:
+            seen.append(ga.generation)
+
+        ga.run_to_end(_fk_kernels.SHARE, kin, prm, q_prev, np.zeros((1, 2)), np.zeros(0), step if stepped else None)
         runs.append((ga.best_x.copy(), ga.nfev, ga.generation, ga.exit_flag))
         if stepped:
             assert seen == list(range(1, ga.generation + 1))
@@ -288,7 +292,9 @@ def _errors_objective(robot: PlanarRobot, targets: np.ndarray):
         pr.planner.ps_limits(pr.planner.DEFAULT_PS_OPTIONS, 3),
         PatternSearchOptions(max_iterations=200),
         PatternSearchOptions(polling_order="success", poll_method="N+1", scale_mesh=True, max_function_evaluations=150),
-        PatternSearchOptions(complete_poll=True, expansion_factor=3.0, contraction_factor=0.25, max_mesh_size=2.0, step_tolerance=1e-3, function_tolerance=1e-2),
+        PatternSearchOptions(
+            complete_poll=True, expansion_factor=3.0, contraction_factor=0.25, max_mesh_size=2.0, step_tolerance=1e-3, function_tolerance=1e-2
+        ),
     ],
     ids=["planner", "matlab-defaults", "success-n+1-scaled-budget", "complete-tolerances"],
 )
