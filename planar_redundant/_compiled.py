@@ -121,15 +121,19 @@ def gps_supported(run: Run) -> bool:
 
 def kinematics(robot: PlanarRobot) -> tuple[Any, ...]:
     """The FK kernels' constants ``(signs, a_cos, a_sin, w0, d, prismatic)`` of ``robot`` (see ``_fk_kernels``)."""
-    d = np.ascontiguousarray(np.stack([robot._d.real, robot._d.imag], axis=1), dtype=float)
     return (
-        np.ascontiguousarray(robot.axis_signs, dtype=float),
-        np.ascontiguousarray(robot._A_cos, dtype=float),
-        np.ascontiguousarray(robot._A_sin, dtype=float),
-        np.ascontiguousarray(robot._w0, dtype=float),
-        d,
+        _c_array(robot.axis_signs),
+        _c_array(robot._A_cos),
+        _c_array(robot._A_sin),
+        _c_array(robot._w0),
+        _c_array(np.stack([robot._d.real, robot._d.imag], axis=1)),
         bool(robot._has_prismatic),
     )
+
+
+def _c_array(value: Any) -> np.ndarray:
+    """A writeable C-ordered float copy: the one array type the kernels are compiled (and cached) for."""
+    return np.array(value, dtype=float, order="C", copy=True)
 
 
 # -- GA --------------------------------------------------------------------------------------------
@@ -158,7 +162,7 @@ class CompiledGA:
         self.n_xover, n_mutants = resolved.n_xover[0], resolved.n_mutants[0]
         self.max_generations = resolved.max_generations
         n_parents = 2 * self.n_xover + n_mutants
-        self.lower, self.upper = np.ascontiguousarray(lower), np.ascontiguousarray(upper)
+        self.lower, self.upper = _c_array(lower), _c_array(upper)
         self.rng, self.n = rng, n
         # Generation 0 as optim.population.uniform_creation, the given first rows on top.
         self.pop = self.lower + self.rng.random((size, n)) * (self.upper - self.lower)
@@ -172,8 +176,8 @@ class CompiledGA:
         self.history = np.zeros((2, self.max_generations + 1))
         self.state = np.array([0, 0, 0, 0, GA_RUNNING], dtype=np.int64)
         self.fstate = np.zeros(2)
-        self.expectation = np.ascontiguousarray(_rank_expectations(size, n_parents))
-        self.offsets = np.ascontiguousarray(_pointer_offsets(n_parents))
+        self.expectation = np.array(_rank_expectations(size, n_parents))  # writeable copies: one kernel signature
+        self.offsets = np.array(_pointer_offsets(n_parents))
         self.options = np.array(
             [options.mutation_scale, options.mutation_shrink, options.fitness_limit, options.function_tolerance]
         )
@@ -321,7 +325,7 @@ def _ga_sequential(run: Run) -> None:
     for i in range(n):
         prm[4:6] = fitness.targets[i]
         ga = CompiledGA(run.request.ga_options, run.rng, lower, upper, np.clip(q_prev, lower, upper)[None])
-        vec = np.ascontiguousarray(q_prev, dtype=float)
+        vec = _c_array(q_prev)
         step = None
         if run.request.progress is not None:
 
@@ -383,10 +387,8 @@ def _ga_trajectory(run: Run) -> None:
     start = time.perf_counter()
     kin = kinematics(fitness.robot)
     ga = CompiledGA(run.request.ga_options, run.rng, np.tile(run.lower, n), np.tile(run.upper, n), None)
-    prm = np.ascontiguousarray(fitness._c, dtype=float)
-    vec = np.ascontiguousarray(fitness.q_init, dtype=float)
-    targets = np.ascontiguousarray(fitness.targets, dtype=float)
-    steps = np.ascontiguousarray(fitness.desired_steps, dtype=float)
+    prm, vec = _c_array(fitness._c), _c_array(fitness.q_init)
+    targets, steps = _c_array(fitness.targets), _c_array(fitness.desired_steps)
 
     def step() -> None:
         run.q = ga.current_best.reshape(n, nj)
@@ -451,9 +453,9 @@ def pattern_search_errors(
     m, n = x0.shape
     low, high = as_box(lower, upper, x0.shape, require_finite=False)
     max_iterations, max_evaluations, _ = options.resolve(n)
-    x = np.ascontiguousarray(np.clip(x0, low, high))
+    x, low, high = _c_array(np.clip(x0, low, high)), _c_array(low), _c_array(high)
     scale = mesh_scale(x, low, high) if options.scale_mesh else np.ones((m, n))
-    directions = np.ascontiguousarray(poll_directions(n, options.poll_method))
+    directions = _c_array(poll_directions(n, options.poll_method))
     f, mesh = np.empty(m), np.empty(m)
     nfev, nit, why = (np.empty(m, dtype=np.int64) for _ in range(3))
     history = np.empty((2, max_iterations + 1))
@@ -462,9 +464,9 @@ def pattern_search_errors(
         x,
         low,
         high,
-        np.ascontiguousarray(scale, dtype=float),
+        _c_array(scale),
         directions,
-        np.ascontiguousarray(targets, dtype=float),
+        _c_array(targets),
         np.array(
             [
                 options.initial_mesh_size,
