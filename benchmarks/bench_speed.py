@@ -153,7 +153,9 @@ def run(args: argparse.Namespace) -> str:
     for line in provenance({"numba": numba.__version__, "pymoo": pymoo.__version__}):
         emit(line)
     emit(f"- {'QUICK (smoke test) sizes; ' if quick else ''}median of {repeat} plan(s) after a warm-up")
-    emit(f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}")
+    emit(
+        f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}"
+    )
     emit()
 
     robot = pr.PlanarRobot.default()
@@ -162,9 +164,7 @@ def run(args: argparse.Namespace) -> str:
     # -- the paper's plan ------------------------------------------------------------------
     emit("## The paper's plan (gps, sequential, 20 via points)")
     emit()
-    emit(
-        "| path | solver | E_e [m] | time [s] | min [s] | ratio (solver / compiled) | goal |"
-    )
+    emit("| path | solver | E_e [m] | time [s] | min [s] | ratio (solver / compiled) | goal |")
     emit("|---|---|---|---|---|---|---|")
     n_paper = 5 if quick else 20
     for name in ("line", "circle"):
@@ -177,9 +177,16 @@ def run(args: argparse.Namespace) -> str:
             f"| {name} | ours compiled | {plan.total_error:.2e} | {med:.4f} | {low:.4f} | 1 | "
             f"<= {TIME_GOAL_S * 1e3:.0f} ms: {'met' if med <= TIME_GOAL_S else 'not met'} |"
         )
-        numpy_plan, numpy_med, numpy_low = _numpy_path(lambda case=case, kw=kw: _median_plan(robot, case.path, max(1, repeat // 3), **kw))
-        emit(f"| {name} | ours numpy path | {numpy_plan.total_error:.2e} | {numpy_med:.4f} | {numpy_low:.4f} | {numpy_med / med:.1f} | |")
-        for label, runner in (("pymoo GA+PatternSearch (trajectory)", peer_trajectory), ("pymoo GA+PatternSearch (sequential)", peer_sequential)):
+        numpy_plan, numpy_med, numpy_low = _numpy_path(
+            lambda case=case, kw=kw: _median_plan(robot, case.path, max(1, repeat // 3), **kw)
+        )
+        emit(
+            f"| {name} | ours numpy path | {numpy_plan.total_error:.2e} | {numpy_med:.4f} | {numpy_low:.4f} | {numpy_med / med:.1f} | |"
+        )
+        for label, runner in (
+            ("pymoo GA+PatternSearch (trajectory)", peer_trajectory),
+            ("pymoo GA+PatternSearch (sequential)", peer_sequential),
+        ):
             t = time.perf_counter()
             res = runner(case, budget, args.seed, "pymoo")
             elapsed = time.perf_counter() - t
@@ -195,7 +202,9 @@ def run(args: argparse.Namespace) -> str:
     n_long = 60 if quick else args.long_points
     emit(f"## Long paths: {n_long} via points, gps vs pinv")
     emit()
-    emit("| arm | via points | gps [s] | pinv [s] | gps / pinv | gps E_e per 20 via points [m] | pinv E_e per 20 [m] | goal |")
+    emit(
+        "| arm | via points | gps [s] | pinv [s] | gps / pinv | gps E_e per 20 via points [m] | pinv E_e per 20 [m] | goal |"
+    )
     emit("|---|---|---|---|---|---|---|---|")
     arms = [("paper 3R", robot, np.asarray(paper.Q_INIT, dtype=float))]
     for links in (10, 20):
@@ -223,7 +232,7 @@ def run(args: argparse.Namespace) -> str:
     emit()
     emit("| case | import [s] | first plan [s] | steady plan [s] | first - steady [s] | goal |")
     emit("|---|---|---|---|---|---|")
-    imp, first, steady, err, _ = _fresh_process(3)
+    imp, first, steady, _, _ = _fresh_process(3)
     emit(
         f"| cached kernels (every run after the first) | {imp:.3f} | {first:.3f} | {steady:.4f} | {first - steady:.3f} | "
         f"<= {STARTUP_GOAL_S:g} s: {'met' if first - steady <= STARTUP_GOAL_S else 'not met'} |"
@@ -232,8 +241,10 @@ def run(args: argparse.Namespace) -> str:
         emit("| first use after install (compilation) | skipped in --quick | | | | |")
     else:
         with tempfile.TemporaryDirectory() as cache:
-            imp, first, steady, err, notice = _fresh_process(3, {"NUMBA_CACHE_DIR": cache})
-        emit(f"| first use after install (compilation, once) | {imp:.3f} | {first:.3f} | {steady:.4f} | {first - steady:.3f} | once per install |")
+            imp, first, steady, _, notice = _fresh_process(3, {"NUMBA_CACHE_DIR": cache})
+        emit(
+            f"| first use after install (compilation, once) | {imp:.3f} | {first:.3f} | {steady:.4f} | {first - steady:.3f} | once per install |"
+        )
         emit()
         emit(f"Notice printed while compiling: `{notice.splitlines()[0] if notice else '(none)'}`")
     emit()

@@ -77,3 +77,19 @@ def test_bench_study_quick_prints_its_table(tmp_path: Path) -> None:
     rows = [line for line in text.splitlines() if line.startswith(("| 1 process |", "| ProcessPoolExecutor(2) |", "| Dask LocalCluster"))]
     assert len(rows) == 3 and all(row.endswith("| yes |") for row in rows), rows
     assert out.read_text() == text
+
+
+@pytest.mark.slow
+def test_bench_speed_quick_prints_its_tables(tmp_path: Path) -> None:
+    out = tmp_path / "bench_speed.md"
+    text = _run("bench_speed.py", "--out", str(out))
+    lines = text.splitlines()
+    for path in ("line", "circle"):
+        for solver in ("ours compiled", "ours numpy path", "pymoo GA+PatternSearch (trajectory)", "pymoo GA+PatternSearch (sequential)"):
+            assert any(line.startswith(f"| {path} | {solver} |") for line in lines), (path, solver)
+    for arm in ("paper 3R", "10 links", "20 links"):
+        assert any(line.startswith(f"| {arm} |") for line in lines), arm
+    assert any(line.startswith("| cached kernels") for line in lines)
+    assert any(line.startswith("| 1 process |") for line in lines) and any(line.startswith("| 2 processes |") for line in lines)
+    assert "load average" in text and "numba" in text
+    assert out.read_text() == text
