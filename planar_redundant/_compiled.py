@@ -26,6 +26,7 @@ cannot be imported.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import time
@@ -58,9 +59,6 @@ __all__ = [
     "kinematics",
     "pattern_search_errors",
 ]
-
-#: Generations whose random numbers are drawn at once (see ``optim._kernels.GADraws``).
-_CHUNK = 50
 
 #: Set to "0" to keep every stage on the numpy path.
 ENV = "PLANAR_REDUNDANT_COMPILED"
@@ -137,6 +135,29 @@ def _c_array(value: Any) -> np.ndarray:
 
 
 # -- GA --------------------------------------------------------------------------------------------
+class _Setup:
+    """What every GA run of one stage shares: sizes and the kernels' constant arrays (from ``options.resolve(n)``)."""
+
+    def __init__(self, options: GAOptions, n: int) -> None:
+        resolved = options.resolve(n)
+        self.n, self.size, self.elites = n, resolved.sizes[0], resolved.elites[0]
+        self.n_xover, self.n_mutants = resolved.n_xover[0], resolved.n_mutants[0]
+        self.max_generations, self.stall = resolved.max_generations, options.max_stall_generations
+        n_parents = 2 * self.n_xover + self.n_mutants
+        self.expectation = np.array(_rank_expectations(self.size, n_parents))  # writeable copies: one kernel signature
+        self.offsets = np.array(_pointer_offsets(n_parents))
+        self.options = np.array(
+            [options.mutation_scale, options.mutation_shrink, options.fitness_limit, options.function_tolerance]
+        )
+        self.limits = np.array([self.max_generations, self.stall], dtype=np.int64)
+        self.fitness_limit, self.tolerance = options.fitness_limit, options.function_tolerance
+
+
+@functools.lru_cache(maxsize=32)
+def _setup(options: GAOptions, n: int) -> _Setup:
+    return _Setup(options, n)
+
+
 class CompiledGA:
     """One compiled GA run over finite bounds ``lower, upper (n,)``: its arrays, sizes and draws.
 
@@ -157,39 +178,35 @@ class CompiledGA:
         from planar_redundant.optim._kernels import GA_RUNNING
 
         n = lower.shape[0]
-        resolved = options.resolve(n)
-        size, self.elites = resolved.sizes[0], resolved.elites[0]
-        self.n_xover, n_mutants = resolved.n_xover[0], resolved.n_mutants[0]
-        self.max_generations = resolved.max_generations
-        n_parents = 2 * self.n_xover + n_mutants
+        setup = self.setup = _setup(options, n)
+        self.elites, self.n_xover, self.n_mutants = setup.elites, setup.n_xover, setup.n_mutants
+        self.max_generations, self.stall = setup.max_generations, setup.stall
+        self.expectation, self.offsets, self.options, self.limits = (
+            setup.expectation,
+            setup.offsets,
+            setup.options,
+            setup.limits,
+        )
+        self.fitness_limit, self.tolerance = setup.fitness_limit, setup.tolerance
         self.lower, self.upper = _c_array(lower), _c_array(upper)
         self.rng, self.n = rng, n
         # Generation 0 as optim.population.uniform_creation, the given first rows on top.
-        self.pop = self.lower + self.rng.random((size, n)) * (self.upper - self.lower)
+        self.pop = self.lower + self.rng.random((setup.size, n)) * (self.upper - self.lower)
         if initial is not None:
             self.pop[: initial.shape[0]] = initial
-        self.n_mutants = n_mutants
         self.draws = self._draw(1)
-        self.scores = np.zeros(size)
-        self.next_pop, self.next_scores = np.empty_like(self.pop), np.empty(size)
+        self.scores = np.zeros(setup.size)
+        self.next_pop, self.next_scores = np.empty_like(self.pop), np.empty(setup.size)
         self.best_x = np.empty(n)
         self.history = np.zeros((2, self.max_generations + 1))
         self.state = np.array([0, 0, 0, 0, GA_RUNNING], dtype=np.int64)
         self.fstate = np.zeros(2)
-        self.expectation = np.array(_rank_expectations(size, n_parents))  # writeable copies: one kernel signature
-        self.offsets = np.array(_pointer_offsets(n_parents))
-        self.options = np.array(
-            [options.mutation_scale, options.mutation_shrink, options.fitness_limit, options.function_tolerance]
-        )
-        self.limits = np.array([self.max_generations, options.max_stall_generations], dtype=np.int64)
-        self.stall = options.max_stall_generations
-        self.fitness_limit, self.tolerance = options.fitness_limit, options.function_tolerance
         self.running = GA_RUNNING
 
     def _draw(self, first: int) -> Any:
-        from planar_redundant.optim._kernels import ga_draws
+        from planar_redundant.optim._kernels import chunk_length, ga_draws
 
-        count = min(_CHUNK, self.max_generations - first + 1)
+        count = chunk_length(first, self.max_generations, self.stall)
         return ga_draws(self.rng, first, count, self.n, self.n_xover, self.n_mutants)
 
     def advance(
@@ -307,14 +324,18 @@ _NO_STEPS = np.zeros(0)
 
 def _ga_sequential(run: Run) -> None:
     """``stages._ga_sequential`` on the compiled kernels."""
-    from planar_redundant._fk_kernels import SHARE
+    from planar_redundant._fk_kernels import SHARE, fk_rows
 
     fitness, options, lower, upper = run.fitness, run.request.ga_options, run.lower, run.upper
     robot = fitness.robot
     kin = kinematics(robot)
     n, nj = fitness.n_points, fitness.n_joints
     start = time.perf_counter()
-    q = np.empty((n, nj))
+    # The plan so far: via points 0..i solved, the later ones held at i's solution (as the numpy
+    # path's run.q); filled in place, so that a long path costs no copy per via point.
+    q = np.tile(fitness.q_init, (n, 1))
+    run.q = q
+    work, tip = np.empty((2, nj)), np.empty((1, 2))
     q_prev = fitness.q_init
     nfev = nit = 0
     solved_error = 0.0
@@ -348,15 +369,15 @@ def _ga_sequential(run: Run) -> None:
                 )
 
         ga.run_to_end(SHARE, kin, prm, vec, _NO_ROWS, _NO_STEPS, step)
-        q[i] = ga.best_x
-        run.q = np.concatenate([q[: i + 1], np.tile(q[i], (n - i - 1, 1))])
+        q[i:] = ga.best_x
         nfev += ga.nfev
         nit += ga.generation
         run.count(nfev, nit, points_done=i + 1, points=n)
         best_hist.append(float(ga.fstate[1]))
         exits.append(ga.exit_flag)
-        p_prev = robot.fk_unchecked(q[i])
-        solved_error += float(np.linalg.norm(p_prev - fitness.targets[i]))
+        fk_rows(q[i : i + 1], 0, *kin, work, tip)  # the solution's tip, for the next share's V_e
+        p_prev = tip[0]
+        solved_error += math.hypot(p_prev[0] - fitness.targets[i, 0], p_prev[1] - fitness.targets[i, 1])
         a_prev = float(np.abs(q[i] - q_prev).sum())
         q_prev = q[i]
         # The next share's previous tip, desired tip step and previous joint step (Fitness.point).

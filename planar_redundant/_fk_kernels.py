@@ -543,7 +543,7 @@ def warm_up() -> None:
     global _WARM
     if _WARM:
         return
-    kernels = (fk_batch, ga_run, gps_run)
+    kernels = (fk_batch, fk_rows, ga_run, gps_run)
     if any(not kernel.stats.cache_hits and not kernel.signatures and not _cached(kernel) for kernel in kernels):
         print("planar_redundant: compiling the numba kernels (once per install) ...", file=sys.stderr, flush=True)
     _exercise()
@@ -565,6 +565,7 @@ def _exercise() -> None:
     a = np.zeros((n, 2))
     w0 = np.zeros(2)
     fk_batch(np.zeros((1, n)), z, a, a, w0, a, False)
+    fk_rows(np.zeros((1, n)), 0, z, a, a, w0, a, False, np.zeros((2, n)), np.zeros((1, 2)))
     pop = np.zeros((size, n))
     state = np.zeros(5, dtype=np.int64)
     state[4] = GA_RUNNING

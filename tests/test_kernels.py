@@ -333,8 +333,7 @@ def test_every_planar_chain_takes_the_compiled_path_and_tracks(name: str, formul
     """Revolute, continuous, prismatic, any plane, tip offset, 10 links; both formulations: compiled stages, E_e <= 1e-12 m."""
     robot = ARMS[name]
     path, q_a = _path_for(robot, n=6 if formulation == "trajectory" else 12)
-    options = GAOptions(population_size=40, elite_count=2, max_generations=60) if formulation == "trajectory" else None
-    plan = pr.plan(robot, path, "gps", formulation=formulation, q_init=q_a, seed=1, deviation=None, ga_options=options)
+    plan = pr.plan(robot, path, "gps", formulation=formulation, q_init=q_a, seed=1, deviation=None)
     assert [s.info.get("compiled") for s in plan.stages] == [True, True]
     assert plan.total_error <= 1e-12, (name, plan.message)
     assert np.all(robot.within_limits(plan.q)), name

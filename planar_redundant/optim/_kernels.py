@@ -38,8 +38,10 @@ import numba
 import numpy as np
 
 __all__ = [
+    "CHUNK",
     "GA_RUNNING",
     "GADraws",
+    "chunk_length",
     "ga_breed",
     "ga_draws",
     "ga_record",
@@ -71,10 +73,10 @@ class GADraws:
     * ``words (G, ceil(n_xover n / 64))``: raw 64-bit words, the coin flips of scattered crossover;
     * ``noise (G, n_mut, n)``: standard normals of Gaussian mutation.
 
-    Row ``g - first`` belongs to generation ``g``. A run draws them ``G`` generations at a
-    time and only when it gets there, so that a run that stops early does not pay for
-    generations it never breeds; since a run stops at the same generation for the same
-    seed, the stream stays one per seed. (The initial population's uniforms are drawn
+    Row ``g - first`` belongs to generation ``g``. A run draws them a chunk of generations
+    at a time (:func:`chunk_length`) and only when it gets there, so that a run that stops
+    early does not pay for generations it never breeds; since a run stops at the same
+    generation for the same seed, the stream stays one per seed. (The initial population's uniforms are drawn
     apart, first: ``rng.random((P, n))``, as ``optim.population.uniform_creation`` reads them.)
     """
 
@@ -89,6 +91,24 @@ class GADraws:
     def last(self) -> int:
         """The last generation these draws cover."""
         return self.first + self.start.shape[0] - 1
+
+
+#: Generations drawn at once after the first chunk (see :func:`chunk_length`).
+CHUNK = 16
+
+
+def chunk_length(first: int, max_generations: int, stall: int) -> int:
+    """How many generations' draws to make at generation ``first``: the draw schedule of a GA run.
+
+    A run cannot stop before generation ``stall + 1`` (the stall and tolerance tests
+    look ``stall`` generations back) unless it hits the fitness limit, so the first
+    chunk covers generations ``1 .. stall + 1``; then ``CHUNK`` at a time. A run drawn
+    this way reads the same numbers, whatever its stopping generation, as long as the
+    schedule is the same: the compiled run and the reference share this function.
+    """
+    if first == 1:
+        return max(1, min(max_generations, stall + 1))
+    return max(1, min(CHUNK, max_generations - first + 1))
 
 
 def ga_draws(rng: np.random.Generator, first: int, generations: int, n: int, n_xover: int, n_mutants: int) -> GADraws:

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant.optim._kernels import ga_draws
+from planar_redundant.optim._kernels import chunk_length, ga_draws
 from planar_redundant.optim.bounds import reflect_into_bounds
 from planar_redundant.optim.crossover import scattered_crossover
 from planar_redundant.optim.ga_engine import _stopping
@@ -55,7 +55,6 @@ def reference_ga(
     options: GAOptions,
     rng: np.random.Generator,
     initial: np.ndarray | None = None,
-    chunk: int = 50,
 ) -> dict[str, Any]:
     """The compiled GA's run in numpy: ``{"x", "fun", "nfev", "nit", "exit_flag", "best", "mean", "population", "scores"}``.
 
@@ -65,7 +64,6 @@ def reference_ga(
         options: Rank scaling, stochastic uniform selection, scattered crossover, one population.
         rng: The generator, in the state the compiled run starts from.
         initial: First rows of the initial population.
-        chunk: Generations drawn at once (``_compiled._CHUNK``).
     """
     n = lower.shape[0]
     resolved = options.resolve(n)
@@ -77,7 +75,7 @@ def reference_ga(
     pop = uniform_creation(lower, upper, rng.random((size, n)))
     if initial is not None:
         pop[: initial.shape[0]] = initial
-    draws = ga_draws(rng, 1, min(chunk, generations), n, n_xover, n_mutants)
+    draws = ga_draws(rng, 1, chunk_length(1, generations, stall), n, n_xover, n_mutants)
     scores = np.asarray(fun(pop), dtype=float)
     nfev = size
     history = History(("best", "mean"), generations + 1)
@@ -89,7 +87,7 @@ def reference_ga(
     while True:
         generation += 1
         if generation > draws.last:
-            draws = ga_draws(rng, generation, min(chunk, generations - generation + 1), n, n_xover, n_mutants)
+            draws = ga_draws(rng, generation, chunk_length(generation, generations, stall), n, n_xover, n_mutants)
         row = generation - draws.first
         order = np.argsort(scores, kind="stable")
         expectation = rank_scaling(scores, n_parents, order)
