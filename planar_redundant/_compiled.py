@@ -335,7 +335,7 @@ def _ga_sequential(run: Run) -> None:
     # path's run.q); filled in place, so that a long path costs no copy per via point.
     q = np.tile(fitness.q_init, (n, 1))
     run.q = q
-    work, tip = np.empty((2, nj)), np.empty((1, 2))
+    work, tip = np.empty((5 + nj, 1)), np.empty((1, 2))
     q_prev = fitness.q_init
     nfev = nit = 0
     solved_error = 0.0

@@ -10,7 +10,7 @@ once (:func:`~planar_redundant.plane.poe_coefficients`)::
 with ``E_{k-1} = exp(i Phi_{k-1})`` (``E_0 = 1``) and ``d_k`` the slider's direction in the
 plane: the real form of the POE formula, ``PlanarRobot.fk_unchecked`` within round-off.
 
-Fitness (eq. 8 of the paper): :func:`share_value` is ``Fitness.point``'s share of via
+Fitness (eq. 8 of the paper): :func:`share_values` is ``Fitness.point``'s share of via
 point i, :func:`trajectory_value` ``Fitness.trajectory``'s F, :func:`distance` one
 via point's position error (``Fitness.point_errors``).
 
@@ -46,7 +46,7 @@ __all__ = [
     "fk_rows",
     "ga_run",
     "gps_run",
-    "share_value",
+    "share_values",
     "sincos",
     "trajectory_value",
     "warm_up",
@@ -121,51 +121,62 @@ def fk_rows(
 ) -> None:
     """Tips ``out[r] = (x, y)`` [m] of the configurations ``q[r] (n_joints,)`` for rows ``r >= row0``.
 
-    Three passes, so that the middle one (sin and cos of every angle) vectorises:
-    the angles ``Phi_k`` into ``work[0]``, then ``sin, cos Phi_k`` into ``work[0], work[1]``
-    (``work (2, >= m n_joints)`` scratch), then the sums of the module docstring.
+    Joint by joint, each loop over the rows (so that it vectorises across them): the
+    angle ``Phi_k``, its sine and cosine, and the tip's sums of the module docstring.
+    ``work (5 + n_joints, >= m)`` is scratch: ``Phi``, ``cos Phi``, ``sin Phi``, ``x``, ``y`` per row
+    (the last rows are unused).
     """
     m, nj = q.shape
-    largest = 0.0
+    phi, cosine, sine, x, y = work[0], work[1], work[2], work[3], work[4]
+    # The joints transposed, in an array of their own: LLVM vectorises the loops below only
+    # when what they read and what they write are different arrays.
+    columns = np.empty((nj, m))
+    large = False
     for r in range(row0, m):
-        phi = 0.0
+        phi[r] = 0.0
+        cosine[r] = 1.0
+        sine[r] = 0.0
+        x[r] = 0.0
+        y[r] = 0.0
+        bound = 0.0  # |Phi_k| <= sum_j |q_j| (|s_j| <= 1)
         for k in range(nj):
-            phi += signs[k] * q[r, k]
-            work[0, r * nj + k] = phi
-            if abs(phi) > largest:
-                largest = abs(phi)
-    sines, cosines = work[0], work[1]
-    if largest <= _SMALL_ANGLE:
-        for i in range(row0 * nj, m * nj):
-            sines[i], cosines[i] = sincos(sines[i])
-    else:
-        for i in range(row0 * nj, m * nj):
-            angle = sines[i]
-            sines[i], cosines[i] = math.sin(angle), math.cos(angle)
-    for r in range(row0, m):
-        xc = yc = xs = ys = 0.0
-        base = r * nj
-        for k in range(nj):
-            c, s = cosines[base + k], sines[base + k]
-            xc += c * a_cos[k, 0]
-            yc += c * a_cos[k, 1]
-            xs += s * a_sin[k, 0]
-            ys += s * a_sin[k, 1]
-        x = xc + xs + w0[0]
-        y = yc + ys + w0[1]
-        if prismatic:
-            xp = yp = 0.0
+            columns[k, r] = q[r, k]
+            bound += abs(q[r, k])
+        large |= not bound <= _SMALL_ANGLE
+    for k in range(nj):
+        column = columns[k]
+        if prismatic and (d[k, 0] != 0.0 or d[k, 1] != 0.0):
+            # E_{k-1} q_k d_k with E_{k-1} = cos Phi_{k-1} + i sin Phi_{k-1} (E_0 = 1)
+            dx, dy = d[k, 0], d[k, 1]
+            for r in range(row0, m):
+                x[r] += column[r] * (cosine[r] * dx - sine[r] * dy)
+                y[r] += column[r] * (sine[r] * dx + cosine[r] * dy)
+        sk, cx, cy, sx, sy = signs[k], a_cos[k, 0], a_cos[k, 1], a_sin[k, 0], a_sin[k, 1]
+        for r in range(row0, m):
+            angle = phi[r] + sk * column[r]
+            phi[r] = angle
+            s, c = sincos(angle)
+            cosine[r] = c
+            sine[r] = s
+            x[r] += c * cx + s * sx
+            y[r] += c * cy + s * sy
+    if large:  # angles beyond sincos' range (never met by joints): again, with libm
+        for r in range(row0, m):
+            angle = 0.0
+            xr = yr = 0.0
+            ca, sa = 1.0, 0.0
             for k in range(nj):
-                if d[k, 0] != 0.0 or d[k, 1] != 0.0:
-                    # E_{k-1} q_k d_k with E_{k-1} = cos Phi_{k-1} + i sin Phi_{k-1}, E_0 = 1
-                    ca = 1.0 if k == 0 else cosines[base + k - 1]
-                    sa = 0.0 if k == 0 else sines[base + k - 1]
-                    xp += q[r, k] * (ca * d[k, 0] - sa * d[k, 1])
-                    yp += q[r, k] * (sa * d[k, 0] + ca * d[k, 1])
-            x += xp
-            y += yp
-        out[r, 0] = x
-        out[r, 1] = y
+                if prismatic:
+                    xr += q[r, k] * (ca * d[k, 0] - sa * d[k, 1])
+                    yr += q[r, k] * (sa * d[k, 0] + ca * d[k, 1])
+                angle += signs[k] * q[r, k]
+                ca, sa = math.cos(angle), math.sin(angle)
+                xr += ca * a_cos[k, 0] + sa * a_sin[k, 0]
+                yr += ca * a_cos[k, 1] + sa * a_sin[k, 1]
+            x[r], y[r] = xr, yr
+    for r in range(row0, m):
+        out[r, 0] = x[r] + w0[0]
+        out[r, 1] = y[r] + w0[1]
 
 
 @_jit
@@ -180,7 +191,7 @@ def fk_batch(
 ) -> np.ndarray:
     """Tips ``(m, 2)`` [m] of configurations ``q (m, n_joints)``: ``PlanarRobot.fk_unchecked`` compiled."""
     out = np.empty((q.shape[0], 2))
-    fk_rows(q, 0, signs, a_cos, a_sin, w0, d, prismatic, np.empty((2, q.size)), out)
+    fk_rows(q, 0, signs, a_cos, a_sin, w0, d, prismatic, np.empty((5 + q.shape[1], q.shape[0])), out)
     return out
 
 
@@ -194,24 +205,38 @@ def distance(dx: float, dy: float, kind: int) -> float:
 
 
 @_jit
-def share_value(q: np.ndarray, x: float, y: float, prm: np.ndarray, q_prev: np.ndarray) -> float:
-    """Via point i's share of F at ``q (n_joints,)`` with tip ``(x, y)``: ``Fitness.point(i, q_prev, p_prev, a_prev)(q)``.
+def share_values(
+    q: np.ndarray, row0: int, tips: np.ndarray, prm: np.ndarray, q_prev: np.ndarray, scores: np.ndarray
+) -> None:
+    """Via point i's share of F for rows ``r >= row0`` of ``q (m, n_joints)`` with tips ``(m, 2)``:
+    ``Fitness.point(i, q_prev, p_prev, a_prev)(q)`` into ``scores``.
 
     ``prm = [C1, C2, C3, C4, t_x, t_y, p_x, p_y, desired step, a_prev, has previous (0/1)]``.
-    NaN reads as +inf (``optim.objective.evaluate``).
+    NaN reads as +inf (``optim.objective.evaluate``). Loops over the rows, joint by joint, so
+    that they vectorise.
     """
-    f = prm[0] * distance(x - prm[4], y - prm[5], SQRT)
-    squares = 0.0
-    absolute = 0.0
-    for k in range(q.shape[0]):
-        step = q[k] - q_prev[k]
-        squares += step * step
-        absolute += abs(step)
-    f += prm[1] * squares
-    if prm[10] != 0.0:
-        f += prm[2] * (distance(x - prm[6], y - prm[7], SQRT) - prm[8]) ** 2
-        f += prm[3] * (absolute - prm[9]) ** 2
-    return math.inf if math.isnan(f) else f
+    m, nj = q.shape
+    sums = np.zeros((2, m))  # sum_k (q_k - q_prev,k)^2 and sum_k |q_k - q_prev,k| per row
+    squares, absolute = sums[0], sums[1]
+    for k in range(nj):
+        previous = q_prev[k]
+        for r in range(row0, m):
+            step = q[r, k] - previous
+            squares[r] += step * step
+            absolute[r] += abs(step)
+    c1, c2, c3, c4 = prm[0], prm[1], prm[2], prm[3]
+    tx, ty, px, py, desired, a_prev = prm[4], prm[5], prm[6], prm[7], prm[8], prm[9]
+    chained = prm[10] != 0.0
+    for r in range(row0, m):
+        x, y = tips[r, 0], tips[r, 1]
+        f = c1 * math.sqrt((x - tx) * (x - tx) + (y - ty) * (y - ty))
+        f += c2 * squares[r]
+        if chained:
+            tip_step = math.sqrt((x - px) * (x - px) + (y - py) * (y - py)) - desired
+            f += c3 * (tip_step * tip_step)
+            joint_step = absolute[r] - a_prev
+            f += c4 * (joint_step * joint_step)
+        scores[r] = math.inf if math.isnan(f) else f
 
 
 @_jit
@@ -264,8 +289,7 @@ def _score_rows(
     """Scores of rows ``row0 ..`` of ``pop``: shares (kind SHARE) or trajectories (kind TRAJECTORY)."""
     if kind == SHARE:
         fk_rows(pop, row0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
-        for r in range(row0, pop.shape[0]):
-            scores[r] = share_value(pop[r], tips[r, 0], tips[r, 1], prm, vec)
+        share_values(pop, row0, tips, prm, vec, scores)
         return
     n, nj = targets.shape[0], vec.shape[0]
     for r in range(row0, pop.shape[0]):
@@ -326,7 +350,7 @@ def ga_run(
     max_generations, stall = limits[0], limits[1]
     # Scratch of the FK: angles / sines and cosines, and tips, per row (SHARE) or per via point (TRAJECTORY).
     rows = size if kind == SHARE else targets.shape[0]
-    work = np.empty((2, rows * (n if kind == SHARE else vec.shape[0])))
+    work = np.empty((5 + (n if kind == SHARE else vec.shape[0]), rows))
     tips = np.empty((rows, 2))
     if state[2] == 0:
         _score_rows(
@@ -434,7 +458,7 @@ def gps_run(
     trials = np.empty((k, n))
     values = np.empty(k)
     feasible = np.empty(k, dtype=np.bool_)
-    work = np.empty((2, max(m, k) * n))
+    work = np.empty((5 + n, max(m, k)))
     tips = np.empty((max(m, k), 2))
     fk_rows(x, 0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
     total = 0.0
@@ -565,7 +589,7 @@ def _exercise() -> None:
     a = np.zeros((n, 2))
     w0 = np.zeros(2)
     fk_batch(np.zeros((1, n)), z, a, a, w0, a, False)
-    fk_rows(np.zeros((1, n)), 0, z, a, a, w0, a, False, np.zeros((2, n)), np.zeros((1, 2)))
+    fk_rows(np.zeros((1, n)), 0, z, a, a, w0, a, False, np.zeros((5 + n, 1)), np.zeros((1, 2)))
     pop = np.zeros((size, n))
     state = np.zeros(5, dtype=np.int64)
     state[4] = GA_RUNNING

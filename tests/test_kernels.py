@@ -194,7 +194,7 @@ def _share_objective(robot: PlanarRobot, prm: np.ndarray, q_prev: np.ndarray):
     def fun(X: np.ndarray) -> np.ndarray:
         X = np.ascontiguousarray(X)
         scores = np.empty(X.shape[0])
-        work, tips = np.empty((2, X.size)), np.empty((X.shape[0], 2))
+        work, tips = np.empty((5 + X.shape[1], X.shape[0])), np.empty((X.shape[0], 2))
         _fk_kernels._score_rows(_fk_kernels.SHARE, X, 0, scores, *kin, prm, q_prev, np.zeros((1, 2)), np.zeros(0), work, tips)
         return scores
 
