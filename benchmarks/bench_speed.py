@@ -211,7 +211,7 @@ def run(args: argparse.Namespace) -> str:
         arm = _arm(links)
         arms.append((f"{links} links", arm, None))
     for label, arm, q_init in arms:
-        path = paper.line_path(n=n_long if label == "paper 3R" else max(n_long // (5 if quick else 4), 20))
+        path = paper.line_path(n=n_long if label == "paper 3R" or not quick else 20)
         kw: dict[str, Any] = {"seed": args.seed}
         if q_init is not None:
             kw["q_init"] = q_init

@@ -567,7 +567,7 @@ def warm_up() -> None:
     global _WARM
     if _WARM:
         return
-    kernels = (fk_batch, fk_rows, ga_run, gps_run)
+    kernels = (fk_rows, ga_run, gps_run)
     if any(not kernel.stats.cache_hits and not kernel.signatures and not _cached(kernel) for kernel in kernels):
         print("planar_redundant: compiling the numba kernels (once per install) ...", file=sys.stderr, flush=True)
     _exercise()
@@ -588,7 +588,6 @@ def _exercise() -> None:
     z = np.zeros(n)
     a = np.zeros((n, 2))
     w0 = np.zeros(2)
-    fk_batch(np.zeros((1, n)), z, a, a, w0, a, False)
     fk_rows(np.zeros((1, n)), 0, z, a, a, w0, a, False, np.zeros((5 + n, 1)), np.zeros((1, 2)))
     pop = np.zeros((size, n))
     state = np.zeros(5, dtype=np.int64)
