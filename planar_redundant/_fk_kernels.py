@@ -19,6 +19,10 @@ numpy engines (``optim.ga_engine``, ``optim.pattern_search``) written around the
 compiled operators of :mod:`planar_redundant.optim._kernels` with the objective
 called inline: one kernel call per GA run (or per generation, when a progress
 callback wants every generation) and one per batched pattern search.
+
+numba caches each kernel's machine code keyed by its own file's modification time, so an
+edit of :mod:`planar_redundant.optim._kernels` alone leaves the loops here cached with the
+old operators inlined: touch this file too (an install rewrites both).
 """
 
 from __future__ import annotations

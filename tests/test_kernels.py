@@ -107,6 +107,16 @@ def test_sus_select_equals_stochastic_uniform_selection(seed: int) -> None:
                 )
 
 
+def test_stable_order_equals_a_stable_argsort() -> None:
+    """The rank-counting order of the elites and of rank scaling is numpy's stable argsort, ties and infinities included."""
+    rng = np.random.default_rng(9)
+    cases = [rng.standard_normal(100), np.round(rng.random(100), 1), np.array([np.inf, 1.0, np.inf, -np.inf, 1.0]), np.zeros(7), np.ones(1)]
+    for scores in cases:
+        order = np.empty(scores.shape[0], dtype=np.int64)
+        K.stable_order(scores, order)
+        np.testing.assert_array_equal(order, np.argsort(scores, kind="stable"))
+
+
 def test_shuffle_equals_the_reference_and_is_a_permutation() -> None:
     """Fisher-Yates with the same uniforms: the kernel and the reference give the same permutation."""
     rng = np.random.default_rng(1)

@@ -51,6 +51,7 @@ __all__ = [
     "reflect",
     "scattered",
     "shuffle",
+    "stable_order",
     "sus_select",
 ]
 
@@ -163,6 +164,27 @@ def shuffle(values: np.ndarray, uniforms: np.ndarray) -> None:
 
 
 @_jit
+def stable_order(scores: np.ndarray, order: np.ndarray) -> None:
+    """``order = argsort(scores, kind="stable")`` for scores without NaN, by counting ranks.
+
+    The rank of ``i`` is ``#{j : s_j < s_i} + #{j < i : s_j = s_i}`` (ties keep their index
+    order). O(P^2) comparisons, but without a branch that depends on the data: for the
+    GA's populations (P ~ 100, scores in a new order every generation) about twice as
+    fast as a merge sort, whose comparisons the processor cannot predict. The kernels'
+    objectives map NaN to +inf, so no score is NaN.
+    """
+    size = scores.shape[0]
+    for i in range(size):
+        value = scores[i]
+        rank = 0
+        for j in range(size):
+            rank += 1 if scores[j] < value else 0
+        for j in range(i):
+            rank += 1 if scores[j] == value else 0
+        order[rank] = i
+
+
+@_jit
 def coin(words: np.ndarray, k: int) -> bool:
     """Bit ``k`` of ``random_bits``' unpacking of ``words``: byte ``k // 8`` of the little-endian words, MSB first."""
     word = words[k >> 6]
@@ -180,7 +202,9 @@ def scattered(
     for r in range(n_children):
         first, second = parents[2 * r], parents[2 * r + 1]
         for c in range(n):
-            out[row0 + r, c] = pop[first, c] if coin(words, r * n + c) else pop[second, c]
+            # One load from the row the coin picks (an index select, not a branch on the coin).
+            take = np.int64(coin(words, r * n + c))
+            out[row0 + r, c] = pop[second + take * (first - second), c]
 
 
 @_jit
@@ -232,7 +256,8 @@ def ga_breed(
     """
     size, n = pop.shape
     n_parents = offsets.shape[0]
-    order = np.argsort(scores, kind="mergesort")  # stable: ties keep their index order
+    order = np.empty(size, dtype=np.int64)
+    stable_order(scores, order)  # argsort(kind="stable"): ties keep their index order
     expectation = np.empty(size)
     for r in range(size):
         expectation[order[r]] = expectation_by_rank[r]
