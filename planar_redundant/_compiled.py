@@ -220,7 +220,9 @@ class CompiledGA:
         steps: np.ndarray,
     ) -> None:
         """Breed up to generation ``until`` (or the stop), drawing the random numbers chunk by chunk."""
-        from planar_redundant._fk_kernels import ga_run
+        from planar_redundant._fk_kernels import ga_run as kernel
+
+        ga_run: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
 
         while True:
             d = self.draws
@@ -324,7 +326,10 @@ _NO_STEPS = np.zeros(0)
 
 def _ga_sequential(run: Run) -> None:
     """``stages._ga_sequential`` on the compiled kernels."""
-    from planar_redundant._fk_kernels import SHARE, fk_rows
+    from planar_redundant._fk_kernels import SHARE
+    from planar_redundant._fk_kernels import fk_rows as kernel
+
+    fk_rows: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
 
     fitness, options, lower, upper = run.fitness, run.request.ga_options, run.lower, run.upper
     robot = fitness.robot
@@ -468,7 +473,10 @@ def pattern_search_errors(
         The batched :class:`~planar_redundant.optim.PatternSearchResult`, with the numpy
         engine's fields, counts and message.
     """
-    from planar_redundant._fk_kernels import HYPOT, gps_run
+    from planar_redundant._fk_kernels import HYPOT
+    from planar_redundant._fk_kernels import gps_run as kernel
+
+    gps_run: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
 
     x0 = np.asarray(x0, dtype=float)
     m, n = x0.shape

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 import sys
+from typing import Any
 
 import numba
 import numpy as np
@@ -578,7 +579,7 @@ def warm_up() -> None:
     _WARM = True
 
 
-def _cached(kernel: numba.core.registry.CPUDispatcher) -> bool:
+def _cached(kernel: Any) -> bool:
     """Whether numba's cache holds machine code for ``kernel`` (an index file next to the module)."""
     try:
         return bool(kernel._cache._cache_file._load_index())
