@@ -411,21 +411,20 @@ def test_progress_does_not_change_the_plan() -> None:
     assert {e["point"] for e in ga_events} == set(range(path.n))
 
 
-class _SceneFitness(Fitness):
-    """A fitness with a ``scene`` attribute, as the obstacle issue adds: must keep the numpy path."""
-
-    scene = object()
-
-
 def test_a_fitness_with_a_scene_or_other_operators_keeps_the_numpy_path(monkeypatch: pytest.MonkeyPatch) -> None:
     """Obstacle scene, subpopulations, tournament selection, a time limit, random polling, the switch: numpy stages."""
+    from planar_redundant.obstacles import Circle, Scene
+
     robot = ARMS["paper"]
     path = pr.paper.line_path(n=4)
     tiny = dict(population_size=20, elite_count=2, max_generations=10)
     run = pr.stages.Run.start(pr.request.PlanRequest.from_arguments(robot, path, "gps", **_request_defaults()))
     assert _compiled.ga_supported(run) and _compiled.gps_supported(run)
-    run.fitness = _SceneFitness(robot, path.points, run.fitness.q_init, run.fitness.weights)
+    run.fitness = Fitness(robot, path.points, run.fitness.q_init, run.fitness.weights, Scene(robot, [Circle((-0.8, -0.8), 0.05)], 0.01))
+    assert run.fitness.scene is not None
     assert not _compiled.ga_supported(run) and not _compiled.gps_supported(run)
+    plan = pr.plan(robot, path, "gps", seed=0, deviation=None, ga_options=GAOptions(**tiny), obstacles=[Circle((-0.8, -0.8), 0.05)], clearance=0.01)
+    assert all("compiled" not in s.info for s in plan.stages)
     for options in (GAOptions(**{**tiny, "population_size": (10, 10)}), GAOptions(**tiny, selection="tournament"), GAOptions(**tiny, time_limit=60.0)):
         plan = pr.plan(robot, path, "gps", seed=0, deviation=None, ga_options=options)
         assert "compiled" not in plan.stages[0].info and plan.stages[1].info.get("compiled")
