@@ -15,12 +15,13 @@ different, equally valid, plans. The pattern search draws nothing.
 
 What takes the fast path: every :class:`~planar_redundant.robot.PlanarRobot`
 (revolute, continuous, prismatic, any plane, tip offset), both formulations, every
-weight and joint limits, with the GA's rank scaling, stochastic uniform selection,
+weight and joint limits, obstacles (the penalty ``OBSTACLE_WEIGHT * I`` of the fitness and
+of the pattern search, through :mod:`planar_redundant.obstacles._kernels`), with the GA's rank scaling, stochastic uniform selection,
 scattered crossover and one population (the paper's Table 1 and MATLAB's defaults),
 and GPS without search step in consecutive or success polling order. Anything else
-(other GA operators, subpopulations, a time limit, random polling, a search step, a
-fitness with an obstacle ``scene``, a subclassed fitness or kinematics) keeps the
-numpy path, as does everything when ``PLANAR_REDUNDANT_COMPILED=0`` is set or numba
+(other GA operators, subpopulations, a time limit, random polling, a search step, an
+obstacle scene of another type than :class:`~planar_redundant.obstacles.Scene`, a
+subclassed fitness or kinematics) keeps the numpy path, as does everything when ``PLANAR_REDUNDANT_COMPILED=0`` is set or numba
 cannot be imported.
 """
 
@@ -83,15 +84,32 @@ def enabled() -> bool:
 
 
 def _standard(run: Run) -> bool:
-    """The fitness and kinematics are ours, unmodified, with no obstacle scene."""
+    """The fitness and kinematics are ours, unmodified; an obstacle scene is one the kernels can read."""
     fitness = run.fitness
+    scene = getattr(fitness, "scene", None)
     return (
         type(fitness) is Fitness
-        and getattr(fitness, "scene", None) is None
+        and (scene is None or _kernel_scene(scene))
         and isinstance(fitness.robot, PlanarRobot)
         and type(fitness.robot).fk_unchecked is PlanarRobot.fk_unchecked
         and type(fitness.robot)._poe is PlanarRobot._poe
     )
+
+
+def _kernel_scene(scene: Any) -> bool:
+    """An :class:`~planar_redundant.obstacles.Scene` (its compiled distances' arrays, 15 of them)."""
+    from planar_redundant.obstacles import Scene
+
+    return type(scene) is Scene and len(getattr(scene, "_kernel_args", ())) == 15
+
+
+def _scene_arguments(fitness: Fitness) -> tuple[Any, ...] | None:
+    """The kernels' obstacle arguments for the fitness' scene (its penalty ``OBSTACLE_WEIGHT * I``), None without."""
+    from planar_redundant._fk_kernels import scene_arguments
+    from planar_redundant.fitness import OBSTACLE_WEIGHT
+
+    scene = getattr(fitness, "scene", None)
+    return None if scene is None else scene_arguments(scene, scene.clearance, OBSTACLE_WEIGHT)
 
 
 def ga_supported(run: Run) -> bool:
@@ -164,7 +182,8 @@ class CompiledGA:
     :meth:`advance` breeds it (``optim.ga_engine.run_ga`` with the operators
     ``ga_supported`` admits); ``best_x``, ``fstate[1]`` (best F), :attr:`nfev`,
     :attr:`generation`, :attr:`exit_flag` and ``history (2, G + 1)`` are its result.
-    ``initial (k, n)``: the first rows of the initial population (inside the bounds).
+    ``initial (k, n)``: the first rows of the initial population (inside the bounds);
+    ``scene``: the kernels' obstacle arguments (``_fk_kernels.scene_arguments``), None for none.
     """
 
     def __init__(
@@ -174,9 +193,12 @@ class CompiledGA:
         lower: np.ndarray,
         upper: np.ndarray,
         initial: np.ndarray | None,
+        scene: tuple[Any, ...] | None = None,
     ) -> None:
+        from planar_redundant._fk_kernels import no_scene
         from planar_redundant.optim._kernels import GA_RUNNING
 
+        self.scene = no_scene() if scene is None else scene  # (scene, penalty, scene_sizes) of the kernels
         n = lower.shape[0]
         setup = self.setup = _setup(options, n)
         self.elites, self.n_xover, self.n_mutants = setup.elites, setup.n_xover, setup.n_mutants
@@ -257,6 +279,7 @@ class CompiledGA:
                 vec,
                 targets,
                 steps,
+                *self.scene,
             )
             if self.done or self.generation >= until:
                 return
@@ -341,6 +364,7 @@ def _ga_sequential(run: Run) -> None:
     q = np.tile(fitness.q_init, (n, 1))
     run.q = q
     work, tip = np.empty((5 + nj, 1)), np.empty((1, 2))
+    scene = _scene_arguments(fitness)
     q_prev = fitness.q_init
     nfev = nit = 0
     solved_error = 0.0
@@ -350,7 +374,7 @@ def _ga_sequential(run: Run) -> None:
     prm[:4] = weights
     for i in range(n):
         prm[4:6] = fitness.targets[i]
-        ga = CompiledGA(run.request.ga_options, run.rng, lower, upper, np.clip(q_prev, lower, upper)[None])
+        ga = CompiledGA(run.request.ga_options, run.rng, lower, upper, np.clip(q_prev, lower, upper)[None], scene)
         vec = _c_array(q_prev)
         step = None
         if run.request.progress is not None:
@@ -412,7 +436,9 @@ def _ga_trajectory(run: Run) -> None:
     n, nj = fitness.n_points, fitness.n_joints
     start = time.perf_counter()
     kin = kinematics(fitness.robot)
-    ga = CompiledGA(run.request.ga_options, run.rng, np.tile(run.lower, n), np.tile(run.upper, n), None)
+    ga = CompiledGA(
+        run.request.ga_options, run.rng, np.tile(run.lower, n), np.tile(run.upper, n), None, _scene_arguments(fitness)
+    )
     prm, vec = _c_array(fitness._c), _c_array(fitness.q_init)
     targets, steps = _c_array(fitness.targets), _c_array(fitness.desired_steps)
 
@@ -458,6 +484,7 @@ def pattern_search_errors(
     options: PatternSearchOptions,
     *,
     kind: int | None = None,
+    scene: tuple[Any, ...] | None = None,
 ) -> PatternSearchResult:
     """``optim.pattern_search`` (batched) of the position errors ``|fk(x_i) - targets_i|`` on the compiled kernels.
 
@@ -468,12 +495,14 @@ def pattern_search_errors(
         lower, upper: Bounds, (n_joints,) or (m, n_joints), may be infinite.
         options: GPS options without search step, polling order consecutive or success.
         kind: ``_fk_kernels.HYPOT`` (``Fitness.point_errors``, the default) or ``SQRT``.
+        scene: The obstacle arguments (``_fk_kernels.scene_arguments``): each error gets the
+            penalty ``OBSTACLE_WEIGHT * I(x)``; None for none.
 
     Returns:
         The batched :class:`~planar_redundant.optim.PatternSearchResult`, with the numpy
         engine's fields, counts and message.
     """
-    from planar_redundant._fk_kernels import HYPOT
+    from planar_redundant._fk_kernels import HYPOT, no_scene
     from planar_redundant._fk_kernels import gps_run as kernel
 
     gps_run: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
@@ -518,6 +547,7 @@ def pattern_search_errors(
         mesh,
         history,
         *kinematics(robot),
+        *(no_scene() if scene is None else scene),
     )
     solved = {
         "x": x,
@@ -544,7 +574,8 @@ def gps_stage(run: Run) -> None:
     periodic = gps._periodic(robot, lower, upper)
     ps_lower = np.where(periodic, -np.inf, robot.lower)
     ps_upper = np.where(periodic, np.inf, robot.upper)
-    res = pattern_search_errors(robot, fitness.targets, run.q, ps_lower, ps_upper, options)
+    scene = _scene_arguments(fitness)
+    res = pattern_search_errors(robot, fitness.targets, run.q, ps_lower, ps_upper, options, scene=scene)
     q = gps._wrap(np.asarray(res.x), lower, upper, periodic)
     err = np.asarray(res.fun, dtype=float)
     nfev, nit = int(np.sum(res.nfev)), int(np.max(res.nit))
@@ -556,7 +587,7 @@ def gps_stage(run: Run) -> None:
             break
         rounds += 1
         X0, idx = gps._restart_points(run.rng, q, err, off, lower, upper, boundary)
-        r2 = pattern_search_errors(robot, fitness.targets[idx], X0, ps_lower, ps_upper, options, kind=SQRT)
+        r2 = pattern_search_errors(robot, fitness.targets[idx], X0, ps_lower, ps_upper, options, kind=SQRT, scene=scene)
         nfev += int(np.sum(r2.nfev))
         x2 = gps._wrap(np.asarray(r2.x), lower, upper, periodic)
         f2 = np.asarray(r2.fun, dtype=float)

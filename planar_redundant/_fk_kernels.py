@@ -34,6 +34,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from planar_redundant.obstacles._kernels import row_distances
 from planar_redundant.optim._kernels import (
     GA_RUNNING,
     ga_breed,
@@ -51,6 +52,9 @@ __all__ = [
     "fk_rows",
     "ga_run",
     "gps_run",
+    "intrusion",
+    "no_scene",
+    "scene_arguments",
     "share_values",
     "sincos",
     "trajectory_value",
@@ -273,6 +277,40 @@ def trajectory_value(
 
 
 @_jit
+def intrusion(q: np.ndarray, scene: tuple[Any, ...], clearance: float, dist: np.ndarray, swork: np.ndarray) -> float:
+    """``Scene.intrusion`` of one configuration: ``sum_pairs max(0, clearance - d)`` [m].
+
+    ``scene`` is ``Scene._kernel_args`` (``obstacles._kernels.row_distances``' arrays);
+    ``dist (n_pairs,)`` and ``swork`` (``work_size`` floats) are scratch.
+    """
+    row_distances(
+        q,
+        scene[0],
+        scene[1],
+        scene[2],
+        scene[3],
+        scene[4],
+        scene[5],
+        scene[6],
+        scene[7],
+        scene[8],
+        scene[9],
+        scene[10],
+        scene[11],
+        scene[12],
+        scene[13],
+        scene[14],
+        dist,
+        swork,
+    )
+    total = 0.0
+    for p in range(dist.shape[0]):
+        gap = clearance - dist[p]
+        total += gap if gap > 0.0 else 0.0
+    return total
+
+
+@_jit
 def _score_rows(
     kind: int,
     pop: np.ndarray,
@@ -290,17 +328,34 @@ def _score_rows(
     desired_steps: np.ndarray,
     work: np.ndarray,
     tips: np.ndarray,
+    scene: tuple[Any, ...],
+    penalty: np.ndarray,
+    dist: np.ndarray,
+    swork: np.ndarray,
 ) -> None:
-    """Scores of rows ``row0 ..`` of ``pop``: shares (kind SHARE) or trajectories (kind TRAJECTORY)."""
+    """Scores of rows ``row0 ..`` of ``pop``: shares (kind SHARE) or trajectories (kind TRAJECTORY).
+
+    With obstacles (``dist`` not empty) the penalty ``OBSTACLE_WEIGHT * I(q)`` of the fitness
+    is added, ``penalty = [clearance, OBSTACLE_WEIGHT]`` (``Fitness.point``, ``Fitness._terms``).
+    """
+    obstacles = dist.shape[0] > 0
     if kind == SHARE:
         fk_rows(pop, row0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
         share_values(pop, row0, tips, prm, vec, scores)
+        if obstacles:
+            for r in range(row0, pop.shape[0]):
+                scores[r] += penalty[1] * intrusion(pop[r], scene, penalty[0], dist, swork)
         return
     n, nj = targets.shape[0], vec.shape[0]
     for r in range(row0, pop.shape[0]):
         rows = pop[r].reshape((n, nj))
         fk_rows(rows, 0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
         scores[r] = trajectory_value(pop[r], tips, prm, vec, targets, desired_steps)
+        if obstacles:
+            summed = 0.0  # I_o: the intrusions of every via point, summed
+            for i in range(n):
+                summed += intrusion(rows[i], scene, penalty[0], dist, swork)
+            scores[r] += penalty[1] * summed
 
 
 # -- the GA loop ---------------------------------------------------------------------------------
@@ -339,6 +394,9 @@ def ga_run(
     vec: np.ndarray,
     targets: np.ndarray,
     desired_steps: np.ndarray,
+    scene: tuple[Any, ...],
+    penalty: np.ndarray,
+    scene_sizes: np.ndarray,
 ) -> None:
     """Advance one GA run (``optim.ga_engine.run_ga``'s loop) up to generation ``until`` or its stop.
 
@@ -349,7 +407,8 @@ def ga_run(
     run has generation 0 and nfev 0 (``pop`` the initial population, not yet scored).
     ``options = [mutation scale, shrink, fitness limit, function tolerance]``,
     ``limits = [max_generations, max_stall_generations]``. The exit flag stays
-    ``GA_RUNNING`` until a stopping test holds.
+    ``GA_RUNNING`` until a stopping test holds. ``scene, penalty, scene_sizes = [n_pairs,
+    work size]``: the obstacles (see :func:`_score_rows`; no pairs, no penalty).
     """
     size, n = pop.shape
     max_generations, stall = limits[0], limits[1]
@@ -357,9 +416,29 @@ def ga_run(
     rows = size if kind == SHARE else targets.shape[0]
     work = np.empty((5 + (n if kind == SHARE else vec.shape[0]), rows))
     tips = np.empty((rows, 2))
+    dist, swork = np.empty(scene_sizes[0]), np.empty(scene_sizes[1])
     if state[2] == 0:
         _score_rows(
-            kind, pop, 0, scores, signs, a_cos, a_sin, w0, d, prismatic, prm, vec, targets, desired_steps, work, tips
+            kind,
+            pop,
+            0,
+            scores,
+            signs,
+            a_cos,
+            a_sin,
+            w0,
+            d,
+            prismatic,
+            prm,
+            vec,
+            targets,
+            desired_steps,
+            work,
+            tips,
+            scene,
+            penalty,
+            dist,
+            swork,
         )
         state[2] = size
         ga_record(pop, scores, 0, state, fstate, best_x, history)
@@ -404,6 +483,10 @@ def ga_run(
             desired_steps,
             work,
             tips,
+            scene,
+            penalty,
+            dist,
+            swork,
         )
         state[2] += size - n_elites
         pop[:, :] = next_pop
@@ -438,6 +521,9 @@ def gps_run(
     w0: np.ndarray,
     d: np.ndarray,
     prismatic: bool,
+    scene: tuple[Any, ...],
+    penalty: np.ndarray,
+    scene_sizes: np.ndarray,
 ) -> int:
     """Batched GPS on the via points' position errors (``optim.pattern_search._solve`` without search step).
 
@@ -447,7 +533,8 @@ def gps_run(
     step_tolerance, function_tolerance, expansion, contraction, max_mesh_size]``,
     ``limits = [max_iterations, max_function_evaluations]``. Outputs ``f, nfev, nit,
     why (stop code), mesh (m,)`` and ``history (2, H)`` (sum of f, largest running mesh per
-    iteration); returns the number of history entries.
+    iteration); returns the number of history entries. With obstacles (``scene_sizes[0]``
+    pairs) each error gets the penalty ``OBSTACLE_WEIGHT * I(x)`` (``Fitness.point_errors``).
     """
     m, n = x.shape
     k = directions.shape[0]
@@ -465,10 +552,14 @@ def gps_run(
     feasible = np.empty(k, dtype=np.bool_)
     work = np.empty((5 + n, max(m, k)))
     tips = np.empty((max(m, k), 2))
+    dist, swork = np.empty(scene_sizes[0]), np.empty(scene_sizes[1])
+    obstacles = scene_sizes[0] > 0
     fk_rows(x, 0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
     total = 0.0
     for p in range(m):
         value = distance(tips[p, 0] - targets[p, 0], tips[p, 1] - targets[p, 1], kind)
+        if obstacles:
+            value += penalty[1] * intrusion(x[p], scene, penalty[0], dist, swork)
         f[p] = math.inf if math.isnan(value) else value
         nfev[p] = 1  # evaluation 1 is x0
         nit[p] = 0
@@ -523,6 +614,8 @@ def gps_run(
             fk_rows(trials, 0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
             for j in range(k):
                 value = distance(tips[j, 0] - targets[p, 0], tips[j, 1] - targets[p, 1], kind)
+                if obstacles and feasible[j]:
+                    value += penalty[1] * intrusion(trials[j], scene, penalty[0], dist, swork)
                 values[j] = math.inf if (math.isnan(value) or not feasible[j]) else value
             success, position, charged = gps_accept(values, feasible, f[p], max_evaluations - nfev[p], complete)
             nfev[p] += charged
@@ -557,6 +650,30 @@ def gps_run(
             history[1, h] = largest
             h += 1
     return h
+
+
+# -- obstacles ------------------------------------------------------------------------------------
+def scene_arguments(scene: Any, clearance: float, weight: float) -> tuple[tuple[Any, ...], np.ndarray, np.ndarray]:
+    """``(scene, penalty, scene_sizes)`` of :func:`ga_run` / :func:`gps_run` for an obstacle ``Scene``.
+
+    ``scene._kernel_args`` copied into writeable C arrays (the one argument type the kernels are
+    cached for), ``[clearance, weight]`` and ``[n_pairs, work size]``.
+    """
+    from planar_redundant.obstacles._kernels import work_size
+
+    args = tuple(np.array(v, order="C", copy=True) if isinstance(v, np.ndarray) else int(v) for v in scene._kernel_args)
+    n_joints, n_capsules, n_polygons = args[0].shape[0], args[4].shape[0], args[13]
+    sizes = np.array([scene.n_pairs, work_size(n_joints, n_capsules, n_polygons)], dtype=np.int64)
+    return args, np.array([float(clearance), float(weight)]), sizes
+
+
+def no_scene() -> tuple[tuple[Any, ...], np.ndarray, np.ndarray]:
+    """The obstacle arguments for no obstacles: empty arrays of the scene's types, no pairs."""
+    f1, f2 = np.zeros(1), np.zeros((1, 2))
+    i1, i2 = np.zeros(0, dtype=np.int64), np.zeros((0, 2), dtype=np.int64)
+    args = (f1, np.zeros(1, dtype=np.bool_), f2, f2.copy(), np.zeros((0, 2)), np.zeros((0, 2)), i1, i1.copy())
+    args += (np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3, 2)), i1.copy(), i1.copy(), 0, i2)
+    return args, np.zeros(2), np.zeros(2, dtype=np.int64)
 
 
 # -- first use -----------------------------------------------------------------------------------
@@ -631,6 +748,7 @@ def _exercise() -> None:
         z,
         np.zeros((1, 2)),
         np.zeros(0),
+        *no_scene(),
     )
     m = 1
     gps_run(
@@ -657,4 +775,5 @@ def _exercise() -> None:
         w0,
         a,
         False,
+        *no_scene(),
     )

@@ -197,7 +197,7 @@ def test_one_compiled_generation_equals_the_numpy_operators() -> None:
     np.testing.assert_array_equal(next_scores[:elites], scores[order[:elites]])
 
 
-def _share_objective(robot: PlanarRobot, prm: np.ndarray, q_prev: np.ndarray):
+def _share_objective(robot: PlanarRobot, prm: np.ndarray, q_prev: np.ndarray, scene: tuple | None = None):
     """The compiled share as a numpy-callable objective (so that both GAs see the same numbers)."""
     kin = _compiled.kinematics(robot)
 
@@ -205,7 +205,11 @@ def _share_objective(robot: PlanarRobot, prm: np.ndarray, q_prev: np.ndarray):
         X = np.ascontiguousarray(X)
         scores = np.empty(X.shape[0])
         work, tips = np.empty((5 + X.shape[1], X.shape[0])), np.empty((X.shape[0], 2))
-        _fk_kernels._score_rows(_fk_kernels.SHARE, X, 0, scores, *kin, prm, q_prev, np.zeros((1, 2)), np.zeros(0), work, tips)
+        scene_args, penalty, sizes = _fk_kernels.no_scene() if scene is None else scene
+        dist, swork = np.empty(sizes[0]), np.empty(sizes[1])
+        _fk_kernels._score_rows(
+            _fk_kernels.SHARE, X, 0, scores, *kin, prm, q_prev, np.zeros((1, 2)), np.zeros(0), work, tips, scene_args, penalty, dist, swork
+        )
         return scores
 
     return fun
@@ -411,8 +415,14 @@ def test_progress_does_not_change_the_plan() -> None:
     assert {e["point"] for e in ga_events} == set(range(path.n))
 
 
-def test_a_fitness_with_a_scene_or_other_operators_keeps_the_numpy_path(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Obstacle scene, subpopulations, tournament selection, a time limit, random polling, the switch: numpy stages."""
+class _OtherScene:
+    """A scene-like object the kernels cannot read (not an obstacles.Scene)."""
+
+    empty = False
+
+
+def test_other_operators_or_an_unknown_scene_keep_the_numpy_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Subpopulations, tournament selection, a time limit, random polling, a scene of another type, the switch: numpy stages."""
     from planar_redundant.obstacles import Circle, Scene
 
     robot = ARMS["paper"]
@@ -421,10 +431,9 @@ def test_a_fitness_with_a_scene_or_other_operators_keeps_the_numpy_path(monkeypa
     run = pr.stages.Run.start(pr.request.PlanRequest.from_arguments(robot, path, "gps", **_request_defaults()))
     assert _compiled.ga_supported(run) and _compiled.gps_supported(run)
     run.fitness = Fitness(robot, path.points, run.fitness.q_init, run.fitness.weights, Scene(robot, [Circle((-0.8, -0.8), 0.05)], 0.01))
-    assert run.fitness.scene is not None
+    assert run.fitness.scene is not None and _compiled.ga_supported(run) and _compiled.gps_supported(run)
+    run.fitness.scene = _OtherScene()
     assert not _compiled.ga_supported(run) and not _compiled.gps_supported(run)
-    plan = pr.plan(robot, path, "gps", seed=0, deviation=None, ga_options=GAOptions(**tiny), obstacles=[Circle((-0.8, -0.8), 0.05)], clearance=0.01)
-    assert all("compiled" not in s.info for s in plan.stages)
     for options in (GAOptions(**{**tiny, "population_size": (10, 10)}), GAOptions(**tiny, selection="tournament"), GAOptions(**tiny, time_limit=60.0)):
         plan = pr.plan(robot, path, "gps", seed=0, deviation=None, ga_options=options)
         assert "compiled" not in plan.stages[0].info and plan.stages[1].info.get("compiled")
@@ -433,6 +442,89 @@ def test_a_fitness_with_a_scene_or_other_operators_keeps_the_numpy_path(monkeypa
     monkeypatch.setenv(_compiled.ENV, "0")
     plan = pr.plan(robot, path, "gps", seed=0, deviation=None)
     assert all("compiled" not in s.info for s in plan.stages) and plan.total_error <= 1e-12
+
+
+# -- obstacles --------------------------------------------------------------------------------------
+POST = ((-0.042, 0.603), 0.04)
+
+
+def _post_scene(robot: PlanarRobot, clearance: float = 0.01):
+    from planar_redundant.obstacles import Circle, Scene
+
+    return Scene(robot, [Circle(*POST)], clearance)
+
+
+def test_compiled_intrusion_equals_scene_intrusion(random_q) -> None:
+    """The penalty's intrusion, one configuration at a time in the kernel, is Scene.intrusion's (bit for bit)."""
+    robot = ARMS["paper"]
+    scene = _post_scene(robot, 0.05)
+    args, penalty, sizes = _fk_kernels.scene_arguments(scene, scene.clearance, 100.0)
+    q = random_q(robot, (300,), seed=12)
+    dist, swork = np.empty(sizes[0]), np.empty(sizes[1])
+    got = np.array([_fk_kernels.intrusion(np.ascontiguousarray(row), args, penalty[0], dist, swork) for row in q])
+    np.testing.assert_array_equal(got, scene.intrusion(q))
+    assert (got > 0).any() and (got == 0).any()
+
+
+def test_compiled_ga_with_obstacles_equals_the_numpy_reference() -> None:
+    """A compiled GA whose share carries the obstacle penalty equals reference_ga on Fitness.point's share + penalty."""
+    from planar_redundant.fitness import OBSTACLE_WEIGHT
+
+    robot = ARMS["paper"]
+    scene = _post_scene(robot, 0.05)
+    fitness = Fitness(robot, pr.paper.line_path().points, pr.paper.Q_INIT, pr.paper.LINE_WEIGHTS)
+    prm = np.zeros(11)
+    prm[:4], prm[4:6] = fitness._c, fitness.targets[12]
+    q_prev = np.array(pr.paper.Q_INIT)
+    lower, upper = robot.lower.copy(), robot.upper.copy()
+    options = GAOptions(population_size=40, elite_count=2, max_generations=80)
+    arguments = _fk_kernels.scene_arguments(scene, scene.clearance, OBSTACLE_WEIGHT)
+    compiled = _compiled.CompiledGA(options, np.random.default_rng(13), lower, upper, None, arguments)
+    compiled.run_to_end(_fk_kernels.SHARE, _compiled.kinematics(robot), prm, q_prev, np.zeros((1, 2)), np.zeros(0))
+    plain = _share_objective(robot, prm, q_prev)
+
+    def with_penalty(X: np.ndarray) -> np.ndarray:
+        return plain(X) + OBSTACLE_WEIGHT * scene.intrusion(X)
+
+    ref = reference_ga(with_penalty, lower, upper, options, np.random.default_rng(13))
+    assert (compiled.generation, compiled.nfev, compiled.exit_flag) == (ref["nit"], ref["nfev"], ref["exit_flag"])
+    np.testing.assert_array_equal(compiled.best_x, ref["x"])
+    np.testing.assert_array_equal(compiled.scores, ref["scores"])
+    assert compiled.fstate[1] == ref["fun"]
+
+
+def test_compiled_pattern_search_with_obstacles_equals_pattern_search() -> None:
+    """GPS on error + OBSTACLE_WEIGHT * I(x): the compiled search equals the numpy one on the same values."""
+    from planar_redundant.fitness import OBSTACLE_WEIGHT
+
+    robot = ARMS["paper"]
+    scene = _post_scene(robot, 0.05)
+    rng = np.random.default_rng(14)
+    targets = robot.fk_unchecked(rng.uniform(-2, 2, (7, 3)))
+    x0 = rng.uniform(-2.5, 2.5, (7, 3))
+    errors = _errors_objective(robot, targets)
+
+    def with_penalty(X: np.ndarray) -> np.ndarray:
+        return errors(X) + OBSTACLE_WEIGHT * scene.intrusion(X)
+
+    options = PatternSearchOptions(max_iterations=300, complete_poll=True)
+    ref = pattern_search(with_penalty, x0, None, None, options)
+    got = _compiled.pattern_search_errors(robot, targets, x0, None, None, options, scene=_fk_kernels.scene_arguments(scene, scene.clearance, OBSTACLE_WEIGHT))
+    np.testing.assert_array_equal(got.x, ref.x)
+    np.testing.assert_array_equal(got.fun, ref.fun)
+    np.testing.assert_array_equal(got.nfev, ref.nfev)
+
+
+def test_a_plan_among_obstacles_takes_the_compiled_path_and_keeps_the_clearance() -> None:
+    """pr.plan(..., obstacles=, clearance=): compiled GA and GPS stages, on target, every via point clear."""
+    from planar_redundant.obstacles import Circle
+
+    robot = ARMS["paper"]
+    path = pr.paper.line_path()
+    plan = pr.plan(robot, path, "gps", seed=0, q_init=pr.paper.Q_INIT, obstacles=[Circle(*POST)], clearance=0.01)
+    assert plan.stages[0].info.get("compiled") and plan.stages[1].info.get("compiled")
+    assert plan.total_error <= 1e-12
+    assert _post_scene(robot).min_distance(plan.q).min() >= 0.01 - 1e-12
 
 
 def _request_defaults() -> dict:
