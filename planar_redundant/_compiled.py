@@ -1,0 +1,614 @@
+"""The GA and GPS stages on compiled kernels: the planner's fast path (issue 15).
+
+:func:`planar_redundant.stages.ga_stage` and :func:`planar_redundant.gps.gps_stage`
+dispatch here when :func:`ga_supported` / :func:`gps_supported` say the run can take
+it, and keep their numpy code otherwise. The fast path computes what the numpy path
+computes (the same operators, fitness and stopping tests, the same stage records,
+progress events and interrupt behaviour), in compiled loops
+(:mod:`planar_redundant._fk_kernels` over :mod:`planar_redundant.optim._kernels`).
+
+Random numbers: each GA run's draws are made in bulk by the run's numpy Generator
+(:func:`~planar_redundant.optim._kernels.ga_draws`) before the kernel reads them, so a
+seed gives one plan, bit for bit, in every process; the stream differs from the numpy
+engine's (which draws generation by generation), so for one seed the two paths give
+different, equally valid, plans. The pattern search draws nothing.
+
+What takes the fast path: every :class:`~planar_redundant.robot.PlanarRobot`
+(revolute, continuous, prismatic, any plane, tip offset), both formulations, every
+weight and joint limits, obstacles (the penalty ``OBSTACLE_WEIGHT * I`` of the fitness and
+of the pattern search, through :mod:`planar_redundant.obstacles._kernels`), with the GA's rank scaling, stochastic uniform selection,
+scattered crossover and one population (the paper's Table 1 and MATLAB's defaults),
+and GPS without search step in consecutive or success polling order. Anything else
+(other GA operators, subpopulations, a time limit, random polling, a search step, an
+obstacle scene of another type than :class:`~planar_redundant.obstacles.Scene`, a
+subclassed fitness or kinematics) keeps the numpy path, as does everything when ``PLANAR_REDUNDANT_COMPILED=0`` is set or numba
+cannot be imported.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import os
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from planar_redundant.fitness import Fitness
+from planar_redundant.optim.bounds import as_box
+from planar_redundant.optim.ga_options import GAOptions
+from planar_redundant.optim.pattern_search import _result
+from planar_redundant.optim.pattern_search_options import PatternSearchOptions
+from planar_redundant.optim.poll import mesh_scale, poll_directions
+from planar_redundant.optim.result import GA_EXIT_FLAGS, PatternSearchResult
+from planar_redundant.optim.scaling import _rank_expectations
+from planar_redundant.optim.selection import _pointer_offsets
+from planar_redundant.result import Stage
+from planar_redundant.robot import PlanarRobot
+
+if TYPE_CHECKING:
+    from planar_redundant.stages import Run
+
+__all__ = [
+    "CompiledGA",
+    "enabled",
+    "ga_stage",
+    "ga_supported",
+    "gps_stage",
+    "gps_supported",
+    "kinematics",
+    "pattern_search_errors",
+]
+
+#: Set to "0" to keep every stage on the numpy path.
+ENV = "PLANAR_REDUNDANT_COMPILED"
+
+_AVAILABLE: bool | None = None
+
+
+def enabled() -> bool:
+    """Whether the compiled path may be used: numba importable and not switched off by ``PLANAR_REDUNDANT_COMPILED=0``."""
+    global _AVAILABLE
+    if os.environ.get(ENV, "1").strip() == "0":
+        return False
+    if _AVAILABLE is None:
+        try:
+            from planar_redundant import _fk_kernels
+
+            _fk_kernels.warm_up()
+            _AVAILABLE = True
+        except ImportError:
+            _AVAILABLE = False
+    return _AVAILABLE
+
+
+def _standard(run: Run) -> bool:
+    """The fitness and kinematics are ours, unmodified; an obstacle scene is one the kernels can read."""
+    fitness = run.fitness
+    scene = getattr(fitness, "scene", None)
+    return (
+        type(fitness) is Fitness
+        and (scene is None or _kernel_scene(scene))
+        and isinstance(fitness.robot, PlanarRobot)
+        and type(fitness.robot).fk_unchecked is PlanarRobot.fk_unchecked
+        and type(fitness.robot)._poe is PlanarRobot._poe
+    )
+
+
+def _kernel_scene(scene: Any) -> bool:
+    """An :class:`~planar_redundant.obstacles.Scene` (its compiled distances' arrays, 15 of them)."""
+    from planar_redundant.obstacles import Scene
+
+    return type(scene) is Scene and len(getattr(scene, "_kernel_args", ())) == 15
+
+
+def _scene_arguments(fitness: Fitness) -> tuple[Any, ...] | None:
+    """The kernels' obstacle arguments for the fitness' scene (its penalty ``OBSTACLE_WEIGHT * I``), None without."""
+    from planar_redundant._fk_kernels import scene_arguments
+    from planar_redundant.fitness import OBSTACLE_WEIGHT
+
+    scene = getattr(fitness, "scene", None)
+    return None if scene is None else scene_arguments(scene, scene.clearance, OBSTACLE_WEIGHT)
+
+
+def ga_supported(run: Run) -> bool:
+    """The GA stage can take the compiled path (see the module docstring)."""
+    options = run.request.ga_options
+    n_variables = run.fitness.n_joints * (run.fitness.n_points if run.request.formulation == "trajectory" else 1)
+    return (
+        options.scaling == "rank"
+        and options.selection == "stochastic_uniform"
+        and options.crossover == "scattered"
+        and len(options.resolve(n_variables).sizes) == 1
+        and math.isinf(options.time_limit)
+        and _standard(run)
+        and enabled()
+    )
+
+
+def gps_supported(run: Run) -> bool:
+    """The pattern search stage can take the compiled path (see the module docstring)."""
+    options = run.request.ps_options
+    return (
+        options.search is None and options.polling_order in ("consecutive", "success") and _standard(run) and enabled()
+    )
+
+
+def kinematics(robot: PlanarRobot) -> tuple[Any, ...]:
+    """The FK kernels' constants ``(signs, a_cos, a_sin, w0, d, prismatic)`` of ``robot`` (see ``_fk_kernels``)."""
+    return (
+        _c_array(robot.axis_signs),
+        _c_array(robot._A_cos),
+        _c_array(robot._A_sin),
+        _c_array(robot._w0),
+        _c_array(np.stack([robot._d.real, robot._d.imag], axis=1)),
+        bool(robot._has_prismatic),
+    )
+
+
+def _c_array(value: Any) -> np.ndarray:
+    """A writeable C-ordered float copy: the one array type the kernels are compiled (and cached) for."""
+    return np.array(value, dtype=float, order="C", copy=True)
+
+
+# -- GA --------------------------------------------------------------------------------------------
+class _Setup:
+    """What every GA run of one stage shares: sizes and the kernels' constant arrays (from ``options.resolve(n)``)."""
+
+    def __init__(self, options: GAOptions, n: int) -> None:
+        resolved = options.resolve(n)
+        self.n, self.size, self.elites = n, resolved.sizes[0], resolved.elites[0]
+        self.n_xover, self.n_mutants = resolved.n_xover[0], resolved.n_mutants[0]
+        self.max_generations, self.stall = resolved.max_generations, options.max_stall_generations
+        n_parents = 2 * self.n_xover + self.n_mutants
+        self.expectation = np.array(_rank_expectations(self.size, n_parents))  # writeable copies: one kernel signature
+        self.offsets = np.array(_pointer_offsets(n_parents))
+        self.options = np.array(
+            [options.mutation_scale, options.mutation_shrink, options.fitness_limit, options.function_tolerance]
+        )
+        self.limits = np.array([self.max_generations, self.stall], dtype=np.int64)
+        self.fitness_limit, self.tolerance = options.fitness_limit, options.function_tolerance
+
+
+@functools.lru_cache(maxsize=32)
+def _setup(options: GAOptions, n: int) -> _Setup:
+    return _Setup(options, n)
+
+
+class CompiledGA:
+    """One compiled GA run over finite bounds ``lower, upper (n,)``: its arrays, sizes and draws.
+
+    :meth:`advance` breeds it (``optim.ga_engine.run_ga`` with the operators
+    ``ga_supported`` admits); ``best_x``, ``fstate[1]`` (best F), :attr:`nfev`,
+    :attr:`generation`, :attr:`exit_flag` and ``history (2, G + 1)`` are its result.
+    ``initial (k, n)``: the first rows of the initial population (inside the bounds);
+    ``scene``: the kernels' obstacle arguments (``_fk_kernels.scene_arguments``), None for none.
+    """
+
+    def __init__(
+        self,
+        options: GAOptions,
+        rng: np.random.Generator,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        initial: np.ndarray | None,
+        scene: tuple[Any, ...] | None = None,
+    ) -> None:
+        from planar_redundant._fk_kernels import no_scene
+        from planar_redundant.optim._kernels import GA_RUNNING
+
+        self.scene = no_scene() if scene is None else scene  # (scene, penalty, scene_sizes) of the kernels
+        n = lower.shape[0]
+        setup = self.setup = _setup(options, n)
+        self.elites, self.n_xover, self.n_mutants = setup.elites, setup.n_xover, setup.n_mutants
+        self.max_generations, self.stall = setup.max_generations, setup.stall
+        self.expectation, self.offsets, self.options, self.limits = (
+            setup.expectation,
+            setup.offsets,
+            setup.options,
+            setup.limits,
+        )
+        self.fitness_limit, self.tolerance = setup.fitness_limit, setup.tolerance
+        self.lower, self.upper = _c_array(lower), _c_array(upper)
+        self.rng, self.n = rng, n
+        # Generation 0 as optim.population.uniform_creation, the given first rows on top.
+        self.pop = self.lower + self.rng.random((setup.size, n)) * (self.upper - self.lower)
+        if initial is not None:
+            self.pop[: initial.shape[0]] = initial
+        self.draws = self._draw(1)
+        self.scores = np.zeros(setup.size)
+        self.next_pop, self.next_scores = np.empty_like(self.pop), np.empty(setup.size)
+        self.best_x = np.empty(n)
+        self.history = np.zeros((2, self.max_generations + 1))
+        self.state = np.array([0, 0, 0, 0, GA_RUNNING], dtype=np.int64)
+        self.fstate = np.zeros(2)
+        self.running = GA_RUNNING
+
+    def _draw(self, first: int) -> Any:
+        from planar_redundant.optim._kernels import chunk_length, ga_draws
+
+        count = chunk_length(first, self.max_generations, self.stall)
+        return ga_draws(self.rng, first, count, self.n, self.n_xover, self.n_mutants)
+
+    def advance(
+        self,
+        kind: int,
+        until: int,
+        kin: tuple[Any, ...],
+        prm: np.ndarray,
+        vec: np.ndarray,
+        targets: np.ndarray,
+        steps: np.ndarray,
+    ) -> None:
+        """Breed up to generation ``until`` (or the stop), drawing the random numbers chunk by chunk."""
+        from planar_redundant._fk_kernels import ga_run as kernel
+
+        ga_run: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
+
+        while True:
+            d = self.draws
+            if self.nfev and not self.done and self.generation == d.last and self.generation < until:
+                d = self.draws = self._draw(d.last + 1)
+            ga_run(
+                kind,
+                self.pop,
+                self.scores,
+                self.next_pop,
+                self.next_scores,
+                self.best_x,
+                self.history,
+                self.state,
+                self.fstate,
+                self.lower,
+                self.upper,
+                self.elites,
+                self.n_xover,
+                self.expectation,
+                self.offsets,
+                self.options,
+                self.limits,
+                d.start,
+                d.shuffle,
+                d.words,
+                d.noise,
+                d.first,
+                min(until, d.last),
+                *kin,
+                prm,
+                vec,
+                targets,
+                steps,
+                *self.scene,
+            )
+            if self.done or self.generation >= until:
+                return
+
+    @property
+    def generation(self) -> int:
+        return int(self.state[0])
+
+    @property
+    def nfev(self) -> int:
+        return int(self.state[2])
+
+    @property
+    def exit_flag(self) -> int:
+        return int(self.state[4])
+
+    @property
+    def done(self) -> bool:
+        return self.exit_flag != self.running
+
+    @property
+    def current_best(self) -> np.ndarray:
+        """The best individual of the current generation (``GAState.best_x``)."""
+        return self.pop[int(self.state[3])].copy()
+
+    def message(self) -> str:
+        """``ga_engine._stopping``'s message for the exit flag."""
+        flag, best = self.exit_flag, float(self.fstate[0])
+        if flag == 0:
+            return f"{GA_EXIT_FLAGS[0]} ({self.max_generations})"
+        if flag == 3:
+            return f"{GA_EXIT_FLAGS[3]} ({self.stall}); best {best:.6g}"
+        if flag == 5:
+            return f"{GA_EXIT_FLAGS[5]}: best {best:.6g} <= {self.fitness_limit:g}"
+        generation = self.generation
+        change = abs(float(self.history[0, generation - self.stall]) - best) / (self.stall * max(1.0, abs(best)))
+        return f"{GA_EXIT_FLAGS[1]} ({change:.3g} <= {self.tolerance:g})"
+
+    def run_to_end(
+        self,
+        kind: int,
+        kin: tuple[Any, ...],
+        prm: np.ndarray,
+        vec: np.ndarray,
+        targets: np.ndarray,
+        steps: np.ndarray,
+        step: Any = None,
+    ) -> None:
+        """Advance to the stop; with ``step``, one generation at a time and ``step()`` after each."""
+        if step is None:
+            self.advance(kind, self.max_generations, kin, prm, vec, targets, steps)
+            return
+        self.advance(kind, 0, kin, prm, vec, targets, steps)  # score generation 0
+        while not self.done:
+            self.advance(kind, self.generation + 1, kin, prm, vec, targets, steps)
+            step()
+
+
+def ga_stage(run: Run) -> None:
+    """The GA stage (``stages.ga_stage``) on the compiled kernels, in the request's formulation."""
+    (_ga_trajectory if run.request.formulation == "trajectory" else _ga_sequential)(run)
+
+
+_NO_ROWS = np.zeros((1, 2))
+_NO_STEPS = np.zeros(0)
+
+
+def _ga_sequential(run: Run) -> None:
+    """``stages._ga_sequential`` on the compiled kernels."""
+    from planar_redundant._fk_kernels import SHARE
+    from planar_redundant._fk_kernels import fk_rows as kernel
+
+    fk_rows: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
+
+    fitness, options, lower, upper = run.fitness, run.request.ga_options, run.lower, run.upper
+    robot = fitness.robot
+    kin = kinematics(robot)
+    n, nj = fitness.n_points, fitness.n_joints
+    start = time.perf_counter()
+    # The plan so far: via points 0..i solved, the later ones held at i's solution (as the numpy
+    # path's run.q); filled in place, so that a long path costs no copy per via point.
+    q = np.tile(fitness.q_init, (n, 1))
+    run.q = q
+    work, tip = np.empty((5 + nj, 1)), np.empty((1, 2))
+    scene = _scene_arguments(fitness)
+    q_prev = fitness.q_init
+    nfev = nit = 0
+    solved_error = 0.0
+    best_hist, exits = [], []
+    weights = fitness._c
+    prm = np.zeros(11)
+    prm[:4] = weights
+    for i in range(n):
+        prm[4:6] = fitness.targets[i]
+        ga = CompiledGA(run.request.ga_options, run.rng, lower, upper, np.clip(q_prev, lower, upper)[None], scene)
+        vec = _c_array(q_prev)
+        step = None
+        if run.request.progress is not None:
+
+            def step(
+                ga: CompiledGA = ga, i: int = i, solved_error: float = solved_error, nfev: int = nfev, nit: int = nit
+            ) -> None:
+                run.count(nfev + ga.nfev, nit + ga.generation, points_done=i, points=n)
+                best = ga.current_best
+                err = float(np.linalg.norm(robot.fk_unchecked(best) - fitness.targets[i]))
+                run.progress(
+                    {
+                        "stage": "ga",
+                        "point": i,
+                        "of_points": n,
+                        "generation": ga.generation,
+                        "of": options.max_generations,
+                        "best": float(ga.scores[int(ga.state[3])]),
+                        "E_e": solved_error + err,
+                    }
+                )
+
+        ga.run_to_end(SHARE, kin, prm, vec, _NO_ROWS, _NO_STEPS, step)
+        q[i:] = ga.best_x
+        nfev += ga.nfev
+        nit += ga.generation
+        run.count(nfev, nit, points_done=i + 1, points=n)
+        best_hist.append(float(ga.fstate[1]))
+        exits.append(ga.exit_flag)
+        fk_rows(q[i : i + 1], 0, *kin, work, tip)  # the solution's tip, for the next share's V_e
+        p_prev = tip[0]
+        solved_error += math.hypot(p_prev[0] - fitness.targets[i, 0], p_prev[1] - fitness.targets[i, 1])
+        a_prev = float(np.abs(q[i] - q_prev).sum())
+        q_prev = q[i]
+        # The next share's previous tip, desired tip step and previous joint step (Fitness.point).
+        prm[6:8] = p_prev
+        prm[8] = fitness.desired_steps[i] if i + 1 < n else 0.0
+        prm[9] = a_prev
+        prm[10] = 1.0
+    run.q = q
+    run.stages.append(
+        Stage(
+            "ga",
+            nfev=nfev,
+            nit=nit,
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"one GA per via point ({n}); exit flags {sorted(set(exits))}",
+            history={"point_best": np.array(best_hist)},
+            info={"formulation": "sequential", "exit_flags": exits, "n_variables": nj, "compiled": True},
+        )
+    )
+
+
+def _ga_trajectory(run: Run) -> None:
+    """``stages._ga_trajectory`` on the compiled kernels."""
+    from planar_redundant._fk_kernels import TRAJECTORY
+
+    fitness, options = run.fitness, run.request.ga_options
+    n, nj = fitness.n_points, fitness.n_joints
+    start = time.perf_counter()
+    kin = kinematics(fitness.robot)
+    ga = CompiledGA(
+        run.request.ga_options, run.rng, np.tile(run.lower, n), np.tile(run.upper, n), None, _scene_arguments(fitness)
+    )
+    prm, vec = _c_array(fitness._c), _c_array(fitness.q_init)
+    targets, steps = _c_array(fitness.targets), _c_array(fitness.desired_steps)
+
+    def step() -> None:
+        run.q = ga.current_best.reshape(n, nj)
+        run.count(ga.nfev, ga.generation)
+        run.progress(
+            {
+                "stage": "ga",
+                "generation": ga.generation,
+                "of": options.max_generations,
+                "best": float(ga.scores[int(ga.state[3])]),
+                "E_e": float(fitness.terms(run.q)["E_e"]),
+            }
+        )
+
+    ga.run_to_end(TRAJECTORY, kin, prm, vec, targets, steps, step if run.request.progress is not None else None)
+    run.q = ga.best_x.reshape(n, nj).copy()
+    run.count(ga.nfev, ga.generation)
+    run.stages.append(
+        Stage(
+            "ga",
+            nfev=ga.nfev,
+            nit=ga.generation,
+            wall_time=time.perf_counter() - start,
+            exit_reason=ga.message(),
+            history={
+                "best": ga.history[0, : ga.generation + 1].copy(),
+                "mean": ga.history[1, : ga.generation + 1].copy(),
+            },
+            info={"formulation": "trajectory", "exit_flag": ga.exit_flag, "n_variables": n * nj, "compiled": True},
+        )
+    )
+
+
+# -- GPS -------------------------------------------------------------------------------------------
+def pattern_search_errors(
+    robot: PlanarRobot,
+    targets: np.ndarray,
+    x0: np.ndarray,
+    lower: Any,
+    upper: Any,
+    options: PatternSearchOptions,
+    *,
+    kind: int | None = None,
+    scene: tuple[Any, ...] | None = None,
+) -> PatternSearchResult:
+    """``optim.pattern_search`` (batched) of the position errors ``|fk(x_i) - targets_i|`` on the compiled kernels.
+
+    Args:
+        robot: The arm.
+        targets: (m, 2) one target per problem [m].
+        x0: (m, n_joints) start points.
+        lower, upper: Bounds, (n_joints,) or (m, n_joints), may be infinite.
+        options: GPS options without search step, polling order consecutive or success.
+        kind: ``_fk_kernels.HYPOT`` (``Fitness.point_errors``, the default) or ``SQRT``.
+        scene: The obstacle arguments (``_fk_kernels.scene_arguments``): each error gets the
+            penalty ``OBSTACLE_WEIGHT * I(x)``; None for none.
+
+    Returns:
+        The batched :class:`~planar_redundant.optim.PatternSearchResult`, with the numpy
+        engine's fields, counts and message.
+    """
+    from planar_redundant._fk_kernels import HYPOT, no_scene
+    from planar_redundant._fk_kernels import gps_run as kernel
+
+    gps_run: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
+
+    x0 = np.asarray(x0, dtype=float)
+    m, n = x0.shape
+    low, high = as_box(lower, upper, x0.shape, require_finite=False)
+    max_iterations, max_evaluations, _ = options.resolve(n)
+    x, low, high = _c_array(np.clip(x0, low, high)), _c_array(low), _c_array(high)
+    scale = mesh_scale(x, low, high) if options.scale_mesh else np.ones((m, n))
+    directions = _c_array(poll_directions(n, options.poll_method))
+    f, mesh = np.empty(m), np.empty(m)
+    nfev, nit, why = (np.empty(m, dtype=np.int64) for _ in range(3))
+    history = np.empty((2, max_iterations + 1))
+    entries = gps_run(
+        HYPOT if kind is None else kind,
+        x,
+        low,
+        high,
+        _c_array(scale),
+        directions,
+        _c_array(targets),
+        np.array(
+            [
+                options.initial_mesh_size,
+                options.mesh_tolerance,
+                options.step_tolerance,
+                options.function_tolerance,
+                options.expansion_factor,
+                options.contraction_factor,
+                options.max_mesh_size,
+            ],
+            dtype=float,
+        ),
+        np.array([max_iterations, max_evaluations], dtype=np.int64),
+        bool(options.complete_poll),
+        options.polling_order == "success",
+        f,
+        nfev,
+        nit,
+        why,
+        mesh,
+        history,
+        *kinematics(robot),
+        *(no_scene() if scene is None else scene),
+    )
+    solved = {
+        "x": x,
+        "fun": f,
+        "nfev": nfev,
+        "nit": nit,
+        "why": why,
+        "mesh_size": mesh,
+        "history": {"best": history[0, :entries].copy(), "max_mesh_size": history[1, :entries].copy()},
+        "limits": (max_iterations, max_evaluations),
+        "tolerances": {1: options.mesh_tolerance, 2: options.step_tolerance, 3: options.function_tolerance},
+    }
+    return _result(solved, batched=True)
+
+
+def gps_stage(run: Run) -> None:
+    """``gps.gps_stage`` on the compiled kernels: the same searches, restarts and record."""
+    from planar_redundant import gps
+    from planar_redundant._fk_kernels import SQRT
+
+    robot, fitness, options = run.request.robot, run.fitness, run.request.ps_options
+    lower, upper = run.lower, run.upper
+    start = time.perf_counter()
+    periodic = gps._periodic(robot, lower, upper)
+    ps_lower = np.where(periodic, -np.inf, robot.lower)
+    ps_upper = np.where(periodic, np.inf, robot.upper)
+    scene = _scene_arguments(fitness)
+    res = pattern_search_errors(robot, fitness.targets, run.q, ps_lower, ps_upper, options, scene=scene)
+    q = gps._wrap(np.asarray(res.x), lower, upper, periodic)
+    err = np.asarray(res.fun, dtype=float)
+    nfev, nit = int(np.sum(res.nfev)), int(np.max(res.nit))
+    boundary = gps._boundary_configurations(robot, fitness.targets, lower, upper, periodic)
+    rounds = 0
+    while rounds < run.request.restarts:
+        off = np.flatnonzero(err > gps.POINT_TOL)
+        if off.size == 0:
+            break
+        rounds += 1
+        X0, idx = gps._restart_points(run.rng, q, err, off, lower, upper, boundary)
+        r2 = pattern_search_errors(robot, fitness.targets[idx], X0, ps_lower, ps_upper, options, kind=SQRT, scene=scene)
+        nfev += int(np.sum(r2.nfev))
+        x2 = gps._wrap(np.asarray(r2.x), lower, upper, periodic)
+        f2 = np.asarray(r2.fun, dtype=float)
+        for k, i in enumerate(idx):
+            if f2[k] < err[i]:
+                q[i], err[i] = x2[k], f2[k]
+    run.q = q
+    run.progress({"stage": "gps", "E_e": float(err.sum()), "iterations": nit})
+    run.stages.append(
+        Stage(
+            "gps",
+            nfev=nfev,
+            nit=nit,
+            wall_time=time.perf_counter() - start,
+            exit_reason=str(res.message) + (f"; {rounds} restart round(s)" if rounds else ""),
+            history={k: np.asarray(v) for k, v in res.history.items()},
+            info={
+                "exit_flags": np.asarray(res.exit_flag).tolist(),
+                "restart_rounds": rounds,
+                "periodic_joints": [robot.joint_names[k] for k in np.flatnonzero(periodic)],
+                "compiled": True,
+            },
+        )
+    )
