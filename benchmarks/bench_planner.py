@@ -142,6 +142,7 @@ def ours(case: Case, budget: Budget, seed: int, formulation: str) -> dict[str, A
         ga_options=ga_options,
         ps_options=ps_options,
         restarts=3 if budget == FULL else 0,
+        deviation=None,  # the paper's 20 via points, as the peers get them
     )
     return {"q": p.q, "stages": [(s.method, s.nfev, s.wall_time, s.nit, s.exit_reason) for s in p.stages], "plan": p}
 
