@@ -240,8 +240,14 @@ class CompiledGA:
         vec: np.ndarray,
         targets: np.ndarray,
         steps: np.ndarray,
+        on_chunk: Any = None,
     ) -> None:
-        """Breed up to generation ``until`` (or the stop), drawing the random numbers chunk by chunk."""
+        """Breed up to generation ``until`` (or the stop), drawing the random numbers chunk by chunk.
+
+        ``on_chunk()`` runs after every kernel call (a chunk of generations): the stage records its
+        counts and best-so-far there, so that a signal, which Python handles between those calls,
+        finds them up to date (the numpy engine's callback does the same every generation).
+        """
         from planar_redundant._fk_kernels import ga_run as kernel
 
         ga_run: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
@@ -281,6 +287,8 @@ class CompiledGA:
                 steps,
                 *self.scene,
             )
+            if on_chunk is not None:
+                on_chunk()
             if self.done or self.generation >= until:
                 return
 
@@ -327,10 +335,12 @@ class CompiledGA:
         targets: np.ndarray,
         steps: np.ndarray,
         step: Any = None,
+        on_chunk: Any = None,
     ) -> None:
-        """Advance to the stop; with ``step``, one generation at a time and ``step()`` after each."""
+        """Advance to the stop; with ``step``, one generation at a time and ``step()`` after each;
+        else ``on_chunk()`` after every chunk (see :meth:`advance`)."""
         if step is None:
-            self.advance(kind, self.max_generations, kin, prm, vec, targets, steps)
+            self.advance(kind, self.max_generations, kin, prm, vec, targets, steps, on_chunk)
             return
         self.advance(kind, 0, kin, prm, vec, targets, steps)  # score generation 0
         while not self.done:
@@ -397,7 +407,10 @@ def _ga_sequential(run: Run) -> None:
                     }
                 )
 
-        ga.run_to_end(SHARE, kin, prm, vec, _NO_ROWS, _NO_STEPS, step)
+        def record(ga: CompiledGA = ga, i: int = i, nfev: int = nfev, nit: int = nit) -> None:
+            run.count(nfev + ga.nfev, nit + ga.generation, points_done=i, points=n)
+
+        ga.run_to_end(SHARE, kin, prm, vec, _NO_ROWS, _NO_STEPS, step, record)
         q[i:] = ga.best_x
         nfev += ga.nfev
         nit += ga.generation
@@ -455,7 +468,13 @@ def _ga_trajectory(run: Run) -> None:
             }
         )
 
-    ga.run_to_end(TRAJECTORY, kin, prm, vec, targets, steps, step if run.request.progress is not None else None)
+    def record() -> None:
+        run.q = ga.current_best.reshape(n, nj)
+        run.count(ga.nfev, ga.generation)
+
+    ga.run_to_end(
+        TRAJECTORY, kin, prm, vec, targets, steps, step if run.request.progress is not None else None, record
+    )
     run.q = ga.best_x.reshape(n, nj).copy()
     run.count(ga.nfev, ga.generation)
     run.stages.append(

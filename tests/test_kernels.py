@@ -535,3 +535,13 @@ def _request_defaults() -> dict:
     params = inspect.signature(PlanRequest.from_arguments).parameters
     defaults = inspect.signature(pr.plan).parameters
     return {k: defaults[k].default for k in params if k in defaults and k not in ("robot", "path", "method")}
+
+
+def test_the_first_chunk_of_draws_is_capped_whatever_the_stall_test() -> None:
+    """A stall test switched off (a million generations) must not draw a million generations at once
+    (gigabytes of noise); the default stall of 50 keeps its chunk of 51."""
+    from planar_redundant.optim._kernels import FIRST_CHUNK_MAX, chunk_length
+
+    assert chunk_length(1, 10**6, 10**6) == FIRST_CHUNK_MAX == 256
+    assert chunk_length(1, 200, 50) == 51 and chunk_length(1, 30, 50) == 30
+    assert chunk_length(52, 200, 50) == 16 and chunk_length(198, 200, 50) == 3

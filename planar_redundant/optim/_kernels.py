@@ -98,6 +98,10 @@ class GADraws:
 CHUNK = 16
 
 
+#: Generations drawn at most in the first chunk (the default stall of 50 draws 51).
+FIRST_CHUNK_MAX = 256
+
+
 def chunk_length(first: int, max_generations: int, stall: int) -> int:
     """How many generations' draws to make at generation ``first``: the draw schedule of a GA run.
 
@@ -105,10 +109,13 @@ def chunk_length(first: int, max_generations: int, stall: int) -> int:
     look ``stall`` generations back) unless it hits the fitness limit, so the first
     chunk covers generations ``1 .. stall + 1``; then ``CHUNK`` at a time. A run drawn
     this way reads the same numbers, whatever its stopping generation, as long as the
-    schedule is the same: the compiled run and the reference share this function.
+    schedule is the same: the compiled run and the reference share this function. The first
+    chunk is capped at :data:`FIRST_CHUNK_MAX` generations: the draws of ``stall + 1``
+    generations are held in memory at once, and a stall test switched off (``stall`` of a
+    million) would otherwise ask for gigabytes.
     """
     if first == 1:
-        return max(1, min(max_generations, stall + 1))
+        return max(1, min(max_generations, stall + 1, FIRST_CHUNK_MAX))
     return max(1, min(CHUNK, max_generations - first + 1))
 
 
