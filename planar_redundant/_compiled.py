@@ -472,9 +472,7 @@ def _ga_trajectory(run: Run) -> None:
         run.q = ga.current_best.reshape(n, nj)
         run.count(ga.nfev, ga.generation)
 
-    ga.run_to_end(
-        TRAJECTORY, kin, prm, vec, targets, steps, step if run.request.progress is not None else None, record
-    )
+    ga.run_to_end(TRAJECTORY, kin, prm, vec, targets, steps, step if run.request.progress is not None else None, record)
     run.q = ga.best_x.reshape(n, nj).copy()
     run.count(ga.nfev, ga.generation)
     run.stages.append(
