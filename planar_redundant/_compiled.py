@@ -226,9 +226,11 @@ class CompiledGA:
         self.running = GA_RUNNING
 
     def _draw(self, first: int) -> Any:
-        from planar_redundant.optim._kernels import chunk_length, ga_draws
+        from planar_redundant.optim._kernels import chunk_length, draws_per_generation, ga_draws
 
-        count = chunk_length(first, self.max_generations, self.stall)
+        count = chunk_length(
+            first, self.max_generations, self.stall, draws_per_generation(self.n, self.n_xover, self.n_mutants)
+        )
         return ga_draws(self.rng, first, count, self.n, self.n_xover, self.n_mutants)
 
     def advance(

@@ -545,3 +545,13 @@ def test_the_first_chunk_of_draws_is_capped_whatever_the_stall_test() -> None:
     assert chunk_length(1, 10**6, 10**6) == FIRST_CHUNK_MAX == 256
     assert chunk_length(1, 200, 50) == 51 and chunk_length(1, 30, 50) == 30
     assert chunk_length(52, 200, 50) == 16 and chunk_length(198, 200, 50) == 3
+
+
+def test_a_huge_population_draws_fewer_generations_at_once() -> None:
+    """Chunks hold at most DRAW_BUDGET random numbers: 20 000 mutants of 60 genes (1.45 M numbers) draw 2 generations at a time."""
+    from planar_redundant.optim._kernels import DRAW_BUDGET, chunk_length, draws_per_generation
+
+    per = draws_per_generation(60, 78_000, 20_000)
+    assert per == 1 + 175_999 + (78_000 * 60 + 63) // 64 + 20_000 * 60
+    assert chunk_length(1, 200, 50, per) == DRAW_BUDGET // per == 2
+    assert chunk_length(1, 200, 50, draws_per_generation(3, 78, 20)) == 51  # the paper's GA: unchanged

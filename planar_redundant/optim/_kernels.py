@@ -100,9 +100,11 @@ CHUNK = 16
 
 #: Generations drawn at most in the first chunk (the default stall of 50 draws 51).
 FIRST_CHUNK_MAX = 256
+#: Random numbers held at most in one chunk of draws (32 MiB of float64): huge populations draw fewer generations at once.
+DRAW_BUDGET = 1 << 22
 
 
-def chunk_length(first: int, max_generations: int, stall: int) -> int:
+def chunk_length(first: int, max_generations: int, stall: int, per_generation: int = 0) -> int:
     """How many generations' draws to make at generation ``first``: the draw schedule of a GA run.
 
     A run cannot stop before generation ``stall + 1`` (the stall and tolerance tests
@@ -112,11 +114,19 @@ def chunk_length(first: int, max_generations: int, stall: int) -> int:
     schedule is the same: the compiled run and the reference share this function. The first
     chunk is capped at :data:`FIRST_CHUNK_MAX` generations: the draws of ``stall + 1``
     generations are held in memory at once, and a stall test switched off (``stall`` of a
-    million) would otherwise ask for gigabytes.
+    million) would otherwise ask for gigabytes; and every chunk to :data:`DRAW_BUDGET` random
+    numbers, ``per_generation`` being those one generation draws (:func:`draws_per_generation`).
     """
+    budget = max(1, DRAW_BUDGET // per_generation) if per_generation > 0 else FIRST_CHUNK_MAX
     if first == 1:
-        return max(1, min(max_generations, stall + 1, FIRST_CHUNK_MAX))
-    return max(1, min(CHUNK, max_generations - first + 1))
+        return max(1, min(max_generations, stall + 1, FIRST_CHUNK_MAX, budget))
+    return max(1, min(CHUNK, max_generations - first + 1, budget))
+
+
+def draws_per_generation(n: int, n_xover: int, n_mutants: int) -> int:
+    """Random numbers one generation draws in :func:`ga_draws` (start, shuffle, words, noise)."""
+    n_parents = 2 * n_xover + n_mutants
+    return 1 + max(n_parents - 1, 0) + max((n_xover * n + 63) // 64, 1) + n_mutants * n
 
 
 def ga_draws(rng: np.random.Generator, first: int, generations: int, n: int, n_xover: int, n_mutants: int) -> GADraws:

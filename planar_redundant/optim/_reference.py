@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant.optim._kernels import chunk_length, ga_draws
+from planar_redundant.optim._kernels import chunk_length, draws_per_generation, ga_draws
 from planar_redundant.optim.bounds import reflect_into_bounds
 from planar_redundant.optim.crossover import scattered_crossover
 from planar_redundant.optim.ga_engine import _stopping
@@ -75,7 +75,9 @@ def reference_ga(
     pop = uniform_creation(lower, upper, rng.random((size, n)))
     if initial is not None:
         pop[: initial.shape[0]] = initial
-    draws = ga_draws(rng, 1, chunk_length(1, generations, stall), n, n_xover, n_mutants)
+    draws = ga_draws(
+        rng, 1, chunk_length(1, generations, stall, draws_per_generation(n, n_xover, n_mutants)), n, n_xover, n_mutants
+    )
     scores = np.asarray(fun(pop), dtype=float)
     nfev = size
     history = History(("best", "mean"), generations + 1)
@@ -87,7 +89,14 @@ def reference_ga(
     while True:
         generation += 1
         if generation > draws.last:
-            draws = ga_draws(rng, generation, chunk_length(generation, generations, stall), n, n_xover, n_mutants)
+            draws = ga_draws(
+                rng,
+                generation,
+                chunk_length(generation, generations, stall, draws_per_generation(n, n_xover, n_mutants)),
+                n,
+                n_xover,
+                n_mutants,
+            )
         row = generation - draws.first
         order = np.argsort(scores, kind="stable")
         expectation = rank_scaling(scores, n_parents, order)
