@@ -55,7 +55,7 @@ __all__ = [
     "enabled",
     "ga_stage",
     "ga_supported",
-    "gps_stage",
+    "gps_search",
     "gps_supported",
     "kinematics",
     "pattern_search_errors",
@@ -582,52 +582,19 @@ def pattern_search_errors(
     return _result(solved, batched=True)
 
 
-def gps_stage(run: Run) -> None:
-    """``gps.gps_stage`` on the compiled kernels: the same searches, restarts and record."""
-    from planar_redundant import gps
+def gps_search(run: Run, ps_lower: np.ndarray, ps_upper: np.ndarray) -> Any:
+    """``search(X0, idx)`` of :func:`planar_redundant.gps.gps_stage` on the compiled kernels: every
+    via point's error (``idx`` None), or the restarts' errors of the via points ``idx``."""
     from planar_redundant._fk_kernels import SQRT
 
     robot, fitness, options = run.request.robot, run.fitness, run.request.ps_options
-    lower, upper = run.lower, run.upper
-    start = time.perf_counter()
-    periodic = gps._periodic(robot, lower, upper)
-    ps_lower = np.where(periodic, -np.inf, robot.lower)
-    ps_upper = np.where(periodic, np.inf, robot.upper)
     scene = _scene_arguments(fitness)
-    res = pattern_search_errors(robot, fitness.targets, run.q, ps_lower, ps_upper, options, scene=scene)
-    q = gps._wrap(np.asarray(res.x), lower, upper, periodic)
-    err = np.asarray(res.fun, dtype=float)
-    nfev, nit = int(np.sum(res.nfev)), int(np.max(res.nit))
-    boundary = gps._boundary_configurations(robot, fitness.targets, lower, upper, periodic)
-    rounds = 0
-    while rounds < run.request.restarts:
-        off = np.flatnonzero(err > gps.POINT_TOL)
-        if off.size == 0:
-            break
-        rounds += 1
-        X0, idx = gps._restart_points(run.rng, q, err, off, lower, upper, boundary)
-        r2 = pattern_search_errors(robot, fitness.targets[idx], X0, ps_lower, ps_upper, options, kind=SQRT, scene=scene)
-        nfev += int(np.sum(r2.nfev))
-        x2 = gps._wrap(np.asarray(r2.x), lower, upper, periodic)
-        f2 = np.asarray(r2.fun, dtype=float)
-        for k, i in enumerate(idx):
-            if f2[k] < err[i]:
-                q[i], err[i] = x2[k], f2[k]
-    run.q = q
-    run.progress({"stage": "gps", "E_e": float(err.sum()), "iterations": nit})
-    run.stages.append(
-        Stage(
-            "gps",
-            nfev=nfev,
-            nit=nit,
-            wall_time=time.perf_counter() - start,
-            exit_reason=str(res.message) + (f"; {rounds} restart round(s)" if rounds else ""),
-            history={k: np.asarray(v) for k, v in res.history.items()},
-            info={
-                "exit_flags": np.asarray(res.exit_flag).tolist(),
-                "restart_rounds": rounds,
-                "periodic_joints": [robot.joint_names[k] for k in np.flatnonzero(periodic)],
-                "compiled": True,
-            },
+
+    def search(X0: np.ndarray, idx: np.ndarray | None) -> PatternSearchResult:
+        if idx is None:
+            return pattern_search_errors(robot, fitness.targets, X0, ps_lower, ps_upper, options, scene=scene)
+        return pattern_search_errors(
+            robot, fitness.targets[idx], X0, ps_lower, ps_upper, options, kind=SQRT, scene=scene
         )
-    )
+
+    return search

@@ -18,6 +18,8 @@ approach only slowly.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -48,18 +50,46 @@ def _wrap(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, periodic: np.ndar
     return np.where(periodic, q + turns * 2 * np.pi, q)
 
 
-def gps_stage(run: Run) -> None:
-    """Pattern search on the per-via-point errors from ``run.q``, then restarts for the via points left off target."""
-    if _compiled.gps_supported(run):  # the same search on compiled kernels
-        return _compiled.gps_stage(run)
+SearchFn = Callable[[np.ndarray, np.ndarray | None], Any]
+
+
+def _numpy_search(run: Run, ps_lower: np.ndarray, ps_upper: np.ndarray) -> SearchFn:
+    """``search(X0, idx)``: the batched pattern search of :mod:`planar_redundant.optim` on the per-via-point
+    errors, of every via point (``idx`` None) or of the via points ``idx`` (one start each, the restarts)."""
     robot, fitness, options = run.request.robot, run.fitness, run.request.ps_options
+
+    def search(X0: np.ndarray, idx: np.ndarray | None) -> Any:
+        if idx is None:
+            return pattern_search(fitness.point_errors, X0, ps_lower, ps_upper, options=options)
+
+        def errors_for(X: np.ndarray) -> np.ndarray:
+            P = robot.fk_unchecked(X)
+            err = np.sqrt(np.sum((P - fitness.targets[idx][:, None, :]) ** 2, axis=-1))
+            if fitness.scene is not None:  # the same exact penalty as Fitness.point_errors
+                err = err + OBSTACLE_WEIGHT * fitness.scene.intrusion(X)
+            return err
+
+        return pattern_search(errors_for, X0, ps_lower, ps_upper, options=options)
+
+    return search
+
+
+def gps_stage(run: Run) -> None:
+    """Pattern search on the per-via-point errors from ``run.q``, then restarts for the via points left off target.
+
+    The search runs on compiled kernels where :func:`planar_redundant._compiled.gps_supported` allows
+    (the same searches); the restarts and the record are the same either way.
+    """
+    robot, fitness = run.request.robot, run.fitness
     lower, upper = run.lower, run.upper
     start = time.perf_counter()
     periodic = _periodic(robot, lower, upper)
     # Continuous and unlimited joints: the URDF gives no bounds, so neither does the search.
     ps_lower = np.where(periodic, -np.inf, robot.lower)
     ps_upper = np.where(periodic, np.inf, robot.upper)
-    res = pattern_search(fitness.point_errors, run.q, ps_lower, ps_upper, options=options)
+    compiled = _compiled.gps_supported(run)
+    search = (_compiled.gps_search if compiled else _numpy_search)(run, ps_lower, ps_upper)
+    res = search(run.q, None)
     q = _wrap(np.asarray(res.x), lower, upper, periodic)
     err = np.asarray(res.fun, dtype=float)
     nfev, nit = int(np.sum(res.nfev)), int(np.max(res.nit))
@@ -71,15 +101,7 @@ def gps_stage(run: Run) -> None:
             break
         rounds += 1
         X0, idx = _restart_points(run.rng, q, err, off, lower, upper, boundary)
-
-        def errors_for(X: np.ndarray, idx: np.ndarray = idx) -> np.ndarray:
-            P = robot.fk_unchecked(X)
-            err = np.sqrt(np.sum((P - fitness.targets[idx][:, None, :]) ** 2, axis=-1))
-            if fitness.scene is not None:  # the same exact penalty as Fitness.point_errors
-                err = err + OBSTACLE_WEIGHT * fitness.scene.intrusion(X)
-            return err
-
-        r2 = pattern_search(errors_for, X0, ps_lower, ps_upper, options=options)
+        r2 = search(X0, idx)
         nfev += int(np.sum(r2.nfev))
         x2 = _wrap(np.asarray(r2.x), lower, upper, periodic)
         f2 = np.asarray(r2.fun, dtype=float)
@@ -100,6 +122,7 @@ def gps_stage(run: Run) -> None:
                 "exit_flags": np.asarray(res.exit_flag).tolist(),
                 "restart_rounds": rounds,
                 "periodic_joints": [robot.joint_names[k] for k in np.flatnonzero(periodic)],
+                **({"compiled": True} if compiled else {}),
             },
         )
     )
