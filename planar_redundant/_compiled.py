@@ -363,6 +363,7 @@ def _ga_sequential(run: Run) -> None:
     """``stages._ga_sequential`` on the compiled kernels."""
     from planar_redundant._fk_kernels import SHARE
     from planar_redundant._fk_kernels import fk_rows as kernel
+    from planar_redundant.stages import sequential_ga_record
 
     fk_rows: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
 
@@ -430,17 +431,7 @@ def _ga_sequential(run: Run) -> None:
         prm[9] = a_prev
         prm[10] = 1.0
     run.q = q
-    run.stages.append(
-        Stage(
-            "ga",
-            nfev=nfev,
-            nit=nit,
-            wall_time=time.perf_counter() - start,
-            exit_reason=f"one GA per via point ({n}); exit flags {sorted(set(exits))}",
-            history={"point_best": np.array(best_hist)},
-            info={"formulation": "sequential", "exit_flags": exits, "n_variables": nj, "compiled": True},
-        )
-    )
+    run.stages.append(sequential_ga_record(nfev, nit, time.perf_counter() - start, exits, best_hist, nj, compiled=True))
 
 
 def _ga_trajectory(run: Run) -> None:

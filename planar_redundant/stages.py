@@ -46,6 +46,7 @@ __all__ = [
     "ga_stage",
     "interrupted_stage",
     "pinv_stage",
+    "sequential_ga_record",
     "smooth_stage",
 ]
 
@@ -285,16 +286,21 @@ def _ga_sequential(run: Run) -> None:
         a_prev = float(np.abs(q[i] - q_prev).sum())
         q_prev = q[i]
     run.q = q
-    run.stages.append(
-        Stage(
-            "ga",
-            nfev=nfev,
-            nit=nit,
-            wall_time=time.perf_counter() - start,
-            exit_reason=f"one GA per via point ({n}); exit flags {sorted(set(exits))}",
-            history={"point_best": np.array(best_hist)},
-            info={"formulation": "sequential", "exit_flags": exits, "n_variables": nj},
-        )
+    run.stages.append(sequential_ga_record(nfev, nit, time.perf_counter() - start, exits, best_hist, nj))
+
+
+def sequential_ga_record(
+    nfev: int, nit: int, wall_time: float, exits: list[int], best: list[float], n_joints: int, **info: Any
+) -> Stage:
+    """The sequential GA's stage record: one GA per via point, their exit flags and best shares."""
+    return Stage(
+        "ga",
+        nfev=nfev,
+        nit=nit,
+        wall_time=wall_time,
+        exit_reason=f"one GA per via point ({len(exits)}); exit flags {sorted(set(exits))}",
+        history={"point_best": np.array(best)},
+        info={"formulation": "sequential", "exit_flags": exits, "n_variables": n_joints, **info},
     )
 
 
