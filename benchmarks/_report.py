@@ -8,6 +8,7 @@ import os
 import platform
 import subprocess
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -65,3 +66,19 @@ def write_report(text: str, out: Path | None) -> None:
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(text)
+
+
+def collector() -> tuple[list[str], Callable[[str], None]]:
+    """``(lines, emit)``: ``emit(line)`` prints a report line at once and keeps it in ``lines`` for the file."""
+    lines: list[str] = []
+
+    def emit(line: str = "") -> None:
+        print(line, flush=True)
+        lines.append(line)
+
+    return lines, emit
+
+
+def fmt_time(t: float) -> str:
+    """A wall time [s] for a table: 3 decimals below 10 s, 1 above."""
+    return f"{t:.3f}" if t < 10 else f"{t:.1f}"

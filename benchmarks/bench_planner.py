@@ -44,7 +44,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from _report import load, provenance, speed_probe, write_report  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+from _report import collector, fmt_time, load, provenance, speed_probe, write_report  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 import planar_redundant as pr  # noqa: E402
 from planar_redundant import paper  # noqa: E402
@@ -325,18 +325,10 @@ SOLVERS: tuple[tuple[str, str, Callable[..., dict[str, Any]]], ...] = (
 
 # -- provenance ------------------------------------------------------------------------------------
 # -- run and report --------------------------------------------------------------------------------
-def fmt_time(t: float) -> str:
-    return f"{t:.3f}" if t < 10 else f"{t:.1f}"
-
-
 def run(args: argparse.Namespace) -> str:
     budget = QUICK if args.quick else FULL
     warnings.filterwarnings("ignore", category=RuntimeWarning)
-    out: list[str] = []
-
-    def emit(line: str = "") -> None:
-        print(line, flush=True)
-        out.append(line)
+    out, emit = collector()
 
     emit("# Planner benchmark: ours (GA + GPS) vs pymoo GA + PatternSearch vs scipy DE + Powell")
     emit()

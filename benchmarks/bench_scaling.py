@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from _report import load, provenance, speed_probe, write_report  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+from _report import collector, load, provenance, speed_probe, write_report  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 import planar_redundant as pr  # noqa: E402
 from planar_redundant import paper  # noqa: E402
@@ -157,11 +157,7 @@ def run(args: argparse.Namespace) -> str:
     methods = tuple(m for m in cfg.methods if m in args.methods)
     cfg = dataclasses.replace(cfg, methods=methods)
     warnings.filterwarnings("ignore", category=RuntimeWarning)
-    out: list[str] = []
-
-    def emit(line: str = "") -> None:
-        print(line, flush=True)
-        out.append(line)
+    out, emit = collector()
 
     emit("# Scaling benchmark: plan time against via points and joints")
     emit()

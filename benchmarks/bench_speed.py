@@ -45,7 +45,7 @@ for entry in (str(ROOT), str(BENCH)):
     if entry not in sys.path:
         sys.path.insert(0, entry)
 
-from _report import load, provenance, speed_probe, write_report  # noqa: E402
+from _report import collector, load, provenance, speed_probe, write_report  # noqa: E402
 from bench_planner import FULL, QUICK, make_case, peer_sequential, peer_trajectory  # noqa: E402
 
 import planar_redundant as pr  # noqa: E402
@@ -139,11 +139,7 @@ def run(args: argparse.Namespace) -> str:
     quick = args.quick
     budget = QUICK if quick else FULL
     repeat = 2 if quick else args.repeat
-    out: list[str] = []
-
-    def emit(line: str = "") -> None:
-        print(line, flush=True)
-        out.append(line)
+    out, emit = collector()
 
     import numba
     import pymoo
