@@ -7,11 +7,12 @@ computes (the same operators, fitness and stopping tests, the same stage records
 progress events and interrupt behaviour), in compiled loops
 (:mod:`planar_redundant._fk_kernels` over :mod:`planar_redundant.optim._kernels`).
 
-Random numbers: each GA run's draws are made in bulk by the run's numpy Generator
-(:func:`~planar_redundant.optim._kernels.ga_draws`) before the kernel reads them, so a
-seed gives one plan, bit for bit, in every process; the stream differs from the numpy
-engine's (which draws generation by generation), so for one seed the two paths give
-different, equally valid, plans. The pattern search draws nothing.
+Random numbers: the kernels draw each generation's numbers from the run's numpy
+Generator, with numpy's algorithms as numba compiles them
+(:func:`~planar_redundant.optim._kernels.draw_generation`), so a seed gives one plan,
+bit for bit, in every process; the draws are not those of the numpy engine (which uses
+other calls, e.g. ``permutation``), so for one seed the two paths give different,
+equally valid, plans. The pattern search draws nothing.
 
 What takes the fast path: every :class:`~planar_redundant.robot.PlanarRobot`
 (revolute, continuous, prismatic, any plane, tip offset), both formulations, every
@@ -176,6 +177,10 @@ def _setup(options: GAOptions, n: int) -> _Setup:
     return _Setup(options, n)
 
 
+#: Generations at most per call of the GA kernel: Python handles a signal (Ctrl-C) between calls.
+GENERATIONS_PER_CALL = 256
+
+
 class CompiledGA:
     """One compiled GA run over finite bounds ``lower, upper (n,)``: its arrays, sizes and draws.
 
@@ -216,7 +221,6 @@ class CompiledGA:
         self.pop = self.lower + self.rng.random((setup.size, n)) * (self.upper - self.lower)
         if initial is not None:
             self.pop[: initial.shape[0]] = initial
-        self.draws = self._draw(1)
         self.scores = np.zeros(setup.size)
         self.next_pop, self.next_scores = np.empty_like(self.pop), np.empty(setup.size)
         self.best_x = np.empty(n)
@@ -224,14 +228,6 @@ class CompiledGA:
         self.state = np.array([0, 0, 0, 0, GA_RUNNING], dtype=np.int64)
         self.fstate = np.zeros(2)
         self.running = GA_RUNNING
-
-    def _draw(self, first: int) -> Any:
-        from planar_redundant.optim._kernels import chunk_length, draws_per_generation, ga_draws
-
-        count = chunk_length(
-            first, self.max_generations, self.stall, draws_per_generation(self.n, self.n_xover, self.n_mutants)
-        )
-        return ga_draws(self.rng, first, count, self.n, self.n_xover, self.n_mutants)
 
     def advance(
         self,
@@ -244,20 +240,17 @@ class CompiledGA:
         steps: np.ndarray,
         on_chunk: Any = None,
     ) -> None:
-        """Breed up to generation ``until`` (or the stop), drawing the random numbers chunk by chunk.
+        """Breed up to generation ``until`` (or the stop), at most :data:`GENERATIONS_PER_CALL` per kernel call.
 
-        ``on_chunk()`` runs after every kernel call (a chunk of generations): the stage records its
-        counts and best-so-far there, so that a signal, which Python handles between those calls,
-        finds them up to date (the numpy engine's callback does the same every generation).
+        ``on_chunk()`` runs after every kernel call: the stage records its counts and
+        best-so-far there, so that a signal, which Python handles between those calls, finds
+        them up to date (the numpy engine's callback does the same every generation).
         """
         from planar_redundant._fk_kernels import ga_run as kernel
 
         ga_run: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
 
         while True:
-            d = self.draws
-            if self.nfev and not self.done and self.generation == d.last and self.generation < until:
-                d = self.draws = self._draw(d.last + 1)
             ga_run(
                 kind,
                 self.pop,
@@ -276,12 +269,8 @@ class CompiledGA:
                 self.offsets,
                 self.options,
                 self.limits,
-                d.start,
-                d.shuffle,
-                d.words,
-                d.noise,
-                d.first,
-                min(until, d.last),
+                self.rng,
+                min(until, self.generation + GENERATIONS_PER_CALL),
                 *kin,
                 prm,
                 vec,
@@ -376,7 +365,7 @@ def _ga_sequential(run: Run) -> None:
     # path's run.q); filled in place, so that a long path costs no copy per via point.
     q = np.tile(fitness.q_init, (n, 1))
     run.q = q
-    work, tip = np.empty((5 + nj, 1)), np.empty((1, 2))
+    tip = np.empty((1, 2))
     scene = _scene_arguments(fitness)
     q_prev = fitness.q_init
     nfev = nit = 0
@@ -420,7 +409,7 @@ def _ga_sequential(run: Run) -> None:
         run.count(nfev, nit, points_done=i + 1, points=n)
         best_hist.append(float(ga.fstate[1]))
         exits.append(ga.exit_flag)
-        fk_rows(q[i : i + 1], 0, *kin, work, tip)  # the solution's tip, for the next share's V_e
+        fk_rows(q[i : i + 1], 0, *kin, tip)  # the solution's tip, for the next share's V_e
         p_prev = tip[0]
         solved_error += math.hypot(p_prev[0] - fitness.targets[i, 0], p_prev[1] - fitness.targets[i, 1])
         a_prev = float(np.abs(q[i] - q_prev).sum())

@@ -125,67 +125,59 @@ def fk_rows(
     w0: np.ndarray,
     d: np.ndarray,
     prismatic: bool,
-    work: np.ndarray,
     out: np.ndarray,
 ) -> None:
     """Tips ``out[r] = (x, y)`` [m] of the configurations ``q[r] (n_joints,)`` for rows ``r >= row0``.
 
-    Joint by joint, each loop over the rows (so that it vectorises across them): the
-    angle ``Phi_k``, its sine and cosine, and the tip's sums of the module docstring.
-    ``work (5 + n_joints, >= m)`` is scratch: ``Phi``, ``cos Phi``, ``sin Phi``, ``x``, ``y`` per row
-    (the last rows are unused).
+    Joint by joint, each loop over the rows, so that LLVM vectorises it across them: the
+    angle ``Phi_k``, its sine and cosine, and the tip's sums of the module docstring. The
+    running sums live in arrays of their own (not rows of one scratch array, nor ``q``):
+    LLVM vectorises a loop only when it can tell that what it reads and what it writes
+    do not overlap, which for rows of one array it cannot.
     """
     m, nj = q.shape
-    phi, cosine, sine, x, y = work[0], work[1], work[2], work[3], work[4]
-    # The joints transposed, in an array of their own: LLVM vectorises the loops below only
-    # when what they read and what they write are different arrays.
-    columns = np.empty((nj, m))
+    count = max(m - row0, 0)
+    phi, x, y = np.zeros(count), np.zeros(count), np.zeros(count)
+    cosine, sine = np.ones(count), np.zeros(count)  # of Phi_{k-1}, for a slider's direction
+    column = np.empty(count)
     large = False
-    for r in range(row0, m):
-        phi[r] = 0.0
-        cosine[r] = 1.0
-        sine[r] = 0.0
-        x[r] = 0.0
-        y[r] = 0.0
-        bound = 0.0  # |Phi_k| <= sum_j |q_j| (|s_j| <= 1)
-        for k in range(nj):
-            columns[k, r] = q[r, k]
-            bound += abs(q[r, k])
-        large |= not bound <= _SMALL_ANGLE
     for k in range(nj):
-        column = columns[k]
+        for r in range(count):
+            column[r] = q[row0 + r, k]
         if prismatic and (d[k, 0] != 0.0 or d[k, 1] != 0.0):
             # E_{k-1} q_k d_k with E_{k-1} = cos Phi_{k-1} + i sin Phi_{k-1} (E_0 = 1)
             dx, dy = d[k, 0], d[k, 1]
-            for r in range(row0, m):
+            for r in range(count):
                 x[r] += column[r] * (cosine[r] * dx - sine[r] * dy)
                 y[r] += column[r] * (sine[r] * dx + cosine[r] * dy)
         sk, cx, cy, sx, sy = signs[k], a_cos[k, 0], a_cos[k, 1], a_sin[k, 0], a_sin[k, 1]
-        for r in range(row0, m):
+        for r in range(count):
             angle = phi[r] + sk * column[r]
             phi[r] = angle
+            large |= not abs(angle) <= _SMALL_ANGLE  # NaN too
             s, c = sincos(angle)
             cosine[r] = c
             sine[r] = s
             x[r] += c * cx + s * sx
             y[r] += c * cy + s * sy
     if large:  # angles beyond sincos' range (never met by joints): again, with libm
-        for r in range(row0, m):
+        for r in range(count):
             angle = 0.0
             xr = yr = 0.0
             ca, sa = 1.0, 0.0
             for k in range(nj):
+                qk = q[row0 + r, k]
                 if prismatic:
-                    xr += q[r, k] * (ca * d[k, 0] - sa * d[k, 1])
-                    yr += q[r, k] * (sa * d[k, 0] + ca * d[k, 1])
-                angle += signs[k] * q[r, k]
+                    xr += qk * (ca * d[k, 0] - sa * d[k, 1])
+                    yr += qk * (sa * d[k, 0] + ca * d[k, 1])
+                angle += signs[k] * qk
                 ca, sa = math.cos(angle), math.sin(angle)
                 xr += ca * a_cos[k, 0] + sa * a_sin[k, 0]
                 yr += ca * a_cos[k, 1] + sa * a_sin[k, 1]
             x[r], y[r] = xr, yr
-    for r in range(row0, m):
-        out[r, 0] = x[r] + w0[0]
-        out[r, 1] = y[r] + w0[1]
+    for r in range(count):
+        out[row0 + r, 0] = x[r] + w0[0]
+        out[row0 + r, 1] = y[r] + w0[1]
 
 
 @_jit
@@ -200,7 +192,7 @@ def fk_batch(
 ) -> np.ndarray:
     """Tips ``(m, 2)`` [m] of configurations ``q (m, n_joints)``: ``PlanarRobot.fk_unchecked`` compiled."""
     out = np.empty((q.shape[0], 2))
-    fk_rows(q, 0, signs, a_cos, a_sin, w0, d, prismatic, np.empty((5 + q.shape[1], q.shape[0])), out)
+    fk_rows(q, 0, signs, a_cos, a_sin, w0, d, prismatic, out)
     return out
 
 
@@ -326,7 +318,6 @@ def _score_rows(
     vec: np.ndarray,
     targets: np.ndarray,
     desired_steps: np.ndarray,
-    work: np.ndarray,
     tips: np.ndarray,
     scene: tuple[Any, ...],
     penalty: np.ndarray,
@@ -340,7 +331,7 @@ def _score_rows(
     """
     obstacles = dist.shape[0] > 0
     if kind == SHARE:
-        fk_rows(pop, row0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
+        fk_rows(pop, row0, signs, a_cos, a_sin, w0, d, prismatic, tips)
         share_values(pop, row0, tips, prm, vec, scores)
         if obstacles:
             for r in range(row0, pop.shape[0]):
@@ -349,7 +340,7 @@ def _score_rows(
     n, nj = targets.shape[0], vec.shape[0]
     for r in range(row0, pop.shape[0]):
         rows = pop[r].reshape((n, nj))
-        fk_rows(rows, 0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
+        fk_rows(rows, 0, signs, a_cos, a_sin, w0, d, prismatic, tips)
         scores[r] = trajectory_value(pop[r], tips, prm, vec, targets, desired_steps)
         if obstacles:
             summed = 0.0  # I_o: the intrusions of every via point, summed
@@ -378,11 +369,7 @@ def ga_run(
     offsets: np.ndarray,
     options: np.ndarray,
     limits: np.ndarray,
-    start: np.ndarray,
-    shuffle_uniforms: np.ndarray,
-    words: np.ndarray,
-    noise: np.ndarray,
-    first: int,
+    rng: np.random.Generator,
     until: int,
     signs: np.ndarray,
     a_cos: np.ndarray,
@@ -400,8 +387,8 @@ def ga_run(
 ) -> None:
     """Advance one GA run (``optim.ga_engine.run_ga``'s loop) up to generation ``until`` or its stop.
 
-    ``start, shuffle_uniforms, words, noise`` are the draws (``optim._kernels.GADraws``) of
-    generations ``first ..``, which must cover ``until``.
+    ``rng`` is the run's numpy Generator: each generation draws its numbers from it
+    (``optim._kernels.draw_generation``), as numpy would.
 
     ``state`` (int64) ``[generation, last_improvement, nfev, index, exit_flag]``: a fresh
     run has generation 0 and nfev 0 (``pop`` the initial population, not yet scored).
@@ -412,10 +399,8 @@ def ga_run(
     """
     size, n = pop.shape
     max_generations, stall = limits[0], limits[1]
-    # Scratch of the FK: angles / sines and cosines, and tips, per row (SHARE) or per via point (TRAJECTORY).
-    rows = size if kind == SHARE else targets.shape[0]
-    work = np.empty((5 + (n if kind == SHARE else vec.shape[0]), rows))
-    tips = np.empty((rows, 2))
+    # The tips, per row (SHARE) or per via point (TRAJECTORY).
+    tips = np.empty((size if kind == SHARE else targets.shape[0], 2))
     dist, swork = np.empty(scene_sizes[0]), np.empty(scene_sizes[1])
     if state[2] == 0:
         _score_rows(
@@ -433,7 +418,6 @@ def ga_run(
             vec,
             targets,
             desired_steps,
-            work,
             tips,
             scene,
             penalty,
@@ -459,10 +443,7 @@ def ga_run(
             expectation_by_rank,
             offsets,
             sigma,
-            start[g - first],
-            shuffle_uniforms[g - first],
-            words[g - first],
-            noise[g - first],
+            rng,
             next_pop,
             next_scores,
         )
@@ -481,7 +462,6 @@ def ga_run(
             vec,
             targets,
             desired_steps,
-            work,
             tips,
             scene,
             penalty,
@@ -550,11 +530,10 @@ def gps_run(
     trials = np.empty((k, n))
     values = np.empty(k)
     feasible = np.empty(k, dtype=np.bool_)
-    work = np.empty((5 + n, max(m, k)))
     tips = np.empty((max(m, k), 2))
     dist, swork = np.empty(scene_sizes[0]), np.empty(scene_sizes[1])
     obstacles = scene_sizes[0] > 0
-    fk_rows(x, 0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
+    fk_rows(x, 0, signs, a_cos, a_sin, w0, d, prismatic, tips)
     total = 0.0
     for p in range(m):
         value = distance(tips[p, 0] - targets[p, 0], tips[p, 1] - targets[p, 1], kind)
@@ -611,7 +590,7 @@ def gps_run(
                         inside = False
                 feasible[j] = inside
             # Every trial's tip in one pass (the dropped ones' values are never read).
-            fk_rows(trials, 0, signs, a_cos, a_sin, w0, d, prismatic, work, tips)
+            fk_rows(trials, 0, signs, a_cos, a_sin, w0, d, prismatic, tips)
             for j in range(k):
                 value = distance(tips[j, 0] - targets[p, 0], tips[j, 1] - targets[p, 1], kind)
                 if obstacles and feasible[j]:
@@ -710,7 +689,7 @@ def _exercise() -> None:
     z = np.zeros(n)
     a = np.zeros((n, 2))
     w0 = np.zeros(2)
-    fk_rows(np.zeros((1, n)), 0, z, a, a, w0, a, False, np.zeros((5 + n, 1)), np.zeros((1, 2)))
+    fk_rows(np.zeros((1, n)), 0, z, a, a, w0, a, False, np.zeros((1, 2)))
     pop = np.zeros((size, n))
     state = np.zeros(5, dtype=np.int64)
     state[4] = GA_RUNNING
@@ -732,11 +711,7 @@ def _exercise() -> None:
         np.arange(3) / 3.0,
         np.array([1.0, 1.0, -np.inf, 1e-6]),
         np.array([1, 50], dtype=np.int64),
-        np.zeros(1),
-        np.zeros((1, 2)),
-        np.zeros((1, 1), dtype=np.uint64),
-        np.zeros((1, 2, n)),
-        1,
+        np.random.default_rng(0),
         0,
         z,
         a,

@@ -181,18 +181,21 @@ def test_one_compiled_generation_equals_the_numpy_operators() -> None:
     pop = rng.uniform(lower, upper, (size, n))
     scores = rng.standard_normal(size)
     scores[[3, 9]] = scores[5]  # ties keep their index order
-    draws = K.ga_draws(rng, 1, 1, n, n_xover, n_mut)
     sigma = np.array([0.9, 1.1, 0.3, 2.0])
     next_pop, next_scores = np.empty_like(pop), np.full(size, np.nan)
+    state = rng.bit_generator.state
     K.ga_breed(
         pop, scores, lower, upper, elites, n_xover, np.ascontiguousarray(_rank_expectations(size, n_parents)),
-        np.ascontiguousarray(_pointer_offsets(n_parents)), sigma, draws.start[0], draws.shuffle[0], draws.words[0],
-        draws.noise[0], next_pop, next_scores,
+        np.ascontiguousarray(_pointer_offsets(n_parents)), sigma, rng, next_pop, next_scores,
     )
+    after = rng.bit_generator.state
+    rng.bit_generator.state = state
+    start, uniforms, words, noise = K.draw_generation(rng, n, n_xover, n_mut)
+    assert rng.bit_generator.state == after  # the kernel drew exactly one generation's numbers
     order = np.argsort(scores, kind="stable")
-    parents = shuffle(stochastic_uniform_selection(rank_scaling(scores, n_parents, order), n_parents, draws.start[0]), draws.shuffle[0])
-    children = scattered_crossover(pop[parents[0 : 2 * n_xover : 2]], pop[parents[1 : 2 * n_xover : 2]], bits_from_words(draws.words[0], (n_xover, n)))
-    mutants = reflect_into_bounds(pop[parents[2 * n_xover :]] + sigma * draws.noise[0], lower, upper)
+    parents = shuffle(stochastic_uniform_selection(rank_scaling(scores, n_parents, order), n_parents, start), uniforms)
+    children = scattered_crossover(pop[parents[0 : 2 * n_xover : 2]], pop[parents[1 : 2 * n_xover : 2]], bits_from_words(words, (n_xover, n)))
+    mutants = reflect_into_bounds(pop[parents[2 * n_xover :]] + sigma * noise, lower, upper)
     np.testing.assert_array_equal(next_pop, np.vstack([pop[order[:elites]], children, mutants]))
     np.testing.assert_array_equal(next_scores[:elites], scores[order[:elites]])
 
@@ -204,11 +207,11 @@ def _share_objective(robot: PlanarRobot, prm: np.ndarray, q_prev: np.ndarray, sc
     def fun(X: np.ndarray) -> np.ndarray:
         X = np.ascontiguousarray(X)
         scores = np.empty(X.shape[0])
-        work, tips = np.empty((5 + X.shape[1], X.shape[0])), np.empty((X.shape[0], 2))
+        tips = np.empty((X.shape[0], 2))
         scene_args, penalty, sizes = _fk_kernels.no_scene() if scene is None else scene
         dist, swork = np.empty(sizes[0]), np.empty(sizes[1])
         _fk_kernels._score_rows(
-            _fk_kernels.SHARE, X, 0, scores, *kin, prm, q_prev, np.zeros((1, 2)), np.zeros(0), work, tips, scene_args, penalty, dist, swork
+            _fk_kernels.SHARE, X, 0, scores, *kin, prm, q_prev, np.zeros((1, 2)), np.zeros(0), tips, scene_args, penalty, dist, swork
         )
         return scores
 
@@ -537,21 +540,31 @@ def _request_defaults() -> dict:
     return {k: defaults[k].default for k in params if k in defaults and k not in ("robot", "path", "method")}
 
 
-def test_the_first_chunk_of_draws_is_capped_whatever_the_stall_test() -> None:
-    """A stall test switched off (a million generations) must not draw a million generations at once
-    (gigabytes of noise); the default stall of 50 keeps its chunk of 51."""
-    from planar_redundant.optim._kernels import FIRST_CHUNK_MAX, chunk_length
+def test_draw_generation_draws_what_a_compiled_generator_draws() -> None:
+    """numba's Generator methods are numpy's: uniforms, raw words and normals drawn in a kernel equal
+    draw_generation's from the same state, and leave the generator in the same state."""
+    import numba
 
-    assert chunk_length(1, 10**6, 10**6) == FIRST_CHUNK_MAX == 256
-    assert chunk_length(1, 200, 50) == 51 and chunk_length(1, 30, 50) == 30
-    assert chunk_length(52, 200, 50) == 16 and chunk_length(198, 200, 50) == 3
+    @numba.njit
+    def draws(rng, uniforms, words, noise):  # the calls ga_breed makes, in its order
+        start = rng.random()
+        for j in range(uniforms.shape[0]):
+            uniforms[j] = rng.random()
+        for w in range(words.shape[0]):
+            words[w] = rng.integers(0, K.WORD_MAX, dtype=np.uint64, endpoint=True)
+        for m in range(noise.shape[0]):
+            for c in range(noise.shape[1]):
+                noise[m, c] = rng.standard_normal()
+        return start
 
-
-def test_a_huge_population_draws_fewer_generations_at_once() -> None:
-    """Chunks hold at most DRAW_BUDGET random numbers: 20 000 mutants of 60 genes (1.45 M numbers) draw 2 generations at a time."""
-    from planar_redundant.optim._kernels import DRAW_BUDGET, chunk_length, draws_per_generation
-
-    per = draws_per_generation(60, 78_000, 20_000)
-    assert per == 1 + 175_999 + (78_000 * 60 + 63) // 64 + 20_000 * 60
-    assert chunk_length(1, 200, 50, per) == DRAW_BUDGET // per == 2
-    assert chunk_length(1, 200, 50, draws_per_generation(3, 78, 20)) == 51  # the paper's GA: unchanged
+    n, n_xover, n_mut = 3, 76, 19
+    rng, twin = np.random.default_rng(21), np.random.default_rng(21)
+    uniforms, words, noise = np.empty(2 * n_xover + n_mut - 1), np.empty(K.n_words(n_xover, n), np.uint64), np.empty((n_mut, n))
+    start = draws(rng, uniforms, words, noise)
+    expected = K.draw_generation(twin, n, n_xover, n_mut)
+    assert start / (2 * n_xover + n_mut) == expected[0]
+    for got, want in zip((uniforms, words, noise), expected[1:], strict=True):
+        np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(words, np.random.default_rng(21).bit_generator.random_raw(1 + uniforms.size + words.size)[-words.size :])
+    assert rng.bit_generator.state == twin.bit_generator.state
+    assert K.n_words(0, 5) == 0 and K.n_words(76, 3) == 4 and K.n_words(64, 1) == 1

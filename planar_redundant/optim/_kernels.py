@@ -7,11 +7,11 @@ nothing of robots: a caller that owns a compiled objective (the planner's fitnes
 :mod:`planar_redundant._fk_kernels`) writes the generation / iteration loop around
 them and calls its objective inline.
 
-No random number is drawn here. Every draw of a GA run is made beforehand, in bulk,
-by numpy's Generator (:func:`ga_draws`) and read by the kernels, so that a run is
-deterministic per seed and equal to :mod:`~planar_redundant.optim._reference`, the
-numpy reference fed the same numbers. Each kernel equals its numpy operator bit for
-bit on the same inputs (tests/test_kernels.py):
+Random numbers are drawn in the kernels by the run's numpy Generator, compiled by numba
+with numpy's algorithms (see :func:`draw_generation` for the order), so that a run is
+deterministic per seed and equal to :mod:`~planar_redundant.optim._reference`, the numpy
+reference drawing the same numbers from the same generator. Each kernel equals its numpy
+operator bit for bit on the same inputs (tests/test_kernels.py):
 
 ========================  ===================================================
 kernel                    numpy reference
@@ -38,16 +38,15 @@ import numba
 import numpy as np
 
 __all__ = [
-    "CHUNK",
     "GA_RUNNING",
-    "GADraws",
-    "chunk_length",
+    "WORD_MAX",
+    "draw_generation",
     "ga_breed",
-    "ga_draws",
     "ga_record",
     "ga_stop",
     "gps_accept",
     "gps_stop_code",
+    "n_words",
     "reflect",
     "scattered",
     "shuffle",
@@ -62,81 +61,40 @@ GA_RUNNING = -99
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
-# -- random numbers, drawn by numpy ----------------------------------------------------------
-class GADraws:
-    """The random numbers of ``G`` consecutive generations of one GA run, drawn in bulk beforehand.
+# -- random numbers, drawn by numpy's Generator inside the kernels --------------------------------
+# numba compiles numpy's Generator methods with numpy's own algorithms on the generator's bit
+# generator: rng.random() / rng.standard_normal() / rng.integers() called in a kernel return
+# the numbers the same calls return in numpy, and advance the same state. A generation of
+# ga_breed draws, in this order (draw_generation is the same in numpy, for the reference):
+#
+#   start   1 uniform                      rng.random() / n_parents (the SUS pointer start)
+#   shuffle n_parents - 1 uniforms         rng.random(n_parents - 1) (Fisher-Yates)
+#   words   ceil(n_xover n / 64) words     the bit generator's raw 64-bit outputs (scattered crossover)
+#   noise   n_mutants x n normals          rng.standard_normal((n_mutants, n)) (Gaussian mutation)
+#
+# so a run draws exactly what it breeds, generation by generation, whatever its length.
+#: ``rng.integers(0, WORD_MAX, dtype=uint64, endpoint=True)``: one raw output of the bit generator.
+WORD_MAX = 0xFFFFFFFFFFFFFFFF
 
-    Shapes, with ``n`` variables, ``n_parents`` parents, ``n_xover`` crossover children and
-    ``n_mut`` mutants per generation:
 
-    * ``start (G,)``: the pointer start of stochastic uniform selection, in ``[0, 1/n_parents)``;
-    * ``shuffle (G, n_parents - 1)``: uniforms of the Fisher-Yates shuffle of the parents;
-    * ``words (G, ceil(n_xover n / 64))``: raw 64-bit words, the coin flips of scattered crossover;
-    * ``noise (G, n_mut, n)``: standard normals of Gaussian mutation.
+def n_words(n_xover: int, n: int) -> int:
+    """Raw 64-bit words of scattered crossover's coin flips in one generation (one per 64 genes)."""
+    return (n_xover * n + 63) // 64
 
-    Row ``g - first`` belongs to generation ``g``. A run draws them a chunk of generations
-    at a time (:func:`chunk_length`) and only when it gets there, so that a run that stops
-    early does not pay for generations it never breeds; since a run stops at the same
-    generation for the same seed, the stream stays one per seed. (The initial population's uniforms are drawn
-    apart, first: ``rng.random((P, n))``, as ``optim.population.uniform_creation`` reads them.)
+
+def draw_generation(
+    rng: np.random.Generator, n: int, n_xover: int, n_mutants: int
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    """One generation's draws in numpy, as :func:`ga_breed` draws them: ``(start, shuffle, words, noise)``.
+
+    Shapes: ``shuffle (n_parents - 1,)``, ``words (n_words,)`` uint64, ``noise (n_mutants, n)``.
     """
-
-    __slots__ = ("first", "noise", "shuffle", "start", "words")
-
-    def __init__(
-        self, first: int, start: np.ndarray, shuffle: np.ndarray, words: np.ndarray, noise: np.ndarray
-    ) -> None:
-        self.first, self.start, self.shuffle, self.words, self.noise = first, start, shuffle, words, noise
-
-    @property
-    def last(self) -> int:
-        """The last generation these draws cover."""
-        return self.first + self.start.shape[0] - 1
-
-
-#: Generations drawn at once after the first chunk (see :func:`chunk_length`).
-CHUNK = 16
-
-
-#: Generations drawn at most in the first chunk (the default stall of 50 draws 51).
-FIRST_CHUNK_MAX = 256
-#: Random numbers held at most in one chunk of draws (32 MiB of float64): huge populations draw fewer generations at once.
-DRAW_BUDGET = 1 << 22
-
-
-def chunk_length(first: int, max_generations: int, stall: int, per_generation: int = 0) -> int:
-    """How many generations' draws to make at generation ``first``: the draw schedule of a GA run.
-
-    A run cannot stop before generation ``stall + 1`` (the stall and tolerance tests
-    look ``stall`` generations back) unless it hits the fitness limit, so the first
-    chunk covers generations ``1 .. stall + 1``; then ``CHUNK`` at a time. A run drawn
-    this way reads the same numbers, whatever its stopping generation, as long as the
-    schedule is the same: the compiled run and the reference share this function. The first
-    chunk is capped at :data:`FIRST_CHUNK_MAX` generations: the draws of ``stall + 1``
-    generations are held in memory at once, and a stall test switched off (``stall`` of a
-    million) would otherwise ask for gigabytes; and every chunk to :data:`DRAW_BUDGET` random
-    numbers, ``per_generation`` being those one generation draws (:func:`draws_per_generation`).
-    """
-    budget = max(1, DRAW_BUDGET // per_generation) if per_generation > 0 else FIRST_CHUNK_MAX
-    if first == 1:
-        return max(1, min(max_generations, stall + 1, FIRST_CHUNK_MAX, budget))
-    return max(1, min(CHUNK, max_generations - first + 1, budget))
-
-
-def draws_per_generation(n: int, n_xover: int, n_mutants: int) -> int:
-    """Random numbers one generation draws in :func:`ga_draws` (start, shuffle, words, noise)."""
     n_parents = 2 * n_xover + n_mutants
-    return 1 + max(n_parents - 1, 0) + max((n_xover * n + 63) // 64, 1) + n_mutants * n
-
-
-def ga_draws(rng: np.random.Generator, first: int, generations: int, n: int, n_xover: int, n_mutants: int) -> GADraws:
-    """Draw generations ``first .. first + generations - 1``, in this fixed order: starts, shuffles, words, noise."""
-    n_parents = 2 * n_xover + n_mutants
-    start = rng.random(generations) / n_parents
-    shuffle_u = rng.random((generations, max(n_parents - 1, 0)))
-    words = rng.bit_generator.random_raw((generations, max((n_xover * n + 63) // 64, 1)))
-    noise = rng.standard_normal((generations, n_mutants, n))
-    return GADraws(first, start, shuffle_u, words, noise)
+    start = rng.random() / n_parents
+    uniforms = rng.random(max(n_parents - 1, 0))
+    words = rng.integers(0, WORD_MAX, size=n_words(n_xover, n), dtype=np.uint64, endpoint=True)
+    noise = rng.standard_normal((n_mutants, n))
+    return start, uniforms, words, noise
 
 
 # -- GA operators ----------------------------------------------------------------------------
@@ -256,10 +214,7 @@ def ga_breed(
     expectation_by_rank: np.ndarray,
     offsets: np.ndarray,
     sigma: np.ndarray,
-    start: float,
-    shuffle_uniforms: np.ndarray,
-    words: np.ndarray,
-    noise: np.ndarray,
+    rng: np.random.Generator,
     next_pop: np.ndarray,
     next_scores: np.ndarray,
 ) -> None:
@@ -269,7 +224,7 @@ def ga_breed(
     ``next_scores`` gets the elites' scores; the children's rows ``n_elites ..`` are left to
     be scored. ``expectation_by_rank (P,)`` is ``n_parents r^(-1/2) / sum_j j^(-1/2)``,
     ``offsets (n_parents,)`` is ``i / n_parents``, ``sigma (n,)`` the mutation spread of
-    this generation; ``start``, ``shuffle_uniforms``, ``words`` and ``noise`` its draws.
+    this generation; ``rng`` draws this generation's numbers (:func:`draw_generation`).
     """
     size, n = pop.shape
     n_parents = offsets.shape[0]
@@ -279,8 +234,14 @@ def ga_breed(
     for r in range(size):
         expectation[order[r]] = expectation_by_rank[r]
     parents = np.empty(n_parents, dtype=np.int64)
-    sus_select(expectation, start, offsets, parents)
-    shuffle(parents, shuffle_uniforms)
+    sus_select(expectation, rng.random() / n_parents, offsets, parents)
+    uniforms = np.empty(max(n_parents - 1, 0))
+    for j in range(uniforms.shape[0]):
+        uniforms[j] = rng.random()
+    shuffle(parents, uniforms)
+    words = np.empty((n_xover * n + 63) // 64, dtype=np.uint64)  # n_words
+    for w in range(words.shape[0]):
+        words[w] = rng.integers(0, WORD_MAX, dtype=np.uint64, endpoint=True)
     for e in range(n_elites):
         next_pop[e, :] = pop[order[e], :]
         next_scores[e] = scores[order[e]]
@@ -289,7 +250,8 @@ def ga_breed(
     for m in range(size - row):
         parent = parents[2 * n_xover + m]
         for c in range(n):
-            next_pop[row + m, c] = reflect(pop[parent, c] + sigma[c] * noise[m, c], lower[c], upper[c])
+            noise = rng.standard_normal()
+            next_pop[row + m, c] = reflect(pop[parent, c] + sigma[c] * noise, lower[c], upper[c])
 
 
 @_jit

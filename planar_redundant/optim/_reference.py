@@ -3,8 +3,8 @@
 :func:`reference_ga` runs the GA that ``_compiled.CompiledGA`` runs, generation by
 generation, with the numpy operators of this package (rank scaling, stochastic
 uniform selection, scattered crossover, Gaussian mutation, reflection into the
-bounds, MATLAB's stopping tests) and the compiled run's draw schedule
-(:func:`~planar_redundant.optim._kernels.ga_draws`, chunk by chunk). Given the
+bounds, MATLAB's stopping tests) and the compiled run's draws, generation by
+generation (:func:`~planar_redundant.optim._kernels.draw_generation`). Given the
 same generator state and an objective that returns the same numbers, both give the
 same run bit for bit; tests/test_kernels.py checks it. It is a test oracle, not an
 engine: use :func:`planar_redundant.optim.ga`.
@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant.optim._kernels import chunk_length, draws_per_generation, ga_draws
+from planar_redundant.optim._kernels import draw_generation
 from planar_redundant.optim.bounds import reflect_into_bounds
 from planar_redundant.optim.crossover import scattered_crossover
 from planar_redundant.optim.ga_engine import _stopping
@@ -75,9 +75,6 @@ def reference_ga(
     pop = uniform_creation(lower, upper, rng.random((size, n)))
     if initial is not None:
         pop[: initial.shape[0]] = initial
-    draws = ga_draws(
-        rng, 1, chunk_length(1, generations, stall, draws_per_generation(n, n_xover, n_mutants)), n, n_xover, n_mutants
-    )
     scores = np.asarray(fun(pop), dtype=float)
     nfev = size
     history = History(("best", "mean"), generations + 1)
@@ -88,30 +85,21 @@ def reference_ga(
     generation = 0
     while True:
         generation += 1
-        if generation > draws.last:
-            draws = ga_draws(
-                rng,
-                generation,
-                chunk_length(generation, generations, stall, draws_per_generation(n, n_xover, n_mutants)),
-                n,
-                n_xover,
-                n_mutants,
-            )
-        row = generation - draws.first
+        start, uniforms, words, noise = draw_generation(rng, n, n_xover, n_mutants)
         order = np.argsort(scores, kind="stable")
         expectation = rank_scaling(scores, n_parents, order)
-        parents = stochastic_uniform_selection(expectation, n_parents, float(draws.start[row]))
-        parents = shuffle(parents, draws.shuffle[row])
+        parents = stochastic_uniform_selection(expectation, n_parents, start)
+        parents = shuffle(parents, uniforms)
         children = scattered_crossover(
             pop[parents[0 : 2 * n_xover : 2]],
             pop[parents[1 : 2 * n_xover : 2]],
-            bits_from_words(draws.words[row], (n_xover, n)),
+            bits_from_words(words, (n_xover, n)),
         )
         sigma = gaussian_mutation_sigma(
             options.mutation_scale, options.mutation_shrink, generation, generations, lower, upper
         )
         mutants = reflect_into_bounds(
-            gaussian_mutation(pop[parents[2 * n_xover :]], sigma, draws.noise[row]), lower, upper
+            gaussian_mutation(pop[parents[2 * n_xover :]], sigma, noise), lower, upper
         )
         offspring = np.vstack((children, mutants))
         scores = np.concatenate((scores[order[:elites]], np.asarray(fun(offspring), dtype=float)))
