@@ -27,23 +27,21 @@ cannot be imported.
 
 from __future__ import annotations
 
-import functools
 import math
-import os
 import time
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from planar_redundant.fitness import Fitness
+from planar_redundant.optim import ga_compiled
 from planar_redundant.optim.bounds import as_box
+from planar_redundant.optim.ga_compiled import ENV, GARun  # ENV="0" keeps every stage on the numpy path
 from planar_redundant.optim.ga_options import GAOptions
 from planar_redundant.optim.pattern_search import _result
 from planar_redundant.optim.pattern_search_options import PatternSearchOptions
 from planar_redundant.optim.poll import mesh_scale, poll_directions
-from planar_redundant.optim.result import GA_EXIT_FLAGS, PatternSearchResult
-from planar_redundant.optim.scaling import _rank_expectations
-from planar_redundant.optim.selection import _pointer_offsets
+from planar_redundant.optim.result import PatternSearchResult
 from planar_redundant.result import Stage
 from planar_redundant.robot import PlanarRobot
 
@@ -51,6 +49,7 @@ if TYPE_CHECKING:
     from planar_redundant.stages import Run
 
 __all__ = [
+    "ENV",
     "CompiledGA",
     "enabled",
     "ga_stage",
@@ -61,16 +60,13 @@ __all__ = [
     "pattern_search_errors",
 ]
 
-#: Set to "0" to keep every stage on the numpy path.
-ENV = "PLANAR_REDUNDANT_COMPILED"
-
 _AVAILABLE: bool | None = None
 
 
 def enabled() -> bool:
     """Whether the compiled path may be used: numba importable and not switched off by ``PLANAR_REDUNDANT_COMPILED=0``."""
     global _AVAILABLE
-    if os.environ.get(ENV, "1").strip() == "0":
+    if not ga_compiled.enabled():  # PLANAR_REDUNDANT_COMPILED=0, or no numba
         return False
     if _AVAILABLE is None:
         try:
@@ -153,31 +149,9 @@ def _c_array(value: Any) -> np.ndarray:
 
 
 # -- GA --------------------------------------------------------------------------------------------
-class _Setup:
-    """What every GA run of one stage shares: sizes and the kernels' constant arrays (from ``options.resolve(n)``)."""
-
-    def __init__(self, options: GAOptions, n: int) -> None:
-        resolved = options.resolve(n)
-        self.n, self.size, self.elites = n, resolved.sizes[0], resolved.elites[0]
-        self.n_xover, self.n_mutants = resolved.n_xover[0], resolved.n_mutants[0]
-        self.max_generations, self.stall = resolved.max_generations, options.max_stall_generations
-        n_parents = 2 * self.n_xover + self.n_mutants
-        self.expectation = np.array(_rank_expectations(self.size, n_parents))  # writeable copies: one kernel signature
-        self.offsets = np.array(_pointer_offsets(n_parents))
-        self.options = np.array(
-            [options.mutation_scale, options.mutation_shrink, options.fitness_limit, options.function_tolerance]
-        )
-        self.limits = np.array([self.max_generations, self.stall], dtype=np.int64)
-        self.fitness_limit, self.tolerance = options.fitness_limit, options.function_tolerance
-
-
-@functools.lru_cache(maxsize=32)
-def _setup(options: GAOptions, n: int) -> _Setup:
-    return _Setup(options, n)
-
-
-class CompiledGA:
-    """One compiled GA run over finite bounds ``lower, upper (n,)``: its arrays, sizes and draws.
+class CompiledGA(GARun):
+    """One compiled GA run over finite bounds ``lower, upper (n,)``: its arrays, sizes and draws
+    (:class:`~planar_redundant.optim.ga_compiled.GARun`, shared with ``optim.ga``'s compiled path).
 
     :meth:`advance` breeds it (``optim.ga_engine.run_ga`` with the operators
     ``ga_supported`` admits); ``best_x``, ``fstate[1]`` (best F), :attr:`nfev`,
@@ -196,42 +170,9 @@ class CompiledGA:
         scene: tuple[Any, ...] | None = None,
     ) -> None:
         from planar_redundant._fk_kernels import no_scene
-        from planar_redundant.optim._kernels import GA_RUNNING
 
         self.scene = no_scene() if scene is None else scene  # (scene, penalty, scene_sizes) of the kernels
-        n = lower.shape[0]
-        setup = self.setup = _setup(options, n)
-        self.elites, self.n_xover, self.n_mutants = setup.elites, setup.n_xover, setup.n_mutants
-        self.max_generations, self.stall = setup.max_generations, setup.stall
-        self.expectation, self.offsets, self.options, self.limits = (
-            setup.expectation,
-            setup.offsets,
-            setup.options,
-            setup.limits,
-        )
-        self.fitness_limit, self.tolerance = setup.fitness_limit, setup.tolerance
-        self.lower, self.upper = _c_array(lower), _c_array(upper)
-        self.rng, self.n = rng, n
-        # Generation 0 as optim.population.uniform_creation, the given first rows on top.
-        self.pop = self.lower + self.rng.random((setup.size, n)) * (self.upper - self.lower)
-        if initial is not None:
-            self.pop[: initial.shape[0]] = initial
-        self.draws = self._draw(1)
-        self.scores = np.zeros(setup.size)
-        self.next_pop, self.next_scores = np.empty_like(self.pop), np.empty(setup.size)
-        self.best_x = np.empty(n)
-        self.history = np.zeros((2, self.max_generations + 1))
-        self.state = np.array([0, 0, 0, 0, GA_RUNNING], dtype=np.int64)
-        self.fstate = np.zeros(2)
-        self.running = GA_RUNNING
-
-    def _draw(self, first: int) -> Any:
-        from planar_redundant.optim._kernels import chunk_length, draws_per_generation, ga_draws
-
-        count = chunk_length(
-            first, self.max_generations, self.stall, draws_per_generation(self.n, self.n_xover, self.n_mutants)
-        )
-        return ga_draws(self.rng, first, count, self.n, self.n_xover, self.n_mutants)
+        super().__init__(options, rng, lower, upper, initial)
 
     def advance(
         self,
@@ -293,40 +234,6 @@ class CompiledGA:
                 on_chunk()
             if self.done or self.generation >= until:
                 return
-
-    @property
-    def generation(self) -> int:
-        return int(self.state[0])
-
-    @property
-    def nfev(self) -> int:
-        return int(self.state[2])
-
-    @property
-    def exit_flag(self) -> int:
-        return int(self.state[4])
-
-    @property
-    def done(self) -> bool:
-        return self.exit_flag != self.running
-
-    @property
-    def current_best(self) -> np.ndarray:
-        """The best individual of the current generation (``GAState.best_x``)."""
-        return self.pop[int(self.state[3])].copy()
-
-    def message(self) -> str:
-        """``ga_engine._stopping``'s message for the exit flag."""
-        flag, best = self.exit_flag, float(self.fstate[0])
-        if flag == 0:
-            return f"{GA_EXIT_FLAGS[0]} ({self.max_generations})"
-        if flag == 3:
-            return f"{GA_EXIT_FLAGS[3]} ({self.stall}); best {best:.6g}"
-        if flag == 5:
-            return f"{GA_EXIT_FLAGS[5]}: best {best:.6g} <= {self.fitness_limit:g}"
-        generation = self.generation
-        change = abs(float(self.history[0, generation - self.stall]) - best) / (self.stall * max(1.0, abs(best)))
-        return f"{GA_EXIT_FLAGS[1]} ({change:.3g} <= {self.tolerance:g})"
 
     def run_to_end(
         self,

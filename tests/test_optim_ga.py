@@ -40,6 +40,14 @@ def test_sphere_10(seed: int) -> None:
     assert res.nit == 200 and res.exit_flag == 0 and not res.success
 
 
+@pytest.fixture
+def numpy_engine(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Run optim.ga on the numpy engine: the seeds of the tests using this were picked on its stream
+    (the compiled operators draw another stream; their convergence is tested in tests/test_ga_compiled.py)."""
+    monkeypatch.setenv("PLANAR_REDUNDANT_COMPILED", "0")
+
+
+@pytest.mark.usefixtures("numpy_engine")
 def test_rosenbrock_2_with_hybrid() -> None:
     res = ga(
         rosenbrock,
@@ -53,6 +61,7 @@ def test_rosenbrock_2_with_hybrid() -> None:
     assert res.fun == min(res.hybrid.fun, float(res.scores.min()))
 
 
+@pytest.mark.usefixtures("numpy_engine")
 def test_rosenbrock_2_ga_alone() -> None:
     res = ga(rosenbrock, *box(2, 2.048), PAPER, seed=0)
     assert res.fun < 0.01
@@ -68,6 +77,7 @@ def test_rosenbrock_10_with_hybrid() -> None:
     np.testing.assert_allclose(res.x, np.ones(10), atol=1e-5)
 
 
+@pytest.mark.usefixtures("numpy_engine")
 def test_rosenbrock_10_improves_a_lot() -> None:
     res = ga(rosenbrock, *box(10, 2.048), PAPER, seed=2)
     start = rosenbrock(np.random.default_rng(0).uniform(-2.048, 2.048, (100, 10))).min()

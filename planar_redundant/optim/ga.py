@@ -10,6 +10,7 @@ import numpy as np
 from planar_redundant.errors import OptionsError
 from planar_redundant.optim._rng import SeedLike, as_generator
 from planar_redundant.optim.bounds import as_box
+from planar_redundant.optim.ga_compiled import run_ga_compiled, supported
 from planar_redundant.optim.ga_engine import Callback, run_ga
 from planar_redundant.optim.ga_options import GAOptions
 from planar_redundant.optim.objective import Objective
@@ -91,8 +92,13 @@ def ga(
     initial = _initial_population(initial_population, sum(resolved.sizes), low, high)
     rng = as_generator(seed)
 
-    count = len(resolved.sizes)
-    result = run_ga(fun, np.tile(low, (count, 1)), np.tile(high, (count, 1)), options, resolved, rng, initial, callback)
+    if supported(options, resolved):
+        result = run_ga_compiled(fun, low, high, options, rng, initial, callback)
+    else:
+        count = len(resolved.sizes)
+        result = run_ga(
+            fun, np.tile(low, (count, 1)), np.tile(high, (count, 1)), options, resolved, rng, initial, callback
+        )
     if hybrid is None:
         return result
     refined = pattern_search(fun, result.x, low, high, hybrid, seed=rng)
