@@ -52,6 +52,17 @@ def ga(
       the final population) whenever ``elite_count >= 1``.
     * ``NaN`` scores count as ``+inf``.
 
+    Which engine runs: with the operators the compiled kernels implement (rank
+    scaling, stochastic uniform selection, scattered crossover, one population;
+    any time limit), and numba importable and not switched off by the environment
+    variable ``PLANAR_REDUNDANT_COMPILED=0``, each generation is bred by the
+    compiled operators of :mod:`planar_redundant.optim._kernels` around ``fun``
+    (:mod:`planar_redundant.optim.ga_compiled`), with every random number drawn in
+    bulk beforehand; otherwise by the numpy engine
+    (:mod:`planar_redundant.optim.ga_engine`). Both call ``fun`` the same way and
+    give the same kind of result, but draw different streams: for one seed the two
+    give different, equally valid, runs (each one bit for bit per seed).
+
     Args:
         fun: Objective, ``(m, n) -> (m,)``, called once per generation on all
             children (``m = P - elites``) and once on the initial population.
