@@ -207,12 +207,25 @@ def _solve(
 ) -> dict[str, Any]:
     """The iteration loop on ``(m, n)`` arrays; returns the final arrays."""
     run = _start(call, x0, lower, upper, options, rng)
+    if _compiled_poll(options):
+        from planar_redundant.optim.ps_compiled import solve_compiled
+
+        solve_compiled(run)
+        return _final(run)
     while not _converged(run):
         run.nit += run.running
         moved = _search_step(run)
         moved |= _poll_step(run, ~moved)
         _update_mesh(run, moved)
     return _final(run)
+
+
+def _compiled_poll(options: PatternSearchOptions) -> bool:
+    """The iterations may run on the compiled poll (:mod:`~planar_redundant.optim.ps_compiled`): no search
+    step, consecutive or success polling, numba enabled (``PLANAR_REDUNDANT_COMPILED`` not "0")."""
+    from planar_redundant.optim.ga_compiled import enabled
+
+    return options.search is None and options.polling_order in ("consecutive", "success") and enabled()
 
 
 def _start(
