@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Benchmark: optim.ga on a user's Python objective, numpy engine vs the compiled operators (issue 15).
+"""Benchmark: optim.ga and optim.pattern_search on a user's Python objective, numpy engines vs compiled operators (issue 15).
 
 ``optim.ga`` runs its generation loop in Python either way (the objective is a Python
 callable); what differs is the breeding: the numpy engine (``optim.ga_engine``, dozens
@@ -14,6 +14,10 @@ overhead alone). The table gives the shortest of ``--repeat`` runs, per run and 
 generation, the objective's own share (the same calls timed alone) and the ratio numpy /
 compiled. A last table gives the median best value over seeds with the default stopping
 tests: the two engines draw different streams, so equal quality, not equal values, is expected.
+
+``optim.pattern_search`` without search step and with consecutive or success polling runs
+its poll on compiled kernels (``optim.ps_compiled``) around the objective, with the numpy
+engine's run (the same points and values): its table times one run of each.
 
 Benchmarks are not tests: nothing here asserts. Run from the checkout::
 
@@ -38,7 +42,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from benchmarks._report import collector, load, provenance, speed_probe, write_report  # noqa: E402
-from planar_redundant.optim import GAOptions, ga  # noqa: E402
+from planar_redundant.optim import GAOptions, PatternSearchOptions, ga, pattern_search  # noqa: E402
 from planar_redundant.optim.ga_compiled import ENV, enabled  # noqa: E402
 from planar_redundant.optim.problems import rastrigin  # noqa: E402
 from planar_redundant.paper import GA_OPTIONS as TABLE1  # noqa: E402
@@ -86,7 +90,9 @@ def run(args: argparse.Namespace) -> str:
     saved = os.environ.get(ENV)
     import numba
 
-    emit("# User objective benchmark: optim.ga, numpy engine vs compiled operators (issue 15)")
+    emit(
+        "# User objective benchmark: optim.ga and optim.pattern_search, numpy engines vs compiled operators (issue 15)"
+    )
     emit()
     for line in provenance({"numba": numba.__version__}):
         emit(line)
@@ -128,6 +134,42 @@ def run(args: argparse.Namespace) -> str:
         emit(
             f"| {name} | {alone * 1e3:.2f} | {times['numpy'] * 1e3:.2f} | {times['compiled'] * 1e3:.2f} | "
             f"{times['numpy'] / generations * 1e6:.1f} | {times['compiled'] / generations * 1e6:.1f} | "
+            f"{times['numpy'] / times['compiled']:.2f} |"
+        )
+    emit()
+
+    emit("## Pattern search (no search step, consecutive polling): the same run on both, timed")
+    emit()
+    emit("| case | iterations | numpy engine [ms] | compiled poll [ms] | ratio numpy / compiled |")
+    emit("|---|---|---|---|---|")
+    start = np.random.default_rng(0)
+    ps_cases: list[tuple[str, np.ndarray, PatternSearchOptions]] = [
+        ("Rastrigin n=3, one problem", start.uniform(-1, 1, 3), PatternSearchOptions()),
+        (
+            "Rastrigin n=3, one problem, complete poll",
+            start.uniform(-1, 1, 3),
+            PatternSearchOptions(complete_poll=True),
+        ),
+        ("Rastrigin n=30, one problem", start.uniform(-1, 1, 30), PatternSearchOptions()),
+        ("Rastrigin n=3, 20 problems batched", start.uniform(-1, 1, (20, 3)), PatternSearchOptions()),
+        ("Rastrigin n=3, 1000 problems batched", start.uniform(-1, 1, (1000, 3)), PatternSearchOptions()),
+    ]
+    if quick:
+        ps_cases = ps_cases[:2]
+    for name, x0, ps_options in ps_cases:
+        n = x0.shape[-1]
+        lower, upper = -5.12 * np.ones(n), 5.12 * np.ones(n)
+        times, iterations = {}, 0
+        for engine in ("numpy", "compiled"):
+            _engine(engine)
+            res = pattern_search(rastrigin, x0, lower, upper, ps_options)  # warm-up
+            iterations = int(np.max(res.nit))
+            times[engine] = _best_time(
+                lambda x0=x0, lower=lower, upper=upper, o=ps_options: pattern_search(rastrigin, x0, lower, upper, o),
+                repeat,
+            )
+        emit(
+            f"| {name} | {iterations} | {times['numpy'] * 1e3:.2f} | {times['compiled'] * 1e3:.2f} | "
             f"{times['numpy'] / times['compiled']:.2f} |"
         )
     emit()

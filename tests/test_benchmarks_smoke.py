@@ -111,3 +111,16 @@ def test_bench_speed_quick_prints_its_tables(tmp_path: Path) -> None:
     assert any(line.startswith("| 1 process |") for line in lines) and any(line.startswith("| 2 processes |") for line in lines)
     assert "load average" in text and "numba" in text
     assert out.read_text() == text
+
+
+@pytest.mark.slow
+def test_bench_user_objective_quick_prints_its_tables(tmp_path: Path) -> None:
+    out = tmp_path / "bench_user_objective.md"
+    text = _run("bench_user_objective.py", "--out", str(out))
+    lines = text.splitlines()
+    for case in ("Rastrigin n=3, P=100", "Rastrigin n=30, P=100", "Rastrigin n=3, one problem"):
+        assert any(line.startswith(f"| {case} |") for line in lines), case
+    for engine in ("numpy", "compiled"):
+        assert any(line.startswith(f"| Rastrigin n=3 | {engine} |") for line in lines), engine
+    assert "load average" in text and "compiled operators available:" in text
+    assert out.read_text() == text

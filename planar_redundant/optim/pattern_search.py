@@ -91,6 +91,13 @@ def pattern_search(
     ``NaN`` objective values count as ``+inf``. The result is never worse than
     the (projected) start point.
 
+    Which loop runs: without search step and with consecutive or success polling,
+    and numba importable and not switched off (``PLANAR_REDUNDANT_COMPILED=0``), the
+    iterations run on compiled poll kernels around ``fun``
+    (:mod:`~planar_redundant.optim.ps_compiled`: trial points, counting, acceptance,
+    mesh update); otherwise in numpy. Both make the same calls of ``fun`` and give
+    the same run (the pattern search draws no random numbers on that path).
+
     Deliberate differences from MATLAB: no mesh accelerator, no mesh rotation,
     no time limit; the change in x and f are absolute; see also
     :mod:`~planar_redundant.optim.search` for the search region.
