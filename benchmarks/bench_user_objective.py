@@ -21,7 +21,7 @@ engine's run (the same points and values): its table times one run of each.
 
 Benchmarks are not tests: nothing here asserts. Run from the checkout::
 
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_user_objective.py [--repeat 5] [--out benchmarks/results/bench_user_objective.md]
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_user_objective.py [--repeat 15] [--out benchmarks/results/bench_user_objective.md]
     PYTHONPATH=. .venv/bin/python benchmarks/bench_user_objective.py --quick   # tiny sizes (smoke test)
 """
 
@@ -213,7 +213,7 @@ def _table1_fields() -> dict[str, object]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="tiny sizes: a smoke test of the script")
-    parser.add_argument("--repeat", type=int, default=5, help="runs per timing (the shortest is reported)")
+    parser.add_argument("--repeat", type=int, default=15, help="runs per timing (the shortest is reported)")
     parser.add_argument("--generations", type=int, default=200, help="generations of the fixed-work runs")
     parser.add_argument("--seeds", type=int, default=9, help="seeds of the quality table")
     parser.add_argument("--out", type=Path, default=None, help="also write the report (Markdown) here")
