@@ -48,6 +48,7 @@ __all__ = [
     "SHARE",
     "TRAJECTORY",
     "distance",
+    "evaluate_rows",
     "fk_batch",
     "fk_rows",
     "ga_run",
@@ -347,6 +348,30 @@ def _score_rows(
             for i in range(n):
                 summed += intrusion(rows[i], scene, penalty[0], dist, swork)
             scores[r] += penalty[1] * summed
+
+
+def evaluate_rows(
+    kind: int,
+    X: np.ndarray,
+    kin: tuple[Any, ...],
+    prm: np.ndarray,
+    vec: np.ndarray,
+    targets: np.ndarray,
+    desired_steps: np.ndarray,
+    scene: tuple[tuple[Any, ...], np.ndarray, np.ndarray] | None = None,
+) -> np.ndarray:
+    """The scores ``(m,)`` of :func:`_score_rows` for every row of ``X (m, n)``, from Python: the GA
+    kernels' objective as a numpy callable (tests feed it to the numpy reference and to ``optim.ga``).
+
+    ``kin`` is ``_compiled.kinematics(robot)``; ``scene`` :func:`scene_arguments`' triple, None for none.
+    """
+    X = np.ascontiguousarray(X, dtype=float)
+    scores = np.empty(X.shape[0])
+    tips = np.empty((X.shape[0] if kind == SHARE else targets.shape[0], 2))
+    scene_args, penalty, sizes = no_scene() if scene is None else scene
+    dist, swork = np.empty(sizes[0]), np.empty(sizes[1])
+    _score_rows(kind, X, 0, scores, *kin, prm, vec, targets, desired_steps, tips, scene_args, penalty, dist, swork)
+    return scores
 
 
 # -- the GA loop ---------------------------------------------------------------------------------

@@ -203,19 +203,7 @@ def test_one_compiled_generation_equals_the_numpy_operators() -> None:
 def _share_objective(robot: PlanarRobot, prm: np.ndarray, q_prev: np.ndarray, scene: tuple | None = None):
     """The compiled share as a numpy-callable objective (so that both GAs see the same numbers)."""
     kin = _compiled.kinematics(robot)
-
-    def fun(X: np.ndarray) -> np.ndarray:
-        X = np.ascontiguousarray(X)
-        scores = np.empty(X.shape[0])
-        tips = np.empty((X.shape[0], 2))
-        scene_args, penalty, sizes = _fk_kernels.no_scene() if scene is None else scene
-        dist, swork = np.empty(sizes[0]), np.empty(sizes[1])
-        _fk_kernels._score_rows(
-            _fk_kernels.SHARE, X, 0, scores, *kin, prm, q_prev, np.zeros((1, 2)), np.zeros(0), tips, scene_args, penalty, dist, swork
-        )
-        return scores
-
-    return fun
+    return lambda X: _fk_kernels.evaluate_rows(_fk_kernels.SHARE, X, kin, prm, q_prev, np.zeros((1, 2)), np.zeros(0), scene)
 
 
 @pytest.mark.parametrize(

@@ -10,6 +10,7 @@ import numpy as np
 from planar_redundant.errors import OptionsError
 from planar_redundant.optim._rng import SeedLike, as_generator
 from planar_redundant.optim.bounds import as_box
+from planar_redundant.optim.ga_compiled import run_ga_compiled, supported
 from planar_redundant.optim.ga_engine import Callback, run_ga
 from planar_redundant.optim.ga_options import GAOptions
 from planar_redundant.optim.objective import Objective
@@ -51,6 +52,17 @@ def ga(
       the final population) whenever ``elite_count >= 1``.
     * ``NaN`` scores count as ``+inf``.
 
+    Which engine runs: with the operators the compiled kernels implement (rank
+    scaling, stochastic uniform selection, scattered crossover, one population;
+    any time limit), and numba importable and not switched off by the environment
+    variable ``PLANAR_REDUNDANT_COMPILED=0``, each generation is bred by the
+    compiled operators of :mod:`planar_redundant.optim._kernels` around ``fun``
+    (:mod:`planar_redundant.optim.ga_compiled`), with every random number drawn in
+    bulk beforehand; otherwise by the numpy engine
+    (:mod:`planar_redundant.optim.ga_engine`). Both call ``fun`` the same way and
+    give the same kind of result, but draw different streams: for one seed the two
+    give different, equally valid, runs (each one bit for bit per seed).
+
     Args:
         fun: Objective, ``(m, n) -> (m,)``, called once per generation on all
             children (``m = P - elites``) and once on the initial population.
@@ -91,8 +103,13 @@ def ga(
     initial = _initial_population(initial_population, sum(resolved.sizes), low, high)
     rng = as_generator(seed)
 
-    count = len(resolved.sizes)
-    result = run_ga(fun, np.tile(low, (count, 1)), np.tile(high, (count, 1)), options, resolved, rng, initial, callback)
+    if supported(options, resolved):
+        result = run_ga_compiled(fun, low, high, options, rng, initial, callback)
+    else:
+        count = len(resolved.sizes)
+        result = run_ga(
+            fun, np.tile(low, (count, 1)), np.tile(high, (count, 1)), options, resolved, rng, initial, callback
+        )
     if hybrid is None:
         return result
     refined = pattern_search(fun, result.x, low, high, hybrid, seed=rng)
