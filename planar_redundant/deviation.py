@@ -57,7 +57,7 @@ def deviation_profile(
         ``(times, deviation, segment)``: (m,) [s], (m,) distances to the desired path [m], (m,) segment indices.
     """
     t = sample_times(motion) if times is None else np.asarray(times, dtype=float)
-    q = motion.sample(t)[0]
+    q = motion.positions(t)
     tip = robot.fk_unchecked(q)
     arrival = motion.arrival_times
     segment = np.clip(np.searchsorted(arrival, t, side="right") - 1, 0, path.n - 2)
@@ -105,7 +105,7 @@ def bound_deviation(
             missed = sorted({int(k) for k in original[worst > limit]})
             return path, q, inserted, float(worst.max()), missed
         mid_t = path.times[bad] + 0.5 * (path.times[bad + 1] - path.times[bad])
-        guess = motion.sample(mid_t)[0]
+        guess = motion.positions(mid_t)
         targets = path.point_on_segment(bad, 0.5)
         q_mid, err = ik.solve(robot, guess, targets, lower, upper)
         if not strict and np.any(err > 1e-12):

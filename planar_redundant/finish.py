@@ -164,7 +164,7 @@ def clearance_profile(
     """``(times, distances, segment)``: (m,) sample times [s] (:func:`~planar_redundant.deviation.sample_times`
     by default), (m, n_pairs) signed distances [m] of every checked pair, (m,) the segment each sample is in."""
     t = sample_times(motion) if times is None else np.asarray(times, dtype=float)
-    d = scene.distances(motion.sample(t)[0])
+    d = scene.distances(motion.positions(t))
     arrival = motion.arrival_times
     segment = np.clip(np.searchsorted(arrival, t, side="right") - 1, 0, max(arrival.size - 2, 0))
     return t, d, segment
@@ -253,7 +253,7 @@ def _clear_middles(
     """
     mid_t = path.times[bad] + 0.5 * (path.times[bad + 1] - path.times[bad])
     targets = path.point_on_segment(bad, 0.5)
-    guess = ik.solve(robot, motion.sample(mid_t)[0], targets, robot.lower, robot.upper)[0]
+    guess = ik.solve(robot, motion.positions(mid_t), targets, robot.lower, robot.upper)[0]
     lefts = [(int(i), int(i), 0.0, 0.5) for i in bad]
     rights = [(int(i) + 1, int(i), 1.0, 0.5) for i in bad]
     return _clear_between(robot, scene, path, q, targets, guess, lefts, rights)

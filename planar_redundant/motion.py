@@ -212,6 +212,10 @@ class Motion:
             return ((12 * u - 6) * (q0 - q1) + (6 * u - 4) * m0 + (6 * u - 2) * m1) / h**2
         raise OptionsError("order", order, "0, 1 or 2")
 
+    def positions(self, t: np.ndarray | float) -> np.ndarray:
+        """``q`` at times ``t``: (len(t), n_joints) [rad or m]; :meth:`sample`'s first array, without the derivatives."""
+        return self.path(self.parameter(t)[0])
+
     def sample(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(q, qd, qdd)`` at times ``t``: three (len(t), n_joints) arrays [rad, rad/s, rad/s^2 or m, m/s, m/s^2]."""
         s, sd, sdd = self.parameter(t)

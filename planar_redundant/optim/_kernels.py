@@ -143,28 +143,27 @@ def stable_order(scores: np.ndarray, order: np.ndarray) -> None:
     """``order = argsort(scores, kind="stable")`` for scores without NaN, by counting ranks.
 
     The rank of ``i`` is ``#{j : s_j < s_i} + #{j < i : s_j = s_i}`` (ties keep their index
-    order). O(P^2) comparisons, but without a branch that depends on the data: for the
-    GA's populations (P ~ 100, scores in a new order every generation) about twice as
-    fast as a merge sort, whose comparisons the processor cannot predict. The kernels'
-    objectives map NaN to +inf, so no score is NaN.
+    order). The first count, O(P^2) comparisons without a branch that depends on the
+    data, vectorises; for the GA's populations (P ~ 100, scores in a new order every
+    generation) that is faster than a merge sort, whose comparisons the processor cannot
+    predict. The second needs no comparisons: tied scores share the first count, so
+    walking ``i`` upwards and handing out ``less_i, less_i + 1, ...`` to the ties of each
+    count places them in index order. The kernels' objectives map NaN to +inf, so no
+    score is NaN.
     """
     size = scores.shape[0]
+    less = np.empty(size, dtype=np.int64)
     for i in range(size):
         value = scores[i]
-        rank = 0
+        count = 0
         for j in range(size):
-            rank += 1 if scores[j] < value else 0
-        for j in range(i):
-            rank += 1 if scores[j] == value else 0
-        order[rank] = i
-
-
-@_jit
-def coin(words: np.ndarray, k: int) -> bool:
-    """Bit ``k`` of ``random_bits``' unpacking of ``words``: byte ``k // 8`` of the little-endian words, MSB first."""
-    word = words[k >> 6]
-    shift = np.uint64(8 * ((k >> 3) & 7) + 7 - (k & 7))
-    return ((word >> shift) & np.uint64(1)) == np.uint64(1)
+            count += 1 if scores[j] < value else 0
+        less[i] = count
+    taken = np.zeros(size, dtype=np.int64)  # ties already placed at each count
+    for i in range(size):
+        rank = less[i]
+        order[rank + taken[rank]] = i
+        taken[rank] += 1
 
 
 @_jit
@@ -172,14 +171,23 @@ def scattered(
     pop: np.ndarray, parents: np.ndarray, words: np.ndarray, out: np.ndarray, row0: int, n_children: int
 ) -> None:
     """Scattered crossover: child ``r`` (row ``row0 + r`` of ``out``) takes gene c from parent
-    ``parents[2r]`` where coin ``r n + c`` is 1, else from ``parents[2r + 1]``."""
+    ``parents[2r]`` where coin ``k = r n + c`` is 1, else from ``parents[2r + 1]``.
+
+    Coin ``k`` is ``random_bits``' unpacking of ``words``: bit ``7 - k mod 8`` (MSB first) of
+    byte ``k // 8`` of the little-endian words. All coins are unpacked first, in a loop
+    of shifts that vectorises; each gene is then one load from the row its coin picks
+    (``second + coin (first - second)``: an index, not a branch on the coin).
+    """
     n = pop.shape[1]
+    total = n_children * n
+    coins = np.empty(total, dtype=np.int64)
+    for k in range(total):
+        shift = np.uint64(8 * ((k >> 3) & 7) + 7 - (k & 7))
+        coins[k] = np.int64((words[k >> 6] >> shift) & np.uint64(1))
     for r in range(n_children):
         first, second = parents[2 * r], parents[2 * r + 1]
         for c in range(n):
-            # One load from the row the coin picks (an index select, not a branch on the coin).
-            take = np.int64(coin(words, r * n + c))
-            out[row0 + r, c] = pop[second + take * (first - second), c]
+            out[row0 + r, c] = pop[second + coins[r * n + c] * (first - second), c]
 
 
 @_jit
