@@ -116,6 +116,45 @@ _SMALL_ANGLE = 1e5
 
 
 # -- kinematics --------------------------------------------------------------------------------
+#: Batches up to this many rows are computed row by row (no scratch arrays to allocate; the
+#: pattern search's polls of 2 n trial points); larger ones joint by joint across the rows.
+_ROW_BY_ROW = 16
+
+
+@_jit
+def _fk_row(
+    q: np.ndarray,
+    r: int,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    d: np.ndarray,
+    prismatic: bool,
+    libm: bool,
+) -> tuple[float, float, bool]:
+    """The tip sums ``(x, y)`` of row ``r`` of ``q`` without ``w_0``, and whether an angle left
+    :func:`sincos`' range (``libm``: use libm's sin and cos instead). The same operations, in
+    the same order, as :func:`fk_rows`' loops across rows: the same bits."""
+    x = y = 0.0
+    phi = 0.0
+    cosine, sine = 1.0, 0.0
+    large = False
+    for k in range(q.shape[1]):
+        qk = q[r, k]
+        if prismatic and (d[k, 0] != 0.0 or d[k, 1] != 0.0):
+            x += qk * (cosine * d[k, 0] - sine * d[k, 1])
+            y += qk * (sine * d[k, 0] + cosine * d[k, 1])
+        phi = phi + signs[k] * qk
+        large |= not abs(phi) <= _SMALL_ANGLE  # NaN too
+        if libm:
+            sine, cosine = math.sin(phi), math.cos(phi)
+        else:
+            sine, cosine = sincos(phi)
+        x += cosine * a_cos[k, 0] + sine * a_sin[k, 0]
+        y += cosine * a_cos[k, 1] + sine * a_sin[k, 1]
+    return x, y, large
+
+
 @_jit
 def fk_rows(
     q: np.ndarray,
@@ -134,11 +173,21 @@ def fk_rows(
     angle ``Phi_k``, its sine and cosine, and the tip's sums of the module docstring. The
     running sums live in arrays of their own (not rows of one scratch array, nor ``q``):
     LLVM vectorises a loop only when it can tell that what it reads and what it writes
-    do not overlap, which for rows of one array it cannot.
+    do not overlap, which for rows of one array it cannot. Small batches go row by row
+    (:func:`_fk_row`, the same bits). Rows with an angle beyond :func:`sincos`' range
+    (never met by joints) are computed again with libm.
     """
     m, nj = q.shape
     count = max(m - row0, 0)
-    phi, x, y = np.zeros(count), np.zeros(count), np.zeros(count)
+    if count <= _ROW_BY_ROW:
+        for r in range(row0, m):
+            x, y, large = _fk_row(q, r, signs, a_cos, a_sin, d, prismatic, False)
+            if large:
+                x, y, large = _fk_row(q, r, signs, a_cos, a_sin, d, prismatic, True)
+            out[r, 0] = x + w0[0]
+            out[r, 1] = y + w0[1]
+        return
+    phi, xs, ys = np.zeros(count), np.zeros(count), np.zeros(count)
     cosine, sine = np.ones(count), np.zeros(count)  # of Phi_{k-1}, for a slider's direction
     column = np.empty(count)
     large = False
@@ -149,8 +198,8 @@ def fk_rows(
             # E_{k-1} q_k d_k with E_{k-1} = cos Phi_{k-1} + i sin Phi_{k-1} (E_0 = 1)
             dx, dy = d[k, 0], d[k, 1]
             for r in range(count):
-                x[r] += column[r] * (cosine[r] * dx - sine[r] * dy)
-                y[r] += column[r] * (sine[r] * dx + cosine[r] * dy)
+                xs[r] += column[r] * (cosine[r] * dx - sine[r] * dy)
+                ys[r] += column[r] * (sine[r] * dx + cosine[r] * dy)
         sk, cx, cy, sx, sy = signs[k], a_cos[k, 0], a_cos[k, 1], a_sin[k, 0], a_sin[k, 1]
         for r in range(count):
             angle = phi[r] + sk * column[r]
@@ -159,26 +208,14 @@ def fk_rows(
             s, c = sincos(angle)
             cosine[r] = c
             sine[r] = s
-            x[r] += c * cx + s * sx
-            y[r] += c * cy + s * sy
-    if large:  # angles beyond sincos' range (never met by joints): again, with libm
+            xs[r] += c * cx + s * sx
+            ys[r] += c * cy + s * sy
+    if large:
         for r in range(count):
-            angle = 0.0
-            xr = yr = 0.0
-            ca, sa = 1.0, 0.0
-            for k in range(nj):
-                qk = q[row0 + r, k]
-                if prismatic:
-                    xr += qk * (ca * d[k, 0] - sa * d[k, 1])
-                    yr += qk * (sa * d[k, 0] + ca * d[k, 1])
-                angle += signs[k] * qk
-                ca, sa = math.cos(angle), math.sin(angle)
-                xr += ca * a_cos[k, 0] + sa * a_sin[k, 0]
-                yr += ca * a_cos[k, 1] + sa * a_sin[k, 1]
-            x[r], y[r] = xr, yr
+            xs[r], ys[r], _ = _fk_row(q, row0 + r, signs, a_cos, a_sin, d, prismatic, True)
     for r in range(count):
-        out[row0 + r, 0] = x[r] + w0[0]
-        out[row0 + r, 1] = y[r] + w0[1]
+        out[row0 + r, 0] = xs[r] + w0[0]
+        out[row0 + r, 1] = ys[r] + w0[1]
 
 
 @_jit
