@@ -265,60 +265,121 @@ _NO_STEPS = np.zeros(0)
 
 
 def _ga_sequential(run: Run) -> None:
-    """``stages._ga_sequential`` on the compiled kernels."""
-    from planar_redundant._fk_kernels import SHARE
-    from planar_redundant._fk_kernels import fk_rows as kernel
+    """``stages._ga_sequential`` on the compiled kernels: one GA run per via point, in order.
+
+    Without a progress callback every run is bred in compiled code, many via points per
+    kernel call (:func:`_sequential_points`); with one, via point by via point and
+    generation by generation (:func:`_sequential_stepped`). Both draw the same numbers in
+    the same order: the same plan.
+    """
     from planar_redundant.stages import sequential_ga_record
 
-    fk_rows: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
-
-    fitness, options, lower, upper = run.fitness, run.request.ga_options, run.lower, run.upper
-    robot = fitness.robot
-    kin = kinematics(robot)
+    fitness = run.fitness
     n, nj = fitness.n_points, fitness.n_joints
     start = time.perf_counter()
     # The plan so far: via points 0..i solved, the later ones held at i's solution (as the numpy
     # path's run.q); filled in place, so that a long path costs no copy per via point.
     q = np.tile(fitness.q_init, (n, 1))
     run.q = q
+    prm = np.zeros(11)  # the share's parameters (_fk_kernels.share_values); no previous via point yet
+    prm[:4] = fitness._c
+    solve = _sequential_points if run.request.progress is None else _sequential_stepped
+    nfev, nit, exits, best = solve(run, q, prm, kinematics(fitness.robot), _scene_arguments(fitness))
+    run.q = q
+    run.stages.append(sequential_ga_record(nfev, nit, time.perf_counter() - start, exits, best, nj, compiled=True))
+
+
+def _sequential_points(
+    run: Run, q: np.ndarray, prm: np.ndarray, kin: tuple[Any, ...], scene: tuple[Any, ...] | None
+) -> tuple[int, int, list[int], list[float]]:
+    """Every via point's GA run in :func:`~planar_redundant._fk_kernels.ga_points`, at most
+    :data:`GENERATIONS_PER_CALL` generations per call; the counts are recorded after each call
+    (what a signal finds). Returns ``(nfev, generations, exit flags, best F per via point)``."""
+    from planar_redundant._fk_kernels import ga_points as kernel
+    from planar_redundant._fk_kernels import no_scene
+
+    ga_points: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
+
+    fitness = run.fitness
+    n, nj = q.shape
+    setup = ga_compiled.ga_setup(run.request.ga_options, nj)
+    pop = np.empty((setup.size, nj))
+    buffers = (pop, np.zeros(setup.size), np.empty_like(pop), np.empty(setup.size), np.empty(nj))
+    history, state, fstate = np.zeros((2, setup.max_generations + 1)), np.zeros(5, dtype=np.int64), np.zeros(2)
+    lower, upper = _c_array(run.lower), _c_array(run.upper)
+    targets, steps = _c_array(fitness.targets), _c_array(fitness.desired_steps)
+    stats = np.zeros((n, 4))  # per via point: best F, exit flag, nfev, generations
+    point = 0
+    while point < n:
+        point = ga_points(
+            *buffers,
+            history,
+            state,
+            fstate,
+            lower,
+            upper,
+            setup.elites,
+            setup.n_xover,
+            setup.expectation,
+            setup.offsets,
+            setup.options,
+            setup.limits,
+            run.rng,
+            *kin,
+            prm,
+            targets,
+            steps,
+            q,
+            point,
+            GENERATIONS_PER_CALL,
+            stats,
+            *(no_scene() if scene is None else scene),
+        )
+        run.count(int(stats[:point, 2].sum()), int(stats[:point, 3].sum()), points_done=point, points=n)
+    return int(stats[:, 2].sum()), int(stats[:, 3].sum()), stats[:, 1].astype(int).tolist(), stats[:, 0].tolist()
+
+
+def _sequential_stepped(
+    run: Run, q: np.ndarray, prm: np.ndarray, kin: tuple[Any, ...], scene: tuple[Any, ...] | None
+) -> tuple[int, int, list[int], list[float]]:
+    """:func:`_sequential_points` via point by via point, generation by generation, with the
+    progress events after each generation."""
+    from planar_redundant._fk_kernels import SHARE
+    from planar_redundant._fk_kernels import fk_rows as kernel
+
+    fk_rows: Any = kernel  # numba's Dispatcher stubs do not know the kernel's signature
+
+    fitness, options, lower, upper = run.fitness, run.request.ga_options, run.lower, run.upper
+    robot = fitness.robot
+    n = fitness.n_points
     tip = np.empty((1, 2))
-    scene = _scene_arguments(fitness)
     q_prev = fitness.q_init
     nfev = nit = 0
     solved_error = 0.0
     best_hist, exits = [], []
-    weights = fitness._c
-    prm = np.zeros(11)
-    prm[:4] = weights
     for i in range(n):
         prm[4:6] = fitness.targets[i]
-        ga = CompiledGA(run.request.ga_options, run.rng, lower, upper, np.clip(q_prev, lower, upper)[None], scene)
-        vec = _c_array(q_prev)
-        step = None
-        if run.request.progress is not None:
+        ga = CompiledGA(options, run.rng, lower, upper, np.clip(q_prev, lower, upper)[None], scene)
 
-            def step(
-                ga: CompiledGA = ga, i: int = i, solved_error: float = solved_error, nfev: int = nfev, nit: int = nit
-            ) -> None:
-                run.count(nfev + ga.nfev, nit + ga.generation, points_done=i, points=n)
-                best = ga.current_best
-                err = float(np.linalg.norm(robot.fk_unchecked(best) - fitness.targets[i]))
-                run.progress(
-                    {
-                        "stage": "ga",
-                        "point": i,
-                        "of_points": n,
-                        "generation": ga.generation,
-                        "of": options.max_generations,
-                        "best": float(ga.scores[int(ga.state[3])]),
-                        "E_e": solved_error + err,
-                    }
-                )
-
-        def record(ga: CompiledGA = ga, i: int = i, nfev: int = nfev, nit: int = nit) -> None:
+        def step(
+            ga: CompiledGA = ga, i: int = i, solved_error: float = solved_error, nfev: int = nfev, nit: int = nit
+        ) -> None:
             run.count(nfev + ga.nfev, nit + ga.generation, points_done=i, points=n)
+            best = ga.current_best
+            err = float(np.linalg.norm(robot.fk_unchecked(best) - fitness.targets[i]))
+            run.progress(
+                {
+                    "stage": "ga",
+                    "point": i,
+                    "of_points": n,
+                    "generation": ga.generation,
+                    "of": options.max_generations,
+                    "best": float(ga.scores[int(ga.state[3])]),
+                    "E_e": solved_error + err,
+                }
+            )
 
-        ga.run_to_end(SHARE, kin, prm, vec, _NO_ROWS, _NO_STEPS, step, record)
+        ga.run_to_end(SHARE, kin, prm, _c_array(q_prev), _NO_ROWS, _NO_STEPS, step)
         q[i:] = ga.best_x
         nfev += ga.nfev
         nit += ga.generation
@@ -326,17 +387,17 @@ def _ga_sequential(run: Run) -> None:
         best_hist.append(float(ga.fstate[1]))
         exits.append(ga.exit_flag)
         fk_rows(q[i : i + 1], 0, *kin, tip)  # the solution's tip, for the next share's V_e
-        p_prev = tip[0]
-        solved_error += math.hypot(p_prev[0] - fitness.targets[i, 0], p_prev[1] - fitness.targets[i, 1])
-        a_prev = float(np.abs(q[i] - q_prev).sum())
-        q_prev = q[i]
+        solved_error += math.hypot(tip[0, 0] - fitness.targets[i, 0], tip[0, 1] - fitness.targets[i, 1])
+        a_prev = 0.0  # summed in joint order, as ga_points does
+        for change in np.abs(q[i] - q_prev).tolist():
+            a_prev += change
+        q_prev = q[i].copy()
         # The next share's previous tip, desired tip step and previous joint step (Fitness.point).
-        prm[6:8] = p_prev
+        prm[6:8] = tip[0]
         prm[8] = fitness.desired_steps[i] if i + 1 < n else 0.0
         prm[9] = a_prev
         prm[10] = 1.0
-    run.q = q
-    run.stages.append(sequential_ga_record(nfev, nit, time.perf_counter() - start, exits, best_hist, nj, compiled=True))
+    return nfev, nit, exits, best_hist
 
 
 def _ga_trajectory(run: Run) -> None:

@@ -51,6 +51,7 @@ __all__ = [
     "evaluate_rows",
     "fk_batch",
     "fk_rows",
+    "ga_points",
     "ga_run",
     "gps_run",
     "intrusion",
@@ -537,6 +538,122 @@ def ga_run(
         state[4] = ga_stop(g, state[1], fstate[0], history, max_generations, stall, options[2], options[3])
 
 
+@_jit
+def ga_points(
+    pop: np.ndarray,
+    scores: np.ndarray,
+    next_pop: np.ndarray,
+    next_scores: np.ndarray,
+    best_x: np.ndarray,
+    history: np.ndarray,
+    state: np.ndarray,
+    fstate: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    n_elites: int,
+    n_xover: int,
+    expectation_by_rank: np.ndarray,
+    offsets: np.ndarray,
+    options: np.ndarray,
+    limits: np.ndarray,
+    rng: np.random.Generator,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    w0: np.ndarray,
+    d: np.ndarray,
+    prismatic: bool,
+    prm: np.ndarray,
+    targets: np.ndarray,
+    desired_steps: np.ndarray,
+    q: np.ndarray,
+    point: int,
+    budget: int,
+    stats: np.ndarray,
+    scene: tuple[Any, ...],
+    penalty: np.ndarray,
+    scene_sizes: np.ndarray,
+) -> int:
+    """The sequential formulation's GA runs, one per via point, from via point ``point`` on, until
+    every via point is solved or ``budget`` generations have been bred; returns the next via point.
+
+    Via point i's run (``_compiled._ga_sequential``'s loop, compiled): generation 0 drawn as
+    ``lower + rng.random((P, n)) (upper - lower)`` with the previous solution ``q[i]``
+    (clipped into the box) as its first row, then :func:`ga_run` on the share of via point i
+    (``prm``: weights, target, previous tip, desired tip step, previous joint step; see
+    :func:`share_values`). Its best individual goes to ``q[i:]`` (the plan so far, the later via
+    points held at it) and ``stats[i] = [best F, exit flag, nfev, generations]``; ``prm``
+    is left ready for via point i + 1. The buffers ``pop .. fstate`` are reused run after run.
+    """
+    n_points, nj = q.shape
+    size = pop.shape[0]
+    tip = np.empty((1, 2))
+    q_prev = np.empty(nj)
+    bred = 0
+    while point < n_points and bred < budget:
+        i = point
+        q_prev[:] = q[i]
+        # Generation 0 as optim.population.uniform_creation (numpy's rng.random((P, n)), row by row).
+        for r in range(size):
+            for c in range(nj):
+                pop[r, c] = lower[c] + rng.random() * (upper[c] - lower[c])
+        for c in range(nj):
+            pop[0, c] = min(max(q_prev[c], lower[c]), upper[c])  # np.clip
+        state[:] = 0
+        state[4] = GA_RUNNING
+        fstate[:] = 0.0
+        prm[4], prm[5] = targets[i, 0], targets[i, 1]
+        ga_run(
+            SHARE,
+            pop,
+            scores,
+            next_pop,
+            next_scores,
+            best_x,
+            history,
+            state,
+            fstate,
+            lower,
+            upper,
+            n_elites,
+            n_xover,
+            expectation_by_rank,
+            offsets,
+            options,
+            limits,
+            rng,
+            limits[0],
+            signs,
+            a_cos,
+            a_sin,
+            w0,
+            d,
+            prismatic,
+            prm,
+            q_prev,
+            targets,
+            desired_steps,
+            scene,
+            penalty,
+            scene_sizes,
+        )
+        for row in range(i, n_points):
+            q[row, :] = best_x
+        fk_rows(q[i : i + 1], 0, signs, a_cos, a_sin, w0, d, prismatic, tip)
+        a_prev = 0.0  # sum_k |q_i,k - q_i-1,k|, summed in joint order (as stages' record)
+        for c in range(nj):
+            a_prev += abs(q[i, c] - q_prev[c])
+        stats[i, 0], stats[i, 1], stats[i, 2], stats[i, 3] = fstate[1], state[4], state[2], state[0]
+        # The next share's previous tip, desired tip step and previous joint step (Fitness.point).
+        prm[6], prm[7] = tip[0, 0], tip[0, 1]
+        prm[8] = desired_steps[i] if i + 1 < n_points else 0.0
+        prm[9] = a_prev
+        prm[10] = 1.0
+        bred += state[0]
+        point += 1
+    return point
+
+
 # -- the GPS loop --------------------------------------------------------------------------------
 @_jit
 def gps_run(
@@ -730,7 +847,7 @@ def warm_up() -> None:
     global _WARM
     if _WARM:
         return
-    kernels = (fk_rows, ga_run, gps_run)
+    kernels = (fk_rows, ga_run, ga_points, gps_run)
     if any(not kernel.stats.cache_hits and not kernel.signatures and not _cached(kernel) for kernel in kernels):
         print("planar_redundant: compiling the numba kernels (once per install) ...", file=sys.stderr, flush=True)
     _exercise()
@@ -785,6 +902,41 @@ def _exercise() -> None:
         z,
         np.zeros((1, 2)),
         np.zeros(0),
+        *no_scene(),
+    )
+    pop = np.zeros((size, n))
+    state = np.zeros(5, dtype=np.int64)
+    ga_points(
+        pop,
+        np.zeros(size),
+        np.zeros((size, n)),
+        np.zeros(size),
+        np.zeros(n),
+        np.zeros((2, 2)),
+        state,
+        np.zeros(2),
+        -np.ones(n),
+        np.ones(n),
+        1,
+        1,
+        np.full(size, 0.75),
+        np.arange(4) / 4.0,  # 1 crossover child (2 parents) and 2 mutants: 4 parents
+        np.array([1.0, 1.0, -np.inf, 1e-6]),
+        np.array([1, 50], dtype=np.int64),
+        np.random.default_rng(0),
+        z,
+        a,
+        a,
+        w0,
+        a,
+        False,
+        np.zeros(11),
+        np.zeros((1, 2)),
+        np.zeros(0),
+        np.zeros((1, n)),
+        0,
+        1,
+        np.zeros((1, 4)),
         *no_scene(),
     )
     m = 1
