@@ -461,6 +461,7 @@ def pattern_search_errors(
     *,
     kind: int | None = None,
     scene: tuple[Any, ...] | None = None,
+    incremental: bool = True,
 ) -> PatternSearchResult:
     """``optim.pattern_search`` (batched) of the position errors ``|fk(x_i) - targets_i|`` on the compiled kernels.
 
@@ -473,6 +474,9 @@ def pattern_search_errors(
         kind: ``_fk_kernels.HYPOT`` (``Fitness.point_errors``, the default) or ``SQRT``.
         scene: The obstacle arguments (``_fk_kernels.scene_arguments``): each error gets the
             penalty ``OBSTACLE_WEIGHT * I(x)``; None for none.
+        incremental: Each poll's trial tips from one forward kinematics of its base point
+            (``_fk_kernels.poll_tips``; the planner's default). False: every trial in full,
+            ``optim.pattern_search``'s run on the same errors bit for bit.
 
     Returns:
         The batched :class:`~planar_redundant.optim.PatternSearchResult`, with the numpy
@@ -516,6 +520,7 @@ def pattern_search_errors(
         np.array([max_iterations, max_evaluations], dtype=np.int64),
         bool(options.complete_poll),
         options.polling_order == "success",
+        bool(incremental),
         f,
         nfev,
         nit,

@@ -56,6 +56,7 @@ __all__ = [
     "gps_run",
     "intrusion",
     "no_scene",
+    "poll_tips",
     "scene_arguments",
     "share_values",
     "sincos",
@@ -654,6 +655,97 @@ def ga_points(
     return point
 
 
+@_jit
+def poll_tips(
+    x: np.ndarray,
+    trials: np.ndarray,
+    joint: np.ndarray,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    w0: np.ndarray,
+    d: np.ndarray,
+    prismatic: bool,
+    suffix: np.ndarray,
+    tips: np.ndarray,
+) -> bool:
+    """Tips of a poll's trial points from one forward kinematics of their base point ``x (n,)``.
+
+    Trial ``j`` (row of ``trials (k, n)``) differs from ``x`` in joint ``joint[j]`` only
+    (-1: in several; its tip is computed in full). Turning revolute joint ``i`` by
+    ``Delta`` turns every angle ``Phi_k``, k >= i, by ``theta = s_i Delta``, so with the
+    suffix sums of the tip's terms and of their derivatives in ``Phi``::
+
+        S_i = sum_{k>=i} (cos Phi_k a_cos_k + sin Phi_k a_sin_k) + sum_{k>i} E_{k-1} q_k d_k
+        T_i = dS_i / dtheta = sum_{k>=i} (cos Phi_k a_sin_k - sin Phi_k a_cos_k) + sum_{k>i} J E_{k-1} q_k d_k
+        p'  = p + (cos theta - 1) S_i + sin theta T_i,     cos theta - 1 = -2 sin^2(theta / 2)
+
+    (angle addition, exact in exact arithmetic); moving slider ``i`` by ``Delta`` moves the tip
+    by ``Delta E_{i-1} d_i``. A poll then costs n + k sines and cosines instead of k n,
+    within a few ulps of |S| of :func:`fk_rows` (tests/test_kernels.py). ``suffix (n, 6)``
+    is scratch. Returns False, computing nothing, when an angle of ``x`` is beyond
+    :func:`sincos`' range (the caller then uses :func:`fk_rows`).
+    """
+    n = x.shape[0]
+    # Forward pass: Phi_k, the tip p (fk_rows' sums, in its order), and per joint its term
+    # R_k and dR_k/dtheta in columns 0-3, cos and sin Phi_k in columns 4-5.
+    px = py = 0.0
+    phi = 0.0
+    cosine, sine = 1.0, 0.0
+    for k in range(n):
+        qk = x[k]
+        if prismatic and (d[k, 0] != 0.0 or d[k, 1] != 0.0):
+            ex = cosine * d[k, 0] - sine * d[k, 1]
+            ey = sine * d[k, 0] + cosine * d[k, 1]
+            px += qk * ex
+            py += qk * ey
+            if k > 0:  # the slider's term turns with the joints before it: into S_i, i < k
+                suffix[k - 1, 0] += qk * ex
+                suffix[k - 1, 1] += qk * ey
+                suffix[k - 1, 2] -= qk * ey
+                suffix[k - 1, 3] += qk * ex
+        phi = phi + signs[k] * qk
+        if not abs(phi) <= _SMALL_ANGLE:  # NaN too
+            return False
+        sine, cosine = sincos(phi)
+        rx = cosine * a_cos[k, 0] + sine * a_sin[k, 0]
+        ry = cosine * a_cos[k, 1] + sine * a_sin[k, 1]
+        px += rx
+        py += ry
+        suffix[k, 0] = rx
+        suffix[k, 1] = ry
+        suffix[k, 2] = cosine * a_sin[k, 0] - sine * a_cos[k, 0]
+        suffix[k, 3] = cosine * a_sin[k, 1] - sine * a_cos[k, 1]
+        suffix[k, 4] = cosine
+        suffix[k, 5] = sine
+    base_x, base_y = px + w0[0], py + w0[1]
+    # Backward pass: the suffix sums S_i, T_i in rows i.
+    for k in range(n - 2, -1, -1):
+        for col in range(4):
+            suffix[k, col] += suffix[k + 1, col]
+    for j in range(trials.shape[0]):
+        i = joint[j]
+        if i < 0:
+            x_, y_, large = _fk_row(trials, j, signs, a_cos, a_sin, d, prismatic, False)
+            if large:
+                x_, y_, large = _fk_row(trials, j, signs, a_cos, a_sin, d, prismatic, True)
+            tips[j, 0] = x_ + w0[0]
+            tips[j, 1] = y_ + w0[1]
+            continue
+        delta = trials[j, i] - x[i]
+        if signs[i] != 0.0:
+            half_sin, half_cos = sincos(0.5 * signs[i] * delta)
+            cm1 = -2.0 * half_sin * half_sin  # cos theta - 1, without cancellation
+            sn = 2.0 * half_sin * half_cos
+            tips[j, 0] = base_x + (cm1 * suffix[i, 0] + sn * suffix[i, 2])
+            tips[j, 1] = base_y + (cm1 * suffix[i, 1] + sn * suffix[i, 3])
+        else:  # a slider: the tip moves by Delta E_{i-1} d_i
+            c0, s0 = (suffix[i - 1, 4], suffix[i - 1, 5]) if i > 0 else (1.0, 0.0)
+            tips[j, 0] = base_x + delta * (c0 * d[i, 0] - s0 * d[i, 1])
+            tips[j, 1] = base_y + delta * (s0 * d[i, 0] + c0 * d[i, 1])
+    return True
+
+
 # -- the GPS loop --------------------------------------------------------------------------------
 @_jit
 def gps_run(
@@ -668,6 +760,7 @@ def gps_run(
     limits: np.ndarray,
     complete: bool,
     success_order: bool,
+    incremental: bool,
     f: np.ndarray,
     nfev: np.ndarray,
     nit: np.ndarray,
@@ -694,6 +787,12 @@ def gps_run(
     why (stop code), mesh (m,)`` and ``history (2, H)`` (sum of f, largest running mesh per
     iteration); returns the number of history entries. With obstacles (``scene_sizes[0]``
     pairs) each error gets the penalty ``OBSTACLE_WEIGHT * I(x)`` (``Fitness.point_errors``).
+
+    ``incremental``: a poll's tips from one forward kinematics of its base point
+    (:func:`poll_tips`: n + k sines and cosines instead of k n, within a few ulps of the
+    full ones), and each accepted point's error evaluated again in full, so that ``f`` is
+    always the objective's exact value at ``x``. Without it, every trial's tip in full:
+    the numpy engine's run bit for bit (``optim.pattern_search`` on the same objective).
     """
     m, n = x.shape
     k = directions.shape[0]
@@ -712,6 +811,19 @@ def gps_run(
     tips = np.empty((max(m, k), 2))
     dist, swork = np.empty(scene_sizes[0]), np.empty(scene_sizes[1])
     obstacles = scene_sizes[0] > 0
+    # The joint each poll direction moves alone (-1: several), and poll_tips' scratch.
+    single = np.full(k, -1, dtype=np.int64)
+    for j in range(k):
+        moved = 0
+        for c in range(n):
+            if directions[j, c] != 0.0:
+                moved += 1
+                single[j] = c
+        if moved != 1:
+            single[j] = -1
+    joint = np.empty(k, dtype=np.int64)
+    suffix = np.empty((n, 6))
+    penalties = np.zeros(k)
     fk_rows(x, 0, signs, a_cos, a_sin, w0, d, prismatic, tips)
     total = 0.0
     for p in range(m):
@@ -769,14 +881,35 @@ def gps_run(
                         inside = False
                 feasible[j] = inside
             # Every trial's tip in one pass (the dropped ones' values are never read).
-            fk_rows(trials, 0, signs, a_cos, a_sin, w0, d, prismatic, tips)
+            fast = False
+            if incremental:
+                for j in range(k):
+                    joint[j] = single[order[p, j]]
+                fast = poll_tips(x[p], trials, joint, signs, a_cos, a_sin, w0, d, prismatic, suffix, tips)
+            if not fast:
+                fk_rows(trials, 0, signs, a_cos, a_sin, w0, d, prismatic, tips)
             for j in range(k):
                 value = distance(tips[j, 0] - targets[p, 0], tips[j, 1] - targets[p, 1], kind)
                 if obstacles and feasible[j]:
-                    value += penalty[1] * intrusion(trials[j], scene, penalty[0], dist, swork)
+                    penalties[j] = penalty[1] * intrusion(trials[j], scene, penalty[0], dist, swork)
+                    value += penalties[j]
                 values[j] = math.inf if (math.isnan(value) or not feasible[j]) else value
             success, position, charged = gps_accept(values, feasible, f[p], max_evaluations - nfev[p], complete)
             nfev[p] += charged
+            accepted = values[position]
+            if success and fast:
+                # The poll chose on tips within a few ulps; the move is made only if the chosen
+                # point's error in full is below f too, so that f stays the objective's exact
+                # value and decreases strictly (no success made of round-off, which at the
+                # noise floor would keep the mesh from ever contracting).
+                x_, y_, large = _fk_row(trials, position, signs, a_cos, a_sin, d, prismatic, False)
+                if large:
+                    x_, y_, large = _fk_row(trials, position, signs, a_cos, a_sin, d, prismatic, True)
+                exact = distance(x_ + w0[0] - targets[p, 0], y_ + w0[1] - targets[p, 1], kind)
+                if obstacles:
+                    exact += penalties[position]  # exact already: computed from the trial itself
+                accepted = math.inf if math.isnan(exact) else exact
+                success = accepted < f[p]
             if success:
                 squares = 0.0
                 for c in range(n):
@@ -784,8 +917,8 @@ def gps_run(
                     squares += delta * delta
                     x[p, c] = trials[position, c]
                 step[p] = math.sqrt(squares)
-                decrease[p] = f[p] - values[position]
-                f[p] = values[position]
+                decrease[p] = f[p] - accepted
+                f[p] = accepted
                 if success_order:  # move the successful direction to the front
                     chosen = order[p, position]
                     for j in range(position, 0, -1):
@@ -952,6 +1085,7 @@ def _exercise() -> None:
         np.array([0, 0], dtype=np.int64),
         True,
         False,
+        True,
         np.zeros(m),
         np.zeros(m, dtype=np.int64),
         np.zeros(m, dtype=np.int64),

@@ -312,7 +312,7 @@ def test_compiled_pattern_search_equals_pattern_search_on_the_same_values(option
     lower = np.array([-np.inf, -2.8, -np.pi])
     upper = np.array([np.inf, 2.8, 3.0])
     ref = pattern_search(_errors_objective(robot, targets), x0, lower, upper, options)
-    got = _compiled.pattern_search_errors(robot, targets, x0, lower, upper, options)
+    got = _compiled.pattern_search_errors(robot, targets, x0, lower, upper, options, incremental=False)
     np.testing.assert_array_equal(got.x, ref.x)
     np.testing.assert_array_equal(got.fun, ref.fun)
     for field in ("nfev", "nit", "exit_flag", "mesh_size"):
@@ -500,7 +500,9 @@ def test_compiled_pattern_search_with_obstacles_equals_pattern_search() -> None:
 
     options = PatternSearchOptions(max_iterations=300, complete_poll=True)
     ref = pattern_search(with_penalty, x0, None, None, options)
-    got = _compiled.pattern_search_errors(robot, targets, x0, None, None, options, scene=_fk_kernels.scene_arguments(scene, scene.clearance, OBSTACLE_WEIGHT))
+    got = _compiled.pattern_search_errors(
+        robot, targets, x0, None, None, options, scene=_fk_kernels.scene_arguments(scene, scene.clearance, OBSTACLE_WEIGHT), incremental=False
+    )
     np.testing.assert_array_equal(got.x, ref.x)
     np.testing.assert_array_equal(got.fun, ref.fun)
     np.testing.assert_array_equal(got.nfev, ref.nfev)
@@ -556,3 +558,50 @@ def test_draw_generation_draws_what_a_compiled_generator_draws() -> None:
     np.testing.assert_array_equal(words, np.random.default_rng(21).bit_generator.random_raw(1 + uniforms.size + words.size)[-words.size :])
     assert rng.bit_generator.state == twin.bit_generator.state
     assert K.n_words(0, 5) == 0 and K.n_words(76, 3) == 4 and K.n_words(64, 1) == 1
+
+
+@pytest.mark.parametrize("name", list(ARMS))
+def test_poll_tips_from_one_forward_kinematics_match_fk_unchecked(name: str) -> None:
+    """A 2N poll's trial tips by angle addition on the base point's suffix sums equal the full forward
+    kinematics within 1e-15 m, for every chain (revolute, continuous, prismatic, planes, offset, 10 links),
+    meshes from 1e-12 to 1 and a direction that moves two joints (computed in full)."""
+    from planar_redundant.optim.poll import poll_directions
+
+    robot = ARMS[name]
+    kin, n = _compiled.kinematics(robot), robot.n_joints
+    rng = np.random.default_rng(len(name))
+    directions = np.vstack([poll_directions(n, "2N"), np.r_[1.0, -1.0, np.zeros(n - 2)]])
+    joint = np.array([np.flatnonzero(row)[0] if np.count_nonzero(row) == 1 else -1 for row in directions])
+    assert joint[-1] == -1 and np.all(joint[:-1] >= 0)
+    for _ in range(100):
+        x = rng.uniform(-2.0, 2.0, n)
+        trials = x + 10.0 ** rng.uniform(-12, 0) * directions
+        tips = np.full((trials.shape[0], 2), np.nan)
+        assert _fk_kernels.poll_tips(x, trials, joint, *kin, np.empty((n, 6)), tips)
+        np.testing.assert_allclose(tips, robot.fk_unchecked(trials), rtol=0, atol=1e-15)
+    revolute = np.flatnonzero(robot.axis_signs)
+    if revolute.size:  # an angle beyond sincos' range: the caller polls in full
+        x[revolute[0]] = 1e6
+        assert not _fk_kernels.poll_tips(x, trials, joint, *kin, np.empty((n, 6)), tips)
+
+
+@pytest.mark.parametrize("name", ["paper", "prismatic_rpr", "ten_links"])
+def test_incremental_pattern_search_reaches_the_full_searchs_tolerance(name: str) -> None:
+    """The planner's pattern search (incremental polls, every move confirmed in full) stops on the mesh
+    tolerance like the full search, with f the exact error at x and about as many iterations."""
+    from planar_redundant.request import DEFAULT_PS_OPTIONS, ps_limits
+
+    robot = ARMS[name]
+    path, q_a = _path_for(robot, n=12)
+    start = pr.plan(robot, path, "ga", q_init=q_a, seed=1, deviation=None).q
+    options = ps_limits(DEFAULT_PS_OPTIONS, robot.n_joints)
+    runs = [
+        _compiled.pattern_search_errors(robot, path.points, start, robot.lower, robot.upper, options, incremental=inc)
+        for inc in (True, False)
+    ]
+    for res in runs:
+        assert np.all(np.asarray(res.exit_flag) == 1), res.message  # mesh tolerance
+        tips = _fk_kernels.fk_batch(np.ascontiguousarray(res.x), *_compiled.kinematics(robot))
+        np.testing.assert_array_equal(res.fun, np.hypot(*(tips - path.points).T))  # f: the exact error at x
+        assert np.max(res.fun) <= 1e-14
+    assert np.sum(runs[0].nit) <= 1.5 * np.sum(runs[1].nit)
