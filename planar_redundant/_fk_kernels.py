@@ -972,10 +972,13 @@ _WARM = False
 
 
 def warm_up() -> None:
-    """Load (or, once per install, compile) every kernel, with a one-line notice on stderr when compiling.
+    """Compile every kernel once per install, with a one-line notice on stderr; else nothing.
 
     numba writes the machine code to ``__pycache__`` next to this file; a kernel with no
-    cached code (first use after installing) takes a few seconds to compile.
+    cached code (first use after installing) takes a few seconds to compile, so all are
+    compiled together, announced. When every kernel is cached, each is loaded at its first
+    call instead: a process loads only the kernels it runs (a sequential plan: ``ga_points``
+    and ``gps_run``), about 40 ms each.
     """
     global _WARM
     if _WARM:
@@ -983,7 +986,7 @@ def warm_up() -> None:
     kernels = (fk_rows, ga_run, ga_points, gps_run)
     if any(not kernel.stats.cache_hits and not kernel.signatures and not _cached(kernel) for kernel in kernels):
         print("planar_redundant: compiling the numba kernels (once per install) ...", file=sys.stderr, flush=True)
-    _exercise()
+        _exercise()
     _WARM = True
 
 
