@@ -649,8 +649,12 @@ def _status_interrupted() -> int:
     return guard.status() if guard is not None else 130
 
 
-def _progress(bar: ProgressBar) -> Callable[[dict[str, Any]], None]:
-    """The progress bar as a planner callback that a terminal gone away (EIO, EPIPE) cannot stop."""
+def _progress(bar: ProgressBar) -> Callable[[dict[str, Any]], None] | None:
+    """The progress bar as a planner callback that a terminal gone away (EIO, EPIPE) cannot stop;
+    None when the bar is off (``--quiet``, or stderr not a terminal), so that the planner runs its
+    stages without per-generation callbacks (the compiled GA then breeds many via points per call)."""
+    if not bar.enabled:
+        return None
     state = {"ok": True}
 
     def report(info: dict[str, Any]) -> None:
