@@ -4,7 +4,7 @@
 ``optim.ga`` runs its generation loop in Python either way (the objective is a Python
 callable); what differs is the breeding: the numpy engine (``optim.ga_engine``, dozens
 of small numpy calls per generation) or the compiled operators (``optim.ga_compiled``:
-one ``ga_breed`` and one ``ga_record`` kernel call per generation, draws in bulk).
+one ``ga_breed`` and one ``ga_record`` kernel call per generation, drawing in the kernel).
 ``PLANAR_REDUNDANT_COMPILED=0`` selects the numpy engine.
 
 Each case runs a fixed number of generations (stall test switched off, so both engines

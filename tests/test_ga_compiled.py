@@ -296,7 +296,7 @@ def _numpy_engine_run(fun: Callable, lower: np.ndarray, upper: np.ndarray, optio
 
 
 def test_switch_off_gives_the_numpy_engines_run(monkeypatch: pytest.MonkeyPatch) -> None:
-    """PLANAR_REDUNDANT_COMPILED=0: optim.ga is ga_engine.run_ga's run; switched on, another (the bulk-draw) stream."""
+    """PLANAR_REDUNDANT_COMPILED=0: optim.ga is ga_engine.run_ga's run; switched on, another (the kernels') stream."""
     lower, upper = box(3, 5.12)
     options = GAOptions(population_size=30)
     engine = _numpy_engine_run(rastrigin, lower, upper, options, 2)

@@ -57,8 +57,8 @@ def ga(
     any time limit), and numba importable and not switched off by the environment
     variable ``PLANAR_REDUNDANT_COMPILED=0``, each generation is bred by the
     compiled operators of :mod:`planar_redundant.optim._kernels` around ``fun``
-    (:mod:`planar_redundant.optim.ga_compiled`), with every random number drawn in
-    bulk beforehand; otherwise by the numpy engine
+    (:mod:`planar_redundant.optim.ga_compiled`), each generation's random numbers
+    drawn in the kernel from the run's numpy Generator; otherwise by the numpy engine
     (:mod:`planar_redundant.optim.ga_engine`). Both call ``fun`` the same way and
     give the same kind of result, but draw different streams: for one seed the two
     give different, equally valid, runs (each one bit for bit per seed).
