@@ -41,7 +41,7 @@ from planar_redundant.optim._kernels import (
     ga_record,
     ga_stop,
     gps_accept,
-    gps_stop_code,
+    gps_stop_all,
 )
 
 __all__ = [
@@ -840,27 +840,21 @@ def gps_run(
     history[1, 0] = options[0]
     h = 1
     while True:
-        alive = False
-        for p in range(m):
-            if running[p]:
-                code = gps_stop_code(
-                    mesh[p],
-                    succeeded[p],
-                    step[p],
-                    decrease[p],
-                    nit[p],
-                    nfev[p],
-                    options[1],
-                    options[2],
-                    options[3],
-                    max_iterations,
-                    max_evaluations,
-                )
-                if code != 0:
-                    why[p] = code
-                    running[p] = False
-                else:
-                    alive = True
+        alive = gps_stop_all(
+            mesh,
+            succeeded,
+            step,
+            decrease,
+            nit,
+            nfev,
+            options[1],
+            options[2],
+            options[3],
+            max_iterations,
+            max_evaluations,
+            running,
+            why,
+        )
         if not alive:
             break
         for p in range(m):

@@ -38,3 +38,17 @@ def random_q() -> Callable[..., np.ndarray]:
 def robot(paper_robot: PlanarRobot) -> PlanarRobot:
     """The paper's arm under the name most test files use (shared: tests must not modify it)."""
     return paper_robot
+
+
+def paper_share_parameters() -> tuple[np.ndarray, np.ndarray]:
+    """``(prm, q_prev)`` of the compiled share (``_fk_kernels.share_values``) for via point 3 of the
+    paper's line, chained to a previous tip 1 cm off via point 2: the GA kernels' test objective."""
+    import planar_redundant as pr
+    from planar_redundant.fitness import Fitness
+
+    fitness = Fitness(PlanarRobot.default(), pr.paper.line_path().points, pr.paper.Q_INIT, pr.paper.LINE_WEIGHTS)
+    prm = np.zeros(11)
+    prm[:4] = fitness._c
+    prm[4:6] = fitness.targets[3]
+    prm[6:8], prm[8], prm[9], prm[10] = fitness.targets[2] + 0.01, fitness.desired_steps[2], 0.05, 1.0
+    return prm, np.array(pr.paper.Q_INIT)

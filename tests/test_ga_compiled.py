@@ -13,6 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 import pytest
+from conftest import paper_share_parameters
 
 import planar_redundant as pr
 from planar_redundant import _compiled, _fk_kernels
@@ -118,12 +119,7 @@ def test_python_share_objective_equals_the_fully_compiled_planner_ga(name: str) 
     """With the planner's share as a Python objective, optim.ga is CompiledGA's run (fitness inline) bit for bit."""
     options = OPTIONS[name]
     robot = PlanarRobot.default()
-    fitness = Fitness(robot, pr.paper.line_path().points, pr.paper.Q_INIT, pr.paper.LINE_WEIGHTS)
-    prm = np.zeros(11)
-    prm[:4] = fitness._c
-    prm[4:6] = fitness.targets[3]
-    prm[6:8], prm[8], prm[9], prm[10] = fitness.targets[2] + 0.01, fitness.desired_steps[2], 0.05, 1.0
-    q_prev = np.array(pr.paper.Q_INIT)
+    prm, q_prev = paper_share_parameters()
     lower, upper = robot.lower.copy(), robot.upper.copy()
     compiled = _compiled.CompiledGA(options, np.random.default_rng(11), lower, upper, q_prev[None])
     compiled.run_to_end(_fk_kernels.SHARE, _compiled.kinematics(robot), prm, q_prev, np.zeros((1, 2)), np.zeros(0))

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import paper_share_parameters
 
 import planar_redundant as pr
 from planar_redundant import _compiled, _fk_kernels
@@ -217,14 +218,9 @@ def _share_objective(robot: PlanarRobot, prm: np.ndarray, q_prev: np.ndarray, sc
     ids=["table1", "no-elites-stall", "mutation-only", "crossover-only-fitness-limit"],
 )
 def test_compiled_ga_equals_the_numpy_reference_fed_the_same_draws(options: GAOptions) -> None:
-    """A whole compiled GA run (chunked draws, stopping tests, best ever) equals reference_ga bit for bit."""
+    """A whole compiled GA run (draws in the kernel, stopping tests, best ever) equals reference_ga bit for bit."""
     robot = ARMS["paper"]
-    fitness = Fitness(robot, pr.paper.line_path().points, pr.paper.Q_INIT, pr.paper.LINE_WEIGHTS)
-    prm = np.zeros(11)
-    prm[:4] = fitness._c
-    prm[4:6] = fitness.targets[3]
-    prm[6:8], prm[8], prm[9], prm[10] = fitness.targets[2] + 0.01, fitness.desired_steps[2], 0.05, 1.0
-    q_prev = np.array(pr.paper.Q_INIT)
+    prm, q_prev = paper_share_parameters()
     lower, upper = robot.lower.copy(), robot.upper.copy()
     initial = q_prev[None]
     compiled = _compiled.CompiledGA(options, np.random.default_rng(11), lower, upper, initial)

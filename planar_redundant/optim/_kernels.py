@@ -24,6 +24,7 @@ kernel                    numpy reference
 :func:`ga_breed`          one generation of :func:`~planar_redundant.optim._reference.reference_ga`
 :func:`ga_stop`           ``ga_engine._stopping`` (without the time limit)
 :func:`gps_accept`        :func:`~planar_redundant.optim.poll.accept_first_or_best`
+:func:`gps_stop_all`      ``pattern_search._converged`` (without the time limit)
 ========================  ===================================================
 
 Compiled with ``cache=True``: the machine code is written next to this file once per
@@ -45,6 +46,7 @@ __all__ = [
     "ga_record",
     "ga_stop",
     "gps_accept",
+    "gps_stop_all",
     "gps_stop_code",
     "n_words",
     "reflect",
@@ -357,6 +359,48 @@ def gps_stop_code(
     if nfev >= max_evaluations:
         return 11
     return 0
+
+
+@_jit
+def gps_stop_all(
+    mesh: np.ndarray,
+    succeeded: np.ndarray,
+    step: np.ndarray,
+    decrease: np.ndarray,
+    nit: np.ndarray,
+    nfev: np.ndarray,
+    mesh_tolerance: float,
+    step_tolerance: float,
+    function_tolerance: float,
+    max_iterations: int,
+    max_evaluations: int,
+    running: np.ndarray,
+    why: np.ndarray,
+) -> bool:
+    """:func:`gps_stop_code` for every running problem of a batch ``(m,)``: those whose test holds
+    stop (``running[p]`` False, ``why[p]`` its code). Returns whether any problem runs on."""
+    alive = False
+    for p in range(mesh.shape[0]):
+        if running[p]:
+            code = gps_stop_code(
+                mesh[p],
+                succeeded[p],
+                step[p],
+                decrease[p],
+                nit[p],
+                nfev[p],
+                mesh_tolerance,
+                step_tolerance,
+                function_tolerance,
+                max_iterations,
+                max_evaluations,
+            )
+            if code != 0:
+                why[p] = code
+                running[p] = False
+            else:
+                alive = True
+    return alive
 
 
 @_jit

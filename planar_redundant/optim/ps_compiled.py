@@ -6,7 +6,7 @@ the polling order is consecutive or success (no random numbers) and
 iteration loop stays in Python, because the objective is a Python callable; each
 iteration of the ``m`` problems is::
 
-    ps_poll:   the stopping tests (gps_stop_code), then the trial points
+    ps_poll:   the stopping tests (gps_stop_all), then the trial points
                x + (mesh s) d in polling order, dropped ones (outside the box, or
                problem stopped) replaced by x               (one kernel call)
     F(trials)  on all (m, k, n) points at once            (one call of the objective)
@@ -31,7 +31,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from planar_redundant.optim._kernels import gps_accept, gps_stop_code
+from planar_redundant.optim._kernels import gps_accept, gps_stop_all
 
 __all__ = ["ps_accept", "ps_poll", "solve_compiled"]
 
@@ -68,27 +68,21 @@ def ps_poll(
     ``tolerances = [mesh, step, function]``, ``limits = [max_iterations, max_evaluations]``.
     """
     m, k, n = points.shape
-    alive = False
-    for p in range(m):
-        if running[p]:
-            code = gps_stop_code(
-                mesh[p],
-                succeeded[p],
-                step[p],
-                decrease[p],
-                nit[p],
-                nfev[p],
-                tolerances[0],
-                tolerances[1],
-                tolerances[2],
-                limits[0],
-                limits[1],
-            )
-            if code != 0:
-                why[p] = code
-                running[p] = False
-            else:
-                alive = True
+    alive = gps_stop_all(
+        mesh,
+        succeeded,
+        step,
+        decrease,
+        nit,
+        nfev,
+        tolerances[0],
+        tolerances[1],
+        tolerances[2],
+        limits[0],
+        limits[1],
+        running,
+        why,
+    )
     if not alive:
         return False
     for p in range(m):
