@@ -41,6 +41,7 @@ from planar_redundant.optim._kernels import (
     ga_record,
     ga_stop,
     gps_accept,
+    gps_move,
     gps_stop_all,
 )
 
@@ -904,26 +905,24 @@ def gps_run(
                     exact += penalties[position]  # exact already: computed from the trial itself
                 accepted = math.inf if math.isnan(exact) else exact
                 success = accepted < f[p]
-            if success:
-                squares = 0.0
-                for c in range(n):
-                    delta = trials[position, c] - x[p, c]
-                    squares += delta * delta
-                    x[p, c] = trials[position, c]
-                step[p] = math.sqrt(squares)
-                decrease[p] = f[p] - accepted
-                f[p] = accepted
-                if success_order:  # move the successful direction to the front
-                    chosen = order[p, position]
-                    for j in range(position, 0, -1):
-                        order[p, j] = order[p, j - 1]
-                    order[p, 0] = chosen
-                mesh[p] = min(mesh[p] * options[4], options[6])
-            else:
-                mesh[p] = mesh[p] * options[5]
-                step[p] = 0.0
-                decrease[p] = 0.0
-            succeeded[p] = success
+            gps_move(
+                p,
+                success,
+                trials[position],
+                accepted,
+                position,
+                x,
+                f,
+                mesh,
+                order,
+                succeeded,
+                step,
+                decrease,
+                options[4],
+                options[5],
+                options[6],
+                success_order,
+            )
         total = 0.0
         largest = 0.0
         for p in range(m):

@@ -25,6 +25,7 @@ kernel                    numpy reference
 :func:`ga_stop`           ``ga_engine._stopping`` (without the time limit)
 :func:`gps_accept`        :func:`~planar_redundant.optim.poll.accept_first_or_best`
 :func:`gps_stop_all`      ``pattern_search._converged`` (without the time limit)
+:func:`gps_move`          ``pattern_search._move``, ``move_to_front``, ``_update_mesh``
 ========================  ===================================================
 
 Compiled with ``cache=True``: the machine code is written next to this file once per
@@ -46,6 +47,7 @@ __all__ = [
     "ga_record",
     "ga_stop",
     "gps_accept",
+    "gps_move",
     "gps_stop_all",
     "gps_stop_code",
     "n_words",
@@ -401,6 +403,54 @@ def gps_stop_all(
             else:
                 alive = True
     return alive
+
+
+@_jit
+def gps_move(
+    p: int,
+    success: bool,
+    trial: np.ndarray,
+    value: float,
+    position: int,
+    x: np.ndarray,
+    f: np.ndarray,
+    mesh: np.ndarray,
+    order: np.ndarray,
+    succeeded: np.ndarray,
+    step: np.ndarray,
+    decrease: np.ndarray,
+    expansion: float,
+    contraction: float,
+    max_mesh_size: float,
+    success_order: bool,
+) -> None:
+    """The end of problem ``p``'s iteration (``pattern_search._move``, ``move_to_front``, ``_update_mesh``).
+
+    A success moves ``x[p]`` to ``trial (n,)`` (value ``value``, polled ``position``-th):
+    ``step`` is its length, ``decrease`` the fall of f, the mesh expands (capped at
+    ``max_mesh_size``) and, with ``success_order``, that direction moves to the front of
+    ``order[p]``, the others keeping their order. A failure contracts the mesh.
+    """
+    if success:
+        squares = 0.0
+        for c in range(x.shape[1]):
+            delta = trial[c] - x[p, c]
+            squares += delta * delta
+            x[p, c] = trial[c]
+        step[p] = math.sqrt(squares)
+        decrease[p] = f[p] - value
+        f[p] = value
+        if success_order:
+            chosen = order[p, position]
+            for j in range(position, 0, -1):
+                order[p, j] = order[p, j - 1]
+            order[p, 0] = chosen
+        mesh[p] = min(mesh[p] * expansion, max_mesh_size)
+    else:
+        mesh[p] = mesh[p] * contraction
+        step[p] = 0.0
+        decrease[p] = 0.0
+    succeeded[p] = success
 
 
 @_jit

@@ -25,13 +25,12 @@ Imports numba: import this module only when ``ga_compiled.enabled()``.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numba
 import numpy as np
 
-from planar_redundant.optim._kernels import gps_accept, gps_stop_all
+from planar_redundant.optim._kernels import gps_accept, gps_move, gps_stop_all
 
 __all__ = ["ps_accept", "ps_poll", "solve_compiled"]
 
@@ -132,7 +131,7 @@ def ps_accept(
     ``values (m, k)`` the objective on the trial ``points (m, k, n)`` of :func:`ps_poll`
     (NaN already +inf); ``factors = [expansion, contraction, max_mesh_size]``.
     """
-    m, n = x.shape
+    m = x.shape[0]
     for p in range(m):
         if not running[p]:
             succeeded[p] = False
@@ -141,27 +140,24 @@ def ps_accept(
             continue
         success, position, charged = gps_accept(values[p], feasible[p], f[p], max_evaluations - nfev[p], complete)
         nfev[p] += charged
-        if success:
-            direction = order[p, position]
-            squares = 0.0
-            for c in range(n):
-                t = points[p, position, c]
-                delta = t - x[p, c]
-                squares += delta * delta
-                x[p, c] = t
-            step[p] = math.sqrt(squares)
-            decrease[p] = f[p] - values[p, position]
-            f[p] = values[p, position]
-            if success_order:  # move the successful direction to the front, the others in their order
-                for j in range(position, 0, -1):
-                    order[p, j] = order[p, j - 1]
-                order[p, 0] = direction
-            mesh[p] = min(mesh[p] * factors[0], factors[2])
-        else:
-            mesh[p] = mesh[p] * factors[1]
-            step[p] = 0.0
-            decrease[p] = 0.0
-        succeeded[p] = success
+        gps_move(
+            p,
+            success,
+            points[p, position],
+            values[p, position],
+            position,
+            x,
+            f,
+            mesh,
+            order,
+            succeeded,
+            step,
+            decrease,
+            factors[0],
+            factors[1],
+            factors[2],
+            success_order,
+        )
 
 
 def _c(value: Any, dtype: Any = float) -> np.ndarray:
