@@ -43,6 +43,7 @@ from planar_redundant.optim._kernels import (
     gps_accept,
     gps_move,
     gps_stop_all,
+    gps_trials,
 )
 
 __all__ = [
@@ -866,15 +867,7 @@ def gps_run(
                 continue
             nit[p] += 1
             # Trial points x + (mesh s) d, in polling order; those outside the box are dropped.
-            for j in range(k):
-                direction = order[p, j]
-                inside = True
-                for c in range(n):
-                    t = x[p, c] + (mesh[p] * scale[p, c]) * directions[direction, c]
-                    trials[j, c] = t
-                    if not (lower[p, c] <= t <= upper[p, c]):
-                        inside = False
-                feasible[j] = inside
+            gps_trials(x, p, mesh[p], scale, directions, order, lower, upper, trials, feasible)
             # Every trial's tip in one pass (the dropped ones' values are never read).
             fast = False
             if incremental:

@@ -26,6 +26,7 @@ kernel                    numpy reference
 :func:`gps_accept`        :func:`~planar_redundant.optim.poll.accept_first_or_best`
 :func:`gps_stop_all`      ``pattern_search._converged`` (without the time limit)
 :func:`gps_move`          ``pattern_search._move``, ``move_to_front``, ``_update_mesh``
+:func:`gps_trials`        the trial points of ``pattern_search._poll_step``
 ========================  ===================================================
 
 Compiled with ``cache=True``: the machine code is written next to this file once per
@@ -50,6 +51,7 @@ __all__ = [
     "gps_move",
     "gps_stop_all",
     "gps_stop_code",
+    "gps_trials",
     "n_words",
     "reflect",
     "scattered",
@@ -403,6 +405,33 @@ def gps_stop_all(
             else:
                 alive = True
     return alive
+
+
+@_jit
+def gps_trials(
+    x: np.ndarray,
+    p: int,
+    mesh: float,
+    scale: np.ndarray,
+    directions: np.ndarray,
+    order: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    trials: np.ndarray,
+    feasible: np.ndarray,
+) -> None:
+    """Problem ``p``'s poll (``pattern_search._poll_step``): ``trials[j] = x_p + (mesh s_p) d_{order[p, j]}``
+    in polling order, ``feasible[j]`` whether it lies in the box ``[lower_p, upper_p]``."""
+    n = x.shape[1]
+    for j in range(trials.shape[0]):
+        direction = order[p, j]
+        inside = True
+        for c in range(n):
+            t = x[p, c] + (mesh * scale[p, c]) * directions[direction, c]
+            trials[j, c] = t
+            if not (lower[p, c] <= t <= upper[p, c]):
+                inside = False
+        feasible[j] = inside
 
 
 @_jit

@@ -30,7 +30,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from planar_redundant.optim._kernels import gps_accept, gps_move, gps_stop_all
+from planar_redundant.optim._kernels import gps_accept, gps_move, gps_stop_all, gps_trials
 
 __all__ = ["ps_accept", "ps_poll", "solve_compiled"]
 
@@ -92,16 +92,9 @@ def ps_poll(
                     points[p, j, c] = x[p, c]
             continue
         nit[p] += 1
+        gps_trials(x, p, mesh[p], scale, directions, order, lower, upper, points[p], feasible[p])
         for j in range(k):
-            direction = order[p, j]
-            inside = True
-            for c in range(n):
-                t = x[p, c] + (mesh[p] * scale[p, c]) * directions[direction, c]
-                points[p, j, c] = t
-                if not (lower[p, c] <= t <= upper[p, c]):
-                    inside = False
-            feasible[p, j] = inside
-            if not inside:  # a dropped trial: the objective sees x in its place
+            if not feasible[p, j]:  # a dropped trial: the objective sees x in its place
                 for c in range(n):
                     points[p, j, c] = x[p, c]
     return True
