@@ -332,3 +332,15 @@ def test_supported_names_the_compiled_operator_set() -> None:
     assert not ga_compiled.supported(GAOptions(crossover="heuristic"), GAOptions().resolve(3))
     two = GAOptions(population_size=(10, 10))
     assert not ga_compiled.supported(two, two.resolve(3))
+
+
+@pytest.mark.parametrize("size", [1, (4, 1)])
+def test_a_population_of_one_is_refused_with_the_default_elites(size) -> None:
+    """ceil(0.05 P) default elites fill a (sub)population of 1: no children, so an OptionsError naming
+    population_size (not a ZeroDivisionError from the numpy engine, nor a GA that never changes)."""
+    from planar_redundant.errors import OptionsError
+
+    with pytest.raises(OptionsError, match=r"population_size.*at least 2 individuals"):
+        GAOptions(population_size=size).resolve(3)
+    with pytest.raises(OptionsError, match="population_size"):
+        ga(sphere, -np.ones(3), np.ones(3), GAOptions(population_size=size, max_generations=5), seed=0)

@@ -114,7 +114,8 @@ class GAOptions:
 
         Raises:
             OptionsError: If ``elite_count`` is not below every subpopulation size
-                (only checkable here when ``population_size`` is ``None``).
+                (only checkable here when ``population_size`` is ``None``), or a
+                subpopulation of 1 leaves no room for children beside the default elite.
         """
         if self.population_size is None:
             sizes: tuple[int, ...] = (50 if n <= 5 else 200,)
@@ -124,6 +125,13 @@ class GAOptions:
             sizes = (self.population_size,)
         if self.elite_count is None:
             elites = tuple(math.ceil(0.05 * size) for size in sizes)
+            if any(e >= size for e, size in zip(elites, sizes, strict=True)):
+                # MATLAB's default elites, ceil(0.05 P), take the whole of a population of 1: no children.
+                raise OptionsError(
+                    "population_size",
+                    self.population_size,
+                    "at least 2 individuals per (sub)population with the default elite_count (ceil(0.05 P)), so that children are made",
+                )
         else:
             _check_elite(self.elite_count, sizes)
             elites = (self.elite_count,) * len(sizes)
