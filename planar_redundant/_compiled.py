@@ -155,7 +155,7 @@ GENERATIONS_PER_CALL = 256
 
 
 class CompiledGA(GARun):
-    """One compiled GA run over finite bounds ``lower, upper (n,)``: its arrays, sizes and draws
+    """One compiled GA run over finite bounds ``lower, upper (n,)``: its arrays, sizes and generator
     (:class:`~planar_redundant.optim.ga_compiled.GARun`, shared with ``optim.ga``'s compiled path).
 
     :meth:`advance` breeds it (``optim.ga_engine.run_ga`` with the operators
