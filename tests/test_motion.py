@@ -79,6 +79,10 @@ def test_motion_hits_knots_and_matches_finite_differences() -> None:
     _q1, qd1, _qdd1 = slow.sample(ts)
     np.testing.assert_allclose(qd1, (slow.sample(ts + h)[0] - slow.sample(ts - h)[0]) / (2 * h), atol=1e-5)
     np.testing.assert_allclose(slow.sample(slow.arrival_times)[0], q, atol=1e-12)
+    # positions(t) is sample(t)'s first array, bit for bit, identity-timed or retimed, clipped ends included.
+    for m in (motion, slow):
+        times = np.concatenate([[-1.0], np.linspace(0.0, m.duration, 333), m.arrival_times, [m.duration + 1.0]])
+        np.testing.assert_array_equal(m.positions(times), m.sample(times)[0])
 
 
 def test_motion_never_overshoots_its_via_points() -> None:
