@@ -199,6 +199,14 @@ def test_one_compiled_generation_equals_the_numpy_operators() -> None:
     mutants = reflect_into_bounds(pop[parents[2 * n_xover :]] + sigma * noise, lower, upper)
     np.testing.assert_array_equal(next_pop, np.vstack([pop[order[:elites]], children, mutants]))
     np.testing.assert_array_equal(next_scores[:elites], scores[order[:elites]])
+    # ga_breed_drawn fed those numbers (what a loop driven from Python calls) breeds the same generation.
+    drawn_pop, drawn_scores = np.empty_like(pop), np.full(size, np.nan)
+    K.ga_breed_drawn(
+        pop, scores, lower, upper, elites, n_xover, np.ascontiguousarray(_rank_expectations(size, n_parents)),
+        np.ascontiguousarray(_pointer_offsets(n_parents)), sigma, start, uniforms, words, noise, drawn_pop, drawn_scores,
+    )
+    np.testing.assert_array_equal(drawn_pop, next_pop)
+    np.testing.assert_array_equal(drawn_scores[:elites], next_scores[:elites])
 
 
 def _share_objective(robot: PlanarRobot, prm: np.ndarray, q_prev: np.ndarray, scene: tuple | None = None):

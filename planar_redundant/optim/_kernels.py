@@ -22,6 +22,7 @@ kernel                    numpy reference
                           :func:`~planar_redundant.optim.ga_engine.random_bits`
 :func:`reflect`           :func:`~planar_redundant.optim.bounds.reflect_into_bounds`
 :func:`ga_breed`          one generation of :func:`~planar_redundant.optim._reference.reference_ga`
+:func:`ga_breed_drawn`    the same, fed :func:`draw_generation`'s numbers
 :func:`ga_stop`           ``ga_engine._stopping`` (without the time limit)
 :func:`gps_accept`        :func:`~planar_redundant.optim.poll.accept_first_or_best`
 :func:`gps_stop_all`      ``pattern_search._converged`` (without the time limit)
@@ -45,6 +46,7 @@ __all__ = [
     "WORD_MAX",
     "draw_generation",
     "ga_breed",
+    "ga_breed_drawn",
     "ga_record",
     "ga_stop",
     "gps_accept",
@@ -98,7 +100,7 @@ def draw_generation(
     n_parents = 2 * n_xover + n_mutants
     start = rng.random() / n_parents
     uniforms = rng.random(max(n_parents - 1, 0))
-    words = rng.integers(0, WORD_MAX, size=n_words(n_xover, n), dtype=np.uint64, endpoint=True)
+    words = rng.bit_generator.random_raw(n_words(n_xover, n))  # = rng.integers(0, WORD_MAX, ..., endpoint=True)
     noise = rng.standard_normal((n_mutants, n))
     return start, uniforms, words, noise
 
@@ -232,13 +234,67 @@ def ga_breed(
     next_pop: np.ndarray,
     next_scores: np.ndarray,
 ) -> None:
+    """One generation of MATLAB's GA into ``next_pop``, its numbers drawn from ``rng`` here:
+    :func:`ga_breed_drawn` on :func:`draw_generation`'s numbers, drawn in the same order."""
+    size, n = pop.shape
+    n_parents = offsets.shape[0]
+    start = rng.random() / n_parents
+    uniforms = np.empty(max(n_parents - 1, 0))
+    for j in range(uniforms.shape[0]):
+        uniforms[j] = rng.random()
+    words = np.empty((n_xover * n + 63) // 64, dtype=np.uint64)  # n_words
+    for w in range(words.shape[0]):
+        words[w] = rng.integers(0, WORD_MAX, dtype=np.uint64, endpoint=True)
+    noise = np.empty((size - n_elites - n_xover, n))
+    for m in range(noise.shape[0]):
+        for c in range(n):
+            noise[m, c] = rng.standard_normal()
+    ga_breed_drawn(
+        pop,
+        scores,
+        lower,
+        upper,
+        n_elites,
+        n_xover,
+        expectation_by_rank,
+        offsets,
+        sigma,
+        start,
+        uniforms,
+        words,
+        noise,
+        next_pop,
+        next_scores,
+    )
+
+
+@_jit
+def ga_breed_drawn(
+    pop: np.ndarray,
+    scores: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    n_elites: int,
+    n_xover: int,
+    expectation_by_rank: np.ndarray,
+    offsets: np.ndarray,
+    sigma: np.ndarray,
+    start: float,
+    uniforms: np.ndarray,
+    words: np.ndarray,
+    noise: np.ndarray,
+    next_pop: np.ndarray,
+    next_scores: np.ndarray,
+) -> None:
     """One generation of MATLAB's GA (rank scaling, stochastic uniform selection, elites,
     scattered crossover, Gaussian mutation repaired into the box) into ``next_pop``.
 
     ``next_scores`` gets the elites' scores; the children's rows ``n_elites ..`` are left to
     be scored. ``expectation_by_rank (P,)`` is ``n_parents r^(-1/2) / sum_j j^(-1/2)``,
     ``offsets (n_parents,)`` is ``i / n_parents``, ``sigma (n,)`` the mutation spread of
-    this generation; ``rng`` draws this generation's numbers (:func:`draw_generation`).
+    this generation; ``start, uniforms, words, noise`` its random numbers
+    (:func:`draw_generation`). A loop driven from Python draws them with numpy and calls this
+    one: numba's unboxing of a Generator costs about 6 us a call (three ``ctypes.cast``).
     """
     size, n = pop.shape
     n_parents = offsets.shape[0]
@@ -248,14 +304,8 @@ def ga_breed(
     for r in range(size):
         expectation[order[r]] = expectation_by_rank[r]
     parents = np.empty(n_parents, dtype=np.int64)
-    sus_select(expectation, rng.random() / n_parents, offsets, parents)
-    uniforms = np.empty(max(n_parents - 1, 0))
-    for j in range(uniforms.shape[0]):
-        uniforms[j] = rng.random()
+    sus_select(expectation, start, offsets, parents)
     shuffle(parents, uniforms)
-    words = np.empty((n_xover * n + 63) // 64, dtype=np.uint64)  # n_words
-    for w in range(words.shape[0]):
-        words[w] = rng.integers(0, WORD_MAX, dtype=np.uint64, endpoint=True)
     for e in range(n_elites):
         next_pop[e, :] = pop[order[e], :]
         next_scores[e] = scores[order[e]]
@@ -264,8 +314,7 @@ def ga_breed(
     for m in range(size - row):
         parent = parents[2 * n_xover + m]
         for c in range(n):
-            noise = rng.standard_normal()
-            next_pop[row + m, c] = reflect(pop[parent, c] + sigma[c] * noise, lower[c], upper[c])
+            next_pop[row + m, c] = reflect(pop[parent, c] + sigma[c] * noise[m, c], lower[c], upper[c])
 
 
 @_jit

@@ -8,18 +8,18 @@ The generation loop stays in Python, because the user's objective is a Python
 callable; each generation is::
 
     sigma_k = Scale (1 - Shrink k / G) (ub - lb)        (one numpy product)
-    ga_breed: ranks, SUS, shuffle, elites, scattered crossover, reflected mutants  (one kernel call)
+    draw_generation: the generation's random numbers  (four numpy calls)
+    ga_breed_drawn: ranks, SUS, shuffle, elites, scattered crossover, reflected mutants  (one kernel call)
     F(children)                                          (one call of the user's objective)
     ga_record: history, last improvement, best ever      (one kernel call)
     callback, then MATLAB's stopping tests (ga_stop, the time limit in Python)
 
 instead of the dozens of small numpy calls of :mod:`~planar_redundant.optim.ga_engine`.
 
-Random numbers: the initial population's uniforms, then each generation's numbers,
-drawn inside ``ga_breed`` from the run's numpy Generator with numpy's algorithms
-(:func:`~planar_redundant.optim._kernels.draw_generation`), as in the planner's fully
-compiled GA (``planar_redundant._compiled.CompiledGA``, a subclass of :class:`GARun`).
-One seed gives one run bit for bit; the calls differ from the numpy engine's (which
+Random numbers: the initial population's uniforms, then each generation's numbers, drawn
+by :func:`~planar_redundant.optim._kernels.draw_generation` from the run's numpy Generator:
+the numbers ``ga_breed`` draws from it inside the planner's fully compiled GA
+(``planar_redundant._compiled.CompiledGA``, a subclass of :class:`GARun`). One seed gives one run bit for bit; the calls differ from the numpy engine's (which
 uses e.g. ``permutation``), so for one seed the two paths give different, equally
 valid, results. The run equals
 :func:`~planar_redundant.optim._reference.reference_ga` fed the same objective
@@ -219,12 +219,13 @@ def run_ga_compiled(
     Returns:
         The result, without hybrid step; ``population`` and ``scores`` are the final generation.
     """
-    from planar_redundant.optim._kernels import ga_breed as breed_kernel
+    from planar_redundant.optim._kernels import draw_generation
+    from planar_redundant.optim._kernels import ga_breed_drawn as breed_kernel
     from planar_redundant.optim._kernels import ga_record as record_kernel
     from planar_redundant.optim._kernels import ga_stop as stop_kernel
 
     # numba's Dispatcher stubs do not know the kernels' signatures.
-    ga_breed: Any = breed_kernel
+    ga_breed_drawn: Any = breed_kernel
     ga_record: Any = record_kernel
     ga_stop: Any = stop_kernel
 
@@ -255,7 +256,10 @@ def run_ga_compiled(
             run.history = grown
         # sigma_k = Scale (1 - Shrink k / G) (ub - lb): optim.mutation.gaussian_mutation_sigma, operation for operation.
         sigma = scale * (1.0 - shrink * generation / max_generations) * width
-        ga_breed(
+        # The generation's numbers drawn here, in numpy, as ga_breed draws them in a kernel (the same
+        # numbers): handing the Generator to a kernel from Python costs more than drawing them.
+        start, uniforms, words, noise = draw_generation(run.rng, run.n, n_xover, run.n_mutants)
+        ga_breed_drawn(
             run.pop,
             run.scores,
             run.lower,
@@ -265,7 +269,10 @@ def run_ga_compiled(
             run.expectation,
             run.offsets,
             sigma,
-            run.rng,
+            start,
+            uniforms,
+            words,
+            noise,
             run.next_pop,
             run.next_scores,
         )
