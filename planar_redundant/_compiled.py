@@ -38,6 +38,7 @@ from planar_redundant.fitness import Fitness
 from planar_redundant.optim import ga_compiled
 from planar_redundant.optim.bounds import as_box
 from planar_redundant.optim.ga_compiled import ENV, GARun  # ENV="0" keeps every stage on the numpy path
+from planar_redundant.optim.ga_compiled import c_array as _c_array
 from planar_redundant.optim.ga_options import GAOptions
 from planar_redundant.optim.pattern_search import _result
 from planar_redundant.optim.pattern_search_options import PatternSearchOptions
@@ -142,11 +143,6 @@ def kinematics(robot: PlanarRobot) -> tuple[Any, ...]:
         _c_array(np.stack([robot._d.real, robot._d.imag], axis=1)),
         bool(robot._has_prismatic),
     )
-
-
-def _c_array(value: Any) -> np.ndarray:
-    """A writeable C-ordered float copy: the one array type the kernels are compiled (and cached) for."""
-    return np.array(value, dtype=float, order="C", copy=True)
 
 
 # -- GA --------------------------------------------------------------------------------------------

@@ -42,6 +42,15 @@ def is_integer(value: Any) -> TypeGuard[numbers.Integral]:
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 
+def is_number_text(text: str) -> bool:
+    """Whether ``text`` parses as a float (a CSV field that is a number, not a header name)."""
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def _unit(unit: str) -> str:
     return f" [{unit}]" if unit else ""
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planar_redundant._validate import boolean, integer, is_real, real
+from planar_redundant._validate import boolean, integer, is_number_text, is_real, real
 from planar_redundant.errors import InvalidPathError
 
 __all__ = ["Path", "circle", "cubic_rest_to_rest", "from_points", "line", "read_csv"]
@@ -458,7 +458,7 @@ def read_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y
         if first:
             first = False
             names = [_HEADER_FIELD.match(f) for f in fields]
-            if all(names) and not any(_is_number(f) for f in fields):  # a line of names only: a header, or a wrong one
+            if all(names) and not any(is_number_text(f) for f in fields):  # a line of names only: a header, or a wrong one
                 given = tuple(m.group(1).lower() for m in names if m is not None)
                 if given not in headers:
                     raise InvalidPathError(
@@ -491,11 +491,3 @@ def read_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y
     if len(points) < 2:
         raise InvalidPathError(f"{path}: {len(points)} via point(s), a path needs at least 2 lines of x,y")
     return np.array(points, dtype=float)
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True

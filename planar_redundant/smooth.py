@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -319,23 +319,29 @@ def minimise_displacement_within_limits(
         (n, n_joints) inside the limits; the via points are on target to SLSQP's
         tolerance (:func:`project_onto_targets` finishes the job).
     """
-    from scipy.optimize import minimize
-
     n, nj = q.shape
     fun = _displacement(q_init, n, nj)
     cons, cons_jac = _on_target(robot, targets, n, nj)
+    bounds = list(zip(np.tile(lower, n), np.tile(upper, n), strict=True))
+    res = _slsqp(fun, np.clip(q, lower, upper), bounds, [{"type": "eq", "fun": cons, "jac": cons_jac}], 300)
+    return np.clip(res.x.reshape(n, nj), lower, upper)
 
-    with single_blas_thread():  # see planar_redundant._threads
-        res = minimize(
+
+def _slsqp(fun: Any, q0: np.ndarray, bounds: list[Any], constraints: list[dict[str, Any]], maxiter: int) -> Any:
+    """SciPy's SLSQP on D_j-like ``fun`` (value and gradient) from ``q0 (n, n_joints)`` flattened, with
+    BLAS on one thread (see :mod:`planar_redundant._threads`); ``ftol`` near machine precision."""
+    from scipy.optimize import minimize
+
+    with single_blas_thread():
+        return minimize(
             fun,
-            np.clip(q, lower, upper).reshape(-1),
+            q0.reshape(-1),
             jac=True,
             method="SLSQP",
-            bounds=list(zip(np.tile(lower, n), np.tile(upper, n), strict=True)),
-            constraints=[{"type": "eq", "fun": cons, "jac": cons_jac}],
-            options={"maxiter": 300, "ftol": 1e-14},
+            bounds=bounds,
+            constraints=constraints,
+            options={"maxiter": maxiter, "ftol": 1e-14},
         )
-    return np.clip(res.x.reshape(n, nj), lower, upper)
 
 
 #: Slack [m] added to the clearance in the constrained smoothing, so that the final projection onto the targets keeps it.
@@ -421,8 +427,6 @@ def _slsqp_clear(
     """SLSQP of :func:`minimise_displacement_clear` with the pairs ``near`` (samples, pairs) as inequalities:
     ``(Q, iterations, converged)``. At most 100 iterations: from a start that collides (when no clear
     configuration was found) SLSQP rarely recovers, and each iteration costs a dense subproblem."""
-    from scipy.optimize import minimize
-
     n, nj = q.shape
     h = 1e-7
     a, b, w = _clearance_samples(n)
@@ -458,15 +462,6 @@ def _slsqp_clear(
 
     lo = [None if not np.isfinite(v) else float(v) for v in np.tile(lower, n)]
     hi = [None if not np.isfinite(v) else float(v) for v in np.tile(upper, n)]
-    with single_blas_thread():  # see planar_redundant._threads
-        res = minimize(
-            fun,
-            np.clip(q, lower, upper).reshape(-1),
-            jac=True,
-            method="SLSQP",
-            bounds=list(zip(lo, hi, strict=True)),
-            constraints=constraints,
-            options={"maxiter": 100, "ftol": 1e-14},
-        )
+    res = _slsqp(fun, np.clip(q, lower, upper), list(zip(lo, hi, strict=True)), constraints, 100)
     Q = project_onto_targets(robot, np.clip(res.x.reshape(n, nj), lower, upper), targets)
     return np.clip(Q, lower, upper), int(res.nit), bool(res.success)

@@ -36,6 +36,7 @@ from collections.abc import Iterable
 from typing import Any
 
 from planar_redundant._io import atomic_write_text, decode, encode
+from planar_redundant._validate import is_number_text
 from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon, obstacle_from_dict
 
@@ -226,7 +227,7 @@ def _read_csv(path: pathlib.Path, text: str) -> tuple[list[Obstacle], list[int]]
         fields = [f.strip() for f in line.split(",")]
         where = f"{path} line {number}"
         names = [_HEADER_FIELD.match(f) for f in fields]
-        if all(names) and not any(_is_number(f) for f in fields):  # a header: names only
+        if all(names) and not any(is_number_text(f) for f in fields):  # a header: names only
             given = tuple(m.group(1).lower() for m in names if m is not None)
             if given not in _HEADERS:
                 raise ObstacleFileError(
@@ -292,11 +293,3 @@ def _read_csv(path: pathlib.Path, text: str) -> tuple[list[Obstacle], list[int]]
         polygon["lines"].append(number)
     close()
     return out, lines
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True

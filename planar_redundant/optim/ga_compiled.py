@@ -44,7 +44,7 @@ from planar_redundant.optim.result import GA_EXIT_FLAGS, GAResult
 from planar_redundant.optim.scaling import _rank_expectations
 from planar_redundant.optim.selection import _pointer_offsets
 
-__all__ = ["ENV", "GARun", "GASetup", "enabled", "ga_setup", "run_ga_compiled", "supported"]
+__all__ = ["ENV", "GARun", "GASetup", "c_array", "enabled", "ga_setup", "run_ga_compiled", "supported"]
 
 #: Set to "0" to keep every GA and pattern search on the numpy engines.
 ENV = "PLANAR_REDUNDANT_COMPILED"
@@ -105,9 +105,9 @@ def ga_setup(options: GAOptions, n: int) -> GASetup:
     return GASetup(options, n)
 
 
-def _c_array(value: Any) -> np.ndarray:
-    """A writeable C-ordered float copy: the one array type the kernels are compiled (and cached) for."""
-    return np.array(value, dtype=float, order="C", copy=True)
+def c_array(value: Any, dtype: Any = float) -> np.ndarray:
+    """A writeable C-ordered copy of one dtype: the one array type the kernels are compiled (and cached) for."""
+    return np.array(value, dtype=dtype, order="C", copy=True)
 
 
 class GARun:
@@ -144,7 +144,7 @@ class GARun:
             setup.limits,
         )
         self.fitness_limit, self.tolerance = setup.fitness_limit, setup.tolerance
-        self.lower, self.upper = _c_array(lower), _c_array(upper)
+        self.lower, self.upper = c_array(lower), c_array(upper)
         self.rng, self.n = rng, n
         # Generation 0 as optim.population.uniform_creation, the given first rows on top.
         self.pop = self.lower + self.rng.random((setup.size, n)) * (self.upper - self.lower)

@@ -31,6 +31,7 @@ import numba
 import numpy as np
 
 from planar_redundant.optim._kernels import gps_accept, gps_move, gps_stop_all, gps_trials
+from planar_redundant.optim.ga_compiled import c_array
 
 __all__ = ["ps_accept", "ps_poll", "solve_compiled"]
 
@@ -153,11 +154,6 @@ def ps_accept(
         )
 
 
-def _c(value: Any, dtype: Any = float) -> np.ndarray:
-    """A writeable C-ordered copy of one dtype: the one array type the kernels are compiled (and cached) for."""
-    return np.array(value, dtype=dtype, order="C", copy=True)
-
-
 def solve_compiled(run: Any) -> None:
     """Run the iterations of ``run`` (a started ``pattern_search._Run``) to the end, on the kernels; updates ``run``.
 
@@ -166,12 +162,12 @@ def solve_compiled(run: Any) -> None:
     poll: Any = ps_poll  # numba's Dispatcher stubs do not know the kernels' signatures
     accept: Any = ps_accept
     options = run.options
-    x, f, mesh, scale = _c(run.x), _c(run.f), _c(run.mesh), _c(run.scale)
-    lower, upper = _c(np.broadcast_to(run.lower, x.shape)), _c(np.broadcast_to(run.upper, x.shape))
-    directions, order = _c(run.directions), _c(run.order, np.int64)
-    running, succeeded = _c(run.running, np.bool_), _c(run.succeeded, np.bool_)
-    step, decrease = _c(run.step), _c(run.decrease)
-    nit, nfev, why = _c(run.nit, np.int64), _c(run.nfev, np.int64), _c(run.why, np.int64)
+    x, f, mesh, scale = c_array(run.x), c_array(run.f), c_array(run.mesh), c_array(run.scale)
+    lower, upper = c_array(np.broadcast_to(run.lower, x.shape)), c_array(np.broadcast_to(run.upper, x.shape))
+    directions, order = c_array(run.directions), c_array(run.order, np.int64)
+    running, succeeded = c_array(run.running, np.bool_), c_array(run.succeeded, np.bool_)
+    step, decrease = c_array(run.step), c_array(run.decrease)
+    nit, nfev, why = c_array(run.nit, np.int64), c_array(run.nfev, np.int64), c_array(run.why, np.int64)
     tolerances = np.array([options.mesh_tolerance, options.step_tolerance, options.function_tolerance])
     limits = np.array([run.max_iterations, run.max_evaluations], dtype=np.int64)
     factors = np.array([options.expansion_factor, options.contraction_factor, options.max_mesh_size])
