@@ -305,6 +305,14 @@ def _sequential_points(
     lower, upper = _c_array(run.lower), _c_array(run.upper)
     targets, steps = _c_array(fitness.targets), _c_array(fitness.desired_steps)
     stats = np.zeros((n, 4))  # per via point: best F, exit flag, nfev, generations
+    from planar_redundant.optim._kernels import GA_RUNNING as running
+
+    def live() -> tuple[int, int]:
+        # The finished via points' rows of ``stats``, plus the one being bred (``state``, reset per point).
+        busy = int(state[4]) == running
+        return int(stats[:, 2].sum()) + busy * int(state[2]), int(stats[:, 3].sum()) + busy * int(state[0])
+
+    run.watch(live)
     point = 0
     while point < n:
         point = ga_points(
@@ -427,6 +435,7 @@ def _ga_trajectory(run: Run) -> None:
         run.q = ga.current_best.reshape(n, nj)
         run.count(ga.nfev, ga.generation)
 
+    run.watch(lambda: (ga.nfev, ga.generation))  # the kernel's counters, read at an interrupt
     ga.run_to_end(TRAJECTORY, kin, prm, vec, targets, steps, step if run.request.progress is not None else None, record)
     run.q = ga.best_x.reshape(n, nj).copy()
     run.count(ga.nfev, ga.generation)

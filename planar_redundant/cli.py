@@ -198,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {pr.__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="{reproduce,plan,show,info}", required=True)
+    sub = parser.add_subparsers(dest="command", metavar="{reproduce,plan,show,info,study,warm-up}", required=True)
 
     rep = sub.add_parser(
         "reproduce",
@@ -217,6 +217,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("--seed", type=_at_least(0), default=0, help="seed of every GA run, an integer >= 0 (default 0)")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
+    rep.add_argument(
+        "--progress",
+        action="store_true",
+        help="progress on stderr even when it is not a terminal (whole lines, at most one a second)",
+    )
     _output_flags(rep)
 
     pl = sub.add_parser(
@@ -377,6 +382,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="output directory: plan.json, run.json, trajectory.csv, trajectory.json, figures/, playback.html",
     )
     out.add_argument("--quiet", action="store_true", help="no progress bar")
+    out.add_argument(
+        "--progress",
+        action="store_true",
+        help="progress on stderr even when it is not a terminal (whole lines, at most one a second)",
+    )
     _output_flags(out)
 
     sh = sub.add_parser(
@@ -407,6 +417,13 @@ def build_parser() -> argparse.ArgumentParser:
     source.add_argument("urdf", type=Path, nargs="?", metavar="FILE.urdf", help="the URDF file (or use --robot NAME)")
     _add_robot_flags(inf, source, tip_help="analyse this tip only (default: every leaf link)")
     _obstacle_flags(inf.add_argument_group("collision geometry and obstacles (reported, as plan would use them)"))
+
+    sub.add_parser(
+        "warm-up",
+        help="compile the numba kernels now (once per install; make setup runs it), so no plan waits for them",
+        description="Compile (or load from numba's cache) the planner's compiled kernels and say how long it took. "
+        "A plan's first use of an uncompiled kernel would otherwise pay this inside the plan.",
+    )
 
     st = sub.add_parser(
         "study",
@@ -605,7 +622,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     with io.guarded_streams():  # --help | head -1: quiet
         args = parser.parse_args(argv)
-    command = {"reproduce": _reproduce, "plan": _plan, "show": _show, "info": _info, "study": _study}[args.command]
+    command = {
+        "reproduce": _reproduce,
+        "plan": _plan,
+        "show": _show,
+        "info": _info,
+        "study": _study,
+        "warm-up": _warm_up,
+    }[args.command]
     with io.guarded_streams(), io.SignalGuard() as guard:
         try:
             code = command(args)
@@ -649,6 +673,11 @@ def _status_interrupted() -> int:
     return guard.status() if guard is not None else 130
 
 
+def _bar_enabled(args: argparse.Namespace) -> bool | None:
+    """``--quiet``: no bar; ``--progress``: a bar, as lines when stderr is not a terminal; else a bar on a terminal only."""
+    return False if args.quiet else (True if args.progress else None)
+
+
 def _progress(bar: ProgressBar) -> Callable[[dict[str, Any]], None] | None:
     """The progress bar as a planner callback that a terminal gone away (EIO, EPIPE) cannot stop;
     None when the bar is off (``--quiet``, or stderr not a terminal), so that the planner runs its
@@ -667,11 +696,25 @@ def _progress(bar: ProgressBar) -> Callable[[dict[str, Any]], None] | None:
     return report
 
 
+# -- warm-up ----------------------------------------------------------------------------------
+def _warm_up(args: argparse.Namespace) -> int:
+    import time
+
+    from planar_redundant import _compiled
+
+    start = time.perf_counter()
+    if not _compiled.enabled():
+        say("compiled kernels off (PLANAR_REDUNDANT_COMPILED=0 or numba missing): plans use the numpy engines")
+        return 0
+    say(f"compiled kernels ready in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
 # -- reproduce --------------------------------------------------------------------------------
 def _reproduce(args: argparse.Namespace) -> int:
     _check_out(args.out)
     robot = pr.PlanarRobot.default()
-    with ProgressBar(enabled=None if not args.quiet else False, generations=pr.paper.GA_OPTIONS.max_generations) as bar:
+    with ProgressBar(enabled=_bar_enabled(args), generations=pr.paper.GA_OPTIONS.max_generations) as bar:
         try:
             table = pr.paper.reproduce(seed=args.seed, robot=robot, progress=_progress(bar))
         except pr.PlanInterrupted as stop:
@@ -757,7 +800,7 @@ def _plan(args: argparse.Namespace) -> int:
         f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
         f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}"
     )
-    with ProgressBar(enabled=None if not args.quiet else False, generations=ga_options.max_generations) as bar:
+    with ProgressBar(enabled=_bar_enabled(args), generations=ga_options.max_generations) as bar:
         try:
             with _flag_names():
                 result = pr.plan(

@@ -10,7 +10,9 @@ line redrawn in place on a terminal::
 
 It draws only when its stream is a terminal (so logs and pipes stay clean) and
 at most ``rate`` times a second; ``enabled=False`` (the CLI's ``--quiet``)
-silences it altogether.
+silences it altogether. ``enabled=True`` on a stream that is not a terminal (the
+CLI's ``--progress`` into a log or a pipe) writes whole lines instead, at every
+stage change and at most once a second, so that a log shows where a long run is.
 """
 
 from __future__ import annotations
@@ -88,10 +90,15 @@ class ProgressBar:
     ) -> None:
         self.stream = sys.stderr if stream is None else stream
         enabled = boolean("enabled", enabled, allow_none=True)
-        self.enabled = _is_terminal(self.stream) if enabled is None else enabled
+        terminal = _is_terminal(self.stream)
+        self.enabled = terminal if enabled is None else enabled
+        #: Whole lines (a log or a pipe) rather than one line redrawn in place (a terminal).
+        self.lines = not terminal
         self.generations = integer("generations", generations, 1, allow_none=True)
         self.label = ""
         self._period = 1.0 / real("rate", rate, low=0.0, low_open=True, unit="1/s")
+        if self.lines:
+            self._period = max(self._period, 1.0)
         self._last = -float("inf")
         self._stage = None
         self._drawn = 0
@@ -111,6 +118,10 @@ class ProgressBar:
         self._write(line)
 
     def _write(self, line: str) -> None:
+        if self.lines:
+            self.stream.write(line + "\n")
+            self.stream.flush()
+            return
         # \r back to the start of the line, then blank out what is left of the previous one.
         pad = max(0, self._drawn - len(line))
         self.stream.write("\r" + line + " " * pad)
@@ -119,7 +130,7 @@ class ProgressBar:
 
     def close(self) -> None:
         """Erase the bar, leaving the cursor at the start of an empty line."""
-        if self.enabled and self._drawn:
+        if self.enabled and self._drawn and not self.lines:
             self.stream.write("\r" + " " * self._drawn + "\r")
             self.stream.flush()
         self._drawn = 0

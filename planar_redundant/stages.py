@@ -15,6 +15,7 @@ more entry in that table.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -74,6 +75,10 @@ class Running:
     nfev: int = 0
     nit: int = 0
     info: dict[str, Any] = field(default_factory=dict)
+    #: ``() -> (nfev, nit)`` read from the arrays a compiled search updates in place, so that an
+    #: interrupt between a kernel's return and the stage's next :meth:`Run.count` still finds the
+    #: counts of every generation bred (None: the last :meth:`Run.count` is up to date).
+    live: Callable[[], tuple[int, int]] | None = None
 
 
 @dataclass
@@ -118,6 +123,11 @@ class Run:
             self.running.nfev, self.running.nit = int(nfev), int(nit)
             self.running.info.update(info)
 
+    def watch(self, live: Callable[[], tuple[int, int]]) -> None:
+        """Read the running stage's counts from ``live()`` when it is interrupted (see :attr:`Running.live`)."""
+        if self.running is not None:
+            self.running.live = live
+
     def progress(self, event: dict[str, Any]) -> None:
         if self.request.progress is not None:
             self.request.progress(event)
@@ -129,6 +139,9 @@ def interrupted_stage(run: Run) -> list[Stage]:
     if running is None or len(run.stages) > running.index:  # finished and recorded
         return []
     wall = time.perf_counter() - running.start
+    if running.live is not None:
+        nfev, nit = running.live()
+        running.nfev, running.nit = max(running.nfev, int(nfev)), max(running.nit, int(nit))
     done = running.info.get("points_done")
     where = f" after {done} of {running.info['points']} via points" if done is not None else ""
     return [

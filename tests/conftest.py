@@ -10,6 +10,16 @@ import pytest
 from planar_redundant.robot import PlanarRobot
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_kernels() -> None:
+    """Compile (or load) the numba kernels before any test, whatever the order the tests run in: the
+    commands that tests start as sub-processes then find them in numba's cache and print no compile
+    notice (``make setup`` runs ``planar-redundant warm-up`` for the same reason)."""
+    from planar_redundant import _compiled
+
+    _compiled.enabled()
+
+
 @pytest.fixture(scope="session")
 def paper_robot() -> PlanarRobot:
     """The paper's 3R arm, links 0.4 / 0.3 / 0.3 m about world +Z."""

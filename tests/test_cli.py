@@ -91,7 +91,7 @@ def existing_out(tmp_path: Path) -> Path:
 
 
 # -- help --------------------------------------------------------------------------------------
-@pytest.mark.parametrize("command", ["", "reproduce", "plan", "show", "info"], ids=lambda c: c or "top")
+@pytest.mark.parametrize("command", ["", "reproduce", "plan", "show", "info", "warm-up"], ids=lambda c: c or "top")
 def test_help_works_for_every_sub_command(command: str, tmp_path: Path) -> None:
     """--help exits 0 and prints the usage of the (sub-)command."""
     result = run(*([command] if command else []), "--help", cwd=tmp_path)

@@ -29,8 +29,8 @@ pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PO
 ROOT = Path(__file__).resolve().parent.parent
 #: A quick plan of the paper's line: small GA, pattern search to the end (a success).
 QUICK = ["plan", "--path", "line", "--points", "5", "--population", "20", "--generations", "10", "--quiet"]
-#: A search that runs until it is stopped.
-ENDLESS = ["plan", "--path", "line", "--formulation", "trajectory", "--generations", "1000000", "--stall-generations", "1000000", "--quiet"]
+#: A search that runs until it is stopped; its progress lines on stderr say when the GA is breeding.
+ENDLESS = ["plan", "--path", "line", "--formulation", "trajectory", "--generations", "1000000", "--stall-generations", "1000000", "--progress"]
 PROMISED = ["figures", "plan.json", "playback.html", "run.json", "trajectory.csv", "trajectory.json"]
 #: What a plan interrupted after its search keeps (written together before the figures and the HTML).
 KEPT = ["plan.json", "run.json", "trajectory.csv", "trajectory.json"]
@@ -49,6 +49,18 @@ def start(*args: str, cwd: Path, **kwargs: object) -> subprocess.Popen[str]:
     kwargs.setdefault("stderr", subprocess.PIPE)
     return subprocess.Popen([sys.executable, "-m", "planar_redundant", *args], cwd=cwd, env=env, text=True,
                             preexec_fn=_default_signals, **kwargs)  # type: ignore[call-overload]
+
+
+def wait_for_ga_progress(proc: subprocess.Popen[str]) -> None:
+    """Read stderr up to the first GA progress line (``--progress``: a line per stage change, then at most
+    one a second), which the planner reports after breeding a generation; the compile notice of a fresh
+    install may come first."""
+    assert proc.stderr is not None
+    while True:
+        line = proc.stderr.readline()
+        assert line, f"the command ended before its GA reported progress (status {proc.wait()})"
+        if line.startswith("ga "):
+            return
 
 
 def finish(proc: subprocess.Popen[str], timeout: float = 120) -> tuple[str, str]:
@@ -195,9 +207,9 @@ def test_a_signal_during_the_search_writes_the_best_plan_with_its_stage_record(t
     out = tmp_path / "out"
     proc = start(*ENDLESS, "--out", str(out), cwd=tmp_path)
     try:
-        assert proc.stdout is not None
+        assert proc.stdout is not None and proc.stderr is not None
         assert proc.stdout.readline().startswith("planning line")  # printed just before the search starts
-        time.sleep(1.5)
+        wait_for_ga_progress(proc)  # a condition, not a time: the GA has bred a generation
         proc.send_signal(signum)
     finally:
         _, err = finish(proc)

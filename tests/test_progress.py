@@ -75,3 +75,23 @@ def test_bar_settings_are_checked() -> None:
         with pytest.raises(OptionsError, match=match):
             ProgressBar(io.StringIO(), **kwargs)
     assert ProgressBar(io.StringIO(), enabled=np.bool_(True), generations=np.int64(5)).enabled is True
+
+
+def test_a_forced_bar_off_a_terminal_writes_whole_lines_at_stage_changes_and_once_a_second() -> None:
+    """ProgressBar(enabled=True) into a pipe or a log (the CLI's --progress): newline-ended lines, no
+    carriage returns; every stage change at once, the rest at most one a second; close() erases nothing."""
+    import io
+
+    from planar_redundant.progress import ProgressBar
+
+    stream = io.StringIO()
+    bar = ProgressBar(stream, enabled=True, rate=1000.0)
+    assert bar.lines
+    bar({"stage": "ga", "generation": 1, "of": 10, "best": 1.0})
+    bar({"stage": "ga", "generation": 2, "of": 10, "best": 0.5})  # within the second: dropped
+    bar({"stage": "gps", "E_e": 1e-15, "iterations": 3})  # a new stage: written
+    bar.close()
+    lines = stream.getvalue().split("\n")
+    assert "\r" not in stream.getvalue() and lines[-1] == ""
+    assert [line.split()[0] for line in lines[:-1]] == ["ga", "gps"]
+    assert "gen   1/10" in lines[0] and "3 iterations" in lines[1]

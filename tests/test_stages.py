@@ -50,3 +50,33 @@ def test_deviation_and_retime_are_their_own_steps_after_the_stages(paper_robot: 
     """An exact plan with a deviation bound and limits ends with "deviation" then "retime"."""
     p = pr.plan(paper_robot, pr.paper.line_path(n=6), "analytic", q_init=pr.paper.Q_INIT, velocity=2.0, acceleration=5.0)
     assert [s.method for s in p.stages] == ["analytic", "deviation", "retime"]
+
+
+@pytest.mark.parametrize("formulation", ["trajectory", "sequential"])
+def test_an_interrupt_right_after_a_compiled_chunk_keeps_its_counts(
+    paper_robot: pr.PlanarRobot, formulation: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ctrl-C between a GA kernel's return and the stage's count (where Python handles a signal): the
+    interrupted stage still records every generation bred, read from the kernel's own counters."""
+    from planar_redundant import _compiled
+
+    if not _compiled.enabled():
+        pytest.fail("the compiled engine is off (PLANAR_REDUNDANT_COMPILED=0 or no numba)")
+    calls = []
+
+    def count_then_interrupt(self: Run, nfev: int, nit: int, **info: object) -> None:
+        calls.append((nfev, nit))
+        raise KeyboardInterrupt  # before the count is stored
+
+    monkeypatch.setattr(Run, "count", count_then_interrupt)
+    options = pr.optim.GAOptions(population_size=20, max_generations=600, max_stall_generations=600)
+    with pytest.raises(pr.PlanInterrupted) as caught:
+        pr.plan(paper_robot, pr.paper.line_path(n=4), "gps", formulation=formulation, seed=0, ga_options=options,
+                q_init=pr.paper.Q_INIT, deviation=None)
+    (stage,) = caught.value.plan.stages
+    assert stage.method == "ga" and stage.exit_reason.startswith("interrupted")
+    # The first chunk: 256 generations of the trajectory GA; whole via points' GAs of the sequential one.
+    ((nfev, nit),) = calls
+    assert (stage.nfev, stage.nit) == (nfev, nit) and nit > 0
+    if formulation == "trajectory":
+        assert nit == _compiled.GENERATIONS_PER_CALL
