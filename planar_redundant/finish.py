@@ -17,22 +17,22 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant import avoid, ik
+from planar_redundant import avoid, contract, ik
+from planar_redundant.contract import user_numbering
 from planar_redundant.deviation import (
     DEFAULT_DEVIATION,
     _insert_middles,
     bound_deviation,
     deviation_profile,
-    sample_times,
 )
-from planar_redundant.errors import CollisionError
+from planar_redundant.errors import CollisionError, UnreachableError
 from planar_redundant.fitness import Fitness
 from planar_redundant.motion import Motion
 from planar_redundant.paths import Path
 from planar_redundant.request import PlanRequest
 from planar_redundant.result import Plan, Stage
 from planar_redundant.robot import PlanarRobot
-from planar_redundant.timing import retime_stage
+from planar_redundant.timing import InfeasibleLimitsError, retime_stage
 
 __all__ = ["finish", "make_plan"]
 
@@ -49,11 +49,17 @@ def make_plan(
     tolerance: float,
     interrupted: bool = False,
     note: str = "",
+    inserted: np.ndarray | None = None,
 ) -> Plan:
-    """The plan of joints ``q`` (n, n_joints) for ``path``: success when every via point is within ``tolerance`` [m]."""
+    """The plan of joints ``q`` (n, n_joints) for ``path``: success when every via point is within ``tolerance`` [m].
+
+    ``fitness`` is over the user's via points (``inserted`` (n,) False), so that the terms of eq. (8)
+    (E_e, D_j, V_e, V_j, F) are those of the path the user gave, whatever via points were inserted.
+    """
     # Positions through Pinocchio's model: the batched FK is tested against it to 1e-12.
     positions = robot.fk(q)
-    terms = {k: float(v) for k, v in fitness.terms(q).items()}
+    user = slice(None) if inserted is None else ~np.asarray(inserted, dtype=bool)
+    terms = {k: float(v) for k, v in fitness.terms(q[user]).items()}
     errors = np.linalg.norm(positions - path.points, axis=1)
     success = bool(np.all(np.isfinite(errors)) and errors.max() <= tolerance) and not interrupted
     message = note
@@ -94,47 +100,129 @@ def _hold_pauses(path: Path, q: np.ndarray) -> np.ndarray:
     return q
 
 
+def _bound(req: PlanRequest) -> float | None:
+    """The deviation bound [m] that applies, or None (``deviation=None``)."""
+    if req.deviation is None:
+        return None
+    return DEFAULT_DEVIATION if req.deviation == "auto" else float(req.deviation)
+
+
 def _deviation_step(
     req: PlanRequest,
+    path: Path,
     q: np.ndarray,
+    inserted: np.ndarray | None,
     continuous: np.ndarray,
     stages: list[Stage],
-) -> tuple[Path, np.ndarray, np.ndarray | None, float, str]:
-    """Via points inserted for the deviation bound: ``(path, q, inserted mask or None, deviation [m], note)``.
+) -> tuple[Path, np.ndarray, np.ndarray | None]:
+    """Via points inserted into ``path`` (the user's, or with via points inserted already) for the deviation
+    bound: ``(path, q, inserted mask or None)``.
 
-    ``deviation="auto"`` is best effort (the note names the segments where the bound is not kept);
-    a number is strict (UnreachableError where it cannot be kept).
+    ``deviation="auto"`` is best effort (segments where the bound cannot be kept are left as they are,
+    and the final check reports them); a number is strict (UnreachableError where it cannot be kept).
     """
-    robot, deviation = req.robot, req.deviation
+    robot = req.robot
     start = time.perf_counter()
-    strict = deviation != "auto"
-    bound = DEFAULT_DEVIATION if deviation == "auto" else float(deviation)
-    path, q, mask, measured, missed = bound_deviation(
-        robot, req.path, q, bound, continuous, robot.lower, robot.upper, strict=strict
-    )
-    held = (
-        f"deviation {measured:.3e} m <= {bound:g} m"
-        if not missed
-        else (f"deviation {measured:.3e} m: above {bound:g} m after via point(s) {missed[:10]} (best effort)")
-    )
+    strict = req.deviation != "auto"
+    bound = _bound(req)
+    assert bound is not None
+    before = np.zeros(path.n, dtype=bool) if inserted is None else np.asarray(inserted, dtype=bool)
+    try:
+        path, q, new, _, missed = bound_deviation(
+            robot, path, q, bound, continuous, robot.lower, robot.upper, strict=strict
+        )
+    except UnreachableError as exc:
+        # Its via points are numbered on the path it was given: renumber them on the user's.
+        raise _renumbered(exc, before) from None
+    mask = new.copy()
+    mask[~new] = before
+    users = user_numbering(before, before.size)
+    missed_user = sorted({int(users[k]) for k in missed})
     stages.append(
         Stage(
             "deviation",
-            nfev=int(mask.sum()),
-            nit=int(mask.sum()),
+            nfev=int(new.sum()),
+            nit=int(new.sum()),
             wall_time=time.perf_counter() - start,
-            exit_reason=f"{int(mask.sum())} via point(s) inserted; {held}",
-            info={"bound": bound, "inserted": int(mask.sum()), "strict": strict, "missed_segments": missed},
+            exit_reason=f"{int(new.sum())} via point(s) inserted for the {bound:g} m deviation bound"
+            + (f"; not kept after via point(s) {missed_user[:10]} (best effort)" if missed_user else ""),
+            info={"bound": bound, "inserted": int(new.sum()), "strict": strict, "missed_segments": missed_user},
         )
     )
-    note = ""
-    if missed:
-        note = (
-            f"the tip leaves the desired path by up to {measured:.3e} m between via points {missed[0]} and {missed[0] + 1}"
-            + (f" and {len(missed) - 1} more segment(s)" if len(missed) > 1 else "")
-            + f" (deviation bound {bound:g} m not kept there)"
+    return path, q, (mask if mask.any() else None)
+
+
+def _deviation_among_obstacles(
+    req: PlanRequest,
+    path: Path,
+    q: np.ndarray,
+    inserted: np.ndarray | None,
+    continuous: np.ndarray,
+    stages: list[Stage],
+) -> tuple[Path, np.ndarray, np.ndarray | None]:
+    """:func:`_deviation_step` among obstacles: the middles of the segments that leave the bound are solved
+    clear (:func:`_clear_middles`: Newton from the motion there, or the arm followed with avoidance along the
+    desired segment from either end), so that the clearance step does not move them onto another branch
+    (which swings the links, and the tip off the path, between them); halved at most ``MAX_ROUNDS`` times."""
+    from planar_redundant.deviation import MAX_ROUNDS
+
+    SPLITS = 8
+    robot, scene = req.robot, req.scene
+    bound = _bound(req)
+    assert bound is not None and scene is not None
+    start = time.perf_counter()
+    mask = np.zeros(path.n, dtype=bool) if inserted is None else np.asarray(inserted, dtype=bool).copy()
+    users = user_numbering(mask, mask.size)
+    # The shortest interval worth splitting: SPLITS halvings of the user's segment it lies in. A segment
+    # whose ends lie on different branches of the self-motion keeps its joint jump however short it is.
+    user_h = np.diff(req.path.times)
+    original = users[:-1].copy()
+    added = 0
+    for _ in range(MAX_ROUNDS):
+        motion = Motion.through(path.times, q, continuous)
+        _, dev, segment = deviation_profile(robot, motion, path)
+        worst = np.zeros(path.n - 1)
+        np.maximum.at(worst, segment, dev)
+        splittable = np.diff(path.times) > user_h[original] * 2.0**-SPLITS
+        bad = np.flatnonzero((worst > bound) & splittable)
+        if bad.size == 0:
+            break
+        # Newton from the motion's configuration there (the middle closest to both neighbours); where that
+        # collides, a clear middle (which may lie on another branch, and need halving again).
+        mid_t = path.times[bad] + 0.5 * (path.times[bad + 1] - path.times[bad])
+        targets = path.point_on_segment(bad, 0.5)
+        q_mid, err = ik.solve(robot, motion.positions(mid_t), targets, robot.lower, robot.upper)
+        ok = (err <= 1e-12) & (scene.min_distance(q_mid) >= scene.clearance)
+        if not ok.all():
+            q_clear, clear_ok = _clear_middles(robot, scene, path, q, motion, bad[~ok])
+            q_mid[~ok], ok[~ok] = q_clear, clear_ok
+        if not ok.any():
+            break
+        path, q, mask, original = _insert_middles(path, q, mask, original, bad[ok], q_mid[ok])
+        added += int(ok.sum())
+    stages.append(
+        Stage(
+            "deviation",
+            nfev=added,
+            nit=added,
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"{added} via point(s) inserted for the {bound:g} m deviation bound (solved clear)",
+            info={"bound": bound, "inserted": added, "strict": req.deviation != "auto"},
         )
-    return path, q, (mask if mask.any() else None), measured, note
+    )
+    return path, q, (mask if mask.any() else None)
+
+
+def _renumbered(exc: UnreachableError, inserted: np.ndarray) -> UnreachableError:
+    """``exc`` with its via point indices (on a path with inserted via points) on the user's numbering."""
+    if not inserted.any():
+        return exc
+    users = user_numbering(inserted, inserted.size)
+    idx = [int(users[min(int(i), users.size - 1)]) for i in getattr(exc, "indices", [])]
+    message = str(exc)
+    for old, new in sorted(zip(getattr(exc, "indices", []), idx, strict=False), reverse=True):
+        message = message.replace(f"via points {old} and {int(old) + 1}", f"via points {new} and {new + 1}")
+    return UnreachableError(message, idx)
 
 
 def _retime_step(
@@ -161,9 +249,10 @@ CLEARANCE_TOL = 1e-9
 def clearance_profile(
     scene: Any, motion: Motion, times: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(times, distances, segment)``: (m,) sample times [s] (:func:`~planar_redundant.deviation.sample_times`
-    by default), (m, n_pairs) signed distances [m] of every checked pair, (m,) the segment each sample is in."""
-    t = sample_times(motion) if times is None else np.asarray(times, dtype=float)
+    """``(times, distances, segment)``: (m,) sample times [s] (:func:`~planar_redundant.contract.check_times`,
+    the final check's, by default), (m, n_pairs) signed distances [m] of every checked pair, (m,) the segment
+    each sample is in."""
+    t = contract.check_times(motion) if times is None else np.asarray(times, dtype=float)
     d = scene.distances(motion.positions(t))
     arrival = motion.arrival_times
     segment = np.clip(np.searchsorted(arrival, t, side="right") - 1, 0, max(arrival.size - 2, 0))
@@ -330,14 +419,18 @@ def _collision_error(scene: Any, plan: Plan, contact: Any) -> CollisionError:
         k = int(colliding[0])
         pair = int(np.argmin(d[k]))
         link, other = scene.pair_names[pair]
-        shown = ", ".join(f"#{i}" for i in colliding[:10]) + (" ..." if colliding.size > 10 else "")
+        users = user_numbering(plan.inserted, plan.q.shape[0])
+        mine = np.zeros(users.size, dtype=bool) if plan.inserted is None else np.asarray(plan.inserted, dtype=bool)
+        # The user's numbering: an inserted via point is named by the user's segment it lies on.
+        labels = [f"#{users[i]}" if not mine[i] else f"(inserted between #{users[i]} and #{users[i] + 1})" for i in colliding]
+        shown = ", ".join(labels[:10]) + (" ..." if colliding.size > 10 else "")
         message = (
             f"no collision-free configuration found at via point(s) {shown}: {link} {what} {other} "
             f"({d[k, pair]:.4g} m, clearance {scene.clearance:g} m) with method {plan.method!r}; "
             "the passage may be too narrow for the arm: lower clearance=, move the obstacle or the path"
         )
-        return CollisionError(message, colliding, other, plan)
-    seg = contact.segment
+        return CollisionError(message, sorted({int(users[i]) for i in colliding}), other, plan)
+    seg = int(user_numbering(plan.inserted, plan.q.shape[0])[contact.segment])
     message = (
         f"the motion between via points {seg} and {seg + 1} collides: {contact.link} {what} {contact.other} "
         f"({contact.distance:.4g} m at t = {contact.time:.4g} s, clearance {scene.clearance:g} m) with method "
@@ -351,32 +444,173 @@ def _collision_error(scene: Any, plan: Plan, contact: Any) -> CollisionError:
     return CollisionError(message, [seg, seg + 1], contact.other, plan)
 
 
+#: Rounds at most of (deviation, clearance) insertions: clearance insertions can take the tip off the
+#: path and deviation insertions (solved without the obstacles) can collide, so both run until both hold.
+GEOMETRY_ROUNDS = 4
+
+
+def _geometry(
+    req: PlanRequest, q: np.ndarray, continuous: np.ndarray, stages: list[Stage]
+) -> tuple[Path, np.ndarray, np.ndarray | None]:
+    """Via points inserted for the deviation bound and the clearance, repeated until both hold on the
+    motion through them (or :data:`GEOMETRY_ROUNDS`; the final check reports what is left)."""
+    robot, scene = req.robot, req.scene if req.scene is not None and not req.scene.empty else None
+    bound = _bound(req)
+    path, inserted = req.path, None
+    first = len(stages)
+    for _ in range(GEOMETRY_ROUNDS):
+        if bound is not None and scene is not None:
+            path, q, inserted = _deviation_among_obstacles(req, path, q, inserted, continuous, stages)
+        elif bound is not None:
+            path, q, inserted = _deviation_step(req, path, q, inserted, continuous, stages)
+        if scene is None:
+            break  # bound_deviation halves segments until the bound holds: nothing else can break it
+        path, q, inserted = _clearance_step(req, path, q, inserted, continuous, stages)
+        if bound is None:
+            break
+        motion = Motion.through(path.times, q, continuous)
+        if float(deviation_profile(robot, motion, path)[1].max()) <= bound:
+            break
+    stages[first:] = _merged(stages[first:])
+    return path, q, inserted
+
+
+def _merged(rounds: list[Stage]) -> list[Stage]:
+    """One record per kind of insertion (``deviation``, ``clearance``) over the rounds, in first-run order."""
+    out: dict[str, Stage] = {}
+    for stage in rounds:
+        if stage.method not in out:
+            out[stage.method] = Stage(stage.method, info={**stage.info, "rounds": 0, "inserted": 0})
+        merged = out[stage.method]
+        merged.nfev += stage.nfev
+        merged.nit += stage.nit
+        merged.wall_time += stage.wall_time
+        merged.info["rounds"] += 1
+        merged.info["inserted"] += int(stage.info.get("inserted", 0))
+        if "missed_segments" in stage.info:
+            merged.info["missed_segments"] = stage.info["missed_segments"]
+        merged.exit_reason = stage.exit_reason
+    for merged in out.values():
+        if merged.info["rounds"] > 1:
+            what = merged.exit_reason.split(" via point(s) inserted", 1)[-1]
+            merged.exit_reason = f"{merged.info['inserted']} via point(s) inserted{what} ({merged.info['rounds']} rounds)"
+    return list(out.values())
+
+
+def _contract_limits(req: PlanRequest) -> dict[str, Any]:
+    """The limits the motion must hold: positions, the velocities given or else the URDF's, the accelerations given."""
+    n = req.robot.n_joints
+    limits = req.limits
+    return {
+        "lower": limits["lower"],
+        "upper": limits["upper"],
+        "velocity": limits.get("retime_velocity", limits["velocity"]),
+        "acceleration": limits.get("retime_acceleration", [np.inf] * n),
+    }
+
+
+#: The most a motion is slowed down uniformly (when TOPP-RA cannot slow it where needed).
+MAX_UNIFORM_SLOW_DOWN = 10.0
+
+
+def _timing(
+    req: PlanRequest, motion: Motion, path: Path, inserted: np.ndarray | None, stages: list[Stage]
+) -> Motion:
+    """Retimed when limits were given; else, by default, slowed where the path's timing breaks the URDF's
+    velocity limits (:mod:`planar_redundant.slow_down`); else the path's timing."""
+    robot = req.robot
+    if "retime_velocity" in req.limits:
+        return _retime_step(motion, path, req.limits, list(robot.joint_names), stages)
+    v = np.asarray(req.limits["velocity"], dtype=float)
+    if not req.slow_down or not np.any(np.isfinite(v)):
+        return motion
+    peak = contract.peak_rates(motion)[0]
+    if not np.any(np.isfinite(v) & (peak > v)):
+        return motion
+    from planar_redundant.slow_down import slow_down
+
+    start = time.perf_counter()
+    try:
+        try:
+            slowed, info = slow_down(motion, v, list(robot.joint_names))
+        except InfeasibleLimitsError:
+            slowed, info = slow_down(motion, v, list(robot.joint_names), free_acceleration=True)
+    except InfeasibleLimitsError as exc:
+        # toppra's numerics (an uncontrollable instance on a badly conditioned stretch): slow the whole
+        # motion down uniformly instead, t -> k t, which divides every velocity by k exactly.
+        k = float(np.max(np.where(np.isfinite(v), peak / v, 0.0))) * (1.0 + 1e-9)
+        info = {"before": motion.duration, "scale": k, "uniform": str(exc)}
+        info["intervals"] = np.flatnonzero(np.any(contract.interval_peaks(motion)[0] > v, axis=1)).tolist()
+        if k > MAX_UNIFORM_SLOW_DOWN:
+            # A joint jump over a tiny interval (a plan that failed otherwise already): slowing the whole
+            # motion k times would not make it executable. Keep the timing; the final check reports it.
+            info["duration"] = motion.duration
+            stages.append(
+                Stage(
+                    "slow-down",
+                    nit=1,
+                    wall_time=time.perf_counter() - start,
+                    exit_reason=f"could not slow the motion down to the URDF velocity limits ({exc}); "
+                    f"a uniform slow-down would take {k:.3g} times as long",
+                    info=info,
+                )
+            )
+            return motion
+        slowed = motion.retimed(motion.grid_s, motion.grid_sd / k)
+        info["duration"] = slowed.duration
+    users = user_numbering(inserted, path.n)
+    intervals = sorted({int(users[k]) for k in info["intervals"]})
+    stages.append(
+        Stage(
+            "slow-down",
+            nfev=0,
+            nit=1,
+            wall_time=time.perf_counter() - start,
+            exit_reason=(
+                f"the path's timing breaks the URDF velocity limits between via points "
+                f"{', '.join(f'{k}-{k + 1}' for k in intervals[:6])}{' ...' if len(intervals) > 6 else ''}: "
+                f"slowed there, {info['before']:g} s -> {info['duration']:.6g} s"
+            ),
+            info={**info, "intervals": intervals},
+        )
+    )
+    return slowed
+
+
 def finish(
     req: PlanRequest, formulation: str, q: np.ndarray, stages: list[Stage], seed: int | None, note: str = ""
 ) -> Plan:
-    """The plan with its motion: via points inserted for the deviation bound, then retimed when limits were given."""
-    robot, path = req.robot, req.path
+    """The plan with its motion, and whether it keeps its promises (:mod:`planar_redundant.contract`).
+
+    Via points are inserted for the deviation bound and the clearance (repeated until both hold),
+    the motion is retimed under the limits given or slowed where it breaks the URDF's velocity limits,
+    then the finished motion is checked: a plan that breaks any promise is not a success and its
+    ``message`` says which, where and by how much.
+    """
+    robot = req.robot
     continuous = np.array([t == "continuous" for t in robot.joint_types])
-    q = _hold_pauses(path, q)
-    errors = np.linalg.norm(robot.fk_unchecked(q) - path.points, axis=1)
+    q = _hold_pauses(req.path, q)
+    errors = np.linalg.norm(robot.fk_unchecked(q) - req.path.points, axis=1)
     exact = bool(np.all(np.isfinite(errors)) and errors.max() <= req.tolerance)
-    inserted, measured = None, None
-    if req.deviation is not None and exact:
-        path, q, inserted, measured, missed_note = _deviation_step(req, q, continuous, stages)
-        if missed_note:
-            note = (note + "; " if note else "") + missed_note
     scene = req.scene if req.scene is not None and not req.scene.empty else None
-    if scene is not None and exact:
-        path, q, inserted = _clearance_step(req, path, q, inserted, continuous, stages)
-        measured = None
-    motion = Motion.through(path.times, q, continuous)
-    if measured is None:
-        measured = float(deviation_profile(robot, motion, path)[1].max())
-    if "retime_velocity" in req.limits:
-        motion = _retime_step(motion, path, req.limits, list(robot.joint_names), stages)
-    fitness = Fitness(robot, path.points, req.q_init, req.weights, req.scene)
-    result = make_plan(robot, path, req.method, formulation, q, fitness, stages, seed, req.tolerance, note=note)
-    result.motion, result.inserted, result.deviation, result.limits = motion, inserted, measured, req.limits
+    path, inserted = req.path, None
+    if exact and (_bound(req) is not None or scene is not None):
+        path, q, inserted = _geometry(req, q, continuous, stages)
+    motion = _timing(req, Motion.through(path.times, q, continuous), path, inserted, stages)
+    fitness = Fitness(robot, req.path.points, req.q_init, req.weights, req.scene)
+    result = make_plan(
+        robot, path, req.method, formulation, q, fitness, stages, seed, req.tolerance, note=note, inserted=inserted
+    )
+    result.motion, result.inserted, result.limits = motion, inserted, req.limits
+    result.deviation = float(deviation_profile(robot, motion, path, contract.check_times(motion))[1].max())
+    violations = contract.check(
+        robot, req.path, q, inserted, motion, req.tolerance, _bound(req), _contract_limits(req), scene
+    )
+    if violations:
+        result.success = False
+        said = [] if not note else [note]
+        result.message = "; ".join(said + [v.message for v in violations])
+    result.violations = [v.to_dict() for v in violations]
     if req.scene is not None:
         result.obstacles, result.clearance, result.link_radius = (
             req.scene.obstacles,
@@ -384,8 +618,7 @@ def finish(
             req.link_radius,
         )
         result.min_clearance = contact = min_clearance(req.scene, motion)
-        if contact.distance < req.scene.clearance - CLEARANCE_TOL:
+        if contact.distance < req.scene.clearance - CLEARANCE_TOL or any(v.kind == "clearance" for v in violations):
             result.success = False
-            result.message = (result.message + "; " if result.message else "") + f"collides: {contact.describe()}"
             raise _collision_error(req.scene, result, contact)
     return result

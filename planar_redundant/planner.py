@@ -142,6 +142,7 @@ def plan(
     obstacles: Sequence[Any] | None = None,
     clearance: float | None = None,
     link_radius: float | None = None,
+    keep_timing: bool = False,
     progress: ProgressFn | None = None,
 ) -> Plan:
     """Plan the joints at every via point of ``path``.
@@ -193,10 +194,21 @@ def plan(
             alone checks self-collision only.
         link_radius: Radius [m] of a capsule around each link; None: the URDF's ``<collision>``
             geometry when it has some, else 0.
+        keep_timing: Without ``velocity`` / ``acceleration``, the motion holds the URDF's velocity limits:
+            where the path's timing would break them it is slowed there (a ``"slow-down"`` stage; the
+            joint path is kept, so the tip traces the same curve). True keeps the path's times exactly;
+            a motion that then breaks a limit is not a success.
         progress: Called with a dict (``stage``, ``generation``, ``best``, ``E_e``...) during searches.
 
     Returns:
-        The :class:`~planar_redundant.result.Plan`.
+        The :class:`~planar_redundant.result.Plan`. Its ``success`` is the contract of
+        :mod:`planar_redundant.contract`, checked on the finished motion after the last stage: every
+        via point within ``tolerance``, the tip within the deviation bound at every instant (a
+        number or ``"auto"``), the joint position / velocity / acceleration limits held at every
+        instant, the clearance kept. A plan that breaks one is returned with ``success=False``, its
+        ``message`` and ``violations`` saying which, where (the user's via points, the time, the
+        joint) and by how much. E_e, D_j, V_e, V_j and F (``plan.terms``) are over the user's via
+        points; via points inserted by the planner are ``plan.inserted``.
 
     Raises:
         UnreachableError: Via points outside the arm's reach (before any search),
@@ -228,6 +240,7 @@ def plan(
         obstacles=obstacles,
         clearance=clearance,
         link_radius=link_radius,
+        keep_timing=keep_timing,
     )
     run = Run.start(request)
     obstacles = request.scene is not None and not request.scene.empty

@@ -146,6 +146,8 @@ class PlanRequest:
     progress: ProgressFn | None
     scene: Scene | None = None
     link_radius: float | None = None
+    #: Slow the path's timing where the motion would break the URDF's velocity limits (``plan(keep_timing=False)``).
+    slow_down: bool = True
 
     @property
     def seed_value(self) -> int | None:
@@ -180,6 +182,7 @@ class PlanRequest:
         obstacles: Any = None,
         clearance: Any = None,
         link_radius: Any = None,
+        keep_timing: Any = False,
     ) -> PlanRequest:
         """Check ``plan()``'s arguments (OptionsError, or UnreachableError for via points out of reach) and build the request."""
         if not isinstance(robot, PlanarRobot):
@@ -212,6 +215,7 @@ class PlanRequest:
                 expected="a positive finite distance [m], 'auto' (1 mm, best effort) or None",
             )
         limits = _motion_limits(robot, velocity, acceleration)
+        check.boolean("keep_timing", keep_timing, error=lambda n, v, _: OptionsError(n, v, "True or False"))
         w = check_weights(weights)
         q0 = check_q_init(robot, q_init)
         ga_opts = DEFAULT_GA_OPTIONS if ga_options is None else ga_options
@@ -245,6 +249,7 @@ class PlanRequest:
             progress=progress,
             scene=scene,
             link_radius=None if link_radius is None else float(link_radius),
+            slow_down=not keep_timing,
         )
 
 

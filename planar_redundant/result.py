@@ -123,6 +123,10 @@ class Plan:
             samples per segment): distance [m], link, obstacle (or other link), time [s] and segment;
             None without collision checks.
         link_radius: The capsule radius [m] used for links (None: the URDF's collision geometry or 0).
+        violations: The promises the finished motion breaks (:func:`planar_redundant.contract.check`), one
+            dict each: ``kind`` (tracking, deviation, position, velocity, acceleration, clearance), ``amount``,
+            ``limit``, ``time`` [s], ``where`` (the user's via point or segment, a joint, a pair) and
+            ``message``; empty for a success.
     """
 
     robot_name: str
@@ -149,6 +153,7 @@ class Plan:
     clearance: float | None = None
     min_clearance: Contact | None = None
     link_radius: float | None = None
+    violations: list[dict[str, Any]] = field(default_factory=list)
 
     @property
     def targets(self) -> np.ndarray:
@@ -284,6 +289,7 @@ class Plan:
             "clearance": None if self.clearance is None else _encode(float(self.clearance)),
             "min_clearance": None if self.min_clearance is None else _encode(self.min_clearance.to_dict()),
             "link_radius": None if self.link_radius is None else _encode(float(self.link_radius)),
+            "violations": [_encode(v) for v in self.violations],
         }
 
     @classmethod
@@ -319,6 +325,7 @@ class Plan:
                 if d.get("min_clearance") is None
                 else Contact.from_dict(_decode(d["min_clearance"])),
                 link_radius=None if d.get("link_radius") is None else float(_decode(d["link_radius"])),
+                violations=[_decode(v) for v in d.get("violations", [])],
             )
         except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
             raise PlanarRedundantError(f"malformed plan file: {type(exc).__name__}: {exc}") from None
