@@ -81,31 +81,42 @@ def trajectory_csv(joint_names: Sequence[str], t: np.ndarray, q: np.ndarray, qd:
     return "\n".join(lines) + "\n"
 
 
+def duration_message(t: float, ros: int = 2) -> dict[str, int]:
+    """``t`` [s] >= 0 as a ROS duration: whole seconds and nanoseconds, the nanoseconds rounded and
+    carried into the seconds at 1e9 (``0.9999999996`` s is ``1 s 0 ns``, not ``0 s 1000000000 ns``).
+    ROS 2's ``builtin_interfaces/Duration`` (``sec`` / ``nanosec``), or ROS 1's (``secs`` / ``nsecs``)."""
+    secs = int(np.floor(t))
+    nsecs = round((t - secs) * 1e9)
+    if nsecs >= 1_000_000_000:
+        secs, nsecs = secs + 1, nsecs - 1_000_000_000
+    return {"sec": secs, "nanosec": nsecs} if ros == 2 else {"secs": secs, "nsecs": nsecs}
+
+
 def joint_trajectory_json(
-    joint_names: Sequence[str], t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
+    joint_names: Sequence[str], t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, ros: int = 2
 ) -> str:
     """JSON text in the layout of ROS's ``trajectory_msgs/JointTrajectory`` (shapes as :func:`trajectory_csv`).
 
-    ``joint_names`` and ``points``, each with ``positions``, ``velocities``,
-    ``accelerations``, an empty ``effort`` and ``time_from_start`` as whole
-    ``secs`` and ``nsecs`` (rounded to the nanosecond, carried into ``secs`` at 1e9).
+    ``header`` (``stamp`` zero: start when received; ROS 1 also has ``seq``), ``joint_names`` and
+    ``points``, each with ``positions``, ``velocities``, ``accelerations``, an empty ``effort`` and
+    ``time_from_start`` (:func:`duration_message`: ROS 2's ``sec`` / ``nanosec`` by default, ROS 1's
+    ``secs`` / ``nsecs`` with ``ros=1``).
     """
     points = []
     for k in range(t.size):
-        secs = int(np.floor(t[k]))
-        nsecs = round((t[k] - secs) * 1e9)
-        if nsecs >= 1_000_000_000:
-            secs, nsecs = secs + 1, nsecs - 1_000_000_000
         points.append(
             {
                 "positions": q[k].tolist(),
                 "velocities": qd[k].tolist(),
                 "accelerations": qdd[k].tolist(),
                 "effort": [],
-                "time_from_start": {"secs": secs, "nsecs": nsecs},
+                "time_from_start": duration_message(float(t[k]), ros),
             }
         )
-    message = {"header": {"frame_id": ""}, "joint_names": list(joint_names), "points": points}
+    header: dict[str, object] = {"stamp": duration_message(0.0, ros), "frame_id": ""}
+    if ros == 1:
+        header = {"seq": 0, **header}
+    message = {"header": header, "joint_names": list(joint_names), "points": points}
     return json.dumps(message, indent=1) + "\n"
 
 

@@ -366,11 +366,30 @@ def build_parser() -> argparse.ArgumentParser:
         help="joint acceleration limits for the retiming [rad/s^2; m/s^2 for sliders], one value or one per joint",
     )
     mot.add_argument(
+        "--keep-timing",
+        action="store_true",
+        help="keep the path's times exactly; by default the motion is slowed where it would break the URDF's velocity "
+        "limits (a plan that breaks them with --keep-timing is not a success: exit 3)",
+    )
+    mot.add_argument(
         "--rate",
         type=_positive,
         default=100.0,
         metavar="HZ",
-        help="sampling rate of trajectory.csv / trajectory.json [1/s] (default 100)",
+        help="sampling rate of trajectory.csv / trajectory.json [1/s] (default 100; at most 1,000,000 samples)",
+    )
+    mot.add_argument(
+        "--ros",
+        type=int,
+        choices=(1, 2),
+        default=2,
+        help="trajectory.json's time layout: 2 (default) ROS 2's sec / nanosec, 1 ROS 1's secs / nsecs",
+    )
+    mot.add_argument(
+        "--approach",
+        action="store_true",
+        help="trajectory files start with the move from --q-init (where the robot stands) to the first via point, "
+        "rest to rest within the limits",
     )
     _obstacle_flags(pl.add_argument_group("obstacles (plane coordinates [m], like the path)"))
     out = pl.add_argument_group("output")
@@ -634,7 +653,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             code = command(args)
         except PlanarRedundantError as exc:
-            say(f"{PROG} {args.command}: error: {_one_line(exc)}", err=True)
+            say(f"{PROG} {args.command}: error: {_one_line(cli_words(str(exc)))}", err=True)
             code = EXIT_BAD_INPUT
         except KeyboardInterrupt:
             say(f"{PROG} {args.command}: interrupted{_by_signal(guard)}", err=True)
@@ -796,6 +815,7 @@ def _plan(args: argparse.Namespace) -> int:
     q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if shipped else None)
     ga_options, ps_options = _options(args)
     obstacles = _obstacles(args, robot)
+    _check_rate(args.rate, path.duration)
     say(
         f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
         f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}"
@@ -821,6 +841,7 @@ def _plan(args: argparse.Namespace) -> int:
                     obstacles=obstacles,
                     clearance=args.clearance,
                     link_radius=args.link_radius,
+                    keep_timing=args.keep_timing,
                 )
         except pr.PlanInterrupted as stop:
             bar.close()
@@ -835,6 +856,7 @@ def _plan(args: argparse.Namespace) -> int:
             collision, result = exc, exc.plan
         else:
             collision = None
+    _warn_low_rate(args.rate, result)
     written = (
         ["plan.json", RUN_FILE, "trajectory.csv", "trajectory.json"]
         + (["figures/"] if args.figures else [])
@@ -849,8 +871,11 @@ def _plan(args: argparse.Namespace) -> int:
                 result.save(tmp / "plan.json")
                 _write_run(tmp / RUN_FILE, args, robot)
                 # The motion for a controller: t, q, qd, qdd per joint (CSV) and ROS's JointTrajectory layout (JSON).
-                result.export_trajectory(tmp / "trajectory.csv", rate=args.rate)
-                result.export_trajectory(tmp / "trajectory.json", rate=args.rate)
+                with _flag_names():
+                    result.export_trajectory(tmp / "trajectory.csv", rate=args.rate, approach=args.approach)
+                    result.export_trajectory(
+                        tmp / "trajectory.json", rate=args.rate, ros=args.ros, approach=args.approach
+                    )
             if args.figures:
                 # PNG only (SVG doubles the rendering time; pr.plots.paper_figures(...).save(dir) writes both).
                 pr.plots.paper_figures([result], robot, motion=True).save(tmp / "figures", formats=("png",))
@@ -864,19 +889,91 @@ def _plan(args: argparse.Namespace) -> int:
         say(_stage_line(stage))
     if result.min_clearance is not None:
         say(_clearance_line(result))
+    say(_contract_line(result))
     say(f"wrote {args.out}/: {', '.join(written)}")
     if collision is not None:
         say(
-            f"{PROG} plan: error: {_one_line(collision)} (the best plan found, colliding, is written; "
+            f"{PROG} plan: error: {_one_line(cli_words(str(collision)))} (the best plan found, colliding, is written; "
             f"exit status {EXIT_NOT_SUCCESS})",
             err=True,
         )
         return EXIT_NOT_SUCCESS
     if not result.success:
-        reason = result.message.replace("method='gps'", "--method gps")
+        reason = cli_words(result.message)
         say(f"note: not a success (exit status {EXIT_NOT_SUCCESS}): {reason}")
+        say(f"{PROG} plan: not a success: {_one_line(reason)}", err=True)
         return EXIT_NOT_SUCCESS
     return EXIT_OK
+
+
+def _check_rate(rate: float, duration: float) -> None:
+    """--rate refused before planning when the path's own duration already gives too many samples."""
+    from planar_redundant.result import MAX_EXPORT_SAMPLES
+
+    if duration * rate + 2 > MAX_EXPORT_SAMPLES:
+        raise CommandLineError(
+            f"--rate {rate:g}: the {duration:g} s path would give {int(duration * rate) + 1:,} samples in each "
+            f"trajectory file, above {MAX_EXPORT_SAMPLES:,}; expected --rate <= {(MAX_EXPORT_SAMPLES - 2) / duration:.6g}"
+        )
+
+
+def _warn_low_rate(rate: float, plan: pr.Plan) -> None:
+    """A warning when samples every 1 / rate seconds step over whole stretches between via points."""
+    gaps = np.diff(plan.times)
+    gaps = gaps[gaps > 0]
+    if gaps.size and rate * float(gaps.min()) < 2.0:
+        say(
+            f"{PROG} plan: warning: --rate {rate:g} samples every {1e3 / rate:.3g} ms, but the motion passes via points "
+            f"{float(gaps.min()) * 1e3:.3g} ms apart: the trajectory files may not show the motion between them "
+            f"(raise --rate to {2.0 / float(gaps.min()):.3g} or more)",
+            err=True,
+        )
+
+
+#: The library's words for its arguments -> the command line's (messages a CLI user reads name options).
+CLI_WORDS = (
+    ("method='gps'", "--method gps"),
+    ("remove deviation=", "use --deviation none"),
+    ("deviation=None", "--deviation none"),
+    ("deviation=", "--deviation "),
+    ("lower clearance=", "lower --clearance"),
+    ("clearance=", "--clearance "),
+    ("link_radius=", "--link-radius "),
+    ("tip=", "--tip "),
+    ("keep_timing=True", "--keep-timing"),
+    ("velocity=", "--max-velocity "),
+    ("acceleration=", "--max-acceleration "),
+)
+
+
+def cli_words(text: str) -> str:
+    """``text`` with the library's argument names replaced by the command line's options."""
+    for lib, cli in CLI_WORDS:
+        text = text.replace(lib, cli)
+    return text.replace("  ", " ").replace(" ,", ",")
+
+
+def _contract_line(plan: pr.Plan) -> str:
+    """What was checked on the finished motion (planar_redundant.contract), as measured."""
+    from planar_redundant import contract
+
+    if plan.violations:
+        kinds = ", ".join(dict.fromkeys(v["kind"] for v in plan.violations))
+        return f"checked on the finished motion: broken ({kinds}); see the note"
+    parts = [f"{int(np.sum(~plan.inserted)) if plan.inserted is not None else plan.path.n} via points within "
+             f"{plan.tolerance:g} m"]
+    if plan.deviation is not None:
+        parts.append(f"deviation {plan.deviation:.3e} m")
+    n = len(plan.joint_names)
+    v = np.asarray(plan.limits.get("retime_velocity", plan.limits.get("velocity", [np.inf] * n)), dtype=float)
+    if np.any(np.isfinite(v)):
+        peak = contract.peak_rates(plan.trajectory)[0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = float(np.max(np.where(np.isfinite(v), peak / v, 0.0)))
+        parts.append(f"joint speeds up to {ratio:.3f} of their limits")
+    if plan.inserted is not None:
+        parts.append(f"{int(plan.inserted.sum())} via point(s) inserted")
+    return "checked on the finished motion: ok (" + ", ".join(parts) + ")"
 
 
 def _clearance_line(plan: pr.Plan) -> str:
@@ -965,6 +1062,9 @@ FLAGS = {
     "acceleration": "--max-acceleration",
     "clearance": "--clearance",
     "link_radius": "--link-radius",
+    "rate": "--rate",
+    "ros": "--ros",
+    "approach": "--approach",
 }
 
 

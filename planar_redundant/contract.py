@@ -23,8 +23,8 @@ quadratic velocity ``qd(u) = (a u^2 + b u + c) / h`` and a linear acceleration, 
 |qd| is at an end or at the vertex ``u* = -b / 2a`` and the largest |qdd| at an end; a joint's
 position stays between its two knot values (monotone interpolation). A retimed motion
 (``qd = q'(s) sd``, ``s(t)`` piecewise quadratic) is sampled on every timing grid interval at
-:data:`PER_GRID_INTERVAL` instants plus :data:`RATE` per second, offset by half a sample from
-the retimer's own 2 kHz verification. The deviation and the clearance are sampled at
+:data:`PER_GRID_INTERVAL` instants plus :data:`RATE_LIMITS` per second, offset by half a sample
+from the retimer's own 2 kHz verification. The deviation and the clearance are sampled at
 :data:`RATE` per second and at least :data:`PER_SEGMENT` instants per knot interval.
 """
 
@@ -53,10 +53,12 @@ __all__ = [
 
 #: Samples per second of the deviation, clearance and retimed-limit checks [1/s].
 RATE = 4000.0
+#: Samples per second of a retimed motion's velocities and accelerations [1/s].
+RATE_LIMITS = 10_000.0
 #: Samples at least per knot interval (short inserted intervals get as many as long ones).
 PER_SEGMENT = 96
 #: Samples per timing grid interval of a retimed motion.
-PER_GRID_INTERVAL = 16
+PER_GRID_INTERVAL = 32
 #: Relative slack on the velocity and acceleration limits (rounding of the timing law).
 RATE_SLACK = 1e-9
 #: Slack [m] on the position limits, the deviation bound and the clearance (rounding).
@@ -110,7 +112,7 @@ def peak_rates(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
         return _peaks_in_closed_form(motion)
     u = (np.arange(PER_GRID_INTERVAL) + 0.5) / PER_GRID_INTERVAL
     grid = (motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel()
-    step = 1.0 / RATE
+    step = 1.0 / RATE_LIMITS
     dense = np.arange(0.5 * step, motion.duration, step)
     t = np.unique(np.concatenate([grid, dense, motion.grid_t, motion.arrival_times]))
     _, qd, qdd = motion.sample(t)

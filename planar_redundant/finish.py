@@ -259,11 +259,14 @@ def clearance_profile(
     return t, d, segment
 
 
-def min_clearance(scene: Any, motion: Motion) -> Any:
-    """The closest approach along ``motion``: a :class:`~planar_redundant.obstacles.Contact` with its time and segment."""
+def min_clearance(scene: Any, motion: Motion, inserted: np.ndarray | None = None) -> Any:
+    """The closest approach along ``motion``: a :class:`~planar_redundant.obstacles.Contact` with its time and
+    segment (numbered on the user's via points when ``inserted`` (m,) marks the planner's)."""
     from planar_redundant.obstacles import Contact
 
     t, d, segment = clearance_profile(scene, motion)
+    if inserted is not None:
+        segment = user_numbering(inserted, motion.knots.size)[segment]
     if d.shape[1] == 0:
         return Contact(float("inf"), "", "", False, None, None)
     flat = int(np.argmin(d))
@@ -430,7 +433,7 @@ def _collision_error(scene: Any, plan: Plan, contact: Any) -> CollisionError:
             "the passage may be too narrow for the arm: lower clearance=, move the obstacle or the path"
         )
         return CollisionError(message, sorted({int(users[i]) for i in colliding}), other, plan)
-    seg = int(user_numbering(plan.inserted, plan.q.shape[0])[contact.segment])
+    seg = int(contact.segment)  # on the user's numbering already (min_clearance)
     message = (
         f"the motion between via points {seg} and {seg + 1} collides: {contact.link} {what} {contact.other} "
         f"({contact.distance:.4g} m at t = {contact.time:.4g} s, clearance {scene.clearance:g} m) with method "
@@ -577,6 +580,43 @@ def _timing(
     return slowed
 
 
+def _held_exactly(motion: Motion, limits: dict[str, Any], stages: list[Stage]) -> Motion:
+    """``motion`` slowed by the last rounding TOPP-RA's grid leaves, measured by the final check's sampling
+    (:func:`planar_redundant.contract.peak_rates`), not the retimer's.
+
+    With acceleration limits: uniformly (``t -> k t`` divides velocities by ``k`` and accelerations by ``k^2``
+    exactly). With velocity limits only: on the grid intervals over them only, by scaling ``sd`` at their two
+    grid points (``sd`` on an interval is ``sqrt`` of the linear interpolation of ``sd^2``, so the interval's
+    velocities are divided by ``k`` exactly and its neighbours' can only decrease), so that the rest keeps its
+    timing.
+    """
+    from planar_redundant.timing import _interval_ratios
+
+    v = np.asarray(limits["velocity"], dtype=float)
+    a = np.asarray(limits["acceleration"], dtype=float)
+    local = not np.any(np.isfinite(a))
+    for _ in range(6):
+        qd, _, qdd, _ = contract.peak_rates(motion)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rv = float(np.max(np.where(np.isfinite(v), qd / v, 0.0), initial=0.0))
+            ra = float(np.max(np.where(np.isfinite(a), qdd / a, 0.0), initial=0.0))
+        k = max(rv, np.sqrt(ra))
+        if k <= 1.0 or k > 1.1:  # held, or a real violation (reported by the check), not a rounding
+            return motion
+        if local:
+            sd = motion.grid_sd.copy()
+            over = _interval_ratios(motion, motion.grid_s, sd, v, a, 2 * contract.PER_GRID_INTERVAL)
+            for j in np.flatnonzero(over > 1.0 - 1e-6):
+                factor = max(float(over[j]), k if over[j] > 1.0 else 1.0) * (1.0 + 1e-6)
+                sd[j : j + 2] = np.minimum(sd[j : j + 2], motion.grid_sd[j : j + 2] / factor)
+            motion = motion.retimed(motion.grid_s, sd)
+        else:
+            motion = motion.retimed(motion.grid_s, motion.grid_sd / (k * (1.0 + 1e-9)))
+        if stages:
+            stages[-1].info["final_scale"] = stages[-1].info.get("final_scale", 1.0) * k
+    return motion
+
+
 def finish(
     req: PlanRequest, formulation: str, q: np.ndarray, stages: list[Stage], seed: int | None, note: str = ""
 ) -> Plan:
@@ -597,6 +637,8 @@ def finish(
     if exact and (_bound(req) is not None or scene is not None):
         path, q, inserted = _geometry(req, q, continuous, stages)
     motion = _timing(req, Motion.through(path.times, q, continuous), path, inserted, stages)
+    if motion.grid_s.size > 2:  # retimed or slowed: held exactly on the final check's own sampling
+        motion = _held_exactly(motion, _contract_limits(req), stages)
     fitness = Fitness(robot, req.path.points, req.q_init, req.weights, req.scene)
     result = make_plan(
         robot, path, req.method, formulation, q, fitness, stages, seed, req.tolerance, note=note, inserted=inserted
@@ -617,7 +659,7 @@ def finish(
             req.scene.clearance,
             req.link_radius,
         )
-        result.min_clearance = contact = min_clearance(req.scene, motion)
+        result.min_clearance = contact = min_clearance(req.scene, motion, inserted)
         if contact.distance < req.scene.clearance - CLEARANCE_TOL or any(v.kind == "clearance" for v in violations):
             result.success = False
             raise _collision_error(req.scene, result, contact)

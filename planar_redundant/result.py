@@ -31,6 +31,8 @@ from planar_redundant.paths import Path
 __all__ = ["Plan", "Stage"]
 
 FORMAT = "planar_redundant.plan/2"
+#: The most samples a trajectory export holds (a 100 Hz export of 2.7 hours; about 200 MB of CSV for 6 joints).
+MAX_EXPORT_SAMPLES = 1_000_000
 #: Formats :meth:`Plan.load` reads: version 1 files have no motion (it is rebuilt from the via points).
 READABLE_FORMATS = ("planar_redundant.plan/1", FORMAT)
 
@@ -200,17 +202,26 @@ class Plan:
             raise OptionsError("t", t, f"finite times [s] in [0, {duration:g}] (the plan's duration)")
         return self.trajectory.sample(arr)
 
-    def export_trajectory(self, filename: str | os.PathLike[str], rate: float = 100.0) -> pathlib.Path:
+    def export_trajectory(
+        self, filename: str | os.PathLike[str], rate: float = 100.0, *, ros: int = 2, approach: bool = False
+    ) -> pathlib.Path:
         """Write the motion sampled at ``rate`` [1/s] for a controller, atomically; the format follows the extension.
 
         ``.csv``: a header ``t,<joint>,...,<joint>_vel,...,<joint>_acc,...`` then one row per
         sample (t [s], q, qd, qdd). ``.json``: the layout of ROS's
-        ``trajectory_msgs/JointTrajectory``: ``joint_names`` and ``points``, each with
-        ``positions``, ``velocities``, ``accelerations`` and ``time_from_start``
-        (``secs``, ``nsecs``). The samples include the last instant of the motion.
+        ``trajectory_msgs/JointTrajectory``: ``header``, ``joint_names`` and ``points``, each with
+        ``positions``, ``velocities``, ``accelerations``, ``effort`` and ``time_from_start``: ROS 2's
+        ``builtin_interfaces/Duration`` (``sec``, ``nanosec``) by default, ROS 1's (``secs``,
+        ``nsecs``) with ``ros=1``. The samples are :meth:`sample`'s values at their times, and include
+        the last instant of the motion.
+
+        ``approach``: first the move from ``q_init`` (where the robot stands) to the first via point,
+        rest to rest within the plan's velocity and acceleration limits
+        (:mod:`planar_redundant.approach`); the plan's motion then starts when it ends.
 
         Raises:
-            OptionsError: A bad rate or an extension other than .csv / .json.
+            OptionsError: A bad rate, more than :data:`MAX_EXPORT_SAMPLES` samples, ``ros`` other than
+                1 or 2, an extension other than .csv / .json, or an approach with no limit to bound it.
         """
         if not isinstance(filename, (str, os.PathLike)):
             raise OptionsError("filename", filename, "a path ending in .csv or .json")
@@ -219,16 +230,52 @@ class Plan:
             raise OptionsError(
                 "filename", str(target), "a path ending in .csv or .json (the format follows the extension)"
             )
+        if ros not in (1, 2) or isinstance(ros, bool):
+            raise OptionsError("ros", ros, "1 (secs / nsecs) or 2 (sec / nanosec, the default)")
+        t, q, qd, qdd = self.export_samples(rate, approach=approach)
+        if target.suffix.lower() == ".csv":
+            text = trajectory_csv(self.joint_names, t, q, qd, qdd)
+        else:
+            text = joint_trajectory_json(self.joint_names, t, q, qd, qdd, ros=ros)
+        return atomic_write_text(target, text)
+
+    def export_samples(
+        self, rate: float = 100.0, *, approach: bool = False
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(t, q, qd, qdd)`` of :meth:`export_trajectory`: (m,) [s] and three (m, n_joints) arrays."""
         rate = real("rate", rate, low=0.0, low_open=True, finite=True, expected="a sampling rate > 0 [1/s]")
-        duration = self.duration
+        lead = 0.0
+        if approach:
+            from planar_redundant.approach import approach_duration
+
+            n = len(self.joint_names)
+            v = np.asarray(self.limits.get("retime_velocity", self.limits.get("velocity", [np.inf] * n)), dtype=float)
+            a = np.asarray(self.limits.get("retime_acceleration", [np.inf] * n), dtype=float)
+            lead = approach_duration(self.q_init, self.trajectory.q[0], v, a, np.zeros(n, dtype=bool))
+        duration = self.duration + lead
         count = int(np.floor(duration * rate + 1e-9))
+        if count + 2 > MAX_EXPORT_SAMPLES:
+            raise OptionsError(
+                "rate",
+                rate,
+                f"a rate giving at most {MAX_EXPORT_SAMPLES:,} samples over the {duration:g} s motion "
+                f"(<= {(MAX_EXPORT_SAMPLES - 2) / max(duration, 1e-300):.6g} /s); this one gives {count + 1:,}",
+            )
         t = np.arange(count + 1) / float(rate)
         if t[-1] < duration - 1e-12:
             t = np.append(t, duration)
         t[-1] = min(t[-1], duration)
-        q, qd, qdd = self.sample(t)
-        write = trajectory_csv if target.suffix.lower() == ".csv" else joint_trajectory_json
-        return atomic_write_text(target, write(self.joint_names, t, q, qd, qdd))
+        if not approach or lead == 0.0:
+            q, qd, qdd = self.sample(np.clip(t - lead, 0.0, self.duration))
+            return t, q, qd, qdd
+        from planar_redundant.approach import approach_sample
+
+        q, qd, qdd = (np.empty((t.size, len(self.joint_names))) for _ in range(3))
+        first = t < lead
+        zeros = np.zeros(len(self.joint_names), dtype=bool)
+        q[first], qd[first], qdd[first] = approach_sample(self.q_init, self.trajectory.q[0], lead, t[first], zeros)
+        q[~first], qd[~first], qdd[~first] = self.sample(np.clip(t[~first] - lead, 0.0, self.duration))
+        return t, q, qd, qdd
 
     @property
     def errors(self) -> np.ndarray:

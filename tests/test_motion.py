@@ -292,7 +292,7 @@ def test_export_trajectory_csv_and_ros_json(paper_arm: pr.PlanarRobot, tmp_path)
     ros = json.loads(plan.export_trajectory(tmp_path / "traj.json", rate=50).read_text())
     assert ros["joint_names"] == ["joint_1", "joint_2", "joint_3"]
     last = ros["points"][-1]
-    assert last["time_from_start"]["secs"] + 1e-9 * last["time_from_start"]["nsecs"] == pytest.approx(plan.duration, abs=1e-9)
+    assert last["time_from_start"]["sec"] + 1e-9 * last["time_from_start"]["nanosec"] == pytest.approx(plan.duration, abs=1e-9)
     assert set(last) >= {"positions", "velocities", "accelerations", "time_from_start"}
     with pytest.raises(pr.OptionsError, match=r"\.csv or \.json"):
         plan.export_trajectory(tmp_path / "traj.txt")
