@@ -241,7 +241,7 @@ def test_cli_not_a_success_exits_3_with_a_line_on_stderr_and_the_files_agree(tmp
                   "2000", "--no-figures", "--no-html", "--out", str(out), cwd=tmp_path)
     assert result.returncode == 3, result.stderr
     assert "note: not a success" in result.stdout and "above its velocity limit" in result.stdout
-    assert [ln for ln in result.stderr.splitlines() if "not a success" in ln][0].startswith(
+    assert next(ln for ln in result.stderr.splitlines() if "not a success" in ln).startswith(
         "planar-redundant plan: not a success: joint ")
     plan = pr.Plan.load(out / "plan.json")
     rows = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
