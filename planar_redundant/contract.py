@@ -25,7 +25,8 @@ position stays between its two knot values (monotone interpolation). A retimed m
 (``qd = q'(s) sd``, ``s(t)`` piecewise quadratic) is sampled on every timing grid interval at
 :data:`PER_GRID_INTERVAL` instants plus :data:`RATE_LIMITS` per second, offset by half a sample
 from the retimer's own 2 kHz verification. The deviation and the clearance are sampled at
-:data:`RATE` per second and at least :data:`PER_SEGMENT` instants per knot interval.
+:data:`RATE` per second and at least :data:`PER_SEGMENT` instants per knot interval (fewer, 8 at least,
+on paths so long that these would exceed :data:`MAX_SEGMENT_SAMPLES`).
 """
 
 from __future__ import annotations
@@ -59,6 +60,11 @@ RATE_LIMITS = 10_000.0
 PER_SEGMENT = 96
 #: Samples per timing grid interval of a retimed motion.
 PER_GRID_INTERVAL = 32
+#: Samples evaluated at a time (memory).
+CHUNK = 1 << 17
+#: Samples at most over all the knot intervals' own ones (a path of 100,000 via points gets fewer per interval,
+#: 8 at least).
+MAX_SEGMENT_SAMPLES = 2_000_000
 #: Relative slack on the velocity and acceleration limits (rounding of the timing law).
 RATE_SLACK = 1e-9
 #: Slack [m] on the position limits, the deviation bound and the clearance (rounding).
@@ -165,7 +171,8 @@ def check_times(motion: Motion) -> np.ndarray:
     """Sample times [s] of the deviation and clearance checks: :data:`RATE` per second, offset by half a
     sample, at least :data:`PER_SEGMENT` per knot interval, and every knot's arrival."""
     arrival = motion.arrival_times
-    u = (np.arange(PER_SEGMENT) + 0.5) / PER_SEGMENT
+    per = int(np.clip(MAX_SEGMENT_SAMPLES // max(arrival.size - 1, 1), 8, PER_SEGMENT))
+    u = (np.arange(per) + 0.5) / per
     local = (arrival[:-1, None] + u[None, :] * np.diff(arrival)[:, None]).ravel()
     step = 1.0 / RATE
     return np.unique(np.concatenate([np.arange(0.5 * step, motion.duration, step), local, arrival]))
@@ -181,6 +188,7 @@ def check(
     bound: float | None,
     limits: dict[str, Any],
     scene: Any = None,
+    measured: dict[str, float] | None = None,
 ) -> list[Violation]:
     """Every broken promise of the finished motion (module docstring), worst first within each kind.
 
@@ -195,7 +203,10 @@ def check(
         limits: ``lower``, ``upper`` [rad or m]; ``velocity`` / ``acceleration`` (n_joints,) limits
             [rad/s, rad/s^2 or m/s, m/s^2], inf where none.
         scene: The obstacle scene (:class:`~planar_redundant.obstacles.Scene`) or None.
+        measured: Filled with what was measured whether or not it is bounded: ``deviation`` [m], the largest
+            distance of the tip from the user's desired path.
     """
+    measured = {} if measured is None else measured
     out: list[Violation] = []
     names = list(robot.joint_names)
     user = np.ones(q.shape[0], dtype=bool) if inserted is None else ~np.asarray(inserted, dtype=bool)
@@ -215,12 +226,31 @@ def check(
             )
         )
     t = check_times(motion)
-    qs = motion.positions(t)
     arrival_user = motion.arrival_times[user]
+    lower, upper = np.asarray(limits["lower"], dtype=float), np.asarray(limits["upper"], dtype=float)
+    segment = np.clip(np.searchsorted(arrival_user, t, side="right") - 1, 0, max(user_path.n - 2, 0))
+    # In chunks, so that a path of 100,000 via points checks in bounded memory.
+    dev = np.zeros(t.size)
+    position_hits: list[tuple[float, int, str, float]] = []
+    clear_min = (np.inf, -1, -1)
+    check_scene = scene is not None and not scene.empty and scene.n_pairs
+    for a in range(0, t.size, CHUNK):
+        b = min(a + CHUNK, t.size)
+        qs = motion.positions(t[a:b])
+        if user_path.n > 1:
+            dev[a:b] = user_path.distance_to_segment(segment[a:b], robot.fk_unchecked(qs))
+        for side, bad in (("lower", qs < lower - LENGTH_SLACK), ("upper", qs > upper + LENGTH_SLACK)):
+            if bad.any() and not any(hit[2] == side for hit in position_hits):
+                k, j = np.argwhere(bad)[0]
+                position_hits.append((float(t[a + k]), int(j), side, float(qs[k, j])))
+        if check_scene:
+            d = scene.distances(qs)
+            flat = int(np.argmin(d))
+            k, pair = divmod(flat, d.shape[1])
+            if d[k, pair] < clear_min[0]:
+                clear_min = (float(d[k, pair]), a + k, pair)
+    measured["deviation"] = float(dev.max()) if dev.size else 0.0
     if bound is not None and user_path.n > 1:
-        tip = robot.fk_unchecked(qs)
-        segment = np.clip(np.searchsorted(arrival_user, t, side="right") - 1, 0, user_path.n - 2)
-        dev = user_path.distance_to_segment(segment, tip)
         k = int(np.argmax(dev))
         if dev[k] > bound + LENGTH_SLACK:
             seg = int(segment[k])
@@ -237,21 +267,18 @@ def check(
                     + (f", and on {count - 1} more segment(s)" if count > 1 else ""),
                 )
             )
-    lower, upper = np.asarray(limits["lower"], dtype=float), np.asarray(limits["upper"], dtype=float)
-    for side, bad in (("lower", qs < lower - LENGTH_SLACK), ("upper", qs > upper + LENGTH_SLACK)):
-        if bad.any():
-            k, j = np.argwhere(bad)[0]
-            value, limit = float(qs[k, j]), float((lower if side == "lower" else upper)[j])
-            out.append(
-                Violation(
-                    "position",
-                    value,
-                    limit,
-                    float(t[k]),
-                    names[j],
-                    f"joint {names[j]} reaches {value:.6g} at t = {t[k]:.4g} s, beyond its {side} limit {limit:.6g}",
-                )
+    for when, j, side, value in position_hits:
+        limit = float((lower if side == "lower" else upper)[j])
+        out.append(
+            Violation(
+                "position",
+                value,
+                limit,
+                when,
+                names[j],
+                f"joint {names[j]} reaches {value:.6g} at t = {when:.4g} s, beyond its {side} limit {limit:.6g}",
             )
+        )
     qd_peak, qd_time, qdd_peak, qdd_time = peak_rates(motion)
     for kind, peak, when, key, unit in (
         ("velocity", qd_peak, qd_time, "velocity", "/s"),
@@ -275,23 +302,20 @@ def check(
                     f"limit {lim[j]:.4g} {base}{unit}" + (f" ({over.size} joints over their limits)" if over.size > 1 else ""),
                 )
             )
-    if scene is not None and not scene.empty and scene.n_pairs:
-        d = scene.distances(qs)
-        flat = int(np.argmin(d))
-        k, pair = divmod(flat, d.shape[1])
-        if d[k, pair] < scene.clearance - LENGTH_SLACK:
-            link, other = scene.pair_names[pair]
-            seg = int(np.clip(np.searchsorted(arrival_user, t[k], side="right") - 1, 0, max(user_path.n - 2, 0)))
-            out.append(
-                Violation(
-                    "clearance",
-                    float(d[k, pair]),
-                    float(scene.clearance),
-                    float(t[k]),
-                    (link, other),
-                    f"collides: {link} "
-                    + (f"penetrates {other} by {-d[k, pair]:.4g} m" if d[k, pair] < 0 else f"comes within {d[k, pair]:.4g} m of {other}")
-                    + f" at t = {t[k]:.4g} s (between via points {seg} and {seg + 1}), below the clearance {scene.clearance:g} m",
-                )
+    if check_scene and clear_min[0] < scene.clearance - LENGTH_SLACK:
+        distance, k, pair = clear_min
+        link, other = scene.pair_names[pair]
+        seg = int(segment[k])
+        out.append(
+            Violation(
+                "clearance",
+                distance,
+                float(scene.clearance),
+                float(t[k]),
+                (link, other),
+                f"collides: {link} "
+                + (f"penetrates {other} by {-distance:.4g} m" if distance < 0 else f"comes within {distance:.4g} m of {other}")
+                + f" at t = {t[k]:.4g} s (between via points {seg} and {seg + 1}), below the clearance {scene.clearance:g} m",
             )
+        )
     return out

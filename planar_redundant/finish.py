@@ -644,10 +644,11 @@ def finish(
         robot, path, req.method, formulation, q, fitness, stages, seed, req.tolerance, note=note, inserted=inserted
     )
     result.motion, result.inserted, result.limits = motion, inserted, req.limits
-    result.deviation = float(deviation_profile(robot, motion, path, contract.check_times(motion))[1].max())
+    measured: dict[str, float] = {}
     violations = contract.check(
-        robot, req.path, q, inserted, motion, req.tolerance, _bound(req), _contract_limits(req), scene
+        robot, req.path, q, inserted, motion, req.tolerance, _bound(req), _contract_limits(req), scene, measured
     )
+    result.deviation = measured["deviation"]  # from the user's desired path, on the check's sampling
     if violations:
         result.success = False
         said = [] if not note else [note]
