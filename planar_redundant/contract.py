@@ -118,7 +118,7 @@ def peak_rates(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
         return _peaks_in_closed_form(motion)
     u = (np.arange(PER_GRID_INTERVAL) + 0.5) / PER_GRID_INTERVAL
     grid = (motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel()
-    step = 1.0 / RATE_LIMITS
+    step = 1.0 / min(RATE_LIMITS, MAX_SEGMENT_SAMPLES / max(motion.duration, 1e-300))
     dense = np.arange(0.5 * step, motion.duration, step)
     t = np.unique(np.concatenate([grid, dense, motion.grid_t, motion.arrival_times]))
     _, qd, qdd = motion.sample(t)
@@ -174,7 +174,7 @@ def check_times(motion: Motion) -> np.ndarray:
     per = int(np.clip(MAX_SEGMENT_SAMPLES // max(arrival.size - 1, 1), 8, PER_SEGMENT))
     u = (np.arange(per) + 0.5) / per
     local = (arrival[:-1, None] + u[None, :] * np.diff(arrival)[:, None]).ravel()
-    step = 1.0 / RATE
+    step = 1.0 / min(RATE, MAX_SEGMENT_SAMPLES / max(motion.duration, 1e-300))  # hours-long motions: fewer
     return np.unique(np.concatenate([np.arange(0.5 * step, motion.duration, step), local, arrival]))
 
 

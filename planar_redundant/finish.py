@@ -628,6 +628,8 @@ def finish(
     ``message`` says which, where and by how much.
     """
     robot = req.robot
+    if req.progress is not None:
+        req.progress({"stage": "motion"})  # insertions, timing and the final check
     continuous = np.array([t == "continuous" for t in robot.joint_types])
     q = _hold_pauses(req.path, q)
     errors = np.linalg.norm(robot.fk_unchecked(q) - req.path.points, axis=1)

@@ -246,11 +246,14 @@ def plan(
     obstacles = request.scene is not None and not request.scene.empty
     stages = (_AMONG_OBSTACLES if obstacles else _PIPELINES).get(method, ())
     if method in _DIRECT:
+        run.progress({"stage": method})  # one line per stage on a log (--progress): where a long run is
         _DIRECT[method](run)
         return finish(request, "", run.q, run.stages, None)
     try:
         for stage in stages:
-            run.begin(stage.__name__.removesuffix("_stage"))
+            name = stage.__name__.removesuffix("_stage")
+            run.begin(name)
+            run.progress({"stage": name})
             stage(run)
     except KeyboardInterrupt:
         # Keep the stages done and the one that was running, with its counts and time up to now.
