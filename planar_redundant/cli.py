@@ -972,7 +972,8 @@ def _contract_line(plan: pr.Plan) -> str:
             ratio = float(np.max(np.where(np.isfinite(v), peak / v, 0.0)))
         parts.append(f"joint speeds up to {ratio:.3f} of their limits")
     if plan.inserted is not None:
-        parts.append(f"{int(plan.inserted.sum())} via point(s) inserted")
+        worst = float(plan.errors[plan.inserted].max())
+        parts.append(f"{int(plan.inserted.sum())} via point(s) inserted, on the path within {worst:.1e} m")
     return "checked on the finished motion: ok (" + ", ".join(parts) + ")"
 
 

@@ -59,7 +59,7 @@ def wait_for_ga_progress(proc: subprocess.Popen[str]) -> None:
     while True:
         line = proc.stderr.readline()
         assert line, f"the command ended before its GA reported progress (status {proc.wait()})"
-        if line.startswith("ga "):
+        if line.startswith("ga ") and " gen " in line:  # a generation bred (the stage's first line comes before)
             return
 
 

@@ -502,7 +502,7 @@ def test_plan_with_robot_and_tip_offset_records_them_and_show_replays_them(capsy
     """plan --robot NAME --tip-offset X Y Z: run.json keeps both, and show's arm (from run.json) is the same arm."""
     out = tmp_path / "out"
     code, _, err = _cli(capsys, "plan", "--robot", "double_pendulum", "--tip-offset", "0", "0", "0.2", "--path", "circle",
-                        "--center", "0", "0.035", "--radius", "0.2", "--points", "4", "--duration", "0.5",
+                        "--center", "0", "0.035", "--radius", "0.2", "--points", "4", "--duration", "0.5", "--deviation", "none",
                         "--population", "20", "--generations", "5", "--quiet", "--out", str(out))
     assert code == 0, err
     record = json.loads((out / "run.json").read_text())
