@@ -191,10 +191,18 @@ class Motion:
         s = np.where(at_end, self.grid_s[j + 1], np.minimum(s, self.grid_s[j + 1]))
         return s, sd0 + sdd * tau, sdd
 
-    def path(self, s: np.ndarray, order: int = 0) -> np.ndarray:
-        """Joint path or its ``order``-th derivative in ``s`` (0, 1, 2) at ``s`` (m,): (m, n_joints)."""
+    def path(self, s: np.ndarray, order: int = 0, interval: np.ndarray | None = None) -> np.ndarray:
+        """Joint path or its ``order``-th derivative in ``s`` (0, 1, 2) at ``s`` (m,): (m, n_joints).
+
+        ``interval`` (m,) gives the knot interval whose cubic to evaluate (for one-sided
+        values at a knot, where ``q''`` jumps); by default the one containing ``s``
+        (at a knot: the one starting there).
+        """
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        k = np.clip(np.searchsorted(self.knots, s, side="right") - 1, 0, self.knots.size - 2)
+        if interval is None:
+            k = np.clip(np.searchsorted(self.knots, s, side="right") - 1, 0, self.knots.size - 2)
+        else:
+            k = np.asarray(interval, dtype=int)
         h = (self.knots[k + 1] - self.knots[k])[:, None]
         u = ((s - self.knots[k])[:, None] / h).clip(0.0, 1.0)
         q0, q1 = self.q[k], self.q[k + 1]

@@ -32,16 +32,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
+from planar_redundant.dynamics import path_coefficients
 from planar_redundant.errors import PlanarRedundantError
 from planar_redundant.motion import Motion
 from planar_redundant.result import Plan, Stage
 
-__all__ = ["InfeasibleLimitsError", "retime", "retime_motion", "retime_stage"]
+__all__ = ["InfeasibleLimitsError", "Limits", "retime", "retime_motion", "retime_stage", "torque_limits"]
 
 
 class InfeasibleLimitsError(PlanarRedundantError, ValueError):
@@ -117,14 +118,155 @@ def _limit_array(name: str, value: np.ndarray | float | None, n: int, joint_name
     return arr
 
 
+#: Grid intervals over a motion by default (toppra's cost is linear in them; the duration
+#: converges like 1 / grid: 2000 intervals are within 0.6 % of 40,000 on the paper's paths).
+GRID_SAMPLES = 2000
+#: Largest path velocity squared [1/s^2] (the timing law's ``x = sd^2``) when no limit bounds it.
+X_BOUND = 1e10
+#: Fewest grid intervals per knot interval.
+MIN_PER_KNOT = 4
+#: Rounds of halving the grid intervals where the limits are exceeded between grid points,
+#: then rounds of tightening the limits on the intervals still exceeding them.
+REFINEMENTS = 0
+TIGHTENINGS = 4
+
+
+@dataclass(frozen=True, eq=False)
+class Limits:
+    """Joint limits of a retiming, each (n_joints,), inf where none; ``dynamics`` for torque limits.
+
+    Attributes:
+        velocity: [rad/s or m/s].
+        acceleration: [rad/s^2 or m/s^2].
+        torque: [N m or N]; all inf unless torque limits were asked for.
+        dynamics: The arm's inverse dynamics (:class:`planar_redundant.dynamics._Dynamics`) when
+            ``torque`` has a finite entry, else None.
+    """
+
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    torque: np.ndarray
+    dynamics: Any = None
+
+    @property
+    def n(self) -> int:
+        return int(self.velocity.size)
+
+
+def _rows(motion: Motion, lim: Limits, s: np.ndarray, interval: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``(A, B, C)``, each (m, d): the limits at path points as rows ``|A u + B x + C| <= 1``, ``(u, x) = (sdd, sd^2)``.
+
+    One row per finite limit, the limit dividing it: acceleration ``(q' u + q'' x) / a_max``,
+    velocity ``q'^2 x / v_max^2`` (>= 0: ``|qd| <= v_max``), torque
+    ``(a u + b x + c) / tau_max`` (:func:`planar_redundant.dynamics.path_coefficients`).
+    ``interval`` (m,) names the knot interval whose cubic is evaluated (one-sided values at knots).
+    """
+    dq = motion.path(s, 1, interval)
+    ddq = motion.path(s, 2, interval)
+    fa, fv, ft = (np.isfinite(x) for x in (lim.acceleration, lim.velocity, lim.torque))
+    A = [dq[:, fa] / lim.acceleration[fa], np.zeros((s.size, int(fv.sum())))]
+    B = [ddq[:, fa] / lim.acceleration[fa], dq[:, fv] ** 2 / lim.velocity[fv] ** 2]
+    C = [np.zeros((s.size, int(fa.sum()))), np.zeros((s.size, int(fv.sum())))]
+    if ft.any():
+        a, b, c = path_coefficients(lim.dynamics, motion.path(s, 0, interval), dq, ddq)
+        A.append(a[:, ft] / lim.torque[ft])
+        B.append(b[:, ft] / lim.torque[ft])
+        C.append(c[:, ft] / lim.torque[ft])
+    return np.hstack(A), np.hstack(B), np.hstack(C)
+
+
+def _intervals(motion: Motion, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Knot intervals of the grid intervals ``[s_i, s_i+1]`` (K - 1,): the start's from the right = the end's from the left."""
+    k = np.clip(np.searchsorted(motion.knots, s[:-1], side="right") - 1, 0, motion.knots.size - 2)
+    return k, k
+
+
+class _PathConstraint:
+    """Every limit as one toppra canonical linear constraint, exact at both ends of every grid interval.
+
+    toppra's interpolation scheme constrains grid interval ``i`` at its start with
+    ``(u_i, x_i)`` and at its end with ``(u_i, x_i + 2 ds u_i) = (u_i, x_i+1)``; here
+    both ends are evaluated on interval ``i``'s own cubic (one-sided at knots, where
+    ``q''`` and the torque jump), so that no point "just before each knot" is needed,
+    and each row is divided by a weight ``w_i <= 1`` of its interval (local tightening
+    where the limits are exceeded between grid points). Duck-typed for toppra's
+    solver wrappers (``LinearConstraint``).
+    """
+
+    def __init__(self, motion: Motion, lim: Limits, weights: np.ndarray) -> None:
+        from toppra.constraint import ConstraintType, DiscretizationType
+
+        self.constraint_type = ConstraintType.CanonicalLinear
+        self.discretization_type = DiscretizationType.Interpolation
+        self.n_extra_vars = 0
+        self.identical = True
+        self.motion, self.lim, self.weights = motion, lim, weights
+
+    def get_constraint_type(self) -> Any:
+        return self.constraint_type
+
+    def get_discretization_type(self) -> Any:
+        return self.discretization_type
+
+    def get_no_extra_vars(self) -> int:
+        return 0
+
+    def compute_constraint_params(self, path: Any, gridpoints: np.ndarray, *args: Any, **kwargs: Any) -> tuple:
+        s = np.asarray(gridpoints, dtype=float)
+        k, _ = _intervals(self.motion, s)
+        ar, br, cr = _rows(self.motion, self.lim, s[:-1], k)
+        al, bl, cl = _rows(self.motion, self.lim, s[1:], k)
+        w = self.weights[:, None]
+        ar, br, cr, al, bl, cl = (x / w for x in (ar, br, cr, al, bl, cl))
+        d = ar.shape[1]
+        delta = np.diff(s)[:, None]
+        a, b, c = (np.zeros((s.size, 2 * d)) for _ in range(3))
+        a[:-1, :d], a[:-1, d:] = ar, al + 2.0 * delta * bl
+        b[:-1, :d], b[:-1, d:] = br, bl
+        c[:-1, :d], c[:-1, d:] = cr, cl
+        # The last grid point has no interval after it: its own (left) values, twice.
+        a[-1, :d] = a[-1, d:] = al[-1]
+        b[-1, :d] = b[-1, d:] = bl[-1]
+        c[-1, :d] = c[-1, d:] = cl[-1]
+        eye = np.eye(2 * d)
+        # Bounds on x = sd^2 at the grid points: the velocity limits (q' is continuous), and a large
+        # finite one everywhere (toppra's seidel solver returns NaN controllable sets when x is unbounded).
+        dq = self.motion.path(s, 1)
+        with np.errstate(divide="ignore"):
+            xmax = np.min(np.where(np.isfinite(self.lim.velocity), self.lim.velocity**2 / dq**2, np.inf), axis=1)
+        xbound = np.stack([np.zeros(s.size), np.minimum(xmax, X_BOUND)], axis=1)
+        return a, b, c, np.vstack([eye, -eye]), np.ones(4 * d), None, xbound
+
+
+def _interval_excess(motion: Motion, lim: Limits, s: np.ndarray, sd: np.ndarray, per: int) -> np.ndarray:
+    """(K - 1,) the largest ``|A u + B x + C|`` (:func:`_rows`; > 1: a limit exceeded) over each grid interval.
+
+    Sampled at ``per + 1`` equally spaced path points per interval, on the interval's
+    own cubic, with ``x = sd^2`` linear in ``s`` and ``u`` constant (the timing law).
+    """
+    k, _ = _intervals(motion, s)
+    x = sd**2
+    ds = np.diff(s)
+    u = np.diff(x) / (2.0 * ds)
+    f = np.linspace(0.0, 1.0, per + 1)
+    ss = (s[:-1, None] + f[None, :] * ds[:, None]).ravel()
+    xx = (x[:-1, None] + f[None, :] * np.diff(x)[:, None]).ravel()
+    kk = np.repeat(k, per + 1)
+    A, B, C = _rows(motion, lim, ss, kk)
+    value = np.abs(A * np.repeat(u, per + 1)[:, None] + B * xx[:, None] + C)
+    return value.max(axis=1).reshape(-1, per + 1).max(axis=1) if value.shape[1] else np.zeros(k.size)
+
+
 def retime_motion(
     motion: Motion,
     velocity: np.ndarray | float | None,
     acceleration: np.ndarray | float | None,
     joint_names: list[str],
     *,
-    grid_per_knot: int = 8,
-    verify_per_interval: int = 12,
+    torque: np.ndarray | float | None = None,
+    robot: Any = None,
+    samples: int = GRID_SAMPLES,
+    verify_per_interval: int = 6,
 ) -> tuple[Motion, dict[str, float]]:
     """The fastest timing of ``motion``'s joint path under the limits, verified and corrected (module docstring).
 
@@ -133,85 +275,114 @@ def retime_motion(
         velocity: Joint velocity limits [rad/s or m/s]: one value or (n_joints,); inf or None for none.
         acceleration: Joint acceleration limits [rad/s^2 or m/s^2], likewise.
         joint_names: For messages.
+        torque: Joint torque limits [N m, N for prismatic joints], likewise; needs ``robot``.
+        robot: The :class:`~planar_redundant.robot.PlanarRobot` whose inertias and gravity give the torques.
+        samples: Grid intervals over the motion (at least :data:`MIN_PER_KNOT` per knot interval).
 
     Returns:
         ``(motion, info)``: the retimed motion and ``duration``, ``scale`` (the
-        correction factor k), ``velocity_ratio`` and ``acceleration_ratio``
-        (largest |qd| / v_max and |qdd| / a_max measured after correction).
+        correction factor k), ``velocity_ratio``, ``acceleration_ratio`` and
+        ``torque_ratio`` (largest |qd| / v_max, |qdd| / a_max, |tau| / tau_max
+        measured after correction), ``grid`` (grid points) and ``rounds``.
 
     Raises:
         InfeasibleLimitsError: A negative or NaN limit, a joint that must move
-            with a zero limit, no finite limit at all, or toppra failing.
+            with a zero limit, no finite limit at all, torques the arm cannot
+            give (its weight alone), or toppra failing.
+        MissingInertiaError: Torque limits for an arm without inertias.
     """
-    vmax = _limit_array("velocity", velocity, motion.n_joints, joint_names)
-    amax = _limit_array("acceleration", acceleration, motion.n_joints, joint_names)
-    _check_can_move(motion, vmax, amax, joint_names)
-    s_all, sd_all, pause_mids = _timing_grid(motion, vmax, amax, grid_per_knot, verify_per_interval)
+    n = motion.n_joints
+    lim = _limits(velocity, acceleration, torque, robot, n, joint_names)
+    _check_can_move(motion, lim, joint_names)
+    s_all, sd_all, pause_mids, rounds = _timing_grid(motion, lim, samples, verify_per_interval)
     retimed = motion.retimed(s_all, sd_all)
-    rv, ra = _ratios(retimed, vmax, amax, verify_per_interval)
-    scale = max(1.0, rv, float(np.sqrt(ra))) * (1.0 + 1e-9)
-    if scale > 1.0 + 1e-9:
+    held = np.isin(s_all, pause_mids)
+    scale = _correction(retimed, lim, joint_names)
+    if scale > 1.0:
         # Pauses keep their duration: their path velocity (the middle point; the ends are 0) is not scaled.
-        held = np.isin(s_all, pause_mids)
         retimed = motion.retimed(s_all, np.where(held, sd_all, sd_all / scale))
-        rv, ra = _ratios(retimed, vmax, amax, verify_per_interval)
+    rv, ra, rt = _ratios(retimed, lim)
     return retimed, {
         "duration": retimed.duration,
         "scale": float(scale),
         "velocity_ratio": rv,
         "acceleration_ratio": ra,
+        "torque_ratio": rt,
+        "grid": int(s_all.size),
+        "rounds": int(rounds),
     }
 
 
-#: Rounds of halving the grid intervals where the limits are exceeded between grid points.
-REFINEMENTS = 4
 
 
-def _check_can_move(motion: Motion, vmax: np.ndarray, amax: np.ndarray, joint_names: list[str]) -> None:
+def _limits(
+    velocity: Any, acceleration: Any, torque: Any, robot: Any, n: int, joint_names: list[str]
+) -> Limits:
+    vmax = _limit_array("velocity", velocity, n, joint_names)
+    amax = _limit_array("acceleration", acceleration, n, joint_names)
+    tmax = _limit_array("torque", torque, n, joint_names)
+    dyn = None
+    if np.any(np.isfinite(tmax)):
+        from planar_redundant.dynamics import _Dynamics, require_inertias
+
+        if robot is None:
+            raise InfeasibleLimitsError(
+                "torque limits need the arm's inertias: pass robot=<the PlanarRobot the plan was made for>"
+            )
+        if list(robot.joint_names) != list(joint_names):
+            raise InfeasibleLimitsError(
+                f"robot {robot.name!r} has joints {list(robot.joint_names)}; the motion has {joint_names}"
+            )
+        require_inertias(robot)
+        dyn = _Dynamics(robot)
+    return Limits(vmax, amax, tmax, dyn)
+
+
+def _check_can_move(motion: Motion, lim: Limits, joint_names: list[str]) -> None:
     """InfeasibleLimitsError for a joint that moves with a zero limit, or when no finite limit bounds the timing."""
     moving = np.any(np.diff(motion.q, axis=0) != 0.0, axis=0)
-    for limits, label in ((vmax, "velocity"), (amax, "acceleration")):
+    for limits, label in ((lim.velocity, "velocity"), (lim.acceleration, "acceleration"), (lim.torque, "torque")):
         blocked = np.flatnonzero(moving & (limits == 0))
         if blocked.size:
             k = int(blocked[0])
             raise InfeasibleLimitsError(
                 f"joint {joint_names[k]!r} must move along the path but its {label} limit is 0", joint_names[k]
             )
-    if not np.any(np.isfinite(vmax[moving])) and not np.any(np.isfinite(amax[moving])):
+    if not any(np.any(np.isfinite(x[moving])) for x in (lim.velocity, lim.acceleration, lim.torque)):
         raise InfeasibleLimitsError(
-            "no finite velocity or acceleration limit for any joint that moves: nothing bounds the timing"
+            "no finite velocity, acceleration or torque limit for any joint that moves: nothing bounds the timing"
         )
+    if lim.dynamics is not None:
+        # The arm must at least hold itself at every via point (gravity, at rest).
+        g = lim.dynamics.rnea(motion.q, np.zeros_like(motion.q), np.zeros_like(motion.q))
+        over = np.abs(g) > lim.torque
+        if over.any():
+            i, k = (int(x) for x in np.argwhere(over)[0])
+            raise InfeasibleLimitsError(
+                f"joint {joint_names[k]!r} needs {abs(g[i, k]):.4g} N m to hold the arm against gravity at via point "
+                f"{i}, above its torque limit {lim.torque[k]:g}",
+                joint_names[k],
+            )
 
 
 def _timing_grid(
-    motion: Motion,
-    vmax: np.ndarray,
-    amax: np.ndarray,
-    grid_per_knot: int,
-    verify_per_interval: int,
-) -> tuple[np.ndarray, np.ndarray, list[float]]:
-    """``(s, sd, pause_mids)``: path parameter [s] and its rate over the whole motion, stretch by stretch.
+    motion: Motion, lim: Limits, samples: int, verify_per_interval: int
+) -> tuple[np.ndarray, np.ndarray, list[float], int]:
+    """``(s, sd, pause_mids, rounds)``: path parameter [s] and its rate over the whole motion, stretch by stretch.
 
     Pauses (knots with the same joints) are held for their own duration; the
     stretches in between are timed by toppra (:func:`_moving_stretch`).
     """
     import toppra
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
 
     toppra.setup_logging("WARNING")
-    big = 1e9  # toppra wants finite numbers; a limit this large never binds
-    vlim = np.stack([-np.minimum(vmax, big), np.minimum(vmax, big)], axis=1)
-    alim = np.stack([-np.minimum(amax, big), np.minimum(amax, big)], axis=1)
-    constraints = [
-        constraint.JointVelocityConstraint(vlim),
-        constraint.JointAccelerationConstraint(alim, discretization_scheme=constraint.DiscretizationType.Interpolation),
-    ]
     knots = motion.knots
     flat = np.all(np.diff(motion.q, axis=0) == 0.0, axis=1)  # pauses: the arm holds still
+    per_knot = max(MIN_PER_KNOT, int(np.ceil(samples / max(1, knots.size - 1))))
     grid_s: list[np.ndarray] = []
     grid_sd: list[np.ndarray] = []
     pause_mids: list[float] = []
+    rounds = 0
     i = 0
     m = knots.size
     while i < m - 1:
@@ -228,47 +399,76 @@ def _timing_grid(
         else:
             while j < m - 1 and not flat[j]:
                 j += 1
-            gridpoints, sd_vec = _moving_stretch(
-                algo, constraints, motion, i, j, vmax, amax, grid_per_knot, verify_per_interval
-            )
+            gridpoints, sd_vec, r = _moving_stretch(motion, lim, i, j, per_knot, verify_per_interval)
+            rounds = max(rounds, r)
             grid_s.append(gridpoints)
             grid_sd.append(sd_vec)
         i = j
     s_all = np.concatenate([g if k == 0 else g[1:] for k, g in enumerate(grid_s)])
     sd_all = np.concatenate([g if k == 0 else g[1:] for k, g in enumerate(grid_sd)])
-    return s_all, sd_all, pause_mids
+    return s_all, sd_all, pause_mids, rounds
 
 
 def _moving_stretch(
-    algo: Any,
-    constraints: list[Any],
-    motion: Motion,
-    i: int,
-    j: int,
-    vmax: np.ndarray,
-    amax: np.ndarray,
-    grid_per_knot: int,
-    verify_per_interval: int,
-) -> tuple[np.ndarray, np.ndarray]:
-    """``(gridpoints, sd)`` of toppra's timing of knots ``i .. j``, the grid refined where the limits are exceeded between grid points."""
+    motion: Motion, lim: Limits, i: int, j: int, per_knot: int, verify_per_interval: int
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """``(gridpoints, sd, rounds)`` of toppra's timing of knots ``i .. j``, refined and tightened between grid points.
+
+    After each solve the limits are sampled inside every grid interval
+    (:func:`_interval_excess`): intervals exceeding them are first halved
+    (:data:`REFINEMENTS` rounds), then their rows divided by the excess found
+    (:data:`TIGHTENINGS` rounds), so that what is left for the uniform correction
+    is tiny and the timing stays time-optimal on the grid.
+    """
     sub = motion.knots[i : j + 1]
-    gridpoints = _grid(sub, grid_per_knot)
+    gridpoints = _grid_points(sub, per_knot)
+    weights = np.ones(gridpoints.size - 1)
     path = _JointPath(motion, float(sub[0]), float(sub[-1]))
-    for round_ in range(REFINEMENTS + 1):
-        sd_vec = _toppra(algo, constraints, path, gridpoints, i, j)
-        # Grid intervals where the limits are exceeded between grid points are halved, and toppra runs again.
-        excess = _interval_ratios(motion, gridpoints, sd_vec, vmax, amax, verify_per_interval)
-        bad = np.flatnonzero(excess > 1.0 + 1e-4)
-        if bad.size == 0 or round_ == REFINEMENTS:
+    best = None
+    for round_ in range(REFINEMENTS + TIGHTENINGS + 1):
+        try:
+            sd_vec = _toppra(_PathConstraint(motion, lim, weights), path, gridpoints, i, j)
+        except InfeasibleLimitsError:
+            if best is None:
+                raise
+            break  # a tightening made the stretch infeasible (gravity near a limit): keep the last timing
+        best = (gridpoints, sd_vec, round_)
+        excess = _interval_excess(motion, lim, gridpoints, sd_vec, verify_per_interval)
+        bad = np.flatnonzero(excess > 1.0 + 1e-9)
+        if bad.size == 0 or round_ == REFINEMENTS + TIGHTENINGS:
             break
-        gridpoints = np.unique(np.concatenate([gridpoints, 0.5 * (gridpoints[bad] + gridpoints[bad + 1])]))
-    return np.asarray(gridpoints, dtype=float), sd_vec
+        if round_ < REFINEMENTS:
+            mids = 0.5 * (gridpoints[bad] + gridpoints[bad + 1])
+            gridpoints = np.sort(np.concatenate([gridpoints, mids]))
+            weights = _split_weights(weights, bad)
+        else:
+            weights = weights.copy()
+            weights[bad] /= excess[bad] * (1.0 + 1e-6)
+    assert best is not None
+    return np.asarray(best[0], dtype=float), best[1], best[2]
 
 
-def _toppra(algo: Any, constraints: list[Any], path: _JointPath, gridpoints: np.ndarray, i: int, j: int) -> np.ndarray:
+def _split_weights(weights: np.ndarray, bad: np.ndarray) -> np.ndarray:
+    """The interval weights after halving the intervals ``bad``: each half keeps its parent's weight."""
+    reps = np.ones(weights.size, dtype=int)
+    reps[bad] = 2
+    return np.repeat(weights, reps)
+
+
+def _grid_points(knots: np.ndarray, per_knot: int) -> np.ndarray:
+    """``per_knot`` equal intervals per knot interval (the knots are grid points)."""
+    h = np.diff(knots)
+    u = np.arange(per_knot) / per_knot
+    inner = (knots[:-1, None] + u[None, :] * h[:, None]).ravel()
+    return np.unique(np.concatenate([inner, knots[-1:]]))
+
+
+def _toppra(constraint: Any, path: _JointPath, gridpoints: np.ndarray, i: int, j: int) -> np.ndarray:
     """toppra's path velocities (K,) at ``gridpoints``, rest to rest, or InfeasibleLimitsError."""
+    import toppra.algorithm as algo
+
     instance = algo.TOPPRA(
-        constraints, path, gridpoints=gridpoints, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel"
+        [constraint], path, gridpoints=gridpoints, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel"
     )
     sd_vec = None
     try:
@@ -291,43 +491,74 @@ def _toppra(algo: Any, constraints: list[Any], path: _JointPath, gridpoints: np.
     return sd_vec
 
 
-def _interval_ratios(
-    motion: Motion, s: np.ndarray, sd: np.ndarray, vmax: np.ndarray, amax: np.ndarray, per: int
-) -> np.ndarray:
-    """(K - 1,) largest of |qd| / v_max and |qdd| / a_max over each grid interval, sampled at ``per`` + 1 instants."""
-    ds = np.diff(s)
-    sdd = (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds)
-    dt = 2.0 * ds / (sd[:-1] + sd[1:])
-    tau = np.linspace(0.0, 1.0, per + 1)[None, :] * dt[:, None]  # (K-1, per+1)
-    ss = (s[:-1, None] + sd[:-1, None] * tau + 0.5 * sdd[:, None] * tau**2).clip(s[:-1, None], s[1:, None])
-    v = (sd[:-1, None] + sdd[:, None] * tau).ravel()
-    dq, ddq = motion.path(ss.ravel(), 1), motion.path(ss.ravel(), 2)
-    qd = np.abs(dq * v[:, None])
-    qdd = np.abs(ddq * (v**2)[:, None] + dq * np.repeat(sdd, per + 1)[:, None])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r = np.maximum(np.where(np.isfinite(vmax), qd / vmax, 0.0), np.where(np.isfinite(amax), qdd / amax, 0.0))
-    return np.nan_to_num(r, nan=0.0).max(axis=1).reshape(-1, per + 1).max(axis=1)
-
-
-def _ratios(motion: Motion, vmax: np.ndarray, amax: np.ndarray, per_interval: int) -> tuple[float, float]:
-    """Largest |qd| / v_max and |qdd| / a_max over a dense sampling (0 where a limit is infinite)."""
-    u = np.arange(per_interval) / per_interval
-    t = np.concatenate(
+def _check_times(motion: Motion) -> np.ndarray:
+    """Times at which a timing is checked: every grid point, 3 more per grid interval, and 2 kHz."""
+    u = np.arange(4) / 4.0
+    return np.concatenate(
         [(motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel(), motion.dense_times(2000.0)]
     )
-    _, qd, qdd = motion.sample(t)
+
+
+def _sampled(motion: Motion, lim: Limits) -> tuple[np.ndarray, ...]:
+    """``(qd, qdd, tau, g)`` at :func:`_check_times` (tau and g None without torque limits)."""
+    q, qd, qdd = motion.sample(_check_times(motion))
+    if lim.dynamics is None:
+        return qd, qdd, None, None
+    return qd, qdd, lim.dynamics.rnea(q, qd, qdd), lim.dynamics.rnea(q, np.zeros_like(q), np.zeros_like(q))
+
+
+def _correction(motion: Motion, lim: Limits, joint_names: list[str]) -> float:
+    """The uniform time scale ``k >= 1`` (``t -> k t``) that brings every sampled value within its limit.
+
+    Velocities scale by ``1 / k``, accelerations by ``1 / k^2`` and torques as
+    ``g + (tau - g) / k^2`` (gravity ``g`` does not scale), so for a torque above
+    its limit ``T``: ``k^2 >= (tau - g) / (T - g)`` (and symmetrically below ``-T``).
+    """
+    qd, qdd, tau, g = _sampled(motion, lim)
     with np.errstate(divide="ignore", invalid="ignore"):
-        rv = np.where(np.isfinite(vmax), np.abs(qd) / vmax, 0.0)
-        ra = np.where(np.isfinite(amax), np.abs(qdd) / amax, 0.0)
-    return float(np.nan_to_num(rv, nan=0.0).max()), float(np.nan_to_num(ra, nan=0.0).max())
+        k2 = [
+            np.nan_to_num(np.where(np.isfinite(lim.velocity), np.abs(qd) / lim.velocity, 0.0), nan=0.0).max() ** 2,
+            np.nan_to_num(np.where(np.isfinite(lim.acceleration), np.abs(qdd) / lim.acceleration, 0.0), nan=0.0).max(),
+        ]
+        if tau is not None:
+            T = np.where(np.isfinite(lim.torque), lim.torque, np.inf)
+            room_up, room_down = T - g, T + g
+            if np.any(room_up <= 0) or np.any(room_down <= 0):
+                i, k = (int(x) for x in np.argwhere((room_up <= 0) | (room_down <= 0))[0])
+                raise InfeasibleLimitsError(
+                    f"joint {joint_names[k]!r} needs {abs(g[i, k]):.4g} N m to hold the arm against gravity along "
+                    f"the path, above its torque limit {lim.torque[k]:g}",
+                    joint_names[k],
+                )
+            dyn = tau - g
+            need = np.where(tau > T, dyn / room_up, np.where(tau < -T, -dyn / room_down, 0.0))
+            k2.append(float(np.nan_to_num(need, nan=0.0).max()))
+    k = float(np.sqrt(max(1.0, *k2)))
+    return k * (1.0 + 1e-9) if k > 1.0 else 1.0
+
+
+def _ratios(motion: Motion, lim: Limits) -> tuple[float, float, float]:
+    """Largest |qd| / v_max, |qdd| / a_max and |tau| / tau_max over a dense sampling (0 where a limit is infinite)."""
+    qd, qdd, tau, _ = _sampled(motion, lim)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rv = np.where(np.isfinite(lim.velocity), np.abs(qd) / lim.velocity, 0.0)
+        ra = np.where(np.isfinite(lim.acceleration), np.abs(qdd) / lim.acceleration, 0.0)
+        rt = 0.0 if tau is None else np.where(np.isfinite(lim.torque), np.abs(tau) / lim.torque, 0.0)
+    return tuple(float(np.nan_to_num(np.asarray(r), nan=0.0).max()) for r in (rv, ra, rt))  # type: ignore[return-value]
 
 
 def retime_stage(
-    motion: Motion, velocity: np.ndarray, acceleration: np.ndarray, joint_names: list[str], before: float
+    motion: Motion,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    joint_names: list[str],
+    before: float,
+    torque: np.ndarray | None = None,
+    robot: Any = None,
 ) -> tuple[Motion, Stage]:
     """:func:`retime_motion` and its ``"retime"`` stage record (``before``: the duration it replaces [s])."""
     start = time.perf_counter()
-    retimed, info = retime_motion(motion, velocity, acceleration, joint_names)
+    retimed, info = retime_motion(motion, velocity, acceleration, joint_names, torque=torque, robot=robot)
     stage = Stage(
         "retime",
         nfev=0,
@@ -339,10 +570,30 @@ def retime_stage(
     return retimed, stage
 
 
+def torque_limits(torque: Any, robot: Any, joint_names: list[str]) -> np.ndarray:
+    """(n_joints,) torque limits [N m or N] of ``torque``: a value, one per joint, ``"urdf"`` (``<limit effort>``) or None (none)."""
+    n = len(joint_names)
+    if isinstance(torque, str):
+        if torque != "urdf":
+            raise InfeasibleLimitsError(f"torque={torque!r}: expected a limit, one per joint, 'urdf' or None")
+        if robot is None:
+            raise InfeasibleLimitsError("torque='urdf' needs the arm: pass robot=<the PlanarRobot the plan was made for>")
+        from planar_redundant.dynamics import urdf_effort_limits
+
+        limits = urdf_effort_limits(robot)
+        if not np.any(np.isfinite(limits)):
+            raise InfeasibleLimitsError(f"torque='urdf': robot {robot.name!r}'s URDF gives no <limit effort> (or 0)")
+        return limits
+    return _limit_array("torque", torque, n, joint_names)
+
+
 def retime(
     plan: Plan,
     velocity: np.ndarray | Sequence[float] | float | None = None,
     acceleration: np.ndarray | Sequence[float] | float | None = None,
+    torque: np.ndarray | Sequence[float] | float | str | None = None,
+    *,
+    robot: Any = None,
 ) -> Plan:
     """The plan over the same geometric path, as fast as the joint limits allow (see the module docstring).
 
@@ -351,14 +602,20 @@ def retime(
         velocity: Joint velocity limits [rad/s or m/s], one value or one per joint;
             None: the URDF's ``<limit velocity>`` recorded in the plan (none where the URDF gives none).
         acceleration: Joint acceleration limits [rad/s^2 or m/s^2]; None for none.
+        torque: Joint torque limits [N m; N for prismatic joints], one value or one per joint,
+            or ``"urdf"`` for the URDF's ``<limit effort>``; None for none. The torques are
+            Pinocchio's inverse dynamics of ``robot`` with gravity along world -z (an arm in a
+            vertical plane carries its weight; see :mod:`planar_redundant.dynamics`).
+        robot: The arm the plan was made for; needed for torque limits.
 
     Returns:
         A new plan: same ``q``, ``path``, ``inserted`` and ``deviation``; a new motion
         (``plan.duration``, arrival times ``plan.times``), a ``"retime"`` stage and the
-        limits used in ``plan.limits``.
+        limits used in ``plan.limits`` (``retime_torque`` too with torque limits).
 
     Raises:
         InfeasibleLimitsError: A limit that cannot be met, named by joint.
+        MissingInertiaError: Torque limits for an arm whose URDF has no ``<inertial>``.
     """
     if not isinstance(plan, Plan):
         raise InfeasibleLimitsError(f"plan of type {type(plan).__name__}: expected a planar_redundant.Plan")
@@ -368,7 +625,12 @@ def retime(
         velocity = np.asarray(plan.limits.get("velocity", [np.inf] * n), dtype=float)
     v = _limit_array("velocity", velocity, n, names)
     a = _limit_array("acceleration", acceleration, n, names)
+    tau = torque_limits(torque, robot, names)
     # Retiming a retimed plan starts again from its joint path: only s(t) changes.
-    motion, stage = retime_stage(plan.trajectory, v, a, names, before=plan.duration)
+    motion, stage = retime_stage(plan.trajectory, v, a, names, before=plan.duration, torque=tau, robot=robot)
     limits = {**plan.limits, "retime_velocity": v.tolist(), "retime_acceleration": a.tolist()}
+    if np.any(np.isfinite(tau)):
+        limits["retime_torque"] = tau.tolist()
+    else:
+        limits.pop("retime_torque", None)
     return replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)
