@@ -24,7 +24,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from planar_redundant import analytic, fitness, obstacles, optim, paper, paths, planner, urdf
+from planar_redundant import analytic, dynamics, fitness, obstacles, optim, paper, paths, planner, urdf
+from planar_redundant.dynamics import MissingInertiaError
 from planar_redundant.errors import (
     CollisionError,
     InvalidPathError,
@@ -62,6 +63,7 @@ __all__ = [
     "CollisionError",
     "InfeasibleLimitsError",
     "InvalidPathError",
+    "MissingInertiaError",
     "Motion",
     "NotPlanarError",
     "OptionsError",
@@ -79,6 +81,7 @@ __all__ = [
     "__version__",
     "analytic",
     "drift",
+    "dynamics",
     "fitness",
     "obstacles",
     "optim",

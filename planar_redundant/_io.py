@@ -69,25 +69,42 @@ def decode(value: Any) -> Any:
     return value
 
 
-def trajectory_csv(joint_names: Sequence[str], t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> str:
-    """CSV text: a header ``t,<joint>,...,<joint>_vel,...,<joint>_acc,...`` then one row per sample.
+def trajectory_csv(
+    joint_names: Sequence[str],
+    t: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+    tau: np.ndarray | None = None,
+) -> str:
+    """CSV text: a header ``t,<joint>,...,<joint>_vel,...,<joint>_acc,...[,<joint>_tau,...]`` then one row per sample.
 
     ``t`` is (m,) [s]; ``q``, ``qd``, ``qdd`` are (m, n_joints) [rad, rad/s, rad/s^2 or m, m/s, m/s^2],
+    ``tau`` (m, n_joints) feed-forward torques [N m or N] or None (no ``_tau`` columns),
     written with ``repr`` so they read back bit for bit.
     """
     header = ["t", *joint_names, *(f"{j}_vel" for j in joint_names), *(f"{j}_acc" for j in joint_names)]
-    rows = np.hstack([t[:, None], q, qd, qdd])
+    blocks = [t[:, None], q, qd, qdd]
+    if tau is not None:
+        header += [f"{j}_tau" for j in joint_names]
+        blocks.append(tau)
+    rows = np.hstack(blocks)
     lines = [",".join(header)] + [",".join(repr(float(v)) for v in row) for row in rows]
     return "\n".join(lines) + "\n"
 
 
 def joint_trajectory_json(
-    joint_names: Sequence[str], t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
+    joint_names: Sequence[str],
+    t: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+    tau: np.ndarray | None = None,
 ) -> str:
     """JSON text in the layout of ROS's ``trajectory_msgs/JointTrajectory`` (shapes as :func:`trajectory_csv`).
 
     ``joint_names`` and ``points``, each with ``positions``, ``velocities``,
-    ``accelerations``, an empty ``effort`` and ``time_from_start`` as whole
+    ``accelerations``, ``effort`` (the feed-forward torques ``tau`` [N m or N], empty when None) and ``time_from_start`` as whole
     ``secs`` and ``nsecs`` (rounded to the nanosecond, carried into ``secs`` at 1e9).
     """
     points = []
@@ -101,7 +118,7 @@ def joint_trajectory_json(
                 "positions": q[k].tolist(),
                 "velocities": qd[k].tolist(),
                 "accelerations": qdd[k].tolist(),
-                "effort": [],
+                "effort": [] if tau is None else tau[k].tolist(),
                 "time_from_start": {"secs": secs, "nsecs": nsecs},
             }
         )

@@ -96,6 +96,10 @@ def _nonnegative(text: str) -> float:
     return value
 
 
+def _torque_limit(text: str) -> float | str:
+    return "urdf" if text.strip().lower() == "urdf" else _nonnegative(text)
+
+
 def _deviation(text: str) -> float | str | None:
     word = text.strip().lower()
     if word in ("auto", "none"):
@@ -359,6 +363,14 @@ def build_parser() -> argparse.ArgumentParser:
         type=_nonnegative,
         metavar="A",
         help="joint acceleration limits for the retiming [rad/s^2; m/s^2 for sliders], one value or one per joint",
+    )
+    mot.add_argument(
+        "--max-torque",
+        nargs="+",
+        type=_torque_limit,
+        metavar="T|urdf",
+        help="joint torque limits for the retiming [N m; N for sliders], one value or one per joint, or urdf "
+        "(the URDF's <limit effort>); needs the URDF's <inertial> elements, gravity along world -z",
     )
     mot.add_argument(
         "--rate",
@@ -775,6 +787,7 @@ def _plan(args: argparse.Namespace) -> int:
                     deviation=args.deviation,
                     velocity=_limits(args.max_velocity, robot, "--max-velocity"),
                     acceleration=_limits(args.max_acceleration, robot, "--max-acceleration"),
+                    torque=_torque_limits(args.max_torque, robot),
                     obstacles=obstacles,
                     clearance=args.clearance,
                     link_radius=args.link_radius,
@@ -806,8 +819,10 @@ def _plan(args: argparse.Namespace) -> int:
                 result.save(tmp / "plan.json")
                 _write_run(tmp / RUN_FILE, args, robot)
                 # The motion for a controller: t, q, qd, qdd per joint (CSV) and ROS's JointTrajectory layout (JSON).
-                result.export_trajectory(tmp / "trajectory.csv", rate=args.rate)
-                result.export_trajectory(tmp / "trajectory.json", rate=args.rate)
+                # Feed-forward torques (effort, _tau columns) when the URDF gives the arm its inertias.
+                arm = robot if _has_mass(robot) else None
+                result.export_trajectory(tmp / "trajectory.csv", rate=args.rate, robot=arm)
+                result.export_trajectory(tmp / "trajectory.json", rate=args.rate, robot=arm)
             if args.figures:
                 # PNG only (SVG doubles the rendering time; pr.plots.paper_figures(...).save(dir) writes both).
                 pr.plots.paper_figures([result], robot, motion=True).save(tmp / "figures", formats=("png",))
@@ -876,6 +891,19 @@ def _limits(values: list[float] | None, robot: pr.PlanarRobot, flag: str) -> flo
     return values
 
 
+def _torque_limits(values: list[float | str] | None, robot: pr.PlanarRobot) -> float | str | list[float] | None:
+    """--max-torque: ``"urdf"``, one limit, or one per joint."""
+    if values is not None and "urdf" in values:
+        if len(values) != 1:
+            raise CommandLineError("--max-torque: expected urdf alone, or numbers")
+        return "urdf"
+    return _limits(values, robot, "--max-torque")  # type: ignore[arg-type]
+
+
+def _has_mass(robot: pr.PlanarRobot) -> bool:
+    return sum(robot.model.inertias[j].mass for j in range(1, robot.model.njoints)) > 0.0
+
+
 def _flag_counts(flags: Sequence[int], words: dict[int, str]) -> str:
     counts: dict[int, int] = {}
     for f in flags:
@@ -920,6 +948,7 @@ FLAGS = {
     "deviation": "--deviation",
     "velocity": "--max-velocity",
     "acceleration": "--max-acceleration",
+    "torque": "--max-torque",
     "clearance": "--clearance",
     "link_radius": "--link-radius",
 }

@@ -170,10 +170,12 @@ class _Dynamics:
 def _states(robot: PlanarRobot, *arrays: np.ndarray) -> list[np.ndarray]:
     n = robot.n_joints
     out = []
-    for name, arr in zip(("q", "qd", "qdd"), arrays):
+    for name, arr in zip(("q", "qd", "qdd"), arrays, strict=True):
         a = np.atleast_2d(np.asarray(arr, dtype=float))
         if a.ndim != 2 or a.shape[1] != n or not np.all(np.isfinite(a)):
-            raise OptionsError(name, f"array of shape {np.shape(arr)}", f"finite (m, {n}) values for {robot.joint_names}")
+            raise OptionsError(
+                name, f"array of shape {np.shape(arr)}", f"finite (m, {n}) values for {robot.joint_names}"
+            )
         out.append(a)
     if len({a.shape[0] for a in out}) != 1:
         raise OptionsError("q", [a.shape for a in out], "q, qd and qdd of the same shape (m, n_joints)")

@@ -138,7 +138,7 @@ def _deviation_step(
 
 
 def _retime_step(
-    motion: Motion, path: Path, limits: dict[str, Any], joint_names: list[str], stages: list[Stage]
+    motion: Motion, path: Path, limits: dict[str, Any], joint_names: list[str], stages: list[Stage], robot: Any = None
 ) -> Motion:
     """The time-optimal motion under ``limits['retime_velocity']`` / ``['retime_acceleration']`` (TOPP-RA)."""
     retimed, stage = retime_stage(
@@ -147,6 +147,8 @@ def _retime_step(
         np.array(limits["retime_acceleration"]),
         joint_names,
         before=path.duration,
+        torque=np.array(limits.get("retime_torque", [np.inf] * len(joint_names))),
+        robot=robot,
     )
     stages.append(stage)
     return retimed
@@ -373,7 +375,7 @@ def finish(
     if measured is None:
         measured = float(deviation_profile(robot, motion, path)[1].max())
     if "retime_velocity" in req.limits:
-        motion = _retime_step(motion, path, req.limits, list(robot.joint_names), stages)
+        motion = _retime_step(motion, path, req.limits, list(robot.joint_names), stages, robot)
     fitness = Fitness(robot, path.points, req.q_init, req.weights, req.scene)
     result = make_plan(robot, path, req.method, formulation, q, fitness, stages, seed, req.tolerance, note=note)
     result.motion, result.inserted, result.deviation, result.limits = motion, inserted, measured, req.limits

@@ -139,6 +139,7 @@ def plan(
     deviation: float | str | None = "auto",
     velocity: float | Sequence[float] | None = None,
     acceleration: float | Sequence[float] | None = None,
+    torque: float | Sequence[float] | str | None = None,
     obstacles: Sequence[Any] | None = None,
     clearance: float | None = None,
     link_radius: float | None = None,
@@ -182,6 +183,9 @@ def plan(
             retiming (see :func:`planar_redundant.timing.retime`); None: the URDF's
             ``<limit velocity>`` when ``acceleration`` is given, else no retiming.
         acceleration: Joint acceleration limits [rad/s^2 or m/s^2] for retiming; None for none.
+        torque: Joint torque limits [N m; N for sliders] for retiming, one value, one per joint or
+            ``"urdf"`` (the URDF's ``<limit effort>``); Pinocchio's inverse dynamics of the URDF's
+            inertias with gravity along world -z (see :mod:`planar_redundant.dynamics`). None for none.
         obstacles: :class:`~planar_redundant.obstacles.Circle` / ``Polygon`` obstacles in plane
             coordinates (see :mod:`planar_redundant.obstacles`, also for URDF and coal geometry).
             Every link keeps ``clearance`` from every obstacle and from its non-adjacent links,
@@ -224,6 +228,7 @@ def plan(
         deviation=deviation,
         velocity=velocity,
         acceleration=acceleration,
+        torque=torque,
         progress=progress,
         obstacles=obstacles,
         clearance=clearance,

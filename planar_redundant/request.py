@@ -122,7 +122,8 @@ class PlanRequest:
         ps_options: With iteration and evaluation limits filled in (:func:`ps_limits`).
         phi_values: (n,) last-link angle [rad] of the analytic method for a 3-joint arm, else None.
         limits: The arm's limits recorded in the plan, with ``retime_velocity`` and
-            ``retime_acceleration`` (n_joints lists) when retiming was asked for.
+            ``retime_acceleration`` (n_joints lists) when retiming was asked for, and
+            ``retime_torque`` with torque limits.
         seed_value: The seed recorded in the plan (an int seed, else None).
     """
 
@@ -180,6 +181,7 @@ class PlanRequest:
         obstacles: Any = None,
         clearance: Any = None,
         link_radius: Any = None,
+        torque: Any = None,
     ) -> PlanRequest:
         """Check ``plan()``'s arguments (OptionsError, or UnreachableError for via points out of reach) and build the request."""
         if not isinstance(robot, PlanarRobot):
@@ -211,7 +213,7 @@ class PlanRequest:
                 finite=True,
                 expected="a positive finite distance [m], 'auto' (1 mm, best effort) or None",
             )
-        limits = _motion_limits(robot, velocity, acceleration)
+        limits = _motion_limits(robot, velocity, acceleration, torque)
         w = check_weights(weights)
         q0 = check_q_init(robot, q_init)
         ga_opts = DEFAULT_GA_OPTIONS if ga_options is None else ga_options
@@ -352,16 +354,16 @@ def _analytic_phi(robot: PlanarRobot, path: Path, phi: Any) -> np.ndarray | None
     return arr
 
 
-def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any) -> dict[str, Any]:
+def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any, torque: Any = None) -> dict[str, Any]:
     """The arm's limits recorded in the plan, and the retiming limits asked for (checked here, before any search)."""
-    from planar_redundant.timing import _limit_array
+    from planar_redundant.timing import _limit_array, torque_limits
 
     limits: dict[str, Any] = {
         "lower": robot.lower.tolist(),
         "upper": robot.upper.tolist(),
         "velocity": urdf_velocity_limits(robot).tolist(),
     }
-    if velocity is not None or acceleration is not None:
+    if velocity is not None or acceleration is not None or torque is not None:
         v = (
             urdf_velocity_limits(robot)
             if velocity is None
@@ -369,4 +371,11 @@ def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any) -> dict
         )
         a = _limit_array("acceleration", acceleration, robot.n_joints, list(robot.joint_names))
         limits.update(retime_velocity=v.tolist(), retime_acceleration=a.tolist())
+        if torque is not None:
+            tau = torque_limits(torque, robot, list(robot.joint_names))
+            if np.any(np.isfinite(tau)):
+                from planar_redundant.dynamics import require_inertias
+
+                require_inertias(robot)
+                limits["retime_torque"] = tau.tolist()
     return limits

@@ -195,7 +195,9 @@ class Plan:
             raise OptionsError("t", t, f"finite times [s] in [0, {duration:g}] (the plan's duration)")
         return self.trajectory.sample(arr)
 
-    def export_trajectory(self, filename: str | os.PathLike[str], rate: float = 100.0) -> pathlib.Path:
+    def export_trajectory(
+        self, filename: str | os.PathLike[str], rate: float = 100.0, *, robot: Any = None
+    ) -> pathlib.Path:
         """Write the motion sampled at ``rate`` [1/s] for a controller, atomically; the format follows the extension.
 
         ``.csv``: a header ``t,<joint>,...,<joint>_vel,...,<joint>_acc,...`` then one row per
@@ -203,6 +205,9 @@ class Plan:
         ``trajectory_msgs/JointTrajectory``: ``joint_names`` and ``points``, each with
         ``positions``, ``velocities``, ``accelerations`` and ``time_from_start``
         (``secs``, ``nsecs``). The samples include the last instant of the motion.
+        With ``robot`` (the arm the plan was made for, with inertias), the feed-forward
+        torques ``pin.rnea(q, qd, qdd)`` [N m or N] fill the JSON's ``effort`` and the
+        CSV's ``<joint>_tau`` columns (:func:`planar_redundant.dynamics.motion_torques`).
 
         Raises:
             OptionsError: A bad rate or an extension other than .csv / .json.
@@ -222,8 +227,17 @@ class Plan:
             t = np.append(t, duration)
         t[-1] = min(t[-1], duration)
         q, qd, qdd = self.sample(t)
+        tau = None
+        if robot is not None:
+            from planar_redundant.dynamics import inverse_dynamics
+
+            if list(getattr(robot, "joint_names", [])) != list(self.joint_names):
+                raise OptionsError(
+                    "robot", getattr(robot, "name", robot), f"the arm of the plan, joints {self.joint_names}"
+                )
+            tau = inverse_dynamics(robot, q, qd, qdd)
         write = trajectory_csv if target.suffix.lower() == ".csv" else joint_trajectory_json
-        return atomic_write_text(target, write(self.joint_names, t, q, qd, qdd))
+        return atomic_write_text(target, write(self.joint_names, t, q, qd, qdd, tau))
 
     @property
     def errors(self) -> np.ndarray:

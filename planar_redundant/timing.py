@@ -121,8 +121,10 @@ def _limit_array(name: str, value: np.ndarray | float | None, n: int, joint_name
 #: Grid intervals over a motion by default (toppra's cost is linear in them; the duration
 #: converges like 1 / grid: 2000 intervals are within 0.6 % of 40,000 on the paper's paths).
 GRID_SAMPLES = 2000
-#: Largest path velocity squared [1/s^2] (the timing law's ``x = sd^2``) when no limit bounds it.
-X_BOUND = 1e10
+#: Largest path velocity squared (the timing law's ``x = sd^2``, sd dimensionless: s is the path's own time) and path
+#: acceleration [1/s] when no limit bounds them: at most 1000 times faster than the path's own timing
+#: (toppra's seidel solver returns NaN controllable sets for 1e8 and above).
+X_BOUND = 1e6
 #: Fewest grid intervals per knot interval.
 MIN_PER_KNOT = 4
 #: Rounds of halving the grid intervals where the limits are exceeded between grid points,
@@ -235,7 +237,8 @@ class _PathConstraint:
         with np.errstate(divide="ignore"):
             xmax = np.min(np.where(np.isfinite(self.lim.velocity), self.lim.velocity**2 / dq**2, np.inf), axis=1)
         xbound = np.stack([np.zeros(s.size), np.minimum(xmax, X_BOUND)], axis=1)
-        return a, b, c, np.vstack([eye, -eye]), np.ones(4 * d), None, xbound
+        ubound = np.tile([-X_BOUND, X_BOUND], (s.size, 1))  # likewise for u = sdd, when no limit bounds it
+        return a, b, c, np.vstack([eye, -eye]), np.ones(4 * d), ubound, xbound
 
 
 def _interval_excess(motion: Motion, lim: Limits, s: np.ndarray, sd: np.ndarray, per: int) -> np.ndarray:
@@ -313,11 +316,7 @@ def retime_motion(
     }
 
 
-
-
-def _limits(
-    velocity: Any, acceleration: Any, torque: Any, robot: Any, n: int, joint_names: list[str]
-) -> Limits:
+def _limits(velocity: Any, acceleration: Any, torque: Any, robot: Any, n: int, joint_names: list[str]) -> Limits:
     vmax = _limit_array("velocity", velocity, n, joint_names)
     amax = _limit_array("acceleration", acceleration, n, joint_names)
     tmax = _limit_array("torque", torque, n, joint_names)
@@ -577,7 +576,9 @@ def torque_limits(torque: Any, robot: Any, joint_names: list[str]) -> np.ndarray
         if torque != "urdf":
             raise InfeasibleLimitsError(f"torque={torque!r}: expected a limit, one per joint, 'urdf' or None")
         if robot is None:
-            raise InfeasibleLimitsError("torque='urdf' needs the arm: pass robot=<the PlanarRobot the plan was made for>")
+            raise InfeasibleLimitsError(
+                "torque='urdf' needs the arm: pass robot=<the PlanarRobot the plan was made for>"
+            )
         from planar_redundant.dynamics import urdf_effort_limits
 
         limits = urdf_effort_limits(robot)
