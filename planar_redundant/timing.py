@@ -119,8 +119,8 @@ def _limit_array(name: str, value: np.ndarray | float | None, n: int, joint_name
 
 
 #: Grid intervals over a motion by default (toppra's cost is linear in them; the duration
-#: converges like 1 / grid: 2000 intervals are within 0.6 % of 40,000 on the paper's paths).
-GRID_SAMPLES = 2000
+#: converges like 1 / grid: 4000 intervals are within 0.6 % of toppra on a 12,000-point grid on the paper's paths).
+GRID_SAMPLES = 4000
 #: Largest path velocity squared (the timing law's ``x = sd^2``, sd dimensionless: s is the path's own time) and path
 #: acceleration [1/s] when no limit bounds them: at most 1000 times faster than the path's own timing
 #: (toppra's seidel solver returns NaN controllable sets for 1e8 and above).
@@ -183,6 +183,53 @@ def _intervals(motion: Motion, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return k, k
 
 
+class _GridRows:
+    """The rows of :func:`_rows` on one grid, computed once for all the rounds on that grid.
+
+    ``start`` / ``end``: at each grid interval's two ends, on the interval's own cubic
+    (one-sided at knots); ``inner``: at ``per + 1`` equally spaced path points per
+    interval (the check between grid points, :meth:`excess`). ``xmax``: the velocity
+    limits' bound on ``x = sd^2`` at the grid points.
+    """
+
+    def __init__(self, motion: Motion, lim: Limits, s: np.ndarray, per: int) -> None:
+        self.s, self.per = s, per
+        k, _ = _intervals(motion, s)
+        self.start = _rows(motion, lim, s[:-1], k)
+        self.end = _rows(motion, lim, s[1:], k)
+        f = np.linspace(0.0, 1.0, per + 1)[1:-1]  # the ends are start / end
+        ds = np.diff(s)
+        inner_s = (s[:-1, None] + f[None, :] * ds[:, None]).ravel()
+        self.inner = _rows(motion, lim, inner_s, np.repeat(k, f.size))
+        self.f = f
+        dq = motion.path(s, 1)
+        with np.errstate(divide="ignore"):
+            self.xmax = np.min(np.where(np.isfinite(lim.velocity), lim.velocity**2 / dq**2, np.inf), axis=1)
+
+    def excess(self, sd: np.ndarray) -> np.ndarray:
+        """(K - 1,) the largest ``|A u + B x + C|`` (> 1: a limit exceeded) over each grid interval.
+
+        With ``x = sd^2`` linear in ``s`` and ``u`` constant on each interval (the timing law).
+        """
+        x = sd**2
+        u = np.diff(x) / (2.0 * np.diff(self.s))
+        n = self.s.size - 1
+        worst = np.zeros(n)
+        if self.start[0].shape[1] == 0:
+            return worst
+        for (A, B, C), xs in (
+            (self.start, x[:-1]),
+            (self.end, x[1:]),
+        ):
+            worst = np.maximum(worst, np.abs(A * u[:, None] + B * xs[:, None] + C).max(axis=1))
+        if self.f.size:
+            xx = (x[:-1, None] + self.f[None, :] * np.diff(x)[:, None]).ravel()
+            A, B, C = self.inner
+            value = np.abs(A * np.repeat(u, self.f.size)[:, None] + B * xx[:, None] + C).max(axis=1)
+            worst = np.maximum(worst, value.reshape(n, self.f.size).max(axis=1))
+        return worst
+
+
 class _PathConstraint:
     """Every limit as one toppra canonical linear constraint, exact at both ends of every grid interval.
 
@@ -195,14 +242,14 @@ class _PathConstraint:
     solver wrappers (``LinearConstraint``).
     """
 
-    def __init__(self, motion: Motion, lim: Limits, weights: np.ndarray) -> None:
+    def __init__(self, rows: _GridRows, weights: np.ndarray) -> None:
         from toppra.constraint import ConstraintType, DiscretizationType
 
         self.constraint_type = ConstraintType.CanonicalLinear
         self.discretization_type = DiscretizationType.Interpolation
         self.n_extra_vars = 0
         self.identical = True
-        self.motion, self.lim, self.weights = motion, lim, weights
+        self.rows, self.weights = rows, weights
 
     def get_constraint_type(self) -> Any:
         return self.constraint_type
@@ -214,12 +261,10 @@ class _PathConstraint:
         return 0
 
     def compute_constraint_params(self, path: Any, gridpoints: np.ndarray, *args: Any, **kwargs: Any) -> tuple:
-        s = np.asarray(gridpoints, dtype=float)
-        k, _ = _intervals(self.motion, s)
-        ar, br, cr = _rows(self.motion, self.lim, s[:-1], k)
-        al, bl, cl = _rows(self.motion, self.lim, s[1:], k)
+        s = self.rows.s
         w = self.weights[:, None]
-        ar, br, cr, al, bl, cl = (x / w for x in (ar, br, cr, al, bl, cl))
+        ar, br, cr = (x / w for x in self.rows.start)
+        al, bl, cl = (x / w for x in self.rows.end)
         d = ar.shape[1]
         delta = np.diff(s)[:, None]
         a, b, c = (np.zeros((s.size, 2 * d)) for _ in range(3))
@@ -232,32 +277,11 @@ class _PathConstraint:
         c[-1, :d] = c[-1, d:] = cl[-1]
         eye = np.eye(2 * d)
         # Bounds on x = sd^2 at the grid points: the velocity limits (q' is continuous), and a large
-        # finite one everywhere (toppra's seidel solver returns NaN controllable sets when x is unbounded).
-        dq = self.motion.path(s, 1)
-        with np.errstate(divide="ignore"):
-            xmax = np.min(np.where(np.isfinite(self.lim.velocity), self.lim.velocity**2 / dq**2, np.inf), axis=1)
-        xbound = np.stack([np.zeros(s.size), np.minimum(xmax, X_BOUND)], axis=1)
-        ubound = np.tile([-X_BOUND, X_BOUND], (s.size, 1))  # likewise for u = sdd, when no limit bounds it
+        # finite one everywhere (toppra's seidel solver returns NaN controllable sets when x is unbounded);
+        # likewise for u = sdd.
+        xbound = np.stack([np.zeros(s.size), np.minimum(self.rows.xmax, X_BOUND)], axis=1)
+        ubound = np.tile([-X_BOUND, X_BOUND], (s.size, 1))
         return a, b, c, np.vstack([eye, -eye]), np.ones(4 * d), ubound, xbound
-
-
-def _interval_excess(motion: Motion, lim: Limits, s: np.ndarray, sd: np.ndarray, per: int) -> np.ndarray:
-    """(K - 1,) the largest ``|A u + B x + C|`` (:func:`_rows`; > 1: a limit exceeded) over each grid interval.
-
-    Sampled at ``per + 1`` equally spaced path points per interval, on the interval's
-    own cubic, with ``x = sd^2`` linear in ``s`` and ``u`` constant (the timing law).
-    """
-    k, _ = _intervals(motion, s)
-    x = sd**2
-    ds = np.diff(s)
-    u = np.diff(x) / (2.0 * ds)
-    f = np.linspace(0.0, 1.0, per + 1)
-    ss = (s[:-1, None] + f[None, :] * ds[:, None]).ravel()
-    xx = (x[:-1, None] + f[None, :] * np.diff(x)[:, None]).ravel()
-    kk = np.repeat(k, per + 1)
-    A, B, C = _rows(motion, lim, ss, kk)
-    value = np.abs(A * np.repeat(u, per + 1)[:, None] + B * xx[:, None] + C)
-    return value.max(axis=1).reshape(-1, per + 1).max(axis=1) if value.shape[1] else np.zeros(k.size)
 
 
 def retime_motion(
@@ -300,11 +324,11 @@ def retime_motion(
     s_all, sd_all, pause_mids, rounds = _timing_grid(motion, lim, samples, verify_per_interval)
     retimed = motion.retimed(s_all, sd_all)
     held = np.isin(s_all, pause_mids)
-    scale = _correction(retimed, lim, joint_names)
+    scale, (rv, ra, rt) = _correction(retimed, lim, joint_names)
     if scale > 1.0:
         # Pauses keep their duration: their path velocity (the middle point; the ends are 0) is not scaled.
         retimed = motion.retimed(s_all, np.where(held, sd_all, sd_all / scale))
-    rv, ra, rt = _ratios(retimed, lim)
+        rv, ra, rt = _ratios(retimed, lim)
     return retimed, {
         "duration": retimed.duration,
         "scale": float(scale),
@@ -414,7 +438,7 @@ def _moving_stretch(
     """``(gridpoints, sd, rounds)`` of toppra's timing of knots ``i .. j``, refined and tightened between grid points.
 
     After each solve the limits are sampled inside every grid interval
-    (:func:`_interval_excess`): intervals exceeding them are first halved
+    (:meth:`_GridRows.excess`): intervals exceeding them are first halved
     (:data:`REFINEMENTS` rounds), then their rows divided by the excess found
     (:data:`TIGHTENINGS` rounds), so that what is left for the uniform correction
     is tiny and the timing stays time-optimal on the grid.
@@ -424,15 +448,18 @@ def _moving_stretch(
     weights = np.ones(gridpoints.size - 1)
     path = _JointPath(motion, float(sub[0]), float(sub[-1]))
     best = None
+    rows = _GridRows(motion, lim, gridpoints, verify_per_interval)
     for round_ in range(REFINEMENTS + TIGHTENINGS + 1):
+        if rows.s is not gridpoints:
+            rows = _GridRows(motion, lim, gridpoints, verify_per_interval)
         try:
-            sd_vec = _toppra(_PathConstraint(motion, lim, weights), path, gridpoints, i, j)
+            sd_vec = _toppra(_PathConstraint(rows, weights), path, gridpoints, i, j)
         except InfeasibleLimitsError:
             if best is None:
                 raise
             break  # a tightening made the stretch infeasible (gravity near a limit): keep the last timing
         best = (gridpoints, sd_vec, round_)
-        excess = _interval_excess(motion, lim, gridpoints, sd_vec, verify_per_interval)
+        excess = rows.excess(sd_vec)
         bad = np.flatnonzero(excess > 1.0 + 1e-9)
         if bad.size == 0 or round_ == REFINEMENTS + TIGHTENINGS:
             break
@@ -506,14 +533,16 @@ def _sampled(motion: Motion, lim: Limits) -> tuple[np.ndarray, ...]:
     return qd, qdd, lim.dynamics.rnea(q, qd, qdd), lim.dynamics.rnea(q, np.zeros_like(q), np.zeros_like(q))
 
 
-def _correction(motion: Motion, lim: Limits, joint_names: list[str]) -> float:
+def _correction(motion: Motion, lim: Limits, joint_names: list[str]) -> tuple[float, tuple[float, float, float]]:
     """The uniform time scale ``k >= 1`` (``t -> k t``) that brings every sampled value within its limit.
 
     Velocities scale by ``1 / k``, accelerations by ``1 / k^2`` and torques as
     ``g + (tau - g) / k^2`` (gravity ``g`` does not scale), so for a torque above
     its limit ``T``: ``k^2 >= (tau - g) / (T - g)`` (and symmetrically below ``-T``).
+    Returns ``(k, ratios)``, ratios as :func:`_ratios` of ``motion`` (before scaling), from the same samples.
     """
-    qd, qdd, tau, g = _sampled(motion, lim)
+    samples = _sampled(motion, lim)
+    qd, qdd, tau, g = samples
     with np.errstate(divide="ignore", invalid="ignore"):
         k2 = [
             np.nan_to_num(np.where(np.isfinite(lim.velocity), np.abs(qd) / lim.velocity, 0.0), nan=0.0).max() ** 2,
@@ -533,12 +562,12 @@ def _correction(motion: Motion, lim: Limits, joint_names: list[str]) -> float:
             need = np.where(tau > T, dyn / room_up, np.where(tau < -T, -dyn / room_down, 0.0))
             k2.append(float(np.nan_to_num(need, nan=0.0).max()))
     k = float(np.sqrt(max(1.0, *k2)))
-    return k * (1.0 + 1e-9) if k > 1.0 else 1.0
+    return (k * (1.0 + 1e-9) if k > 1.0 else 1.0), _ratios(motion, lim, samples)
 
 
-def _ratios(motion: Motion, lim: Limits) -> tuple[float, float, float]:
+def _ratios(motion: Motion, lim: Limits, samples: tuple | None = None) -> tuple[float, float, float]:
     """Largest |qd| / v_max, |qdd| / a_max and |tau| / tau_max over a dense sampling (0 where a limit is infinite)."""
-    qd, qdd, tau, _ = _sampled(motion, lim)
+    qd, qdd, tau, _ = _sampled(motion, lim) if samples is None else samples
     with np.errstate(divide="ignore", invalid="ignore"):
         rv = np.where(np.isfinite(lim.velocity), np.abs(qd) / lim.velocity, 0.0)
         ra = np.where(np.isfinite(lim.acceleration), np.abs(qdd) / lim.acceleration, 0.0)

@@ -241,7 +241,7 @@ def test_retime_keeps_pauses(paper_arm: pr.PlanarRobot) -> None:
     ({"velocity": [1.0, 0.0, 1.0]}, "joint 'joint_2' must move .* velocity limit is 0"),
     ({"velocity": -1.0}, "velocity limit of joint 'joint_1' is -1.0"),
     ({"acceleration": [1.0, np.nan, 1.0]}, "acceleration limit of joint 'joint_2' is nan"),
-    ({"velocity": np.inf, "acceleration": np.inf}, "no finite velocity or acceleration limit"),
+    ({"velocity": np.inf, "acceleration": np.inf}, "no finite velocity, acceleration or torque limit"),
     ({"velocity": "fast"}, "velocity='fast'"),
 ])
 def test_limits_that_cannot_be_met_name_the_joint(paper_arm: pr.PlanarRobot, kwargs, match: str) -> None:

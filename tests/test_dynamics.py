@@ -1,0 +1,279 @@
+"""Dynamics: the shipped arm's inertias, torque-limited retiming checked by pin.rnea at 1 kHz, time-optimality
+against toppra on a fine grid (run here, on its own path object), gravity in a vertical plane, torque exports."""
+
+from __future__ import annotations
+
+import json
+import pathlib
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.interpolate import CubicHermiteSpline
+
+import planar_redundant as pr
+from planar_redundant.optim import GAOptions
+
+HERE = pathlib.Path(__file__).parent
+XZ = HERE / "data" / "planar_xz_inertial.urdf"
+MASSLESS_XZ = HERE / "data" / "planar_xz.urdf"
+QUICK_GA = GAOptions(population_size=40, max_generations=60, elite_count=2)
+
+
+@pytest.fixture(scope="module")
+def arm() -> pr.PlanarRobot:
+    return pr.PlanarRobot.default()
+
+
+@pytest.fixture(scope="module")
+def xz_arm() -> pr.PlanarRobot:
+    return pr.PlanarRobot.from_urdf(XZ)
+
+
+def _paper_plan(arm: pr.PlanarRobot, kind: str, **kw) -> pr.Plan:
+    path = pr.paper.line_path() if kind == "line" else pr.paper.circle_path()
+    return pr.plan(arm, path, seed=0, weights=pr.paper.weights_for(path), q_init=pr.paper.Q_INIT, ga_options=QUICK_GA, **kw)
+
+
+def _xz_line() -> pr.Path:
+    return pr.paths.line((0.75, 0.95), (0.3, 1.35), n=12, duration=3.0)
+
+
+class _Rnea:
+    """The oracle: pin.rnea on a model built here from the URDF file (not the library's), configurations by hand."""
+
+    def __init__(self, urdf: pathlib.Path, joint_names: list[str]) -> None:
+        self.model = pin.buildModelFromUrdf(str(urdf))
+        self.data = self.model.createData()
+        self.joints = [self.model.joints[self.model.getJointId(n)] for n in joint_names]
+
+    def __call__(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        out = np.empty_like(q)
+        for k in range(q.shape[0]):
+            qp = pin.neutral(self.model)
+            v = np.zeros(self.model.nv)
+            a = np.zeros(self.model.nv)
+            for i, j in enumerate(self.joints):
+                if j.nq == 2:  # continuous: (cos, sin)
+                    qp[j.idx_q : j.idx_q + 2] = np.cos(q[k, i]), np.sin(q[k, i])
+                else:
+                    qp[j.idx_q] = q[k, i]
+                v[j.idx_v], a[j.idx_v] = qd[k, i], qdd[k, i]
+            tau = pin.rnea(self.model, self.data, qp, v, a)
+            out[k] = [tau[j.idx_v] for j in self.joints]
+        return out
+
+
+def _times(plan: pr.Plan, rate: float = 1000.0, offset: float = 3.7e-4) -> np.ndarray:
+    """1 kHz, the same offset by a fraction of a step, and the via point arrivals."""
+    t = np.arange(0.0, plan.duration, 1.0 / rate)
+    return np.unique(np.concatenate([t, (t + offset)[t + offset < plan.duration], plan.times, [plan.duration]]))
+
+
+# -- inertias ---------------------------------------------------------------------------------
+def test_shipped_arm_has_aluminium_tube_inertias(arm: pr.PlanarRobot) -> None:
+    """Each link's <inertial> is a 2700 kg/m^3 tube, r = 20 mm, wall 2 mm, of the link's length (closed form here)."""
+    root = ET.parse(pr.robot.default_urdf_path()).getroot()
+    for name, length in (("link_1", 0.4), ("link_2", 0.3), ("link_3", 0.3)):
+        inertial = root.find(f"link[@name='{name}']/inertial")
+        assert inertial is not None
+        ro, ri = 0.02, 0.018
+        m = 2700.0 * np.pi * (ro**2 - ri**2) * length
+        assert float(inertial.find("mass").get("value")) == pytest.approx(m, rel=1e-5)
+        inertia = inertial.find("inertia")
+        assert float(inertia.get("ixx")) == pytest.approx(m * (ro**2 + ri**2) / 2, rel=1e-5)
+        for axis in ("iyy", "izz"):
+            assert float(inertia.get(axis)) == pytest.approx(m * (3 * (ro**2 + ri**2) + length**2) / 12, rel=1e-5)
+        assert [float(x) for x in inertial.find("origin").get("xyz").split()] == [length / 2, 0.0, 0.0]
+    masses = [arm.model.inertias[j].mass for j in range(1, arm.model.njoints)]
+    assert sum(masses) == pytest.approx(2700.0 * np.pi * (0.02**2 - 0.018**2) * 1.0, rel=1e-5)
+
+
+def test_tube_inertial_refuses_bad_tubes() -> None:
+    with pytest.raises(pr.OptionsError, match="wall"):
+        pr.dynamics.tube_inertial(0.3, 0.02, 0.03)
+
+
+def test_arm_without_inertias_plans_but_refuses_torques() -> None:
+    robot = pr.PlanarRobot.from_urdf(MASSLESS_XZ)
+    path = pr.paths.line((0.7, 0.35), (0.4, 0.65), n=6, duration=2.0)
+    plan = pr.plan(robot, path, "pinv", q_init=[0.3, -0.8, 0.4], deviation=None)
+    retimed = pr.retime(plan, velocity=1.0, acceleration=4.0)  # kinematic limits need no inertias
+    assert retimed.duration > 0
+    with pytest.raises(pr.MissingInertiaError, match=r"planar_xz.*no <inertial>.*joint_1"):
+        pr.retime(plan, velocity=1.0, torque=1.0, robot=robot)
+    with pytest.raises(pr.MissingInertiaError, match="no <inertial>"):
+        pr.plan(robot, path, "pinv", q_init=[0.3, -0.8, 0.4], torque="urdf")
+    with pytest.raises(pr.MissingInertiaError):
+        plan.export_trajectory(pathlib.Path("never-written.json"), robot=robot)
+    assert not pathlib.Path("never-written.json").exists()
+
+
+def test_torque_limits_need_the_robot_and_sane_values(arm: pr.PlanarRobot) -> None:
+    plan = pr.plan(arm, pr.paper.line_path(n=6), "pinv", q_init=pr.paper.Q_INIT, deviation=None)
+    with pytest.raises(pr.InfeasibleLimitsError, match="pass robot="):
+        pr.retime(plan, velocity=1.0, torque=1.0)
+    with pytest.raises(pr.InfeasibleLimitsError, match=r"torque limit of joint 'joint_2' is -1\.0"):
+        pr.retime(plan, torque=[1.0, -1.0, 1.0], robot=arm)
+    with pytest.raises(pr.InfeasibleLimitsError, match="torque='effort'"):
+        pr.retime(plan, torque="effort", robot=arm)
+    with pytest.raises(pr.InfeasibleLimitsError, match=r"joint 'joint_1' must move .* torque limit is 0"):
+        pr.retime(plan, torque=[0.0, 1.0, 1.0], robot=arm)
+
+
+# -- torque-limited retiming, checked by pin.rnea ----------------------------------------------
+@pytest.mark.parametrize("kind", ["line", "circle"])
+def test_torque_limited_retime_holds_every_limit_by_rnea_at_1khz(arm: pr.PlanarRobot, kind: str) -> None:
+    base = _paper_plan(arm, kind)
+    limits = dict(velocity=1.5, acceleration=8.0, torque=[0.35, 0.12, 0.03])
+    plan = pr.retime(base, robot=arm, **limits)
+    t = _times(plan)
+    q, qd, qdd = plan.sample(t)
+    tau = _Rnea(pr.robot.default_urdf_path(), arm.joint_names)(q, qd, qdd)
+    ratio_tau = np.abs(tau) / np.array(limits["torque"])
+    assert ratio_tau.max() <= 1.0 + 1e-6
+    assert np.abs(qd).max() <= 1.5 * (1 + 1e-6) and np.abs(qdd).max() <= 8.0 * (1 + 1e-6)
+    # The torque limits bind (the retiming uses them), and some limit is close to active most of the time.
+    assert ratio_tau.max() >= 0.999
+    usage = np.max(np.hstack([ratio_tau, np.abs(qd) / 1.5, np.abs(qdd) / 8.0]), axis=1)
+    assert np.mean(usage >= 0.9) >= 0.8
+    # Slower than without the torque limits; same joints at the via points.
+    assert plan.duration > pr.retime(base, velocity=1.5, acceleration=8.0).duration
+    np.testing.assert_allclose(plan.sample(plan.times)[0], base.q, atol=1e-9)
+    assert plan.limits["retime_torque"] == limits["torque"]
+    assert plan.stages[-1].info["torque_ratio"] <= 1.0 + 1e-9
+
+
+def test_plan_with_torque_equals_plan_then_retime(arm: pr.PlanarRobot) -> None:
+    one = _paper_plan(arm, "line", velocity=1.5, acceleration=8.0, torque=0.2)
+    two = pr.retime(_paper_plan(arm, "line"), velocity=1.5, acceleration=8.0, torque=0.2, robot=arm)
+    assert one.motion == two.motion
+    assert one.limits["retime_torque"] == [0.2] * 3
+
+
+def test_torque_urdf_reads_limit_effort(arm: pr.PlanarRobot) -> None:
+    base = _paper_plan(arm, "line")
+    plan = pr.retime(base, velocity=10.0, torque="urdf", robot=arm)
+    assert plan.limits["retime_torque"] == [10.0, 10.0, 10.0]
+    t = _times(plan)
+    tau = _Rnea(pr.robot.default_urdf_path(), arm.joint_names)(*plan.sample(t))
+    assert np.abs(tau).max() <= 10.0 * (1 + 1e-6)
+
+
+# -- time-optimality against toppra on a fine grid --------------------------------------------
+def _toppra_fine(plan: pr.Plan, robot_urdf: pathlib.Path, names: list[str], v: float, a: float, tau: list[float], n: int) -> float:
+    """toppra's duration on an n-point grid of the same joint cubic (SciPy's Hermite spline of the knots and slopes).
+
+    toppra's own velocity, acceleration and torque constraints (``inv_dyn`` = pin.rnea), collocated: the limits
+    at the grid points only, which on a fine grid is the optimum, slightly optimistic (it ignores what happens
+    between grid points and at the knots, where q'' jumps).
+    """
+    import toppra
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    toppra.setup_logging("WARNING")
+    m = plan.motion
+    spline = CubicHermiteSpline(m.knots, m.q, m.slopes)
+
+    class Path:
+        dof = m.n_joints
+        path_interval = np.array([m.knots[0], m.knots[-1]])
+
+        def __call__(self, s, order=0):
+            return spline(s, order)
+
+        def eval(self, s):
+            return spline(s)
+
+        def evald(self, s):
+            return spline(s, 1)
+
+        def evaldd(self, s):
+            return spline(s, 2)
+
+    rnea = _Rnea(robot_urdf, names)
+    dof = m.n_joints
+    cons = [
+        constraint.JointVelocityConstraint(np.tile([-v, v], (dof, 1))),
+        constraint.JointAccelerationConstraint(np.tile([-a, a], (dof, 1)), discretization_scheme=constraint.DiscretizationType.Collocation),
+        constraint.JointTorqueConstraint(
+            lambda q, qd, qdd: rnea(q[None], qd[None], qdd[None])[0],
+            np.stack([-np.array(tau), np.array(tau)], axis=1),
+            np.zeros(dof),
+            discretization_scheme=constraint.DiscretizationType.Collocation,
+        ),
+    ]
+    grid = np.linspace(m.knots[0], m.knots[-1], n)
+    instance = algo.TOPPRA(cons, Path(), gridpoints=grid, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")
+    instance.compute_parameterization(0.0, 0.0)
+    sd = np.maximum(np.asarray(instance.problem_data.sd_vec), 0.0)
+    return float(np.sum(2.0 * np.diff(grid) / (sd[:-1] + sd[1:])))
+
+
+@pytest.mark.parametrize("kind", ["line", "circle"])
+def test_retime_is_within_1_percent_of_fine_grid_toppra(arm: pr.PlanarRobot, kind: str) -> None:
+    base = _paper_plan(arm, kind)
+    tau = [0.35, 0.12, 0.03]
+    plan = pr.retime(base, velocity=1.5, acceleration=8.0, torque=tau, robot=arm)
+    fine = _toppra_fine(plan, pr.robot.default_urdf_path(), list(arm.joint_names), 1.5, 8.0, tau, 12_000)
+    assert plan.duration <= 1.01 * fine
+    # Not faster than the optimum (up to the fine grid's own optimism).
+    assert plan.duration >= 0.998 * fine
+
+
+# -- a vertical plane: gravity in the joint torques -------------------------------------------
+def test_vertical_arm_carries_its_weight(xz_arm: pr.PlanarRobot) -> None:
+    """At rest with the arm horizontal, joint 1 holds g sum(m_i x_i) (closed form); a horizontal-plane arm holds nothing."""
+    lengths = [0.35, 0.3, 0.25, 0.2]
+    starts = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
+    masses = [2700.0 * np.pi * (0.02**2 - 0.018**2) * length for length in lengths]
+    moment = 9.81 * sum(m * (x0 + length / 2) for m, x0, length in zip(masses, starts, lengths, strict=True))
+    zero = np.zeros((1, 4))
+    tau = pr.dynamics.inverse_dynamics(xz_arm, zero, zero, zero)
+    assert abs(tau[0, 0]) == pytest.approx(moment, rel=1e-6)
+    flat = pr.PlanarRobot.default()
+    assert np.abs(pr.dynamics.inverse_dynamics(flat, np.zeros(3), np.zeros(3), np.zeros(3))).max() < 1e-12
+
+
+def test_vertical_arm_retimed_under_torque_limits_by_rnea(xz_arm: pr.PlanarRobot) -> None:
+    base = pr.plan(xz_arm, _xz_line(), seed=0, ga_options=QUICK_GA)
+    plan = pr.retime(base, velocity=3.0, acceleration=20.0, torque="urdf", robot=xz_arm)
+    limit = np.array([8.0, 4.0, 2.0, np.inf])
+    t = _times(plan)
+    q, qd, qdd = plan.sample(t)
+    rnea = _Rnea(XZ, xz_arm.joint_names)
+    tau = rnea(q, qd, qdd)
+    assert np.all(np.abs(tau[:, :3]) <= limit[:3] * (1 + 1e-6))
+    gravity = rnea(q, np.zeros_like(q), np.zeros_like(q))
+    assert np.abs(gravity[:, 0]).min() > 1.0  # the weight is a large part of the torque throughout
+    assert np.max(np.abs(tau[:, :3]) / limit[:3]) >= 0.999  # a torque limit binds
+    # Below the weight's own torque no timing exists: refused, naming the joint.
+    with pytest.raises(pr.InfeasibleLimitsError, match=r"joint 'joint_1' needs .* N m to hold the arm against gravity"):
+        pr.retime(base, velocity=3.0, torque=[1.0, 4.0, 2.0, 1.0], robot=xz_arm)
+
+
+# -- exports ----------------------------------------------------------------------------------
+def test_exports_carry_feed_forward_torques(arm: pr.PlanarRobot, tmp_path: pathlib.Path) -> None:
+    plan = pr.retime(_paper_plan(arm, "circle"), velocity=1.5, acceleration=8.0, torque=0.2, robot=arm)
+    plan.export_trajectory(tmp_path / "t.json", rate=200.0, robot=arm)
+    plan.export_trajectory(tmp_path / "t.csv", rate=200.0, robot=arm)
+    message = json.loads((tmp_path / "t.json").read_text())
+    pts = message["points"]
+    q = np.array([p["positions"] for p in pts])
+    qd = np.array([p["velocities"] for p in pts])
+    qdd = np.array([p["accelerations"] for p in pts])
+    effort = np.array([p["effort"] for p in pts])
+    np.testing.assert_allclose(effort, _Rnea(pr.robot.default_urdf_path(), arm.joint_names)(q, qd, qdd), atol=1e-12)
+    assert np.abs(effort).max() <= 0.2 * (1 + 1e-6) and np.abs(effort).max() > 0.19
+    text = (tmp_path / "t.csv").read_text().splitlines()
+    header = text[0].split(",")
+    assert header[-3:] == ["joint_1_tau", "joint_2_tau", "joint_3_tau"]
+    rows = np.array([[float(x) for x in line.split(",")] for line in text[1:]])
+    np.testing.assert_array_equal(rows[:, -3:], effort)
+    # Without the robot, as before: no torques.
+    plan.export_trajectory(tmp_path / "u.json", rate=200.0)
+    plan.export_trajectory(tmp_path / "u.csv", rate=200.0)
+    assert json.loads((tmp_path / "u.json").read_text())["points"][0]["effort"] == []
+    assert not any(h.endswith("_tau") for h in (tmp_path / "u.csv").read_text().splitlines()[0].split(","))
