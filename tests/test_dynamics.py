@@ -277,3 +277,28 @@ def test_exports_carry_feed_forward_torques(arm: pr.PlanarRobot, tmp_path: pathl
     plan.export_trajectory(tmp_path / "u.csv", rate=200.0)
     assert json.loads((tmp_path / "u.json").read_text())["points"][0]["effort"] == []
     assert not any(h.endswith("_tau") for h in (tmp_path / "u.csv").read_text().splitlines()[0].split(","))
+
+
+# -- command line -----------------------------------------------------------------------------
+def test_cli_max_torque_retimes_and_exports_torques(tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from planar_redundant.cli import main
+
+    fast = ["--population", "20", "--generations", "5", "--quiet", "--no-figures", "--no-html"]
+    out = tmp_path / "out"
+    code = main(["plan", "--path", "line", "--points", "6", *fast, "--max-velocity", "1.5", "--max-acceleration", "8",
+                 "--max-torque", "0.3", "0.1", "0.03", "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    plan = pr.Plan.load(out / "plan.json")
+    assert plan.limits["retime_torque"] == [0.3, 0.1, 0.03]
+    effort = np.array([p["effort"] for p in json.loads((out / "trajectory.json").read_text())["points"]])
+    assert effort.shape[1] == 3 and np.all(np.abs(effort) <= np.array([0.3, 0.1, 0.03]) * (1 + 1e-6))
+    assert "joint_3_tau" in (out / "trajectory.csv").read_text().splitlines()[0]
+    # --max-torque urdf reads <limit effort>; an arm without <inertial>: one line on stderr, exit 2, nothing written.
+    assert main(["plan", "--path", "line", "--points", "6", *fast, "--max-torque", "urdf", "--out", str(tmp_path / "u")]) == 0
+    assert pr.Plan.load(tmp_path / "u" / "plan.json").limits["retime_torque"] == [10.0] * 3
+    capsys.readouterr()
+    code = main(["plan", "--urdf", str(MASSLESS_XZ), "--path", "line", "--start", "0.7", "0.35", "--end", "0.4", "0.65",
+                 "--points", "5", "--max-torque", "1", "--out", str(tmp_path / "bad"), *fast])
+    err = capsys.readouterr().err
+    assert code == 2 and "no <inertial>" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "bad").exists()
