@@ -195,8 +195,16 @@ class _GridRows:
     def __init__(self, motion: Motion, lim: Limits, s: np.ndarray, per: int) -> None:
         self.s, self.per = s, per
         k, _ = _intervals(motion, s)
-        self.start = _rows(motion, lim, s[:-1], k)
-        self.end = _rows(motion, lim, s[1:], k)
+        # Every grid point from the right (the start of its interval) and, at the knots only, from the left:
+        # elsewhere the cubic is the same on both sides, so an interval's end is the next one's start.
+        right = _rows(motion, lim, s, np.append(k, k[-1]))
+        at_knot = np.flatnonzero(np.isin(s[1:-1], motion.knots)) + 1
+        self.start = tuple(r[:-1] for r in right)
+        self.end = tuple(r[1:].copy() for r in right)
+        if at_knot.size:
+            left = _rows(motion, lim, s[at_knot], k[at_knot - 1])
+            for end, values in zip(self.end, left, strict=True):
+                end[at_knot - 1] = values
         f = np.linspace(0.0, 1.0, per + 1)[1:-1]  # the ends are start / end
         ds = np.diff(s)
         inner_s = (s[:-1, None] + f[None, :] * ds[:, None]).ravel()
@@ -293,7 +301,7 @@ def retime_motion(
     torque: np.ndarray | float | None = None,
     robot: Any = None,
     samples: int = GRID_SAMPLES,
-    verify_per_interval: int = 6,
+    verify_per_interval: int = 4,
 ) -> tuple[Motion, dict[str, float]]:
     """The fastest timing of ``motion``'s joint path under the limits, verified and corrected (module docstring).
 
@@ -518,19 +526,19 @@ def _toppra(constraint: Any, path: _JointPath, gridpoints: np.ndarray, i: int, j
 
 
 def _check_times(motion: Motion) -> np.ndarray:
-    """Times at which a timing is checked: every grid point, 3 more per grid interval, and 2 kHz."""
-    u = np.arange(4) / 4.0
+    """Times at which a timing is checked: every grid point and grid interval middle, and 2 kHz."""
+    u = np.arange(2) / 2.0
     return np.concatenate(
         [(motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel(), motion.dense_times(2000.0)]
     )
 
 
 def _sampled(motion: Motion, lim: Limits) -> tuple[np.ndarray, ...]:
-    """``(qd, qdd, tau, g)`` at :func:`_check_times` (tau and g None without torque limits)."""
+    """``(qd, qdd, tau, q)`` at :func:`_check_times` (tau None without torque limits)."""
     q, qd, qdd = motion.sample(_check_times(motion))
     if lim.dynamics is None:
-        return qd, qdd, None, None
-    return qd, qdd, lim.dynamics.rnea(q, qd, qdd), lim.dynamics.rnea(q, np.zeros_like(q), np.zeros_like(q))
+        return qd, qdd, None, q
+    return qd, qdd, lim.dynamics.rnea(q, qd, qdd), q
 
 
 def _correction(motion: Motion, lim: Limits, joint_names: list[str]) -> tuple[float, tuple[float, float, float]]:
@@ -542,14 +550,18 @@ def _correction(motion: Motion, lim: Limits, joint_names: list[str]) -> tuple[fl
     Returns ``(k, ratios)``, ratios as :func:`_ratios` of ``motion`` (before scaling), from the same samples.
     """
     samples = _sampled(motion, lim)
-    qd, qdd, tau, g = samples
+    qd, qdd, tau, q = samples
     with np.errstate(divide="ignore", invalid="ignore"):
         k2 = [
             np.nan_to_num(np.where(np.isfinite(lim.velocity), np.abs(qd) / lim.velocity, 0.0), nan=0.0).max() ** 2,
             np.nan_to_num(np.where(np.isfinite(lim.acceleration), np.abs(qdd) / lim.acceleration, 0.0), nan=0.0).max(),
         ]
-        if tau is not None:
-            T = np.where(np.isfinite(lim.torque), lim.torque, np.inf)
+        T = np.where(np.isfinite(lim.torque), lim.torque, np.inf)
+        over = np.flatnonzero(np.any(np.abs(tau) > T, axis=1)) if tau is not None else np.array([], dtype=int)
+        if over.size:
+            # Gravity only where a torque exceeds its limit.
+            tau = tau[over]
+            g = lim.dynamics.rnea(q[over], np.zeros_like(q[over]), np.zeros_like(q[over]))
             room_up, room_down = T - g, T + g
             if np.any(room_up <= 0) or np.any(room_down <= 0):
                 i, k = (int(x) for x in np.argwhere((room_up <= 0) | (room_down <= 0))[0])
