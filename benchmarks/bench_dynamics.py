@@ -182,12 +182,27 @@ def measured(motion: pr.Motion, rnea: Rnea, v: float, a: float, tau: list[float]
     return out
 
 
+def figure(robot: pr.PlanarRobot, plan: pr.Plan, run: physics.Tracking, case: dict, out: Path) -> None:
+    """The motion figure (velocity, acceleration, torque against their limits, deviation) and MuJoCo's tracking."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    fig = pr.plots.motion_figure(robot, plan, title=f"{case['name']}: retimed under velocity, acceleration, torque")
+    ax = fig.axes[3]
+    ax.plot(run.t, path_distance(case, run.tip) * 1e3, color="tab:purple", lw=0.8, label="MuJoCo, computed torque")
+    ax.legend(loc="best", fontsize="small")
+    fig.savefig(out, dpi=110)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--grid", type=int, default=12000)
     parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--quick", action="store_true", help="one repeat, a 2000-point toppra grid (smoke test)")
     args = parser.parse_args()
+    if args.quick:
+        args.repeat, args.grid = 1, 2000
     import mujoco
     import toppra  # noqa: F401
 
@@ -278,6 +293,8 @@ def main() -> None:
             f"| {case['name']} | {' / '.join(f'{m:g}' for m in motors)} | {plan.duration:.4f} | {dist * 1e3:.3f} | "
             f"{run.tip_error.max() * 1e3:.3f} | {asked:.4f} | {peaks} |"
         )
+        if case["name"] == "paper circle" and args.out is not None:
+            figure(robot, plan, run, case, args.out.with_name(args.out.stem + "_circle.png"))
         results[case["name"]]["mujoco"] = {
             "duration": plan.duration,
             "path_mm": dist * 1e3,

@@ -548,15 +548,25 @@ def joint_motion(robot: PlanarRobot, plan: Plan, times: np.ndarray) -> np.ndarra
     return plan.sample(np.clip(np.asarray(times, dtype=float), 0.0, plan.duration))[0]
 
 
-def motion_figure(robot: PlanarRobot, plan: Plan, *, rate: float = 1000.0, title: str | None = None) -> Figure:
+def colours_for(j: int) -> Any:
+    """The colour of joint ``j`` in the motion figures (matplotlib's tab10)."""
+    return colormaps["tab10"](j % 10)
+
+
+def motion_figure(
+    robot: PlanarRobot, plan: Plan, *, rate: float = 1000.0, title: str | None = None, torque: bool | None = None
+) -> Figure:
     """Joint velocities and accelerations against their limits, and the tip's deviation from the path, against time.
 
     Three panels sampled from :meth:`Plan.sample` at ``rate`` [1/s]: joint velocities
     [rad/s or m/s] with the velocity limits dashed (the retiming limits if the plan was
     retimed, else the URDF's when finite), joint accelerations [rad/s^2 or m/s^2] with the
     retiming limits, and the distance of the tip from the desired segment or arc [mm]
-    (the deviation bound dotted when the planner kept one). Lines have ``gid``
-    ``velocity:<joint>``, ``acceleration:<joint>``, ``deviation``.
+    (the deviation bound dotted when the planner kept one). With ``torque`` (None: when the
+    plan was retimed under torque limits) a panel after the accelerations shows the joint
+    torques [N m or N] (``pin.rnea`` of the motion, :func:`planar_redundant.dynamics.motion_torques`)
+    with the torque limits dashed. Lines have ``gid`` ``velocity:<joint>``,
+    ``acceleration:<joint>``, ``torque:<joint>``, ``deviation``.
     """
     from planar_redundant.deviation import deviation_profile
 
@@ -565,8 +575,27 @@ def motion_figure(robot: PlanarRobot, plan: Plan, *, rate: float = 1000.0, title
     _, qd, qdd = plan.sample(t)
     _, dev, _ = deviation_profile(robot, plan.trajectory, plan.path, t)
     among = bool(plan.obstacles) or plan.clearance is not None
-    fig = _new_figure((6.4, 9.4 if among else 7.2))
-    axes = fig.subplots(4 if among else 3, 1, sharex=True)
+    show_torque = ("retime_torque" in plan.limits) if torque is None else bool(torque)
+    tlim = np.asarray(plan.limits.get("retime_torque", [np.inf] * robot.n_joints), dtype=float)
+    tau = None
+    if show_torque:
+        from planar_redundant.dynamics import motion_torques
+
+        tau = motion_torques(robot, plan.trajectory, t)
+    panels = 3 + int(among) + int(show_torque)
+    fig = _new_figure((6.4, {3: 7.2, 4: 9.4, 5: 11.6}[panels]))
+    axes = list(fig.subplots(panels, 1, sharex=True))
+    if show_torque:
+        tax = axes.pop(2)
+        for j, name in enumerate(robot.joint_names):
+            colour = colours_for(j)
+            tax.plot(t, tau[:, j], color=colour, label=name, gid=f"torque:{name}")
+            if j < tlim.size and np.isfinite(tlim[j]):
+                for sign in (1.0, -1.0):
+                    tax.axhline(sign * tlim[j], color=colour, ls="--", lw=0.8, gid=f"torque_limit:{name}")
+        tax.set_ylabel("joint torque\n[N m or N]")
+        tax.grid(True, alpha=0.3)
+        tax.vlines(plan.times, 0, 1, transform=tax.get_xaxis_transform(), color="0.85", lw=0.5, zorder=0)
     colours = colormaps["tab10"]
     vlim = np.asarray(
         plan.limits.get("retime_velocity", plan.limits.get("velocity", [np.inf] * robot.n_joints)), dtype=float
@@ -590,8 +619,10 @@ def motion_figure(robot: PlanarRobot, plan: Plan, *, rate: float = 1000.0, title
     axes[2].set_ylabel("tip deviation\nfrom the path [mm]")
     if among:
         _clearance_panel(axes[3], robot, plan, t)
+    if show_torque:
+        axes.insert(2, tax)
     axes[-1].set_xlabel("time [s]")
-    for ax in axes:
+    for ax in axes if not show_torque else [a for a in axes if a is not tax]:
         ax.grid(True, alpha=0.3)
         # The via points' arrival times, as one collection (60 separate lines cost 0.1 s to draw).
         ax.vlines(plan.times, 0, 1, transform=ax.get_xaxis_transform(), color="0.85", lw=0.5, zorder=0)

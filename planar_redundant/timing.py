@@ -1,28 +1,32 @@
-"""Time-optimal retiming under joint velocity and acceleration limits (TOPP-RA), verified along the motion.
+"""Time-optimal retiming under joint velocity, acceleration and torque limits (TOPP-RA), verified along the motion.
 
 The joint path ``q(s)`` of a :class:`~planar_redundant.motion.Motion` is kept;
 only its timing law ``s(t)`` changes, so the tip traces the same curve (the
 deviation bound still holds) and passes every via point (at new times). The
 timing comes from toppra (Pham and Pham, "A new approach to time-optimal path
 parameterization based on reachability analysis", 2018), which maximises the
-path velocity subject to::
+path velocity subject to linear constraints in ``(u, x) = (sdd, sd^2)``::
 
-    |q'(s) sd|                 <= v_max          (velocity)
-    |q''(s) sd^2 + q'(s) sdd|  <= a_max          (acceleration)
+    |q'(s)| sqrt(x)                          <= v_max     (velocity)
+    |q''(s) x + q'(s) u|                     <= a_max     (acceleration)
+    |a(s) u + b(s) x + c(s)|                 <= tau_max   (torque: Pinocchio's RNEA, planar_redundant.dynamics)
 
-at its grid points, with ``sd^2`` piecewise linear in ``s`` between them
-(constant path acceleration): exactly the timing law ``Motion`` represents.
+with ``x`` linear in ``s`` between grid points (constant path acceleration):
+exactly the timing law ``Motion`` represents.
 
-Between grid points the limits are not enforced by TOPP-RA (sampled at 1 kHz, a
-20-point plan retimed on 100 grid points overshot a 5 rad/s^2 acceleration limit
-by 37 %). Hence: (1) a grid of ``grid_per_knot`` intervals per knot interval,
-plus a point just before every knot, where the monotone cubic's ``q''`` jumps
-(so that both one-sided values are constrained); (2) verification on a dense
-sampling (every grid interval at ``verify_per_interval`` points and 2 kHz);
-(3) correction by uniform time scaling, ``t -> k t``, which divides
-velocities by ``k`` and accelerations by ``k^2`` exactly:
-``k = max(1, max |qd| / v_max, sqrt(max |qdd| / a_max))``. With the fine grid
-``k`` is within a few per cent of 1, so the result stays close to time-optimal.
+All limits form one constraint (:class:`_PathConstraint`) in toppra's
+interpolation scheme: grid interval ``i`` is constrained at both of its ends,
+each evaluated on the interval's own cubic, so at a via point, where the
+monotone cubic's ``q''`` (and the torque) jump, both one-sided values are held.
+Between grid points the limits are not enforced by TOPP-RA, so every interval
+is sampled (:class:`_GridRows`); where a limit is exceeded the interval's rows
+are divided by the excess and toppra runs again (:data:`TIGHTENINGS` rounds),
+which keeps the rest of the motion at its optimum. A last uniform time scaling
+``t -> k t`` (velocities / k, accelerations / k^2, torques ``g + (tau - g) /
+k^2``: gravity does not scale) covers what a dense check at 2 kHz still finds
+(``k`` is 1 on the paper's paths). On :data:`GRID_SAMPLES` grid intervals the
+duration is within 0.6 % of toppra's own constraints collocated on a 12,000-point
+grid (which only hold the limits at its grid points: ``benchmarks/bench_dynamics.py``).
 
 Pauses (knot intervals over which the joints do not move) keep their duration:
 each moving stretch between pauses is retimed rest to rest.
@@ -88,15 +92,6 @@ class _JointPath:
 
     def evaldd(self, s: np.ndarray | float) -> np.ndarray:
         return self(s, 2)
-
-
-def _grid(knots: np.ndarray, per_knot: int) -> np.ndarray:
-    """Grid points: ``per_knot`` equal intervals per knot interval, plus a point just before each interior knot."""
-    h = np.diff(knots)
-    u = np.arange(per_knot) / per_knot
-    inner = (knots[:-1, None] + u[None, :] * h[:, None]).ravel()
-    before = knots[1:-1] - 1e-4 * np.minimum(h[:-1], h[1:])  # 1e-6 made toppra's seidel solver fail (controllable sets)
-    return np.unique(np.concatenate([inner, before, knots[-1:]]))
 
 
 def _limit_array(name: str, value: np.ndarray | float | None, n: int, joint_names: list[str]) -> np.ndarray:

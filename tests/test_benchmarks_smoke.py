@@ -124,3 +124,14 @@ def test_bench_user_objective_quick_prints_its_tables(tmp_path: Path) -> None:
         assert any(line.startswith(f"| Rastrigin n=3 | {engine} |") for line in lines), engine
     assert "load average" in text and "compiled operators available:" in text
     assert out.read_text() == text
+
+
+@pytest.mark.slow
+def test_bench_dynamics_quick_prints_its_tables(tmp_path: Path) -> None:
+    out = tmp_path / "bench_dynamics.md"
+    text = _run("bench_dynamics.py", "--out", str(out))
+    for case in ("paper line", "paper circle", "vertical 4-link line"):
+        assert f"| {case} | v, a, tau |" in text
+    assert "| case | motors [N m] |" in text and out.read_text() == text
+    assert (tmp_path / "bench_dynamics_circle.png").stat().st_size > 10_000
+    assert (tmp_path / "bench_dynamics.json").is_file()

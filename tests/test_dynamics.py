@@ -302,3 +302,21 @@ def test_cli_max_torque_retimes_and_exports_torques(tmp_path: pathlib.Path, caps
     err = capsys.readouterr().err
     assert code == 2 and "no <inertial>" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "bad").exists()
+
+
+# -- figure -----------------------------------------------------------------------------------
+def test_motion_figure_has_a_torque_panel_for_torque_limited_plans(arm: pr.PlanarRobot) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    base = _paper_plan(arm, "line")
+    plan = pr.retime(base, velocity=1.5, acceleration=8.0, torque=[0.35, 0.12, 0.03], robot=arm)
+    fig = pr.plots.motion_figure(arm, plan)
+    assert len(fig.axes) == 4 and "torque" in fig.axes[2].get_ylabel()
+    line = next(x for x in fig.axes[2].get_lines() if x.get_gid() == "torque:joint_2")
+    t, tau = line.get_data()
+    expected = _Rnea(pr.robot.default_urdf_path(), arm.joint_names)(*plan.sample(np.asarray(t)))[:, 1]
+    np.testing.assert_allclose(tau, expected, atol=1e-12)
+    limits = sorted(x.get_ydata()[0] for x in fig.axes[2].get_lines() if x.get_gid() == "torque_limit:joint_2")
+    assert limits == [-0.12, 0.12]
+    assert len(pr.plots.motion_figure(arm, base).axes) == 3  # no torque limits: the three panels as before
