@@ -53,7 +53,7 @@ from planar_redundant.timing import InfeasibleLimitsError, retime
 
 __version__ = "0.1.0"
 
-_LAZY = ("plots", "viz", "smooth", "drift")
+_LAZY = ("plots", "viz", "smooth", "drift", "physics")
 
 __all__ = [
     "DEFAULT_GA_OPTIONS",
@@ -87,6 +87,7 @@ __all__ = [
     "optim",
     "paper",
     "paths",
+    "physics",
     "plan",
     "planner",
     "plots",

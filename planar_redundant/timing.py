@@ -590,10 +590,13 @@ def retime_stage(
     before: float,
     torque: np.ndarray | None = None,
     robot: Any = None,
+    samples: int = GRID_SAMPLES,
 ) -> tuple[Motion, Stage]:
     """:func:`retime_motion` and its ``"retime"`` stage record (``before``: the duration it replaces [s])."""
     start = time.perf_counter()
-    retimed, info = retime_motion(motion, velocity, acceleration, joint_names, torque=torque, robot=robot)
+    retimed, info = retime_motion(
+        motion, velocity, acceleration, joint_names, torque=torque, robot=robot, samples=samples
+    )
     stage = Stage(
         "retime",
         nfev=0,
@@ -631,6 +634,7 @@ def retime(
     torque: np.ndarray | Sequence[float] | float | str | None = None,
     *,
     robot: Any = None,
+    samples: int = GRID_SAMPLES,
 ) -> Plan:
     """The plan over the same geometric path, as fast as the joint limits allow (see the module docstring).
 
@@ -644,6 +648,8 @@ def retime(
             Pinocchio's inverse dynamics of ``robot`` with gravity along world -z (an arm in a
             vertical plane carries its weight; see :mod:`planar_redundant.dynamics`).
         robot: The arm the plan was made for; needed for torque limits.
+        samples: Grid intervals of the timing over the motion (toppra's cost is linear in them,
+            the duration's excess over the optimum roughly inverse: 0.3 % at 4000 on the paper's paths).
 
     Returns:
         A new plan: same ``q``, ``path``, ``inserted`` and ``deviation``; a new motion
@@ -664,7 +670,11 @@ def retime(
     a = _limit_array("acceleration", acceleration, n, names)
     tau = torque_limits(torque, robot, names)
     # Retiming a retimed plan starts again from its joint path: only s(t) changes.
-    motion, stage = retime_stage(plan.trajectory, v, a, names, before=plan.duration, torque=tau, robot=robot)
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
+        raise InfeasibleLimitsError(f"samples={samples!r}: expected a number of grid intervals >= 1")
+    motion, stage = retime_stage(
+        plan.trajectory, v, a, names, before=plan.duration, torque=tau, robot=robot, samples=int(samples)
+    )
     limits = {**plan.limits, "retime_velocity": v.tolist(), "retime_acceleration": a.tolist()}
     if np.any(np.isfinite(tau)):
         limits["retime_torque"] = tau.tolist()

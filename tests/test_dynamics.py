@@ -320,3 +320,15 @@ def test_motion_figure_has_a_torque_panel_for_torque_limited_plans(arm: pr.Plana
     limits = sorted(x.get_ydata()[0] for x in fig.axes[2].get_lines() if x.get_gid() == "torque_limit:joint_2")
     assert limits == [-0.12, 0.12]
     assert len(pr.plots.motion_figure(arm, base).axes) == 3  # no torque limits: the three panels as before
+
+
+def test_fewer_samples_are_faster_to_compute_slightly_slower_and_still_hold_the_limits(arm: pr.PlanarRobot) -> None:
+    base = _paper_plan(arm, "circle")
+    fine = pr.retime(base, velocity=1.5, acceleration=8.0, torque=0.2, robot=arm)
+    coarse = pr.retime(base, velocity=1.5, acceleration=8.0, torque=0.2, robot=arm, samples=300)
+    assert fine.duration < coarse.duration < 1.05 * fine.duration
+    q, qd, qdd = coarse.sample(_times(coarse))
+    assert np.abs(_Rnea(pr.robot.default_urdf_path(), arm.joint_names)(q, qd, qdd)).max() <= 0.2 * (1 + 1e-6)
+    assert np.abs(qdd).max() <= 8.0 * (1 + 1e-6)
+    with pytest.raises(pr.InfeasibleLimitsError, match="samples=0"):
+        pr.retime(base, velocity=1.0, samples=0)
