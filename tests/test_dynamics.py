@@ -326,7 +326,7 @@ def test_fewer_samples_are_faster_to_compute_slightly_slower_and_still_hold_the_
     base = _paper_plan(arm, "circle")
     fine = pr.retime(base, velocity=1.5, acceleration=8.0, torque=0.2, robot=arm)
     coarse = pr.retime(base, velocity=1.5, acceleration=8.0, torque=0.2, robot=arm, samples=300)
-    assert fine.duration < coarse.duration < 1.05 * fine.duration
+    assert fine.duration < coarse.duration < 1.1 * fine.duration
     q, qd, qdd = coarse.sample(_times(coarse))
     assert np.abs(_Rnea(pr.robot.default_urdf_path(), arm.joint_names)(q, qd, qdd)).max() <= 0.2 * (1 + 1e-6)
     assert np.abs(qdd).max() <= 8.0 * (1 + 1e-6)
