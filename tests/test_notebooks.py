@@ -45,11 +45,11 @@ def kernel_name(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
         os.environ["JUPYTER_PATH"] = saved
 
 
-def test_there_are_five_notebooks() -> None:
-    """01 reproduce the paper, 02 your own arm, 03 the optimizers, 04 beyond the paper, 05 obstacles."""
+def test_there_are_six_notebooks() -> None:
+    """01 reproduce the paper, 02 your own arm, 03 the optimizers, 04 beyond the paper, 05 obstacles, 06 dynamics."""
     assert [p.name for p in NOTEBOOKS] == [
         "01_reproduce_paper.ipynb", "02_your_own_arm.ipynb", "03_optimizers.ipynb", "04_beyond_the_paper.ipynb",
-        "05_obstacles.ipynb",
+        "05_obstacles.ipynb", "06_dynamics.ipynb",
     ]
 
 
