@@ -527,6 +527,8 @@ def planar_chain_urdf(
     visuals: bool = True,
     link_radius: float = 0.02,
     collisions: bool | None = None,
+    tube_wall: float | None = None,
+    density: float = 2700.0,
 ) -> str:
     """Write the URDF of a serial planar arm with yourdfpy.
 
@@ -552,6 +554,10 @@ def planar_chain_urdf(
             (same origin, radius and length), which
             :func:`planar_redundant.obstacles.urdf_link_capsules` reads as the link's
             capsule; None (default): when ``visuals`` is true.
+        tube_wall: Give every link an ``<inertial>``: a tube of the link's length, outer radius
+            ``link_radius`` and this wall [m], of ``density`` [kg/m^3] (aluminium's 2700 by default),
+            centre of mass at mid-link (:func:`planar_redundant.dynamics.tube_inertial`); None: no
+            ``<inertial>`` (massless links: kinematics only).
 
     Returns:
         The URDF document as a string.
@@ -567,6 +573,8 @@ def planar_chain_urdf(
     materials = []
     for i in range(len(spec.lengths)):
         link, material = _chain_link(spec, i, u, visual_rpy)
+        if tube_wall is not None:
+            link.inertial = _tube_inertial(spec.lengths[i], spec.link_radius, tube_wall, density, u)
         links.append(link)
         if material is not None:
             materials.append(material)
@@ -663,6 +671,28 @@ def _link_direction(a: np.ndarray) -> tuple[np.ndarray, tuple[float, float, floa
     pitch = math.atan2(math.hypot(u[0], u[1]), u[2])
     yaw = math.atan2(u[1], u[0])
     return u, (0.0, pitch, yaw) if np.linalg.norm(w) > 1e-12 else (0.0, 0.0, 0.0)
+
+
+def _tube_inertial(length: float, radius: object, wall: object, density: object, u: np.ndarray) -> Any:
+    """A yourdfpy ``Inertial``: the tube along ``u`` of :func:`planar_redundant.dynamics.tube_inertial`.
+
+    The tube's inertia ``diag(axial, transverse, transverse)`` about its own axis, turned
+    to ``u`` in the link frame: ``transverse I + (axial - transverse) u u^T``.
+    """
+    import yourdfpy as y
+
+    from planar_redundant.dynamics import tube_inertial
+
+    try:
+        mass, inertia = tube_inertial(length, float(radius), float(wall), float(density))  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise OptionsError(
+            "tube_wall", wall, f"a wall [m] in (0, link_radius = {radius}] and a density > 0 [kg/m^3]"
+        ) from None
+    axial, transverse = inertia[0, 0], inertia[1, 1]
+    tensor = transverse * np.eye(3) + (axial - transverse) * np.outer(u, u)
+    tensor[np.abs(tensor) < 1e-18] = 0.0
+    return y.Inertial(origin=_origin(u * length / 2), mass=mass, inertia=tensor)
 
 
 def _chain_link(spec: _ChainSpec, i: int, u: np.ndarray, visual_rpy: tuple[float, float, float]) -> tuple[Any, Any]:

@@ -332,3 +332,23 @@ def test_fewer_samples_are_faster_to_compute_slightly_slower_and_still_hold_the_
     assert np.abs(qdd).max() <= 8.0 * (1 + 1e-6)
     with pytest.raises(pr.InfeasibleLimitsError, match="samples=0"):
         pr.retime(base, velocity=1.0, samples=0)
+
+
+def test_planar_chain_urdf_tube_inertias_follow_the_link_direction() -> None:
+    """An arm about world Y (links along X) and one about an oblique axis: Pinocchio's inertia about the link's
+    centre equals the tube's closed form turned onto the link direction."""
+    from planar_redundant.urdf import planar_chain_urdf
+
+    for axis in ((0.0, 1.0, 0.0), (0.2, -0.3, 0.9)):
+        robot = pr.PlanarRobot.from_urdf(planar_chain_urdf([0.3, 0.2], axis=axis, tube_wall=0.003, density=1000.0))
+        for j, length in ((1, 0.3), (2, 0.2)):
+            inertia = robot.model.inertias[j]
+            ro, ri = 0.02, 0.017
+            m = 1000.0 * np.pi * (ro**2 - ri**2) * length
+            assert inertia.mass == pytest.approx(m, rel=1e-12)
+            u = inertia.lever / np.linalg.norm(inertia.lever)
+            assert np.linalg.norm(inertia.lever) == pytest.approx(length / 2, rel=1e-12)
+            axial, transverse = m * (ro**2 + ri**2) / 2, m * (3 * (ro**2 + ri**2) + length**2) / 12
+            np.testing.assert_allclose(inertia.inertia, transverse * np.eye(3) + (axial - transverse) * np.outer(u, u), atol=1e-15)
+    with pytest.raises(pr.OptionsError, match="tube_wall"):
+        planar_chain_urdf([0.3], tube_wall=0.05)

@@ -147,8 +147,8 @@ def test_shipped_arm_matches_the_paper():
 
 
 def test_shipped_arm_is_what_planar_chain_urdf_generates():
-    """The file says it was generated: regenerating it gives the same kinematics and visuals."""
-    generated = ET.fromstring(planar_chain_urdf([0.4, 0.3, 0.3], name="planar_3r"))
+    """The file says it was generated: regenerating it gives the same kinematics, visuals and inertias."""
+    generated = ET.fromstring(planar_chain_urdf([0.4, 0.3, 0.3], name="planar_3r", tube_wall=0.002))
     shipped = ET.fromstring(PAPER_URDF.read_text())
     assert ET.tostring(generated) == ET.tostring(shipped)
 
