@@ -352,3 +352,40 @@ def test_planar_chain_urdf_tube_inertias_follow_the_link_direction() -> None:
             np.testing.assert_allclose(inertia.inertia, transverse * np.eye(3) + (axial - transverse) * np.outer(u, u), atol=1e-15)
     with pytest.raises(pr.OptionsError, match="tube_wall"):
         planar_chain_urdf([0.3], tube_wall=0.05)
+
+
+# -- other arms: a slider in a vertical plane, a pause held against gravity ---------------------
+def test_vertical_arm_with_a_slider_holds_torque_and_force_limits(tmp_path: pathlib.Path) -> None:
+    """R-P-R about world Y with tube inertias: the slider's limit is a force [N]; checked by pin.rnea on the file."""
+    from planar_redundant.urdf import planar_chain_urdf
+
+    urdf = tmp_path / "rpr.urdf"
+    urdf.write_text(planar_chain_urdf([0.3, 0.3, 0.2], joint_types=["revolute", "prismatic", "revolute"], axis=(0.0, 1.0, 0.0),
+                                      limits=[(-3.0, 3.0), (0.0, 0.3), (-2.5, 2.5)], base_xyz=(0.0, 0.0, 0.5), tube_wall=0.002))
+    robot = pr.PlanarRobot.from_urdf(urdf)
+    path = pr.paths.line((0.45, 0.75), (0.2, 0.95), n=8, duration=2.0)
+    base = pr.plan(robot, path, seed=0, ga_options=QUICK_GA)
+    assert base.success
+    limits = np.array([2.5, 4.0, 0.4])  # N m, N, N m
+    plan = pr.retime(base, velocity=2.0, acceleration=10.0, torque=limits, robot=robot)
+    q, qd, qdd = plan.sample(_times(plan))
+    tau = _Rnea(urdf, robot.joint_names)(q, qd, qdd)
+    assert np.all(np.abs(tau) <= limits * (1 + 1e-6))
+    assert np.max(np.abs(tau) / limits) >= 0.999
+
+
+def test_a_pause_holds_the_arm_against_gravity_within_the_limits(xz_arm: pr.PlanarRobot) -> None:
+    points = np.array([[0.75, 0.95], [0.55, 1.15], [0.55, 1.15], [0.3, 1.35]])
+    base = pr.plan(xz_arm, pr.paths.from_points(points, times=[0.0, 1.0, 2.5, 3.5]), seed=0, ga_options=QUICK_GA)
+    plan = pr.retime(base, velocity=3.0, acceleration=20.0, torque=[6.0, 3.0, 1.5, np.inf], robot=xz_arm)
+    (i,) = [k for k in range(plan.path.n - 1) if np.array_equal(plan.path.points[k], plan.path.points[k + 1])]
+    assert plan.times[i + 1] - plan.times[i] == pytest.approx(1.5)
+    t = _times(plan)
+    q, qd, qdd = plan.sample(t)
+    rnea = _Rnea(XZ, xz_arm.joint_names)
+    tau = rnea(q, qd, qdd)
+    assert np.all(np.abs(tau[:, :3]) <= np.array([6.0, 3.0, 1.5]) * (1 + 1e-6))
+    held = (t > plan.times[i]) & (t < plan.times[i + 1])
+    gravity = rnea(q[held], np.zeros_like(q[held]), np.zeros_like(q[held]))
+    np.testing.assert_allclose(tau[held], gravity, atol=1e-12)  # still: exactly its weight
+    assert np.abs(gravity[:, 0]).min() > 1.0
