@@ -94,7 +94,9 @@ class _JointPath:
         return self(s, 2)
 
 
-def _limit_array(name: str, value: np.ndarray | float | None, n: int, joint_names: list[str]) -> np.ndarray:
+def _limit_array(
+    name: str, value: np.ndarray | Sequence[float] | float | None, n: int, joint_names: list[str]
+) -> np.ndarray:
     if value is None:
         return np.full(n, np.inf)
     try:
@@ -528,7 +530,7 @@ def _check_times(motion: Motion) -> np.ndarray:
     )
 
 
-def _sampled(motion: Motion, lim: Limits) -> tuple[np.ndarray, ...]:
+def _sampled(motion: Motion, lim: Limits) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
     """``(qd, qdd, tau, q)`` at :func:`_check_times` (tau None without torque limits)."""
     q, qd, qdd = motion.sample(_check_times(motion))
     if lim.dynamics is None:
@@ -553,17 +555,17 @@ def _correction(motion: Motion, lim: Limits, joint_names: list[str]) -> tuple[fl
         ]
         T = np.where(np.isfinite(lim.torque), lim.torque, np.inf)
         over = np.flatnonzero(np.any(np.abs(tau) > T, axis=1)) if tau is not None else np.array([], dtype=int)
-        if over.size:
+        if tau is not None and over.size:
             # Gravity only where a torque exceeds its limit.
             tau = tau[over]
             g = lim.dynamics.rnea(q[over], np.zeros_like(q[over]), np.zeros_like(q[over]))
             room_up, room_down = T - g, T + g
             if np.any(room_up <= 0) or np.any(room_down <= 0):
-                i, k = (int(x) for x in np.argwhere((room_up <= 0) | (room_down <= 0))[0])
+                i, jk = (int(x) for x in np.argwhere((room_up <= 0) | (room_down <= 0))[0])
                 raise InfeasibleLimitsError(
-                    f"joint {joint_names[k]!r} needs {abs(g[i, k]):.4g} N m to hold the arm against gravity along "
-                    f"the path, above its torque limit {lim.torque[k]:g}",
-                    joint_names[k],
+                    f"joint {joint_names[jk]!r} needs {abs(g[i, jk]):.4g} N m to hold the arm against gravity along "
+                    f"the path, above its torque limit {lim.torque[jk]:g}",
+                    joint_names[jk],
                 )
             dyn = tau - g
             need = np.where(tau > T, dyn / room_up, np.where(tau < -T, -dyn / room_down, 0.0))
