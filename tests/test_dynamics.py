@@ -389,3 +389,11 @@ def test_a_pause_holds_the_arm_against_gravity_within_the_limits(xz_arm: pr.Plan
     gravity = rnea(q[held], np.zeros_like(q[held]), np.zeros_like(q[held]))
     np.testing.assert_allclose(tau[held], gravity, atol=1e-12)  # still: exactly its weight
     assert np.abs(gravity[:, 0]).min() > 1.0
+
+
+def test_retimed_motions_start_and_end_at_rest_with_zero_acceleration(arm: pr.PlanarRobot) -> None:
+    """sd = 0 and q'(s) = 0 at both ends: qdd = q'' sd^2 + q' sdd = 0 there, and it grows from 0 (no step)."""
+    plan = pr.retime(_paper_plan(arm, "line"), velocity=1.5, acceleration=8.0, torque=0.2, robot=arm)
+    _q, qd, qdd = plan.sample(np.array([0.0, 1e-4, plan.duration - 1e-4, plan.duration]))
+    assert np.abs(qd[[0, -1]]).max() == 0.0 and np.abs(qdd[[0, -1]]).max() < 1e-12
+    assert np.abs(qdd[[1, 2]]).max() < 0.05 * 8.0
