@@ -147,6 +147,8 @@ class PlanRequest:
     progress: ProgressFn | None
     scene: Scene | None = None
     link_radius: float | None = None
+    #: Slow the path's timing where the motion would break the URDF's velocity limits (``plan(keep_timing=False)``).
+    slow_down: bool = True
 
     @property
     def seed_value(self) -> int | None:
@@ -181,6 +183,7 @@ class PlanRequest:
         obstacles: Any = None,
         clearance: Any = None,
         link_radius: Any = None,
+        keep_timing: Any = False,
         torque: Any = None,
     ) -> PlanRequest:
         """Check ``plan()``'s arguments (OptionsError, or UnreachableError for via points out of reach) and build the request."""
@@ -214,6 +217,7 @@ class PlanRequest:
                 expected="a positive finite distance [m], 'auto' (1 mm, best effort) or None",
             )
         limits = _motion_limits(robot, velocity, acceleration, torque)
+        check.boolean("keep_timing", keep_timing, error=lambda n, v, _: OptionsError(n, v, "True or False"))
         w = check_weights(weights)
         q0 = check_q_init(robot, q_init)
         ga_opts = DEFAULT_GA_OPTIONS if ga_options is None else ga_options
@@ -247,6 +251,7 @@ class PlanRequest:
             progress=progress,
             scene=scene,
             link_radius=None if link_radius is None else float(link_radius),
+            slow_down=not keep_timing,
         )
 
 
