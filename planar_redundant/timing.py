@@ -125,8 +125,9 @@ X_BOUND = 1e6
 #: Fewest grid intervals per knot interval.
 MIN_PER_KNOT = 4
 #: Rounds of halving the grid intervals where the limits are exceeded between grid points,
-#: then rounds of tightening the limits on the intervals still exceeding them.
-REFINEMENTS = 0
+#: then rounds of tightening the limits on the intervals still exceeding them (no halving: tightening alone
+#: converges on the paper's paths in 1-3 rounds, and halving grows the grid).
+HALVINGS = 0
 TIGHTENINGS = 4
 
 
@@ -444,7 +445,7 @@ def _moving_stretch(
 
     After each solve the limits are sampled inside every grid interval
     (:meth:`_GridRows.excess`): intervals exceeding them are first halved
-    (:data:`REFINEMENTS` rounds), then their rows divided by the excess found
+    (:data:`HALVINGS` rounds), then their rows divided by the excess found
     (:data:`TIGHTENINGS` rounds), so that what is left for the uniform correction
     is tiny and the timing stays time-optimal on the grid.
     """
@@ -454,7 +455,7 @@ def _moving_stretch(
     path = _JointPath(motion, float(sub[0]), float(sub[-1]))
     best = None
     rows = _GridRows(motion, lim, gridpoints, verify_per_interval)
-    for round_ in range(REFINEMENTS + TIGHTENINGS + 1):
+    for round_ in range(HALVINGS + TIGHTENINGS + 1):
         if rows.s is not gridpoints:
             rows = _GridRows(motion, lim, gridpoints, verify_per_interval)
         try:
@@ -466,9 +467,9 @@ def _moving_stretch(
         best = (gridpoints, sd_vec, round_)
         excess = rows.excess(sd_vec)
         bad = np.flatnonzero(excess > 1.0 + 1e-9)
-        if bad.size == 0 or round_ == REFINEMENTS + TIGHTENINGS:
+        if bad.size == 0 or round_ == HALVINGS + TIGHTENINGS:
             break
-        if round_ < REFINEMENTS:
+        if round_ < HALVINGS:
             mids = 0.5 * (gridpoints[bad] + gridpoints[bad + 1])
             gridpoints = np.sort(np.concatenate([gridpoints, mids]))
             weights = _split_weights(weights, bad)
@@ -683,3 +684,35 @@ def retime(
     else:
         limits.pop("retime_torque", None)
     return replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)
+
+
+# -- kept for planar_redundant.slow_down and finish._held_exactly (grid halving with toppra's own constraints) --
+#: Rounds of halving the grid intervals where the limits are exceeded between grid points (slow_down's loop).
+REFINEMENTS = 4
+
+
+def _grid(knots: np.ndarray, per_knot: int) -> np.ndarray:
+    """Grid points: ``per_knot`` equal intervals per knot interval, plus a point just before each interior knot."""
+    h = np.diff(knots)
+    u = np.arange(per_knot) / per_knot
+    inner = (knots[:-1, None] + u[None, :] * h[:, None]).ravel()
+    before = knots[1:-1] - 1e-4 * np.minimum(h[:-1], h[1:])  # 1e-6 made toppra's seidel solver fail (controllable sets)
+    return np.unique(np.concatenate([inner, before, knots[-1:]]))
+
+
+def _interval_ratios(
+    motion: Motion, s: np.ndarray, sd: np.ndarray, vmax: np.ndarray, amax: np.ndarray, per: int
+) -> np.ndarray:
+    """(K - 1,) largest of |qd| / v_max and |qdd| / a_max over each grid interval, sampled at ``per`` + 1 instants."""
+    ds = np.diff(s)
+    sdd = (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds)
+    dt = 2.0 * ds / (sd[:-1] + sd[1:])
+    tau = np.linspace(0.0, 1.0, per + 1)[None, :] * dt[:, None]  # (K-1, per+1)
+    ss = (s[:-1, None] + sd[:-1, None] * tau + 0.5 * sdd[:, None] * tau**2).clip(s[:-1, None], s[1:, None])
+    v = (sd[:-1, None] + sdd[:, None] * tau).ravel()
+    dq, ddq = motion.path(ss.ravel(), 1), motion.path(ss.ravel(), 2)
+    qd = np.abs(dq * v[:, None])
+    qdd = np.abs(ddq * (v**2)[:, None] + dq * np.repeat(sdd, per + 1)[:, None])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.maximum(np.where(np.isfinite(vmax), qd / vmax, 0.0), np.where(np.isfinite(amax), qdd / amax, 0.0))
+    return np.nan_to_num(r, nan=0.0).max(axis=1).reshape(-1, per + 1).max(axis=1)

@@ -245,7 +245,11 @@ def test_cli_not_a_success_exits_3_with_a_line_on_stderr_and_the_files_agree(tmp
         "planar-redundant plan: not a success: joint ")
     plan = pr.Plan.load(out / "plan.json")
     rows = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
-    np.testing.assert_array_equal(rows[:, 1:], np.hstack(plan.sample(rows[:, 0])))
+    n = len(plan.joint_names)
+    np.testing.assert_array_equal(rows[:, 1 : 1 + 3 * n], np.hstack(plan.sample(rows[:, 0])))
+    # The shipped arm has inertias: the feed-forward torques of those samples follow (<joint>_tau).
+    robot = pr.PlanarRobot.default()
+    np.testing.assert_array_equal(rows[:, 1 + 3 * n :], pr.dynamics.inverse_dynamics(robot, *plan.sample(rows[:, 0])))
     doc = json.loads((out / "trajectory.json").read_text())
     assert "nanosec" in doc["points"][1]["time_from_start"]
 
