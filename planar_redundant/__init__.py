@@ -24,7 +24,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from planar_redundant import analytic, fitness, obstacles, optim, paper, paths, planner, urdf
+from planar_redundant import analytic, dynamics, fitness, obstacles, optim, paper, paths, planner, urdf
+from planar_redundant.dynamics import MissingInertiaError
 from planar_redundant.errors import (
     CollisionError,
     InvalidPathError,
@@ -52,7 +53,7 @@ from planar_redundant.timing import InfeasibleLimitsError, retime
 
 __version__ = "0.1.0"
 
-_LAZY = ("plots", "viz", "smooth", "drift")
+_LAZY = ("plots", "viz", "smooth", "drift", "physics")
 
 __all__ = [
     "DEFAULT_GA_OPTIONS",
@@ -62,6 +63,7 @@ __all__ = [
     "CollisionError",
     "InfeasibleLimitsError",
     "InvalidPathError",
+    "MissingInertiaError",
     "Motion",
     "NotPlanarError",
     "OptionsError",
@@ -79,11 +81,13 @@ __all__ = [
     "__version__",
     "analytic",
     "drift",
+    "dynamics",
     "fitness",
     "obstacles",
     "optim",
     "paper",
     "paths",
+    "physics",
     "plan",
     "planner",
     "plots",
