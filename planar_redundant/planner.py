@@ -62,6 +62,9 @@ from planar_redundant.request import (
 )
 from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
+from planar_redundant.roadmap import RoadmapOptions
+from planar_redundant import roadmap_stage
+from planar_redundant.roadmap_stage import global_stage
 from planar_redundant.stages import (
     Run,
     analytic_stage,
@@ -100,11 +103,17 @@ _PIPELINES: dict[str, tuple[StageFn, ...]] = {
     "gps": (ga_stage, gps_stage),
     "gps+smooth": (ga_stage, gps_stage, branch_stage, smooth_stage),
 }
-#: The same among obstacles: via points left colliding are moved clear after the pattern search, and
-#: ``gps`` also chooses its branches globally (per-via-point solutions that jump between branches
-#: sweep links through the obstacles between via points).
+#: The same among obstacles: the global search over every via point's self-motion manifold
+#: (:mod:`planar_redundant.roadmap`) takes the GA's place (it finds exact, clear configurations and the
+#: least-D_j chain of clear moves between them, or names why there is none); the pattern search
+#: polishes its chain and ``gps+smooth`` lowers D_j with the clearance as a constraint.
 _AMONG_OBSTACLES: dict[str, tuple[StageFn, ...]] = {
     "ga": (ga_stage,),
+    "gps": (global_stage, gps_stage),
+    "gps+smooth": (global_stage, gps_stage, roadmap_stage.smooth_stage),
+}
+#: The local pipelines among obstacles before the global search (kept for comparison: ``_LOCAL``).
+_LOCAL: dict[str, tuple[StageFn, ...]] = {
     "gps": (ga_stage, gps_stage, clear_stage, branch_stage),
     "gps+smooth": (ga_stage, gps_stage, clear_stage, branch_stage, smooth_stage),
 }
@@ -142,6 +151,7 @@ def plan(
     obstacles: Sequence[Any] | None = None,
     clearance: float | None = None,
     link_radius: float | None = None,
+    roadmap: RoadmapOptions | None = None,
     progress: ProgressFn | None = None,
 ) -> Plan:
     """Plan the joints at every via point of ``path``.
@@ -193,6 +203,8 @@ def plan(
             alone checks self-collision only.
         link_radius: Radius [m] of a capsule around each link; None: the URDF's ``<collision>``
             geometry when it has some, else 0.
+        roadmap: Resolution of the global search among obstacles (:class:`~planar_redundant.roadmap.RoadmapOptions`:
+            grid step of the redundancy, samples, largest joint step between via points); None: its defaults.
         progress: Called with a dict (``stage``, ``generation``, ``best``, ``E_e``...) during searches.
 
     Returns:
@@ -228,6 +240,7 @@ def plan(
         obstacles=obstacles,
         clearance=clearance,
         link_radius=link_radius,
+        roadmap=roadmap,
     )
     run = Run.start(request)
     obstacles = request.scene is not None and not request.scene.empty

@@ -146,6 +146,7 @@ class PlanRequest:
     progress: ProgressFn | None
     scene: Scene | None = None
     link_radius: float | None = None
+    roadmap: Any = None  # RoadmapOptions of the global search among obstacles (planar_redundant.roadmap)
 
     @property
     def seed_value(self) -> int | None:
@@ -180,6 +181,7 @@ class PlanRequest:
         obstacles: Any = None,
         clearance: Any = None,
         link_radius: Any = None,
+        roadmap: Any = None,
     ) -> PlanRequest:
         """Check ``plan()``'s arguments (OptionsError, or UnreachableError for via points out of reach) and build the request."""
         if not isinstance(robot, PlanarRobot):
@@ -224,6 +226,11 @@ class PlanRequest:
         as_generator(seed)  # refuses what is not None, an int >= 0 or a Generator (each run makes its own)
         phi_values = _analytic_phi(robot, path, phi) if method == "analytic" else None
         scene = _scene(robot, path, obstacles, clearance, link_radius)
+        if roadmap is not None:
+            from planar_redundant.roadmap import RoadmapOptions
+
+            if not isinstance(roadmap, RoadmapOptions):
+                raise OptionsError("roadmap", type(roadmap).__name__, "a planar_redundant.roadmap.RoadmapOptions or None")
         return cls(
             robot=robot,
             path=path,
@@ -245,6 +252,7 @@ class PlanRequest:
             progress=progress,
             scene=scene,
             link_radius=None if link_radius is None else float(link_radius),
+            roadmap=roadmap,
         )
 
 

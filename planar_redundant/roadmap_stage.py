@@ -1,0 +1,133 @@
+"""The planner's global stage among obstacles: the roadmap's chain (:mod:`planar_redundant.roadmap`) as ``run.q``.
+
+Among obstacles the GA-based methods start from it (see ``planner._AMONG_OBSTACLES``):
+``gps`` polishes it with the pattern search, ``gps+smooth`` then lowers D_j with the
+clearance as a constraint. When the roadmap holds no chain, the stage raises the
+:class:`~planar_redundant.errors.CollisionError` that names where and at what resolution,
+with the best-effort plan (colliding) as ``.plan``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from planar_redundant.errors import CollisionError, PlanarRedundantError
+from planar_redundant.result import Stage
+from planar_redundant.roadmap import NoChain, RoadmapOptions, search
+from planar_redundant.stages import Run
+
+__all__ = ["global_stage"]
+
+
+def global_stage(run: Run) -> None:
+    """The least-D_j chain of exact, clear configurations over the roadmap (:func:`planar_redundant.roadmap.search`)."""
+    req = run.request
+    scene = req.scene
+    options = getattr(req, "roadmap", None) or RoadmapOptions()
+    start = time.perf_counter()
+    try:
+        found = search(req.robot, req.path, req.q_init, scene, options, run.rng, box=(run.lower, run.upper), seeds=run.q)
+    except NoChain as exc:
+        run.stages.append(
+            Stage(
+                "global",
+                nfev=0,
+                nit=0,
+                wall_time=time.perf_counter() - start,
+                exit_reason=f"no chain: {exc.kind} {exc.indices}",
+                info={"kind": exc.kind, "indices": exc.indices, "obstacle": exc.other},
+            )
+        )
+        raise _collision(run, exc) from None
+    run.q = found.q
+    run.stages.append(
+        Stage(
+            "global",
+            nfev=int(found.samples_checked),
+            nit=int(found.rounds),
+            wall_time=time.perf_counter() - start,
+            exit_reason=(
+                f"least-D_j chain over {sum(found.nodes)} clear configurations ({found.manifold}), "
+                f"{found.edges} candidate edges, clearance {found.clearance:g} m"
+            ),
+            info={
+                "manifold": found.manifold,
+                "nodes": found.nodes,
+                "sampled": found.sampled,
+                "edges": found.edges,
+                "edges_checked_finely": found.checked,
+                "rounds": found.rounds,
+                "clearance": found.clearance,
+                "D_j": found.cost,
+                "resolution": options.resolution,
+                "max_step": options.max_step,
+                **found.info,
+            },
+        )
+    )
+
+
+def _collision(run: Run, exc: NoChain) -> CollisionError:
+    """The roadmap's statement as a CollisionError, with the best-effort chain's plan (finished, colliding) as ``.plan``."""
+    from planar_redundant.finish import finish
+
+    req = run.request
+    plan = None
+    try:
+        plan = finish(req, req.formulation, np.asarray(exc.best_effort), list(run.stages), req.seed_value)
+    except CollisionError as err:
+        plan = err.plan
+    except PlanarRedundantError:
+        plan = None
+    if plan is not None:
+        plan.success = False
+        plan.message = exc.message + ("; " + plan.message if plan.message else "")
+    return CollisionError(exc.message, exc.indices, exc.other, plan)
+
+
+#: Clearance [m] beyond the scene's that the least-motion smoothing keeps at its constrained samples, so that
+#: the executed cubic (which differs from the straight moves between via points) keeps the scene's.
+SMOOTH_MARGIN = 0.003
+
+
+def smooth_stage(run: Run) -> None:
+    """Least D_j from the roadmap's chain with the clearance (plus :data:`SMOOTH_MARGIN`) as a constraint
+    (:func:`planar_redundant.stages.smooth_stage`), kept only when the motion through the smoothed via
+    points keeps the clearance at 1 kHz: the smoothing never takes the chain into another homotopy class
+    (across an obstacle) between its constrained samples."""
+    from dataclasses import replace
+
+    from planar_redundant import stages
+    from planar_redundant.finish import CLEARANCE_TOL, clearance_profile
+    from planar_redundant.motion import Motion
+    from planar_redundant.obstacles import Scene
+
+    req = run.request
+    scene = req.scene
+    chain = np.array(run.q, copy=True)
+    inflated = Scene(
+        req.robot,
+        scene.obstacles,
+        scene.clearance + SMOOTH_MARGIN,
+        arm=scene.arm,
+        self_collision=scene.self_collision,
+    )
+    run.request = replace(req, scene=inflated)
+    try:
+        stages.smooth_stage(run)
+    finally:
+        run.request = req
+    continuous = np.array([t == "continuous" for t in req.robot.joint_types])
+
+    def least(q: np.ndarray) -> float:
+        _, d, _ = clearance_profile(scene, Motion.through(req.path.times, q, continuous))
+        return float(d.min()) if d.size else np.inf
+
+    smoothed = least(run.q)
+    if smoothed < scene.clearance - CLEARANCE_TOL and least(chain) > smoothed:
+        run.q = chain
+        record = run.stages[-1]
+        record.exit_reason += "; kept the roadmap's chain (the smoothed motion came within the clearance)"
+        record.info["kept_chain"] = True
