@@ -313,3 +313,43 @@ def chain_dp(
         if not reachable:
             return cost, parent, i + 1
     return cost, parent, -1
+
+
+@njit(cache=True, nogil=True)
+def candidate_edges(
+    qa: np.ndarray, qb: np.ndarray, continuous: np.ndarray, max_step: float, hold: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pairs (a, b) with ``|b - a|_inf <= max_step`` (continuous joints modulo a full turn); with ``hold``
+    only ``b == a`` (a pause). Returns ``(pairs (E, 2), cost (E,) = |b - a|^2, span (E,) = |b - a|_inf)``."""
+    Ka, n = qa.shape
+    Kb = qb.shape[0]
+    limit = 1e-12 if hold else max_step
+    count = 0
+    cap = 1024
+    pairs = np.empty((cap, 2), dtype=np.int64)
+    cost = np.empty(cap)
+    span = np.empty(cap)
+    for i in range(Ka):
+        for k in range(Kb):
+            top, total = 0.0, 0.0
+            for j in range(n):
+                s = qb[k, j] - qa[i, j]
+                if continuous[j]:
+                    s = (s + math.pi) % (2 * math.pi) - math.pi
+                s = abs(s)
+                if s > limit:
+                    top = np.inf
+                    break
+                top = max(top, s)
+                total += s * s
+            if top > limit:
+                continue
+            if count == cap:
+                cap *= 2
+                p2, c2, s2 = np.empty((cap, 2), dtype=np.int64), np.empty(cap), np.empty(cap)
+                p2[:count], c2[:count], s2[:count] = pairs[:count], cost[:count], span[:count]
+                pairs, cost, span = p2, c2, s2
+            pairs[count, 0], pairs[count, 1] = i, k
+            cost[count], span[count] = total, top
+            count += 1
+    return pairs[:count].copy(), cost[:count].copy(), span[:count].copy()

@@ -54,7 +54,7 @@ from planar_redundant.obstacles import Scene
 from planar_redundant.paths import Path
 from planar_redundant.robot import PlanarRobot
 
-__all__ = ["NoChain", "RoadmapOptions", "Roadmap", "layers", "search"]
+__all__ = ["NoChain", "Roadmap", "RoadmapOptions", "layers", "search"]
 
 #: Exact: a node's tip error [m] at most.
 EXACT = 1e-12
@@ -213,8 +213,11 @@ def layers(
             raw.append(np.vstack(parts))
             q = np.ascontiguousarray(np.clip(raw[-1], lo, hi))
             err = project_rows(q, np.tile(points[i], (q.shape[0], 1)), lo, hi, 60, 1e-15, *args)
-            prev = _dedupe(q[err <= EXACT], options.resolution)
-            raw[-1] = prev
+            raw[-1] = _dedupe(q[err <= EXACT], options.resolution)
+            # Continued to the next via point: at most max_nodes of them (a seeded subset), so layers do not grow.
+            prev = raw[-1]
+            if prev.shape[0] > options.max_nodes:
+                prev = prev[np.sort(rng.choice(prev.shape[0], options.max_nodes, replace=False))]
         manifold = "sampled"
     nodes = []
     for i, q in enumerate(raw):
@@ -265,21 +268,15 @@ class _Graph:
         self.cost_of: list[np.ndarray] = []
         self.span_of: list[np.ndarray] = []
         self.samples_checked = 0
+        from planar_redundant._roadmap_kernels import candidate_edges
+
         repeated = np.all(path.points[1:] == path.points[:-1], axis=1)
         for i in range(path.n - 1):
-            a, b = nodes[i], nodes[i + 1]
-            if repeated[i]:  # a pause: the arm holds still (finish holds the joints)
-                s = _steps(a, b, self.continuous)
-                same = np.argwhere(np.max(np.abs(s), axis=-1) <= 1e-12)
-                pairs = same.astype(np.int64)
-            else:
-                s = _steps(a, b, self.continuous)
-                span = np.max(np.abs(s), axis=-1)
-                pairs = np.argwhere(span <= options.max_step).astype(np.int64)
-            st = s[pairs[:, 0], pairs[:, 1]]
-            self.pair_of.append(np.ascontiguousarray(pairs))
-            self.cost_of.append(np.sum(st * st, axis=1))
-            self.span_of.append(np.max(np.abs(st), axis=1) if st.size else np.zeros(0))
+            # A pause (a repeated via point) holds still: finish holds the joints, so only b == a.
+            pairs, cost, span = candidate_edges(nodes[i], nodes[i + 1], self.continuous, options.max_step, bool(repeated[i]))
+            self.pair_of.append(pairs)
+            self.cost_of.append(cost)
+            self.span_of.append(span)
 
     def targets(self, i: int, G: int) -> np.ndarray:
         u = np.arange(G + 1) / G
@@ -409,7 +406,9 @@ def _chain(
             first, offsets, edge_from.astype(np.int64), edge_to.astype(np.int64), edge_cost, ok, edge_offsets
         )
         if dead >= 0:
-            raise _no_edge(graph, dead - 1, value, blocking, edge_offsets, cost, offsets, c, options, manifold)
+            raise _no_edge(
+                graph, dead - 1, value, blocking, edge_offsets, cost, parent, offsets, c, options, manifold, sampled, dist
+            )
         chain = [int(offsets[n - 1] + np.argmin(cost[offsets[n - 1] : offsets[n]]))]
         for _ in range(n - 1):
             chain.append(int(parent[chain[-1]]))
@@ -483,11 +482,14 @@ def _pair_text(scene: Scene, pair: int, d: float, c: float) -> tuple[str, str]:
     return f"{link} {verb} {other} ({d:.4g} m, clearance {c:g} m)", other
 
 
-def _best_effort(sampled: list[np.ndarray], dist: list[np.ndarray], q_init: np.ndarray) -> np.ndarray:
-    """A chain for the error's plan: per via point the clearest configuration (q_init where none was found)."""
-    out, prev = [], q_init
-    for s, d in zip(sampled, dist, strict=True):
-        prev = s[int(np.argmax(d))] if s.shape[0] else prev
+def _best_effort(sampled: list[np.ndarray], q_init: np.ndarray, prefix: list[np.ndarray] | None = None) -> np.ndarray:
+    """A chain for the error's plan (colliding): ``prefix`` (the roadmap's chain as far as it reached), then at every
+    further via point the exact configuration nearest to the previous one, clear or not (q_init's where none was found)."""
+    out = list(prefix or [])
+    prev = out[-1] if out else q_init
+    for s in sampled[len(out) :]:
+        if s.shape[0]:
+            prev = s[int(np.argmin(np.max(np.abs(s - prev), axis=1)))]
         out.append(prev)
     return np.stack(out)
 
@@ -513,7 +515,7 @@ def _no_node(
             f"no collision-free motion in the roadmap: via point {i} has no exact configuration inside the "
             f"joint limits ({res}); make {raise_it}"
         )
-        return NoChain(message, "via point", [i], "", _best_effort(sampled, dist, q_init))
+        return NoChain(message, "via point", [i], "", _best_effort(sampled, q_init))
     k = int(np.argmax(dist[i]))
     d = scene.distances(sampled[i][k])
     pair = int(np.argmin(d))
@@ -523,7 +525,7 @@ def _no_node(
         f"point {i} on its self-motion manifold is clear ({res}); the clearest: {what}; make {raise_it}, "
         "lower clearance= or move the obstacle"
     )
-    return NoChain(message, "via point", [i], other, _best_effort(sampled, dist, q_init))
+    return NoChain(message, "via point", [i], other, _best_effort(sampled, q_init))
 
 
 def _no_edge(
@@ -533,25 +535,52 @@ def _no_edge(
     blocking: np.ndarray,
     edge_offsets: np.ndarray,
     cost: np.ndarray,
+    parent: np.ndarray,
     offsets: np.ndarray,
     c: float,
     options: RoadmapOptions,
     manifold: str,
+    sampled: list[np.ndarray],
+    dist: list[np.ndarray],
 ) -> NoChain:
+    """Via points ``i`` and ``i + 1`` not connected: why, with the nearest miss.
+
+    Either some candidate edges from the configurations reachable at ``i`` were checked and collide
+    (the nearest miss is the edge of largest clearance), or none is within ``max_step``: then the
+    configurations of ``i + 1`` that would be (before the clearance filter) name the obstacle that
+    removed them (the clearest of them)."""
+    from planar_redundant._roadmap_kernels import candidate_edges
+
     scene = graph.scene
     res = _resolution_text(options, manifold, graph.robot)
     lo, hi = edge_offsets[i], edge_offsets[i + 1]
-    reach = np.isfinite(cost[offsets[i] : offsets[i + 1]])
+    layer_cost = cost[offsets[i] : offsets[i + 1]]
+    reach = np.isfinite(layer_cost)
     pairs = graph.pair_of[i]
     from_reached = reach[pairs[:, 0]] if pairs.size else np.zeros(0, dtype=bool)
     v, w = value[lo:hi], blocking[lo:hi]
     cand = np.flatnonzero(from_reached & (w >= 0))
     raise_it = "roadmap=RoadmapOptions(resolution=..., max_step=...)"
     other = ""
+    reached = graph.nodes[i][reach]
+    near = candidate_edges(
+        np.ascontiguousarray(reached), sampled[i + 1], graph.continuous, options.max_step, False
+    )[0]
+    removed = np.unique(near[:, 1]) if near.size else np.zeros(0, dtype=int)
+    removed = removed[dist[i + 1][removed] < c] if removed.size else removed
     if cand.size:
         k = int(cand[np.argmax(v[cand])])
         what, other = _pair_text(scene, int(w[k]), float(v[k]), c)
         why = f"every move between them within the joint step collides; the nearest miss: {what}"
+    elif removed.size:
+        k = int(removed[np.argmax(dist[i + 1][removed])])
+        d = scene.distances(sampled[i + 1][k])
+        pair = int(np.argmin(d))
+        what, other = _pair_text(scene, pair, float(d[pair]), c)
+        why = (
+            f"the {removed.size} configuration(s) of via point {i + 1} within the joint step of those reachable at "
+            f"via point {i} all collide; the clearest: {what}"
+        )
     elif from_reached.any():
         why = "every projected move between them leaves the desired path, the joint limits or its branch"
     else:
@@ -561,5 +590,10 @@ def _no_edge(
         f"{int(reach.sum())} configuration(s) reachable at via point {i}): {why}; make {raise_it} finer / larger, "
         "lower clearance= or move the obstacle"
     )
-    best = np.stack([q[0] if q.shape[0] else graph.q_init for q in graph.nodes])
-    return NoChain(message, "pair", [i, i + 1], other, best)
+    # The chain as far as it reached (back-tracked from the cheapest node of via point i), then continued.
+    k = int(offsets[i] + np.argmin(layer_cost))
+    prefix = []
+    for layer in range(i, -1, -1):
+        prefix.append(graph.nodes[layer][k - offsets[layer]])
+        k = int(parent[k])
+    return NoChain(message, "pair", [i, i + 1], other, _best_effort(sampled, graph.q_init, prefix[::-1]))

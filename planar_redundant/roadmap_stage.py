@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from planar_redundant.errors import CollisionError, PlanarRedundantError
+from planar_redundant.errors import CollisionError
 from planar_redundant.result import Stage
 from planar_redundant.roadmap import NoChain, RoadmapOptions, search
 from planar_redundant.stages import Run
@@ -70,20 +70,27 @@ def global_stage(run: Run) -> None:
 
 
 def _collision(run: Run, exc: NoChain) -> CollisionError:
-    """The roadmap's statement as a CollisionError, with the best-effort chain's plan (finished, colliding) as ``.plan``."""
-    from planar_redundant.finish import finish
+    """The roadmap's statement as a CollisionError, with the best-effort chain's plan as ``.plan``: its motion
+    through the user's via points (no via points inserted: the chain collides), ``success`` False and the
+    closest approach along it in ``min_clearance``."""
+    from planar_redundant.deviation import deviation_profile
+    from planar_redundant.finish import make_plan, min_clearance
+    from planar_redundant.motion import Motion
 
     req = run.request
-    plan = None
-    try:
-        plan = finish(req, req.formulation, np.asarray(exc.best_effort), list(run.stages), req.seed_value)
-    except CollisionError as err:
-        plan = err.plan
-    except PlanarRedundantError:
-        plan = None
-    if plan is not None:
-        plan.success = False
-        plan.message = exc.message + ("; " + plan.message if plan.message else "")
+    robot, path, scene = req.robot, req.path, req.scene
+    q = np.asarray(exc.best_effort, dtype=float)
+    continuous = np.array([t == "continuous" for t in robot.joint_types])
+    plan = make_plan(
+        robot, path, req.method, req.formulation, q, run.fitness, list(run.stages), req.seed_value, req.tolerance
+    )
+    plan.motion = Motion.through(path.times, q, continuous)
+    plan.deviation = float(deviation_profile(robot, plan.motion, path)[1].max())
+    plan.limits = req.limits
+    plan.obstacles, plan.clearance, plan.link_radius = scene.obstacles, scene.clearance, req.link_radius
+    plan.min_clearance = contact = min_clearance(scene, plan.motion)
+    plan.success = False
+    plan.message = exc.message + (f"; the best-effort chain collides: {contact.describe()}")
     return CollisionError(exc.message, exc.indices, exc.other, plan)
 
 

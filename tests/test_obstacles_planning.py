@@ -77,9 +77,13 @@ def test_a_polygon_obstacle_is_avoided(paper_robot: pr.PlanarRobot, line: pr.Pat
 
 
 @pytest.mark.slow
-def test_clearance_is_held_between_via_points_by_inserting_some(paper_robot: pr.PlanarRobot, line: pr.Path) -> None:
-    """The paper's gps (no deviation bound): its via points are clear, but the motion between two of them
-    would clip the obstacle; the clearance step inserts via points there."""
+def test_clearance_is_held_between_via_points_by_inserting_some(
+    paper_robot: pr.PlanarRobot, line: pr.Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The paper's gps with the local stages (GA, GPS, clear, branch; no deviation bound): its via points
+    are clear, but the motion between two of them would clip the obstacle; the clearance step inserts via
+    points there. (The global search's chain needs none here, so the local pipeline is what shows it.)"""
+    monkeypatch.setitem(planner._AMONG_OBSTACLES, "gps", planner._LOCAL["gps"])
     obstacle = Circle((0.096, 0.767), 0.04)
     plan = pr.plan(
         paper_robot, line, "gps", seed=0, q_init=Q0, obstacles=[obstacle], clearance=CLEARANCE, deviation=None

@@ -1,0 +1,381 @@
+"""The global search among obstacles (planar_redundant.roadmap and its kernels).
+
+Oracles independent of the code under test: Pinocchio's kinematics and finite differences for the
+compiled tip and Jacobian, a brute-force enumeration for the chain DP, the NumPy reference distances
+(``Scene.distances_reference``, tested against coal) with damped Newton in NumPy (``ik.solve``) for the
+edge checks, and for whole plans the motion sampled at 10 kHz: clearance by the NumPy reference,
+the tip's distance to the desired segment or arc by its own formula, the joint limits.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import coal
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import planar_redundant as pr
+from planar_redundant import ik
+from planar_redundant._roadmap_kernels import candidate_edges, chain_dp, edge_clearance, project_rows, tip_jacobian
+from planar_redundant.obstacles import Circle, Polygon, Scene
+from planar_redundant.roadmap import NoChain, RoadmapOptions, _fk_args, layers, search
+
+DATA = __import__("pathlib").Path(__file__).parent / "data"
+Q0 = pr.paper.Q_INIT
+RATE = 10_000.0
+
+
+def wall(angle_deg: float, r0: float, r1: float, half_width: float = 0.01) -> Polygon:
+    """A thin box along the ray from the base at ``angle_deg``, from ``r0`` to ``r1`` [m]."""
+    a = np.deg2rad(angle_deg)
+    u, n = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
+    return Polygon([r0 * u - half_width * n, r1 * u - half_width * n, r1 * u + half_width * n, r0 * u + half_width * n], name="wall")
+
+
+@pytest.fixture(scope="module")
+def arm5() -> pr.PlanarRobot:
+    """A 5R arm of 0.3 / 0.25 / 0.2 / 0.15 / 0.1 m links with 2 cm collision capsules."""
+    return pr.PlanarRobot.from_urdf(pr.urdf.planar_chain_urdf([0.3, 0.25, 0.2, 0.15, 0.1]))
+
+
+# -- kernels ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["paper", "prismatic.urdf", "flipped_axes.urdf", "tilted_base.urdf", "continuous.urdf"])
+def test_the_compiled_tip_and_jacobian_match_pinocchio(name: str) -> None:
+    robot = pr.PlanarRobot.default() if name == "paper" else pr.PlanarRobot.from_urdf(DATA / name)
+    rng = np.random.default_rng(3)
+    args = _fk_args(robot)
+    J = np.empty((2, robot.n_joints))
+    frames = np.empty((robot.n_joints + 1, 4))
+    lo = np.where(np.isfinite(robot.lower), robot.lower, -2.0)
+    hi = np.where(np.isfinite(robot.upper), robot.upper, 2.0)
+    for q in rng.uniform(lo, hi, (20, robot.n_joints)):
+        tip = np.array(tip_jacobian(q, *args[:4], args[4], J, frames))
+        assert np.allclose(tip, robot.fk_pinocchio(q), atol=1e-12)
+        h = 1e-6
+        fd = np.stack(
+            [(robot.fk_pinocchio(q + h * e) - robot.fk_pinocchio(q - h * e)) / (2 * h) for e in np.eye(robot.n_joints)],
+            axis=1,
+        )
+        assert np.allclose(J, fd, atol=1e-7)
+
+
+def test_projection_puts_rows_on_their_targets_inside_the_limits(arm5: pr.PlanarRobot) -> None:
+    rng = np.random.default_rng(0)
+    q = rng.uniform(arm5.lower, arm5.upper, (200, 5))
+    targets = arm5.fk_pinocchio(rng.uniform(-1, 1, (200, 5)) * 0.8)
+    start = q.copy()
+    err = project_rows(q, targets, arm5.lower, arm5.upper, 60, 1e-15, *_fk_args(arm5))
+    ok = err <= 1e-12
+    # From random starts inside +-pi stops Newton sometimes ends on a stop: as often as NumPy's ik.solve.
+    reference = ik.solve(arm5, start, targets, arm5.lower, arm5.upper, iterations=60)[1]
+    assert ok.mean() >= (reference <= 1e-12).mean() - 0.05 and ok.mean() > 0.5
+    assert np.allclose(arm5.fk_pinocchio(q[ok]), targets[ok], atol=1e-12)
+    assert np.all((q >= arm5.lower) & (q <= arm5.upper))
+
+
+def test_the_chain_dp_is_the_cheapest_chain_by_enumeration() -> None:
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        sizes = rng.integers(1, 4, size=4)
+        offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        frm, to, cost, ok, eoff = [], [], [], [], [0]
+        for i in range(3):
+            for a, b in itertools.product(range(sizes[i]), range(sizes[i + 1])):
+                frm.append(offsets[i] + a)
+                to.append(offsets[i + 1] + b)
+                cost.append(rng.uniform(0, 1))
+                ok.append(rng.uniform() < 0.7)
+            eoff.append(len(frm))
+        first = rng.uniform(0, 1, sizes[0])
+        c, parent, dead = chain_dp(
+            first, offsets, np.array(frm), np.array(to), np.array(cost), np.array(ok), np.array(eoff, dtype=np.int64)
+        )
+        table = {(f, t): (w, k) for f, t, w, k in zip(frm, to, cost, ok, strict=True)}
+        best = np.inf
+        for chain in itertools.product(*[range(offsets[i], offsets[i + 1]) for i in range(4)]):
+            total = first[chain[0]]
+            for f, t in itertools.pairwise(chain):
+                w, k = table[(f, t)]
+                total = total + w if k else np.inf
+            best = min(best, total)
+        if not np.isfinite(best):
+            assert dead >= 0
+            continue
+        assert dead == -1
+        assert c[offsets[3] : offsets[4]].min() == pytest.approx(best, abs=1e-12)
+        k = int(offsets[3] + np.argmin(c[offsets[3] : offsets[4]]))
+        for layer in range(3, 0, -1):  # the parents back-track a chain of kept edges
+            assert table[(int(parent[k]), k)][1]
+            k = int(parent[k])
+
+
+def test_candidate_edges_are_the_pairs_within_the_joint_step() -> None:
+    rng = np.random.default_rng(2)
+    a, b = rng.uniform(-3, 3, (30, 3)), rng.uniform(-3, 3, (40, 3))
+    continuous = np.array([False, True, False])
+    pairs, cost, span = candidate_edges(a, b, continuous, 1.5, False)
+    step = b[None] - a[:, None]
+    step[..., 1] = np.remainder(step[..., 1] + np.pi, 2 * np.pi) - np.pi
+    expected = np.argwhere(np.max(np.abs(step), axis=-1) <= 1.5)
+    assert np.array_equal(pairs, expected)
+    assert np.allclose(cost, np.sum(step[pairs[:, 0], pairs[:, 1]] ** 2, axis=1))
+    assert np.allclose(span, np.max(np.abs(step[pairs[:, 0], pairs[:, 1]]), axis=1))
+
+
+def test_edge_clearance_matches_numpy_newton_and_reference_distances(paper_robot: pr.PlanarRobot) -> None:
+    """Each edge's samples redone with ik.solve (NumPy) and Scene.distances_reference: the same least clearance."""
+    path = pr.paper.line_path()
+    scene = Scene(paper_robot, [Circle((0.10, 0.50), 0.04), Polygon([[0.3, 0.1], [0.4, 0.1], [0.4, 0.2]])], 0.01)
+    nodes, _ = layers(paper_robot, path, RoadmapOptions(), np.random.default_rng(0), paper_robot.lower, paper_robot.upper)
+    a, b = nodes[8], nodes[9]
+    pairs = candidate_edges(a, b, np.zeros(3, dtype=bool), 0.6, False)[0][::7][:40]
+    G = 16
+    targets = path.point_on_segment(np.full(G + 1, 8), np.arange(G + 1) / G)
+    value, which = edge_clearance(
+        a, b, pairs, targets, np.zeros(3, dtype=bool), paper_robot.lower, paper_robot.upper, -np.inf,
+        _fk_args(paper_robot)[4], *_fk_args(paper_robot)[:4], *scene._kernel_args[4:],
+    )  # fmt: skip
+    assert (value > -1e8).sum() >= 10  # most edges are projected
+    for (i, k), v, w in zip(pairs, value, which, strict=True):
+        if v < -1e8:
+            continue
+        q, least = a[i].copy(), np.inf
+        for s in range(1, G):
+            q = q + (b[k] - a[i]) / G
+            q = ik.solve(paper_robot, q[None], targets[s][None], paper_robot.lower, paper_robot.upper)[0][0]
+            least = min(least, float(scene.distances_reference(q).min()))
+        assert v == pytest.approx(least, abs=1e-7)
+        assert 0 <= w < scene.n_pairs
+
+
+# -- layers -------------------------------------------------------------------------------------
+def test_closed_form_layers_cover_the_self_motion_manifold_on_the_grid(paper_robot: pr.PlanarRobot) -> None:
+    """3R: every grid angle of the last link whose wrist is reachable gives two configurations (elbows),
+    each on target (Pinocchio) and inside the limits; their last-link angles are the grid's."""
+    path = pr.paper.line_path()
+    res = np.deg2rad(5.0)
+    nodes, manifold = layers(paper_robot, path, RoadmapOptions(resolution=res), np.random.default_rng(0), paper_robot.lower, paper_robot.upper)
+    assert manifold == "closed form"
+    grid = -np.pi + res * np.arange(72)
+    for i in (0, 10, 19):
+        q = nodes[i]
+        assert np.allclose(paper_robot.fk_pinocchio(q), path.points[i], atol=1e-12)
+        assert np.all((q >= paper_robot.lower) & (q <= paper_robot.upper))
+        phi = np.remainder(q.sum(axis=1) + np.pi, 2 * np.pi) - np.pi  # the paper's arm: phi = q1 + q2 + q3
+        on_grid = np.min(np.abs(np.remainder(phi[:, None] - grid[None] + np.pi, 2 * np.pi) - np.pi), axis=1)
+        assert on_grid.max() < 1e-9
+        wrist = path.points[i] - 0.3 * np.stack([np.cos(grid), np.sin(grid)], axis=1)
+        r = np.linalg.norm(wrist, axis=1)
+        reachable = int(np.sum((r <= 0.7) & (r >= 0.1)))
+        assert q.shape[0] == 2 * reachable
+
+
+def test_sampled_layers_of_a_5_link_arm_are_exact_and_seeded(arm5: pr.PlanarRobot) -> None:
+    path = pr.paths.line((0.7, 0.3), (0.1, 0.7), n=6, duration=2.0)
+    opts = RoadmapOptions(samples=100)
+    one, manifold = layers(arm5, path, opts, np.random.default_rng(7), arm5.lower, arm5.upper)
+    two, _ = layers(arm5, path, opts, np.random.default_rng(7), arm5.lower, arm5.upper)
+    assert manifold == "sampled"
+    for i, (a, b) in enumerate(zip(one, two, strict=True)):
+        assert np.array_equal(a, b)
+        assert a.shape[0] >= 50
+        assert np.allclose(arm5.fk_pinocchio(a), path.points[i], atol=1e-12)
+        # Merged: no two within the resolution in every joint.
+        gaps = np.max(np.abs(a[:, None] - a[None]), axis=-1) + np.eye(a.shape[0]) * 9
+        assert gaps.min() > 0
+
+
+# -- scenes: planned collision-free whenever the roadmap holds a chain --------------------------
+def _box(robot: pr.PlanarRobot) -> list:
+    return pr.obstacles.from_geometry(robot, coal.Box(0.05, 0.05, 0.5), pin.SE3(np.eye(3), np.array([0.096, 0.767, 0.0])), name="box")
+
+
+ELL = Polygon([[-0.08, 0.56], [0.0, 0.56], [0.0, 0.6], [-0.04, 0.6], [-0.04, 0.66], [-0.08, 0.66]], name="ell")
+ELL5 = Polygon([[0.3, 0.0], [0.45, 0.0], [0.45, 0.05], [0.35, 0.05], [0.35, 0.2], [0.3, 0.2]], name="ell")
+LINE5 = {"start": (0.7, 0.3), "end": (0.1, 0.7)}
+
+SCENES = {
+    # The issue's examples.
+    "paper line, one post": ("paper", "line", [Circle((0.10, 0.50), 0.04, "post")], 0.01),
+    "paper circle, two posts": ("paper", "circle", [Circle((0.10, 0.50), 0.04, "a"), Circle((-0.15, 0.50), 0.04, "b")], 0.01),
+    "paper line, L-shape and a coal box": ("paper", "line", [ELL, "box"], 0.005),
+    "paper line, two posts": ("paper", "line", [Circle((-0.042, 0.603), 0.04), Circle((0.096, 0.767), 0.04)], 0.01),
+    "paper circle, two other posts": ("paper", "circle", [Circle((-0.25, 0.226), 0.04), Circle((-0.181, 0.396), 0.04)], 0.01),
+    "5R line, one post": ("arm5", "line5", [Circle((0.517, 0.107), 0.04, "post")], 0.01),
+    "5R line, two posts": ("arm5", "line5", [Circle((0.517, 0.107), 0.04), Circle((0.25, 0.45), 0.04)], 0.01),
+    "5R line, L-shape": ("arm5", "line5", [ELL5], 0.01),
+}
+
+
+def _setup(spec: tuple, paper_robot: pr.PlanarRobot, arm5: pr.PlanarRobot) -> tuple:
+    which, path_name, obstacles, clearance = spec
+    robot = paper_robot if which == "paper" else arm5
+    path = {
+        "line": pr.paper.line_path(),
+        "circle": pr.paper.circle_path(),
+        "line5": pr.paths.line(LINE5["start"], LINE5["end"], n=20, duration=5.0),
+    }[path_name]
+    obstacles = [o for x in obstacles for o in (_box(robot) if x == "box" else [x])]
+    q_init = Q0 if which == "paper" else None
+    return robot, path, obstacles, clearance, q_init
+
+
+def check_motion(plan: pr.Plan, robot: pr.PlanarRobot, scene: Scene) -> None:
+    """The plan's motion at 10 kHz: clearance by the NumPy reference, limits, the tip's deviation by hand."""
+    t = np.append(np.arange(0.0, plan.duration, 1.0 / RATE), plan.duration)
+    q = plan.sample(t)[0]
+    assert scene.distances_reference(q).min() >= scene.clearance - 1e-9
+    assert np.all((q >= robot.lower - 1e-12) & (q <= robot.upper + 1e-12))
+    tip = robot.fk_unchecked(q)
+    path = plan.path
+    seg = np.clip(np.searchsorted(plan.motion.arrival_times, t, side="right") - 1, 0, path.n - 2)
+    if path.is_arc:
+        centre, radius = np.asarray(path.meta["center"]), float(path.meta["radius"])
+        dev = np.abs(np.linalg.norm(tip - centre, axis=1) - radius)  # the arcs here are short: radial distance
+    else:
+        a, b = path.points[seg], path.points[seg + 1]
+        u = np.clip(np.sum((tip - a) * (b - a), axis=1) / np.maximum(np.sum((b - a) ** 2, axis=1), 1e-300), 0, 1)
+        dev = np.linalg.norm(tip - (a + u[:, None] * (b - a)), axis=1)
+    assert dev.max() <= 1e-3 + 1e-9
+    assert plan.errors.max() <= 1e-13
+
+
+@pytest.mark.parametrize("name", list(SCENES))
+def test_solvable_scenes_are_planned_collision_free(
+    name: str, paper_robot: pr.PlanarRobot, arm5: pr.PlanarRobot
+) -> None:
+    robot, path, obstacles, clearance, q_init = _setup(SCENES[name], paper_robot, arm5)
+    scene = Scene(robot, obstacles, clearance)
+    chain = search(robot, path, robot.neutral() if q_init is None else q_init, scene, rng=np.random.default_rng(0))
+    assert chain.q.shape == (path.n, robot.n_joints)
+    plan = pr.plan(robot, path, obstacles=obstacles, clearance=clearance, q_init=q_init, seed=0)
+    assert plan.success, plan.message
+    assert [s.method for s in plan.stages][:3] == ["global", "gps", "smooth"]
+    check_motion(plan, robot, scene)
+
+
+def test_the_paper_method_also_plans_the_issue_example(paper_robot: pr.PlanarRobot) -> None:
+    obstacles = [Circle((0.10, 0.50), 0.04), Circle((-0.15, 0.50), 0.04)]
+    plan = pr.plan(paper_robot, pr.paper.circle_path(), "gps", obstacles=obstacles, clearance=0.01, q_init=Q0, seed=0)
+    assert plan.success
+    check_motion(plan, paper_robot, Scene(paper_robot, obstacles, 0.01))
+
+
+NARROW = {
+    "paper": [Circle((-0.042, 0.603), 0.04, "near"), Circle((0.096, 0.767), 0.04, "far")],
+    "arm5": [Circle((0.517, 0.107), 0.04, "near"), Circle((0.25, 0.45), 0.04, "far")],
+}
+
+
+@pytest.mark.parametrize("which", ["paper", "arm5"])
+def test_a_narrow_passage_is_planned_and_a_narrower_one_named(
+    which: str, paper_robot: pr.PlanarRobot, arm5: pr.PlanarRobot
+) -> None:
+    """The largest clearance the roadmap keeps among two posts (bisection to 1 mm): just below it the
+    plan is collision-free (measured independently), just above it the error names a post. (Posts
+    straddling the path itself are no passage for an arm anchored at its base: its links would have
+    to wrap around the inner post; see the impassable gaps below.)"""
+    robot, path, q_init = _robot_path(which, paper_robot, arm5)
+    posts = NARROW[which]
+    lo, hi = 0.01, 0.07  # at 7 cm the via points themselves come within the clearance of a post
+    while hi - lo > 1e-3:
+        mid = 0.5 * (lo + hi)
+        try:
+            plan = pr.plan(robot, path, obstacles=posts, clearance=mid, q_init=q_init, seed=0)
+        except pr.CollisionError as err:
+            # Never a motion the roadmap found and the finish refused; at large clearances the path itself is refused.
+            assert "in the roadmap" in str(err) or "the tracked point cannot" in str(err)
+            hi = mid
+            continue
+        assert plan.success, plan.message
+        check_motion(plan, robot, Scene(robot, posts, mid))
+        lo = mid
+    assert 0.01 < lo < 0.069
+    with pytest.raises(pr.CollisionError, match="no collision-free motion in the roadmap") as info:
+        pr.plan(robot, path, obstacles=posts, clearance=hi + 1e-3, q_init=q_init, seed=0)
+    assert info.value.obstacle in ("near", "far")
+    assert "RoadmapOptions" in str(info.value)
+
+
+# -- impassable scenes: the named error ---------------------------------------------------------
+def gap(path: pr.Path, segment: int, u: float, half_gap: float, radius: float = 0.02) -> list[Circle]:
+    """Two posts of ``radius`` either side of the desired path at fraction ``u`` of ``segment``, their
+    surfaces ``half_gap`` [m] from it."""
+    a, b = path.points[segment], path.points[segment + 1]
+    centre = path.point_on_segment(segment, u)[0]
+    normal = np.array([-(b - a)[1], (b - a)[0]]) / np.linalg.norm(b - a)
+    return [Circle(tuple(centre + side * (half_gap + radius) * normal), radius, f"post_{name}") for side, name in ((1, "left"), (-1, "right"))]
+
+
+def _robot_path(which: str, paper_robot: pr.PlanarRobot, arm5: pr.PlanarRobot) -> tuple:
+    if which == "paper":
+        return paper_robot, pr.paper.line_path(), Q0
+    return arm5, pr.paths.line(LINE5["start"], LINE5["end"], n=20, duration=5.0), None
+
+
+def _tip_capsule_radius(robot: pr.PlanarRobot) -> float:
+    """The radius of the capsule that ends at the tracked point (asserted: it does)."""
+    cap = Scene(robot, [], 0.0).arm.capsules[-1]
+    assert np.allclose(cap.b, robot.fk(np.zeros(robot.n_joints)), atol=1e-12)
+    return cap.radius
+
+
+@pytest.mark.parametrize("which", ["paper", "arm5"])
+def test_a_gap_too_narrow_for_the_last_link_at_a_via_point_is_named(
+    which: str, paper_robot: pr.PlanarRobot, arm5: pr.PlanarRobot
+) -> None:
+    """Certificate (geometry, not the search): the last link's capsule ends at the tip with radius 2 cm, and
+    via point 10 lies 1.5 cm from both posts' surfaces: every configuration there intrudes, whatever the others."""
+    robot, path, q_init = _robot_path(which, paper_robot, arm5)
+    posts = gap(path, 10, 0.0, 0.015)
+    assert _tip_capsule_radius(robot) > 0.015 + 0.002
+    with pytest.raises(pr.CollisionError, match="via point 10 on its self-motion manifold is clear") as info:
+        pr.plan(robot, path, obstacles=posts, clearance=0.002, q_init=q_init, seed=0)
+    err = info.value
+    assert err.obstacle.startswith("post_") and err.indices == (10,)
+    resolution = "grid of 2.5 deg" if which == "paper" else "random restarts per via point"
+    assert resolution in str(err) and "RoadmapOptions(resolution=" in str(err)
+    assert err.plan is not None and not err.plan.success and err.plan.min_clearance.distance < 0.002
+
+
+@pytest.mark.parametrize("which", ["paper", "arm5"])
+def test_a_gap_too_narrow_between_via_points_is_named(
+    which: str, paper_robot: pr.PlanarRobot, arm5: pr.PlanarRobot
+) -> None:
+    """Certificate: the posts' surfaces are 1.5 cm from the middle of segment 9-10; any motion keeping the
+    deviation bound (1 mm) takes the tip within 1.6 cm of them, inside the last link's 2 cm capsule. Via
+    points 9 and 10 themselves (2.1 cm along the path) may be clear: the error names the pair."""
+    robot, path, q_init = _robot_path(which, paper_robot, arm5)
+    posts = gap(path, 9, 0.5, 0.015)
+    assert _tip_capsule_radius(robot) > 0.016 + 0.0005
+    with pytest.raises(pr.CollisionError, match="no collision-free motion in the roadmap") as info:
+        pr.plan(robot, path, obstacles=posts, clearance=0.0005, q_init=q_init, seed=0)
+    err = info.value
+    assert err.obstacle.startswith("post_")
+    assert 9 in err.indices or 10 in err.indices
+    assert err.plan is not None and not err.plan.success
+
+
+def test_bad_roadmap_options_are_refused(paper_robot: pr.PlanarRobot) -> None:
+    with pytest.raises(pr.OptionsError, match="resolution"):
+        RoadmapOptions(resolution=0.0)
+    with pytest.raises(pr.OptionsError, match="samples"):
+        RoadmapOptions(samples=0)
+    with pytest.raises(pr.OptionsError, match="roadmap"):
+        pr.plan(paper_robot, pr.paper.line_path(n=4), obstacles=[Circle((0.1, 0.5), 0.04)], roadmap="fine")
+
+
+def test_a_finer_grid_is_used_and_reported(paper_robot: pr.PlanarRobot) -> None:
+    obstacles = [Circle((0.10, 0.50), 0.04)]
+    plan = pr.plan(
+        paper_robot, pr.paper.line_path(), obstacles=obstacles, clearance=0.01, q_init=Q0, seed=0,
+        roadmap=RoadmapOptions(resolution=np.deg2rad(1.0)),
+    )  # fmt: skip
+    coarse = pr.plan(paper_robot, pr.paper.line_path(), obstacles=obstacles, clearance=0.01, q_init=Q0, seed=0)
+    stage = plan.stages[0]
+    assert stage.method == "global" and stage.info["resolution"] == pytest.approx(np.deg2rad(1.0))
+    ratio = np.array(stage.info["sampled"]) / np.array(coarse.stages[0].info["sampled"])
+    assert np.all((ratio > 2.3) & (ratio < 2.7))  # 360 against 144 angles (x 2 elbows, those reachable)
+    assert plan.success and coarse.success
