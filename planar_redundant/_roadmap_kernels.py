@@ -230,7 +230,9 @@ def edge_clearance(
             # Continue from the previous sample's projection: the correction it carries keeps the branch.
             for j in range(n):
                 q[j] += step[j] / G
-            err = _project(q, targets[k, 0], targets[k, 1], lower, upper, 12, 1e-13, signs, revolute, c, d, p0, J, frames)
+            err = _project(
+                q, targets[k, 0], targets[k, 1], lower, upper, 12, 1e-13, signs, revolute, c, d, p0, J, frames
+            )
             if err > PROJECTED:
                 best, which[e] = OFF_PATH, -1
                 break

@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from planar_redundant import roadmap_stage
 from planar_redundant.deviation import DEFAULT_DEVIATION
 from planar_redundant.errors import PlanarRedundantError
 from planar_redundant.finish import finish, make_plan
@@ -61,10 +62,9 @@ from planar_redundant.request import (
     urdf_velocity_limits,
 )
 from planar_redundant.result import Plan
-from planar_redundant.robot import PlanarRobot
 from planar_redundant.roadmap import RoadmapOptions
-from planar_redundant import roadmap_stage
 from planar_redundant.roadmap_stage import global_stage
+from planar_redundant.robot import PlanarRobot
 from planar_redundant.stages import (
     Run,
     analytic_stage,

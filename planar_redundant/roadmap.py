@@ -273,7 +273,9 @@ class _Graph:
         repeated = np.all(path.points[1:] == path.points[:-1], axis=1)
         for i in range(path.n - 1):
             # A pause (a repeated via point) holds still: finish holds the joints, so only b == a.
-            pairs, cost, span = candidate_edges(nodes[i], nodes[i + 1], self.continuous, options.max_step, bool(repeated[i]))
+            pairs, cost, span = candidate_edges(
+                nodes[i], nodes[i + 1], self.continuous, options.max_step, bool(repeated[i])
+            )
             self.pair_of.append(pairs)
             self.cost_of.append(cost)
             self.span_of.append(span)
@@ -407,7 +409,19 @@ def _chain(
         )
         if dead >= 0:
             raise _no_edge(
-                graph, dead - 1, value, blocking, edge_offsets, cost, parent, offsets, c, options, manifold, sampled, dist
+                graph,
+                dead - 1,
+                value,
+                blocking,
+                edge_offsets,
+                cost,
+                parent,
+                offsets,
+                c,
+                options,
+                manifold,
+                sampled,
+                dist,
             )
         chain = [int(offsets[n - 1] + np.argmin(cost[offsets[n - 1] : offsets[n]]))]
         for _ in range(n - 1):
@@ -424,7 +438,10 @@ def _chain(
             G = graph.fine_G(i)
             v, w = graph.check(i, np.array([e]), G, c)
             fine[lo + e] = True
-            value[lo + e], blocking[lo + e] = min(value[lo + e], v[0]), w[0] if v[0] < value[lo + e] else blocking[lo + e]
+            value[lo + e], blocking[lo + e] = (
+                min(value[lo + e], v[0]),
+                w[0] if v[0] < value[lo + e] else blocking[lo + e],
+            )
             if v[0] < c:
                 ok[lo + e] = False
                 failed = True
@@ -563,9 +580,7 @@ def _no_edge(
     raise_it = "roadmap=RoadmapOptions(resolution=..., max_step=...)"
     other = ""
     reached = graph.nodes[i][reach]
-    near = candidate_edges(
-        np.ascontiguousarray(reached), sampled[i + 1], graph.continuous, options.max_step, False
-    )[0]
+    near = candidate_edges(np.ascontiguousarray(reached), sampled[i + 1], graph.continuous, options.max_step, False)[0]
     removed = np.unique(near[:, 1]) if near.size else np.zeros(0, dtype=int)
     removed = removed[dist[i + 1][removed] < c] if removed.size else removed
     if cand.size:

@@ -28,7 +28,9 @@ def global_stage(run: Run) -> None:
     options = getattr(req, "roadmap", None) or RoadmapOptions()
     start = time.perf_counter()
     try:
-        found = search(req.robot, req.path, req.q_init, scene, options, run.rng, box=(run.lower, run.upper), seeds=run.q)
+        found = search(
+            req.robot, req.path, req.q_init, scene, options, run.rng, box=(run.lower, run.upper), seeds=run.q
+        )
     except NoChain as exc:
         run.stages.append(
             Stage(

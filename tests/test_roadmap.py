@@ -20,7 +20,7 @@ import planar_redundant as pr
 from planar_redundant import ik
 from planar_redundant._roadmap_kernels import candidate_edges, chain_dp, edge_clearance, project_rows, tip_jacobian
 from planar_redundant.obstacles import Circle, Polygon, Scene
-from planar_redundant.roadmap import NoChain, RoadmapOptions, _fk_args, layers, search
+from planar_redundant.roadmap import RoadmapOptions, _fk_args, layers, search
 
 DATA = __import__("pathlib").Path(__file__).parent / "data"
 Q0 = pr.paper.Q_INIT
@@ -31,7 +31,10 @@ def wall(angle_deg: float, r0: float, r1: float, half_width: float = 0.01) -> Po
     """A thin box along the ray from the base at ``angle_deg``, from ``r0`` to ``r1`` [m]."""
     a = np.deg2rad(angle_deg)
     u, n = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
-    return Polygon([r0 * u - half_width * n, r1 * u - half_width * n, r1 * u + half_width * n, r0 * u + half_width * n], name="wall")
+    return Polygon(
+        [r0 * u - half_width * n, r1 * u - half_width * n, r1 * u + half_width * n, r0 * u + half_width * n],
+        name="wall",
+    )
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +44,9 @@ def arm5() -> pr.PlanarRobot:
 
 
 # -- kernels ----------------------------------------------------------------------------------
-@pytest.mark.parametrize("name", ["paper", "prismatic.urdf", "flipped_axes.urdf", "tilted_base.urdf", "continuous.urdf"])
+@pytest.mark.parametrize(
+    "name", ["paper", "prismatic.urdf", "flipped_axes.urdf", "tilted_base.urdf", "continuous.urdf"]
+)
 def test_the_compiled_tip_and_jacobian_match_pinocchio(name: str) -> None:
     robot = pr.PlanarRobot.default() if name == "paper" else pr.PlanarRobot.from_urdf(DATA / name)
     rng = np.random.default_rng(3)
@@ -106,7 +111,7 @@ def test_the_chain_dp_is_the_cheapest_chain_by_enumeration() -> None:
         assert dead == -1
         assert c[offsets[3] : offsets[4]].min() == pytest.approx(best, abs=1e-12)
         k = int(offsets[3] + np.argmin(c[offsets[3] : offsets[4]]))
-        for layer in range(3, 0, -1):  # the parents back-track a chain of kept edges
+        for _layer in range(3, 0, -1):  # the parents back-track a chain of kept edges
             assert table[(int(parent[k]), k)][1]
             k = int(parent[k])
 
@@ -128,7 +133,9 @@ def test_edge_clearance_matches_numpy_newton_and_reference_distances(paper_robot
     """Each edge's samples redone with ik.solve (NumPy) and Scene.distances_reference: the same least clearance."""
     path = pr.paper.line_path()
     scene = Scene(paper_robot, [Circle((0.10, 0.50), 0.04), Polygon([[0.3, 0.1], [0.4, 0.1], [0.4, 0.2]])], 0.01)
-    nodes, _ = layers(paper_robot, path, RoadmapOptions(), np.random.default_rng(0), paper_robot.lower, paper_robot.upper)
+    nodes, _ = layers(
+        paper_robot, path, RoadmapOptions(), np.random.default_rng(0), paper_robot.lower, paper_robot.upper
+    )
     a, b = nodes[8], nodes[9]
     pairs = candidate_edges(a, b, np.zeros(3, dtype=bool), 0.6, False)[0][::7][:40]
     G = 16
@@ -156,7 +163,14 @@ def test_closed_form_layers_cover_the_self_motion_manifold_on_the_grid(paper_rob
     each on target (Pinocchio) and inside the limits; their last-link angles are the grid's."""
     path = pr.paper.line_path()
     res = np.deg2rad(5.0)
-    nodes, manifold = layers(paper_robot, path, RoadmapOptions(resolution=res), np.random.default_rng(0), paper_robot.lower, paper_robot.upper)
+    nodes, manifold = layers(
+        paper_robot,
+        path,
+        RoadmapOptions(resolution=res),
+        np.random.default_rng(0),
+        paper_robot.lower,
+        paper_robot.upper,
+    )
     assert manifold == "closed form"
     grid = -np.pi + res * np.arange(72)
     for i in (0, 10, 19):
@@ -189,7 +203,9 @@ def test_sampled_layers_of_a_5_link_arm_are_exact_and_seeded(arm5: pr.PlanarRobo
 
 # -- scenes: planned collision-free whenever the roadmap holds a chain --------------------------
 def _box(robot: pr.PlanarRobot) -> list:
-    return pr.obstacles.from_geometry(robot, coal.Box(0.05, 0.05, 0.5), pin.SE3(np.eye(3), np.array([0.096, 0.767, 0.0])), name="box")
+    return pr.obstacles.from_geometry(
+        robot, coal.Box(0.05, 0.05, 0.5), pin.SE3(np.eye(3), np.array([0.096, 0.767, 0.0])), name="box"
+    )
 
 
 ELL = Polygon([[-0.08, 0.56], [0.0, 0.56], [0.0, 0.6], [-0.04, 0.6], [-0.04, 0.66], [-0.08, 0.66]], name="ell")
@@ -199,10 +215,20 @@ LINE5 = {"start": (0.7, 0.3), "end": (0.1, 0.7)}
 SCENES = {
     # The issue's examples.
     "paper line, one post": ("paper", "line", [Circle((0.10, 0.50), 0.04, "post")], 0.01),
-    "paper circle, two posts": ("paper", "circle", [Circle((0.10, 0.50), 0.04, "a"), Circle((-0.15, 0.50), 0.04, "b")], 0.01),
+    "paper circle, two posts": (
+        "paper",
+        "circle",
+        [Circle((0.10, 0.50), 0.04, "a"), Circle((-0.15, 0.50), 0.04, "b")],
+        0.01,
+    ),
     "paper line, L-shape and a coal box": ("paper", "line", [ELL, "box"], 0.005),
     "paper line, two posts": ("paper", "line", [Circle((-0.042, 0.603), 0.04), Circle((0.096, 0.767), 0.04)], 0.01),
-    "paper circle, two other posts": ("paper", "circle", [Circle((-0.25, 0.226), 0.04), Circle((-0.181, 0.396), 0.04)], 0.01),
+    "paper circle, two other posts": (
+        "paper",
+        "circle",
+        [Circle((-0.25, 0.226), 0.04), Circle((-0.181, 0.396), 0.04)],
+        0.01,
+    ),
     "5R line, one post": ("arm5", "line5", [Circle((0.517, 0.107), 0.04, "post")], 0.01),
     "5R line, two posts": ("arm5", "line5", [Circle((0.517, 0.107), 0.04), Circle((0.25, 0.45), 0.04)], 0.01),
     "5R line, L-shape": ("arm5", "line5", [ELL5], 0.01),
@@ -306,7 +332,10 @@ def gap(path: pr.Path, segment: int, u: float, half_gap: float, radius: float = 
     a, b = path.points[segment], path.points[segment + 1]
     centre = path.point_on_segment(segment, u)[0]
     normal = np.array([-(b - a)[1], (b - a)[0]]) / np.linalg.norm(b - a)
-    return [Circle(tuple(centre + side * (half_gap + radius) * normal), radius, f"post_{name}") for side, name in ((1, "left"), (-1, "right"))]
+    return [
+        Circle(tuple(centre + side * (half_gap + radius) * normal), radius, f"post_{name}")
+        for side, name in ((1, "left"), (-1, "right"))
+    ]
 
 
 def _robot_path(which: str, paper_robot: pr.PlanarRobot, arm5: pr.PlanarRobot) -> tuple:
