@@ -394,13 +394,15 @@ def main() -> None:
                 res = fn(spec)
                 times.append(res["time"])
             res["time"] = statistics.median(times)
-            result = (
-                "success"
-                if res["success"]
-                else ("named error" if res.get("error") and "roadmap" in res["error"] else "fails")
-            )
-            if not res["success"] and name == "networkx DP" and res.get("error"):
-                result = "no path"
+            error = res.get("error") or ""
+            if res["success"]:
+                result = "success"
+            elif name == "networkx DP":
+                result = "no path" if error else "collides"
+            elif "in the roadmap" in error:
+                result = "named error"
+            else:
+                result = "CollisionError" if error else "success False"
             cells = [
                 f"{res['E_e']:.1e}" if "E_e" in res else "-",
                 f"{res['clearance']:.4f}" if "clearance" in res else "-",
@@ -420,15 +422,17 @@ def main() -> None:
                 }
             )
     emit()
-    counts: dict[str, list[int]] = {}
-    for r in results["scenes"]:
-        counts.setdefault(r["solver"], [0, 0])
-        counts[r["solver"]][1] += 1
-        counts[r["solver"]][0] += int(r["result"] in ("success",))
-    emit(
-        "Solved (exact at the via points, collision-free along the motion at 10 kHz; ours also within the 1 mm deviation bound): "
-        + "; ".join(f"{k} {a} of {b}" for k, (a, b) in counts.items())
-    )
+    for solver, _ in solvers:
+        rows = [r for r in results["scenes"] if r["solver"] == solver]
+        solvable = [r for r in rows if "(impassable)" not in r["scene"]]
+        impassable = [r for r in rows if "(impassable)" in r["scene"]]
+        solved = sum(r["result"] == "success" for r in solvable)
+        named = sum(r["result"] in ("named error", "no path") for r in impassable)
+        emit(
+            f"- {solver}: {solved} of {len(solvable)} solvable scenes solved (exact at the via points, clear along the "
+            f"motion at 10 kHz{', deviation <= 1 mm' if solver.startswith('ours') else ''}); {named} of {len(impassable)} "
+            "impassable ones reported as such"
+        )
     emit()
     print("growth ...", file=sys.stderr, flush=True)
     g = growth(repeat, args.quick)

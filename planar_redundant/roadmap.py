@@ -209,7 +209,9 @@ def layers(
         raw, prev = [], None
         for i in range(path.n):
             start = rng.uniform(lower, upper, (options.samples, robot.n_joints))
-            parts = [start] + ([prev] if prev is not None and prev.shape[0] else []) + extra[i : i + 1]
+            # The continued ones first: merging keeps the first of each cell, so a pause (the same point
+            # again) keeps every configuration of the previous via point.
+            parts = ([prev] if prev is not None and prev.shape[0] else []) + [start] + extra[i : i + 1]
             raw.append(np.vstack(parts))
             q = np.ascontiguousarray(np.clip(raw[-1], lo, hi))
             err = project_rows(q, np.tile(points[i], (q.shape[0], 1)), lo, hi, 60, 1e-15, *args)

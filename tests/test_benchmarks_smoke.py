@@ -124,3 +124,21 @@ def test_bench_user_objective_quick_prints_its_tables(tmp_path: Path) -> None:
         assert any(line.startswith(f"| Rastrigin n=3 | {engine} |") for line in lines), engine
     assert "load average" in text and "compiled operators available:" in text
     assert out.read_text() == text
+
+
+@pytest.mark.slow
+def test_bench_global_quick_prints_its_tables(tmp_path: Path) -> None:
+    """bench_global.py --quick runs ours, the local pipeline and the networkx peer on three scenes, and the growth rows."""
+    out, fig = tmp_path / "bench_global.md", tmp_path / "bench_global.png"
+    text = _run("bench_global.py", "--out", str(out), "--plot", str(fig))
+    lines = text.splitlines()
+    assert (
+        "| scene | solver | result | E_e [m] | clearance along the motion [m] | deviation [m] | D_j [rad^2] | time [s] |"
+        in text
+    )
+    for solver in ("ours gps+smooth", "ours gps", "ours before (local)", "networkx DP"):
+        assert any(f"| {solver} |" in line for line in lines), solver
+    assert any("(impassable) | ours gps+smooth | named error |" in line for line in lines)
+    for key in ("via points", "obstacles", "resolution"):
+        assert f"Growth with {key}" in text
+    assert out.read_text() == text and fig.stat().st_size > 10_000

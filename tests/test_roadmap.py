@@ -408,3 +408,19 @@ def test_a_finer_grid_is_used_and_reported(paper_robot: pr.PlanarRobot) -> None:
     ratio = np.array(stage.info["sampled"]) / np.array(coarse.stages[0].info["sampled"])
     assert np.all((ratio > 2.3) & (ratio < 2.7))  # 360 against 144 angles (x 2 elbows, those reachable)
     assert plan.success and coarse.success
+
+
+def test_one_seed_one_chain_and_a_pause_holds_still(arm5: pr.PlanarRobot) -> None:
+    """5R (sampled manifold): the same seed gives the same plan bit for bit; a repeated via point (a pause)
+    gets the same joints as the one before it."""
+    a = pr.paths.line((0.7, 0.3), (0.4, 0.5), n=5, duration=2.0)
+    points = np.vstack([a.points[:3], a.points[2:]])  # via point 2 twice
+    path = pr.Path(points, np.linspace(0.0, 2.0, points.shape[0]))
+    posts = [Circle((0.517, 0.107), 0.04)]
+    one = pr.plan(arm5, path, obstacles=posts, clearance=0.01, seed=4)
+    two = pr.plan(arm5, path, obstacles=posts, clearance=0.01, seed=4)
+    assert np.array_equal(one.q, two.q) and one.success
+    chain = one.stages[0]
+    assert chain.method == "global" and chain.info["manifold"] == "sampled"
+    user = one.q if one.inserted is None else one.q[~one.inserted]
+    assert np.array_equal(user[2], user[3])

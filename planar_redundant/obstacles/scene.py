@@ -248,10 +248,14 @@ class Scene:
 
     def point_contacts(self, points: np.ndarray) -> list[tuple[int, str, float]]:
         """Via points closer than the clearance to an obstacle (the tracked point must get there): (index, obstacle, distance)."""
-        pts = np.asarray(points, dtype=float)
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
         out = []
         for o in self._order:
-            d = np.array([_point_or_segment_distance(o, p, p) for p in pts])
+            if isinstance(o, Circle):
+                d = np.linalg.norm(pts - np.asarray(o.center), axis=1) - o.radius
+            else:  # every point at once (degenerate segments): the path checks pass ~2000 points
+                V, valid = pack_polygons(list(o.parts))
+                d = segment_polygon(pts, pts, V, valid).min(axis=1)
             for i in np.flatnonzero(d < self.clearance):
                 out.append((int(i), o.name, float(d[i])))
         return out
