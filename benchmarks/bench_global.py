@@ -261,15 +261,23 @@ def run_peer(scene_spec: dict[str, Any]) -> dict[str, Any]:
 
 
 # -- growth -----------------------------------------------------------------------------------
-def posts_away_from(path: pr.Path, count: int, rng: np.random.Generator) -> list[Circle]:
-    """``count`` posts of 2 cm radius in the upper workspace, at least 8 cm from the desired path."""
-    out: list[Circle] = []
+def posts_away_from(robot: pr.PlanarRobot, path: pr.Path, count: int, rng: np.random.Generator) -> list[Circle]:
+    """``count`` posts of 2 cm radius in the upper workspace, at least 10 cm from the desired path, drawn again
+    (seeded) until the roadmap holds a chain among them: the growth is measured on solvable scenes."""
+    from planar_redundant.roadmap import NoChain, search
+
     dense = path.point_on_segment(np.repeat(np.arange(path.n - 1), 20), np.tile(np.linspace(0, 1, 20), path.n - 1))
-    while len(out) < count:
-        p = rng.uniform([-0.9, 0.0], [0.9, 0.95])
-        if 0.15 < np.linalg.norm(p) < 0.95 and np.min(np.linalg.norm(dense - p, axis=1)) > 0.08:
-            out.append(Circle(tuple(p), 0.02, f"post{len(out)}"))
-    return out
+    while True:
+        out: list[Circle] = []
+        while len(out) < count:
+            p = rng.uniform([-0.9, 0.0], [0.9, 0.95])
+            if 0.15 < np.linalg.norm(p) < 0.95 and np.min(np.linalg.norm(dense - p, axis=1)) > 0.1:
+                out.append(Circle(tuple(p), 0.02, f"post{len(out)}"))
+        try:
+            search(robot, path, pr.paper.Q_INIT, Scene(robot, [Circle((0.10, 0.50), 0.04), *out], CLEARANCE))
+            return out
+        except NoChain:
+            continue
 
 
 def median_time(fn: Any, repeat: int) -> tuple[float, Any]:
@@ -313,8 +321,8 @@ def growth(repeat: int, quick: bool) -> dict[str, list[dict[str, Any]]]:
 
     for n in [10, 20] if quick else [10, 20, 40, 80, 160]:
         out["via points"].append({"x": n, **one(pr.paper.line_path(n=n), post)})
-    for k in [1, 2] if quick else [1, 2, 4, 8]:
-        obstacles = post + posts_away_from(pr.paper.line_path(), k - 1, np.random.default_rng(k))
+    for k in [1, 2] if quick else [1, 2, 4, 8, 16]:
+        obstacles = post + posts_away_from(robot, pr.paper.line_path(), k - 1, np.random.default_rng(k))
         out["obstacles"].append({"x": k, **one(pr.paper.line_path(), obstacles)})
     for deg in [5.0] if quick else [10.0, 5.0, 2.5, 1.25, 0.625]:
         out["resolution"].append(

@@ -99,6 +99,9 @@ def _collision(run: Run, exc: NoChain) -> CollisionError:
 #: Clearance [m] beyond the scene's that the least-motion smoothing keeps at its constrained samples, so that
 #: the executed cubic (which differs from the straight moves between via points) keeps the scene's.
 SMOOTH_MARGIN = 0.003
+#: Longer paths are smoothed in consecutive windows of this many via points (SLSQP's subproblems are dense:
+#: 80 via points at once took 16 s, windows of 20 keep the cost linear in the path's length).
+WINDOW = 24
 
 
 def smooth_stage(run: Run) -> None:
@@ -123,11 +126,14 @@ def smooth_stage(run: Run) -> None:
         arm=scene.arm,
         self_collision=scene.self_collision,
     )
-    run.request = replace(req, scene=inflated)
-    try:
-        stages.smooth_stage(run)
-    finally:
-        run.request = req
+    if req.path.n <= WINDOW:
+        run.request = replace(req, scene=inflated)
+        try:
+            stages.smooth_stage(run)
+        finally:
+            run.request = req
+    else:
+        _smooth_windows(run, inflated)
     continuous = np.array([t == "continuous" for t in req.robot.joint_types])
 
     def least(q: np.ndarray) -> float:
@@ -140,3 +146,51 @@ def smooth_stage(run: Run) -> None:
         record = run.stages[-1]
         record.exit_reason += "; kept the roadmap's chain (the smoothed motion came within the clearance)"
         record.info["kept_chain"] = True
+
+
+def _smooth_windows(run: Run, inflated: object) -> None:
+    """Least D_j window by window (:data:`WINDOW` via points, each from the last one before it, held fixed):
+    block coordinate descent on D_j, each block the constrained problem of
+    :func:`planar_redundant.smooth.minimise_displacement_clear`; a window is kept when it lowers its D_j
+    with every via point on target and clear."""
+    from planar_redundant.smooth import minimise_displacement_clear
+
+    req = run.request
+    robot, targets = req.robot, run.fitness.targets
+    start = time.perf_counter()
+    q = np.array(run.q, dtype=float, copy=True)
+    n = q.shape[0]
+    size = WINDOW - 4
+    kept = nit = 0
+
+    def steps(block: np.ndarray, before: np.ndarray) -> float:
+        return float(np.sum(np.diff(np.vstack([before[None], block]), axis=0) ** 2))
+
+    before_total = steps(q, req.q_init)
+    for s in range(0, n, size):
+        e = min(n, s + size)
+        prev = req.q_init if s == 0 else q[s - 1]
+        block, info = minimise_displacement_clear(robot, q[s:e], targets[s:e], prev, robot.lower, robot.upper, inflated)
+        nit += int(info["nit"])
+        on_target = np.linalg.norm(robot.fk_unchecked(block) - targets[s:e], axis=1).max() <= 1e-13
+        clear = inflated.min_distance(block).min() >= req.scene.clearance
+        # The window's D_j includes its step into the next (fixed) via point.
+        after = q[e : e + 1]
+        old = steps(np.vstack([q[s:e], after]), prev)
+        new = steps(np.vstack([block, after]), prev)
+        if on_target and clear and new < old:
+            q[s:e] = block
+            kept += 1
+    run.q = q
+    windows = -(-n // size)
+    run.stages.append(
+        Stage(
+            "smooth",
+            nfev=nit,
+            nit=nit,
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"slsqp (clearance constraints) in {windows} windows of {size} via points ({kept} kept): "
+            f"D_j {before_total:.6g} -> {steps(q, req.q_init):.6g}",
+            info={"solver": "slsqp windows", "windows": windows, "kept": kept, "D_j_before": before_total},
+        )
+    )
