@@ -72,6 +72,9 @@ class RoadmapOptions:
         sample_step: Largest joint change [rad or m] between the samples of an edge's fine check.
         margin: Clearance sought first beyond the scene's [m] (then none, if that leaves no chain).
         max_nodes: Nodes kept at most per via point (the clearest first).
+        cost: What the chain minimises: ``"D_j"`` (sum of squared joint steps, eq. 10), ``"time"`` (sum over the
+            steps of ``max_j |dq_j| / v_j``, the least time each takes at the velocity limits ``v``), or
+            ``"auto"``: ``"time"`` when the plan is given velocity limits, else ``"D_j"``.
     """
 
     resolution: float = float(np.deg2rad(2.5))
@@ -80,6 +83,7 @@ class RoadmapOptions:
     sample_step: float = 0.02
     margin: float = 0.005
     max_nodes: int = 400
+    cost: str = "auto"
 
     def __post_init__(self) -> None:
         positive = {"expected": "a positive finite value", "low": 0, "low_open": True, "finite": True}
@@ -90,6 +94,12 @@ class RoadmapOptions:
         )
         object.__setattr__(self, "samples", int(check.integer("samples", self.samples, 1)))
         object.__setattr__(self, "max_nodes", int(check.integer("max_nodes", self.max_nodes, 2)))
+        check.choice(
+            "cost",
+            self.cost,
+            ("auto", "D_j", "time"),
+            error=lambda n, v, _: OptionsError(n, v, "'auto', 'D_j' or 'time'"),
+        )
         if self.resolution > np.pi:
             raise OptionsError("resolution", self.resolution, "a grid step in (0, pi] [rad]")
 
@@ -259,8 +269,10 @@ class _Graph:
         nodes: list[np.ndarray],
         q_init: np.ndarray,
         options: RoadmapOptions,
+        velocity: np.ndarray | None = None,
     ) -> None:
         self.robot, self.path, self.scene, self.options = robot, path, scene, options
+        self.velocity = velocity
         self.continuous = np.array([t == "continuous" for t in robot.joint_types])
         self.nodes = nodes
         self.q_init = q_init
@@ -279,8 +291,16 @@ class _Graph:
                 nodes[i], nodes[i + 1], self.continuous, options.max_step, bool(repeated[i])
             )
             self.pair_of.append(pairs)
+            if velocity is not None:  # the least time of each step at the velocity limits
+                cost = self.step_time(nodes[i][pairs[:, 0]], nodes[i + 1][pairs[:, 1]])
             self.cost_of.append(cost)
             self.span_of.append(span)
+
+    def step_time(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(k,) ``max_j |b_j - a_j| / v_j`` [s] for rows of ``a``, ``b`` (k, n_joints)."""
+        s = b - a
+        s = np.where(self.continuous, np.remainder(s + np.pi, 2 * np.pi) - np.pi, s)
+        return np.max(np.abs(s) / self.velocity, axis=1) if s.size else np.zeros(0)
 
     def targets(self, i: int, G: int) -> np.ndarray:
         u = np.arange(G + 1) / G
@@ -322,8 +342,9 @@ def search(
     rng: np.random.Generator | None = None,
     box: tuple[np.ndarray, np.ndarray] | None = None,
     seeds: np.ndarray | None = None,
+    velocity: np.ndarray | None = None,
 ) -> Roadmap:
-    """The least-D_j chain of exact, clear configurations through every via point (see the module docstring).
+    """The least-D_j (or least-time) chain of exact, clear configurations through every via point (see the module docstring).
 
     Args:
         robot: The arm; path: its n via points; q_init: (n_joints,) the configuration before the first.
@@ -332,6 +353,8 @@ def search(
         rng: For the random restarts of arms other than 3R (seeded: one seed, one chain).
         box: (lower, upper) finite box for the random restarts; the joint limits (one turn for unlimited angles) by default.
         seeds: (n, n_joints) configurations to include (e.g. GA + GPS's), kept when exact.
+        velocity: (n_joints,) velocity limits [rad/s or m/s]: with ``cost="auto"`` or ``"time"`` the chain
+            minimises the summed least step times instead of D_j (``"time"`` without them is refused).
 
     Raises:
         NoChain: No chain at the clearance (with the nearest miss and a best-effort chain).
@@ -339,6 +362,16 @@ def search(
     start = time.perf_counter()
     options = RoadmapOptions() if options is None else options
     rng = np.random.default_rng(0) if rng is None else rng
+    if options.cost == "time" and velocity is None:
+        raise OptionsError(
+            "roadmap.cost", "time", "velocity limits (plan(..., velocity=...)) for a least-time chain, or 'D_j'"
+        )
+    if options.cost == "D_j":
+        velocity = None
+    if velocity is not None:
+        velocity = check.array("velocity", velocity, (robot.n_joints,), expected="(n_joints,) positive limits")
+        if np.any(velocity <= 0):
+            raise OptionsError("velocity", velocity.tolist(), "positive velocity limits")
     if box is None:
         from planar_redundant.stages import ga_bounds
 
@@ -356,7 +389,7 @@ def search(
             order = np.sort(order[d[order] >= c])
             kept.append(np.ascontiguousarray(s[order]))
         try:
-            result = _chain(robot, path, scene, kept, q_init, options, c, sampled, dist, manifold)
+            result = _chain(robot, path, scene, kept, q_init, options, c, sampled, dist, manifold, velocity)
         except NoChain as exc:
             failure = exc  # the last statement is at the clearance itself
             continue
@@ -379,6 +412,7 @@ def _chain(
     sampled: list[np.ndarray],
     dist: list[np.ndarray],
     manifold: str,
+    velocity: np.ndarray | None = None,
 ) -> Roadmap:
     from planar_redundant._roadmap_kernels import chain_dp
 
@@ -386,7 +420,7 @@ def _chain(
     empty = [i for i, q in enumerate(nodes) if q.shape[0] == 0]
     if empty:
         raise _no_node(robot, path, scene, sampled, dist, empty[0], c, options, manifold, q_init)
-    graph = _Graph(robot, path, scene, nodes, q_init, options)
+    graph = _Graph(robot, path, scene, nodes, q_init, options, velocity)
     offsets = np.concatenate([[0], np.cumsum([q.shape[0] for q in nodes])]).astype(np.int64)
     edge_offsets = np.concatenate([[0], np.cumsum([p.shape[0] for p in graph.pair_of])]).astype(np.int64)
     edge_from = np.concatenate([p[:, 0] + offsets[i] for i, p in enumerate(graph.pair_of)] or [np.zeros(0, int)])
@@ -402,7 +436,11 @@ def _chain(
     fine = np.zeros(edge_cost.size, dtype=bool)
     layer_done = np.zeros(max(n - 1, 0), dtype=bool)
     s0 = _steps(q_init[None], nodes[0], graph.continuous)[0]
-    first = np.sum(s0 * s0, axis=1)
+    first = (
+        np.sum(s0 * s0, axis=1)
+        if velocity is None
+        else graph.step_time(np.broadcast_to(q_init, nodes[0].shape), nodes[0])
+    )
     rounds = 0
     while True:
         rounds += 1
@@ -465,6 +503,13 @@ def _chain(
         full[:, graph.continuous] = np.unwrap(full[:, graph.continuous], axis=0)
         q = full[1:]
     total = float(np.sum(np.diff(np.vstack([q_init[None], q]), axis=0) ** 2))
+    info = {
+        "fine_layers": int(layer_done.sum()),
+        "edges_kept": int(ok.sum()),
+        "cost": "time" if velocity is not None else "D_j",
+    }
+    if velocity is not None:
+        info["step_time_bound"] = float(graph.step_time(np.vstack([q_init[None], q[:-1]]), q).sum())
     return Roadmap(
         q=q,
         nodes=[int(x.shape[0]) for x in nodes],
@@ -476,7 +521,7 @@ def _chain(
         cost=total,
         manifold=manifold,
         samples_checked=graph.samples_checked,
-        info={"fine_layers": int(layer_done.sum()), "edges_kept": int(ok.sum())},
+        info=info,
     )
 
 

@@ -28,8 +28,18 @@ def global_stage(run: Run) -> None:
     options = getattr(req, "roadmap", None) or RoadmapOptions()
     start = time.perf_counter()
     try:
+        # Least time when the plan is retimed under velocity limits (cost "auto"), else least D_j.
+        velocity = req.limits.get("retime_velocity")
         found = search(
-            req.robot, req.path, req.q_init, scene, options, run.rng, box=(run.lower, run.upper), seeds=run.q
+            req.robot,
+            req.path,
+            req.q_init,
+            scene,
+            options,
+            run.rng,
+            box=(run.lower, run.upper),
+            seeds=run.q,
+            velocity=None if velocity is None else np.asarray(velocity, dtype=float),
         )
     except NoChain as exc:
         run.stages.append(
@@ -63,6 +73,7 @@ def global_stage(run: Run) -> None:
                 "rounds": found.rounds,
                 "clearance": found.clearance,
                 "D_j": found.cost,
+                "cost": found.info.get("cost", "D_j"),
                 "resolution": options.resolution,
                 "max_step": options.max_step,
                 **found.info,

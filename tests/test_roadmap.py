@@ -392,6 +392,8 @@ def test_bad_roadmap_options_are_refused(paper_robot: pr.PlanarRobot) -> None:
         RoadmapOptions(resolution=0.0)
     with pytest.raises(pr.OptionsError, match="samples"):
         RoadmapOptions(samples=0)
+    with pytest.raises(pr.OptionsError, match="cost"):
+        RoadmapOptions(cost="energy")
     with pytest.raises(pr.OptionsError, match="roadmap"):
         pr.plan(paper_robot, pr.paper.line_path(n=4), obstacles=[Circle((0.1, 0.5), 0.04)], roadmap="fine")
 
@@ -424,3 +426,26 @@ def test_one_seed_one_chain_and_a_pause_holds_still(arm5: pr.PlanarRobot) -> Non
     assert chain.method == "global" and chain.info["manifold"] == "sampled"
     user = one.q if one.inserted is None else one.q[~one.inserted]
     assert np.array_equal(user[2], user[3])
+
+
+def test_with_velocity_limits_the_chain_takes_the_least_time(paper_robot: pr.PlanarRobot) -> None:
+    """cost="auto" with velocity limits: the chain's summed least step times (max_j |dq_j| / v_j) are no more
+    than the least-D_j chain's, measured here from the chains themselves."""
+    path, posts = pr.paper.line_path(), [Circle((0.10, 0.50), 0.04)]
+    scene = Scene(paper_robot, posts, 0.01)
+    v = np.array([1.0, 2.0, 4.0])
+
+    def step_time(q: np.ndarray) -> float:
+        return float(np.sum(np.max(np.abs(np.diff(np.vstack([Q0[None], q]), axis=0)) / v, axis=1)))
+
+    fast = search(paper_robot, path, Q0, scene, velocity=v)
+    least = search(paper_robot, path, Q0, scene, RoadmapOptions(cost="D_j"), velocity=v)
+    assert fast.info["cost"] == "time" and least.info["cost"] == "D_j"
+    assert step_time(fast.q) <= step_time(least.q) + 1e-12
+    assert fast.info["step_time_bound"] == pytest.approx(step_time(fast.q), abs=1e-12)
+    assert fast.cost >= least.cost - 1e-12  # D_j is the other chain's optimum
+    with pytest.raises(pr.OptionsError, match="velocity limits"):
+        search(paper_robot, path, Q0, scene, RoadmapOptions(cost="time"))
+    plan = pr.plan(paper_robot, path, obstacles=posts, clearance=0.01, q_init=Q0, seed=0, velocity=v, acceleration=5.0)
+    assert plan.success and plan.stages[0].info["cost"] == "time"
+    check_motion(plan, paper_robot, scene)
