@@ -24,7 +24,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from planar_redundant import analytic, fitness, obstacles, optim, paper, paths, planner, urdf
+from planar_redundant import analytic, fitness, obstacles, optim, paper, paths, planner, roadmap, urdf
 from planar_redundant.errors import (
     CollisionError,
     InvalidPathError,
@@ -88,6 +88,7 @@ __all__ = [
     "planner",
     "plots",
     "retime",
+    "roadmap",
     "smooth",
     "study",
     "urdf",

@@ -113,6 +113,13 @@ def _distance(text: str) -> float:
     return value
 
 
+def _grid_step(text: str) -> float:
+    value = _real(text)
+    if not 0 < value <= 180:
+        raise argparse.ArgumentTypeError(f"expected a grid step in (0, 180] [deg], got {text!r}")
+    return value
+
+
 def _positive(text: str) -> float:
     value = _real(text)
     if value <= 0:
@@ -367,7 +374,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="HZ",
         help="sampling rate of trajectory.csv / trajectory.json [1/s] (default 100)",
     )
-    _obstacle_flags(pl.add_argument_group("obstacles (plane coordinates [m], like the path)"))
+    among = pl.add_argument_group("obstacles (plane coordinates [m], like the path)")
+    _obstacle_flags(among)
+    among.add_argument(
+        "--roadmap-resolution",
+        type=_grid_step,
+        metavar="DEG",
+        help="grid step [deg] of the global search among obstacles (3R arms: the last link's angle; others: the "
+        "cell within which samples merge); default 2.5, finer finds narrower passages",
+    )
     out = pl.add_argument_group("output")
     out.add_argument(
         "--out",
@@ -778,6 +793,9 @@ def _plan(args: argparse.Namespace) -> int:
                     obstacles=obstacles,
                     clearance=args.clearance,
                     link_radius=args.link_radius,
+                    roadmap=None
+                    if getattr(args, "roadmap_resolution", None) is None
+                    else pr.roadmap.RoadmapOptions(resolution=float(np.deg2rad(args.roadmap_resolution))),
                 )
         except pr.PlanInterrupted as stop:
             bar.close()

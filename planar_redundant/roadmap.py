@@ -571,7 +571,7 @@ def _no_node(
     q_init: np.ndarray,
 ) -> NoChain:
     res = _resolution_text(options, manifold, robot)
-    raise_it = "roadmap=RoadmapOptions(resolution=...) finer" + (
+    raise_it = "roadmap=RoadmapOptions(resolution=...) (--roadmap-resolution) finer" + (
         "" if manifold == "closed form" else " or samples= larger"
     )
     if sampled[i].shape[0] == 0:

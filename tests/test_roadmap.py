@@ -449,3 +449,28 @@ def test_with_velocity_limits_the_chain_takes_the_least_time(paper_robot: pr.Pla
     plan = pr.plan(paper_robot, path, obstacles=posts, clearance=0.01, q_init=Q0, seed=0, velocity=v, acceleration=5.0)
     assert plan.success and plan.stages[0].info["cost"] == "time"
     check_motion(plan, paper_robot, scene)
+
+
+def test_the_cli_takes_the_grid_step_and_refuses_a_bad_one(tmp_path) -> None:
+    """``plan --roadmap-resolution DEG`` reaches the global stage (its record in plan.json); 0 is refused (exit 2)."""
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "out"
+    args = [sys.executable, "-m", "planar_redundant", "plan", "--path", "line", "--obstacle", "0.10", "0.50", "0.04"]
+    args += ["--clearance", "0.01", "--seed", "0"]
+    done = subprocess.run(
+        [*args, "--roadmap-resolution", "5", "--out", str(out)], capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    record = json.loads((out / "plan.json").read_text())
+    stage = next(s for s in record["stages"] if s["method"] == "global")
+    assert stage["info"]["resolution"] == pytest.approx(np.deg2rad(5.0))
+    bad = subprocess.run(
+        [*args, "--roadmap-resolution", "0", "--out", str(tmp_path / "bad")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert bad.returncode == 2 and "--roadmap-resolution" in bad.stderr and "(0, 180]" in bad.stderr
