@@ -474,3 +474,40 @@ def test_the_cli_takes_the_grid_step_and_refuses_a_bad_one(tmp_path) -> None:
         timeout=300,
     )
     assert bad.returncode == 2 and "--roadmap-resolution" in bad.stderr and "(0, 180]" in bad.stderr
+
+
+def _coal_capsule(a: np.ndarray, b: np.ndarray, radius: float) -> tuple:
+    """A coal capsule (its axis along its z) lying in the plane z = 0 along a-b."""
+    d = np.array([*(b - a), 0.0])
+    length = float(np.linalg.norm(d))
+    z = d / length
+    x = np.array([0.0, 0.0, 1.0])
+    R = np.stack([x, np.cross(z, x), z], axis=1)
+    return coal.Capsule(radius, length), coal.Transform3s(R, np.array([*(0.5 * (a + b)), 0.0]))
+
+
+def test_the_issue_example_keeps_the_clearance_by_coal_on_pinocchio_frames(paper_robot: pr.PlanarRobot) -> None:
+    """Fully independent of our geometry code: at 1 kHz along the issue's example, link capsules (2 cm, the
+    shipped URDF's cylinders) between Pinocchio's joint placements and the tip, against tall coal cylinders
+    for the posts and against each other (links 1 and 3), by coal's distance."""
+    posts = [Circle((0.10, 0.50), 0.04), Circle((-0.15, 0.50), 0.04)]
+    plan = pr.plan(paper_robot, pr.paper.circle_path(), obstacles=posts, clearance=0.01, q_init=Q0, seed=0)
+    assert plan.success
+    model, data = paper_robot.model, paper_robot.data
+    ids = [model.getJointId(name) for name in paper_robot.joint_names]
+    assert np.allclose(paper_robot.normal, [0, 0, 1])  # the plane is the world's XY: plane = world x, y
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    cylinders = [
+        (coal.Cylinder(p.radius, 10.0), coal.Transform3s(np.eye(3), np.array([*p.center, 0.0]))) for p in posts
+    ]
+    t = np.append(np.arange(0.0, plan.duration, 1e-3), plan.duration)
+    least = np.inf
+    for q in plan.sample(t)[0]:
+        pin.forwardKinematics(model, data, paper_robot.pin_configuration(q))
+        points = [data.oMi[j].translation[:2].copy() for j in ids] + [paper_robot.fk_pinocchio(q)]
+        links = [_coal_capsule(points[k], points[k + 1], 0.02) for k in range(3)]
+        for cap, T in links:
+            for cyl, Tc in cylinders:
+                least = min(least, float(coal.distance(cap, T, cyl, Tc, req, res)))
+        least = min(least, float(coal.distance(*links[0], *links[2], req, res)))
+    assert least >= 0.01 - 1e-6
