@@ -29,7 +29,15 @@ from numba import njit
 
 from planar_redundant.obstacles._kernels import row_distances, work_size
 
-__all__ = ["PROJECTED", "chain_dp", "edge_clearance", "project_rows", "tip_jacobian"]
+__all__ = [
+    "PROJECTED",
+    "announce_compilation",
+    "candidate_edges",
+    "chain_dp",
+    "edge_clearance",
+    "project_rows",
+    "tip_jacobian",
+]
 
 #: Tip error [m] up to which an edge sample counts as on the desired path.
 PROJECTED = 1e-9
@@ -355,3 +363,26 @@ def candidate_edges(
             cost[count], span[count] = total, top
             count += 1
     return pairs[:count].copy(), cost[:count].copy(), span[:count].copy()
+
+
+_ANNOUNCED = False
+
+
+def announce_compilation() -> None:
+    """One line on stderr when these kernels have no cached machine code yet (first use after installing:
+    numba compiles them at their first call, some seconds); nothing otherwise."""
+    global _ANNOUNCED
+    if _ANNOUNCED:
+        return
+    import sys
+
+    from planar_redundant._fk_kernels import _cached
+
+    kernels = (project_rows, edge_clearance, candidate_edges, chain_dp)
+    if any(not kernel.signatures and not _cached(kernel) for kernel in kernels):
+        print(
+            "planar_redundant: compiling the global search's kernels (once per install) ...",
+            file=sys.stderr,
+            flush=True,
+        )
+    _ANNOUNCED = True

@@ -359,6 +359,9 @@ def search(
     Raises:
         NoChain: No chain at the clearance (with the nearest miss and a best-effort chain).
     """
+    from planar_redundant._roadmap_kernels import announce_compilation
+
+    announce_compilation()
     start = time.perf_counter()
     options = RoadmapOptions() if options is None else options
     rng = np.random.default_rng(0) if rng is None else rng
