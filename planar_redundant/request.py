@@ -147,6 +147,8 @@ class PlanRequest:
     scene: Scene | None = None
     link_radius: float | None = None
     roadmap: Any = None  # RoadmapOptions of the global search among obstacles (planar_redundant.roadmap)
+    #: Slow the path's timing where the motion would break the URDF's velocity limits (``plan(keep_timing=False)``).
+    slow_down: bool = True
 
     @property
     def seed_value(self) -> int | None:
@@ -182,6 +184,7 @@ class PlanRequest:
         clearance: Any = None,
         link_radius: Any = None,
         roadmap: Any = None,
+        keep_timing: Any = False,
     ) -> PlanRequest:
         """Check ``plan()``'s arguments (OptionsError, or UnreachableError for via points out of reach) and build the request."""
         if not isinstance(robot, PlanarRobot):
@@ -214,6 +217,7 @@ class PlanRequest:
                 expected="a positive finite distance [m], 'auto' (1 mm, best effort) or None",
             )
         limits = _motion_limits(robot, velocity, acceleration)
+        check.boolean("keep_timing", keep_timing, error=lambda n, v, _: OptionsError(n, v, "True or False"))
         w = check_weights(weights)
         q0 = check_q_init(robot, q_init)
         ga_opts = DEFAULT_GA_OPTIONS if ga_options is None else ga_options
@@ -253,6 +257,7 @@ class PlanRequest:
             scene=scene,
             link_radius=None if link_radius is None else float(link_radius),
             roadmap=roadmap,
+            slow_down=not keep_timing,
         )
 
 
