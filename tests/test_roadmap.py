@@ -20,7 +20,7 @@ import planar_redundant as pr
 from planar_redundant import ik
 from planar_redundant._roadmap_kernels import candidate_edges, chain_dp, edge_clearance, project_rows, tip_jacobian
 from planar_redundant.obstacles import Circle, Polygon, Scene
-from planar_redundant.roadmap import RoadmapOptions, _fk_args, layers, search
+from planar_redundant.roadmap import NoChain, RoadmapOptions, _fk_args, layers, search
 
 DATA = __import__("pathlib").Path(__file__).parent / "data"
 Q0 = pr.paper.Q_INIT
@@ -511,3 +511,47 @@ def test_the_issue_example_keeps_the_clearance_by_coal_on_pinocchio_frames(paper
                 least = min(least, float(coal.distance(cap, T, cyl, Tc, req, res)))
         least = min(least, float(coal.distance(*links[0], *links[2], req, res)))
     assert least >= 0.01 - 1e-6
+
+
+@pytest.mark.slow
+def test_on_random_scenes_the_plan_is_clear_exactly_when_the_roadmap_holds_a_chain(
+    paper_robot: pr.PlanarRobot, arm5: pr.PlanarRobot
+) -> None:
+    """Seeded random posts and boxes (3R and 5R, three paths, clearance 0-1 cm): where the roadmap search
+    finds a chain the plan succeeds and its motion is clear at 10 kHz (NumPy reference); where it finds none
+    the plan raises the named error; nothing else (a refusal before any search, e.g. a via point inside an
+    obstacle, is skipped)."""
+    rng = np.random.default_rng(11)
+    paths = [pr.paper.line_path(), pr.paper.circle_path(), pr.paths.line((0.6, -0.3), (-0.4, 0.6), n=15, duration=4.0)]
+    outcomes = {"chain": 0, "none": 0}
+    for trial in range(16):
+        robot = paper_robot if trial % 2 == 0 else arm5
+        path = paths[trial % 3]
+        obstacles: list = []
+        for j in range(int(rng.integers(2, 7))):
+            c = rng.uniform([-0.8, -0.4], [0.8, 0.95])
+            if rng.uniform() < 0.3:
+                w, h = rng.uniform(0.03, 0.1, 2)
+                obstacles.append(
+                    Polygon([c, c + np.array([w, 0.0]), c + np.array([w, h]), c + np.array([0.0, h])], name=f"box{j}")
+                )
+            else:
+                obstacles.append(Circle(tuple(c), float(rng.uniform(0.03, 0.09)), f"post{j}"))
+        clearance = float(rng.choice([0.0, 0.005, 0.01]))
+        q_init = Q0 if robot is paper_robot else None
+        try:
+            plan = pr.plan(robot, path, obstacles=obstacles, clearance=clearance, q_init=q_init, seed=0)
+        except pr.CollisionError as err:
+            if "in the roadmap" not in str(err):
+                assert "tracked point" in str(err) or "desired path" in str(err) or "base" in str(err), str(err)
+                continue
+            outcomes["none"] += 1
+            assert err.plan is not None and not err.plan.success
+            if robot is paper_robot:  # the closed-form roadmap does not depend on the seed: the search agrees
+                with pytest.raises(NoChain):
+                    search(robot, path, Q0, Scene(robot, obstacles, clearance))
+            continue
+        outcomes["chain"] += 1
+        assert plan.success, plan.message
+        check_motion(plan, robot, Scene(robot, obstacles, clearance))
+    assert outcomes["chain"] >= 5 and outcomes["none"] >= 1
