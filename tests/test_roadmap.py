@@ -301,8 +301,8 @@ def test_a_narrow_passage_is_planned_and_a_narrower_one_named(
 ) -> None:
     """The largest clearance the roadmap keeps among two posts (bisection to 1 mm): just below it the
     plan is collision-free (measured independently), just above it the error names a post. (Posts
-    straddling the path itself are no passage for an arm anchored at its base: its links would have
-    to wrap around the inner post; see the impassable gaps below.)"""
+    straddling the path itself, 3.5-10 cm apart, were all found impassable by the roadmap: the inner
+    post would have to pass through the arm; only the certified gaps below are tested as impassable.)"""
     robot, path, q_init = _robot_path(which, paper_robot, arm5)
     posts = NARROW[which]
     lo, hi = 0.01, 0.07  # at 7 cm the via points themselves come within the clearance of a post
