@@ -147,6 +147,7 @@ class PlanRequest:
     progress: ProgressFn | None
     scene: Scene | None = None
     link_radius: float | None = None
+    roadmap: Any = None  # RoadmapOptions of the global search among obstacles (planar_redundant.roadmap)
     #: Slow the path's timing where the motion would break the URDF's velocity limits (``plan(keep_timing=False)``).
     slow_down: bool = True
 
@@ -183,6 +184,7 @@ class PlanRequest:
         obstacles: Any = None,
         clearance: Any = None,
         link_radius: Any = None,
+        roadmap: Any = None,
         keep_timing: Any = False,
         torque: Any = None,
     ) -> PlanRequest:
@@ -230,6 +232,11 @@ class PlanRequest:
         as_generator(seed)  # refuses what is not None, an int >= 0 or a Generator (each run makes its own)
         phi_values = _analytic_phi(robot, path, phi) if method == "analytic" else None
         scene = _scene(robot, path, obstacles, clearance, link_radius)
+        if roadmap is not None:
+            from planar_redundant.roadmap import RoadmapOptions
+
+            if not isinstance(roadmap, RoadmapOptions):
+                raise OptionsError("roadmap", type(roadmap).__name__, "a planar_redundant.roadmap.RoadmapOptions or None")
         return cls(
             robot=robot,
             path=path,
@@ -251,6 +258,7 @@ class PlanRequest:
             progress=progress,
             scene=scene,
             link_radius=None if link_radius is None else float(link_radius),
+            roadmap=roadmap,
             slow_down=not keep_timing,
         )
 

@@ -135,3 +135,21 @@ def test_bench_dynamics_quick_prints_its_tables(tmp_path: Path) -> None:
     assert "| case | motors [N m] |" in text and out.read_text() == text
     assert (tmp_path / "bench_dynamics_circle.png").stat().st_size > 10_000
     assert (tmp_path / "bench_dynamics.json").is_file()
+
+
+@pytest.mark.slow
+def test_bench_global_quick_prints_its_tables(tmp_path: Path) -> None:
+    """bench_global.py --quick runs ours, the local pipeline and the networkx peer on three scenes, and the growth rows."""
+    out, fig = tmp_path / "bench_global.md", tmp_path / "bench_global.png"
+    text = _run("bench_global.py", "--out", str(out), "--plot", str(fig))
+    lines = text.splitlines()
+    assert (
+        "| scene | solver | result | E_e [m] | clearance along the motion [m] | deviation [m] | D_j [rad^2] | time [s] |"
+        in text
+    )
+    for solver in ("ours gps+smooth", "ours gps", "ours before (local)", "networkx DP"):
+        assert any(f"| {solver} |" in line for line in lines), solver
+    assert any("(impassable) | ours gps+smooth | named error |" in line for line in lines)
+    for key in ("via points", "obstacles", "resolution"):
+        assert f"Growth with {key}" in text
+    assert out.read_text() == text and fig.stat().st_size > 10_000
