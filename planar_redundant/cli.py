@@ -752,6 +752,13 @@ def _warm_up(args: argparse.Namespace) -> int:
     if not _compiled.enabled():
         say("compiled kernels off (PLANAR_REDUNDANT_COMPILED=0 or numba missing): plans use the numpy engines")
         return 0
+    # The kernels load (or compile) at their first call: a small plan among obstacles calls those of the
+    # GA, the pattern search, the obstacle distances and the global search.
+    robot = pr.PlanarRobot.default()
+    post = pr.obstacles.Circle((0.10, 0.50), 0.04)
+    pr.plan(robot, pr.paper.line_path(n=4), seed=0, q_init=pr.paper.Q_INIT, obstacles=[post], clearance=0.01)
+    pr.plan(robot, pr.paper.line_path(n=4), seed=0, q_init=pr.paper.Q_INIT,
+            ga_options=pr.optim.GAOptions(population_size=10, max_generations=3))
     say(f"compiled kernels ready in {time.perf_counter() - start:.1f} s")
     return 0
 

@@ -15,9 +15,9 @@ def _compiled_kernels() -> None:
     """Compile (or load) the numba kernels before any test, whatever the order the tests run in: the
     commands that tests start as sub-processes then find them in numba's cache and print no compile
     notice (``make setup`` runs ``planar-redundant warm-up`` for the same reason)."""
-    from planar_redundant import _compiled
+    from planar_redundant import cli
 
-    _compiled.enabled()
+    assert cli.main(["warm-up"]) == 0
 
 
 @pytest.fixture(scope="session")
