@@ -310,8 +310,13 @@ def _interval_ratios(
 
 
 def _ratios(motion: Motion, vmax: np.ndarray, amax: np.ndarray, per_interval: int) -> tuple[float, float]:
-    """Largest |qd| / v_max and |qdd| / a_max over a dense sampling (0 where a limit is infinite)."""
-    u = np.arange(per_interval) / per_interval
+    """Largest |qd| / v_max and |qdd| / a_max over a dense sampling (0 where a limit is infinite).
+
+    The path acceleration jumps at every grid point, so ``qdd`` has two one-sided values there:
+    each interval is sampled from its start to just before its end (its left limit), else the
+    left limits are never seen (an offset sampling found the line's retimed motion 2.9 % over).
+    """
+    u = np.append(np.arange(per_interval) / per_interval, 1.0 - 1e-6)
     t = np.concatenate(
         [(motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel(), motion.dense_times(2000.0)]
     )
