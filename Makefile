@@ -27,8 +27,9 @@ browser:
 		$$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
 	fi
 
+# PLANAR_REDUNDANT_CI=1: a skipped test fails (tests/conftest.py): every dev dependency is installed here.
 test: setup browser
-	$(BIN)/python -m pytest
+	PLANAR_REDUNDANT_CI=1 $(BIN)/python -m pytest
 
 lint: setup
 	$(BIN)/ruff check planar_redundant tests benchmarks

@@ -190,7 +190,7 @@ def _one_line(text: object) -> str:
 
 # -- parser -----------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
-    """The ``planar-redundant`` argument parser with its four sub-commands."""
+    """The ``planar-redundant`` argument parser with its sub-commands."""
     parser = _Parser(
         prog=PROG,
         description="Joint trajectories for redundant planar arms: GA + generalized pattern search (Ata & Myo).",
@@ -198,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {pr.__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="{reproduce,plan,show,info}", required=True)
+    sub = parser.add_subparsers(dest="command", metavar="{reproduce,plan,show,info,study}", required=True)
 
     rep = sub.add_parser(
         "reproduce",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 
 import numpy as np
@@ -52,3 +53,30 @@ def paper_share_parameters() -> tuple[np.ndarray, np.ndarray]:
     prm[4:6] = fitness.targets[3]
     prm[6:8], prm[8], prm[9], prm[10] = fitness.targets[2] + 0.01, fitness.desired_steps[2], 0.05, 1.0
     return prm, np.array(pr.paper.Q_INIT)
+
+
+#: Set by ``make test`` (and so by .ci/run): a skipped test is a failure there. The compiled engine, the
+#: notebook runner and Dask are all installed by the ``dev`` extra, so a skip means a broken set-up that
+#: would otherwise pass silently.
+CI_ENV = "PLANAR_REDUNDANT_CI"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo) -> object:
+    outcome = yield
+    report = outcome.get_result()
+    if os.environ.get(CI_ENV) == "1" and report.skipped and not hasattr(report, "wasxfail"):
+        reason = (report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)).removeprefix("Skipped: ")
+        report.outcome = "failed"
+        report.longrepr = f"skipped under {CI_ENV}=1 (make test), which allows no skip: {reason}"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector: pytest.Collector) -> object:
+    """The same for a module skipped while collected (``pytest.importorskip`` at module level)."""
+    outcome = yield
+    report = outcome.get_result()
+    if os.environ.get(CI_ENV) == "1" and report.skipped:
+        reason = (report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)).removeprefix("Skipped: ")
+        report.outcome = "failed"
+        report.longrepr = f"skipped under {CI_ENV}=1 (make test), which allows no skip: {reason}"

@@ -91,7 +91,21 @@ def existing_out(tmp_path: Path) -> Path:
 
 
 # -- help --------------------------------------------------------------------------------------
-@pytest.mark.parametrize("command", ["", "reproduce", "plan", "show", "info"], ids=lambda c: c or "top")
+HELP_COMMANDS = ["", "reproduce", "plan", "show", "info", "study"]
+
+
+def test_the_help_sweep_covers_every_sub_command() -> None:
+    """The parametrisation below is the parser's own list of sub-commands, and the top help names them all."""
+    import argparse
+
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert sorted(sub.choices) == sorted(c for c in HELP_COMMANDS if c)
+    usage = parser.format_help()
+    assert all(name in usage.split("\n\n")[0] for name in sub.choices), usage
+
+
+@pytest.mark.parametrize("command", HELP_COMMANDS, ids=lambda c: c or "top")
 def test_help_works_for_every_sub_command(command: str, tmp_path: Path) -> None:
     """--help exits 0 and prints the usage of the (sub-)command."""
     result = run(*([command] if command else []), "--help", cwd=tmp_path)

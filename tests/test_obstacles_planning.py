@@ -8,6 +8,8 @@ Scene's distances, independently of the planner's own report.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -203,7 +205,12 @@ def test_a_plan_among_obstacles_round_trips_through_json_and_is_deterministic(
     kwargs = dict(seed=4, q_init=Q0, obstacles=[LINE_OBSTACLE, Polygon([[0.5, 0.9], [0.6, 0.9], [0.55, 1.0]])])
     a = pr.plan(paper_robot, path, ga_options=_SMALL_GA, clearance=0.005, **kwargs)
     b = pr.plan(paper_robot, path, ga_options=_SMALL_GA, clearance=0.005, **kwargs)
-    assert a.to_json() == b.to_json() or [s.wall_time for s in a.stages] != [s.wall_time for s in b.stages]
+    # Bit for bit, the wall times (the only measured quantities) aside.
+    da, db = a.to_dict(), b.to_dict()
+    for d in (da, db):
+        for stage in d["stages"]:
+            stage.pop("wall_time")
+    assert json.dumps(da, sort_keys=True) == json.dumps(db, sort_keys=True)
     assert np.array_equal(a.q, b.q)
     back = pr.Plan.load(a.save(tmp_path / "p.json"))
     assert back == a and back.obstacles == a.obstacles and back.min_clearance == a.min_clearance

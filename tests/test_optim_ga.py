@@ -108,8 +108,14 @@ def test_every_operator_choice_minimises_the_sphere(options: GAOptions) -> None:
     from dataclasses import replace
 
     options = replace(options, max_generations=100, max_stall_generations=100)
-    res = ga(sphere, *box(4, 5.12), options, seed=0)
-    assert res.fun < 0.05 * sphere(np.full((1, 4), 5.12))[0] / 4
+    lower, upper = box(4, 5.12)
+    res = ga(sphere, lower, upper, options, seed=0)
+    # What a GA does that uniform random search with the same budget does not: 200 random searches of
+    # res.nfev points each end at a median of ~0.6; every operator choice ends below all but the best 5 %.
+    rng = np.random.default_rng(12345)
+    random_best = np.array([sphere(rng.uniform(lower, upper, (res.nfev, 4))).min() for _ in range(200)])
+    assert res.fun < np.quantile(random_best, 0.05), (res.fun, np.quantile(random_best, [0.05, 0.5]))
+    assert res.fun < 0.1 * np.median(random_best)
 
 
 # --- bounds -------------------------------------------------------------------------------
@@ -184,7 +190,13 @@ def test_nan_scores_count_as_infinite() -> None:
 
     res = ga(holes, *box(2, 1.0), GAOptions(population_size=20, max_generations=20), seed=0)
     assert res.x[0] <= 0.0 and np.isfinite(res.fun)
-    assert np.isposinf(res.scores).any() or np.all(res.population[:, 0] <= 0)
+    # Every NaN score is kept as +inf, every other as the objective's value.
+    nan = res.population[:, 0] > 0.0
+    assert np.all(np.isposinf(res.scores[nan]))
+    np.testing.assert_array_equal(res.scores[~nan], sphere(res.population[~nan]))
+    # After one generation (children of a uniform population) some are NaN-scored: +inf, and never the best.
+    first = ga(holes, *box(2, 1.0), GAOptions(population_size=20, max_generations=1), seed=0)
+    assert np.isposinf(first.scores).any() and np.isfinite(first.fun) and first.x[0] <= 0.0
 
 
 def test_initial_population_is_used_and_completed() -> None:

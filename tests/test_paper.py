@@ -33,6 +33,12 @@ def test_reproduction_table_has_every_run_and_gps_tracks_exactly() -> None:
     for r in table.rows:
         if r["method"] in ("gps", "gps+smooth"):
             assert r["E_e"] <= 1e-12, r
+    # The other half of the paper's claim, at the paper's budget: the GA alone (sequential, seed 0) stays
+    # centimetres off at its worst via point on both paths (README: 2 to 4 cm), far from tracking.
+    for name in ("line", "circle"):
+        ga_row = next(r for r in table.rows if r["path"] == name and r["method"] == "ga" and r["formulation"] == "sequential")
+        assert 0.005 <= ga_row["max_error"] <= 0.2, ga_row
+        assert ga_row["E_e"] >= 1e6 * max(r["E_e"] for r in table.rows if r["path"] == name and r["method"] == "gps")
     markdown = table.to_markdown()
     assert markdown.count("\n") == len(table.rows) + 1
     assert "(via points 2, 3, 4, 5, 6, 7, 8)" in markdown

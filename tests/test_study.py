@@ -432,10 +432,13 @@ def test_cli_study_ctrl_c_writes_the_finished_plans_and_exits_130(tmp_path: Path
     assert [r["seed"] for r in partial.records] == sorted(r["seed"] for r in partial.records)
 
 
-def test_cli_study_refuses_an_unreachable_scheduler(tmp_path: Path) -> None:
+def test_cli_study_refuses_an_unreachable_scheduler(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """--scheduler at an address where no scheduler listens: exit 2 with one line naming the address."""
+    capsys.readouterr()
     code = cli.main(["study", "--seeds", "0", "--methods", "ga", "--scheduler", "tcp://127.0.0.1:9", "--quiet", "--out", str(tmp_path / "o")])
     assert code == 2 and not (tmp_path / "o").exists()
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("planar-redundant study: ") and "tcp://127.0.0.1:9" in lines[0], lines
 
 
 # -- Dask ---------------------------------------------------------------------------------------
