@@ -91,7 +91,7 @@ MUTANTS: dict[str, tuple[Callable[[], None], list[str]]] = {
 }
 
 
-def pytest_configure(config) -> None:  # noqa: ANN001  (pytest plugin hook)
+def pytest_configure(config) -> None:
     """Apply the mutant named by PLANAR_REDUNDANT_MUTANT in this pytest process."""
     name = os.environ.get(ENV)
     if name:

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import pytest
-
 import mutants
+import pytest
 
 
 @pytest.mark.slow
