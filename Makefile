@@ -6,7 +6,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup reproduce test browser lint bench clean
+.PHONY: setup reproduce test browser lint bench readme-figures clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -36,6 +36,10 @@ lint: setup
 
 bench: setup
 	$(BIN)/python benchmarks/bench_planner.py
+
+# README figures from benchmarks/results/ (tests/test_readme_figures.py checks they agree).
+readme-figures: setup
+	$(BIN)/python benchmarks/readme_figures.py
 
 clean:
 	rm -rf $(VENV) results build *.egg-info
