@@ -18,9 +18,20 @@ this runs, with fixed seeds:
   chained through the previous via point's solution), then one PatternSearch /
   Powell per via point on that point's position error.
 
+On the same terms as ours (issue 23): every peer's sequential GA / DE is warm-started
+like ours (the previous via point's solution in its initial population); pymoo's GA stops
+on the same stall rule as ours (best score changing by less than 1e-6 over 50
+generations, at most 200; DE keeps its own convergence test, tol = 0.01); every local
+search stops as soon as its accuracy goal is reached (E_e <= 1e-12 m: 5e-14 m per via
+point) or it stalls, and is restarted up to ``restarts`` (3, as ours) times where the goal
+is missed (per via point: from a neighbour's solution, then from a seeded random
+configuration, as our pattern search's restarts). Imports and first calls are warmed
+for every solver; every solver is run on the same seeds (``--seeds``), and the report
+gives the median time and evaluations over them and the success rate (E_e <= 1e-12 m).
+
 Benchmarks are not tests: nothing here asserts on time. Run from the checkout::
 
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_planner.py [--repeat 3] [--out benchmarks/results/bench_planner.md]
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_planner.py [--seeds 5] [--out benchmarks/results/bench_planner.md]
     PYTHONPATH=. .venv/bin/python benchmarks/bench_planner.py --quick      # tiny budgets (smoke test)
 
 See benchmarks/README.md for what is measured and how.
@@ -72,10 +83,18 @@ class Budget:
     refine_evals_point: int = 5_000
     #: Peers' PatternSearch stops after this many generations without improvement.
     stall_period: int = 50
+    #: The GA stall rule, ours and pymoo's: stop when the best score changes by less than this over ...
+    function_tolerance: float = 1e-6
+    #: ... this many generations (MATLAB's defaults, ours).
+    stall_generations: int = 50
+    #: Restarts of the local search where the accuracy goal is missed (ours: ``restarts=3``).
+    restarts: int = 3
 
 
 FULL = Budget()
-QUICK = Budget(pop=10, gens=3, refine_evals_trajectory=300, refine_evals_point=60, stall_period=5)
+QUICK = Budget(pop=10, gens=3, refine_evals_trajectory=300, refine_evals_point=60, stall_period=5, restarts=0)
+#: The accuracy goal of every local search: E_e <= 1e-12 m over 20 via points, 5e-14 m per via point.
+POINT_GOAL = 5e-14
 
 
 @dataclasses.dataclass
@@ -141,7 +160,7 @@ def ours(case: Case, budget: Budget, seed: int, formulation: str) -> dict[str, A
         seed=seed,
         ga_options=ga_options,
         ps_options=ps_options,
-        restarts=3 if budget == FULL else 0,
+        restarts=budget.restarts,
         deviation=None,  # the paper's 20 via points, as the peers get them
     )
     return {"q": p.q, "stages": [(s.method, s.nfev, s.wall_time, s.nit, s.exit_reason) for s in p.stages], "plan": p}
@@ -164,12 +183,29 @@ def _pymoo_problem(f: Callable[[np.ndarray], np.ndarray], xl: np.ndarray, xu: np
     return Vectorized()
 
 
-def _pymoo_ga(f: Callable, xl: np.ndarray, xu: np.ndarray, budget: Budget, seed: int) -> tuple[np.ndarray, int]:
+def _initial(xl: np.ndarray, xu: np.ndarray, budget: Budget, seed: int, warm: np.ndarray | None) -> np.ndarray:
+    """The initial population of every GA / DE: ``pop`` seeded uniform points, the warm start (if any) first."""
+    init = np.random.default_rng(seed).uniform(xl, xu, (budget.pop, len(xl)))
+    if warm is not None:
+        init[0] = np.clip(warm, xl, xu)
+    return init
+
+
+def _pymoo_ga(
+    f: Callable, xl: np.ndarray, xu: np.ndarray, budget: Budget, seed: int, warm: np.ndarray | None = None
+) -> tuple[np.ndarray, int]:
     from pymoo.algorithms.soo.nonconvex.ga import GA
     from pymoo.optimize import minimize
+    from pymoo.termination.default import DefaultSingleObjectiveTermination
 
     problem = _pymoo_problem(f, xl, xu)
-    res = minimize(problem, GA(pop_size=budget.pop), ("n_gen", budget.gens), seed=seed)
+    # Ours' stall rule: the best score changing by less than function_tolerance over stall_generations.
+    termination = DefaultSingleObjectiveTermination(
+        xtol=0.0, cvtol=0.0, ftol=budget.function_tolerance, period=budget.stall_generations, n_max_gen=budget.gens,
+        n_max_evals=10**12,
+    )
+    algorithm = GA(pop_size=budget.pop, sampling=_initial(xl, xu, budget, seed, warm))
+    res = minimize(problem, algorithm, termination, seed=seed)
     return np.asarray(res.X, dtype=float), problem.nfev
 
 
@@ -208,21 +244,27 @@ def _seeded_pattern_search() -> type:
 
 
 def _pymoo_ps(
-    f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, cap: int, budget: Budget, seed: int
+    f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, cap: int, budget: Budget, seed: int, goal: float
 ) -> tuple[np.ndarray, int]:
     from pymoo.optimize import minimize
+    from pymoo.termination.collection import TerminationCollection
     from pymoo.termination.default import DefaultSingleObjectiveTermination
+    from pymoo.termination.fmin import MinimumFunctionValueTermination
 
     problem = _pymoo_problem(f, xl, xu)
-    # Tolerances off: run until no improvement at all for `stall_period` iterations, or the cap.
-    termination = DefaultSingleObjectiveTermination(
-        xtol=0.0, cvtol=0.0, ftol=0.0, period=budget.stall_period, n_max_gen=10**9, n_max_evals=cap
+    # Stop at the accuracy goal, or when no improvement at all for `stall_period` iterations, or at the cap.
+    termination = TerminationCollection(
+        MinimumFunctionValueTermination(goal),
+        DefaultSingleObjectiveTermination(xtol=0.0, cvtol=0.0, ftol=0.0, period=budget.stall_period, n_max_gen=10**9,
+                                          n_max_evals=cap),
     )
     res = minimize(problem, _seeded_pattern_search()(x0=x0), termination, seed=seed)
     return np.asarray(res.X, dtype=float), problem.nfev
 
 
-def _scipy_de(f: Callable, xl: np.ndarray, xu: np.ndarray, budget: Budget, seed: int) -> tuple[np.ndarray, int]:
+def _scipy_de(
+    f: Callable, xl: np.ndarray, xu: np.ndarray, budget: Budget, seed: int, warm: np.ndarray | None = None
+) -> tuple[np.ndarray, int]:
     from scipy.optimize import differential_evolution
 
     count = [0]
@@ -232,8 +274,8 @@ def _scipy_de(f: Callable, xl: np.ndarray, xu: np.ndarray, budget: Budget, seed:
         count[0] += X.shape[0]
         return f(X)
 
-    # An explicit initial population of exactly `pop` points (popsize * N would be 120 for N = 60).
-    init = np.random.default_rng(seed).uniform(xl, xu, (budget.pop, len(xl)))
+    # An explicit initial population of exactly `pop` points (popsize * N would be 120 for N = 60), warm start first.
+    init = _initial(xl, xu, budget, seed, warm)
     res = differential_evolution(
         vec,
         list(zip(xl, xu, strict=True)),
@@ -247,11 +289,17 @@ def _scipy_de(f: Callable, xl: np.ndarray, xu: np.ndarray, budget: Budget, seed:
     return np.asarray(res.x, dtype=float), count[0]
 
 
-def _scipy_powell(f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, cap: int) -> tuple[np.ndarray, int]:
+def _scipy_powell(
+    f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, cap: int, goal: float
+) -> tuple[np.ndarray, int]:
     from scipy.optimize import Bounds, minimize
 
     def scalar(x: np.ndarray) -> float:
         return float(f(x[None, :])[0])
+
+    def at_goal(intermediate_result: Any) -> None:
+        if intermediate_result.fun <= goal:
+            raise StopIteration  # scipy >= 1.11: stop, returning the current point
 
     res = minimize(
         scalar,
@@ -259,8 +307,16 @@ def _scipy_powell(f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, c
         method="Powell",
         bounds=Bounds(xl, xu),
         options={"xtol": 1e-12, "ftol": 1e-15, "maxfev": cap},
+        callback=at_goal,
     )
     return np.asarray(res.x, dtype=float), int(res.nfev)
+
+
+def _local(library: str, f: Callable, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray, cap: int, budget: Budget,
+           seed: int, goal: float) -> tuple[np.ndarray, int]:
+    if library == "pymoo":
+        return _pymoo_ps(f, x0, xl, xu, cap, budget, seed, goal)
+    return _scipy_powell(f, x0, xl, xu, cap, goal)
 
 
 def peer_trajectory(case: Case, budget: Budget, seed: int, library: str) -> dict[str, Any]:
@@ -271,10 +327,14 @@ def peer_trajectory(case: Case, budget: Budget, seed: int, library: str) -> dict
     else:
         x, nfev_ga = _scipy_de(case.fitness.trajectory, xl, xu, budget, seed)
     t1 = time.perf_counter()
-    if library == "pymoo":
-        x, nfev_ref = _pymoo_ps(case.e_e_flat, x, xl, xu, budget.refine_evals_trajectory, budget, seed)
-    else:
-        x, nfev_ref = _scipy_powell(case.e_e_flat, x, xl, xu, budget.refine_evals_trajectory)
+    goal = POINT_GOAL * case.n
+    x, nfev_ref = _local(library, case.e_e_flat, x, xl, xu, budget.refine_evals_trajectory, budget, seed, goal)
+    # Restarts while the goal is missed: the local search again from its best point (a fresh mesh / fresh directions).
+    for k in range(budget.restarts):
+        if float(case.e_e_flat(x[None])[0]) <= goal:
+            break
+        x, more = _local(library, case.e_e_flat, x, xl, xu, budget.refine_evals_trajectory, budget, seed + 1000 * (k + 1), goal)
+        nfev_ref += more
     t2 = time.perf_counter()
     names = ("GA", "PatternSearch") if library == "pymoo" else ("DE", "Powell")
     return {
@@ -284,7 +344,8 @@ def peer_trajectory(case: Case, budget: Budget, seed: int, library: str) -> dict
 
 
 def peer_sequential(case: Case, budget: Budget, seed: int, library: str) -> dict[str, Any]:
-    """Our default's formulation with the peer's solvers: one GA per via point, then one local search per point."""
+    """Our default's formulation with the peer's solvers: one GA per via point (warm-started with the previous
+    via point's solution, as ours), then one local search per point, restarted where it misses the goal (as ours)."""
     q = np.empty((case.n, case.nj))
     q_prev, p_prev, a_prev = case.fitness.q_init, None, None
     nfev_ga = nfev_ref = 0
@@ -292,21 +353,31 @@ def peer_sequential(case: Case, budget: Budget, seed: int, library: str) -> dict
     for i in range(case.n):
         share = case.fitness.point(i, q_prev, p_prev, a_prev)
         if library == "pymoo":
-            x, k = _pymoo_ga(share, case.lower, case.upper, budget, seed + i)
+            x, k = _pymoo_ga(share, case.lower, case.upper, budget, seed + i, warm=q_prev)
         else:
-            x, k = _scipy_de(share, case.lower, case.upper, budget, seed + i)
+            x, k = _scipy_de(share, case.lower, case.upper, budget, seed + i, warm=q_prev)
         q[i], nfev_ga = x, nfev_ga + k
         p_prev = case.robot.fk_unchecked(x)
         a_prev = float(np.abs(x - q_prev).sum())
         q_prev = x
     t1 = time.perf_counter()
+    rng = np.random.default_rng(seed)
     for i in range(case.n):
         err = case.point_error(i)
-        if library == "pymoo":
-            x, k = _pymoo_ps(err, q[i], case.lower, case.upper, budget.refine_evals_point, budget, seed + i)
-        else:
-            x, k = _scipy_powell(err, q[i], case.lower, case.upper, budget.refine_evals_point)
-        q[i], nfev_ref = x, nfev_ref + k
+        x, k = _local(library, err, q[i], case.lower, case.upper, budget.refine_evals_point, budget, seed + i, POINT_GOAL)
+        nfev_ref += k
+        # Restarts (ours: gps.py): from the neighbours' solutions, then from seeded random configurations.
+        starts = [q[j] for j in (i - 1, i + 1) if 0 <= j < case.n]
+        for r in range(budget.restarts):
+            if float(err(x[None])[0]) <= POINT_GOAL:
+                break
+            start = starts[r] if r < len(starts) else rng.uniform(case.lower, case.upper)
+            y, k = _local(library, err, start, case.lower, case.upper, budget.refine_evals_point, budget,
+                          seed + i + 1000 * (r + 1), POINT_GOAL)
+            nfev_ref += k
+            if float(err(y[None])[0]) < float(err(x[None])[0]):
+                x = y
+        q[i] = x
     t2 = time.perf_counter()
     names = ("GA x n", "PatternSearch x n") if library == "pymoo" else ("DE x n", "Powell x n")
     return {"q": q, "stages": [(names[0], nfev_ga, t1 - t0, None, ""), (names[1], nfev_ref, t2 - t1, None, "")]}
@@ -338,7 +409,8 @@ def run(args: argparse.Namespace) -> str:
     for line in provenance({"scipy": scipy.__version__, "pymoo": pymoo.__version__}):
         emit(line)
     emit(
-        f"- budget: {'QUICK (smoke test) ' if args.quick else ''}{budget}; seed {args.seed}; median of {args.repeat} run(s) per solver"
+        f"- budget: {'QUICK (smoke test) ' if args.quick else ''}{budget}; seeds {args.seed}..{args.seed + args.seeds - 1}; "
+        f"median of {args.repeat} run(s) per seed"
     )
     emit(
         f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}"
@@ -351,43 +423,50 @@ def run(args: argparse.Namespace) -> str:
         runner(warm, QUICK, 0)
 
     rows: list[dict[str, Any]] = []
+    seeds = list(range(args.seed, args.seed + args.seeds))
     for name in args.paths:
         case = make_case(name)
         for label, formulation, runner in SOLVERS:
             if formulation == "sequential" and not label.startswith("ours") and args.no_sequential_peers:
                 continue
-            runs = []
-            for _ in range(args.repeat):
-                t = time.perf_counter()
-                res = runner(case, budget, args.seed)
-                res["time"] = time.perf_counter() - t
-                runs.append(res)
-            times = [r["time"] for r in runs]
-            med = sorted(runs, key=lambda r: r["time"])[(len(runs) - 1) // 2]
-            terms = case.fitness.terms(med["q"])
-            errors = np.linalg.norm(case.robot.fk_unchecked(med["q"]) - case.path.points, axis=1)
-            spread = max(float(case.fitness.terms(r["q"])["E_e"]) for r in runs) - min(
-                float(case.fitness.terms(r["q"])["E_e"]) for r in runs
-            )
+            per_seed = []
+            for seed in seeds:
+                runs = []
+                for _ in range(args.repeat):
+                    t = time.perf_counter()
+                    res = runner(case, budget, seed)
+                    res["time"] = time.perf_counter() - t
+                    runs.append(res)
+                med = sorted(runs, key=lambda r: r["time"])[(len(runs) - 1) // 2]
+                terms = case.fitness.terms(med["q"])
+                errors = np.linalg.norm(case.robot.fk_unchecked(med["q"]) - case.path.points, axis=1)
+                per_seed.append({**med, "seed": seed, "E_e": float(terms["E_e"]), "max_err": float(errors.max()),
+                                 "D_j": float(terms["D_j"]), "F": float(terms["F"]),
+                                 "nfev": sum(st[1] for st in med["stages"])})
+            first = per_seed[0]
+            ok = [r for r in per_seed if r["E_e"] <= E_E_GOAL]
             rows.append(
                 {
                     "path": name,
                     "solver": label,
                     "formulation": formulation,
-                    "E_e": float(terms["E_e"]),
-                    "max_err": float(errors.max()),
-                    "D_j": float(terms["D_j"]),
-                    "F": float(terms["F"]),
-                    "time": statistics.median(times),
-                    "times": times,
-                    "stages": med["stages"],
-                    "nfev": sum(s[1] for s in med["stages"]),
-                    "spread": spread,
+                    "E_e": statistics.median(r["E_e"] for r in per_seed),
+                    "E_e_worst": max(r["E_e"] for r in per_seed),
+                    "max_err": max(r["max_err"] for r in per_seed),
+                    "D_j": statistics.median(r["D_j"] for r in per_seed),
+                    "F": statistics.median(r["F"] for r in per_seed),
+                    "time": statistics.median(r["time"] for r in per_seed),
+                    "time_ok": statistics.median(r["time"] for r in ok) if ok else float("nan"),
+                    "times": [r["time"] for r in per_seed],
+                    "stages": first["stages"],
+                    "nfev": int(statistics.median(r["nfev"] for r in per_seed)),
+                    "success": len(ok),
                     "load": load(),
                 }
             )
             print(
-                f"  [{name} / {label} / {formulation}: {fmt_time(rows[-1]['time'])} s, E_e {rows[-1]['E_e']:.2e}, load {load()}]",
+                f"  [{name} / {label} / {formulation}: {fmt_time(rows[-1]['time'])} s, E_e {rows[-1]['E_e']:.2e}, "
+                f"{len(ok)}/{len(seeds)} on goal, load {load()}]",
                 file=sys.stderr,
                 flush=True,
             )
@@ -400,24 +479,28 @@ def run(args: argparse.Namespace) -> str:
     emit("## Results")
     emit()
     emit(
-        "Ratios are peer time / our time: against our default (`gps`, sequential) and against ours with the same "
-        'formulation. "E_e <= ours" compares with our default\'s E_e on that path.'
+        f"Over seeds {seeds[0]}..{seeds[-1]} ({len(seeds)}), one run each{'' if args.repeat == 1 else f' (median of {args.repeat})'}: "
+        "the median E_e, D_j, evaluations and time, the worst E_e, and how many seeds reach E_e <= 1e-12 m "
+        "(every local search stops there, so the time of a successful seed is its time to that accuracy). "
+        "Ratios are peer median time / ours: against our default (`gps`, sequential) and against ours with the "
+        "same formulation."
     )
     emit()
     emit(
-        "| path | solver | formulation | E_e [m] | max error [m] | D_j [rad^2] | F | evaluations | time [s] | ratio vs ours (seq.) "
-        "| ratio vs ours (same form.) | E_e <= ours | E_e <= 1e-12 | load after |"
+        "| path | solver | formulation | E_e [m] (median) | E_e [m] (worst) | success | D_j [rad^2] | evaluations | time [s] "
+        "| time on success [s] | ratio vs ours (seq.) | ratio vs ours (same form.) | load after |"
     )
-    emit("|" + "---|" * 14)
+    emit("|" + "---|" * 13)
     for r in rows:
         ours_seq, ours_same = ref(r["path"], "sequential"), ref(r["path"], r["formulation"])
         emit(
-            f"| {r['path']} | {r['solver']} | {r['formulation']} | {r['E_e']:.2e} | {r['max_err']:.2e} | {r['D_j']:.4f} | {r['F']:.4e} "
-            f"| {r['nfev']} | {fmt_time(r['time'])} | {r['time'] / ours_seq['time']:.1f} | {r['time'] / ours_same['time']:.1f} "
-            f"| {'yes' if r['E_e'] <= ours_seq['E_e'] else 'no'} | {'yes' if r['E_e'] <= E_E_GOAL else 'no'} | {r['load'].split('/')[0]} |"
+            f"| {r['path']} | {r['solver']} | {r['formulation']} | {r['E_e']:.2e} | {r['E_e_worst']:.2e} "
+            f"| {r['success']}/{len(seeds)} | {r['D_j']:.4f} | {r['nfev']} | {fmt_time(r['time'])} "
+            f"| {'-' if r['success'] == 0 else fmt_time(r['time_ok'])} | {r['time'] / ours_seq['time']:.1f} "
+            f"| {r['time'] / ours_same['time']:.1f} | {r['load'].split('/')[0]} |"
         )
     emit()
-    emit("## Stages (of the median run)")
+    emit(f"## Stages (seed {seeds[0]})")
     emit()
     emit("| path | solver | formulation | stage | evaluations | iterations | time [s] | exit |")
     emit("|" + "---|" * 8)
@@ -443,15 +526,10 @@ def run(args: argparse.Namespace) -> str:
                     f"{'met' if ratio >= RATIO_GOAL else 'NOT met'}); pymoo reached E_e {r['E_e']:.2e} m, "
                     f"{'so ours is equal or lower' if o['E_e'] <= r['E_e'] else 'LOWER than ours'}."
                 )
-    if any(r["spread"] > 0 for r in rows):
-        emit(
-            "- note: E_e differed between repeats for "
-            + ", ".join(f"{r['path']}/{r['solver']}/{r['formulation']}" for r in rows if r["spread"] > 0)
-        )
     emit()
     emit(f"- load average (1/5/15 min) at end: {load()}; speed probe: {speed_probe()}")
     emit(
-        "- wall times of every repeat [s]: "
+        "- wall times of every seed [s]: "
         + "; ".join(
             f"{r['path']}/{r['solver']}/{r['formulation']}: " + ", ".join(f"{t:.3f}" for t in r["times"]) for r in rows
         )
@@ -464,16 +542,17 @@ def main(argv: list[str] | None = None) -> int:
         description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--quick", action="store_true", help="tiny budgets (smoke test); the numbers mean nothing")
-    parser.add_argument("--repeat", type=int, default=1, metavar="N", help="median of N runs per solver (default 1)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of every solver (default 0)")
+    parser.add_argument("--repeat", type=int, default=1, metavar="N", help="median of N runs per seed (default 1)")
+    parser.add_argument("--seed", type=int, default=0, help="first seed of every solver (default 0)")
+    parser.add_argument("--seeds", type=int, default=5, metavar="N", help="seeds seed .. seed + N - 1 (default 5)")
     parser.add_argument("--paths", nargs="+", choices=("line", "circle"), default=["line", "circle"])
     parser.add_argument(
         "--no-sequential-peers", action="store_true", help="skip the peers' one-GA-per-via-point variant"
     )
     parser.add_argument("--out", type=Path, help="also write the report (Markdown) to this file")
     args = parser.parse_args(argv)
-    if args.repeat < 1:
-        parser.error("--repeat must be >= 1")
+    if args.repeat < 1 or args.seeds < 1:
+        parser.error("--repeat and --seeds must be >= 1")
     write_report(run(args), args.out)
     return 0
 

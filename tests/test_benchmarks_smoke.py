@@ -28,7 +28,7 @@ def _run(script: str, *args: str) -> str:
 def test_bench_planner_quick_prints_its_table(tmp_path: Path) -> None:
     out = tmp_path / "bench_planner.md"
     text = _run("bench_planner.py", "--out", str(out))
-    assert "| path | solver | formulation | E_e [m] |" in text
+    assert "| path | solver | formulation | E_e [m] (median) | E_e [m] (worst) | success |" in text
     for solver in ("ours gps", "pymoo GA+PatternSearch", "scipy DE+Powell"):
         for path in ("line", "circle"):
             assert any(line.startswith(f"| {path} | {solver} |") for line in text.splitlines()), (path, solver)
