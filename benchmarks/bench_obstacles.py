@@ -347,7 +347,7 @@ def pymoo_peer(case: Case, algorithm: str, budget: Budget, seed: int, obstacles:
         "Q": np.asarray(X, dtype=float).reshape(n, nj),
         "time": elapsed,
         "nfev": count[0],
-        "nit": budget.pymoo_gens,
+        "nit": budget.pymoo_gens,  # (the generations it was given: at least ours' evaluations / population)
         "exit": "feasible"
         if feasible
         else f"no feasible point found (least CV {float(np.min(res.pop.get('CV'))):.3g})",
@@ -475,8 +475,15 @@ def run(args: argparse.Namespace) -> str:
             ("scipy SLSQP", label, lambda obs, x0=x0, c=case: slsqp(c, x0, budget, obs), extra)
             for label, (x0, extra) in starts.items()
         ]
+        # pymoo gets at least as many evaluations as the hungriest of ours on this path (issue 23: it had
+        # 50,000 against our 245,000-270,000): its generations are raised to match.
+        ours_evals = max(int(among[m]["plan"].nfev) for m in METHODS)
+        peer_budget = budget if args.quick else dataclasses.replace(
+            budget, pymoo_gens=max(budget.pymoo_gens, -(-ours_evals // budget.pymoo_pop))
+        )
         peers += [
-            (f"pymoo {a}", "random population", lambda obs, a=a, c=case: pymoo_peer(c, a, budget, args.seed, obs), 0.0)
+            (f"pymoo {a}", "random population",
+             lambda obs, a=a, c=case, b=peer_budget: pymoo_peer(c, a, b, args.seed, obs), 0.0)
             for a in ("GA", "ISRES")
         ]
         for solver, start, fn, extra in peers:

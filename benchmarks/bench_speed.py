@@ -139,6 +139,7 @@ def run(args: argparse.Namespace) -> str:
     quick = args.quick
     budget = QUICK if quick else FULL
     repeat = 2 if quick else args.repeat
+    peer_repeat = 1 if quick else args.peer_repeat
     out, emit = collector()
 
     import numba
@@ -148,7 +149,11 @@ def run(args: argparse.Namespace) -> str:
     emit()
     for line in provenance({"numba": numba.__version__, "pymoo": pymoo.__version__}):
         emit(line)
-    emit(f"- {'QUICK (smoke test) sizes; ' if quick else ''}median of {repeat} plan(s) after a warm-up")
+    emit(
+        f"- {'QUICK (smoke test) sizes; ' if quick else ''}median of {repeat} plan(s) after a warm-up; pymoo: median of "
+        f"{peer_repeat} run(s) after its own warm-up (imports and first calls outside the timing), on the same terms "
+        "as in bench_planner.py (warm start, stall rule, accuracy goal, restarts)"
+    )
     emit(
         f"- load average (1/5/15 min) at start: {load()}; speed probe (5000 small numpy calls, best of 3): {speed_probe()}"
     )
@@ -183,12 +188,17 @@ def run(args: argparse.Namespace) -> str:
             ("pymoo GA+PatternSearch (trajectory)", peer_trajectory),
             ("pymoo GA+PatternSearch (sequential)", peer_sequential),
         ):
-            t = time.perf_counter()
-            res = runner(case, budget, args.seed, "pymoo")
-            elapsed = time.perf_counter() - t
+            # Warmed like ours (imports and first calls outside the timing), then the median of as many runs.
+            runner(make_case(name, n=4), QUICK, args.seed, "pymoo")
+            times, res = [], None
+            for _ in range(peer_repeat):
+                t = time.perf_counter()
+                res = runner(case, budget, args.seed, "pymoo")
+                times.append(time.perf_counter() - t)
+            elapsed = statistics.median(times)
             ratio = elapsed / med
             emit(
-                f"| {name} | {label} | {_e_e(case, res['q']):.2e} | {elapsed:.3f} | | {ratio:.0f} | "
+                f"| {name} | {label} | {_e_e(case, res['q']):.2e} | {elapsed:.3f} | {min(times):.3f} | {ratio:.0f} | "
                 f">= {RATIO_GOAL:.0f}x: {'met' if ratio >= RATIO_GOAL else 'not met'} |"
             )
         print(f"  [paper {name} done, load {load()}]", file=sys.stderr, flush=True)
@@ -274,6 +284,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="tiny sizes: a smoke test of the script")
     parser.add_argument("--repeat", type=int, default=10, help="plans per steady-state timing (median)")
+    parser.add_argument("--peer-repeat", type=int, default=3, help="pymoo runs per timing (median; default 3)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--long-points", type=int, default=2000, help="via points of the long 3R path")
     parser.add_argument("--out", type=Path, default=None, help="also write the report (Markdown) here")
