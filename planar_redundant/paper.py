@@ -145,6 +145,7 @@ def reproduce(
     robot = PlanarRobot.default() if robot is None else robot
     paths = [line_path(), circle_path()] if paths is None else list(paths)
     table = ReproductionTable()
+    _warm_up(robot, runs, seed)
     for path in paths:
         for method, formulation in runs:
             try:
@@ -153,6 +154,22 @@ def reproduce(
                 stop.table = table  # the runs finished before Ctrl-C, for the caller to keep
                 raise
     return table
+
+
+def _warm_up(robot: PlanarRobot, runs: Sequence[tuple[str, str]], seed: int) -> None:
+    """Plan a 3-point line once per run, untimed, so that no row's time counts a one-time cost: compiling
+    (first use after install, about 2 minutes) or loading the numba kernels, importing scipy / toppra."""
+    from planar_redundant.planner import plan
+
+    short = line_path(n=3)
+    for method, formulation in dict.fromkeys((m, f) for m, f in runs):
+        form = formulation if formulation in ("sequential", "trajectory") else "sequential"
+        phi = "radial" if formulation == "radial" else PHI
+        try:
+            plan(robot, short, method, formulation=form, weights=LINE_WEIGHTS, q_init=Q_INIT, seed=seed, phi=phi,
+                 deviation=None)
+        except PlanarRedundantError:
+            pass  # the row itself will report it
 
 
 def _check_reproduce(

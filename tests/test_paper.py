@@ -42,3 +42,23 @@ def test_reproduction_table_has_every_run_and_gps_tracks_exactly() -> None:
     markdown = table.to_markdown()
     assert markdown.count("\n") == len(table.rows) + 1
     assert "(via points 2, 3, 4, 5, 6, 7, 8)" in markdown
+
+
+def test_reproduction_times_no_one_time_cost(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every (method, formulation) is planned once on a 3-point line before the first timed row, so that
+    no row counts compiling or loading the kernels or importing a solver (issue 23: 133,904 ms in row 1)."""
+    from planar_redundant import planner
+
+    calls: list[tuple[int, str, str]] = []
+    real = planner.plan
+
+    def spy(robot, path, method="gps", **kw):
+        calls.append((path.n, method, kw.get("formulation", "sequential")))
+        return real(robot, path, method, **kw)
+
+    monkeypatch.setattr(planner, "plan", spy)
+    runs = [("pinv", ""), ("gps", "sequential"), ("gps", "trajectory")]
+    table = pr.paper.reproduce(runs=runs, paths=[pr.paper.line_path()])
+    assert calls[:3] == [(3, "pinv", "sequential"), (3, "gps", "sequential"), (3, "gps", "trajectory")]
+    assert [c[0] for c in calls[3:]] == [20, 20, 20]
+    assert len(table.rows) == 3 and all(r["time_ms"] > 0 for r in table.rows)
