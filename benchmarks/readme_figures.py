@@ -72,17 +72,21 @@ def scaling() -> str:
 def planner_table() -> str:
     rows = read_table("bench_planner.md", "path")
     probe = read_line("bench_planner.md", r"load average \(1/5/15 min\) at start: ([\d.]+)/.*speed probe .*?: ([\d.]+) ms")
+    seeds = read_line("bench_planner.md", r"seeds (\d+)\.\.(\d+)")
+    n_seeds = int(seeds.group(2)) - int(seeds.group(1)) + 1
     out = [
-        f"In that run (load average {probe.group(1)}, speed probe {probe.group(2)} ms), every row of the results file:",
+        f"In that run (load average {probe.group(1)}, speed probe {probe.group(2)} ms; {n_seeds} seeds per solver, "
+        "medians over them), every row of the results file:",
         "",
-        "| path | solver | formulation | E_e [m] | D_j [rad^2] | evaluations | time [s] | time / ours (sequential) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| path | solver | formulation | E_e [m] (median) | E_e [m] (worst) | E_e <= 1e-12 m | D_j [rad^2] | evaluations "
+        "| time [s] | time / ours (sequential) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         d_j = float(r["D_j [rad^2]"])
         out.append(
-            f"| {r['path']} | {r['solver']} | {r['formulation']} | {r['E_e [m]']} | {d_j:.3g} | {r['evaluations']} | "
-            f"{r['time [s]']} | {r['ratio vs ours (seq.)']} |"
+            f"| {r['path']} | {r['solver']} | {r['formulation']} | {r['E_e [m] (median)']} | {r['E_e [m] (worst)']} "
+            f"| {r['success']} | {d_j:.3g} | {r['evaluations']} | {r['time [s]']} | {r['ratio vs ours (seq.)']} |"
         )
     return "\n".join(out)
 
