@@ -91,6 +91,68 @@ def planner_table() -> str:
     return "\n".join(out)
 
 
+def motion() -> str:
+    dev = {(r["case"], r["method"], r["bound [mm]"]): r for r in read_table("bench_motion.md", "case")}
+    timing = {r["case"]: r for r in _second_table("bench_motion.md", "case")}
+    insertion = [float(r["insertion [ms]"]) for k, r in dev.items() if k[2] == "0.1"]
+    line, circle, ten = timing["paper line"], timing["paper circle"], timing["10-link line"]
+    cases = (line, circle, ten)
+    share = sorted(int(r["time with a limit >= 90 %"].rstrip(" %")) for r in cases)
+    ms = sorted(float(r["retime [ms]"]) for r in cases)
+    rv = max(float(r["max qd / v_max"]) for r in cases)
+    ra = max(float(r["max qdd / a_max"]) for r in cases)
+    return (
+        f"1 mm the default plan needs {dev[('paper line', 'gps+smooth', '1')]['inserted']} inserted via points on the paper's line "
+        f"(deviation {float(dev[('paper line', 'gps+smooth', '1')]['deviation at 1 kHz [mm]']):.2f} mm) and "
+        f"{dev[('paper circle', 'gps+smooth', '1')]['inserted']} on the circle "
+        f"({float(dev[('paper circle', 'gps+smooth', '1')]['deviation at 1 kHz [mm]']):.2f} mm); the paper's `gps` needs "
+        f"{dev[('paper line', 'gps', '1')]['inserted']} and {dev[('paper circle', 'gps', '1')]['inserted']} (unbounded it strays "
+        f"{float(dev[('paper line', 'gps', 'none')]['deviation at 1 kHz [mm]']):.1f} and "
+        f"{float(dev[('paper circle', 'gps', 'none')]['deviation at 1 kHz [mm]']):.1f} mm); a\n"
+        f"  0.1 mm bound costs {min(insertion):.0f}-{max(insertion):.0f} ms of insertion. Retimed under 1 rad/s and 5 rad/s^2: "
+        f"the line takes {float(line['retimed [s]']):.2f} s\n"
+        f"  instead of {float(line['duration before [s]']):g} s, the circle {float(circle['retimed [s]']):.2f} s, a 10-link line "
+        f"{float(ten['retimed [s]']):.2f} s; max |qd| / v_max = {rv:.4f} and max |qdd| / a_max = {ra:.4f} (the benchmark's "
+        f"sampling), a limit is above 90 % during {share[0]}-{share[-1]} % of the motion, and retiming a 20-point plan "
+        f"takes {ms[0]:.0f}-{ms[-1]:.0f} ms (the first call of a process also imports toppra)"
+    )
+
+
+def d_j_formulations() -> str:
+    rows = {(r["path"], r["method"], r["formulation"]): r for r in read_table("reproduce_table.md", "path")}
+    traj, seq = rows[("line", "gps", "trajectory")], rows[("line", "gps", "sequential")]
+    return f"D_j {float(traj['D_j [rad^2]']):.1f} against {float(seq['D_j [rad^2]']):.2f} rad^2 on the line"
+
+
+def _second_table(name: str, first_column: str) -> list[dict[str, str]]:
+    """The second markdown table of ``results/name`` whose header starts with ``| first_column |``."""
+    text = (RESULTS / name).read_text()
+    cut = text.index(f"| {first_column} |") + 1
+    rest = text[cut:]
+    lines = rest[rest.index(f"\n| {first_column} |") + 1 :].splitlines()
+    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    rows = []
+    for row in lines[2:]:
+        if not row.startswith("|"):
+            break
+        rows.append(dict(zip(head, (c.strip() for c in row.strip("|").split("|")), strict=True)))
+    return rows
+
+
+def reproduce_table() -> str:
+    text = (RESULTS / "reproduce_table.md").read_text()
+    commit = read_line("reproduce_table.md", r"git commit: (\w+); load average \(1/5/15 min\) at the end: ([\d.]+)/")
+    measured = read_line("reproduce_table.md", r"Measured (\S+) on (.*?), seed (\d+)\.")
+    table = text[text.index("| path | method |") :].strip()
+    return (
+        f"Measured {measured.group(1)} at commit {commit.group(1)} on {measured.group(2)} (a shared machine, load average "
+        f"{commit.group(2)} at the time: the times are slow), seed {measured.group(3)}, by `planar-redundant reproduce "
+        "--out results/` (benchmarks/results/reproduce_table.md). The GA and pattern search run compiled (numba); every "
+        "(method, formulation) is planned once on a 3-point line before the table, so no row's time counts compiling or "
+        "loading the kernels or importing a solver:\n\n" + table
+    )
+
+
 def study_probe() -> str:
     load = read_line("bench_study.md", r"load average before: ([\d.]+)/")
     probe = read_line("bench_study.md", r"capacity probe: a pure-Python loop ran ([\d.]+)x faster on (\d+) processes")
@@ -102,6 +164,9 @@ FIGURES: dict[str, Callable[[], str]] = {
     "scaling": scaling,
     "planner-table": planner_table,
     "study-probe": study_probe,
+    "motion": motion,
+    "reproduce-table": reproduce_table,
+    "d-j-formulations": d_j_formulations,
 }
 
 
@@ -109,7 +174,8 @@ def render(text: str) -> tuple[str, list[str]]:
     """``(new_text, changed)``: README text with every block regenerated, and the names of those that changed."""
     changed = []
     for name, make in FIGURES.items():
-        pattern = re.compile(rf"(<!-- figures:{re.escape(name)} -->\n)(.*?)(\n<!-- /figures:{re.escape(name)} -->)", re.S)
+        # A block on lines of its own (markers alone on their lines) or inline (markers within a paragraph).
+        pattern = re.compile(rf"(<!-- figures:{re.escape(name)} -->\n?)(.*?)(\n? *<!-- /figures:{re.escape(name)} -->)", re.S)
         match = pattern.search(text)
         if match is None:
             raise KeyError(f"README.md has no block <!-- figures:{name} --> ... <!-- /figures:{name} -->")
