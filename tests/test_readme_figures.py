@@ -25,8 +25,8 @@ def test_a_changed_results_file_makes_the_check_fail(tmp_path: Path, monkeypatch
         sys.path.remove(str(ROOT / "benchmarks"))
     readme = (ROOT / "README.md").read_text()
     assert rf.render(readme)[1] == []
-    for name in ("bench_study.md", "scaling.md", "bench_planner.md"):
-        (tmp_path / name).write_text((rf.RESULTS / name).read_text())
+    for source in rf.RESULTS.glob("*.md"):
+        (tmp_path / source.name).write_text(source.read_text())
     study = tmp_path / "bench_study.md"
     study.write_text(re.sub(r"ran [\d.]+x faster", "ran 1.55x faster", study.read_text()))
     monkeypatch.setattr(rf, "RESULTS", tmp_path)
