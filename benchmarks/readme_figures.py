@@ -153,6 +153,76 @@ def reproduce_table() -> str:
     )
 
 
+def _tables(name: str) -> list[list[dict[str, str]]]:
+    """Every markdown table of ``results/name``, in order, as lists of rows."""
+    out, head = [], None
+    for line in [*(RESULTS / name).read_text().splitlines(), ""]:
+        if line.startswith("|") and head is None:
+            head, rows = [c.strip() for c in line.strip("|").split("|")], []
+        elif line.startswith("|---"):
+            continue
+        elif line.startswith("|"):
+            rows.append(dict(zip(head, (c.strip() for c in line.strip("|").split("|")), strict=True)))
+        elif head is not None:
+            out.append(rows)
+            head = None
+    return out
+
+
+def speed_table() -> str:
+    paper_rows, long_rows, startup, throughput = _tables("bench_speed.md")
+    probe = read_line("bench_speed.md", r"load average \(1/5/15 min\) at start: ([\d.]+)/.*speed probe .*?: ([\d.]+) ms")
+    end = read_line("bench_speed.md", r"load average at end: ([\d.]+)/")
+    peer_n = read_line("bench_speed.md", r"pymoo: median of (\d+) run")
+    ours_n = read_line("bench_speed.md", r"median of (\d+) plan")
+    row = {(r["path"], r["solver"]): r for r in paper_rows}
+
+    def ms(path: str) -> str:
+        r = row[(path, "ours compiled")]
+        return f"{float(r['time [s]']) * 1e3:.1f} ms median ({float(r['min [s]']) * 1e3:.1f} ms best)"
+
+    def ratio(kind: str) -> str:
+        return " / ".join(f"{row[(p, f'pymoo GA+PatternSearch ({kind})')]['ratio (solver / compiled)']}x" for p in ("line", "circle"))
+
+    paper_goal = all(row[(p, "ours compiled")]["goal"].endswith(": met") for p in ("line", "circle"))
+    longs = {r["arm"]: r for r in long_rows}
+    long_text = "; ".join(
+        f"{arm}: {float(r['gps [s]']):.2f} s against {float(r['pinv [s]']):.2f} s ({float(r['gps / pinv']):.2f}x)"
+        for arm, r in longs.items()
+    )
+    long_met = [arm for arm, r in longs.items() if r["goal"].endswith(": met")]
+    e_long = max(float(r["gps E_e per 20 via points [m]"]) for r in long_rows)
+    first = startup[0]
+    one, two = throughput[0], throughput[1]
+    e_e = "/".join(f"{float(row[(p, 'ours compiled')]['E_e [m]']):.1e}" for p in ("line", "circle"))
+    misses = [f"{r['path']} {r['solver'].split('(')[1].rstrip(')')}" for r in paper_rows
+              if r["solver"].startswith("pymoo") and float(r["E_e [m]"]) > 1e-12]
+    missed = f"; pymoo misses E_e <= 1e-12 m on the {', '.join(misses)} (seed 0)" if misses else ""
+    lines = [
+        f"`benchmarks/bench_speed.py` (results in `benchmarks/results/bench_speed.md`, one run on a loaded shared machine: "
+        f"load average {probe.group(1)} at the start and {end.group(1)} at the end, speed probe {probe.group(2)} ms, about 2x "
+        "an idle run's, so the absolute times are slow and the ratios, measured in the same run, are what carries) measures "
+        f"the targets of the speed work (ours: median of {ours_n.group(1)} plans; pymoo: median of {peer_n.group(1)} warmed "
+        "runs, on bench_planner's terms):",
+        "",
+        "| what | measured | target |",
+        "|---|---|---|",
+        f"| the paper's plan (`gps`, sequential, 20 via points), steady state | line {ms('line')}, circle {ms('circle')}; "
+        f"E_e {e_e} m | <= 30 ms: {'met' if paper_goal else '**not met** in this run'} |",
+        f"| against pymoo's GA + PatternSearch on the same fitness, same run | {ratio('trajectory')} (trajectory), "
+        f"{ratio('sequential')} (sequential){missed} | >= 80x: "
+        f"{'met' if all(r['goal'].endswith(': met') for r in paper_rows if r['solver'].startswith('pymoo')) else '**not met**'} |",
+        f"| 2000 via points, `gps` against `pinv` | {long_text}; E_e <= {e_long:.1e} m per 20 via points | <= 2x: "
+        f"met for {', '.join(long_met) or 'none'}"
+        f"{'' if len(long_met) == len(longs) else ', **not** for ' + ', '.join(a for a in longs if a not in long_met)} |",
+        f"| a fresh process's first plan above a steady one | {float(first['first - steady [s]']):.2f} s | <= 0.5 s: "
+        f"{'met' if first['goal'].endswith(': met') else '**not met**'} |",
+        f"| 100 seeds of the paper's line | {float(two['time [s]']):.2f} s on 2 processes ({float(one['time [s]']):.2f} s on 1) "
+        f"| <= 3 s: {'met' if two['goal'].endswith(': met') else '**not met** in this run'} |",
+    ]
+    return "\n".join(lines)
+
+
 def study_probe() -> str:
     load = read_line("bench_study.md", r"load average before: ([\d.]+)/")
     probe = read_line("bench_study.md", r"capacity probe: a pure-Python loop ran ([\d.]+)x faster on (\d+) processes")
@@ -167,6 +237,7 @@ FIGURES: dict[str, Callable[[], str]] = {
     "motion": motion,
     "reproduce-table": reproduce_table,
     "d-j-formulations": d_j_formulations,
+    "speed-table": speed_table,
 }
 
 
