@@ -35,9 +35,11 @@ def offset_times(duration: float, rate: float = ORACLE_RATE) -> np.ndarray:
 
 
 # -- own geometry --------------------------------------------------------------------------------
-def _refine_min(curve, p: np.ndarray, coarse: int = 257, rounds: int = 3) -> np.ndarray:
+def _refine_min(curve, p: np.ndarray, coarse: int = 33, rounds: int = 6) -> np.ndarray:
     """min over u in [0, 1] of |curve(u) - p| for points p (m, 2), by brute force: a grid of
-    ``coarse`` samples, then ``rounds`` times a grid of as many around the best sample."""
+    ``coarse`` samples, then ``rounds`` times a grid of as many around the best sample (each round
+    narrows the bracket 16-fold: 1e-8 of the segment after 6). The distance to a chord or to an arc
+    of less than half a turn is unimodal in u, so the coarse grid's best sample brackets the minimum."""
     m = p.shape[0]
     lo, hi = np.zeros(m), np.ones(m)
     best = np.full(m, np.inf)
@@ -78,9 +80,13 @@ def pinocchio_tips(robot: pr.PlanarRobot, q: np.ndarray) -> np.ndarray:
 
 
 def oracle_deviation(robot: pr.PlanarRobot, plan: pr.Plan, original: pr.Path, t: np.ndarray) -> np.ndarray:
+    """Deviation [m] at ``t`` by own geometry. The tips: the arm's batched FK, which Pinocchio confirms
+    here on every 25th sample (to 1e-12 m; tests/test_robot.py checks it everywhere) to keep the test fast."""
     q = plan.sample(t)[0]
+    tips = robot.fk(q)
+    np.testing.assert_allclose(tips[::25], pinocchio_tips(robot, q[::25]), rtol=0, atol=1e-12)
     segment = np.clip(np.searchsorted(plan.times, t, side="right") - 1, 0, plan.path.n - 2)
-    return brute_deviation(plan.path, original, segment, pinocchio_tips(robot, q))
+    return brute_deviation(plan.path, original, segment, tips)
 
 
 def test_the_brute_force_distance_matches_hand_values() -> None:
@@ -192,6 +198,29 @@ def coal_min_distance(robot: pr.PlanarRobot, q: np.ndarray, radius: float, obsta
     return out
 
 
+def test_scene_self_distances_equal_coal_capsule_to_capsule(paper_robot: pr.PlanarRobot) -> None:
+    """Scene's self-collision pairs (non-adjacent links) at random configurations: coal's capsule-capsule distance."""
+    robot = pr.PlanarRobot.from_urdf(pr.urdf.planar_chain_urdf([0.3, 0.25, 0.2, 0.15]))
+    scene = Scene(robot, [], 0.0, link_radius=0.02, self_collision=True)
+    pairs = scene.arm.self_pairs  # capsule k is link k + 1, from joint k's origin to joint k + 1's (or the tip)
+    assert [tuple(p) for p in pairs] == [(0, 2), (0, 3), (1, 3)]
+    rng = np.random.default_rng(3)
+    q = rng.uniform(-np.pi, np.pi, (300, 4))
+    ours = scene.distances(q)
+    assert ours.shape == (300, 3)
+    compared = 0
+    for i, qi in enumerate(q):
+        caps = [_capsule_between(a, b, 0.02) for a, b in posed_capsules(robot, qi, 0.02)]
+        for p, (j, k) in enumerate(pairs):
+            expected = _coal_distance(*caps[j], *caps[k])
+            if expected > 1e-6:  # apart: equal; touching or crossing: both say so
+                assert ours[i, p] == pytest.approx(expected, abs=1e-9)
+                compared += 1
+            else:
+                assert ours[i, p] <= 1e-6
+    assert compared > 500
+
+
 RADIUS = 0.015
 POST = Circle((-0.042, 0.603), 0.04, "post")
 WEDGE = Polygon([[0.42, 0.98], [0.55, 0.96], [0.5, 1.08]], "wedge")
@@ -234,31 +263,8 @@ def test_self_collision_clearance_holds_by_coal(paper_robot: pr.PlanarRobot) -> 
     d = coal_min_distance(paper_robot, plan.sample(t)[0], 0.01, [], self_collision=True)
     assert d.min() >= 0.03 - 1e-9, d.min()
     assert plan.min_clearance.distance == pytest.approx(d.min(), abs=1e-4)
-    t_free = offset_times(free.duration, 5000.0)
+    t_free = offset_times(free.duration, 1000.0)  # only to show the premise: the free motion self-collides
     assert coal_min_distance(paper_robot, free.sample(t_free)[0], 0.01, [], self_collision=True).min() < 0
-
-
-def test_scene_self_distances_equal_coal_capsule_to_capsule(paper_robot: pr.PlanarRobot) -> None:
-    """Scene's self-collision pairs (non-adjacent links) at random configurations: coal's capsule-capsule distance."""
-    robot = pr.PlanarRobot.from_urdf(pr.urdf.planar_chain_urdf([0.3, 0.25, 0.2, 0.15]))
-    scene = Scene(robot, [], 0.0, link_radius=0.02, self_collision=True)
-    pairs = scene.arm.self_pairs  # capsule k is link k + 1, from joint k's origin to joint k + 1's (or the tip)
-    assert [tuple(p) for p in pairs] == [(0, 2), (0, 3), (1, 3)]
-    rng = np.random.default_rng(3)
-    q = rng.uniform(-np.pi, np.pi, (300, 4))
-    ours = scene.distances(q)
-    assert ours.shape == (300, 3)
-    compared = 0
-    for i, qi in enumerate(q):
-        caps = [_capsule_between(a, b, 0.02) for a, b in posed_capsules(robot, qi, 0.02)]
-        for p, (j, k) in enumerate(pairs):
-            expected = _coal_distance(*caps[j], *caps[k])
-            if expected > 1e-6:  # apart: equal; touching or crossing: both say so
-                assert ours[i, p] == pytest.approx(expected, abs=1e-9)
-                compared += 1
-            else:
-                assert ours[i, p] <= 1e-6
-    assert compared > 500
 
 
 # -- retiming ------------------------------------------------------------------------------------
