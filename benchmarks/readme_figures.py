@@ -246,7 +246,12 @@ def obstacles_table() -> str:
 def study_probe() -> str:
     load = read_line("bench_study.md", r"load average before: ([\d.]+)/")
     probe = read_line("bench_study.md", r"capacity probe: a pure-Python loop ran ([\d.]+)x faster on (\d+) processes")
-    return f"load average {load.group(1)}, and the capacity probe found {probe.group(1)}x on {probe.group(2)} processes."
+    text = (RESULTS / "bench_study.md").read_text()
+    table = text[text.index("| executor |") :].split("\n\n")[0].strip()
+    return (
+        f"load average {load.group(1)}, and the capacity probe found {probe.group(1)}x on {probe.group(2)} processes.\n\n"
+        + table
+    )
 
 
 #: block name -> generator
