@@ -199,10 +199,16 @@ def test_coincident_joints_and_tip_are_all_idle_but_sliders_never():
 # -- example-robot-data --------------------------------------------------------------------------
 def test_example_robot_data_is_a_runtime_dependency():
     """pyproject's dependencies (not only the dev extra) name the loaders, which pin their data release."""
-    tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
+    text = (ROOT / "pyproject.toml").read_text()
+    try:
+        import tomllib  # Python >= 3.11
 
-    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    assert any(d.startswith("example-robot-data-loaders") for d in project["dependencies"])
+        dependencies = tomllib.loads(text)["project"]["dependencies"]
+    except ModuleNotFoundError:  # Python 3.10 (no skip: make test allows none): the [project] list by hand
+        block = re.search(r"^dependencies = \[(.*?)^\]", text, re.S | re.M)
+        assert block is not None
+        dependencies = re.findall(r'"([^"]+)"', block.group(1))
+    assert any(d.startswith("example-robot-data-loaders") for d in dependencies)
 
 
 @pytest.mark.parametrize("name", ["asr_twodof", "double_pendulum", "double_pendulum_continuous", "double_pendulum_simple"])
