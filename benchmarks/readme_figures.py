@@ -14,8 +14,6 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results"
 README = ROOT / "README.md"
@@ -44,28 +42,24 @@ def read_line(name: str, pattern: str) -> re.Match[str]:
     return match
 
 
-def _slope(x: list[float], y: list[float]) -> float:
-    """Least-squares slope of log y against log x."""
-    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
-
-
 def scaling() -> str:
     rows = read_table("scaling.md", "sweep")
+    slopes = {r["method"]: r for r in read_table("scaling.md", "method")}  # the benchmark's own fits
 
-    def cells(sweep: str, method: str, key: str) -> tuple[list[float], list[float]]:
-        picked = [r for r in rows if r["sweep"] == sweep and r["method"] == method]
-        return [float(r[key]) for r in picked], [float(r["time [s]"]) for r in picked]
+    def slope(method: str, key: str) -> str:
+        return slopes[method][key].split(" ")[0]
 
-    gps_points, pinv_points, gps_joints = cells("points", "gps", "n_points"), cells("points", "pinv", "n_points"), cells("joints", "gps", "n_joints")
+    points = sorted({int(r["n_points"]) for r in rows if r["sweep"] == "points"})
+    joints = sorted({int(r["n_joints"]) for r in rows if r["sweep"] == "joints"})
     on_target = all(r["on target"] == "yes" for r in rows)
-    big = {r["method"]: float(r["time [s]"]) for r in rows if r["sweep"] == "points" and r["n_points"] == "2000"}
-    joints = ", ".join(f"{int(n)}" for n in gps_joints[0])
+    big = {r["method"]: float(r["time [s]"]) for r in rows if r["sweep"] == "points" and r["n_points"] == str(points[-1])}
+    via, jo = "slope in via points (time ~ n^s)", "slope in joints"
     return (
-        f"Plan time grows as (via points)^{_slope(*gps_points):.2f} with `gps` and ^{_slope(*pinv_points):.2f} with `pinv` "
-        f"(log-log slope over {', '.join(str(int(n)) for n in gps_points[0])} via points), and as "
-        f"(joints)^{_slope(*gps_joints):.2f} with `gps` over {joints} links; "
+        f"Plan time grows as (via points)^{slope('gps', via)} with `gps` and ^{slope('pinv', via)} with `pinv` "
+        f"(log-log slope over {', '.join(map(str, points))} via points), and as "
+        f"(joints)^{slope('gps', jo)} with `gps` over {', '.join(map(str, joints))} links; "
         f"{'every' if on_target else '**not** every'} cell reaches E_e <= 1e-12 m per 20 via points. "
-        f"2000 via points take {big['gps']:.2f} s with `gps` and {big['pinv']:.2f} s with `pinv`."
+        f"{points[-1]} via points take {big['gps']:.2f} s with `gps` and {big['pinv']:.2f} s with `pinv`."
     )
 
 
