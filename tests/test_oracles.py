@@ -226,15 +226,26 @@ POST = Circle((-0.042, 0.603), 0.04, "post")
 WEDGE = Polygon([[0.42, 0.98], [0.55, 0.96], [0.5, 1.08]], "wedge")
 
 
-@pytest.fixture(scope="module")
-def obstacle_plan(paper_robot: pr.PlanarRobot) -> pr.Plan:
-    path = pr.paper.line_path(n=10)
-    return pr.plan(paper_robot, path, seed=0, q_init=pr.paper.Q_INIT, obstacles=[POST, WEDGE], clearance=0.01,
+@pytest.fixture(scope="module", params=["xy", "xz_raised"])
+def obstacle_plan(request: pytest.FixtureRequest, paper_robot: pr.PlanarRobot) -> tuple[pr.PlanarRobot, pr.Plan, list]:
+    """A plan among a circle and a polygon: the paper's arm, and the same arm in the world's XZ plane on a raised,
+    offset base (normal -Y: plane coordinates mirrored, so the path and obstacles are mirrored about the base)."""
+    line = pr.paper.line_path(n=10)
+    if request.param == "xy":
+        robot, path, obstacles = paper_robot, line, [POST, WEDGE]
+    else:
+        robot = pr.PlanarRobot.from_urdf(pr.urdf.planar_chain_urdf([0.4, 0.3, 0.3], axis=(0.0, 1.0, 0.0), base_xyz=(0.1, 0.0, 0.5)))
+        b, m = robot.base, np.array([1.0, -1.0])
+        path = pr.paths.line(line.points[0] * m + b, line.points[-1] * m + b, 10, duration=5.0)
+        obstacles = [Circle(tuple(np.array(POST.center) * m + b), POST.radius, "post"),
+                     Polygon((np.array(WEDGE.vertices) * m + b).tolist(), "wedge")]
+    plan = pr.plan(robot, path, seed=0, q_init=pr.paper.Q_INIT, obstacles=obstacles, clearance=0.01,
                    link_radius=RADIUS, ga_options=QUICK_GA)
+    return robot, plan, obstacles
 
 
-def test_clearance_holds_by_coal_on_posed_geometry_at_10khz_offset(paper_robot: pr.PlanarRobot, obstacle_plan: pr.Plan) -> None:
-    plan = obstacle_plan
+def test_clearance_holds_by_coal_on_posed_geometry_at_10khz_offset(obstacle_plan: tuple) -> None:
+    robot, plan, obstacles = obstacle_plan
     assert plan.success, plan.message
     # Where the motion comes closest (the planner's own contact +- 50 ms), at 10 kHz offset; elsewhere at 2 kHz offset.
     t_all = offset_times(plan.duration, 2000.0)
@@ -242,7 +253,7 @@ def test_clearance_holds_by_coal_on_posed_geometry_at_10khz_offset(paper_robot: 
     near = offset_times(plan.duration)
     near = near[np.abs(near - t0) <= 0.05]
     t = np.unique(np.concatenate([t_all, near]))
-    d = coal_min_distance(paper_robot, plan.sample(t)[0], RADIUS, [POST, WEDGE], self_collision=True)
+    d = coal_min_distance(robot, plan.sample(t)[0], RADIUS, obstacles, self_collision=True)
     assert d.min() >= 0.01 - 1e-9, d.min()
     assert d.min() <= 0.01 + 0.005, d.min()  # the obstacles are in the way: the clearance binds
     # The planner's own report agrees with coal's least distance (its sampling is coarser: to 0.1 mm).
