@@ -394,3 +394,33 @@ def test_retime_keeps_limits_to_1e6_on_dense_offset_sampling_against_toppra(
 def test_retime_is_within_3_percent_of_a_feasible_fine_grid_toppra(paper_robot: pr.PlanarRobot, kind: str, velocity, acceleration) -> None:
     base, plan, vmax, amax = _retimed(paper_robot, kind, velocity, acceleration)
     assert plan.duration <= toppra_reference(base.trajectory, vmax, amax)[1] * 1.03
+
+
+def _line_within_reach(robot: pr.PlanarRobot) -> pr.Path:
+    """A 12-point line well inside the reach of ``robot``, away from the base."""
+    inner, outer = robot.reach()
+    a = robot.base + (inner + 0.45 * (outer - inner)) * np.array([np.cos(0.3), np.sin(0.3)])
+    b = robot.base + (inner + 0.75 * (outer - inner)) * np.array([np.cos(1.2), np.sin(1.2)])
+    return pr.paths.line(a, b, 12, duration=3.0)
+
+
+@pytest.mark.parametrize("arm", ["xz_raised", "prismatic_rpr"])
+def test_deviation_bound_holds_by_own_geometry_on_other_arms(arm: str) -> None:
+    """The same oracle on an arm in the XZ plane on a raised base, and on one with a prismatic joint (gps)."""
+    if arm == "xz_raised":
+        urdf = pr.urdf.planar_chain_urdf([0.35, 0.3, 0.2], axis=(0.0, 1.0, 0.0), base_xyz=(0.1, 0.0, 0.5))
+    else:
+        urdf = pr.urdf.planar_chain_urdf([0.3, 0.3, 0.2], joint_types=["revolute", "prismatic", "revolute"],
+                                         limits=[(-3.0, 3.0), (0.0, 0.3), (-2.5, 2.5)])
+    robot = pr.PlanarRobot.from_urdf(urdf)
+    path = _line_within_reach(robot)
+    bound = 2e-4
+    plan = pr.plan(robot, path, "gps", seed=0, ga_options=QUICK_GA, deviation=bound)
+    assert plan.success, plan.message
+    dev = oracle_deviation(robot, plan, path, offset_times(plan.duration))
+    assert dev.max() <= bound * (1 + 1e-9), dev.max()
+    assert plan.inserted is not None and plan.inserted.sum() > 0  # unbounded, the gps motion strays 3 mm - 0.3 m
+    new = plan.path.points[plan.inserted]
+    a, b = path.points[0], path.points[-1]
+    u = (b - a) / np.linalg.norm(b - a)
+    assert np.abs((new - a) @ np.array([-u[1], u[0]])).max() < 1e-12
