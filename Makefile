@@ -6,7 +6,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup reproduce test browser lint bench clean
+.PHONY: setup reproduce test browser lint bench readme-figures clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -28,14 +28,19 @@ browser:
 		$$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
 	fi
 
+# PLANAR_REDUNDANT_CI=1: a skipped test fails (tests/conftest.py): every dev dependency is installed here.
 test: setup browser
-	$(BIN)/python -m pytest
+	PLANAR_REDUNDANT_CI=1 $(BIN)/python -m pytest
 
 lint: setup
 	$(BIN)/ruff check planar_redundant tests benchmarks
 
 bench: setup
 	$(BIN)/python benchmarks/bench_planner.py
+
+# README figures from benchmarks/results/ (tests/test_readme_figures.py checks they agree).
+readme-figures: setup
+	$(BIN)/python benchmarks/readme_figures.py
 
 clean:
 	rm -rf $(VENV) results build *.egg-info

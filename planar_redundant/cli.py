@@ -201,7 +201,7 @@ def _one_line(text: object) -> str:
 
 # -- parser -----------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
-    """The ``planar-redundant`` argument parser with its four sub-commands."""
+    """The ``planar-redundant`` argument parser with its sub-commands."""
     parser = _Parser(
         prog=PROG,
         description="Joint trajectories for redundant planar arms: GA + generalized pattern search (Ata & Myo).",
