@@ -524,8 +524,11 @@ def _toppra(constraint: Any, path: _JointPath, gridpoints: np.ndarray, i: int, j
 
 
 def _check_times(motion: Motion) -> np.ndarray:
-    """Times at which a timing is checked: every grid point and grid interval middle, and 2 kHz."""
-    u = np.arange(2) / 2.0
+    """Times at which a timing is checked: every grid point, grid interval middle and the instant just before the
+    interval's end, and 2 kHz. The path acceleration jumps at every grid point, so ``qdd`` has two one-sided
+    values there: the left limits are seen only just before the end (an offset sampling found a motion whose
+    right-hand values held 2.9 % over its limit at the left limits)."""
+    u = np.array([0.0, 0.5, 1.0 - 1e-6])
     return np.concatenate(
         [(motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel(), motion.dense_times(2000.0)]
     )
@@ -571,8 +574,14 @@ def _correction(motion: Motion, lim: Limits, joint_names: list[str]) -> tuple[fl
             dyn = tau - g
             need = np.where(tau > T, dyn / room_up, np.where(tau < -T, -dyn / room_down, 0.0))
             k2.append(float(np.nan_to_num(need, nan=0.0).max()))
-    k = float(np.sqrt(max(1.0, *k2)))
+    # A margin of 1e-5 below each limit at the samples (a motion 1e-5 slower at most): between the samples the
+    # values can exceed the sampled ones by a few 1e-6 (an offset sampling at 10x the density found 1.7e-6).
+    k = float(np.sqrt(max(1.0, *(x * (1.0 + SAMPLING_MARGIN) for x in k2))))
     return (k * (1.0 + 1e-9) if k > 1.0 else 1.0), _ratios(motion, lim, samples)
+
+
+#: Relative margin kept below the limits at the retimer's own samples.
+SAMPLING_MARGIN = 1e-5
 
 
 def _ratios(motion: Motion, lim: Limits, samples: tuple | None = None) -> tuple[float, float, float]:
