@@ -8,7 +8,8 @@ A plan is a success when, on the motion the arm executes (``Plan.sample``):
 3. every joint stays inside its position limits, and below its velocity limit (the URDF's
    ``<limit velocity>``, or the ones given) and acceleration limit (the ones given) at every
    instant;
-4. every link keeps the clearance from the obstacles and from its non-adjacent links.
+4. every link keeps the clearance from the obstacles and from its non-adjacent links;
+5. with torque limits (``torque=``), every joint's torque (``pin.rnea`` along the motion) within its limit.
 
 :func:`check` measures all four and returns the :class:`Violation` s; the planner
 (:func:`planar_redundant.finish.finish`) repairs what its stages can and reports the rest in
@@ -302,6 +303,9 @@ def check(
                     f"limit {lim[j]:.4g} {base}{unit}" + (f" ({over.size} joints over their limits)" if over.size > 1 else ""),
                 )
             )
+    torque = np.asarray(limits.get("torque", np.full(len(names), np.inf)), dtype=float)
+    if np.any(np.isfinite(torque)):
+        _torque_violation(robot, motion, torque, names, out)
     if check_scene and clear_min[0] < scene.clearance - LENGTH_SLACK:
         distance, k, pair = clear_min
         link, other = scene.pair_names[pair]
@@ -319,3 +323,36 @@ def check(
             )
         )
     return out
+
+
+def _torque_violation(
+    robot: PlanarRobot, motion: Motion, torque: np.ndarray, names: list[str], out: list[Violation]
+) -> None:
+    """The torques of ``motion`` (``pin.rnea``, :func:`planar_redundant.dynamics.motion_torques`) against ``torque``
+    (n_joints,) [N m or N], sampled as the velocities of a retimed motion are (:func:`peak_rates`)."""
+    from planar_redundant.dynamics import motion_torques
+
+    u = (np.arange(PER_GRID_INTERVAL) + 0.5) / PER_GRID_INTERVAL
+    grid = (motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel()
+    step = 1.0 / min(RATE_LIMITS, MAX_SEGMENT_SAMPLES / max(motion.duration, 1e-300))
+    t = np.unique(np.concatenate([grid, np.arange(0.5 * step, motion.duration, step), motion.grid_t]))
+    worst, when, joint = 0.0, 0.0, 0
+    for a in range(0, t.size, CHUNK):
+        tau = np.abs(motion_torques(robot, motion, t[a : a + CHUNK]))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = np.where(np.isfinite(torque), tau / torque, 0.0)
+        k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+        if ratio[k, j] > worst:
+            worst, when, joint = float(ratio[k, j]), float(t[a + k]), int(j)
+    if worst > 1.0 + RATE_SLACK:
+        out.append(
+            Violation(
+                "torque",
+                worst * float(torque[joint]),
+                float(torque[joint]),
+                when,
+                names[joint],
+                f"joint {names[joint]} needs {worst * torque[joint]:.4g} N m at t = {when:.4g} s, above its torque "
+                f"limit {torque[joint]:.4g} N m",
+            )
+        )

@@ -511,6 +511,7 @@ def _contract_limits(req: PlanRequest) -> dict[str, Any]:
         "upper": limits["upper"],
         "velocity": limits.get("retime_velocity", limits["velocity"]),
         "acceleration": limits.get("retime_acceleration", [np.inf] * n),
+        "torque": limits.get("retime_torque", [np.inf] * n),
     }
 
 

@@ -281,3 +281,23 @@ def test_the_readme_api_snippet_prints_its_table_row() -> None:
     assert plan.inserted is not None  # the bound inserted via points, which no longer move the numbers
     shown = re.search(r"E_e=(\S+) m\s+D_j=(\S+)", block)
     assert shown is not None and plan.summary().split()[2] == f"E_e={shown.group(1)}" and f"D_j={shown.group(2)}" in plan.summary()
+
+
+def test_torque_limits_are_part_of_the_contract(paper_robot: pr.PlanarRobot) -> None:
+    """A torque-limited plan is a success and its pin.rnea torques (a model built here) are within the limits;
+    the same motion checked against limits half as high breaks them, named by joint."""
+    import pinocchio as pin
+
+    limits = [0.35, 0.12, 0.03]
+    plan = pr.plan(paper_robot, pr.paper.line_path(n=8), "pinv", velocity=1.5, acceleration=8.0, torque=limits)
+    assert plan.success, plan.message
+    model = pin.buildModelFromUrdf(str(ROOT / "urdf" / "planar_3r.urdf"))
+    data = model.createData()
+    q, qd, qdd = plan.sample(oracle_times(plan.duration, 5000.0))
+    tau = np.array([pin.rnea(model, data, *(np.asarray(x, dtype=float) for x in row)) for row in zip(q, qd, qdd)])
+    assert np.all(np.abs(tau) <= np.asarray(limits) * (1 + 1e-6))
+    half = {**plan.limits, "velocity": plan.limits["retime_velocity"], "acceleration": plan.limits["retime_acceleration"],
+            "torque": [x / 2 for x in limits]}
+    found = contract.check(paper_robot, pr.paper.line_path(n=8), plan.q, plan.inserted, plan.trajectory, 1e-9, None, half)
+    (v,) = [v for v in found if v.kind == "torque"]
+    assert v.where in plan.joint_names and v.amount > v.limit and "above its torque limit" in v.message
