@@ -294,7 +294,7 @@ def test_torque_limits_are_part_of_the_contract(paper_robot: pr.PlanarRobot) -> 
     model = pin.buildModelFromUrdf(str(ROOT / "urdf" / "planar_3r.urdf"))
     data = model.createData()
     q, qd, qdd = plan.sample(oracle_times(plan.duration, 5000.0))
-    tau = np.array([pin.rnea(model, data, *(np.asarray(x, dtype=float) for x in row)) for row in zip(q, qd, qdd)])
+    tau = np.array([pin.rnea(model, data, *(np.asarray(x, dtype=float) for x in row)) for row in zip(q, qd, qdd, strict=True)])
     assert np.all(np.abs(tau) <= np.asarray(limits) * (1 + 1e-6))
     half = {**plan.limits, "velocity": plan.limits["retime_velocity"], "acceleration": plan.limits["retime_acceleration"],
             "torque": [x / 2 for x in limits]}
