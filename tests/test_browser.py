@@ -37,7 +37,7 @@ def chromium() -> str:
     pytest.fail("Chromium is not installed: run `make test` (it installs Debian's `chromium` package) or `sudo apt-get install chromium`")
 
 
-def screenshot(url: str, png: Path, budget_ms: int, timeout: float = 120.0, attempts: int = 2) -> np.ndarray:
+def screenshot(url: str, png: Path, budget_ms: int, timeout: float = 60.0, attempts: int = 3) -> np.ndarray:
     """Render ``url`` headless after ``budget_ms`` of virtual time; the (h, w, 3) uint8 picture.
 
     Headless Chromium with a virtual-time budget now and then never exits on a loaded machine
