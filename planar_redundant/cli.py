@@ -236,9 +236,15 @@ def build_parser() -> argparse.ArgumentParser:
     path = pl.add_argument_group("path")
     path.add_argument(
         "--path",
-        required=True,
         metavar="line|circle|FILE.csv",
-        help="the paper's line or circle, or a CSV of x,y via points [m]",
+        help="the paper's line or circle, or a CSV of x,y via points [m] (this or --scene is required)",
+    )
+    path.add_argument(
+        "--scene",
+        type=Path,
+        metavar="FILE.json",
+        help="a studio scene (path, obstacles, options; saved by `planar-redundant studio`) instead of --path: its "
+        "options are used, and the method flags given here replace them",
     )
     path.add_argument("--start", nargs=2, type=_real, metavar=("X", "Y"), help="line start [m] (paper: 0.8 0.4)")
     path.add_argument("--end", nargs=2, type=_real, metavar=("X", "Y"), help="line end [m] (paper: 0.1 0.9)")
@@ -484,7 +490,34 @@ def build_parser() -> argparse.ArgumentParser:
     )
     st.add_argument("--quiet", action="store_true", help="no progress bar")
     sub.metavar = sub.metavar.rstrip("}") + ",study}" if sub.metavar else None
+    _studio_parser(sub)
     return parser
+
+
+def _studio_parser(sub: Any) -> None:
+    """``studio``: plan interactively in the browser (planar_redundant.studio)."""
+    sd = sub.add_parser(
+        "studio",
+        help="plan interactively in the browser: drag the path and obstacles in the arm's plane, replanned as you drag",
+        description="Serve the studio page on a local address and print it: the arm's plane as an editor (path, "
+        "obstacles), the plan drawn in the plane and in meshcat, replanned after every edit. Stops on Ctrl-C, "
+        "SIGTERM or SIGHUP. The JSON API (POST /api/plan, GET /api/robot) is described in the README.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    group = sd.add_argument_group("robot")
+    source = group.add_mutually_exclusive_group()
+    source.add_argument("--urdf", type=Path, metavar="FILE", help="planar arm URDF (default: the shipped 3R arm)")
+    _add_robot_flags(group, source)
+    sd.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
+    sd.add_argument(
+        "--port", type=_at_least(0), default=8765, metavar="N", help="port (default 8765; 0: any free port)"
+    )
+    sd.add_argument("--no-browser", dest="browser", action="store_false", help="do not open the page in a browser")
+    sd.add_argument(
+        "--plan-timeout", type=_positive, default=30.0, metavar="S", help="longest one plan may take [s] (default 30)"
+    )
+    sub.metavar = sub.metavar.rstrip("}") + ",studio}" if sub.metavar else None
 
 
 def _output_flags(group: argparse._ActionsContainer) -> None:
@@ -605,7 +638,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     with io.guarded_streams():  # --help | head -1: quiet
         args = parser.parse_args(argv)
-    command = {"reproduce": _reproduce, "plan": _plan, "show": _show, "info": _info, "study": _study}[args.command]
+    command = {
+        "reproduce": _reproduce,
+        "plan": _plan,
+        "show": _show,
+        "info": _info,
+        "study": _study,
+        "studio": _studio,
+    }[args.command]
     with io.guarded_streams(), io.SignalGuard() as guard:
         try:
             code = command(args)
@@ -753,32 +793,32 @@ def _plan(args: argparse.Namespace) -> int:
     q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if shipped else None)
     ga_options, ps_options = _options(args)
     obstacles = _obstacles(args, robot)
+    options = {
+        "method": args.method,
+        "formulation": args.formulation,
+        "weights": weights,
+        "q_init": q_init,
+        "seed": args.seed,
+        "ga_options": ga_options,
+        "ps_options": ps_options,
+        "tolerance": args.tolerance,
+        "deviation": args.deviation,
+        "velocity": _limits(args.max_velocity, robot, "--max-velocity"),
+        "acceleration": _limits(args.max_acceleration, robot, "--max-acceleration"),
+        "obstacles": obstacles,
+        "clearance": args.clearance,
+        "link_radius": args.link_radius,
+    }
+    if args.scene is not None:
+        options = _scene_options(args, robot, options)
     say(
         f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
-        f"({robot.n_joints} joints, tip {robot.tip}) with {args.method}, seed {args.seed}"
+        f"({robot.n_joints} joints, tip {robot.tip}) with {options.get('method', 'gps+smooth')}, seed {options.get('seed')}"
     )
     with ProgressBar(enabled=None if not args.quiet else False, generations=ga_options.max_generations) as bar:
         try:
             with _flag_names():
-                result = pr.plan(
-                    robot,
-                    path,
-                    args.method,
-                    formulation=args.formulation,
-                    weights=weights,
-                    q_init=q_init,
-                    seed=args.seed,
-                    ga_options=ga_options,
-                    ps_options=ps_options,
-                    tolerance=args.tolerance,
-                    progress=_progress(bar),
-                    deviation=args.deviation,
-                    velocity=_limits(args.max_velocity, robot, "--max-velocity"),
-                    acceleration=_limits(args.max_acceleration, robot, "--max-acceleration"),
-                    obstacles=obstacles,
-                    clearance=args.clearance,
-                    link_radius=args.link_radius,
-                )
+                result = pr.plan(robot, path, progress=_progress(bar), **options)
         except pr.PlanInterrupted as stop:
             bar.close()
             code = _save_interrupted(stop.plan, args.out / "plan.json", "plan")
@@ -1007,9 +1047,60 @@ def _shipped_urdf() -> Path:
     return default_urdf_path()
 
 
+def _scene_options(args: argparse.Namespace, robot: pr.PlanarRobot, flags: dict[str, Any]) -> dict[str, Any]:
+    """``plan --scene``: the scene's options and obstacles, replaced by the flags given (those not at their default).
+
+    The scene's obstacles come first, then those of --obstacles / --obstacle.
+    """
+    from planar_redundant.studio.scene import read_scene
+
+    scene = read_scene(args.scene)
+    options = scene.plan_arguments(robot)
+    plan_parser = build_parser()._subparsers._group_actions[0].choices["plan"]  # type: ignore[union-attr]
+    default = plan_parser.get_default
+    given = {
+        "method": args.method != default("method"),
+        "formulation": args.formulation != default("formulation"),
+        "weights": args.weights is not None,
+        "q_init": args.q_init is not None,
+        "seed": args.seed != default("seed"),
+        "tolerance": args.tolerance != default("tolerance"),
+        "deviation": args.deviation != default("deviation"),
+        "velocity": args.max_velocity is not None,
+        "acceleration": args.max_acceleration is not None,
+        "clearance": args.clearance is not None,
+        "link_radius": args.link_radius is not None,
+    }
+    for name, is_given in given.items():
+        if is_given:
+            options[name] = flags[name]
+    ga_flags = ("population", "generations", "elite_count", "crossover_fraction", "stall_generations")
+    ps_flags = ("poll_method", "complete_poll", "mesh_tolerance", "function_tolerance", "max_iterations")
+    if any(getattr(args, f) is not None for f in ga_flags):
+        options["ga_options"] = flags["ga_options"]
+    if any(getattr(args, f) is not None for f in ps_flags):
+        options["ps_options"] = flags["ps_options"]
+    extra = tuple(flags["obstacles"] or ())
+    if extra:
+        options["obstacles"] = pr.obstacles.as_obstacles([*options.get("obstacles", ()), *extra])
+    return options
+
+
 def _build_path(args: argparse.Namespace, robot: pr.PlanarRobot | None = None) -> tuple[pr.Path, pr.Weights]:
-    """The path of ``--path`` and the paper's weights for it (the line's for a CSV)."""
+    """The path of ``--path`` (or ``--scene``) and the paper's weights for it (the line's for a CSV or a scene)."""
+    if (args.path is None) == (getattr(args, "scene", None) is None):
+        raise CommandLineError(
+            "--path and --scene: expected exactly one of them (the paper's line or circle, a CSV of via points, or a studio scene)"
+        )
     given = {flag for flag in ("start", "end", "center", "radius", "points") if getattr(args, flag) is not None}
+    if args.path is None:
+        if given:
+            raise CommandLineError(
+                f"--{sorted(given)[0]} does not apply to --scene (the scene's path is planned as saved)"
+            )
+        from planar_redundant.studio.scene import read_scene
+
+        return read_scene(args.scene).path, pr.paper.LINE_WEIGHTS
     allowed = {"line": {"start", "end", "points"}, "circle": {"center", "radius", "points"}}.get(args.path, set())
     extra = sorted(given - allowed)
     if extra:
@@ -1479,6 +1570,25 @@ def _dask_executor(address: str) -> Iterator[Any]:
 
 
 # -- output -----------------------------------------------------------------------------------
+def _studio(args: argparse.Namespace) -> int:
+    """``studio``: serve the page until Ctrl-C (exit 0), SIGTERM or SIGHUP (128 + the signal, after the worker is ended)."""
+    from planar_redundant.studio.robots import robot_spec
+    from planar_redundant.studio.server import serve
+
+    robot = _load_robot(
+        args.urdf, args.tip, robot=args.robot, tip_offset=args.tip_offset, package_dirs=args.package_dir, warn=True
+    )
+    spec = robot_spec(args.urdf, args.robot, args.tip, args.tip_offset, args.package_dir)
+    received = serve(
+        robot, spec, host=args.host, port=args.port, open_browser=args.browser, plan_timeout=args.plan_timeout, say=say
+    )
+    if received is not None and received != getattr(signal, "SIGINT", None):
+        say(f"{PROG} studio: stopped by {signal.Signals(received).name}", err=True)
+        return 128 + int(received)
+    say("stopped")
+    return EXIT_OK
+
+
 def _check_out(out: Path) -> None:
     if out.exists() and not out.is_dir():
         raise CommandLineError(f"--out {str(out)!r} exists and is not a directory")

@@ -38,8 +38,10 @@ from starlette.routing import Route
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from planar_redundant.errors import PlanarRedundantError
+from planar_redundant.request import METHODS
 from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
+from planar_redundant.studio.scene import default_scene
 from planar_redundant.studio.view import robot_description, robot_scene
 from planar_redundant.studio.worker import PlanWorker, WorkerReply
 
@@ -139,6 +141,8 @@ def create_app(robot: PlanarRobot, worker: PlanWorker, hosts: Iterable[str]) -> 
     """The studio's ASGI application for ``robot``, planning through ``worker``, answering only ``hosts`` (``"host:port"``)."""
     description = robot_description(robot)
     description["meshcat"] = robot_scene(robot)
+    description["methods"] = list(METHODS)
+    description["default_scene"] = default_scene(robot)
     page = _asset("index.html")
     assets = {name: (_asset(file), media) for name, (file, media) in ASSETS.items()}
 
@@ -178,7 +182,9 @@ def create_app(robot: PlanarRobot, worker: PlanWorker, hosts: Iterable[str]) -> 
         if not isinstance(data, dict) or not isinstance(data.get("plan_id"), int):
             return _error(400, 'expected {"plan_id": k}, k from a POST /api/plan?view=1 answer')
         client = request.headers.get("x-studio-client")
-        reply = await anyio.to_thread.run_sync(worker.request, "view3d", {"plan_id": data["plan_id"]}, client, abandon_on_cancel=True)
+        reply = await anyio.to_thread.run_sync(
+            worker.request, "view3d", {"plan_id": data["plan_id"]}, client, abandon_on_cancel=True
+        )
         return _reply(reply)
 
     async def post_trajectory(request: Request) -> Response:
@@ -209,6 +215,9 @@ def create_app(robot: PlanarRobot, worker: PlanWorker, hosts: Iterable[str]) -> 
         headers = {**_HEADERS, "Content-Disposition": f'attachment; filename="trajectory.{kind}"'}
         return Response(text, media_type=media, headers=headers)
 
+    async def favicon(request: Request) -> Response:
+        return Response(status_code=204, headers=_HEADERS)
+
     async def not_found(request: Request, exc: Exception) -> Response:
         return _error(404, f"no such page: {request.url.path}")
 
@@ -218,6 +227,7 @@ def create_app(robot: PlanarRobot, worker: PlanWorker, hosts: Iterable[str]) -> 
     app = Starlette(
         routes=[
             Route("/", index),
+            Route("/favicon.ico", favicon),
             Route("/assets/{name}", asset),
             Route("/api/robot", get_robot),
             Route("/api/status", status),
@@ -228,4 +238,3 @@ def create_app(robot: PlanarRobot, worker: PlanWorker, hosts: Iterable[str]) -> 
         exception_handlers={404: not_found, 405: not_allowed},
     )
     return _Refusals(app, hosts)
-

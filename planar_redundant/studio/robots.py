@@ -34,7 +34,10 @@ def load_robot(spec: dict[str, Any]) -> PlanarRobot:
     """The :class:`PlanarRobot` of a :func:`robot_spec`."""
     if spec.get("robot") is not None:
         return PlanarRobot.from_example_robot_data(
-            spec["robot"], tip=spec.get("tip"), tip_offset=spec.get("tip_offset"), package_dirs=spec.get("package_dirs") or []
+            spec["robot"],
+            tip=spec.get("tip"),
+            tip_offset=spec.get("tip_offset"),
+            package_dirs=spec.get("package_dirs") or [],
         )
     urdf = spec.get("urdf")
     if urdf is None and spec.get("tip") is None and spec.get("tip_offset") is None and not spec.get("package_dirs"):

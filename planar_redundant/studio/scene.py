@@ -45,7 +45,7 @@ from planar_redundant.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS
 from planar_redundant.result import Plan
 from planar_redundant.robot import PlanarRobot
 
-__all__ = ["FORMAT", "OPTIONS", "Scene", "SceneError", "SceneLimits", "read_scene", "write_scene"]
+__all__ = ["FORMAT", "OPTIONS", "Scene", "SceneError", "SceneLimits", "default_scene", "read_scene", "write_scene"]
 
 FORMAT = "planar_redundant.scene/1"
 
@@ -144,7 +144,9 @@ class Scene:
         data = decode(data)
         unknown = sorted(set(data) - {"format", "path", "obstacles", "options"})
         if unknown:
-            raise SceneError(f"scene: unknown member {unknown[0]!r}; expected 'path', 'obstacles', 'options'", unknown[0])
+            raise SceneError(
+                f"scene: unknown member {unknown[0]!r}; expected 'path', 'obstacles', 'options'", unknown[0]
+            )
         if data.get("format", FORMAT) != FORMAT:
             raise SceneError(f"scene.format={data['format']!r}: expected {FORMAT!r}", "format")
         path, shape = _path(data.get("path"), limits)
@@ -212,6 +214,37 @@ def write_scene(filename: str | os.PathLike[str], scene: Scene | Mapping[str, An
     return atomic_write_text(filename, json.dumps(scene.to_dict(), indent=1) + "\n")
 
 
+def default_scene(robot: PlanarRobot) -> dict[str, Any]:
+    """The scene the page opens with: the paper's line on the shipped arm, else a line across the reach.
+
+    For another arm: 20 via points over 5 s on a chord of the circle of radius
+    ``inner + 0.6 (outer - inner)`` around the base, from 40 to 100 degrees of e1.
+    """
+    if _is_shipped(robot):
+        start, end = [float(v) for v in paper.line_path().points[0]], [float(v) for v in paper.line_path().points[-1]]
+    else:
+        inner, outer = robot.reach()
+        outer = outer if math.isfinite(outer) else inner + 1.0
+        r = inner + 0.6 * (outer - inner)
+        start, end = (
+            [float(v) for v in robot.base + r * np.array([math.cos(math.radians(a)), math.sin(math.radians(a))])]
+            for a in (40.0, 100.0)
+        )
+    n, duration = 20, 5.0
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    points = (1.0 - s) * np.array(start) + s * np.array(end)
+    return {
+        "format": FORMAT,
+        "path": {
+            "points": points.tolist(),
+            "times": (duration * s[:, 0]).tolist(),
+            "shape": {"kind": "line", "start": start, "end": end, "n": n, "duration": duration},
+        },
+        "obstacles": [],
+        "options": {"method": "gps", "seed": 0, "deviation": "auto"},
+    }
+
+
 # -- members --------------------------------------------------------------------------------
 def _kind(value: Any) -> str:
     return {dict: "an object", list: "a list", str: "a string", bool: "a boolean", type(None): "null"}.get(
@@ -221,7 +254,9 @@ def _kind(value: Any) -> str:
 
 def _path(data: Any, limits: SceneLimits) -> tuple[Path, dict[str, Any] | None]:
     if not isinstance(data, dict):
-        raise SceneError(f'path: expected an object {{"points": [[x, y], ...], "times": [...]}}, got {_kind(data)}', "path")
+        raise SceneError(
+            f'path: expected an object {{"points": [[x, y], ...], "times": [...]}}, got {_kind(data)}', "path"
+        )
     unknown = sorted(set(data) - {"points", "times", "duration", "shape", "name"})
     if unknown:
         raise SceneError(
@@ -229,7 +264,9 @@ def _path(data: Any, limits: SceneLimits) -> tuple[Path, dict[str, Any] | None]:
         )
     points = data.get("points")
     if not isinstance(points, list) or len(points) < 2:
-        raise SceneError(f"path.points: expected a list of at least 2 [x, y] via points [m], got {_kind(points)}", "path.points")
+        raise SceneError(
+            f"path.points: expected a list of at least 2 [x, y] via points [m], got {_kind(points)}", "path.points"
+        )
     if len(points) > limits.via_points:
         raise SceneError(
             f"path.points: {len(points)} via points; expected at most {limits.via_points} (the studio's limit)",
@@ -237,7 +274,9 @@ def _path(data: Any, limits: SceneLimits) -> tuple[Path, dict[str, Any] | None]:
         )
     for k, p in enumerate(points):
         if not (isinstance(p, list) and len(p) == 2 and all(_is_real(v) for v in p)):
-            raise SceneError(f"path.points[{k}]={_short(p)}: expected [x, y], two finite numbers [m]", f"path.points[{k}]", (k,))
+            raise SceneError(
+                f"path.points[{k}]={_short(p)}: expected [x, y], two finite numbers [m]", f"path.points[{k}]", (k,)
+            )
     times = data.get("times")
     name = data.get("name", "studio")
     if not isinstance(name, str) or not name:
@@ -261,7 +300,9 @@ def _path(data: Any, limits: SceneLimits) -> tuple[Path, dict[str, Any] | None]:
         raise SceneError(f"path: {exc}", "path") from None
     shape = data.get("shape")
     if shape is not None and not isinstance(shape, dict):
-        raise SceneError(f"path.shape: expected an object (the editor's handles) or null, got {_kind(shape)}", "path.shape")
+        raise SceneError(
+            f"path.shape: expected an object (the editor's handles) or null, got {_kind(shape)}", "path.shape"
+        )
     return path, shape
 
 
@@ -298,18 +339,28 @@ def _options(data: Any, limits: SceneLimits) -> dict[str, Any]:
         raise SceneError(f"options: expected an object of pr.plan's keyword arguments, got {_kind(data)}", "options")
     unknown = sorted(set(data) - set(OPTIONS))
     if unknown:
-        raise SceneError(f"options.{unknown[0]}: unknown option; expected some of {', '.join(OPTIONS)}", f"options.{unknown[0]}")
+        raise SceneError(
+            f"options.{unknown[0]}: unknown option; expected some of {', '.join(OPTIONS)}", f"options.{unknown[0]}"
+        )
     out = dict(data)
-    for name, cls, default in (("ga_options", GAOptions, DEFAULT_GA_OPTIONS), ("ps_options", PatternSearchOptions, DEFAULT_PS_OPTIONS)):
+    for name, cls, default in (
+        ("ga_options", GAOptions, DEFAULT_GA_OPTIONS),
+        ("ps_options", PatternSearchOptions, DEFAULT_PS_OPTIONS),
+    ):
         value = out.get(name)
         if value is None:
             continue
         if not isinstance(value, dict):
-            raise SceneError(f"options.{name}: expected an object of {cls.__name__} fields, got {_kind(value)}", f"options.{name}")
+            raise SceneError(
+                f"options.{name}: expected an object of {cls.__name__} fields, got {_kind(value)}", f"options.{name}"
+            )
         known = {f.name for f in fields(cls)}
         bad = sorted(set(value) - known)
         if bad:
-            raise SceneError(f"options.{name}.{bad[0]}: unknown field; expected some of {', '.join(sorted(known))}", f"options.{name}")
+            raise SceneError(
+                f"options.{name}.{bad[0]}: unknown field; expected some of {', '.join(sorted(known))}",
+                f"options.{name}",
+            )
         try:
             out[name] = replace(default, **value)
         except (OptionsError, TypeError) as exc:
@@ -341,8 +392,10 @@ def _is_shipped(robot: PlanarRobot) -> bool:
     from planar_redundant.robot import default_urdf_path
 
     try:
-        return robot.source is not None and pathlib.Path(robot.source).resolve() == default_urdf_path().resolve() and (
-            robot.tip == "tool0" and not np.any(robot.tip_offset)
+        return (
+            robot.source is not None
+            and pathlib.Path(robot.source).resolve() == default_urdf_path().resolve()
+            and (robot.tip == "tool0" and not np.any(robot.tip_offset))
         )
     except (OSError, TypeError):
         return False

@@ -54,7 +54,9 @@ def robot_description(robot: PlanarRobot) -> dict[str, Any]:
                 "upper": _finite_or_none(hi),
                 "velocity": _finite_or_none(v),
             }
-            for name, kind, lo, hi, v in zip(robot.joint_names, robot.joint_types, robot.lower, robot.upper, limit, strict=True)
+            for name, kind, lo, hi, v in zip(
+                robot.joint_names, robot.joint_types, robot.lower, robot.upper, limit, strict=True
+            )
         ],
         "reach": {"inner": inner, "outer": _finite_or_none(outer), "base": robot.base.tolist()},
         "plane": {
@@ -96,7 +98,9 @@ def plane_view(robot: PlanarRobot, plan: Plan, fps: float = 50.0) -> dict[str, A
         view["clearance"] = [v if np.isfinite(v) else None for v in _rounded(distance)]
     limits = plan.limits.get("retime_velocity", plan.limits.get("velocity"))
     if limits is not None:
-        view["velocity_limits"] = [_finite_or_none(v) for v in np.broadcast_to(np.asarray(limits, dtype=float), (robot.n_joints,))]
+        view["velocity_limits"] = [
+            _finite_or_none(v) for v in np.broadcast_to(np.asarray(limits, dtype=float), (robot.n_joints,))
+        ]
     return view
 
 
@@ -117,7 +121,13 @@ def robot_scene(robot: PlanarRobot, style: Any = None) -> dict[str, Any]:
     drawing.load(vis[ROOT])
     drawing.display(vis[ROOT], robot.neutral())
     names = [name for name, _, _ in drawing.node_poses(robot.neutral())]
-    return {"root": ROOT, "commands": _packed(recorder.commands()), "nodes": names, "kind": drawing.kind, "background": css_colour(style.background)}
+    return {
+        "root": ROOT,
+        "commands": _packed(recorder.commands()),
+        "nodes": names,
+        "kind": drawing.kind,
+        "background": css_colour(style.background),
+    }
 
 
 class MeshcatView:

@@ -94,7 +94,9 @@ class _Worker:
         if op == "view3d":
             plan = self.plans.get(request.get("plan_id"))  # type: ignore[arg-type]
             if plan is None:
-                return 404, {"error": f"plan_id={request.get('plan_id')!r}: no such plan kept (the last {KEPT_PLANS} are)"}
+                return 404, {
+                    "error": f"plan_id={request.get('plan_id')!r}: no such plan kept (the last {KEPT_PLANS} are)"
+                }
             return 200, self.meshcat.view(plan)
         return 400, {"error": f"op={op!r}: expected 'plan' or 'view3d'"}
 
@@ -229,7 +231,9 @@ class PlanWorker:
         warm_up: Run the warm-up plans when the worker starts.
     """
 
-    def __init__(self, robot: dict[str, Any], limits: Any, timeout: float = 30.0, grace: float = 3.0, warm_up: bool = True) -> None:
+    def __init__(
+        self, robot: dict[str, Any], limits: Any, timeout: float = 30.0, grace: float = 3.0, warm_up: bool = True
+    ) -> None:
         self.config = {"robot": robot, "limits": asdict(limits), "warm_up": warm_up}
         self.timeout = float(timeout)
         self.grace = float(grace)
@@ -260,7 +264,9 @@ class PlanWorker:
         assert self.process.stdin is not None
         self.process.stdin.write(json.dumps(self.config).encode("utf-8") + b"\n")
         self.process.stdin.flush()
-        threading.Thread(target=self._await_ready, args=(self.process,), name="studio-worker-ready", daemon=True).start()
+        threading.Thread(
+            target=self._await_ready, args=(self.process,), name="studio-worker-ready", daemon=True
+        ).start()
 
     def _await_ready(self, process: subprocess.Popen[bytes]) -> None:
         reply = self._read(process, None)
@@ -344,12 +350,16 @@ class PlanWorker:
                     reply = self._read(process, self.grace)
                     if reply is None:
                         self._restart()
-                    message = f"the plan took longer than {self.timeout:g} s (the studio's --plan-timeout) and was stopped"
+                    message = (
+                        f"the plan took longer than {self.timeout:g} s (the studio's --plan-timeout) and was stopped"
+                    )
                     return WorkerReply.error(504, message)
                 if reply is None:
                     code = process.poll()
                     self._restart()
-                    return WorkerReply.error(500, f"the planning worker stopped unexpectedly (exit code {code}); restarted")
+                    return WorkerReply.error(
+                        500, f"the planning worker stopped unexpectedly (exit code {code}); restarted"
+                    )
                 return reply
             except (BrokenPipeError, OSError) as exc:
                 self._restart()
