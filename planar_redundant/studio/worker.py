@@ -154,9 +154,8 @@ def _on_sigint(signum: int, frame: Any) -> None:
 
 
 def _send(out: BinaryIO, request_id: Any, status: int, body: Any) -> None:
-    from planar_redundant._io import encode
-
-    data = json.dumps(encode(body), allow_nan=False, separators=(",", ":")).encode("utf-8")
+    # Bodies are JSON-safe already (Plan.to_dict encodes; the views hold finite floats and None).
+    data = json.dumps(body, allow_nan=False, separators=(",", ":")).encode("utf-8")
     out.write(json.dumps({"id": request_id, "status": status, "length": len(data)}).encode("utf-8") + b"\n" + data)
     out.flush()
 

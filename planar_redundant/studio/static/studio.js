@@ -21,6 +21,7 @@ const studio = {
   releasedAt: null,     // performance.now() of the last drag release (or edit) awaiting its drawing
   latencies: [],        // [ms] from a release to the drawing of its plan
   plans: 0,
+  dragging: false,
   meshcat: null,
   frames3d: null,
 };
@@ -158,6 +159,7 @@ async function requestPlan() {
   const controller = new AbortController();
   inFlight = controller;
   const started = performance.now();
+  studio.timing = { sent: started, released: studio.releasedAt };
   setStatus("planning ...");
   let response, body;
   try {
@@ -167,7 +169,9 @@ async function requestPlan() {
       body: JSON.stringify(sceneDocument()),
       signal: controller.signal,
     });
+    studio.timing.answered = performance.now();
     body = await response.json();
+    studio.timing.parsed = performance.now();
   } catch (err) {
     if (err.name === "AbortError") return;
     if (sequence === studio.requested) showError({ error: `the studio server cannot be reached (${err.message})` }, sequence);
@@ -183,19 +187,21 @@ async function requestPlan() {
     studio.error = null;
     studio.plans += 1;
     studio.time = Math.min(studio.time, body.plan.motion ? duration() : duration());
-    drawAll();
-    finishDrawing(sequence, started);
-    request3d(body.plan_id, sequence);
+    drawAll(false);
+    // The 3D view follows once the plane is painted: software WebGL (a browser without a GPU) takes
+    // a frame or more to render, which must not delay the editor.
+    finishDrawing(sequence, started, () => request3d(body.plan_id, sequence));
   } else {
     showError(body, sequence);
     finishDrawing(sequence, started);
   }
 }
 
-function finishDrawing(sequence, started) {
+function finishDrawing(sequence, started, then) {
   // After the browser has painted the new drawing.
-  requestAnimationFrame(() => requestAnimationFrame(() => {
+  requestAnimationFrame(() => setTimeout(() => {
     const now = performance.now();
+    studio.timing.drawn = now;
     if (studio.releasedAt !== null && sequence === studio.requested) {
       studio.latencies.push(now - studio.releasedAt);
       studio.releasedAt = null;
@@ -203,7 +209,8 @@ function finishDrawing(sequence, started) {
     studio.drawn = sequence;
     document.body.dataset.drawn = String(sequence);
     setStatus(`${studio.error ? "error" : "planned"} in ${(now - started).toFixed(0)} ms`);
-  }));
+    if (then) then();
+  }, 0));
 }
 
 function showError(body, sequence) {
@@ -271,12 +278,12 @@ function el(name, attrs, parent) {
 }
 const poly = (pts) => pts.map((p) => `${sx(p[0]).toFixed(1)},${sy(p[1]).toFixed(1)}`).join(" ");
 
-function drawAll() {
+function drawAll(with3d = true) {
   drawEditor();
   drawHeadline();
   drawPlots();
   drawError();
-  pose3d();
+  if (with3d) pose3d();
 }
 
 function drawEditor() {
@@ -415,6 +422,7 @@ function startDrag(evt, target) {
   evt.preventDefault();
   evt.stopPropagation();
   drag = { target, last: toPlane(evt), moved: false };
+  studio.dragging = true;
   if (target.kind === "obstacle" || target.kind === "via") studio.selected = { kind: target.kind, index: target.index };
   $("editor").setPointerCapture(evt.pointerId);
 }
@@ -446,13 +454,15 @@ function endDrag(evt) {
   if (!drag) return;
   const moved = drag.moved;
   drag = null;
+  studio.dragging = false;
   if (moved) edited(); else drawEditor();
 }
 
 function edited() {
   studio.releasedAt = performance.now();
+  clearTimeout(debounce);
+  requestPlan(); // sent first, drawn while the server plans
   drawEditor();
-  schedulePlan(0);
 }
 
 function deleteObstacle(i) { studio.scene.obstacles.splice(i, 1); studio.selected = null; edited(); }
