@@ -70,7 +70,9 @@ def open_page(context: Any, url: str, timeout_ms: float = 600_000) -> Any:
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.errors = errors  # type: ignore[attr-defined]
     page.goto(url)
-    page.wait_for_function("() => window.studio && window.studio.plans >= 1 && window.studio.drawn >= 1", timeout=timeout_ms)
+    page.wait_for_function(
+        "() => window.studio && window.studio.plans >= 1 && window.studio.drawn >= 1", timeout=timeout_ms
+    )
     return page
 
 
@@ -93,7 +95,9 @@ def wait_drawn(page: Any, before: int, timeout_ms: float = 120_000) -> None:
     )
 
 
-def drag(page: Any, start: list[float] | tuple[float, float], end: list[float] | tuple[float, float], steps: int = 6) -> None:
+def drag(
+    page: Any, start: list[float] | tuple[float, float], end: list[float] | tuple[float, float], steps: int = 6
+) -> None:
     """A real pointer drag from plane point ``start`` to ``end`` [m]; returns once the answer to the release is drawn."""
     before = drawn(page)
     x0, y0 = screen(page, start)
@@ -116,8 +120,13 @@ def line_end(page: Any) -> list[float]:
     return list(page.evaluate("() => window.studio.scene.path.shape.end"))
 
 
-def measure(page: Any, drags: int, warm: int = 2, step: float = 0.01) -> list[float]:
-    """Latencies [ms] of ``drags`` drags of the line's end (after ``warm`` uncounted ones), alternating +-``step`` [m]."""
+def measure(
+    page: Any, drags: int, warm: int = 2, step: float = 0.01, planning: list[float] | None = None
+) -> list[float]:
+    """Latencies [ms] of ``drags`` drags of the line's end (after ``warm`` uncounted ones), alternating +-``step`` [m].
+
+    ``planning`` receives each drawn plan's ``pr.plan`` call time, measured in the worker [ms].
+    """
     latencies = []
     for k in range(warm + drags):
         end = line_end(page)
@@ -127,6 +136,8 @@ def measure(page: Any, drags: int, warm: int = 2, step: float = 0.01) -> list[fl
         page.wait_for_function("(n) => window.studio.latencies.length > n", arg=count)
         if k >= warm:
             latencies.append(float(page.evaluate("() => window.studio.latencies[window.studio.latencies.length - 1]")))
+            if planning is not None:
+                planning.append(float(page.evaluate("() => window.studio.plan.timing.plan_ms")))
     return latencies
 
 
@@ -178,12 +189,16 @@ def main() -> int:
             context = launch(pw, profile)
             try:
                 page = open_page(context, url)
-                rows["line, no obstacles"] = summary(measure(page, drags))
+                planning: list[float] = []
+                rows["line, no obstacles"] = summary(measure(page, drags, planning=planning))
+                rows["line, no obstacles"]["plan_median_ms"] = statistics.median(planning)
                 with tempfile.TemporaryDirectory() as tmp:
                     scene = Path(tmp) / "scene.json"
                     scene.write_text(json.dumps(scene_with_obstacles(page)))
                     load_scene(page, scene)
-                rows["line, 3 obstacles, clearance 0.01 m"] = summary(measure(page, drags))
+                planning = []
+                rows["line, 3 obstacles, clearance 0.01 m"] = summary(measure(page, drags, planning=planning))
+                rows["line, 3 obstacles, clearance 0.01 m"]["plan_median_ms"] = statistics.median(planning)
             finally:
                 context.close()
     finally:
@@ -199,13 +214,14 @@ def main() -> int:
         "rows": rows,
     }
     lines = [
-        "| scene | drags | median [ms] | p90 [ms] | max [ms] | target [ms] |",
-        "| --- | ---: | ---: | ---: | ---: | ---: |",
+        "| scene | drags | median [ms] | p90 [ms] | max [ms] | of which pr.plan, median [ms] | target [ms] |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for name, row in rows.items():
         target = record["targets_ms"][name]
         lines.append(
-            f"| {name} | {row['n']} | {row['median_ms']:.0f} | {row['p90_ms']:.0f} | {row['max_ms']:.0f} | {target} |"
+            f"| {name} | {row['n']} | {row['median_ms']:.0f} | {row['p90_ms']:.0f} | {row['max_ms']:.0f} "
+            f"| {row['plan_median_ms']:.0f} | {target} |"
         )
     table = "\n".join(lines)
     print(table)

@@ -111,14 +111,20 @@ def test_trajectory_download_is_the_plans_own_export(client: httpx.Client, tmp_p
     [
         ({"path": {"points": [[0.8, 0.4], [1.5, 0.9]], "times": [0, 5]}}, "path.points", "outside the workspace"),
         ({"path": {"points": [[0.8, 0.4]], "times": [0]}}, "path.points", "at least 2"),
-        ({**line_scene(), "obstacles": [{"type": "circle", "center": [0.8, 0.4], "radius": 0.05}]}, "obstacles", "obstacle"),
+        (
+            {**line_scene(), "obstacles": [{"type": "circle", "center": [0.8, 0.4], "radius": 0.05}]},
+            "obstacles",
+            "obstacle",
+        ),
         ({**line_scene(method="warp")}, "options.method", "method"),
         ({**line_scene(seed=-1)}, "options.seed", "seed"),
         ("not a scene", "", "expected a JSON object"),
     ],
     ids=["unreachable", "one-point", "via-point-inside-obstacle", "bad-method", "bad-seed", "not-an-object"],
 )
-def test_bad_scenes_are_400_with_one_line_naming_what_is_wrong(client: httpx.Client, scene, member: str, match: str) -> None:
+def test_bad_scenes_are_400_with_one_line_naming_what_is_wrong(
+    client: httpx.Client, scene, member: str, match: str
+) -> None:
     r = client.post("/api/plan", json=scene)
     assert r.status_code == 400, r.text
     body = r.json()
@@ -138,7 +144,9 @@ def test_requests_are_refused_unless_addressed_to_the_studio(client: httpx.Clien
     r = client.post("/api/plan", json=line_scene(), headers={"Origin": "http://evil.example"})
     assert r.status_code == 403 and "Origin" in r.json()["error"]
     assert client.get("/api/robot", headers={"Host": f"localhost:{port}"}).status_code == 200
-    assert client.post("/api/plan", json=line_scene(), headers={"Origin": f"http://127.0.0.1:{port}"}).status_code == 200
+    assert (
+        client.post("/api/plan", json=line_scene(), headers={"Origin": f"http://127.0.0.1:{port}"}).status_code == 200
+    )
     r = client.post("/api/plan", content=json.dumps(line_scene()), headers={"Content-Type": "text/plain"})
     assert r.status_code == 415
 

@@ -146,7 +146,9 @@ def test_plan_scene_plans_the_scene_file_as_the_studio_would(tmp_path: Path, pap
     data = line_scene(clearance=0.01)
     data["obstacles"] = [{"type": "circle", "center": [-0.042, 0.603], "radius": 0.04}]
     write_scene(tmp_path / "scene.json", data)
-    proc = run_cli("plan", "--scene", "scene.json", "--out", "out", "--no-figures", "--no-html", "--quiet", cwd=tmp_path)
+    proc = run_cli(
+        "plan", "--scene", "scene.json", "--out", "out", "--no-figures", "--no-html", "--quiet", cwd=tmp_path
+    )
     assert proc.returncode == 0, proc.stderr
     plan = pr.Plan.load(tmp_path / "out" / "plan.json")
     want = read_scene(tmp_path / "scene.json").plan(paper_robot)

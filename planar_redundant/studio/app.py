@@ -5,7 +5,7 @@ API (every body JSON, every error ``{"error": "<one line>"}``)::
     GET  /api/robot                  the arm: joints (type, limits), reach, plane, and its meshcat scene
     GET  /api/status                 {"ready": bool}: the planning worker is warm
     POST /api/plan                   a scene -> the plan, as plan.json holds it
-    POST /api/plan?view=1            a scene -> {"plan": ..., "view": {frames in the plane}, "plan_id": k}
+    POST /api/plan?view=1            a scene -> {"plan": ..., "view": {frames in the plane}, "plan_id": k, "timing": ...}
     POST /api/view3d                 {"plan_id": k} -> the plan's meshcat commands and per-frame transforms
     POST /api/trajectory?format=csv  a plan.json -> trajectory.csv (format=json: trajectory.json)
 

@@ -104,9 +104,11 @@ class _Worker:
         from planar_redundant.errors import CollisionError, OptionsError, PlanarRedundantError, UnreachableError
         from planar_redundant.studio.scene import Scene, SceneError
 
+        started = time.perf_counter()
         try:
             scene = Scene.from_dict(request.get("scene"), self.limits)
             plan = scene.plan(self.robot)
+            planned = time.perf_counter()
         except SceneError as exc:
             return 400, _error(exc, exc.member, exc.via_points, exc.obstacle)
         except CollisionError as exc:
@@ -130,7 +132,10 @@ class _Worker:
         self.plans[plan_id] = plan
         while len(self.plans) > KEPT_PLANS:
             self.plans.popitem(last=False)
-        return 200, {"plan": body, "view": self.view(plan), "plan_id": plan_id}
+        view = self.view(plan)
+        # [ms]: pr.plan's call (the scene's check included), and the worker's whole answer but the JSON.
+        timing = {"plan_ms": 1e3 * (planned - started), "worker_ms": 1e3 * (time.perf_counter() - started)}
+        return 200, {"plan": body, "view": view, "plan_id": plan_id, "timing": timing}
 
 
 def _error(exc: Exception, member: str, via_points: Any = (), obstacle: int | None = None) -> dict[str, Any]:
