@@ -20,10 +20,10 @@ from pathlib import Path
 import httpx
 import numpy as np
 import pytest
+from _studio import alive, children, running_studio, start_studio, wait_ready
 
 import planar_redundant as pr
 from planar_redundant.studio.app import MAX_BODY
-from tests._studio import alive, children, running_studio, start_studio, wait_ready
 
 pytestmark = pytest.mark.slow
 
@@ -265,3 +265,32 @@ def test_signals_stop_the_server_end_its_worker_and_release_the_port(signum: int
         from planar_redundant.viz.server import terminate_process_group
 
         terminate_process_group(proc)
+
+
+@pytest.mark.parametrize("case", ["port-in-use", "missing-urdf", "bad-port"])
+def test_studio_bad_input_is_one_line_and_exit_2(case: str, tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    from _studio import ROOT
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen(1)
+        port = busy.getsockname()[1]
+        args = {
+            "port-in-use": ["--port", str(port)],
+            "missing-urdf": ["--urdf", str(tmp_path / "absent.urdf")],
+            "bad-port": ["--port", "-3"],
+        }[case]
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+        proc = subprocess.run(
+            [sys.executable, "-m", "planar_redundant", "studio", "--no-browser", *args],
+            capture_output=True, text=True, env=env, timeout=120,
+        )  # fmt: skip
+    assert proc.returncode == 2, (proc.stdout, proc.stderr)
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    expected = {"port-in-use": "cannot listen there", "missing-urdf": "absent.urdf", "bad-port": "--port"}[case]
+    assert expected in lines[0]

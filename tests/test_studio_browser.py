@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _studio import running_studio
 
 import planar_redundant as pr
 from planar_redundant.studio import Scene, read_scene
-from tests._studio import running_studio
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -213,3 +213,54 @@ def test_latency_from_release_to_drawing_is_measured(page, tmp_path: Path) -> No
     crowded = bench.measure(page, drags=3, warm=1)
     assert len(plain) == len(crowded) == 3 and all(v > 0 and math.isfinite(v) for v in plain + crowded)
     assert float(page.get_attribute("#headline", "data-clearance")) >= 0.01
+
+
+def test_polygons_are_added_reshaped_by_their_vertices_and_deleted_with_the_pointer(page) -> None:
+    drawn = bench.drawn(page)
+    page.click("#add-polygon")
+    bench.wait_drawn(page, drawn)
+    vertices = lambda: page.evaluate("() => window.studio.scene.obstacles[0].vertices")  # noqa: E731
+    v = vertices()
+    assert len(v) == 3
+    inside = np.mean(v, axis=0).tolist()
+    before = bench.drawn(page)
+    page.keyboard.down("Shift")
+    page.mouse.dblclick(*bench.screen(page, inside))
+    page.keyboard.up("Shift")
+    bench.wait_drawn(page, before)
+    assert len(vertices()) == 4
+    moved = vertices()[1]
+    bench.drag(page, moved, [moved[0] - 0.05, moved[1] + 0.02])
+    assert math.dist(vertices()[1], [moved[0] - 0.05, moved[1] + 0.02]) < 0.01
+    plan = page_plan(page)
+    assert plan.obstacles[0].vertices.shape == (4, 2)  # the plan is made around the polygon as edited
+    before = bench.drawn(page)
+    page.mouse.dblclick(*bench.screen(page, vertices()[1]))
+    bench.wait_drawn(page, before)
+    assert len(vertices()) == 3
+    before = bench.drawn(page)
+    page.mouse.dblclick(*bench.screen(page, np.mean(vertices(), axis=0).tolist()))
+    bench.wait_drawn(page, before)
+    assert page.evaluate("() => window.studio.scene.obstacles.length") == 0
+    assert page_plan(page).obstacles == ()
+
+
+def test_free_via_points_are_added_dragged_and_deleted_with_the_pointer(page) -> None:
+    before = bench.drawn(page)
+    page.select_option("#path-kind", "free")
+    bench.wait_drawn(page, before)
+    points = lambda: page.evaluate("() => window.studio.scene.path.shape.points")  # noqa: E731
+    n = len(points())
+    assert n == 20
+    before = bench.drawn(page)
+    page.mouse.dblclick(*bench.screen(page, [0.0, 0.95]))  # empty plane: a via point at the end
+    bench.wait_drawn(page, before)
+    assert len(points()) == n + 1 and math.dist(points()[-1], [0.0, 0.95]) < 0.01
+    plan = page_plan(page)
+    assert math.dist(plan.path.points[-1], points()[-1]) < 1e-12  # planned through the point as placed
+    bench.drag(page, points()[-1], [-0.05, 0.9])
+    assert math.dist(points()[-1], [-0.05, 0.9]) < 0.01
+    before = bench.drawn(page)
+    page.mouse.dblclick(*bench.screen(page, points()[-1]))
+    bench.wait_drawn(page, before)
+    assert len(points()) == n

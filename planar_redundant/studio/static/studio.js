@@ -311,7 +311,6 @@ function drawEditor() {
       shapeEl = el("polygon", { class: cls, points: poly(o.vertices), "data-obstacle": i }, svg);
     }
     shapeEl.addEventListener("pointerdown", (e) => startDrag(e, { kind: "obstacle", index: i }));
-    shapeEl.addEventListener("dblclick", (e) => { e.stopPropagation(); deleteObstacle(i); });
   });
   // the plan: traced tip path and the arm at the current time
   const g = el("g", { class: studio.stale ? "stale" : "" }, svg);
@@ -332,12 +331,12 @@ function drawEditor() {
     if (shape.kind === "free") {
       c.classList.add("handle");
       c.addEventListener("pointerdown", (e) => startDrag(e, { kind: "via", index: i }));
-      c.addEventListener("dblclick", (e) => { e.stopPropagation(); deleteVia(i); });
     }
   });
   // handles
   const handle = (p, target, name) => {
     const h = el("circle", { class: "handle", cx: sx(p[0]), cy: sy(p[1]), r: 7, "data-handle": name }, svg);
+    if (target.kind === "vertex") { h.dataset.obstacle = target.index; h.dataset.vertex = target.vertex; }
     h.addEventListener("pointerdown", (e) => startDrag(e, target));
   };
   if (shape.kind === "line") {
@@ -455,7 +454,15 @@ function endDrag(evt) {
   const moved = drag.moved;
   drag = null;
   studio.dragging = false;
-  if (moved) edited(); else drawEditor();
+  // A press without a move only selects: the drawing is kept (a redraw would replace the element
+  // under the pointer and the browser would not see a double-click on it).
+  if (moved) edited(); else markSelection();
+}
+
+function markSelection() {
+  const s = studio.selected;
+  document.querySelectorAll("#editor .obstacle").forEach((e) =>
+    e.classList.toggle("selected", !!s && s.kind === "obstacle" && Number(e.dataset.obstacle) === s.index));
 }
 
 function edited() {
@@ -472,6 +479,26 @@ function deleteVia(i) {
   shape.points.splice(i, 1);
   studio.selected = null;
   syncPathControls();
+  edited();
+}
+
+// A polygon's vertex: removed (a polygon keeps at least 3), or inserted on the edge nearest to p.
+function deleteVertex(i, j) {
+  const v = studio.scene.obstacles[i].vertices;
+  if (v.length <= 3) return;
+  v.splice(j, 1);
+  edited();
+}
+function insertVertex(i, p) {
+  const v = studio.scene.obstacles[i].vertices;
+  let best = 0, bestDistance = Infinity;
+  for (let j = 0; j < v.length; j++) {
+    const a = v[j], b = v[(j + 1) % v.length], ab = [b[0] - a[0], b[1] - a[1]];
+    const t = Math.max(0, Math.min(1, ((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / (ab[0] * ab[0] + ab[1] * ab[1] || 1)));
+    const d = Math.hypot(a[0] + t * ab[0] - p[0], a[1] + t * ab[1] - p[1]);
+    if (d < bestDistance) { bestDistance = d; best = j; }
+  }
+  v.splice(best + 1, 0, p);
   edited();
 }
 
@@ -539,7 +566,17 @@ async function start() {
   svg.addEventListener("pointermove", moveDrag);
   svg.addEventListener("pointerup", endDrag);
   svg.addEventListener("pointercancel", endDrag);
+  // One double-click handler for the whole editor: after a press, the pointer is captured by the
+  // editor, so the double-click is found by what lies under the pointer (topmost first).
   svg.addEventListener("dblclick", (e) => {
+    const hit = document.elementsFromPoint(e.clientX, e.clientY).find((x) => x.dataset && (x.dataset.vertex !== undefined || x.dataset.via !== undefined || x.dataset.obstacle !== undefined));
+    if (hit && hit.dataset.vertex !== undefined) { deleteVertex(Number(hit.dataset.obstacle), Number(hit.dataset.vertex)); return; }
+    if (hit && hit.dataset.via !== undefined) { if (studio.scene.path.shape.kind === "free") deleteVia(Number(hit.dataset.via)); return; }
+    if (hit && hit.dataset.obstacle !== undefined) {
+      const i = Number(hit.dataset.obstacle);
+      if (e.shiftKey && studio.scene.obstacles[i].type === "polygon") insertVertex(i, toPlane(e)); else deleteObstacle(i);
+      return;
+    }
     const shape = studio.scene.path.shape;
     if (shape.kind !== "free") return;
     shape.points.push(toPlane(e));
