@@ -227,9 +227,13 @@ def test_a_newer_edit_cancels_the_plan_in_flight_of_the_same_page(studio) -> Non
 
 
 def _port_free(port: int) -> bool:
+    """Another server can listen on ``port`` (with SO_REUSEADDR, as servers do: a connection the
+    stopped server closed may linger in TIME_WAIT, which does not hold the port; a listener does)."""
     with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             s.bind(("127.0.0.1", port))
+            s.listen(1)
         except OSError:
             return False
     return True

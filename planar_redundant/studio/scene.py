@@ -293,7 +293,7 @@ def _path(data: Any, limits: SceneLimits) -> tuple[Path, dict[str, Any] | None]:
                     f"path.times: expected {len(points)} finite times [s], one per via point, got {_short(times)}",
                     "path.times",
                 )
-            path = from_points(np.array(points, dtype=float), times=np.array(times, dtype=float), name=name)
+            path = from_points(np.array(points, dtype=float), times=[float(t) for t in times], name=name)
     except SceneError:
         raise
     except PlanarRedundantError as exc:

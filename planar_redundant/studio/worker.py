@@ -77,7 +77,12 @@ class _Worker:
         a, b = base + r * np.array([np.cos(0.9), np.sin(0.9)]), base + r * np.array([np.cos(1.3), np.sin(1.3)])
         path = line(a, b, n=4, duration=1.0)
         far = base + (outer + 0.3 * (outer - inner) + 0.05) * np.array([-1.0, 0.0])
-        for method, kwargs in (("gps", {}), ("gps+smooth", {}), ("gps", {"obstacles": [Circle(far, 0.01)]})):
+        runs: list[tuple[str, dict[str, Any]]] = [
+            ("gps", {}),
+            ("gps+smooth", {}),
+            ("gps", {"obstacles": [Circle(far, 0.01)]}),
+        ]
+        for method, kwargs in runs:
             with contextlib.suppress(PlanarRedundantError):
                 p = plan(self.robot, path, method, seed=0, **kwargs)
                 self.view(p)
@@ -333,8 +338,11 @@ class PlanWorker:
                 if running is not None and running[1] == client and self.process is not None:
                     with contextlib.suppress(ProcessLookupError):
                         os.kill(self.process.pid, signal.SIGINT)
-        if not self.wait_ready(60.0):
-            return WorkerReply.error(503, "the planning worker is still warming up; try again")
+        try:
+            if not self.wait_ready(60.0):
+                return WorkerReply.error(503, "the planning worker is still warming up; try again")
+        except RuntimeError as exc:  # it could not start: say why, every time
+            return WorkerReply.error(503, str(exc))
         with self._lock:
             with self._state:
                 if self._closed:
