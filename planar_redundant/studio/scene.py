@@ -68,6 +68,7 @@ OPTIONS = (
     "acceleration",
     "clearance",
     "link_radius",
+    "keep_timing",
 )
 
 
