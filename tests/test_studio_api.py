@@ -28,9 +28,18 @@ from planar_redundant.studio.app import MAX_BODY
 pytestmark = pytest.mark.slow
 
 FAST = {"population_size": 20, "max_generations": 5}
-#: A GA of the studio's largest size (200,000 evaluations on 60 variables, about 2 s on this machine when idle),
-#: well past the 0.5 s timeout below, and the pattern search after it.
-SLOW = {"population_size": 400, "max_generations": 500, "max_stall_generations": 500, "function_tolerance": 1e-300}
+#: A plan far slower than any timeout below and interruptible at every generation: one GA (the trajectory
+#: formulation, a Python loop over generations) on 400 via points, 1,200 variables, within the studio's limits
+#: (about 65 ms a generation on this machine, so over a minute in all).
+SLOW_GA = {"population_size": 160, "max_generations": 1200, "max_stall_generations": 1200, "function_tolerance": 1e-300}
+
+
+def slow_scene() -> dict:
+    path = pr.paths.line((0.8, 0.4), (0.1, 0.9), n=400)
+    return {
+        "path": {"points": path.points.tolist(), "times": path.times.tolist()},
+        "options": {"method": "ga", "formulation": "trajectory", "seed": 1, "deviation": None, "ga_options": SLOW_GA},
+    }
 
 
 def line_scene(**options: object) -> dict:
@@ -190,8 +199,8 @@ def test_the_page_and_its_assets_are_served(client: httpx.Client) -> None:
 
 
 def test_a_slow_plan_neither_blocks_the_server_nor_outlives_its_timeout() -> None:
-    with running_studio("--plan-timeout", "0.5") as (_proc, url), httpx.Client(base_url=url, timeout=120) as c:
-        slow = line_scene(formulation="trajectory", ga_options=SLOW)
+    with running_studio("--plan-timeout", "1.5") as (_proc, url), httpx.Client(base_url=url, timeout=120) as c:
+        slow = slow_scene()
         result: dict[str, httpx.Response] = {}
         thread = threading.Thread(target=lambda: result.setdefault("slow", c.post("/api/plan", json=slow)))
         thread.start()
@@ -200,7 +209,7 @@ def test_a_slow_plan_neither_blocks_the_server_nor_outlives_its_timeout() -> Non
         assert c.get("/api/robot").status_code == 200
         thread.join(120)
         r = result["slow"]
-        assert r.status_code == 504 and "longer than 0.5 s" in r.json()["error"], r.text[:300]
+        assert r.status_code == 504 and "longer than 1.5 s" in r.json()["error"], r.text[:300]
         # ... and plans again afterwards.
         assert c.post("/api/plan", json=line_scene()).status_code == 200
 
@@ -209,7 +218,7 @@ def test_a_newer_edit_cancels_the_plan_in_flight_of_the_same_page(studio) -> Non
     url = studio[1]
     headers = {"X-Studio-Client": "page-1"}
     result: dict[str, httpx.Response] = {}
-    slow = line_scene(formulation="trajectory", ga_options=SLOW)
+    slow = slow_scene()
 
     def post_slow() -> None:
         result["slow"] = httpx.post(url + "api/plan", json=slow, headers=headers, timeout=120)
@@ -252,7 +261,7 @@ def test_signals_stop_the_server_end_its_worker_and_release_the_port(signum: int
         workers = children(proc.pid)
         assert workers, "the worker process should be running"
         if busy:
-            slow = line_scene(formulation="trajectory", ga_options=SLOW)
+            slow = slow_scene()
             threading.Thread(target=lambda: httpx.post(url + "api/plan", json=slow, timeout=60), daemon=True).start()
             time.sleep(1.0)
         proc.send_signal(signum)

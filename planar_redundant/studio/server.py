@@ -43,6 +43,9 @@ class _Server(uvicorn.Server):
     """uvicorn's server stopping on SIGINT, SIGTERM and SIGHUP, remembering the first signal and re-raising none."""
 
     received: int | None = None
+    #: Told to cancel its plan in flight at the first stop signal, so that uvicorn's graceful shutdown
+    #: sees the request answered instead of cancelling it.
+    worker: PlanWorker | None = None
 
     @contextlib.contextmanager
     def capture_signals(self) -> Generator[None, None, None]:
@@ -59,6 +62,8 @@ class _Server(uvicorn.Server):
     def _stop(self, signum: int, frame: Any) -> None:
         if self.received is None:
             self.received = signum
+            if self.worker is not None:
+                self.worker.stop_requests()
         elif signum == signal.SIGINT:
             self.force_exit = True  # a second Ctrl-C: stop waiting for the requests in flight
         self.should_exit = True
@@ -127,6 +132,7 @@ def open_studio(
         app = create_app(robot, worker, hosts)
         config = uvicorn.Config(app, log_level="warning", access_log=False, lifespan="off", timeout_graceful_shutdown=5)
         server = _Server(config)
+        server.worker = worker
     except BaseException:
         worker.close()
         sock.close()

@@ -318,6 +318,14 @@ class PlanWorker:
             pass
         terminate_process_group(process, timeout=2.0)
 
+    def stop_requests(self) -> None:
+        """Cancel the request in flight and refuse new ones (the server is stopping); safe in a signal handler."""
+        self._closed = True
+        process, running = self.process, self._in_flight
+        if running is not None and process is not None:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(process.pid, signal.SIGINT)
+
     def _restart(self) -> None:
         from planar_redundant.viz.server import terminate_process_group
 
