@@ -96,6 +96,10 @@ def _nonnegative(text: str) -> float:
     return value
 
 
+def _torque_limit(text: str) -> float | str:
+    return "urdf" if text.strip().lower() == "urdf" else _nonnegative(text)
+
+
 def _deviation(text: str) -> float | str | None:
     word = text.strip().lower()
     if word in ("auto", "none"):
@@ -110,6 +114,13 @@ def _distance(text: str) -> float:
     value = _real(text)
     if value < 0:
         raise argparse.ArgumentTypeError(f"expected a distance >= 0 [m], got {text!r}")
+    return value
+
+
+def _grid_step(text: str) -> float:
+    value = _real(text)
+    if not 0 < value <= 180:
+        raise argparse.ArgumentTypeError(f"expected a grid step in (0, 180] [deg], got {text!r}")
     return value
 
 
@@ -190,7 +201,7 @@ def _one_line(text: object) -> str:
 
 # -- parser -----------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
-    """The ``planar-redundant`` argument parser with its four sub-commands."""
+    """The ``planar-redundant`` argument parser with its sub-commands."""
     parser = _Parser(
         prog=PROG,
         description="Joint trajectories for redundant planar arms: GA + generalized pattern search (Ata & Myo).",
@@ -372,6 +383,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="joint acceleration limits for the retiming [rad/s^2; m/s^2 for sliders], one value or one per joint",
     )
     mot.add_argument(
+        "--max-torque",
+        nargs="+",
+        type=_torque_limit,
+        metavar="T|urdf",
+        help="joint torque limits for the retiming [N m; N for sliders], one value or one per joint, or urdf "
+        "(the URDF's <limit effort>); needs the URDF's <inertial> elements, gravity along world -z",
+    )
+    mot.add_argument(
         "--keep-timing",
         action="store_true",
         help="keep the path's times exactly; by default the motion is slowed where it would break the URDF's velocity "
@@ -397,7 +416,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="trajectory files start with the move from --q-init (where the robot stands) to the first via point, "
         "rest to rest within the limits",
     )
-    _obstacle_flags(pl.add_argument_group("obstacles (plane coordinates [m], like the path)"))
+    among = pl.add_argument_group("obstacles (plane coordinates [m], like the path)")
+    _obstacle_flags(among)
+    among.add_argument(
+        "--roadmap-resolution",
+        type=_grid_step,
+        metavar="DEG",
+        help="grid step [deg] of the global search among obstacles (3R arms: the last link's angle; others: the "
+        "cell within which samples merge); default 2.5, finer finds narrower passages",
+    )
     out = pl.add_argument_group("output")
     out.add_argument(
         "--out",
@@ -759,6 +786,13 @@ def _warm_up(args: argparse.Namespace) -> int:
     if not _compiled.enabled():
         say("compiled kernels off (PLANAR_REDUNDANT_COMPILED=0 or numba missing): plans use the numpy engines")
         return 0
+    # The kernels load (or compile) at their first call: a small plan among obstacles calls those of the
+    # GA, the pattern search, the obstacle distances and the global search.
+    robot = pr.PlanarRobot.default()
+    post = pr.obstacles.Circle((0.10, 0.50), 0.04)
+    pr.plan(robot, pr.paper.line_path(n=4), seed=0, q_init=pr.paper.Q_INIT, obstacles=[post], clearance=0.01)
+    pr.plan(robot, pr.paper.line_path(n=4), seed=0, q_init=pr.paper.Q_INIT,
+            ga_options=pr.optim.GAOptions(population_size=10, max_generations=3))
     say(f"compiled kernels ready in {time.perf_counter() - start:.1f} s")
     return 0
 
@@ -865,6 +899,10 @@ def _plan(args: argparse.Namespace) -> int:
         "obstacles": obstacles,
         "clearance": args.clearance,
         "link_radius": args.link_radius,
+        "torque": _torque_limits(args.max_torque, robot),
+        "roadmap": None
+        if getattr(args, "roadmap_resolution", None) is None
+        else pr.roadmap.RoadmapOptions(resolution=float(np.deg2rad(args.roadmap_resolution))),
         "keep_timing": args.keep_timing,
     }
     if args.scene is not None:
@@ -905,10 +943,12 @@ def _plan(args: argparse.Namespace) -> int:
                 result.save(tmp / "plan.json")
                 _write_run(tmp / RUN_FILE, args, robot)
                 # The motion for a controller: t, q, qd, qdd per joint (CSV) and ROS's JointTrajectory layout (JSON).
+                # Feed-forward torques (effort, _tau columns) when the URDF gives the arm its inertias.
+                arm = robot if _has_mass(robot) else None
                 with _flag_names():
-                    result.export_trajectory(tmp / "trajectory.csv", rate=args.rate, approach=args.approach)
+                    result.export_trajectory(tmp / "trajectory.csv", rate=args.rate, approach=args.approach, robot=arm)
                     result.export_trajectory(
-                        tmp / "trajectory.json", rate=args.rate, ros=args.ros, approach=args.approach
+                        tmp / "trajectory.json", rate=args.rate, ros=args.ros, approach=args.approach, robot=arm
                     )
             if args.figures:
                 # PNG only (SVG doubles the rendering time; pr.plots.paper_figures(...).save(dir) writes both).
@@ -994,8 +1034,10 @@ def _contract_line(plan: pr.Plan) -> str:
     if plan.violations:
         kinds = ", ".join(dict.fromkeys(v["kind"] for v in plan.violations))
         return f"checked on the finished motion: broken ({kinds}); see the note"
-    parts = [f"{int(np.sum(~plan.inserted)) if plan.inserted is not None else plan.path.n} via points within "
-             f"{plan.tolerance:g} m"]
+    parts = [
+        f"{int(np.sum(~plan.inserted)) if plan.inserted is not None else plan.path.n} via points within "
+        f"{plan.tolerance:g} m"
+    ]
     if plan.deviation is not None:
         parts.append(f"deviation {plan.deviation:.3e} m")
     n = len(plan.joint_names)
@@ -1006,7 +1048,8 @@ def _contract_line(plan: pr.Plan) -> str:
             ratio = float(np.max(np.where(np.isfinite(v), peak / v, 0.0)))
         parts.append(f"joint speeds up to {ratio:.3f} of their limits")
     if plan.inserted is not None:
-        parts.append(f"{int(plan.inserted.sum())} via point(s) inserted")
+        worst = float(plan.errors[plan.inserted].max())
+        parts.append(f"{int(plan.inserted.sum())} via point(s) inserted, on the path within {worst:.1e} m")
     return "checked on the finished motion: ok (" + ", ".join(parts) + ")"
 
 
@@ -1048,6 +1091,19 @@ def _limits(values: list[float] | None, robot: pr.PlanarRobot, flag: str) -> flo
             f"{flag}: expected one value or {robot.n_joints} (one per joint: {', '.join(robot.joint_names)}), got {len(values)}"
         )
     return values
+
+
+def _torque_limits(values: list[float | str] | None, robot: pr.PlanarRobot) -> float | str | list[float] | None:
+    """--max-torque: ``"urdf"``, one limit, or one per joint."""
+    if values is not None and "urdf" in values:
+        if len(values) != 1:
+            raise CommandLineError("--max-torque: expected urdf alone, or numbers")
+        return "urdf"
+    return _limits(values, robot, "--max-torque")  # type: ignore[arg-type]
+
+
+def _has_mass(robot: pr.PlanarRobot) -> bool:
+    return sum(robot.model.inertias[j].mass for j in range(1, robot.model.njoints)) > 0.0
 
 
 def _flag_counts(flags: Sequence[int], words: dict[int, str]) -> str:
@@ -1094,6 +1150,7 @@ FLAGS = {
     "deviation": "--deviation",
     "velocity": "--max-velocity",
     "acceleration": "--max-acceleration",
+    "torque": "--max-torque",
     "clearance": "--clearance",
     "link_radius": "--link-radius",
     "rate": "--rate",
@@ -1208,6 +1265,8 @@ def _scene_options(args: argparse.Namespace, robot: pr.PlanarRobot, flags: dict[
         "clearance": args.clearance is not None,
         "link_radius": args.link_radius is not None,
         "keep_timing": bool(args.keep_timing),
+        "torque": args.max_torque is not None,
+        "roadmap": getattr(args, "roadmap_resolution", None) is not None,
     }
     for name, is_given in given.items():
         if is_given:

@@ -226,7 +226,7 @@ def _renumbered(exc: UnreachableError, inserted: np.ndarray) -> UnreachableError
 
 
 def _retime_step(
-    motion: Motion, path: Path, limits: dict[str, Any], joint_names: list[str], stages: list[Stage]
+    motion: Motion, path: Path, limits: dict[str, Any], joint_names: list[str], stages: list[Stage], robot: Any = None
 ) -> Motion:
     """The time-optimal motion under ``limits['retime_velocity']`` / ``['retime_acceleration']`` (TOPP-RA)."""
     retimed, stage = retime_stage(
@@ -235,6 +235,8 @@ def _retime_step(
         np.array(limits["retime_acceleration"]),
         joint_names,
         before=path.duration,
+        torque=np.array(limits.get("retime_torque", [np.inf] * len(joint_names))),
+        robot=robot,
     )
     stages.append(stage)
     return retimed
@@ -509,6 +511,7 @@ def _contract_limits(req: PlanRequest) -> dict[str, Any]:
         "upper": limits["upper"],
         "velocity": limits.get("retime_velocity", limits["velocity"]),
         "acceleration": limits.get("retime_acceleration", [np.inf] * n),
+        "torque": limits.get("retime_torque", [np.inf] * n),
     }
 
 
@@ -523,7 +526,7 @@ def _timing(
     velocity limits (:mod:`planar_redundant.slow_down`); else the path's timing."""
     robot = req.robot
     if "retime_velocity" in req.limits:
-        return _retime_step(motion, path, req.limits, list(robot.joint_names), stages)
+        return _retime_step(motion, path, req.limits, list(robot.joint_names), stages, robot)
     v = np.asarray(req.limits["velocity"], dtype=float)
     if not req.slow_down or not np.any(np.isfinite(v)):
         return motion

@@ -122,7 +122,8 @@ class PlanRequest:
         ps_options: With iteration and evaluation limits filled in (:func:`ps_limits`).
         phi_values: (n,) last-link angle [rad] of the analytic method for a 3-joint arm, else None.
         limits: The arm's limits recorded in the plan, with ``retime_velocity`` and
-            ``retime_acceleration`` (n_joints lists) when retiming was asked for.
+            ``retime_acceleration`` (n_joints lists) when retiming was asked for, and
+            ``retime_torque`` with torque limits.
         seed_value: The seed recorded in the plan (an int seed, else None).
     """
 
@@ -146,6 +147,7 @@ class PlanRequest:
     progress: ProgressFn | None
     scene: Scene | None = None
     link_radius: float | None = None
+    roadmap: Any = None  # RoadmapOptions of the global search among obstacles (planar_redundant.roadmap)
     #: Slow the path's timing where the motion would break the URDF's velocity limits (``plan(keep_timing=False)``).
     slow_down: bool = True
 
@@ -182,7 +184,9 @@ class PlanRequest:
         obstacles: Any = None,
         clearance: Any = None,
         link_radius: Any = None,
+        roadmap: Any = None,
         keep_timing: Any = False,
+        torque: Any = None,
     ) -> PlanRequest:
         """Check ``plan()``'s arguments (OptionsError, or UnreachableError for via points out of reach) and build the request."""
         if not isinstance(robot, PlanarRobot):
@@ -214,7 +218,7 @@ class PlanRequest:
                 finite=True,
                 expected="a positive finite distance [m], 'auto' (1 mm, best effort) or None",
             )
-        limits = _motion_limits(robot, velocity, acceleration)
+        limits = _motion_limits(robot, velocity, acceleration, torque)
         check.boolean("keep_timing", keep_timing, error=lambda n, v, _: OptionsError(n, v, "True or False"))
         w = check_weights(weights)
         q0 = check_q_init(robot, q_init)
@@ -228,6 +232,11 @@ class PlanRequest:
         as_generator(seed)  # refuses what is not None, an int >= 0 or a Generator (each run makes its own)
         phi_values = _analytic_phi(robot, path, phi) if method == "analytic" else None
         scene = _scene(robot, path, obstacles, clearance, link_radius)
+        if roadmap is not None:
+            from planar_redundant.roadmap import RoadmapOptions
+
+            if not isinstance(roadmap, RoadmapOptions):
+                raise OptionsError("roadmap", type(roadmap).__name__, "a planar_redundant.roadmap.RoadmapOptions or None")
         return cls(
             robot=robot,
             path=path,
@@ -249,6 +258,7 @@ class PlanRequest:
             progress=progress,
             scene=scene,
             link_radius=None if link_radius is None else float(link_radius),
+            roadmap=roadmap,
             slow_down=not keep_timing,
         )
 
@@ -357,16 +367,16 @@ def _analytic_phi(robot: PlanarRobot, path: Path, phi: Any) -> np.ndarray | None
     return arr
 
 
-def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any) -> dict[str, Any]:
+def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any, torque: Any = None) -> dict[str, Any]:
     """The arm's limits recorded in the plan, and the retiming limits asked for (checked here, before any search)."""
-    from planar_redundant.timing import _limit_array
+    from planar_redundant.timing import _limit_array, torque_limits
 
     limits: dict[str, Any] = {
         "lower": robot.lower.tolist(),
         "upper": robot.upper.tolist(),
         "velocity": urdf_velocity_limits(robot).tolist(),
     }
-    if velocity is not None or acceleration is not None:
+    if velocity is not None or acceleration is not None or torque is not None:
         v = (
             urdf_velocity_limits(robot)
             if velocity is None
@@ -374,4 +384,11 @@ def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any) -> dict
         )
         a = _limit_array("acceleration", acceleration, robot.n_joints, list(robot.joint_names))
         limits.update(retime_velocity=v.tolist(), retime_acceleration=a.tolist())
+        if torque is not None:
+            tau = torque_limits(torque, robot, list(robot.joint_names))
+            if np.any(np.isfinite(tau)):
+                from planar_redundant.dynamics import require_inertias
+
+                require_inertias(robot)
+                limits["retime_torque"] = tau.tolist()
     return limits

@@ -203,7 +203,13 @@ class Plan:
         return self.trajectory.sample(arr)
 
     def export_trajectory(
-        self, filename: str | os.PathLike[str], rate: float = 100.0, *, ros: int = 2, approach: bool = False
+        self,
+        filename: str | os.PathLike[str],
+        rate: float = 100.0,
+        *,
+        ros: int = 2,
+        approach: bool = False,
+        robot: Any = None,
     ) -> pathlib.Path:
         """Write the motion sampled at ``rate`` [1/s] for a controller, atomically; the format follows the extension.
 
@@ -219,6 +225,10 @@ class Plan:
         rest to rest within the plan's velocity and acceleration limits
         (:mod:`planar_redundant.approach`); the plan's motion then starts when it ends.
 
+        ``robot`` (the arm the plan was made for, with inertias): the feed-forward torques
+        ``pin.rnea(q, qd, qdd)`` [N m or N] fill the JSON's ``effort`` and the CSV's
+        ``<joint>_tau`` columns (:func:`planar_redundant.dynamics.inverse_dynamics`).
+
         Raises:
             OptionsError: A bad rate, more than :data:`MAX_EXPORT_SAMPLES` samples, ``ros`` other than
                 1 or 2, an extension other than .csv / .json, or an approach with no limit to bound it.
@@ -233,10 +243,19 @@ class Plan:
         if ros not in (1, 2) or isinstance(ros, bool):
             raise OptionsError("ros", ros, "1 (secs / nsecs) or 2 (sec / nanosec, the default)")
         t, q, qd, qdd = self.export_samples(rate, approach=approach)
+        tau = None
+        if robot is not None:
+            from planar_redundant.dynamics import inverse_dynamics
+
+            if list(getattr(robot, "joint_names", [])) != list(self.joint_names):
+                raise OptionsError(
+                    "robot", getattr(robot, "name", robot), f"the arm of the plan, joints {self.joint_names}"
+                )
+            tau = inverse_dynamics(robot, q, qd, qdd)
         if target.suffix.lower() == ".csv":
-            text = trajectory_csv(self.joint_names, t, q, qd, qdd)
+            text = trajectory_csv(self.joint_names, t, q, qd, qdd, tau)
         else:
-            text = joint_trajectory_json(self.joint_names, t, q, qd, qdd, ros=ros)
+            text = joint_trajectory_json(self.joint_names, t, q, qd, qdd, ros=ros, tau=tau)
         return atomic_write_text(target, text)
 
     def export_samples(

@@ -28,7 +28,7 @@ def _run(script: str, *args: str) -> str:
 def test_bench_planner_quick_prints_its_table(tmp_path: Path) -> None:
     out = tmp_path / "bench_planner.md"
     text = _run("bench_planner.py", "--out", str(out))
-    assert "| path | solver | formulation | E_e [m] |" in text
+    assert "| path | solver | formulation | E_e [m] (median) | E_e [m] (worst) | success |" in text
     for solver in ("ours gps", "pymoo GA+PatternSearch", "scipy DE+Powell"):
         for path in ("line", "circle"):
             assert any(line.startswith(f"| {path} | {solver} |") for line in text.splitlines()), (path, solver)
@@ -124,3 +124,32 @@ def test_bench_user_objective_quick_prints_its_tables(tmp_path: Path) -> None:
         assert any(line.startswith(f"| Rastrigin n=3 | {engine} |") for line in lines), engine
     assert "load average" in text and "compiled operators available:" in text
     assert out.read_text() == text
+
+
+@pytest.mark.slow
+def test_bench_dynamics_quick_prints_its_tables(tmp_path: Path) -> None:
+    out = tmp_path / "bench_dynamics.md"
+    text = _run("bench_dynamics.py", "--out", str(out))
+    for case in ("paper line", "paper circle", "vertical 4-link line"):
+        assert f"| {case} | v, a, tau |" in text
+    assert "| case | motors [N m] |" in text and out.read_text() == text
+    assert (tmp_path / "bench_dynamics_circle.png").stat().st_size > 10_000
+    assert (tmp_path / "bench_dynamics.json").is_file()
+
+
+@pytest.mark.slow
+def test_bench_global_quick_prints_its_tables(tmp_path: Path) -> None:
+    """bench_global.py --quick runs ours, the local pipeline and the networkx peer on three scenes, and the growth rows."""
+    out, fig = tmp_path / "bench_global.md", tmp_path / "bench_global.png"
+    text = _run("bench_global.py", "--out", str(out), "--plot", str(fig))
+    lines = text.splitlines()
+    assert (
+        "| scene | solver | result | E_e [m] | clearance along the motion [m] | deviation [m] | D_j [rad^2] | time [s] |"
+        in text
+    )
+    for solver in ("ours gps+smooth", "ours gps", "ours before (local)", "networkx DP"):
+        assert any(f"| {solver} |" in line for line in lines), solver
+    assert any("(impassable) | ours gps+smooth | named error |" in line for line in lines)
+    for key in ("via points", "obstacles", "resolution"):
+        assert f"Growth with {key}" in text
+    assert out.read_text() == text and fig.stat().st_size > 10_000

@@ -69,6 +69,7 @@ OPTIONS = (
     "clearance",
     "link_radius",
     "keep_timing",
+    "torque",
 )
 
 
@@ -374,7 +375,7 @@ def _options(data: Any, limits: SceneLimits) -> dict[str, Any]:
             "(the studio's limit)",
             "options.ga_options",
         )
-    for name in ("weights", "q_init", "velocity", "acceleration"):
+    for name in ("weights", "q_init", "velocity", "acceleration", "torque"):
         if isinstance(out.get(name), list):
             out[name] = [float(v) if _is_real(v) or isinstance(v, float) else v for v in out[name]]
     return out

@@ -1,0 +1,297 @@
+"""README figures generated from the committed results files (benchmarks/results/), never typed by hand.
+
+Each figure is a block of README.md between ``<!-- figures:NAME -->`` and ``<!-- /figures:NAME -->``,
+rebuilt here from a results file. ``python benchmarks/readme_figures.py`` rewrites the blocks
+(``make readme-figures``); ``--check`` exits 1 naming the blocks that differ (tests/test_readme_figures.py
+runs it). Re-run a benchmark, then this script: the README follows its results file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "benchmarks" / "results"
+README = ROOT / "README.md"
+
+
+def read_table(name: str, first_column: str) -> list[dict[str, str]]:
+    """The first markdown table of ``results/name`` whose header starts with ``| first_column |``."""
+    lines = (RESULTS / name).read_text().splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith(f"| {first_column} |"):
+            head = [c.strip() for c in line.strip("|").split("|")]
+            rows = []
+            for row in lines[i + 2 :]:
+                if not row.startswith("|"):
+                    break
+                rows.append(dict(zip(head, (c.strip() for c in row.strip("|").split("|")), strict=True)))
+            return rows
+    raise KeyError(f"{name}: no table starting with column {first_column!r}")
+
+
+def read_line(name: str, pattern: str) -> re.Match[str]:
+    """The first match of ``pattern`` in ``results/name``."""
+    match = re.search(pattern, (RESULTS / name).read_text())
+    if match is None:
+        raise KeyError(f"{name}: nothing matches {pattern!r}")
+    return match
+
+
+def scaling() -> str:
+    rows = read_table("scaling.md", "sweep")
+    slopes = {r["method"]: r for r in read_table("scaling.md", "method")}  # the benchmark's own fits
+
+    def slope(method: str, key: str) -> str:
+        return slopes[method][key].split(" ")[0]
+
+    points = sorted({int(r["n_points"]) for r in rows if r["sweep"] == "points"})
+    joints = sorted({int(r["n_joints"]) for r in rows if r["sweep"] == "joints"})
+    on_target = all(r["on target"] == "yes" for r in rows)
+    big = {r["method"]: float(r["time [s]"]) for r in rows if r["sweep"] == "points" and r["n_points"] == str(points[-1])}
+    via, jo = "slope in via points (time ~ n^s)", "slope in joints"
+    return (
+        f"Plan time grows as (via points)^{slope('gps', via)} with `gps` and ^{slope('pinv', via)} with `pinv` "
+        f"(log-log slope over {', '.join(map(str, points))} via points), and as "
+        f"(joints)^{slope('gps', jo)} with `gps` over {', '.join(map(str, joints))} links; "
+        f"{'every' if on_target else '**not** every'} cell reaches E_e <= 1e-12 m per 20 via points. "
+        f"{points[-1]} via points take {big['gps']:.2f} s with `gps` and {big['pinv']:.2f} s with `pinv`."
+    )
+
+
+def planner_table() -> str:
+    rows = read_table("bench_planner.md", "path")
+    probe = read_line("bench_planner.md", r"load average \(1/5/15 min\) at start: ([\d.]+)/.*speed probe .*?: ([\d.]+) ms")
+    seeds = read_line("bench_planner.md", r"seeds (\d+)\.\.(\d+)")
+    n_seeds = int(seeds.group(2)) - int(seeds.group(1)) + 1
+    out = [
+        f"In that run (load average {probe.group(1)}, speed probe {probe.group(2)} ms; {n_seeds} seeds per solver, "
+        "medians over them), every row of the results file:",
+        "",
+        "| path | solver | formulation | E_e [m] (median) | E_e [m] (worst) | E_e <= 1e-12 m | D_j [rad^2] | evaluations "
+        "| time [s] | time / ours (sequential) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        d_j = float(r["D_j [rad^2]"])
+        out.append(
+            f"| {r['path']} | {r['solver']} | {r['formulation']} | {r['E_e [m] (median)']} | {r['E_e [m] (worst)']} "
+            f"| {r['success']} | {d_j:.3g} | {r['evaluations']} | {r['time [s]']} | {r['ratio vs ours (seq.)']} |"
+        )
+    return "\n".join(out)
+
+
+def motion() -> str:
+    dev = {(r["case"], r["method"], r["bound [mm]"]): r for r in read_table("bench_motion.md", "case")}
+    timing = {r["case"]: r for r in _second_table("bench_motion.md", "case")}
+    insertion = [float(r["insertion [ms]"]) for k, r in dev.items() if k[2] == "0.1"]
+    line, circle, ten = timing["paper line"], timing["paper circle"], timing["10-link line"]
+    cases = (line, circle, ten)
+    share = sorted(int(r["time with a limit >= 90 %"].rstrip(" %")) for r in cases)
+    ms = sorted(float(r["retime [ms]"]) for r in cases)
+    rv = max(float(r["max qd / v_max"]) for r in cases)
+    ra = max(float(r["max qdd / a_max"]) for r in cases)
+    return (
+        f"1 mm the default plan needs {dev[('paper line', 'gps+smooth', '1')]['inserted']} inserted via points on the paper's line "
+        f"(deviation {float(dev[('paper line', 'gps+smooth', '1')]['deviation at 1 kHz [mm]']):.2f} mm) and "
+        f"{dev[('paper circle', 'gps+smooth', '1')]['inserted']} on the circle "
+        f"({float(dev[('paper circle', 'gps+smooth', '1')]['deviation at 1 kHz [mm]']):.2f} mm); the paper's `gps` needs "
+        f"{dev[('paper line', 'gps', '1')]['inserted']} and {dev[('paper circle', 'gps', '1')]['inserted']} (unbounded it strays "
+        f"{float(dev[('paper line', 'gps', 'none')]['deviation at 1 kHz [mm]']):.1f} and "
+        f"{float(dev[('paper circle', 'gps', 'none')]['deviation at 1 kHz [mm]']):.1f} mm); a\n"
+        f"  0.1 mm bound costs {min(insertion):.0f}-{max(insertion):.0f} ms of insertion. Retimed under 1 rad/s and 5 rad/s^2: "
+        f"the line takes {float(line['retimed [s]']):.2f} s\n"
+        f"  instead of {float(line['duration before [s]']):g} s, the circle {float(circle['retimed [s]']):.2f} s, a 10-link line "
+        f"{float(ten['retimed [s]']):.2f} s; max |qd| / v_max = {rv:.4f} and max |qdd| / a_max = {ra:.4f} (the benchmark's "
+        f"sampling), a limit is above 90 % during {share[0]}-{share[-1]} % of the motion, and retiming a 20-point plan "
+        f"takes {ms[0]:.0f}-{ms[-1]:.0f} ms (the first call of a process also imports toppra)"
+    )
+
+
+def d_j_formulations() -> str:
+    rows = {(r["path"], r["method"], r["formulation"]): r for r in read_table("reproduce_table.md", "path")}
+    traj, seq = rows[("line", "gps", "trajectory")], rows[("line", "gps", "sequential")]
+    return f"D_j {float(traj['D_j [rad^2]']):.1f} against {float(seq['D_j [rad^2]']):.2f} rad^2 on the line"
+
+
+def _second_table(name: str, first_column: str) -> list[dict[str, str]]:
+    """The second markdown table of ``results/name`` whose header starts with ``| first_column |``."""
+    text = (RESULTS / name).read_text()
+    cut = text.index(f"| {first_column} |") + 1
+    rest = text[cut:]
+    lines = rest[rest.index(f"\n| {first_column} |") + 1 :].splitlines()
+    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    rows = []
+    for row in lines[2:]:
+        if not row.startswith("|"):
+            break
+        rows.append(dict(zip(head, (c.strip() for c in row.strip("|").split("|")), strict=True)))
+    return rows
+
+
+def reproduce_table() -> str:
+    text = (RESULTS / "reproduce_table.md").read_text()
+    commit = read_line("reproduce_table.md", r"git commit: (\w+); load average \(1/5/15 min\) at the end: ([\d.]+)/")
+    measured = read_line("reproduce_table.md", r"Measured (\S+) on (.*?), seed (\d+)\.")
+    table = text[text.index("| path | method |") :].strip()
+    return (
+        f"Measured {measured.group(1)} at commit {commit.group(1)} on {measured.group(2)} (a shared machine, load average "
+        f"{commit.group(2)} at the time: the times are slow), seed {measured.group(3)}, by `planar-redundant reproduce "
+        "--out results/` (benchmarks/results/reproduce_table.md). The GA and pattern search run compiled (numba); every "
+        "(method, formulation) is planned once on a 3-point line before the table, so no row's time counts compiling or "
+        "loading the kernels or importing a solver:\n\n" + table
+    )
+
+
+def _tables(name: str) -> list[list[dict[str, str]]]:
+    """Every markdown table of ``results/name``, in order, as lists of rows."""
+    out, head = [], None
+    for line in [*(RESULTS / name).read_text().splitlines(), ""]:
+        if line.startswith("|") and head is None:
+            head, rows = [c.strip() for c in line.strip("|").split("|")], []
+        elif line.startswith("|---"):
+            continue
+        elif line.startswith("|"):
+            rows.append(dict(zip(head, (c.strip() for c in line.strip("|").split("|")), strict=True)))
+        elif head is not None:
+            out.append(rows)
+            head = None
+    return out
+
+
+def speed_table() -> str:
+    paper_rows, long_rows, startup, throughput = _tables("bench_speed.md")
+    probe = read_line("bench_speed.md", r"load average \(1/5/15 min\) at start: ([\d.]+)/.*speed probe .*?: ([\d.]+) ms")
+    end = read_line("bench_speed.md", r"load average at end: ([\d.]+)/")
+    peer_n = read_line("bench_speed.md", r"pymoo: median of (\d+) run")
+    ours_n = read_line("bench_speed.md", r"median of (\d+) plan")
+    row = {(r["path"], r["solver"]): r for r in paper_rows}
+
+    def ms(path: str) -> str:
+        r = row[(path, "ours compiled")]
+        return f"{float(r['time [s]']) * 1e3:.1f} ms median ({float(r['min [s]']) * 1e3:.1f} ms best)"
+
+    def ratio(kind: str) -> str:
+        return " / ".join(f"{row[(p, f'pymoo GA+PatternSearch ({kind})')]['ratio (solver / compiled)']}x" for p in ("line", "circle"))
+
+    paper_goal = all(row[(p, "ours compiled")]["goal"].endswith(": met") for p in ("line", "circle"))
+    longs = {r["arm"]: r for r in long_rows}
+    long_text = "; ".join(
+        f"{arm}: {float(r['gps [s]']):.2f} s against {float(r['pinv [s]']):.2f} s ({float(r['gps / pinv']):.2f}x)"
+        for arm, r in longs.items()
+    )
+    long_met = [arm for arm, r in longs.items() if r["goal"].endswith(": met")]
+    e_long = max(float(r["gps E_e per 20 via points [m]"]) for r in long_rows)
+    first = startup[0]
+    one, two = throughput[0], throughput[1]
+    e_e = "/".join(f"{float(row[(p, 'ours compiled')]['E_e [m]']):.1e}" for p in ("line", "circle"))
+    misses = [f"{r['path']} {r['solver'].split('(')[1].rstrip(')')}" for r in paper_rows
+              if r["solver"].startswith("pymoo") and float(r["E_e [m]"]) > 1e-12]
+    missed = f"; pymoo misses E_e <= 1e-12 m on the {', '.join(misses)} (seed 0)" if misses else ""
+    lines = [
+        f"`benchmarks/bench_speed.py` (results in `benchmarks/results/bench_speed.md`, one run on a loaded shared machine: "
+        f"load average {probe.group(1)} at the start and {end.group(1)} at the end, speed probe {probe.group(2)} ms, about 2x "
+        "an idle run's, so the absolute times are slow and the ratios, measured in the same run, are what carries) measures "
+        f"the targets of the speed work (ours: median of {ours_n.group(1)} plans; pymoo: median of {peer_n.group(1)} warmed "
+        "runs, on bench_planner's terms):",
+        "",
+        "| what | measured | target |",
+        "|---|---|---|",
+        f"| the paper's plan (`gps`, sequential, 20 via points), steady state | line {ms('line')}, circle {ms('circle')}; "
+        f"E_e {e_e} m | <= 30 ms: {'met' if paper_goal else '**not met** in this run'} |",
+        f"| against pymoo's GA + PatternSearch on the same fitness, same run | {ratio('trajectory')} (trajectory), "
+        f"{ratio('sequential')} (sequential){missed} | >= 80x: "
+        f"{'met' if all(r['goal'].endswith(': met') for r in paper_rows if r['solver'].startswith('pymoo')) else '**not met**'} |",
+        f"| 2000 via points, `gps` against `pinv` | {long_text}; E_e <= {e_long:.1e} m per 20 via points | <= 2x: "
+        f"met for {', '.join(long_met) or 'none'}"
+        f"{'' if len(long_met) == len(longs) else ', **not** for ' + ', '.join(a for a in longs if a not in long_met)} |",
+        f"| a fresh process's first plan above a steady one | {float(first['first - steady [s]']):.2f} s | <= 0.5 s: "
+        f"{'met' if first['goal'].endswith(': met') else '**not met**'} |",
+        f"| 100 seeds of the paper's line | {float(two['time [s]']):.2f} s on 2 processes ({float(one['time [s]']):.2f} s on 1) "
+        f"| <= 3 s: {'met' if two['goal'].endswith(': met') else '**not met** in this run'} |",
+    ]
+    return "\n".join(lines)
+
+
+def obstacles_table() -> str:
+    rows = next(t for t in _tables("bench_obstacles.md") if t and "start" in t[0] and "solver" in t[0])
+    probe = read_line("bench_obstacles.md", r"load average \(1/5/15 min\) at start: ([\d.]+)/.*speed probe .*?: ([\d.]+) ms")
+    out = [
+        f"  (one run, load average {probe.group(1)}, speed probe {probe.group(2)} ms; every row of "
+        "`benchmarks/results/bench_obstacles.md`, generated by `make readme-figures`):",
+        "",
+        "  | path | solver | result | E_e [m] | clearance along the motion [m] | D_j (obstacle-free) [rad^2] | evaluations | time [s] |",
+        "  |---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        solver = r["solver"] if r["start"] == "-" or r["start"] == "random population" else f"{r['solver']} from {r['start']}"
+        result = r["result"].split(" (")[0]
+        out.append(
+            f"  | {r['path']} | {solver} | {result} | {float(r['E_e [m]']):.2g} | {float(r['clearance along motion [m]']):.4f} "
+            f"| {float(r['D_j [rad^2]']):.3g} ({float(r['D_j free [rad^2]']):.3g}) | {r['evaluations']} | {float(r['time [s]']):.2f} |"
+        )
+    return "\n".join(out)
+
+
+def study_probe() -> str:
+    load = read_line("bench_study.md", r"load average before: ([\d.]+)/")
+    probe = read_line("bench_study.md", r"capacity probe: a pure-Python loop ran ([\d.]+)x faster on (\d+) processes")
+    text = (RESULTS / "bench_study.md").read_text()
+    table = text[text.index("| executor |") :].split("\n\n")[0].strip()
+    return (
+        f"load average {load.group(1)}, and the capacity probe found {probe.group(1)}x on {probe.group(2)} processes.\n\n"
+        + table
+    )
+
+
+#: block name -> generator
+FIGURES: dict[str, Callable[[], str]] = {
+    "scaling": scaling,
+    "planner-table": planner_table,
+    "study-probe": study_probe,
+    "motion": motion,
+    "reproduce-table": reproduce_table,
+    "d-j-formulations": d_j_formulations,
+    "speed-table": speed_table,
+    "obstacles-table": obstacles_table,
+}
+
+
+def render(text: str) -> tuple[str, list[str]]:
+    """``(new_text, changed)``: README text with every block regenerated, and the names of those that changed."""
+    changed = []
+    for name, make in FIGURES.items():
+        # A block on lines of its own (markers alone on their lines) or inline (markers within a paragraph).
+        pattern = re.compile(rf"(<!-- figures:{re.escape(name)} -->\n?)(.*?)(\n? *<!-- /figures:{re.escape(name)} -->)", re.S)
+        match = pattern.search(text)
+        if match is None:
+            raise KeyError(f"README.md has no block <!-- figures:{name} --> ... <!-- /figures:{name} -->")
+        body = make()
+        if match.group(2) != body:
+            changed.append(name)
+        text = text[: match.start(2)] + body + text[match.end(2) :]
+    return text, changed
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="exit 1 if a README block differs from its results file")
+    args = parser.parse_args(argv)
+    text = README.read_text()
+    new, changed = render(text)
+    if args.check:
+        for name in changed:
+            print(f"README.md block {name!r} differs from benchmarks/results/ (run python benchmarks/readme_figures.py)")
+        return 1 if changed else 0
+    if changed:
+        README.write_text(new)
+    print(f"README.md: {len(changed)} of {len(FIGURES)} figure blocks rewritten ({', '.join(changed) or 'none'})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
