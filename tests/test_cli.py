@@ -91,7 +91,7 @@ def existing_out(tmp_path: Path) -> Path:
 
 
 # -- help --------------------------------------------------------------------------------------
-HELP_COMMANDS = ["", "reproduce", "plan", "show", "info", "study", "warm-up"]
+HELP_COMMANDS = ["", "reproduce", "plan", "show", "info", "study", "warm-up", "studio"]
 
 
 def test_the_help_sweep_covers_every_sub_command() -> None:
