@@ -30,7 +30,7 @@ browser:
 
 # PLANAR_REDUNDANT_CI=1: a skipped test fails (tests/conftest.py): every dev dependency is installed here.
 test: setup browser
-	PLANAR_REDUNDANT_CI=1 $(BIN)/python -m pytest
+	PLANAR_REDUNDANT_CI=1 $(BIN)/python -m pytest -n 2
 
 lint: setup
 	$(BIN)/ruff check planar_redundant tests benchmarks

@@ -343,7 +343,8 @@ def test_every_planar_chain_takes_the_compiled_path_and_tracks(name: str, formul
     robot = ARMS[name]
     path, q_a = _path_for(robot, n=6 if formulation == "trajectory" else 12)
     plan = pr.plan(robot, path, "gps", formulation=formulation, q_init=q_a, seed=1, deviation=None)
-    assert [s.info.get("compiled") for s in plan.stages] == [True, True]
+    # The searches are compiled (a slow-down stage may follow, where the trajectory GA's joints move fast).
+    assert [s.info.get("compiled") for s in plan.stages if s.method in ("ga", "gps")] == [True, True]
     assert plan.total_error <= 1e-12, (name, plan.message)
     assert np.all(robot.within_limits(plan.q)), name
 
@@ -405,7 +406,7 @@ def test_progress_does_not_change_the_plan() -> None:
     quiet = pr.plan(robot, path, "gps", seed=3, deviation=None)
     loud = pr.plan(robot, path, "gps", seed=3, deviation=None, progress=events.append)
     np.testing.assert_array_equal(quiet.q, loud.q)
-    ga_events = [e for e in events if e["stage"] == "ga"]
+    ga_events = [e for e in events if e["stage"] == "ga" and "generation" in e]  # not the stage's first event
     assert len(ga_events) == quiet.stages[0].nit
     assert {e["point"] for e in ga_events} == set(range(path.n))
 
@@ -512,12 +513,19 @@ def test_compiled_pattern_search_with_obstacles_equals_pattern_search() -> None:
     np.testing.assert_array_equal(got.nfev, ref.nfev)
 
 
-def test_a_plan_among_obstacles_takes_the_compiled_path_and_keeps_the_clearance() -> None:
-    """pr.plan(..., obstacles=, clearance=): compiled GA and GPS stages, on target, every via point clear."""
+def test_a_plan_among_obstacles_takes_the_compiled_path_and_keeps_the_clearance(monkeypatch: pytest.MonkeyPatch) -> None:
+    """pr.plan(..., obstacles=, clearance=): the global search (compiled kernels), then the compiled GPS; and the
+    local pipeline's GA (kept for comparison) compiled among obstacles too; on target, every via point clear."""
+    from planar_redundant import planner
     from planar_redundant.obstacles import Circle
 
     robot = ARMS["paper"]
     path = pr.paper.line_path()
+    plan = pr.plan(robot, path, "gps", seed=0, q_init=pr.paper.Q_INIT, obstacles=[Circle(*POST)], clearance=0.01)
+    assert [s.method for s in plan.stages[:2]] == ["global", "gps"] and plan.stages[1].info.get("compiled")
+    assert plan.total_error <= 1e-12
+    assert _post_scene(robot).min_distance(plan.q).min() >= 0.01 - 1e-12
+    monkeypatch.setitem(planner._AMONG_OBSTACLES, "gps", planner._LOCAL["gps"])
     plan = pr.plan(robot, path, "gps", seed=0, q_init=pr.paper.Q_INIT, obstacles=[Circle(*POST)], clearance=0.01)
     assert plan.stages[0].info.get("compiled") and plan.stages[1].info.get("compiled")
     assert plan.total_error <= 1e-12
