@@ -43,6 +43,7 @@ import json
 import math
 import os
 import platform
+import re
 import signal
 import sys
 import traceback
@@ -1021,10 +1022,11 @@ CLI_WORDS = (
 
 
 def cli_words(text: str) -> str:
-    """``text`` with the library's argument names replaced by the command line's options."""
+    """``text`` with the library's argument names replaced by the command line's options, and the via points
+    of a ``--path`` CSV named by their lines (:func:`file_lines`)."""
     for lib, cli in CLI_WORDS:
         text = text.replace(lib, cli)
-    return text.replace("  ", " ").replace(" ,", ",")
+    return file_lines(text.replace("  ", " ").replace(" ,", ","))
 
 
 def _contract_line(plan: pr.Plan) -> str:
@@ -1322,7 +1324,9 @@ def _build_path(args: argparse.Namespace, robot: pr.PlanarRobot | None = None) -
             args.center or paper["center"], radius, n=args.points or 20, duration=args.duration, name="circle"
         )
         return path, pr.paper.CIRCLE_WEIGHTS
-    points = read_points_csv(args.path, axes=_axis_names(robot) if robot is not None else ("x", "y"))
+    numbers: list[int] = []
+    points = read_points_csv(args.path, axes=_axis_names(robot) if robot is not None else ("x", "y"), line_numbers=numbers)
+    _CSV_LINES.append((Path(args.path).name, numbers))
     name = Path(args.path).stem or "points"
     if points.shape[1] == 3:  # x, y, t: explicit times (a pause repeats a point)
         return pr.paths.from_points(points[:, :2], times=points[:, 2], name=name), pr.paper.LINE_WEIGHTS
@@ -1340,14 +1344,40 @@ def _axis_names(robot: pr.PlanarRobot) -> tuple[str, str]:
     return (names[0], names[1])
 
 
-def read_points_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y")) -> np.ndarray:
+def read_points_csv(
+    filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y"), line_numbers: list[int] | None = None
+) -> np.ndarray:
     """``--path FILE.csv``: :func:`planar_redundant.paths.read_csv`, with the option named when the file is missing."""
     path = Path(filename)
     if not path.exists():
         raise InvalidPathError(
             f"--path {str(path)!r}: expected 'line', 'circle' or an existing CSV file of x,y via points"
         )
-    return pr.paths.read_csv(path, axes=axes)
+    return pr.paths.read_csv(path, axes=axes, line_numbers=line_numbers)
+
+
+#: ``(file name, line number of each via point)`` of the ``--path FILE.csv`` being planned, for messages.
+_CSV_LINES: list[tuple[str, list[int]]] = []
+_VIA_POINTS = re.compile(r"(via points? |#)(\d+)(?:( and )(\d+))?")
+
+
+def file_lines(text: str) -> str:
+    """``text`` with each via point it names (``via point 3``, ``via points 3 and 4``, ``#3``) followed by its
+    line in the ``--path`` CSV, when the path came from one."""
+    if not _CSV_LINES:
+        return text
+    name, numbers = _CSV_LINES[-1]
+
+    def line_of(k: str) -> str:
+        i = int(k)
+        return f"line {numbers[i]}" if 0 <= i < len(numbers) else "?"
+
+    def named(m: re.Match[str]) -> str:
+        if m.group(4) is None:
+            return f"{m.group(0)} ({line_of(m.group(2))} of {name})"
+        return f"{m.group(0)} ({line_of(m.group(2))} and {line_of(m.group(4))} of {name})"
+
+    return _VIA_POINTS.sub(named, text)
 
 
 def _q_init(robot: pr.PlanarRobot, values: list[float]) -> np.ndarray:

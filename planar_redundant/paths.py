@@ -411,7 +411,9 @@ def cubic_rest_to_rest(start: float, end: float, times: np.ndarray | Sequence[fl
 _HEADER_FIELD = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[[^\]]*\]|\([^)]*\))?$")
 
 
-def read_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y")) -> np.ndarray:
+def read_csv(
+    filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y"), line_numbers: list[int] | None = None
+) -> np.ndarray:
     """Via points from a CSV file: columns ``x,y`` [m] or ``x,y,t`` [m, m, s].
 
     Blank lines and lines starting with ``#`` are skipped. The first other line
@@ -426,6 +428,7 @@ def read_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y
     Args:
         filename: The CSV file.
         axes: Names of the plane's two coordinates accepted in a header besides ``x, y``.
+        line_numbers: If given, filled with the file's line number (from 1) of each via point, in order.
 
     Returns:
         (n, 2) plane coordinates [m], or (n, 3) with the times [s] last; n >= 2.
@@ -488,6 +491,8 @@ def read_csv(filename: str | os.PathLike[str], *, axes: Sequence[str] = ("x", "y
                 f"{where}, field {bad[0]}: {fields[bad[0] - 1]!r}: expected finite numbers, got {line!r}"
             )
         points.append(values)
+        if line_numbers is not None:
+            line_numbers.append(number)
     if len(points) < 2:
         raise InvalidPathError(f"{path}: {len(points)} via point(s), a path needs at least 2 lines of x,y")
     return np.array(points, dtype=float)

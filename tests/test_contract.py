@@ -301,3 +301,14 @@ def test_torque_limits_are_part_of_the_contract(paper_robot: pr.PlanarRobot) -> 
     found = contract.check(paper_robot, pr.paper.line_path(n=8), plan.q, plan.inserted, plan.trajectory, 1e-9, None, half)
     (v,) = [v for v in found if v.kind == "torque"]
     assert v.where in plan.joint_names and v.amount > v.limit and "above its torque limit" in v.message
+
+
+def test_cli_names_a_csv_path_s_via_points_by_their_file_lines(tmp_path: Path) -> None:
+    """Via point 1 of a CSV with a header, a comment and a blank line is its line 5."""
+    csv = tmp_path / "pts.csv"
+    csv.write_text("x,y\n# a comment\n0.5,0.2\n\n0.9,0.9\n0.3,0.5\n")
+    result = _cli("plan", "--path", str(csv), "--method", "pinv", "--no-figures", "--no-html", "--out",
+                  str(tmp_path / "o"), cwd=tmp_path)
+    assert result.returncode == 2 and not (tmp_path / "o").exists()
+    (line,) = result.stderr.splitlines()
+    assert "#1 (line 5 of pts.csv)" in line
