@@ -651,3 +651,27 @@ def test_scene_style_rejects_a_bad_obstacle_colour_and_height():
         SceneStyle(obstacle_colour=(1.2, 0.0, 0.0))
     with pytest.raises(pr.OptionsError, match="obstacle_height"):
         SceneStyle(obstacle_height=0.0)
+
+
+def test_an_animated_urdf_mesh_keeps_its_mesh_scale() -> None:
+    """A visual with <mesh scale> != 1: the playback animation carries a scale track with it (meshcat's animation
+    drops the scale of a matrix, while Pinocchio's own display multiplies the placement by meshScale)."""
+    import meshcat
+
+    from planar_redundant.interpolate import sample_plan
+    from planar_redundant.viz.scene import RobotDrawing, SceneStyle, build_animation
+
+    robot = pr.PlanarRobot.default()
+    drawing = RobotDrawing(robot, SceneStyle())
+    assert drawing.visual_model is not None
+    drawing.visual_model.geometryObjects[0].meshScale = np.array([0.5, 2.0, 3.0])
+    plan = pr.plan(robot, pr.paper.line_path(n=4), "pinv", deviation=None)
+    motion = sample_plan(robot, plan, 10.0)
+    vis = meshcat.Visualizer.__new__(meshcat.Visualizer)  # no server: the animation only records
+    vis.path = meshcat.path.Path(("meshcat",))
+    animation = build_animation(drawing, vis, motion)
+    scaled = [clip for path, clip in animation.clips.items() if path.lower().endswith(drawing._names[0])]
+    assert scaled and "scale" in scaled[0].tracks
+    assert scaled[0].tracks["scale"].values[0] == [0.5, 2.0, 3.0]
+    others = [clip for path, clip in animation.clips.items() if clip not in scaled and "visuals" in path.lower()]
+    assert others and all("scale" not in clip.tracks for clip in others)  # unit scales add no track

@@ -541,7 +541,9 @@ def build_animation(
     for t, q in zip(motion.times, motion.q, strict=True):
         with animation.at_frame(root, float((t - motion.times[0]) * motion.fps)) as frame:
             for name, T, scale in drawing.node_poses(q):
-                frame[name].set_transform(T)
-                if drawing.animates_scale:
+                frame[name].set_transform(T)  # meshcat's animation keeps a matrix's position and rotation only
+                # The cylinders' length, and a URDF mesh's <mesh scale> (Pinocchio's display multiplies the
+                # placement by it): a scale track, or the animated node loses it.
+                if drawing.animates_scale or np.any(scale != 1.0):
                     frame[name].set_property("scale", "vector3", [float(s) for s in scale])
     return animation
