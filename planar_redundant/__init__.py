@@ -53,7 +53,7 @@ from planar_redundant.timing import InfeasibleLimitsError, retime
 
 __version__ = "0.1.0"
 
-_LAZY = ("plots", "viz", "smooth", "drift", "physics")
+_LAZY = ("plots", "viz", "smooth", "drift", "physics", "studio")
 
 __all__ = [
     "DEFAULT_GA_OPTIONS",
@@ -94,6 +94,7 @@ __all__ = [
     "retime",
     "roadmap",
     "smooth",
+    "studio",
     "study",
     "urdf",
     "viz",
