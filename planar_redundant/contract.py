@@ -50,6 +50,7 @@ __all__ = [
     "check_times",
     "interval_peaks",
     "peak_rates",
+    "rate_times",
     "user_numbering",
 ]
 
@@ -117,15 +118,22 @@ def peak_rates(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
     """
     if _identity_timing(motion):
         return _peaks_in_closed_form(motion)
-    u = (np.arange(PER_GRID_INTERVAL) + 0.5) / PER_GRID_INTERVAL
-    grid = (motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel()
-    step = 1.0 / min(RATE_LIMITS, MAX_SEGMENT_SAMPLES / max(motion.duration, 1e-300))
-    dense = np.arange(0.5 * step, motion.duration, step)
-    t = np.unique(np.concatenate([grid, dense, motion.grid_t, motion.arrival_times]))
+    t = rate_times(motion)
     _, qd, qdd = motion.sample(t)
     iv, ia = np.argmax(np.abs(qd), axis=0), np.argmax(np.abs(qdd), axis=0)
     cols = np.arange(motion.n_joints)
     return np.abs(qd[iv, cols]), t[iv], np.abs(qdd[ia, cols]), t[ia]
+
+
+def rate_times(motion: Motion) -> np.ndarray:
+    """Sample times [s] of a retimed motion's velocity, acceleration and torque checks: :data:`PER_GRID_INTERVAL`
+    per timing grid interval (offset by half a sample), :data:`RATE_LIMITS` per second (fewer on hours-long
+    motions), every grid point and every knot's arrival."""
+    u = (np.arange(PER_GRID_INTERVAL) + 0.5) / PER_GRID_INTERVAL
+    grid = (motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel()
+    step = 1.0 / min(RATE_LIMITS, MAX_SEGMENT_SAMPLES / max(motion.duration, 1e-300))
+    dense = np.arange(0.5 * step, motion.duration, step)
+    return np.unique(np.concatenate([grid, dense, motion.grid_t, motion.arrival_times]))
 
 
 def interval_peaks(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -332,10 +340,7 @@ def _torque_violation(
     (n_joints,) [N m or N], sampled as the velocities of a retimed motion are (:func:`peak_rates`)."""
     from planar_redundant.dynamics import motion_torques
 
-    u = (np.arange(PER_GRID_INTERVAL) + 0.5) / PER_GRID_INTERVAL
-    grid = (motion.grid_t[:-1, None] + u * np.diff(motion.grid_t)[:, None]).ravel()
-    step = 1.0 / min(RATE_LIMITS, MAX_SEGMENT_SAMPLES / max(motion.duration, 1e-300))
-    t = np.unique(np.concatenate([grid, np.arange(0.5 * step, motion.duration, step), motion.grid_t]))
+    t = rate_times(motion)
     worst, when, joint = 0.0, 0.0, 0
     for a in range(0, t.size, CHUNK):
         tau = np.abs(motion_torques(robot, motion, t[a : a + CHUNK]))

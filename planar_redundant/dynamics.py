@@ -116,14 +116,9 @@ def require_inertias(robot: PlanarRobot) -> None:
 
 def urdf_effort_limits(robot: PlanarRobot) -> np.ndarray:
     """(n_joints,) the URDF's ``<limit effort>`` per joint [N m or N]; inf where none is given (0 or absent)."""
-    model = robot.model
-    values = np.full(robot.n_joints, np.inf)
-    for k, name in enumerate(robot.joint_names):
-        jid = model.getJointId(name)
-        if jid < model.njoints:
-            e = float(model.effortLimit[model.joints[jid].idx_v])
-            values[k] = e if 0 < e < 1e300 else np.inf
-    return values
+    from planar_redundant.robot import urdf_joint_limits
+
+    return urdf_joint_limits(robot, "effortLimit")
 
 
 class _Dynamics:

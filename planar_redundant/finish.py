@@ -21,6 +21,7 @@ from planar_redundant import avoid, contract, ik
 from planar_redundant.contract import user_numbering
 from planar_redundant.deviation import (
     DEFAULT_DEVIATION,
+    MAX_ROUNDS,
     _insert_middles,
     bound_deviation,
     deviation_profile,
@@ -163,10 +164,7 @@ def _deviation_among_obstacles(
     """:func:`_deviation_step` among obstacles: the middles of the segments that leave the bound are solved
     clear (:func:`_clear_middles`: Newton from the motion there, or the arm followed with avoidance along the
     desired segment from either end), so that the clearance step does not move them onto another branch
-    (which swings the links, and the tip off the path, between them); halved at most ``MAX_ROUNDS`` times."""
-    from planar_redundant.deviation import MAX_ROUNDS
-
-    SPLITS = 8
+    (which swings the links, and the tip off the path, between them); halved at most ``SPLITS`` times per user's segment."""
     robot, scene = req.robot, req.scene
     bound = _bound(req)
     assert bound is not None and scene is not None
@@ -448,6 +446,9 @@ def _collision_error(scene: Any, plan: Plan, contact: Any) -> CollisionError:
         ) + message[4:]
     return CollisionError(message, [seg, seg + 1], contact.other, plan)
 
+
+#: Halvings at most of a user's segment among obstacles (deviation middles solved clear).
+SPLITS = 8
 
 #: Rounds at most of (deviation, clearance) insertions: clearance insertions can take the tip off the
 #: path and deviation insertions (solved without the obstacles) can collide, so both run until both hold.

@@ -27,7 +27,7 @@ from planar_redundant.obstacles import Scene
 from planar_redundant.optim import GAOptions, PatternSearchOptions
 from planar_redundant.optim._rng import as_generator
 from planar_redundant.paths import Path, cubic_rest_to_rest
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.robot import PlanarRobot, urdf_joint_limits
 
 __all__ = [
     "DEFAULT_GA_OPTIONS",
@@ -98,19 +98,8 @@ def ps_limits(options: PatternSearchOptions, n_joints: int) -> PatternSearchOpti
 
 
 def urdf_velocity_limits(robot: PlanarRobot) -> np.ndarray:
-    """(n_joints,) the URDF's ``<limit velocity>`` per joint [rad/s or m/s]; inf where none is given.
-
-    URDF makes ``velocity`` a required attribute of ``<limit>``, so files without a real
-    limit write 0 (example-robot-data's double pendulum): 0 is read as "not given".
-    """
-    model = robot.model
-    values = np.full(robot.n_joints, np.inf)
-    for k, name in enumerate(robot.joint_names):
-        jid = model.getJointId(name)
-        if jid < model.njoints:
-            v = float(model.velocityLimit[model.joints[jid].idx_v])
-            values[k] = v if 0 < v < 1e300 else np.inf
-    return values
+    """(n_joints,) the URDF's ``<limit velocity>`` per joint [rad/s or m/s]; inf where none is given (0 or absent)."""
+    return urdf_joint_limits(robot, "velocityLimit")
 
 
 @dataclass(frozen=True)

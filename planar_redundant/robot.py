@@ -76,7 +76,7 @@ from planar_redundant.errors import InvalidPathError, OptionsError, UnreachableE
 from planar_redundant.plane import check_planar, plane_axis, plane_basis, poe_coefficients
 from planar_redundant.urdf import leaf_links, package_search_dirs, read_urdf, validate_urdf
 
-__all__ = ["PLANAR_EXAMPLE_ROBOTS", "PlanarRobot", "default_urdf_path", "example_robot_data_urdf"]
+__all__ = ["PLANAR_EXAMPLE_ROBOTS", "PlanarRobot", "default_urdf_path", "example_robot_data_urdf", "urdf_joint_limits"]
 
 #: example-robot-data's robots that are planar arms (each loads as a PlanarRobot: checked by the tests).
 PLANAR_EXAMPLE_ROBOTS = ("asr_twodof", "double_pendulum", "double_pendulum_continuous", "double_pendulum_simple")
@@ -588,6 +588,24 @@ class PlanarRobot:
         return np.stack([col.real, col.imag], axis=-2)
 
     _jacobian_unchecked = jacobian_unchecked  # the former private name, still used inside this class
+
+
+def urdf_joint_limits(robot: PlanarRobot, attribute: str) -> np.ndarray:
+    """(n_joints,) one of Pinocchio's per-joint limit arrays (``"velocityLimit"``, ``"effortLimit"``) for the
+    robot's joints, in its joint order; inf where the URDF gives none.
+
+    URDF makes ``velocity`` and ``effort`` required attributes of ``<limit>``, so files without a real
+    limit write 0 (example-robot-data's double pendulum): 0 is read as "not given".
+    """
+    model = robot.model
+    limits = getattr(model, attribute)
+    values = np.full(robot.n_joints, np.inf)
+    for k, name in enumerate(robot.joint_names):
+        jid = model.getJointId(name)
+        if jid < model.njoints:
+            v = float(limits[model.joints[jid].idx_v])
+            values[k] = v if 0 < v < 1e300 else np.inf
+    return values
 
 
 def _as_dirs(package_dirs: object) -> list[str]:
