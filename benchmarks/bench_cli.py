@@ -11,7 +11,7 @@ below), and reports the median over ``--repeat`` runs of
                 plan.json, figures and the HTML, ending the processes started.
 
 Peers measured in the same run: ``python -c pass`` (the interpreter alone) and
-``python -c "import planar_redundant.cli"`` (what every command pays before it
+``python -c "import planar_redundant.cli.commands"`` (what every command pays before it
 starts). A second table splits one cold run into its phases, in one interpreter
 (import, robot loading, planning, figures, HTML export), to show where the overhead
 goes. The issue's target is an overhead <= 1.5 s with figures and HTML.
@@ -52,16 +52,16 @@ import json, sys, time
 from pathlib import Path
 t = {}
 start = time.perf_counter()
-import planar_redundant.cli  # noqa: F401
+import planar_redundant.cli.commands  # noqa: F401
 import planar_redundant as pr
-t["import planar_redundant.cli"] = time.perf_counter() - start
+t["import planar_redundant.cli.commands"] = time.perf_counter() - start
 s = time.perf_counter(); robot = pr.PlanarRobot.default(); t["robot loading"] = time.perf_counter() - s
 s = time.perf_counter()
 plan = pr.plan(robot, pr.paper.line_path(), "gps", weights=pr.paper.LINE_WEIGHTS, q_init=pr.paper.Q_INIT, seed=0)
 t["planning"] = time.perf_counter() - s
 out = Path(sys.argv[1])
 s = time.perf_counter(); plan.save(out / "plan.json"); t["plan.json"] = time.perf_counter() - s
-s = time.perf_counter(); import planar_redundant.plots; t["import plots (matplotlib)"] = time.perf_counter() - s
+s = time.perf_counter(); import planar_redundant.viz.plots; t["import plots (matplotlib)"] = time.perf_counter() - s
 s = time.perf_counter(); pr.plots.paper_figures([plan], robot).save(out / "figures"); t["figures"] = time.perf_counter() - s
 s = time.perf_counter(); import planar_redundant.viz; t["import viz (meshcat)"] = time.perf_counter() - s
 s = time.perf_counter(); pr.viz.export_html(robot, plan, out / "playback.html"); t["HTML export"] = time.perf_counter() - s
@@ -110,14 +110,14 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="bench_cli-") as name:
         tmp = Path(name)
         timed(
-            [sys.executable, "-c", "import planar_redundant.cli, planar_redundant.plots, planar_redundant.viz"], tmp
+            [sys.executable, "-c", "import planar_redundant.cli.commands, planar_redundant.viz.plots, planar_redundant.viz"], tmp
         )  # warm the disk cache
         python_s = statistics.median(timed([sys.executable, "-c", "pass"], tmp) for _ in range(args.repeat))
         import_s = statistics.median(
-            timed([sys.executable, "-c", "import planar_redundant.cli"], tmp) for _ in range(args.repeat)
+            timed([sys.executable, "-c", "import planar_redundant.cli.commands"], tmp) for _ in range(args.repeat)
         )
         lines += [
-            f'peers: `python -c pass` {python_s:.3f} s; `python -c "import planar_redundant.cli"` {import_s:.3f} s',
+            f'peers: `python -c pass` {python_s:.3f} s; `python -c "import planar_redundant.cli.commands"` {import_s:.3f} s',
             "",
             "| flags | wall [s] | planning [s] | overhead [s] | overhead - interpreter [s] |",
             "|---|---|---|---|---|",

@@ -12,7 +12,7 @@ and a 4-link arm in a vertical plane (tests/data/planar_xz_inertial.urdf, gravit
   collocation only holds the limits at its grid points, so it is slightly optimistic) and the
   limits they reach at 1 kHz;
 * jerk: the largest |qdd| change between consecutive 1 ms samples, divided by 1 ms;
-* MuJoCo (``planar_redundant.physics.track``): the trajectory exported at 1 kHz, retimed at 95 %
+* MuJoCo (``planar_redundant.motion.physics.track``): the trajectory exported at 1 kHz, retimed at 95 %
   of the motors' torque limits, run under computed-torque control clipped to the motors' limits:
   the tip's largest distance from the desired path and from the planned tip, and the largest
   torque asked for over the limits.
@@ -36,7 +36,7 @@ import pinocchio as pin
 from scipy.interpolate import CubicHermiteSpline
 
 import planar_redundant as pr
-from planar_redundant import physics
+from planar_redundant.motion import physics
 
 try:
     from benchmarks._report import ROOT, collector, load, provenance, speed_probe, write_report
@@ -79,7 +79,7 @@ def cases() -> list[dict]:
         {
             "name": "paper line",
             "robot": paper,
-            "urdf": pr.robot.default_urdf_path(),
+            "urdf": pr.model.robot.default_urdf_path(),
             "path": pr.paper.line_path(),
             "kw": {"weights": pr.paper.LINE_WEIGHTS, "q_init": pr.paper.Q_INIT},
             "limits": common,
@@ -89,7 +89,7 @@ def cases() -> list[dict]:
         {
             "name": "paper circle",
             "robot": paper,
-            "urdf": pr.robot.default_urdf_path(),
+            "urdf": pr.model.robot.default_urdf_path(),
             "path": pr.paper.circle_path(),
             "kw": {"weights": pr.paper.CIRCLE_WEIGHTS, "q_init": pr.paper.Q_INIT},
             "limits": common,
@@ -266,7 +266,7 @@ def main() -> None:
     emit()
     emit(
         f"MuJoCo: retimed under the limits above with {MARGIN:g} of the motors' torque limits, exported at 1 kHz "
-        "with effort, run by planar_redundant.physics.track (computed torque, Kp 400 / Kd 40, RK4 at 1 ms, torques "
+        "with effort, run by planar_redundant.motion.physics.track (computed torque, Kp 400 / Kd 40, RK4 at 1 ms, torques "
         "clipped to the motors' limits); the tip from MuJoCo's body pose."
     )
     emit()

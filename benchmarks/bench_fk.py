@@ -23,7 +23,7 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.model.robot import PlanarRobot
 
 
 def best_time(fn: Callable[[], object], repeat: int, number: int) -> float:

@@ -58,8 +58,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _report  # noqa: E402
 
 import planar_redundant as pr  # noqa: E402
-from planar_redundant import ik, planner  # noqa: E402
 from planar_redundant.obstacles import Circle, Polygon, Scene  # noqa: E402
+from planar_redundant.paths import ik  # noqa: E402
+from planar_redundant.planning import planner  # noqa: E402
 
 RATE = 10_000.0
 CLEARANCE = 0.01
@@ -264,7 +265,7 @@ def run_peer(scene_spec: dict[str, Any]) -> dict[str, Any]:
 def posts_away_from(robot: pr.PlanarRobot, path: pr.Path, count: int, rng: np.random.Generator) -> list[Circle]:
     """``count`` posts of 2 cm radius in the upper workspace, at least 10 cm from the desired path, drawn again
     (seeded) until the roadmap holds a chain among them: the growth is measured on solvable scenes."""
-    from planar_redundant.roadmap import NoChain, search
+    from planar_redundant.planning.roadmap import NoChain, search
 
     dense = path.point_on_segment(np.repeat(np.arange(path.n - 1), 20), np.tile(np.linspace(0, 1, 20), path.n - 1))
     while True:

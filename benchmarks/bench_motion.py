@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 
 import planar_redundant as pr
+from planar_redundant.model.urdf import planar_chain_urdf
 from planar_redundant.optim import GAOptions
-from planar_redundant.urdf import planar_chain_urdf
 
 try:
     from benchmarks._report import load, provenance, speed_probe, write_report

@@ -63,8 +63,8 @@ if str(ROOT) not in sys.path:
 from _report import collector, fmt_time, load, provenance, speed_probe, write_report  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 import planar_redundant as pr  # noqa: E402
-from planar_redundant import paper  # noqa: E402
-from planar_redundant.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS, with_options  # noqa: E402
+from planar_redundant.planning.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS, with_options  # noqa: E402
+from planar_redundant.studies import paper  # noqa: E402
 
 #: Clearance asked for [m].
 CLEARANCE = 0.01

@@ -43,9 +43,9 @@ if str(ROOT) not in sys.path:
 from _report import collector, load, provenance, speed_probe, write_report  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 import planar_redundant as pr  # noqa: E402
-from planar_redundant import paper  # noqa: E402
-from planar_redundant.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS, with_options  # noqa: E402
-from planar_redundant.urdf import planar_chain_urdf  # noqa: E402
+from planar_redundant.model.urdf import planar_chain_urdf  # noqa: E402
+from planar_redundant.planning.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS, with_options  # noqa: E402
+from planar_redundant.studies import paper  # noqa: E402
 
 START, END = (0.8, 0.4), (0.1, 0.9)
 #: E_e [m] issue 4 asks of gps on the paper's 20 via points; here also the bar per 20 via points.

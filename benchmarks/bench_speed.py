@@ -49,8 +49,9 @@ from _report import collector, load, provenance, speed_probe, write_report  # no
 from bench_planner import FULL, QUICK, make_case, peer_sequential, peer_trajectory  # noqa: E402
 
 import planar_redundant as pr  # noqa: E402
-from planar_redundant import _compiled, paper  # noqa: E402
-from planar_redundant.urdf import planar_chain_urdf  # noqa: E402
+from planar_redundant.model.urdf import planar_chain_urdf  # noqa: E402
+from planar_redundant.planning import compiled as _compiled  # noqa: E402
+from planar_redundant.studies import paper  # noqa: E402
 
 TIME_GOAL_S = 0.030
 RATIO_GOAL = 80.0

@@ -25,7 +25,7 @@ from typing import Any
 
 import planar_redundant as pr
 from planar_redundant.optim import GAOptions
-from planar_redundant.study import ignore_sigint
+from planar_redundant.studies.study import ignore_sigint
 
 try:
     from benchmarks._report import load, provenance, speed_probe, write_report

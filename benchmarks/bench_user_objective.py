@@ -45,7 +45,7 @@ from benchmarks._report import collector, load, provenance, speed_probe, write_r
 from planar_redundant.optim import GAOptions, PatternSearchOptions, ga, pattern_search  # noqa: E402
 from planar_redundant.optim.ga_compiled import ENV, enabled  # noqa: E402
 from planar_redundant.optim.problems import rastrigin  # noqa: E402
-from planar_redundant.paper import GA_OPTIONS as TABLE1  # noqa: E402
+from planar_redundant.studies.paper import GA_OPTIONS as TABLE1  # noqa: E402
 
 
 def free(x: np.ndarray) -> np.ndarray:

@@ -5,7 +5,7 @@ Part 1, the outputs of ``planar-redundant plan`` (issue 11). For the paper's lin
 with ``gps`` (seed 0), each measurement runs in a fresh Python process, as the command
 pays it (imports included), and is the median of ``--repeat`` processes:
 
-* ``figures``  ``import planar_redundant.plots``, ``paper_figures([plan], robot)`` and
+* ``figures``  ``import planar_redundant.viz.plots``, ``paper_figures([plan], robot)`` and
                ``.save(dir)`` (3 figures, PNG at 150 dpi + SVG), split into import /
                create / save;
 * ``html``     ``import planar_redundant.viz`` and ``export_html(robot, plan, file)``.
@@ -89,7 +89,7 @@ def child(variant: str, plan_file: str, out: str) -> None:
     out_dir = Path(out)
     t0 = time.perf_counter()
     if variant.startswith("figures"):
-        import planar_redundant.plots as plots
+        import planar_redundant.viz.plots as plots
 
         t1 = time.perf_counter()
         figures = plots.paper_figures([plan], robot)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import planar_redundant as pr
 from planar_redundant._io import atomic_write_bytes, atomic_write_text
-from planar_redundant.study import ignore_sigint, parse_seeds
+from planar_redundant.studies.study import ignore_sigint, parse_seeds
 
 try:
     from benchmarks._report import load, provenance, speed_probe

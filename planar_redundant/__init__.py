@@ -24,8 +24,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from planar_redundant import analytic, dynamics, fitness, obstacles, optim, paper, paths, planner, roadmap, urdf
-from planar_redundant.dynamics import MissingInertiaError
+from planar_redundant import _moved, obstacles, optim, paths
 from planar_redundant.errors import (
     CollisionError,
     InvalidPathError,
@@ -35,10 +34,16 @@ from planar_redundant.errors import (
     UnreachableError,
     URDFError,
 )
-from planar_redundant.fitness import Weights
-from planar_redundant.motion import Motion
-from planar_redundant.paths import Path
-from planar_redundant.planner import (
+from planar_redundant.model import dynamics, urdf
+from planar_redundant.model.dynamics import MissingInertiaError
+from planar_redundant.model.robot import PlanarRobot
+from planar_redundant.motion.motion import Motion
+from planar_redundant.motion.timing import InfeasibleLimitsError, retime
+from planar_redundant.paths import analytic
+from planar_redundant.paths.path import Path
+from planar_redundant.planning import fitness, planner, roadmap
+from planar_redundant.planning.fitness import Weights
+from planar_redundant.planning.planner import (
     DEFAULT_GA_OPTIONS,
     DEFAULT_PS_OPTIONS,
     FORMULATIONS,
@@ -46,14 +51,23 @@ from planar_redundant.planner import (
     PlanInterrupted,
     plan,
 )
-from planar_redundant.result import Plan, Stage
-from planar_redundant.robot import PlanarRobot
-from planar_redundant.study import Study, StudyInterrupted, study
-from planar_redundant.timing import InfeasibleLimitsError, retime
+from planar_redundant.planning.result import Plan, Stage
+from planar_redundant.studies import paper
+from planar_redundant.studies.study import Study, StudyInterrupted, study
+
+_moved.install()
 
 __version__ = "0.1.0"
 
-_LAZY = ("plots", "viz", "smooth", "drift", "physics", "studio")
+# public modules imported on first use: name -> where it lives
+_LAZY = {
+    "plots": "viz.plots",
+    "viz": "viz",
+    "smooth": "planning.smooth",
+    "drift": "studies.drift",
+    "physics": "motion.physics",
+    "studio": "studio",
+}
 
 __all__ = [
     "DEFAULT_GA_OPTIONS",
@@ -104,6 +118,9 @@ __all__ = [
 def __getattr__(name: str) -> Any:
     # meshcat, matplotlib and scipy.optimize are slow to import: load these modules on first use (PEP 562).
     if name in _LAZY:
+        return importlib.import_module(f"planar_redundant.{_LAZY[name]}")
+    if f"planar_redundant.{name}" in _moved.MOVED:
+        # pr.robot, pr.timing ...: the modules before the parts became packages (one release, with a warning)
         return importlib.import_module(f"planar_redundant.{name}")
     raise AttributeError(f"module 'planar_redundant' has no attribute {name!r}")
 

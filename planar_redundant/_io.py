@@ -13,7 +13,7 @@ it, so a reader never sees half a file and an interrupted write leaves the
 previous file as it was.
 
 Trajectory files for controllers (:func:`trajectory_csv`, :func:`joint_trajectory_json`):
-the text of a sampled motion, written by :meth:`planar_redundant.result.Plan.export_trajectory`.
+the text of a sampled motion, written by :meth:`planar_redundant.planning.result.Plan.export_trajectory`.
 """
 
 from __future__ import annotations

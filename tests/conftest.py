@@ -8,7 +8,7 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.model.robot import PlanarRobot
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -16,7 +16,7 @@ def _compiled_kernels() -> None:
     """Compile (or load) the numba kernels before any test, whatever the order the tests run in: the
     commands that tests start as sub-processes then find them in numba's cache and print no compile
     notice (``make setup`` runs ``planar-redundant warm-up`` for the same reason)."""
-    from planar_redundant import cli
+    from planar_redundant.cli import commands as cli
 
     assert cli.main(["warm-up"]) == 0
 
@@ -55,7 +55,7 @@ def paper_share_parameters() -> tuple[np.ndarray, np.ndarray]:
     """``(prm, q_prev)`` of the compiled share (``_fk_kernels.share_values``) for via point 3 of the
     paper's line, chained to a previous tip 1 cm off via point 2: the GA kernels' test objective."""
     import planar_redundant as pr
-    from planar_redundant.fitness import Fitness
+    from planar_redundant.planning.fitness import Fitness
 
     fitness = Fitness(PlanarRobot.default(), pr.paper.line_path().points, pr.paper.Q_INIT, pr.paper.LINE_WEIGHTS)
     prm = np.zeros(11)

@@ -44,7 +44,7 @@ def _clearance_5mm() -> None:
 
 
 def _retime_5pc() -> None:
-    from planar_redundant import timing
+    from planar_redundant.motion import timing
 
     original = timing.retime_motion
 
@@ -69,7 +69,7 @@ def _ga_no_crossover() -> None:
 
 
 def _fk_link_1mm() -> None:
-    from planar_redundant.robot import PlanarRobot
+    from planar_redundant.model.robot import PlanarRobot
 
     original = PlanarRobot.fk_unchecked
 

@@ -7,10 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planar_redundant import analytic, paths
 from planar_redundant.errors import OptionsError, UnreachableError
-from planar_redundant.robot import PlanarRobot
-from planar_redundant.urdf import planar_chain_urdf
+from planar_redundant.model.robot import PlanarRobot
+from planar_redundant.model.urdf import planar_chain_urdf
+from planar_redundant.paths import analytic
+from planar_redundant.paths import path as paths
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 PHI_30_70 = (np.deg2rad(30.0), np.deg2rad(70.0))

@@ -43,8 +43,8 @@ def test_default_options_are_exported_as_the_planner_uses_them() -> None:
 
 
 def test_the_results_module_is_not_hidden_by_the_plan_function() -> None:
-    """``import planar_redundant.result as m`` gives the module; no module is named like ``pr.plan``."""
-    import planar_redundant.result as m
+    """``import planar_redundant.planning.result as m`` gives the module; no module is named like ``pr.plan``."""
+    import planar_redundant.planning.result as m
 
     assert isinstance(m, types.ModuleType) and m.Plan is pr.Plan and m.Stage is pr.Stage
     assert callable(pr.plan) and not isinstance(pr.plan, types.ModuleType)
@@ -72,13 +72,13 @@ def _imported_modules(source: Path) -> set[str]:
 
 def test_interpolate_sits_below_the_results() -> None:
     """interpolate.py imports neither the results nor the planner (it reads plans through a protocol)."""
-    imported = _imported_modules(PACKAGE / "interpolate.py")
-    assert not {m for m in imported if m.startswith(("planar_redundant.result", "planar_redundant.planner"))}
+    imported = _imported_modules(PACKAGE / "motion" / "interpolate.py")
+    assert not {m for m in imported if m.startswith(("planar_redundant.planning.result", "planar_redundant.planning.planner"))}
 
 
 def test_interpolate_samples_any_object_with_the_protocols_attributes(robot: pr.PlanarRobot) -> None:
     """sample_plan needs only joint_names, q, times, duration and sample(t): a plain stand-in gives the plan's frames."""
-    from planar_redundant.interpolate import sample_plan
+    from planar_redundant.motion.interpolate import sample_plan
 
     path = pr.paper.line_path(n=4)
     plan = pr.plan(robot, path, "analytic")

@@ -137,7 +137,7 @@ def test_exported_html_plays_the_paper_line_by_itself(paper_line_plan, tmp_path)
 def test_an_arm_without_materials_reads_against_the_background(paper_line_plan, tmp_path):
     """URDF visuals without a material are drawn in the link colours, and links, joints and paths contrast with the background."""
     _, plan = paper_line_plan
-    xml = open(pr.robot.default_urdf_path(), encoding="utf-8").read()
+    xml = open(pr.model.robot.default_urdf_path(), encoding="utf-8").read()
     xml = re.sub(r'<material name="colour_\d">.*?</material>|<material name="colour_\d" />', "", xml, flags=re.S)
     plain = pr.PlanarRobot.from_urdf(xml, tip="tool0")
     html = pr.viz.export_html(plain, plan, tmp_path / "plain.html", loop=False)

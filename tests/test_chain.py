@@ -1,4 +1,4 @@
-"""planar_redundant.chain: tip choice, chain reduction, joint kinds and limits on Pinocchio models."""
+"""planar_redundant.model.chain: tip choice, chain reduction, joint kinds and limits on Pinocchio models."""
 
 from __future__ import annotations
 
@@ -6,9 +6,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from planar_redundant.chain import add_offset_frame, choose_tip, classify, joint_limits, joint_screws, reduce_to_chain
 from planar_redundant.errors import URDFError
-from planar_redundant.urdf import planar_chain_urdf
+from planar_redundant.model.chain import (
+    add_offset_frame,
+    choose_tip,
+    classify,
+    joint_limits,
+    joint_screws,
+    reduce_to_chain,
+)
+from planar_redundant.model.urdf import planar_chain_urdf
 
 
 def _model(**kwargs) -> pin.Model:

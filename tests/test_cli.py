@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import cli
+from planar_redundant.cli import commands as cli
 
 ROOT = Path(__file__).resolve().parent.parent
 #: A plan run that takes about a second: small GA, pattern search to the end.

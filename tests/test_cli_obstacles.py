@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import cli
-from planar_redundant.finish import clearance_profile
+from planar_redundant.cli import commands as cli
 from planar_redundant.obstacles import Circle, Polygon
-from planar_redundant.planner import DEFAULT_GA_OPTIONS
+from planar_redundant.planning.finish import clearance_profile
+from planar_redundant.planning.planner import DEFAULT_GA_OPTIONS
 from planar_redundant.viz.static import scene_commands
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -156,7 +156,7 @@ def test_a_urdf_of_fixed_objects_gives_the_obstacles_its_collision_geometry_make
     assert (box.name, ball.name) == ("box_0", "ball_0")
     np.testing.assert_allclose(box.bounds(), [[0.45, -0.25], [0.55, -0.15]], atol=1e-12)
     assert ball.center == pytest.approx((-0.5, 0.3)) and ball.radius == pytest.approx(0.05)
-    code, stdout, err = main(["info", str(pr.robot.default_urdf_path()), "--obstacles", str(tmp_path / "scene.urdf")], capsys)
+    code, stdout, err = main(["info", str(pr.model.robot.default_urdf_path()), "--obstacles", str(tmp_path / "scene.urdf")], capsys)
     assert code == 0, err
     assert "obstacles 2 (plane coordinates)" in stdout and "  box_0: convex polygon of 4 vertices" in stdout
 
@@ -243,7 +243,7 @@ def test_no_collision_free_motion_writes_the_colliding_plan_and_exits_3(tmp_path
 def test_info_reports_the_collision_geometry_and_the_obstacles_given(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """info: the link capsules as plan uses them (radius, endpoints at q = 0), the self-collision pairs, the obstacles,
     and a warning for an obstacle over the base."""
-    urdf = str(pr.robot.default_urdf_path())
+    urdf = str(pr.model.robot.default_urdf_path())
     code, stdout, err = main(["info", urdf], capsys)
     assert code == 0, err
     # Without flags: the geometry plan uses by default (the URDF's <collision> elements if it has any, else bare links).

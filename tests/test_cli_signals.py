@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import _cli_io
+from planar_redundant.cli import io as _cli_io
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="POSIX signals, /proc and /dev/full")
 

@@ -1,4 +1,4 @@
-"""Every plan keeps its promises (planar_redundant.contract), measured by oracles of this file's own.
+"""Every plan keeps its promises (planar_redundant.planning.contract), measured by oracles of this file's own.
 
 Each broken promise of the contract issue is reproduced here: the plan either keeps the promise,
 measured independently, or is not a success and says so. The oracles share no code with the
@@ -21,9 +21,9 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import contract
 from planar_redundant._io import duration_message
-from planar_redundant.motion import Motion
+from planar_redundant.motion.motion import Motion
+from planar_redundant.planning import contract
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data"
@@ -213,7 +213,7 @@ def test_the_approach_move_starts_at_q_init_at_rest_and_keeps_the_limits(paper_r
     # Finite differences of the exported positions: within the URDF's 10 rad/s, and continuous at the join.
     v = np.abs(np.diff(q, axis=0) / np.diff(t)[:, None]).max(axis=0)
     assert np.all(v <= 10.0 * (1 + 1e-6))
-    from planar_redundant.approach import approach_sample
+    from planar_redundant.motion.approach import approach_sample
 
     _, qd_end, qdd_end = approach_sample(pr.paper.Q_INIT, plan.q[0], lead, np.array([lead]), np.zeros(3, bool))
     assert np.all(qd_end == 0) and np.all(qdd_end == 0)  # it joins the plan's motion, which starts at rest

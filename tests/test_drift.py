@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant.drift import loop_drift, study
+from planar_redundant.studies.drift import loop_drift, study
 
 
 def test_loop_drift_by_hand() -> None:

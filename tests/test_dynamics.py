@@ -74,7 +74,7 @@ def _times(plan: pr.Plan, rate: float = 1000.0, offset: float = 3.7e-4) -> np.nd
 # -- inertias ---------------------------------------------------------------------------------
 def test_shipped_arm_has_aluminium_tube_inertias(arm: pr.PlanarRobot) -> None:
     """Each link's <inertial> is a 2700 kg/m^3 tube, r = 20 mm, wall 2 mm, of the link's length (closed form here)."""
-    root = ET.parse(pr.robot.default_urdf_path()).getroot()
+    root = ET.parse(pr.model.robot.default_urdf_path()).getroot()
     for name, length in (("link_1", 0.4), ("link_2", 0.3), ("link_3", 0.3)):
         inertial = root.find(f"link[@name='{name}']/inertial")
         assert inertial is not None
@@ -130,7 +130,7 @@ def test_torque_limited_retime_holds_every_limit_by_rnea_at_1khz(arm: pr.PlanarR
     plan = pr.retime(base, robot=arm, **limits)
     t = _times(plan)
     q, qd, qdd = plan.sample(t)
-    tau = _Rnea(pr.robot.default_urdf_path(), arm.joint_names)(q, qd, qdd)
+    tau = _Rnea(pr.model.robot.default_urdf_path(), arm.joint_names)(q, qd, qdd)
     ratio_tau = np.abs(tau) / np.array(limits["torque"])
     assert ratio_tau.max() <= 1.0 + 1e-6
     assert np.abs(qd).max() <= 1.5 * (1 + 1e-6) and np.abs(qdd).max() <= 8.0 * (1 + 1e-6)
@@ -157,7 +157,7 @@ def test_torque_urdf_reads_limit_effort(arm: pr.PlanarRobot) -> None:
     plan = pr.retime(base, velocity=10.0, torque="urdf", robot=arm)
     assert plan.limits["retime_torque"] == [10.0, 10.0, 10.0]
     t = _times(plan)
-    tau = _Rnea(pr.robot.default_urdf_path(), arm.joint_names)(*plan.sample(t))
+    tau = _Rnea(pr.model.robot.default_urdf_path(), arm.joint_names)(*plan.sample(t))
     assert np.abs(tau).max() <= 10.0 * (1 + 1e-6)
 
 
@@ -217,7 +217,7 @@ def test_retime_is_within_1_percent_of_fine_grid_toppra(arm: pr.PlanarRobot, kin
     base = _paper_plan(arm, kind)
     tau = [0.35, 0.12, 0.03]
     plan = pr.retime(base, velocity=1.5, acceleration=8.0, torque=tau, robot=arm)
-    fine = _toppra_fine(plan, pr.robot.default_urdf_path(), list(arm.joint_names), 1.5, 8.0, tau, 12_000)
+    fine = _toppra_fine(plan, pr.model.robot.default_urdf_path(), list(arm.joint_names), 1.5, 8.0, tau, 12_000)
     assert plan.duration <= 1.01 * fine
     # Not faster than the optimum (up to the fine grid's own optimism).
     assert plan.duration >= 0.998 * fine
@@ -265,7 +265,7 @@ def test_exports_carry_feed_forward_torques(arm: pr.PlanarRobot, tmp_path: pathl
     qd = np.array([p["velocities"] for p in pts])
     qdd = np.array([p["accelerations"] for p in pts])
     effort = np.array([p["effort"] for p in pts])
-    np.testing.assert_allclose(effort, _Rnea(pr.robot.default_urdf_path(), arm.joint_names)(q, qd, qdd), atol=1e-12)
+    np.testing.assert_allclose(effort, _Rnea(pr.model.robot.default_urdf_path(), arm.joint_names)(q, qd, qdd), atol=1e-12)
     assert np.abs(effort).max() <= 0.2 * (1 + 1e-6) and np.abs(effort).max() > 0.19
     text = (tmp_path / "t.csv").read_text().splitlines()
     header = text[0].split(",")
@@ -281,7 +281,7 @@ def test_exports_carry_feed_forward_torques(arm: pr.PlanarRobot, tmp_path: pathl
 
 # -- command line -----------------------------------------------------------------------------
 def test_cli_max_torque_retimes_and_exports_torques(tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from planar_redundant.cli import main
+    from planar_redundant.cli.commands import main
 
     fast = ["--population", "20", "--generations", "5", "--quiet", "--no-figures", "--no-html"]
     out = tmp_path / "out"
@@ -315,7 +315,7 @@ def test_motion_figure_has_a_torque_panel_for_torque_limited_plans(arm: pr.Plana
     assert len(fig.axes) == 4 and "torque" in fig.axes[2].get_ylabel()
     line = next(x for x in fig.axes[2].get_lines() if x.get_gid() == "torque:joint_2")
     t, tau = line.get_data()
-    expected = _Rnea(pr.robot.default_urdf_path(), arm.joint_names)(*plan.sample(np.asarray(t)))[:, 1]
+    expected = _Rnea(pr.model.robot.default_urdf_path(), arm.joint_names)(*plan.sample(np.asarray(t)))[:, 1]
     np.testing.assert_allclose(tau, expected, atol=1e-12)
     limits = sorted(x.get_ydata()[0] for x in fig.axes[2].get_lines() if x.get_gid() == "torque_limit:joint_2")
     assert limits == [-0.12, 0.12]
@@ -328,7 +328,7 @@ def test_fewer_samples_are_faster_to_compute_slightly_slower_and_still_hold_the_
     coarse = pr.retime(base, velocity=1.5, acceleration=8.0, torque=0.2, robot=arm, samples=300)
     assert fine.duration < coarse.duration < 1.1 * fine.duration
     q, qd, qdd = coarse.sample(_times(coarse))
-    assert np.abs(_Rnea(pr.robot.default_urdf_path(), arm.joint_names)(q, qd, qdd)).max() <= 0.2 * (1 + 1e-6)
+    assert np.abs(_Rnea(pr.model.robot.default_urdf_path(), arm.joint_names)(q, qd, qdd)).max() <= 0.2 * (1 + 1e-6)
     assert np.abs(qdd).max() <= 8.0 * (1 + 1e-6)
     with pytest.raises(pr.InfeasibleLimitsError, match="samples=0"):
         pr.retime(base, velocity=1.0, samples=0)
@@ -337,7 +337,7 @@ def test_fewer_samples_are_faster_to_compute_slightly_slower_and_still_hold_the_
 def test_planar_chain_urdf_tube_inertias_follow_the_link_direction() -> None:
     """An arm about world Y (links along X) and one about an oblique axis: Pinocchio's inertia about the link's
     centre equals the tube's closed form turned onto the link direction."""
-    from planar_redundant.urdf import planar_chain_urdf
+    from planar_redundant.model.urdf import planar_chain_urdf
 
     for axis in ((0.0, 1.0, 0.0), (0.2, -0.3, 0.9)):
         robot = pr.PlanarRobot.from_urdf(planar_chain_urdf([0.3, 0.2], axis=axis, tube_wall=0.003, density=1000.0))
@@ -357,7 +357,7 @@ def test_planar_chain_urdf_tube_inertias_follow_the_link_direction() -> None:
 # -- other arms: a slider in a vertical plane, a pause held against gravity ---------------------
 def test_vertical_arm_with_a_slider_holds_torque_and_force_limits(tmp_path: pathlib.Path) -> None:
     """R-P-R about world Y with tube inertias: the slider's limit is a force [N]; checked by pin.rnea on the file."""
-    from planar_redundant.urdf import planar_chain_urdf
+    from planar_redundant.model.urdf import planar_chain_urdf
 
     urdf = tmp_path / "rpr.urdf"
     urdf.write_text(planar_chain_urdf([0.3, 0.3, 0.2], joint_types=["revolute", "prismatic", "revolute"], axis=(0.0, 1.0, 0.0),

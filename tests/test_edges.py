@@ -21,12 +21,16 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import analytic, drift, paper, paths, pinv, smooth, urdf
 from planar_redundant._io import atomic_write_text
 from planar_redundant.errors import InvalidPathError, OptionsError, PlanarRedundantError, UnreachableError, URDFError
-from planar_redundant.fitness import Fitness, Weights, check_weights
+from planar_redundant.model import urdf
 from planar_redundant.optim import GAOptions, PatternSearchOptions
-from planar_redundant.result import Plan, Stage
+from planar_redundant.paths import analytic
+from planar_redundant.paths import path as paths
+from planar_redundant.planning import pinv, smooth
+from planar_redundant.planning.fitness import Fitness, Weights, check_weights
+from planar_redundant.planning.result import Plan, Stage
+from planar_redundant.studies import drift, paper
 
 TINY_GA = GAOptions(population_size=12, elite_count=1, max_generations=4)
 ACCURATE = 1e-12  # [m]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant.fitness import Fitness, Weights, check_weights
+from planar_redundant.planning.fitness import Fitness, Weights, check_weights
 
 
 def test_terms_by_hand_on_the_paper_arm(robot: pr.PlanarRobot) -> None:

@@ -59,7 +59,7 @@ class Case:
 # -- seeds ---------------------------------------------------------------------------------
 def _seed_documents() -> list[tuple[str, str, str | None]]:
     """Valid URDFs to mutate: the shipped arm, the test URDFs and generated chains."""
-    from planar_redundant.urdf import planar_chain_urdf
+    from planar_redundant.model.urdf import planar_chain_urdf
 
     docs = [("paper", PAPER_URDF.read_text(), None)]
     for name in ("prismatic", "gantry", "continuous", "fixed_middle", "flipped_axes", "planar_xz", "planar_yz", "tilted_base"):
@@ -363,7 +363,7 @@ def _run_one(case: dict) -> dict:
     import numpy as np
 
     from planar_redundant.errors import PlanarRedundantError
-    from planar_redundant.robot import PlanarRobot
+    from planar_redundant.model.robot import PlanarRobot
 
     try:
         robot = PlanarRobot.from_urdf(case["xml"], tip=case["tip"])

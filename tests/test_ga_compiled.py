@@ -16,13 +16,14 @@ import pytest
 from conftest import paper_share_parameters
 
 import planar_redundant as pr
-from planar_redundant import _compiled, _fk_kernels
-from planar_redundant.fitness import Fitness
+from planar_redundant.kernels import fk as _fk_kernels
+from planar_redundant.model.robot import PlanarRobot
 from planar_redundant.optim import GAOptions, GAState, PatternSearchOptions, ga, ga_compiled, pattern_search
 from planar_redundant.optim._reference import reference_ga
 from planar_redundant.optim.ga_engine import run_ga
 from planar_redundant.optim.problems import rastrigin, rosenbrock, sphere
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.planning import compiled as _compiled
+from planar_redundant.planning.fitness import Fitness
 
 pytestmark = pytest.mark.skipif(not ga_compiled.enabled(), reason="numba not available or switched off")
 

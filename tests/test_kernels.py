@@ -4,7 +4,7 @@ Operators (:mod:`planar_redundant.optim._kernels`) are compared with the numpy o
 :mod:`planar_redundant.optim` on the same inputs and random numbers, bit for bit; the whole
 compiled GA with :func:`planar_redundant.optim._reference.reference_ga` fed the same draws,
 and the compiled pattern search with :func:`planar_redundant.optim.pattern_search` on the
-same objective values; the compiled FK (:mod:`planar_redundant._fk_kernels`) with
+same objective values; the compiled FK (:mod:`planar_redundant.kernels.fk`) with
 ``PlanarRobot.fk_unchecked`` and Pinocchio on several arms. Then the planner: every planar
 chain takes the fast path and tracks, a plan is one per seed in every process, and what
 cannot take the fast path (an obstacle scene, other GA operators, the switch) keeps the
@@ -23,8 +23,9 @@ import pytest
 from conftest import paper_share_parameters
 
 import planar_redundant as pr
-from planar_redundant import _compiled, _fk_kernels
-from planar_redundant.fitness import Fitness
+from planar_redundant.kernels import fk as _fk_kernels
+from planar_redundant.model.robot import PlanarRobot, default_urdf_path
+from planar_redundant.model.urdf import planar_chain_urdf
 from planar_redundant.optim import GAOptions, PatternSearchOptions, pattern_search
 from planar_redundant.optim import _kernels as K
 from planar_redundant.optim._reference import bits_from_words, reference_ga, shuffle
@@ -34,8 +35,8 @@ from planar_redundant.optim.ga_engine import random_bits
 from planar_redundant.optim.poll import accept_first_or_best
 from planar_redundant.optim.scaling import _rank_expectations, rank_scaling
 from planar_redundant.optim.selection import _pointer_offsets, stochastic_uniform_selection
-from planar_redundant.robot import PlanarRobot, default_urdf_path
-from planar_redundant.urdf import planar_chain_urdf
+from planar_redundant.planning import compiled as _compiled
+from planar_redundant.planning.fitness import Fitness
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).resolve().parent / "data"
@@ -424,7 +425,7 @@ def test_other_operators_or_an_unknown_scene_keep_the_numpy_path(monkeypatch: py
     robot = ARMS["paper"]
     path = pr.paper.line_path(n=4)
     tiny = dict(population_size=20, elite_count=2, max_generations=10)
-    run = pr.stages.Run.start(pr.request.PlanRequest.from_arguments(robot, path, "gps", **_request_defaults()))
+    run = pr.planning.stages.Run.start(pr.planning.request.PlanRequest.from_arguments(robot, path, "gps", **_request_defaults()))
     assert _compiled.ga_supported(run) and _compiled.gps_supported(run)
     run.fitness = Fitness(robot, path.points, run.fitness.q_init, run.fitness.weights, Scene(robot, [Circle((-0.8, -0.8), 0.05)], 0.01))
     assert run.fitness.scene is not None and _compiled.ga_supported(run) and _compiled.gps_supported(run)
@@ -464,7 +465,7 @@ def test_compiled_intrusion_equals_scene_intrusion(random_q) -> None:
 
 def test_compiled_ga_with_obstacles_equals_the_numpy_reference() -> None:
     """A compiled GA whose share carries the obstacle penalty equals reference_ga on Fitness.point's share + penalty."""
-    from planar_redundant.fitness import OBSTACLE_WEIGHT
+    from planar_redundant.planning.fitness import OBSTACLE_WEIGHT
 
     robot = ARMS["paper"]
     scene = _post_scene(robot, 0.05)
@@ -491,7 +492,7 @@ def test_compiled_ga_with_obstacles_equals_the_numpy_reference() -> None:
 
 def test_compiled_pattern_search_with_obstacles_equals_pattern_search() -> None:
     """GPS on error + OBSTACLE_WEIGHT * I(x): the compiled search equals the numpy one on the same values."""
-    from planar_redundant.fitness import OBSTACLE_WEIGHT
+    from planar_redundant.planning.fitness import OBSTACLE_WEIGHT
 
     robot = ARMS["paper"]
     scene = _post_scene(robot, 0.05)
@@ -516,8 +517,8 @@ def test_compiled_pattern_search_with_obstacles_equals_pattern_search() -> None:
 def test_a_plan_among_obstacles_takes_the_compiled_path_and_keeps_the_clearance(monkeypatch: pytest.MonkeyPatch) -> None:
     """pr.plan(..., obstacles=, clearance=): the global search (compiled kernels), then the compiled GPS; and the
     local pipeline's GA (kept for comparison) compiled among obstacles too; on target, every via point clear."""
-    from planar_redundant import planner
     from planar_redundant.obstacles import Circle
+    from planar_redundant.planning import planner
 
     robot = ARMS["paper"]
     path = pr.paper.line_path()
@@ -535,7 +536,7 @@ def test_a_plan_among_obstacles_takes_the_compiled_path_and_keeps_the_clearance(
 def _request_defaults() -> dict:
     import inspect
 
-    from planar_redundant.request import PlanRequest
+    from planar_redundant.planning.request import PlanRequest
 
     params = inspect.signature(PlanRequest.from_arguments).parameters
     defaults = inspect.signature(pr.plan).parameters
@@ -601,7 +602,7 @@ def test_poll_tips_from_one_forward_kinematics_match_fk_unchecked(name: str) -> 
 def test_incremental_pattern_search_reaches_the_full_searchs_tolerance(name: str) -> None:
     """The planner's pattern search (incremental polls, every move confirmed in full) stops on the mesh
     tolerance like the full search, with f the exact error at x and about as many iterations."""
-    from planar_redundant.request import DEFAULT_PS_OPTIONS, ps_limits
+    from planar_redundant.planning.request import DEFAULT_PS_OPTIONS, ps_limits
 
     robot = ARMS[name]
     path, q_a = _path_for(robot, n=12)

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant.motion import Motion, monotone_slopes
+from planar_redundant.model.urdf import planar_chain_urdf
+from planar_redundant.motion.motion import Motion, monotone_slopes
 from planar_redundant.optim import GAOptions
-from planar_redundant.urdf import planar_chain_urdf
 
 QUICK_GA = GAOptions(population_size=40, max_generations=60, elite_count=2)
 RATE = 1000.0
@@ -300,7 +300,7 @@ def test_export_trajectory_csv_and_ros_json(paper_arm: pr.PlanarRobot, tmp_path)
 
 def test_playback_frames_stay_inside_narrow_limits() -> None:
     """The issue's case: the former playback spline left a wrist limit; the frames are Plan.sample now."""
-    from planar_redundant.interpolate import sample_plan
+    from planar_redundant.motion.interpolate import sample_plan
 
     robot = ARMS["narrow_limits"]()
     plan = pr.plan(robot, line_for(robot), "gps", seed=1, ga_options=QUICK_GA)

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from planar_redundant.errors import OptionsError
+from planar_redundant.model.robot import PlanarRobot
+from planar_redundant.model.urdf import planar_chain_urdf
 from planar_redundant.obstacles import ArmGeometry, Capsule, Circle, Polygon, Scene, link_capsules
 from planar_redundant.obstacles.distance import pack_polygons, point_segment, segment_polygon, segment_segment
-from planar_redundant.robot import PlanarRobot
-from planar_redundant.urdf import planar_chain_urdf
 
 UNIT_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 

@@ -10,6 +10,8 @@ import pinocchio as pin
 import pytest
 
 from planar_redundant.errors import OptionsError, URDFError
+from planar_redundant.model.robot import PlanarRobot
+from planar_redundant.model.urdf import planar_chain_urdf
 from planar_redundant.obstacles import (
     Circle,
     Polygon,
@@ -21,8 +23,6 @@ from planar_redundant.obstacles import (
     urdf_link_capsules,
 )
 from planar_redundant.obstacles.distance import point_segment
-from planar_redundant.robot import PlanarRobot
-from planar_redundant.urdf import planar_chain_urdf
 
 
 def _signed_distance(shape, placement: pin.SE3, x: np.ndarray) -> float:

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
+from planar_redundant.model.urdf import planar_chain_urdf
 from planar_redundant.obstacles import Circle, Polygon, Scene
-from planar_redundant.urdf import planar_chain_urdf
 
 OBSTACLES = [
     Circle((0.3, 0.2), 0.05),

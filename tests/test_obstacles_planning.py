@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import planner
-from planar_redundant.finish import min_clearance
-from planar_redundant.fitness import OBSTACLE_WEIGHT, Fitness
 from planar_redundant.obstacles import Circle, Polygon, Scene
+from planar_redundant.planning import planner
+from planar_redundant.planning.finish import min_clearance
+from planar_redundant.planning.fitness import OBSTACLE_WEIGHT, Fitness
 
 Q0 = pr.paper.Q_INIT
 LINE_OBSTACLE = Circle((-0.042, 0.603), 0.04, "post")

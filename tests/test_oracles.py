@@ -19,7 +19,7 @@ import pinocchio as pin
 import pytest
 
 import planar_redundant as pr
-from planar_redundant.motion import Motion
+from planar_redundant.motion.motion import Motion
 from planar_redundant.obstacles import Circle, Polygon, Scene
 from planar_redundant.optim import GAOptions
 
@@ -299,7 +299,7 @@ ONE_JOINT = [(1.2, 0.8, 2.0), (0.3, 2.0, 1.5), (2.0, 1.0, 1.0)]
 def _one_joint(d: float, v: float, a: float) -> tuple[Motion, float]:
     """A one-joint move 0 -> d through 11 evenly spaced via points, retimed; and the closed-form least time."""
     motion = Motion.through(np.linspace(0.0, 4.0, 11), d * np.linspace(0.0, 1.0, 11)[:, None])
-    retimed, _ = pr.timing.retime_motion(motion, v, a, ["j"])
+    retimed, _ = pr.motion.timing.retime_motion(motion, v, a, ["j"])
     return retimed, closed_form_rest_to_rest(d, v, a)
 
 

@@ -47,7 +47,7 @@ def test_reproduction_table_has_every_run_and_gps_tracks_exactly() -> None:
 def test_reproduction_times_no_one_time_cost(monkeypatch: pytest.MonkeyPatch) -> None:
     """Every (method, formulation) is planned once on a 3-point line before the first timed row, so that
     no row counts compiling or loading the kernels or importing a solver (issue 23: 133,904 ms in row 1)."""
-    from planar_redundant import planner
+    from planar_redundant.planning import planner
 
     calls: list[tuple[int, str, str]] = []
     real = planner.plan

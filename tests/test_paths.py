@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planar_redundant import paths
 from planar_redundant.errors import InvalidPathError
 from planar_redundant.paths import Path
+from planar_redundant.paths import path as paths
 
 
 # -- line ----------------------------------------------------------------------------------

@@ -13,7 +13,7 @@ import planar_redundant as pr
 from planar_redundant.optim import GAOptions
 
 mujoco = pytest.importorskip("mujoco")
-physics = pytest.importorskip("planar_redundant.physics")
+physics = pytest.importorskip("planar_redundant.motion.physics")
 
 HERE = pathlib.Path(__file__).parent
 QUICK_GA = GAOptions(population_size=40, max_generations=60, elite_count=2)

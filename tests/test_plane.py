@@ -1,4 +1,4 @@
-"""planar_redundant.plane: the plane convention, planarity checks and the product-of-exponentials constants."""
+"""planar_redundant.model.plane: the plane convention, planarity checks and the product-of-exponentials constants."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from planar_redundant.errors import NotPlanarError
-from planar_redundant.plane import check_planar, plane_axis, plane_basis, poe_coefficients
+from planar_redundant.model.plane import check_planar, plane_axis, plane_basis, poe_coefficients
 
 EYE = np.eye(3)
 

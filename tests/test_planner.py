@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
+from planar_redundant.model.urdf import planar_chain_urdf
 from planar_redundant.optim import GAOptions
-from planar_redundant.urdf import planar_chain_urdf
 
 PAPER = {"line": (pr.paper.line_path, pr.paper.LINE_WEIGHTS), "circle": (pr.paper.circle_path, pr.paper.CIRCLE_WEIGHTS)}
 SMALL_GA = GAOptions(population_size=40, elite_count=2, max_generations=40)
@@ -234,7 +234,7 @@ def test_interrupt_returns_the_best_plan_so_far(robot: pr.PlanarRobot) -> None:
 @pytest.mark.slow
 def test_many_joints_reach_1e12_with_the_default_search_limits() -> None:
     """A 10-link arm: MATLAB's 100 n iterations would stop near 1e-10 m; ps_limits scales them with n."""
-    from planar_redundant.planner import DEFAULT_PS_OPTIONS, ps_limits
+    from planar_redundant.planning.planner import DEFAULT_PS_OPTIONS, ps_limits
 
     arm = _arm([0.1] * 10)
     p = pr.plan(arm, pr.paper.line_path(), "gps", seed=0)

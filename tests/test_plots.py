@@ -1,4 +1,4 @@
-"""Tests of planar_redundant.plots: figures are rendered and read back, not just written.
+"""Tests of planar_redundant.viz.plots: figures are rendered and read back, not just written.
 
 Each figure is drawn to PNG with the Agg canvas and loaded with matplotlib.image.imread;
 the axes must hold drawn pixels inside their box, the expected number of lines, log
@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import plots
-from planar_redundant.planner import DEFAULT_GA_OPTIONS
-from planar_redundant.plots import ERROR_FLOOR, paper_figures
-from planar_redundant.result import Plan
-from planar_redundant.urdf import planar_chain_urdf
+from planar_redundant.model.urdf import planar_chain_urdf
+from planar_redundant.planning.planner import DEFAULT_GA_OPTIONS
+from planar_redundant.planning.result import Plan
+from planar_redundant.viz import plots
+from planar_redundant.viz.plots import ERROR_FLOOR, paper_figures
 
 #: A small GA: the figures need plans of each method, not good ones.
 QUICK_GA = replace(DEFAULT_GA_OPTIONS, population_size=30, max_generations=8)

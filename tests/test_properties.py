@@ -3,7 +3,7 @@ Plan JSON and the optimizers' contracts.
 
 Every test is derandomized (``derandomize=True``, no example database): CI runs the same
 examples every time. The chains are written as URDF strings here, independently of
-:func:`planar_redundant.urdf.planar_chain_urdf`, and the reference placement comes from a
+:func:`planar_redundant.model.urdf.planar_chain_urdf`, and the reference placement comes from a
 Pinocchio model built from the same string by this file, not from the robot under test.
 """
 
@@ -21,9 +21,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import planar_redundant as pr
-from planar_redundant import paths
 from planar_redundant.optim import GAOptions, PatternSearchOptions, ga, pattern_search
-from planar_redundant.result import Plan, Stage
+from planar_redundant.paths import path as paths
+from planar_redundant.planning.result import Plan, Stage
 
 #: Shared settings: repeatable (derandomized, no database), no deadline (Pinocchio loads vary).
 PROPERTY = settings(derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

@@ -9,7 +9,7 @@ import pytest
 
 import planar_redundant as pr
 from planar_redundant.errors import OptionsError
-from planar_redundant.request import DEFAULT_PS_OPTIONS, PlanRequest, ps_limits
+from planar_redundant.planning.request import DEFAULT_PS_OPTIONS, PlanRequest, ps_limits
 
 ARGUMENTS = dict(
     formulation="sequential", weights=(0.4, 0.1, 0.3, 0.2), q_init=None, seed=7, ga_options=None, ps_options=None,

@@ -1,4 +1,4 @@
-"""The global search among obstacles (planar_redundant.roadmap and its kernels).
+"""The global search among obstacles (planar_redundant.planning.roadmap and its kernels).
 
 Oracles independent of the code under test: Pinocchio's kinematics and finite differences for the
 compiled tip and Jacobian, a brute-force enumeration for the chain DP, the NumPy reference distances
@@ -17,10 +17,10 @@ import pinocchio as pin
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import ik
-from planar_redundant._roadmap_kernels import candidate_edges, chain_dp, edge_clearance, project_rows, tip_jacobian
+from planar_redundant.kernels.roadmap import candidate_edges, chain_dp, edge_clearance, project_rows, tip_jacobian
 from planar_redundant.obstacles import Circle, Polygon, Scene
-from planar_redundant.roadmap import NoChain, RoadmapOptions, _fk_args, layers, search
+from planar_redundant.paths import ik
+from planar_redundant.planning.roadmap import NoChain, RoadmapOptions, _fk_args, layers, search
 
 DATA = __import__("pathlib").Path(__file__).parent / "data"
 Q0 = pr.paper.Q_INIT

@@ -26,8 +26,8 @@ from planar_redundant.errors import (
     UnreachableError,
     URDFError,
 )
-from planar_redundant.robot import PlanarRobot, default_urdf_path
-from planar_redundant.urdf import planar_chain_urdf
+from planar_redundant.model.robot import PlanarRobot, default_urdf_path
+from planar_redundant.model.urdf import planar_chain_urdf
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 PAPER_URDF = Path(__file__).resolve().parent.parent / "urdf" / "planar_3r.urdf"
@@ -551,7 +551,7 @@ def test_default_robot_loads_from_an_installed_wheel(tmp_path):
 
     code = (
         "import json, planar_redundant as pr\n"
-        "from planar_redundant.robot import default_urdf_path\n"
+        "from planar_redundant.model.robot import default_urdf_path\n"
         "robot = pr.PlanarRobot.default()\n"
         "print(json.dumps({'module': pr.__file__, 'urdf': str(default_urdf_path()), "
         "'joints': robot.joint_names, 'tip': robot.tip, 'fk': robot.fk([0.0, 0.0, 0.0]).tolist()}))\n"

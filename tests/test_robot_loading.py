@@ -17,10 +17,10 @@ import pinocchio as pin
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import cli
+from planar_redundant.cli import commands as cli
 from planar_redundant.errors import OptionsError, URDFError
-from planar_redundant.robot import PlanarRobot, example_robot_data_urdf
-from planar_redundant.urdf import (
+from planar_redundant.model.robot import PlanarRobot, example_robot_data_urdf
+from planar_redundant.model.urdf import (
     mesh_files,
     missing_meshes,
     package_search_dirs,
@@ -124,7 +124,7 @@ def test_tip_offset_is_an_operational_frame_of_the_model():
 
 def test_zero_tip_offset_changes_nothing(paper_robot, random_q):
     """tip_offset=(0, 0, 0) is the tip frame itself: no added frame, identical results bit for bit."""
-    zero = PlanarRobot.from_urdf(pr.robot.default_urdf_path(), tip="tool0", tip_offset=(0, 0, 0))
+    zero = PlanarRobot.from_urdf(pr.model.robot.default_urdf_path(), tip="tool0", tip_offset=(0, 0, 0))
     assert zero.tip_point_frame == "tool0" and zero.model.nframes == paper_robot.model.nframes
     q = random_q(zero, (20,), seed=7)
     assert np.array_equal(zero.fk(q), paper_robot.fk(q))
@@ -133,7 +133,7 @@ def test_zero_tip_offset_changes_nothing(paper_robot, random_q):
 
 def test_tip_offset_moves_the_reach_and_the_link_lengths():
     """On the paper's arm a tool 0.1 m further along the last link adds 0.1 m to the outer radius."""
-    robot = PlanarRobot.from_urdf(pr.robot.default_urdf_path(), tip="tool0", tip_offset=(0.1, 0, 0))
+    robot = PlanarRobot.from_urdf(pr.model.robot.default_urdf_path(), tip="tool0", tip_offset=(0.1, 0, 0))
     np.testing.assert_allclose(robot.reach(), (0.0, 1.1), atol=1e-12)
     np.testing.assert_allclose(robot.link_lengths(), [0.4, 0.3, 0.4], atol=1e-12)
 
@@ -179,7 +179,7 @@ def test_double_pendulum_tip_on_the_last_axis_makes_joint2_idle():
 def test_a_point_moved_onto_the_last_axis_makes_that_joint_idle(paper_robot):
     """The paper's arm with the point pulled back 0.3 m onto joint_3's axis: joint_3 no longer moves it; no joint of the plain arm is idle."""
     assert paper_robot.idle_joints == []
-    back = PlanarRobot.from_urdf(pr.robot.default_urdf_path(), tip="tool0", tip_offset=(-0.3, 0, 0))
+    back = PlanarRobot.from_urdf(pr.model.robot.default_urdf_path(), tip="tool0", tip_offset=(-0.3, 0, 0))
     assert back.idle_joints == ["joint_3"]
     assert np.max(np.abs(back.jacobian_batch(np.array([0.3, -1.2, 2.0]))[:, 2])) < 1e-15
 
@@ -213,7 +213,7 @@ def test_example_robot_data_is_a_runtime_dependency():
 
 @pytest.mark.parametrize("name", ["asr_twodof", "double_pendulum", "double_pendulum_continuous", "double_pendulum_simple"])
 def test_the_planar_example_robots_named_in_messages_load(name):
-    from planar_redundant.robot import PLANAR_EXAMPLE_ROBOTS
+    from planar_redundant.model.robot import PLANAR_EXAMPLE_ROBOTS
 
     assert name in PLANAR_EXAMPLE_ROBOTS and name in cli._PLANAR_EXAMPLES
     robot = PlanarRobot.from_example_robot_data(name)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant.smooth import loop_ties, minimise_displacement, project_onto_targets
+from planar_redundant.planning.smooth import loop_ties, minimise_displacement, project_onto_targets
 
 
 @pytest.mark.slow

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import planner
-from planar_redundant.stages import Run, ga_bounds
+from planar_redundant.planning import planner
+from planar_redundant.planning.stages import Run, ga_bounds
 
 TINY_GA = pr.optim.GAOptions(population_size=12, elite_count=1, max_generations=3)
 
@@ -34,7 +34,7 @@ def test_every_method_has_exactly_one_table_entry() -> None:
 def test_a_run_starts_with_every_via_point_at_q_init_and_the_ga_box(paper_robot: pr.PlanarRobot) -> None:
     """Run.start: q is q_init repeated (the best plan before any stage), the box is ga_bounds'."""
     path = pr.paper.line_path(n=5)
-    request = pr.request.PlanRequest.from_arguments(
+    request = pr.planning.request.PlanRequest.from_arguments(
         paper_robot, path, "gps", formulation="sequential", weights=pr.paper.LINE_WEIGHTS, q_init=pr.paper.Q_INIT, seed=0,
         ga_options=None, ps_options=None, phi=pr.paper.PHI, elbow="up", tolerance=1e-9, restarts=3, cyclic=None,
         deviation=None, velocity=None, acceleration=None, progress=None)
@@ -58,7 +58,7 @@ def test_an_interrupt_right_after_a_compiled_chunk_keeps_its_counts(
 ) -> None:
     """Ctrl-C between a GA kernel's return and the stage's count (where Python handles a signal): the
     interrupted stage still records every generation bred, read from the kernel's own counters."""
-    from planar_redundant import _compiled
+    from planar_redundant.planning import compiled as _compiled
 
     if not _compiled.enabled():
         pytest.fail("the compiled engine is off (PLANAR_REDUNDANT_COMPILED=0 or no numba)")

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from planar_redundant.errors import OptionsError, URDFError
-from planar_redundant.robot import PlanarRobot
-from planar_redundant.urdf import describe_urdf, leaf_links, planar_chain_urdf, read_urdf, validate_urdf
+from planar_redundant.model.robot import PlanarRobot
+from planar_redundant.model.urdf import describe_urdf, leaf_links, planar_chain_urdf, read_urdf, validate_urdf
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 PAPER_URDF = Path(__file__).resolve().parent.parent / "urdf" / "planar_3r.urdf"
@@ -193,14 +193,14 @@ def test_shipped_arm_passes_yourdfpy_and_loads_without_importing_it():
     import subprocess
     import sys
 
-    from planar_redundant.robot import default_urdf_path
+    from planar_redundant.model.robot import default_urdf_path
 
     validate_urdf(default_urdf_path().read_text(encoding="utf-8"), "shipped", second_opinion=True)
     code = "import sys, planar_redundant as pr; pr.PlanarRobot.default(); print('yourdfpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert out == "False"
     # Any other URDF still gets yourdfpy's second opinion.
-    code = ("import sys, planar_redundant as pr; from planar_redundant.urdf import planar_chain_urdf; "
+    code = ("import sys, planar_redundant as pr; from planar_redundant.model.urdf import planar_chain_urdf; "
             "pr.PlanarRobot.from_urdf(planar_chain_urdf([0.3, 0.2])); print('yourdfpy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert out == "True"

@@ -1,4 +1,4 @@
-"""Tests of planar_redundant.viz (and the joint spline of planar_redundant.interpolate it plays).
+"""Tests of planar_redundant.viz (and the joint spline of planar_redundant.motion.interpolate it plays).
 
 Viewer tests talk to real meshcat servers; every server a test starts must be gone
 when the test ends, which the autouse fixture checks through /proc as well.
@@ -20,9 +20,9 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant.interpolate import frame_times, joint_spline, periodic_joints, sample_plan, unwrap_periodic
-from planar_redundant.result import Plan
-from planar_redundant.urdf import planar_chain_urdf
+from planar_redundant.model.urdf import planar_chain_urdf
+from planar_redundant.motion.interpolate import frame_times, joint_spline, periodic_joints, sample_plan, unwrap_periodic
+from planar_redundant.planning.result import Plan
 from planar_redundant.viz import scene, server
 from planar_redundant.viz._meshcat import meshcat, zmq
 from planar_redundant.viz.export import static_html
@@ -538,7 +538,7 @@ def test_export_rejects_a_bad_frame_rate_and_a_plan_for_other_joints(robot, line
 
 def _plain_urdf() -> str:
     """The paper's arm with its materials taken out: Pinocchio would draw it light grey."""
-    xml = open(pr.robot.default_urdf_path(), encoding="utf-8").read()
+    xml = open(pr.model.robot.default_urdf_path(), encoding="utf-8").read()
     xml = re.sub(r'<material name="colour_\d" />', "", xml)
     return re.sub(r'<material name="colour_\d">.*?</material>', "", xml, flags=re.S)
 
@@ -658,7 +658,7 @@ def test_an_animated_urdf_mesh_keeps_its_mesh_scale() -> None:
     drops the scale of a matrix, while Pinocchio's own display multiplies the placement by meshScale)."""
     import meshcat
 
-    from planar_redundant.interpolate import sample_plan
+    from planar_redundant.motion.interpolate import sample_plan
     from planar_redundant.viz.scene import RobotDrawing, SceneStyle, build_animation
 
     robot = pr.PlanarRobot.default()

@@ -8,7 +8,7 @@ complex numbers, ``E_k = exp(i Phi_k)``) with, joint by joint::
     t_k = t_{k-1} + (E_{k-1} - E_k) c_k      revolute joint, centre c_k
     t_k = t_{k-1} + E_{k-1} q_k d_k          prismatic joint, direction d_k
 
-(the same product of exponentials as the tip formula of :mod:`planar_redundant.plane`).
+(the same product of exponentials as the tip formula of :mod:`planar_redundant.model.plane`).
 A capsule is given by its two endpoints at ``q = 0`` in plane coordinates, each
 carried by a link, and its radius. Two sources:
 
@@ -32,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from planar_redundant import _validate as check
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.model.robot import PlanarRobot
 
 __all__ = ["ArmGeometry", "Capsule", "arm_geometry", "link_frames"]
 

@@ -21,7 +21,7 @@ vertices on consecutive rows in order (the polygon is named ``polygon <id>``)::
 
 Blank lines and lines starting with ``#`` are skipped; header names are compared
 case-insensitively and may carry a unit (``x [m]``), as in
-:func:`planar_redundant.paths.read_csv`. Every error names the file, the line and the
+:func:`planar_redundant.paths.path.read_csv`. Every error names the file, the line and the
 field.
 """
 

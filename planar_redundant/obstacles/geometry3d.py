@@ -45,10 +45,10 @@ import pinocchio as pin
 
 from planar_redundant import _validate as check
 from planar_redundant.errors import OptionsError, URDFError
+from planar_redundant.model.robot import PlanarRobot, _quiet_stderr
 from planar_redundant.obstacles.arm import Capsule, link_names
 from planar_redundant.obstacles.distance import point_segment
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon
-from planar_redundant.robot import PlanarRobot, _quiet_stderr
 
 try:  # Pinocchio >= 3.4 ships coal; older releases its predecessor hpp-fcl, the same API.
     import coal
@@ -731,8 +731,8 @@ def from_urdf(
             or Pinocchio cannot load its geometry (a missing mesh).
         OptionsError: An unsupported shape, or a bad ``tolerance`` or ``half_thickness``.
     """
-    from planar_redundant.robot import _as_dirs
-    from planar_redundant.urdf import package_search_dirs, read_urdf, validate_urdf
+    from planar_redundant.model.robot import _as_dirs
+    from planar_redundant.model.urdf import package_search_dirs, read_urdf, validate_urdf
 
     if not isinstance(robot, PlanarRobot):
         raise OptionsError("robot", type(robot).__name__, "a PlanarRobot")

@@ -18,10 +18,10 @@ import numpy as np
 
 from planar_redundant import _validate as check
 from planar_redundant.errors import OptionsError
+from planar_redundant.model.robot import PlanarRobot
 from planar_redundant.obstacles.arm import ArmGeometry, arm_geometry
 from planar_redundant.obstacles.distance import pack_polygons, point_segment, segment_polygon, segment_segment
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon, as_obstacles
-from planar_redundant.robot import PlanarRobot
 
 __all__ = ["Contact", "Scene"]
 
@@ -157,10 +157,10 @@ class Scene:
     def distances(self, q: np.ndarray) -> np.ndarray:
         """Signed distances minus radii [m] of every checked pair, (..., n_pairs), for ``q`` (..., n_joints).
 
-        Compiled (:mod:`planar_redundant.obstacles._kernels`); :meth:`distances_reference` is the
+        Compiled (:mod:`planar_redundant.kernels.obstacles`); :meth:`distances_reference` is the
         NumPy version it is tested against.
         """
-        from planar_redundant.obstacles._kernels import scene_distances
+        from planar_redundant.kernels.obstacles import scene_distances
 
         q = np.asarray(q, dtype=float)
         flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))

@@ -1,7 +1,7 @@
 """Obstacles in the arm's plane: circles and simple polygons, validated once.
 
 Coordinates are the arm's plane coordinates [m] (``(p . e1, p . e2)`` of a world
-point ``p``, see :class:`~planar_redundant.robot.PlanarRobot`). A polygon is
+point ``p``, see :class:`~planar_redundant.model.robot.PlanarRobot`). A polygon is
 stored counter-clockwise and split into convex parts (itself when convex, else
 the triangles of an ear-clipping triangulation), because the signed distance of
 :mod:`planar_redundant.obstacles.distance` is exact for convex shapes: the

@@ -4,7 +4,7 @@ The operators here are the numpy operators of :mod:`~planar_redundant.optim` wri
 as loops over one small population, so that a whole GA run (or a whole batched
 pattern search) runs in compiled code without numpy's per-call overhead. They know
 nothing of robots: a caller that owns a compiled objective (the planner's fitness,
-:mod:`planar_redundant._fk_kernels`) writes the generation / iteration loop around
+:mod:`planar_redundant.kernels.fk`) writes the generation / iteration loop around
 them and calls its objective inline.
 
 Random numbers are drawn in the kernels by the run's numpy Generator, compiled by numba
@@ -31,7 +31,7 @@ kernel                    numpy reference
 ========================  ===================================================
 
 Compiled with ``cache=True``: the machine code is written next to this file once per
-install and loaded by later processes (see :func:`planar_redundant._fk_kernels.warm_up`).
+install and loaded by later processes (see :func:`planar_redundant.kernels.fk.warm_up`).
 """
 
 from __future__ import annotations

@@ -19,7 +19,8 @@ instead of the dozens of small numpy calls of :mod:`~planar_redundant.optim.ga_e
 Random numbers: the initial population's uniforms, then each generation's numbers, drawn
 by :func:`~planar_redundant.optim._kernels.draw_generation` from the run's numpy Generator:
 the numbers ``ga_breed`` draws from it inside the planner's fully compiled GA
-(``planar_redundant._compiled.CompiledGA``, a subclass of :class:`GARun`). One seed gives one run bit for bit; the calls differ from the numpy engine's (which
+(``planar_redundant.planning.compiled.CompiledGA``, a subclass of :class:`GARun`). One seed gives
+one run bit for bit; the calls differ from the numpy engine's (which
 uses e.g. ``permutation``), so for one seed the two paths give different, equally
 valid, results. The run equals
 :func:`~planar_redundant.optim._reference.reference_ga` fed the same objective
@@ -118,7 +119,7 @@ class GARun:
     ``fstate`` ``[best_now, best_f]`` and ``history (2, columns)`` (best, mean) are the
     kernels' record (:func:`~planar_redundant.optim._kernels.ga_record`); ``history_columns``
     defaults to ``max_generations + 1`` (what a kernel that breeds to the end writes into).
-    :func:`run_ga_compiled` drives it from Python; ``planar_redundant._compiled.CompiledGA``
+    :func:`run_ga_compiled` drives it from Python; ``planar_redundant.planning.compiled.CompiledGA``
     from a compiled loop with the planner's fitness inline.
     """
 

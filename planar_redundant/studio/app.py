@@ -38,9 +38,9 @@ from starlette.routing import Route
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from planar_redundant.errors import PlanarRedundantError
-from planar_redundant.request import METHODS
-from planar_redundant.result import Plan
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.model.robot import PlanarRobot
+from planar_redundant.planning.request import METHODS
+from planar_redundant.planning.result import Plan
 from planar_redundant.studio.scene import default_scene
 from planar_redundant.studio.view import robot_description, robot_scene
 from planar_redundant.studio.worker import PlanWorker, WorkerReply

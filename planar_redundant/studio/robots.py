@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from planar_redundant.robot import PlanarRobot, default_urdf_path
+from planar_redundant.model.robot import PlanarRobot, default_urdf_path
 
 __all__ = ["load_robot", "robot_spec"]
 

@@ -35,15 +35,15 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant import paper
 from planar_redundant._io import atomic_write_text, decode, encode
 from planar_redundant.errors import OptionsError, PlanarRedundantError
+from planar_redundant.model.robot import PlanarRobot
 from planar_redundant.obstacles.shapes import Obstacle, as_obstacles, obstacle_from_dict
 from planar_redundant.optim import GAOptions, PatternSearchOptions
-from planar_redundant.paths import Path, from_points
-from planar_redundant.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS
-from planar_redundant.result import Plan
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.paths.path import Path, from_points
+from planar_redundant.planning.planner import DEFAULT_GA_OPTIONS, DEFAULT_PS_OPTIONS
+from planar_redundant.planning.result import Plan
+from planar_redundant.studies import paper
 
 __all__ = ["FORMAT", "OPTIONS", "Scene", "SceneError", "SceneLimits", "default_scene", "read_scene", "write_scene"]
 
@@ -181,7 +181,7 @@ class Scene:
 
     def plan(self, robot: PlanarRobot, **extra: Any) -> Plan:
         """``pr.plan(robot, self.path, **self.plan_arguments(robot), **extra)``."""
-        from planar_redundant.planner import plan
+        from planar_redundant.planning.planner import plan
 
         return plan(robot, self.path, **{**self.plan_arguments(robot), **extra})
 
@@ -391,7 +391,7 @@ def _short(value: Any) -> str:
 
 
 def _is_shipped(robot: PlanarRobot) -> bool:
-    from planar_redundant.robot import default_urdf_path
+    from planar_redundant.model.robot import default_urdf_path
 
     try:
         return (

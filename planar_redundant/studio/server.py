@@ -24,7 +24,7 @@ from typing import Any
 import uvicorn
 
 from planar_redundant.errors import PlanarRedundantError
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.model.robot import PlanarRobot
 from planar_redundant.studio.app import create_app
 from planar_redundant.studio.scene import SceneLimits
 from planar_redundant.studio.worker import PlanWorker

@@ -1,6 +1,6 @@
 """What the page draws of a plan: the arm in the plane, the profiles, the meshcat scene.
 
-Everything here is derived from a :class:`~planar_redundant.result.Plan` through the
+Everything here is derived from a :class:`~planar_redundant.planning.result.Plan` through the
 public API (``Plan.sample``, ``PlanarRobot.joint_positions``, the obstacle ``Scene``'s
 distances and the viewer's own drawing code in :mod:`planar_redundant.viz.scene`), so
 what the page shows is what ``plan.json`` describes.
@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from planar_redundant.model.robot import PlanarRobot
 from planar_redundant.obstacles.scene import Scene as CollisionScene
-from planar_redundant.result import Plan
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.planning.result import Plan
 
 __all__ = ["meshcat_view", "plane_view", "robot_description", "robot_scene"]
 
@@ -75,7 +75,7 @@ def _finite_or_none(value: float) -> float | None:
 
 
 def _velocity_limits(robot: PlanarRobot) -> np.ndarray:
-    from planar_redundant.request import urdf_velocity_limits
+    from planar_redundant.planning.request import urdf_velocity_limits
 
     return np.asarray(urdf_velocity_limits(robot), dtype=float)
 

@@ -67,8 +67,8 @@ class _Worker:
 
         from planar_redundant.errors import PlanarRedundantError
         from planar_redundant.obstacles import Circle
-        from planar_redundant.paths import line
-        from planar_redundant.planner import plan
+        from planar_redundant.paths.path import line
+        from planar_redundant.planning.planner import plan
 
         inner, outer = self.robot.reach()
         outer = min(outer, inner + 2.0) if np.isfinite(outer) else inner + 1.0

@@ -16,8 +16,8 @@ from pathlib import Path
 
 from planar_redundant._io import atomic_write_text
 from planar_redundant._validate import real
-from planar_redundant.result import Plan
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.model.robot import PlanarRobot
+from planar_redundant.planning.result import Plan
 from planar_redundant.viz._meshcat import meshcat
 from planar_redundant.viz.scene import (
     ROOT,

@@ -48,10 +48,10 @@ import numpy as np
 import pinocchio as pin
 
 from planar_redundant.errors import OptionsError
-from planar_redundant.interpolate import SampledMotion, sample_plan
+from planar_redundant.model.robot import PlanarRobot
+from planar_redundant.motion.interpolate import SampledMotion, sample_plan
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon
-from planar_redundant.result import Plan
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.planning.result import Plan
 from planar_redundant.viz._meshcat import meshcat, mg
 
 __all__ = [
@@ -75,7 +75,7 @@ __all__ = [
     "sample_motion",
 ]
 
-#: Link colours of the cylinder fallback and of URDF visuals without a material (those of :func:`planar_redundant.urdf.planar_chain_urdf`).
+#: Link colours of the cylinder fallback and of URDF visuals without a material (those of :func:`planar_redundant.model.urdf.planar_chain_urdf`).
 LINK_COLOURS = ((0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56), (0.93, 0.69, 0.13))
 
 #: The meshcat node everything is drawn under.

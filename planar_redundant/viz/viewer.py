@@ -2,7 +2,7 @@
 
 Playback time follows ``plan.times`` (the paper's 5 s); the joints between via
 points come from :func:`planar_redundant.viz.scene.sample_motion` (the clamped
-cubic spline of :mod:`planar_redundant.interpolate`), sampled at the viewer's
+cubic spline of :mod:`planar_redundant.motion.interpolate`), sampled at the viewer's
 frame rate (30 fps by default).
 
 ``play(plan)`` streams one pose per frame from Python, in real time, and returns
@@ -30,9 +30,9 @@ import numpy as np
 
 from planar_redundant._validate import real
 from planar_redundant.errors import OptionsError
-from planar_redundant.interpolate import SampledMotion
-from planar_redundant.result import Plan
-from planar_redundant.robot import PlanarRobot
+from planar_redundant.model.robot import PlanarRobot
+from planar_redundant.motion.interpolate import SampledMotion
+from planar_redundant.planning.result import Plan
 from planar_redundant.viz._meshcat import meshcat, zmq
 from planar_redundant.viz.scene import (
     ROOT,

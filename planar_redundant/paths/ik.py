@@ -1,0 +1,108 @@
+"""Batched inverse kinematics near a given configuration: damped Newton and path following.
+
+Both are local: they find the solution *continuing* the configuration they
+start from (the same elbow branch, the least joint change), which is what
+inserting a via point between two planned ones and following a branch along a
+path need. Each update is the damped least-squares step of :mod:`pinv`::
+
+    dq = J^T (J J^T + lambda^2 I)^-1 e,     e = target - fk(q)
+
+capped at ``MAX_STEP`` per joint and clipped into the joint limits, for a
+batch of configurations at once (Jacobians from the batched kinematics, tested
+against Pinocchio's).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planar_redundant.model.robot import PlanarRobot
+
+__all__ = ["follow", "solve"]
+
+#: Largest change of any joint in one update [rad or m], as in pinv.
+MAX_STEP = 0.25
+
+
+def _step(
+    robot: PlanarRobot, q: np.ndarray, e: np.ndarray, damping: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> np.ndarray:
+    J = robot.jacobian_unchecked(q)  # (b, 2, nj)
+    dq = _dls(J, e, damping)
+    # Active set: a joint on a limit that the step pushes further out is frozen
+    # (its Jacobian column removed) and the step recomputed with the others.
+    blocked = ((q <= lower + 1e-12) & (dq < 0)) | ((q >= upper - 1e-12) & (dq > 0))
+    if blocked.any():
+        dq = np.where(blocked, 0.0, _dls(np.where(blocked[:, None, :], 0.0, J), e, damping))
+    return dq
+
+
+def _dls(J: np.ndarray, e: np.ndarray, damping: np.ndarray) -> np.ndarray:
+    JJt = J @ np.swapaxes(J, 1, 2) + (damping**2)[:, None, None] * np.eye(2)
+    # Least squares where an undamped J J^T is singular (a stretched arm at its reach).
+    try:
+        y = np.linalg.solve(JJt, e[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        y = np.einsum("bij,bj->bi", np.linalg.pinv(JJt), e)
+    dq = np.einsum("bji,bj->bi", J, y)
+    largest = np.max(np.abs(dq), axis=1, keepdims=True)
+    return dq * np.minimum(1.0, MAX_STEP / np.maximum(largest, 1e-300))
+
+
+def solve(
+    robot: PlanarRobot,
+    q0: np.ndarray,
+    targets: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    iterations: int = 60,
+    tol: float = 1e-14,
+    damping: float = 1e-4,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Damped Newton from ``q0`` (b, n_joints) to ``targets`` (b, 2) [m], inside ``[lower, upper]``.
+
+    Returns:
+        ``(q, error)``: (b, n_joints) joints and (b,) remaining position errors [m].
+    """
+    q = np.clip(np.array(q0, dtype=float, copy=True), lower, upper)
+    targets = np.asarray(targets, dtype=float)
+    e = targets - robot.fk_unchecked(q)
+    err = np.hypot(e[:, 0], e[:, 1])
+    for _ in range(iterations):
+        active = err > tol
+        if not active.any():
+            break
+        # Damping fades near the solution (quadratic convergence), stays where far.
+        lam = damping * np.minimum(1.0, err[active] * 1e3)
+        trial = np.clip(q[active] + _step(robot, q[active], e[active], lam, lower, upper), lower, upper)
+        e_trial = targets[active] - robot.fk_unchecked(trial)
+        err_trial = np.hypot(e_trial[:, 0], e_trial[:, 1])
+        better = err_trial < err[active]
+        if not better.any():
+            break
+        idx = np.flatnonzero(active)[better]
+        q[idx], e[idx], err[idx] = trial[better], e_trial[better], err_trial[better]
+    return q, err
+
+
+def follow(
+    robot: PlanarRobot,
+    q0: np.ndarray,
+    waypoints: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    tol: float = 1e-14,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Drive each configuration of ``q0`` (b, n_joints) through the tip positions ``waypoints`` (k, 2) [m] in order.
+
+    Two Newton updates per intermediate waypoint keep the arm on its branch
+    (resolved-rate tracking); the last waypoint is solved to ``tol``.
+
+    Returns:
+        ``(q, error)`` at the last waypoint: (b, n_joints) and (b,) [m].
+    """
+    q = np.clip(np.array(q0, dtype=float, copy=True), lower, upper)
+    b = q.shape[0]
+    for w in waypoints[:-1]:
+        q, _ = solve(robot, q, np.broadcast_to(w, (b, 2)), lower, upper, iterations=2, tol=1e-9)
+    return solve(robot, q, np.broadcast_to(waypoints[-1], (b, 2)), lower, upper, tol=tol)
