@@ -38,7 +38,7 @@ from planar_redundant.model import dynamics, urdf
 from planar_redundant.model.dynamics import MissingInertiaError
 from planar_redundant.model.robot import PlanarRobot
 from planar_redundant.motion.motion import Motion
-from planar_redundant.motion.timing import InfeasibleLimitsError, retime
+from planar_redundant.motion.timing import InfeasibleLimitsError
 from planar_redundant.paths import analytic
 from planar_redundant.paths.path import Path
 from planar_redundant.planning import fitness, planner, roadmap
@@ -52,6 +52,7 @@ from planar_redundant.planning.planner import (
     plan,
 )
 from planar_redundant.planning.result import Plan, Stage
+from planar_redundant.planning.retime import retime
 from planar_redundant.studies import paper
 from planar_redundant.studies.study import Study, StudyInterrupted, study
 

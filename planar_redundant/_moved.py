@@ -1,5 +1,8 @@
 """Old module paths (before the parts became packages), importable for one release with a DeprecationWarning.
 
+(``planar_redundant.motion`` and ``planar_redundant.paths`` are packages now that re-export what the old modules
+of those names made public.)
+
 ``import planar_redundant.robot`` gives the module ``planar_redundant.model.robot`` itself (the same object,
 so ``isinstance`` checks, pickles of plans and monkeypatching keep working). A meta-path finder answers only
 for the names below; everything else is imported as usual.
@@ -29,7 +32,6 @@ MOVED: dict[str, str] = {
         "_fk_kernels": "kernels.fk",
         "_roadmap_kernels": "kernels.roadmap",
         "obstacles._kernels": "kernels.obstacles",
-        "motion": "motion.motion",
         "interpolate": "motion.interpolate",
         "timing": "motion.timing",
         "deviation": "motion.deviation",

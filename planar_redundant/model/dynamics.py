@@ -42,6 +42,7 @@ import numpy as np
 import pinocchio as pin
 
 from planar_redundant.errors import OptionsError, PlanarRedundantError
+from planar_redundant.model.urdf import ALUMINIUM_DENSITY, tube_inertial  # the inertia of a generated link
 
 if TYPE_CHECKING:
     from planar_redundant.model.robot import PlanarRobot
@@ -58,10 +59,6 @@ __all__ = [
     "urdf_effort_limits",
 ]
 
-#: Density of aluminium [kg/m^3] (6061 alloy: 2700).
-ALUMINIUM_DENSITY = 2700.0
-
-
 class MissingInertiaError(PlanarRedundantError, ValueError):
     """Torques asked of an arm whose URDF gives its moving links no mass (no ``<inertial>``).
 
@@ -72,33 +69,6 @@ class MissingInertiaError(PlanarRedundantError, ValueError):
     def __init__(self, message: str, links: Sequence[str] = ()) -> None:
         self.links = list(links)
         super().__init__(message)
-
-
-def tube_inertial(
-    length: float, outer_radius: float, wall: float, density: float = ALUMINIUM_DENSITY
-) -> tuple[float, np.ndarray]:
-    """Mass [kg] and inertia about the centre of mass [kg m^2] of a thin-walled tube along x.
-
-    A tube of ``length`` [m] along its x axis, outer radius ``outer_radius`` and inner
-    radius ``ri = outer_radius - wall`` [m]::
-
-        m = density pi (ro^2 - ri^2) L
-        I_xx = m (ro^2 + ri^2) / 2                 (about the tube's axis)
-        I_yy = I_zz = m (3 (ro^2 + ri^2) + L^2) / 12
-
-    Returns:
-        ``(mass, inertia)``: inertia (3, 3), diagonal, in the tube's frame at its centre.
-    """
-    ro = float(outer_radius)
-    ri = ro - float(wall)
-    if not (length > 0 and ro > 0 and 0 <= ri < ro and density > 0):
-        raise OptionsError(
-            "tube", (length, outer_radius, wall, density), "length > 0, 0 < wall <= outer radius, density > 0"
-        )
-    mass = density * np.pi * (ro**2 - ri**2) * length
-    axial = 0.5 * mass * (ro**2 + ri**2)
-    transverse = mass * (3.0 * (ro**2 + ri**2) + length**2) / 12.0
-    return float(mass), np.diag([axial, transverse, transverse])
 
 
 def require_inertias(robot: PlanarRobot) -> None:

@@ -35,6 +35,7 @@ __all__ = [
     "package_search_dirs",
     "planar_chain_urdf",
     "read_urdf",
+    "tube_inertial",
     "validate_urdf",
 ]
 
@@ -556,7 +557,7 @@ def planar_chain_urdf(
             capsule; None (default): when ``visuals`` is true.
         tube_wall: Give every link an ``<inertial>``: a tube of the link's length, outer radius
             ``link_radius`` and this wall [m], of ``density`` [kg/m^3] (aluminium's 2700 by default),
-            centre of mass at mid-link (:func:`planar_redundant.model.dynamics.tube_inertial`); None: no
+            centre of mass at mid-link (:func:`tube_inertial`); None: no
             ``<inertial>`` (massless links: kinematics only).
 
     Returns:
@@ -673,15 +674,44 @@ def _link_direction(a: np.ndarray) -> tuple[np.ndarray, tuple[float, float, floa
     return u, (0.0, pitch, yaw) if np.linalg.norm(w) > 1e-12 else (0.0, 0.0, 0.0)
 
 
+#: Density of aluminium [kg/m^3] (6061 alloy: 2700).
+ALUMINIUM_DENSITY = 2700.0
+
+
+def tube_inertial(
+    length: float, outer_radius: float, wall: float, density: float = ALUMINIUM_DENSITY
+) -> tuple[float, np.ndarray]:
+    """Mass [kg] and inertia about the centre of mass [kg m^2] of a thin-walled tube along x.
+
+    A tube of ``length`` [m] along its x axis, outer radius ``outer_radius`` and inner
+    radius ``ri = outer_radius - wall`` [m]::
+
+        m = density pi (ro^2 - ri^2) L
+        I_xx = m (ro^2 + ri^2) / 2                 (about the tube's axis)
+        I_yy = I_zz = m (3 (ro^2 + ri^2) + L^2) / 12
+
+    Returns:
+        ``(mass, inertia)``: inertia (3, 3), diagonal, in the tube's frame at its centre.
+    """
+    ro = float(outer_radius)
+    ri = ro - float(wall)
+    if not (length > 0 and ro > 0 and 0 <= ri < ro and density > 0):
+        raise OptionsError(
+            "tube", (length, outer_radius, wall, density), "length > 0, 0 < wall <= outer radius, density > 0"
+        )
+    mass = density * np.pi * (ro**2 - ri**2) * length
+    axial = 0.5 * mass * (ro**2 + ri**2)
+    transverse = mass * (3.0 * (ro**2 + ri**2) + length**2) / 12.0
+    return float(mass), np.diag([axial, transverse, transverse])
+
+
 def _tube_inertial(length: float, radius: object, wall: object, density: object, u: np.ndarray) -> Any:
-    """A yourdfpy ``Inertial``: the tube along ``u`` of :func:`planar_redundant.model.dynamics.tube_inertial`.
+    """A yourdfpy ``Inertial``: the tube along ``u`` of :func:`tube_inertial`.
 
     The tube's inertia ``diag(axial, transverse, transverse)`` about its own axis, turned
     to ``u`` in the link frame: ``transverse I + (axial - transverse) u u^T``.
     """
     import yourdfpy as y
-
-    from planar_redundant.model.dynamics import tube_inertial
 
     try:
         mass, inertia = tube_inertial(length, float(radius), float(wall), float(density))  # type: ignore[arg-type]

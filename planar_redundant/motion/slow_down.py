@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from planar_redundant.motion.motion import Motion
-from planar_redundant.planning.contract import interval_peaks
+from planar_redundant.motion.peaks import interval_peaks
 
 __all__ = ["slow_down"]
 

@@ -17,9 +17,17 @@
 
 from __future__ import annotations
 
-from planar_redundant.obstacles.arm import ArmGeometry, Capsule, arm_geometry, link_capsules, link_frames
+from planar_redundant.obstacles.arm import (
+    ArmGeometry,
+    Capsule,
+    arm_geometry,
+    arm_half_thickness,
+    link_capsules,
+    link_frames,
+    urdf_link_capsules,
+)
 from planar_redundant.obstacles.files import read, write
-from planar_redundant.obstacles.geometry3d import arm_half_thickness, from_geometry, from_urdf, urdf_link_capsules
+from planar_redundant.obstacles.geometry3d import from_geometry, from_urdf
 from planar_redundant.obstacles.scene import Contact, Scene
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon, as_obstacles, obstacle_from_dict
 

@@ -13,8 +13,8 @@ A capsule is given by its two endpoints at ``q = 0`` in plane coordinates, each
 carried by a link, and its radius. Two sources:
 
 * the URDF's ``<collision>`` elements, read through Pinocchio's GeometryModel
-  (:mod:`planar_redundant.obstacles.geometry3d`): each one becomes the capsule
-  that encloses its projection on the plane (conservative);
+  (:func:`urdf_link_capsules`): each one becomes the capsule that encloses its
+  projection on the plane (conservative, see below);
 * otherwise (or when ``link_radius`` is given), one capsule per link around the
   segment between consecutive joint origins (the last one ends at the tracked
   point). The segment of a prismatic joint stretches with it: its start is carried
@@ -22,6 +22,21 @@ carried by a link, and its radius. Two sources:
 
 Self-collision counts between capsules of links that are not adjacent (their
 link indices differ by 2 or more): adjacent links meet at their joint.
+
+The projection of URDF collision elements:
+
+* **Projection** (the arm's own links, :func:`urdf_link_capsules`). A link moves
+  in its plane, so a 3D link part ``K`` collides with an obstacle of the plane
+  only through its orthogonal projection ``P(K)`` on the plane. Each shape is
+  written as a *core* (a few local points) Minkowski-summed with a ball of radius
+  ``r``: a cylinder, capsule or cone is its axis segment plus its radius (the
+  end discs and the base disc lie in that ball around their centres), a sphere
+  its centre plus its radius, a box or a mesh its vertices plus 0. As the
+  projection of a ball of radius ``r`` is a disc of radius ``r``,
+  ``P(K)`` lies within ``r`` of ``P(core)``, and the capsule returned is the one
+  that encloses ``P(core)`` (a segment along its principal axis, see
+  :func:`_enclosing_capsule`) with ``r`` added. A cylinder lying along its link
+  is therefore exactly the capsule of its radius around its axis.
 """
 
 from __future__ import annotations
@@ -32,7 +47,10 @@ import numpy as np
 import pinocchio as pin
 
 from planar_redundant import _validate as check
+from planar_redundant.errors import OptionsError
 from planar_redundant.model.robot import PlanarRobot
+from planar_redundant.obstacles.distance import point_segment
+from planar_redundant.obstacles.shapes3d import _core, _geometry_model, _support
 
 __all__ = ["ArmGeometry", "Capsule", "arm_geometry", "link_frames"]
 
@@ -162,10 +180,140 @@ def arm_geometry(robot: PlanarRobot, link_radius: float | None = None) -> ArmGeo
     """The arm's collision capsules: the URDF's ``<collision>`` elements when it has them and ``link_radius`` is None,
     else :func:`link_capsules` with ``link_radius`` (0 when None)."""
     if link_radius is None:
-        from planar_redundant.obstacles.geometry3d import urdf_link_capsules
 
         capsules = urdf_link_capsules(robot)
         if capsules:
             return ArmGeometry(tuple(capsules), "urdf collision", _self_pairs(tuple(capsules)))
         link_radius = 0.0
     return link_capsules(robot, link_radius)
+
+
+# -- the projection of the URDF's collision elements ----------------------------------------------
+def _enclosing_capsule(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """A capsule ``(a, b, R)`` containing every (m, 2) point [m]: a segment ``a``-``b`` and radius ``R``.
+
+    Along the points' principal axis ``d`` (its normal ``e``) a point has
+    coordinates ``(s, t)``. The segment lies on the line ``t = t0`` (the middle of
+    the points' t-range, half-width ``w``); for a radius ``R >= w`` a point is
+    covered by the segment ``[s_a, s_b]`` when ``|s - clip(s, s_a, s_b)| <= g`` with
+    ``g = sqrt(R^2 - (t - t0)^2)``, hence ``s_a = min(s + g)``, ``s_b = max(s - g)``
+    (a point with ``|t - t0| = w`` has ``g = 0`` at ``R = w``, so then ``s_a <= s_b``;
+    when ``s_a > s_b`` any single point of ``[s_b, s_a]`` covers them all). Among a
+    few radii from ``w`` to the bounding circle's the capsule of least area is kept:
+    for points on a line (a cylinder's axis) that is the segment itself, ``R = 0``.
+    """
+    c = pts.mean(axis=0)
+    x = pts - c
+    if np.ptp(x, axis=0).max() <= 0.0:
+        return c.copy(), c.copy(), 0.0
+    _, _, vt = np.linalg.svd(x, full_matrices=False)
+    d = vt[0]
+    e = np.array([-d[1], d[0]])
+    s, t = x @ d, x @ e
+    t0 = 0.5 * (t.max() + t.min())
+    dt = np.abs(t - t0)
+    w = float(dt.max())
+    s0 = 0.5 * (s.max() + s.min())
+    r_circle = float(np.hypot(s - s0, dt).max())
+    best = (np.inf, 0.0, 0.0, 0.0)  # (area, s_a, s_b, R)
+    for R in np.unique(np.linspace(w, max(w, r_circle), 9)):
+        g = np.sqrt(np.maximum(R * R - dt * dt, 0.0))
+        sa, sb = float((s + g).min()), float((s - g).max())
+        if sa > sb:
+            sa = sb = 0.5 * (sa + sb)
+        area = 2.0 * R * (sb - sa) + np.pi * R * R
+        if area < best[0] - 1e-15:
+            best = (area, sa, sb, float(R))
+    _, sa, sb, R = best
+    a = c + sa * d + t0 * e
+    b = c + sb * d + t0 * e
+    # Rounding: make sure every point is covered (a few ulps at most).
+    R = max(R, float(point_segment(pts, a, b).max()))
+    return a, b, R
+
+
+def _arm_collision_objects(robot: PlanarRobot) -> list[tuple[pin.GeometryObject, pin.SE3]]:
+    """The arm's collision geometry objects and their world placements at ``q = 0`` ([] without any)."""
+    xml = robot.urdf_xml
+    if xml is None or "<collision" not in xml:
+        return []
+    source = robot.source if robot.source and not robot.source.startswith("<") else None
+    if source is not None:
+        try:
+            with open(source, encoding="utf-8") as fh:
+                if fh.read() != xml:
+                    source = None
+        except OSError:
+            source = None
+    model = robot.model
+    gmodel = _geometry_model(model, xml, source, robot.package_dirs)
+    data, gdata = model.createData(), gmodel.createData()
+    pin.updateGeometryPlacements(model, data, gmodel, gdata, robot.pin_configuration(np.zeros(robot.n_joints)))
+    return [(obj, pin.SE3(M)) for obj, M in zip(gmodel.geometryObjects, gdata.oMg, strict=True)]
+
+
+def arm_half_thickness(robot: PlanarRobot) -> float:
+    """How far [m] the arm's URDF collision geometry reaches off its plane, on either side (0 without any).
+
+    The largest ``|x . normal - offset|`` over the collision shapes (from their support
+    functions): the same at every configuration, as the joints move the links within
+    planes parallel to the arm's. Pass it as ``half_thickness`` to :func:`from_geometry`
+    / :func:`from_urdf` so that obstacles count wherever the links' solid reaches
+    (plus the clearance asked for, see the module's docstring): 0.02 m for the
+    shipped arm (cylinders of radius 0.02 m centred on the plane).
+    """
+    extent = 0.0
+    for obj, M in _arm_collision_objects(robot):
+        m = np.array(M.rotation).T @ robot.normal
+        centre = float(robot.normal @ np.array(M.translation)) - robot.offset
+        try:
+            up, down = float(_support(obj.geometry, m)), float(_support(obj.geometry, -m))
+        except OptionsError as exc:
+            raise OptionsError(f"collision geometry {obj.name!r}", type(obj.geometry).__name__, exc.expected) from None
+        extent = max(extent, centre + up, down - centre)
+    return extent
+
+
+def urdf_link_capsules(robot: PlanarRobot) -> list[Capsule]:
+    """The arm's URDF ``<collision>`` elements as capsules in its plane, each enclosing the element's projection.
+
+    Read through Pinocchio's GeometryModel of :attr:`PlanarRobot.model` (the chain to
+    the tip; links of other branches are locked there at their neutral position and
+    keep their geometry), placed at ``q = 0``. Each element is carried by the link of
+    its parent joint (0 for the base, ``k`` after joint ``k``). Its capsule encloses
+    the orthogonal projection of the 3D shape on the plane (see the module's
+    docstring): a cylinder, capsule or cone gives the capsule of its radius around
+    its projected axis (exact for a cylinder along its link), a sphere a disc, a box
+    or mesh the capsule enclosing its projected vertices. Named after the link, or
+    after the geometry (``<link>_<i>``) when a link has several.
+
+    Returns:
+        One :class:`~planar_redundant.obstacles.Capsule` per element, endpoints at
+        ``q = 0`` in plane coordinates [m]; [] when the robot has no URDF or its URDF
+        no ``<collision>`` element.
+
+    Raises:
+        URDFError: Pinocchio cannot load the collision geometry (e.g. a missing mesh).
+        OptionsError: An element of a shape that cannot be projected (a half-space, a plane, an octree...).
+    """
+    placed = _arm_collision_objects(robot)
+    if not placed:
+        return []
+    model = robot.model
+    link_of_joint = {0: 0, **{model.getJointId(name): k + 1 for k, name in enumerate(robot.joint_names)}}
+    frames = [model.frames[obj.parentFrame].name for obj, _ in placed]
+    names = link_names(robot)
+    capsules = []
+    for (obj, M), frame in zip(placed, frames, strict=True):
+        k = link_of_joint[int(obj.parentJoint)]
+        try:
+            points, r = _core(obj.geometry)
+        except OptionsError as exc:
+            raise OptionsError(f"collision geometry {obj.name!r}", type(obj.geometry).__name__, exc.expected) from None
+        world = points @ np.array(M.rotation).T + np.array(M.translation)
+        a, b, R = _enclosing_capsule(robot.to_plane(world))
+        name = frame if frames.count(frame) == 1 else obj.name
+        if not name:
+            name = names[k]
+        capsules.append(Capsule(name, k, k, k, (float(a[0]), float(a[1])), (float(b[0]), float(b[1])), float(R + r)))
+    return capsules

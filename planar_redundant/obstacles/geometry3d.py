@@ -1,20 +1,8 @@
 """Geometry in three dimensions brought into the arm's plane: URDF collision elements, Pinocchio / coal shapes.
 
-Two operations, both conservative (the planar shape always covers what matters of
+Slicing (the arm's own links are projected in :mod:`planar_redundant.obstacles.arm`); conservative (the planar shape always covers what matters of
 the 3D one):
 
-* **Projection** (the arm's own links, :func:`urdf_link_capsules`). A link moves
-  in its plane, so a 3D link part ``K`` collides with an obstacle of the plane
-  only through its orthogonal projection ``P(K)`` on the plane. Each shape is
-  written as a *core* (a few local points) Minkowski-summed with a ball of radius
-  ``r``: a cylinder, capsule or cone is its axis segment plus its radius (the
-  end discs and the base disc lie in that ball around their centres), a sphere
-  its centre plus its radius, a box or a mesh its vertices plus 0. As the
-  projection of a ball of radius ``r`` is a disc of radius ``r``,
-  ``P(K)`` lies within ``r`` of ``P(core)``, and the capsule returned is the one
-  that encloses ``P(core)`` (a segment along its principal axis, see
-  :func:`_enclosing_capsule`) with ``r`` added. A cylinder lying along its link
-  is therefore exactly the capsule of its radius around its axis.
 * **Slicing** (fixed obstacles, :func:`from_geometry`, :func:`from_urdf`). The arm
   moves in the plane ``x . normal = offset`` through its tracked point, so an
   obstacle matters through its cross-section with that plane. A sphere gives
@@ -46,16 +34,19 @@ import pinocchio as pin
 from planar_redundant import _validate as check
 from planar_redundant.errors import OptionsError, URDFError
 from planar_redundant.model.robot import PlanarRobot, _quiet_stderr
-from planar_redundant.obstacles.arm import Capsule, link_names
-from planar_redundant.obstacles.distance import point_segment
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon
+from planar_redundant.obstacles.shapes3d import (
+    _edges,
+    _geometry_model,
+    _kind,
+    _placement,
+    _support,
+    _swept,
+    _vertices,
+    coal,
+)
 
-try:  # Pinocchio >= 3.4 ships coal; older releases its predecessor hpp-fcl, the same API.
-    import coal
-except ImportError:  # pragma: no cover - depends on the installed Pinocchio
-    import hppfcl as coal  # type: ignore[no-redef]
-
-__all__ = ["arm_half_thickness", "from_geometry", "from_urdf", "urdf_link_capsules"]
+__all__ = ["from_geometry", "from_urdf"]
 
 #: How far [m] the polygon circumscribed about a curved slice may stick out beyond it
 #: (measured along the bisecting support directions, see ``_slice_support``).
@@ -63,265 +54,9 @@ DEFAULT_TOLERANCE = 2e-4
 
 
 # -- shapes as data ----------------------------------------------------------------------------
-def _support(shape: Any, w: np.ndarray) -> np.ndarray:
-    """Support function ``h_K(w) = max_{y in K} w . y`` of a coal shape in its own frame, for w (..., 3)."""
-    norm = np.linalg.norm(w, axis=-1)
-    swept = _swept(shape)
-    if isinstance(shape, coal.Sphere):
-        h = float(shape.radius) * norm
-    elif isinstance(shape, coal.Ellipsoid):
-        h = np.linalg.norm(w * np.asarray(shape.radii, dtype=float), axis=-1)
-    elif isinstance(shape, coal.Box):
-        h = np.abs(w) @ np.asarray(shape.halfSide, dtype=float)
-    elif isinstance(shape, coal.Cylinder):
-        h = float(shape.radius) * np.hypot(w[..., 0], w[..., 1]) + float(shape.halfLength) * np.abs(w[..., 2])
-    elif isinstance(shape, coal.Capsule):
-        h = float(shape.radius) * norm + float(shape.halfLength) * np.abs(w[..., 2])
-    elif isinstance(shape, coal.Cone):
-        # coal's cone: base disc of radius r at z = -h, apex at z = +h; the hull of the two.
-        hl, r = float(shape.halfLength), float(shape.radius)
-        h = np.maximum(hl * w[..., 2], -hl * w[..., 2] + r * np.hypot(w[..., 0], w[..., 1]))
-    else:
-        h = (w @ _vertices(shape).T).max(axis=-1)
-    return h + swept * norm
-
-
-def _swept(shape: Any) -> float:
-    """coal's swept-sphere radius [m]: the shape is inflated by a ball of that radius (0 for meshes)."""
-    return float(shape.getSweptSphereRadius()) if hasattr(shape, "getSweptSphereRadius") else 0.0
-
-
-def _kind(shape: Any) -> str:
-    """``"sphere"``, ``"axial"`` (cylinder, capsule, cone), ``"ellipsoid"``, ``"polytope"`` (box, convex, mesh)."""
-    if isinstance(shape, coal.Sphere):
-        return "sphere"
-    if isinstance(shape, (coal.Cylinder, coal.Capsule, coal.Cone)):
-        return "axial"
-    if isinstance(shape, coal.Ellipsoid):
-        return "ellipsoid"
-    if isinstance(shape, (coal.Box, coal.ConvexBase, coal.BVHModelBase)):
-        return "polytope"
-    raise OptionsError(
-        "shape",
-        type(shape).__name__,
-        "a coal Box, Sphere, Ellipsoid, Cylinder, Capsule, Cone, Convex or BVHModel (mesh) shape",
-    )
-
-
-def _vertices(shape: Any) -> np.ndarray:
-    """(m, 3) vertices of a polytope shape in its frame [m]."""
-    if isinstance(shape, coal.Box):
-        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-        return signs * np.asarray(shape.halfSide, dtype=float)
-    if isinstance(shape, coal.ConvexBase):
-        v = np.array(shape.points(), dtype=float).reshape(-1, 3)
-    else:
-        v = np.array(shape.vertices(), dtype=float).reshape(-1, 3)
-    if v.shape[0] == 0:
-        raise OptionsError("shape", f"{type(shape).__name__} without vertices", "a mesh with at least one vertex")
-    return v
-
-
-def _edges(shape: Any) -> np.ndarray:
-    """(e, 2) vertex index pairs of a polytope's edges (a mesh: its triangles' sides)."""
-    if isinstance(shape, coal.Box):
-        # Corners k = 4 ix + 2 iy + iz: an edge flips one bit.
-        return np.array([(k, k | bit) for k in range(8) for bit in (1, 2, 4) if not k & bit])
-    if isinstance(shape, coal.ConvexBase):
-        pairs = [(i, j) for i in range(shape.num_points) for j in shape.neighbors(i) if i < j]
-        if not pairs:  # a convex of 1 or 2 points: every pair
-            m = shape.num_points
-            pairs = [(i, j) for i in range(m) for j in range(i + 1, m)]
-        return np.array(pairs, dtype=int).reshape(-1, 2)
-    if shape.num_tris == 0:  # a point cloud: every pair spans its convex hull
-        m = shape.num_vertices
-        i, j = np.triu_indices(m, k=1)
-        return np.stack([i, j], axis=1)
-    tris = np.array([[t[0], t[1], t[2]] for t in (shape.tri_indices(k) for k in range(shape.num_tris))], dtype=int)
-    e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
-    return np.unique(np.sort(e, axis=1), axis=0)
-
-
-def _core(shape: Any) -> tuple[np.ndarray, float]:
-    """``(points, r)``: the shape is inside the points' convex hull plus a ball of radius ``r`` [m] (local frame)."""
-    swept = _swept(shape)
-    kind = _kind(shape)
-    if kind == "sphere":
-        return np.zeros((1, 3)), float(shape.radius) + swept
-    if kind == "ellipsoid":
-        return np.zeros((1, 3)), float(np.max(shape.radii)) + swept
-    if kind == "axial":
-        hl = float(shape.halfLength)
-        return np.array([[0.0, 0.0, -hl], [0.0, 0.0, hl]]), float(shape.radius) + swept
-    return _vertices(shape), swept
-
-
-def _placement(placement: Any) -> tuple[np.ndarray, np.ndarray]:
-    """``(R, p)``: rotation (3, 3) and translation (3,) [m] of a pin.SE3, coal.Transform3s or 4x4 matrix."""
-    if placement is None:
-        return np.eye(3), np.zeros(3)
-    if isinstance(placement, pin.SE3):
-        return np.array(placement.rotation), np.array(placement.translation)
-    if hasattr(coal, "Transform3s") and isinstance(placement, coal.Transform3s):
-        return np.array(placement.getRotation()), np.array(placement.getTranslation())
-    try:
-        T = np.asarray(placement, dtype=float)
-    except (TypeError, ValueError):
-        T = None
-    if T is None or T.shape != (4, 4) or not np.all(np.isfinite(T)):
-        raise OptionsError("placement", placement, "a pin.SE3, a coal.Transform3s or a finite 4x4 homogeneous matrix")
-    R = T[:3, :3]
-    if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
-        raise OptionsError("placement", T.tolist(), "a rigid placement (its 3x3 block a rotation)")
-    return R, T[:3, 3].copy()
 
 
 # -- the arm's links: projection and enclosing capsule ---------------------------------------
-def _enclosing_capsule(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-    """A capsule ``(a, b, R)`` containing every (m, 2) point [m]: a segment ``a``-``b`` and radius ``R``.
-
-    Along the points' principal axis ``d`` (its normal ``e``) a point has
-    coordinates ``(s, t)``. The segment lies on the line ``t = t0`` (the middle of
-    the points' t-range, half-width ``w``); for a radius ``R >= w`` a point is
-    covered by the segment ``[s_a, s_b]`` when ``|s - clip(s, s_a, s_b)| <= g`` with
-    ``g = sqrt(R^2 - (t - t0)^2)``, hence ``s_a = min(s + g)``, ``s_b = max(s - g)``
-    (a point with ``|t - t0| = w`` has ``g = 0`` at ``R = w``, so then ``s_a <= s_b``;
-    when ``s_a > s_b`` any single point of ``[s_b, s_a]`` covers them all). Among a
-    few radii from ``w`` to the bounding circle's the capsule of least area is kept:
-    for points on a line (a cylinder's axis) that is the segment itself, ``R = 0``.
-    """
-    c = pts.mean(axis=0)
-    x = pts - c
-    if np.ptp(x, axis=0).max() <= 0.0:
-        return c.copy(), c.copy(), 0.0
-    _, _, vt = np.linalg.svd(x, full_matrices=False)
-    d = vt[0]
-    e = np.array([-d[1], d[0]])
-    s, t = x @ d, x @ e
-    t0 = 0.5 * (t.max() + t.min())
-    dt = np.abs(t - t0)
-    w = float(dt.max())
-    s0 = 0.5 * (s.max() + s.min())
-    r_circle = float(np.hypot(s - s0, dt).max())
-    best = (np.inf, 0.0, 0.0, 0.0)  # (area, s_a, s_b, R)
-    for R in np.unique(np.linspace(w, max(w, r_circle), 9)):
-        g = np.sqrt(np.maximum(R * R - dt * dt, 0.0))
-        sa, sb = float((s + g).min()), float((s - g).max())
-        if sa > sb:
-            sa = sb = 0.5 * (sa + sb)
-        area = 2.0 * R * (sb - sa) + np.pi * R * R
-        if area < best[0] - 1e-15:
-            best = (area, sa, sb, float(R))
-    _, sa, sb, R = best
-    a = c + sa * d + t0 * e
-    b = c + sb * d + t0 * e
-    # Rounding: make sure every point is covered (a few ulps at most).
-    R = max(R, float(point_segment(pts, a, b).max()))
-    return a, b, R
-
-
-def _geometry_model(model: pin.Model, xml: str, path: str | None, package_dirs: Sequence[str]) -> pin.GeometryModel:
-    """The URDF's collision GeometryModel for ``model`` (URDFError for Pinocchio's failures, e.g. a missing mesh)."""
-    dirs = [os.fspath(d) for d in package_dirs]
-    try:
-        with _quiet_stderr():
-            if path is not None and os.path.isfile(path):
-                # From the file, so that relative mesh paths resolve beside it.
-                return pin.buildGeomFromUrdf(model, path, pin.GeometryType.COLLISION, None, dirs)
-            return pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.COLLISION, None, dirs)
-    except Exception as exc:  # urdfdom / coal report missing or unreadable meshes as assorted C++ exceptions
-        raise URDFError(
-            f"Pinocchio cannot read its <collision> geometry: {type(exc).__name__}: {exc} "
-            "(check the mesh files and package_dirs)",
-            path,
-        ) from None
-
-
-def _arm_collision_objects(robot: PlanarRobot) -> list[tuple[pin.GeometryObject, pin.SE3]]:
-    """The arm's collision geometry objects and their world placements at ``q = 0`` ([] without any)."""
-    xml = robot.urdf_xml
-    if xml is None or "<collision" not in xml:
-        return []
-    source = robot.source if robot.source and not robot.source.startswith("<") else None
-    if source is not None:
-        try:
-            with open(source, encoding="utf-8") as fh:
-                if fh.read() != xml:
-                    source = None
-        except OSError:
-            source = None
-    model = robot.model
-    gmodel = _geometry_model(model, xml, source, robot.package_dirs)
-    data, gdata = model.createData(), gmodel.createData()
-    pin.updateGeometryPlacements(model, data, gmodel, gdata, robot.pin_configuration(np.zeros(robot.n_joints)))
-    return [(obj, pin.SE3(M)) for obj, M in zip(gmodel.geometryObjects, gdata.oMg, strict=True)]
-
-
-def arm_half_thickness(robot: PlanarRobot) -> float:
-    """How far [m] the arm's URDF collision geometry reaches off its plane, on either side (0 without any).
-
-    The largest ``|x . normal - offset|`` over the collision shapes (from their support
-    functions): the same at every configuration, as the joints move the links within
-    planes parallel to the arm's. Pass it as ``half_thickness`` to :func:`from_geometry`
-    / :func:`from_urdf` so that obstacles count wherever the links' solid reaches
-    (plus the clearance asked for, see the module's docstring): 0.02 m for the
-    shipped arm (cylinders of radius 0.02 m centred on the plane).
-    """
-    extent = 0.0
-    for obj, M in _arm_collision_objects(robot):
-        m = np.array(M.rotation).T @ robot.normal
-        centre = float(robot.normal @ np.array(M.translation)) - robot.offset
-        try:
-            up, down = float(_support(obj.geometry, m)), float(_support(obj.geometry, -m))
-        except OptionsError as exc:
-            raise OptionsError(f"collision geometry {obj.name!r}", type(obj.geometry).__name__, exc.expected) from None
-        extent = max(extent, centre + up, down - centre)
-    return extent
-
-
-def urdf_link_capsules(robot: PlanarRobot) -> list[Capsule]:
-    """The arm's URDF ``<collision>`` elements as capsules in its plane, each enclosing the element's projection.
-
-    Read through Pinocchio's GeometryModel of :attr:`PlanarRobot.model` (the chain to
-    the tip; links of other branches are locked there at their neutral position and
-    keep their geometry), placed at ``q = 0``. Each element is carried by the link of
-    its parent joint (0 for the base, ``k`` after joint ``k``). Its capsule encloses
-    the orthogonal projection of the 3D shape on the plane (see the module's
-    docstring): a cylinder, capsule or cone gives the capsule of its radius around
-    its projected axis (exact for a cylinder along its link), a sphere a disc, a box
-    or mesh the capsule enclosing its projected vertices. Named after the link, or
-    after the geometry (``<link>_<i>``) when a link has several.
-
-    Returns:
-        One :class:`~planar_redundant.obstacles.Capsule` per element, endpoints at
-        ``q = 0`` in plane coordinates [m]; [] when the robot has no URDF or its URDF
-        no ``<collision>`` element.
-
-    Raises:
-        URDFError: Pinocchio cannot load the collision geometry (e.g. a missing mesh).
-        OptionsError: An element of a shape that cannot be projected (a half-space, a plane, an octree...).
-    """
-    placed = _arm_collision_objects(robot)
-    if not placed:
-        return []
-    model = robot.model
-    link_of_joint = {0: 0, **{model.getJointId(name): k + 1 for k, name in enumerate(robot.joint_names)}}
-    frames = [model.frames[obj.parentFrame].name for obj, _ in placed]
-    names = link_names(robot)
-    capsules = []
-    for (obj, M), frame in zip(placed, frames, strict=True):
-        k = link_of_joint[int(obj.parentJoint)]
-        try:
-            points, r = _core(obj.geometry)
-        except OptionsError as exc:
-            raise OptionsError(f"collision geometry {obj.name!r}", type(obj.geometry).__name__, exc.expected) from None
-        world = points @ np.array(M.rotation).T + np.array(M.translation)
-        a, b, R = _enclosing_capsule(robot.to_plane(world))
-        name = frame if frames.count(frame) == 1 else obj.name
-        if not name:
-            name = names[k]
-        capsules.append(Capsule(name, k, k, k, (float(a[0]), float(a[1])), (float(b[0]), float(b[1])), float(R + r)))
-    return capsules
 
 
 # -- obstacles: slices of 3D shapes by the arm's plane ---------------------------------------

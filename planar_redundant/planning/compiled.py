@@ -48,7 +48,7 @@ from planar_redundant.planning.fitness import Fitness
 from planar_redundant.planning.result import Stage
 
 if TYPE_CHECKING:
-    from planar_redundant.planning.stages import Run
+    from planar_redundant.planning.run import Run
 
 __all__ = [
     "ENV",
@@ -268,7 +268,7 @@ def _ga_sequential(run: Run) -> None:
     generation by generation (:func:`_sequential_stepped`). Both draw the same numbers in
     the same order: the same plan.
     """
-    from planar_redundant.planning.stages import sequential_ga_record
+    from planar_redundant.planning.run import sequential_ga_record
 
     fitness = run.fitness
     n, nj = fitness.n_points, fitness.n_joints

@@ -39,6 +39,7 @@ import numpy as np
 
 from planar_redundant.model.robot import PlanarRobot
 from planar_redundant.motion.motion import Motion
+from planar_redundant.motion.peaks import interval_peaks
 from planar_redundant.paths.path import Path
 
 __all__ = [
@@ -48,7 +49,6 @@ __all__ = [
     "Violation",
     "check",
     "check_times",
-    "interval_peaks",
     "peak_rates",
     "rate_times",
     "user_numbering",
@@ -134,32 +134,6 @@ def rate_times(motion: Motion) -> np.ndarray:
     step = 1.0 / min(RATE_LIMITS, MAX_SEGMENT_SAMPLES / max(motion.duration, 1e-300))
     dense = np.arange(0.5 * step, motion.duration, step)
     return np.unique(np.concatenate([grid, dense, motion.grid_t, motion.arrival_times]))
-
-
-def interval_peaks(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Per knot interval of the joint path (in the path parameter, i.e. at the identity timing law):
-    ``(qd_peak, qd_u, qdd_peak, qdd_u)``, each (m - 1, n_joints): the largest |dq/ds|, |d^2q/ds^2| on the
-    interval and where (the fraction ``u`` of the interval), in closed form (module docstring)."""
-    # On [s_k, s_k+1], h = s_k+1 - s_k, with M0 = h m_k, M1 = h m_k+1 and d = q_k - q_k+1, the Hermite
-    # derivative (Motion.path, order 1) is qd(u) h = (6u^2 - 6u) d + (3u^2 - 4u + 1) M0 + (3u^2 - 2u) M1
-    # = a u^2 + b u + c with a = 6d + 3M0 + 3M1, b = -6d - 4M0 - 2M1, c = M0.
-    s, q, m = motion.knots, motion.q, motion.slopes
-    h = np.diff(s)[:, None]
-    d = q[:-1] - q[1:]
-    m0, m1 = m[:-1] * h, m[1:] * h
-    a, b, c = 6 * d + 3 * m0 + 3 * m1, -6 * d - 4 * m0 - 2 * m1, m0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        vertex = np.where(a != 0, -b / (2 * a), 0.0)
-    vertex = np.where((vertex > 0) & (vertex < 1), vertex, 0.0)
-    candidates = np.stack([np.zeros_like(a), np.ones_like(a), vertex])  # (3, k, n)
-    values = np.abs(a * candidates**2 + b * candidates + c) / h
-    which = np.argmax(values, axis=0)
-    qd_peak = np.take_along_axis(values, which[None], 0)[0]
-    qd_u = np.take_along_axis(candidates, which[None], 0)[0]
-    # qdd(u) h^2 = (12u - 6) d + (6u - 4) M0 + (6u - 2) M1: linear, extreme at u = 0 or 1 (one-sided at knots).
-    acc = np.stack([np.abs(-6 * d - 4 * m0 - 2 * m1), np.abs(6 * d + 2 * m0 + 4 * m1)]) / h**2
-    acc_which = np.argmax(acc, axis=0)
-    return qd_peak, qd_u, np.take_along_axis(acc, acc_which[None], 0)[0], acc_which.astype(float)
 
 
 def _peaks_in_closed_form(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

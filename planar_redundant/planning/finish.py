@@ -27,7 +27,8 @@ from planar_redundant.motion.deviation import (
     deviation_profile,
 )
 from planar_redundant.motion.motion import Motion
-from planar_redundant.motion.timing import InfeasibleLimitsError, retime_stage
+from planar_redundant.motion.peaks import interval_peaks
+from planar_redundant.motion.timing import InfeasibleLimitsError
 from planar_redundant.paths import ik
 from planar_redundant.paths.path import Path
 from planar_redundant.planning import avoid, contract
@@ -35,6 +36,7 @@ from planar_redundant.planning.contract import user_numbering
 from planar_redundant.planning.fitness import Fitness
 from planar_redundant.planning.request import PlanRequest
 from planar_redundant.planning.result import Plan, Stage
+from planar_redundant.planning.retime import retime_stage
 
 __all__ = ["finish", "make_plan"]
 
@@ -548,7 +550,7 @@ def _timing(
         # motion down uniformly instead, t -> k t, which divides every velocity by k exactly.
         k = float(np.max(np.where(np.isfinite(v), peak / v, 0.0))) * (1.0 + 1e-9)
         info = {"before": motion.duration, "scale": k, "uniform": str(exc)}
-        info["intervals"] = np.flatnonzero(np.any(contract.interval_peaks(motion)[0] > v, axis=1)).tolist()
+        info["intervals"] = np.flatnonzero(np.any(interval_peaks(motion)[0] > v, axis=1)).tolist()
         if k > MAX_UNIFORM_SLOW_DOWN:
             # A joint jump over a tiny interval (a plan that failed otherwise already): slowing the whole
             # motion k times would not make it executable. Keep the timing; the final check reports it.

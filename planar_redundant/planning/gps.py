@@ -28,7 +28,7 @@ from planar_redundant.optim import pattern_search
 from planar_redundant.planning import compiled as _compiled
 from planar_redundant.planning.fitness import OBSTACLE_WEIGHT
 from planar_redundant.planning.result import Stage
-from planar_redundant.planning.stages import Run
+from planar_redundant.planning.run import Run
 
 __all__ = ["POINT_TOL", "gps_stage"]
 

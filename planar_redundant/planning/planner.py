@@ -53,7 +53,9 @@ from planar_redundant.planning.fitness import Weights
 from planar_redundant.planning.gps import gps_stage
 from planar_redundant.planning.request import (
     DEFAULT_GA_OPTIONS,
+    DEFAULT_PHI,
     DEFAULT_PS_OPTIONS,
+    DEFAULT_WEIGHTS,
     FORMULATIONS,
     METHODS,
     PlanRequest,
@@ -75,7 +77,6 @@ from planar_redundant.planning.stages import (
     pinv_stage,
     smooth_stage,
 )
-from planar_redundant.studies.paper import LINE_WEIGHTS, PHI
 
 __all__ = [
     "DEFAULT_DEVIATION",
@@ -135,12 +136,12 @@ def plan(
     method: str = "gps+smooth",
     *,
     formulation: str = "sequential",
-    weights: Weights | Sequence[float] = LINE_WEIGHTS,
+    weights: Weights | Sequence[float] = DEFAULT_WEIGHTS,
     q_init: np.ndarray | Sequence[float] | None = None,
     seed: int | np.random.Generator | None = None,
     ga_options: GAOptions | None = None,
     ps_options: PatternSearchOptions | None = None,
-    phi: tuple[float, float] | str | np.ndarray = PHI,
+    phi: tuple[float, float] | str | np.ndarray = DEFAULT_PHI,
     elbow: str = "up",
     tolerance: float = 1e-9,
     restarts: int = 3,
@@ -191,7 +192,7 @@ def plan(
             reproduction). Applied to plans that track every via point; ``Plan.deviation`` reports
             the deviation measured in every case.
         velocity: Joint velocity limits [rad/s or m/s] (one value or one per joint) for time-optimal
-            retiming (see :func:`planar_redundant.motion.timing.retime`); None: the URDF's
+            retiming (see :func:`planar_redundant.retime`); None: the URDF's
             ``<limit velocity>`` when ``acceleration`` is given, else no retiming.
         acceleration: Joint acceleration limits [rad/s^2 or m/s^2] for retiming; None for none.
         torque: Joint torque limits [N m; N for sliders] for retiming, one value, one per joint or

@@ -46,6 +46,12 @@ FORMULATIONS = ("sequential", "trajectory")
 #: (it must lie in [0, 1]); we keep MATLAB's default fraction 0.8 with the
 #: scattered crossover the table names. Migration (forward, 0.2, every 20) is
 #: kept although, with a single population of 100, MATLAB's migration does nothing.
+#: The planner's default weights C1..C4 of eq. (8): the paper's weights for the line
+#: (:data:`planar_redundant.studies.paper.LINE_WEIGHTS` is this object).
+DEFAULT_WEIGHTS = Weights(0.4, 0.1, 0.3, 0.2)
+#: The analytic method's default phi [rad]: cubic rest-to-rest from 30 to 70 degrees, the paper's eq. (4)
+#: (:data:`planar_redundant.studies.paper.PHI`).
+DEFAULT_PHI = (float(np.deg2rad(30.0)), float(np.deg2rad(70.0)))
 DEFAULT_GA_OPTIONS = GAOptions(
     population_size=100,
     elite_count=2,

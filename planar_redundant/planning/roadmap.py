@@ -368,7 +368,7 @@ def search(
         if np.any(velocity <= 0):
             raise OptionsError("velocity", velocity.tolist(), "positive velocity limits")
     if box is None:
-        from planar_redundant.planning.stages import ga_bounds
+        from planar_redundant.planning.run import ga_bounds
 
         box = ga_bounds(robot, q_init, path.points)
     sampled, manifold = layers(robot, path, options, rng, box[0], box[1], seeds)

@@ -16,7 +16,7 @@ import numpy as np
 from planar_redundant.errors import CollisionError
 from planar_redundant.planning.result import Stage
 from planar_redundant.planning.roadmap import NoChain, RoadmapOptions, search
-from planar_redundant.planning.stages import Run
+from planar_redundant.planning.run import Run
 
 __all__ = ["global_stage"]
 

@@ -19,7 +19,7 @@ from planar_redundant.errors import OptionsError, PlanarRedundantError
 from planar_redundant.model.robot import PlanarRobot
 from planar_redundant.paths.path import Path, circle, line
 from planar_redundant.planning.fitness import Weights
-from planar_redundant.planning.request import DEFAULT_GA_OPTIONS, FORMULATIONS, METHODS
+from planar_redundant.planning.request import DEFAULT_GA_OPTIONS, DEFAULT_PHI, DEFAULT_WEIGHTS, FORMULATIONS, METHODS
 from planar_redundant.planning.result import Plan
 
 __all__ = [
@@ -36,13 +36,13 @@ __all__ = [
 ]
 
 #: Eq. (8) weights C1..C4 for the line and for the circle.
-LINE_WEIGHTS = Weights(0.4, 0.1, 0.3, 0.2)
+LINE_WEIGHTS = DEFAULT_WEIGHTS  # the planner's default (planar_redundant.planning.request)
 CIRCLE_WEIGHTS = Weights(0.7, 0.1, 0.1, 0.1)
 #: theta_1 = 60, theta_2 = -30, theta_3 = -30 degrees, in radians.
 Q_INIT = np.deg2rad([60.0, -30.0, -30.0])
 Q_INIT.setflags(write=False)
 #: The analytic reference's phi: cubic rest-to-rest from 30 to 70 degrees, eq. (4).
-PHI = (float(np.deg2rad(30.0)), float(np.deg2rad(70.0)))
+PHI = DEFAULT_PHI
 #: Table 1.
 GA_OPTIONS = DEFAULT_GA_OPTIONS
 
