@@ -20,6 +20,13 @@ compiled operators of :mod:`planar_redundant.optim._kernels` with the objective
 called inline: one kernel call per GA run (or per generation, when a progress
 callback wants every generation) and one per batched pattern search.
 
+Why the loops are long: each is one ``@njit`` function on purpose. A GA run or a batched pattern search
+is a loop over thousands of generations / iterations whose body calls the operators and the objective;
+split into Python-level helpers, every call would cross numba's dispatcher (microseconds each, more than
+the work), and numba cannot pass the run's state between compiled functions without boxing it. So the
+steps stay in one body, each commented, in the order of the numpy engines they mirror
+(the engines are the readable reference, and the tests hold the two equal bit for bit).
+
 numba caches each kernel's machine code keyed by its own file's modification time, so an
 edit of :mod:`planar_redundant.optim._kernels` alone leaves the loops here cached with the
 old operators inlined: touch this file too (an install rewrites both).

@@ -196,100 +196,127 @@ def _value(value: Any) -> str:
 
 # -- CSV ----------------------------------------------------------------------------------
 def _read_csv(path: pathlib.Path, text: str) -> tuple[list[Obstacle], list[int]]:
-    out: list[Obstacle] = []
-    lines: list[int] = []
-    kind: str | None = None
-    polygon: dict[str, Any] | None = None  # the polygon being read: id, first line, vertices, lines
-    finished: dict[str, int] = {}  # polygon ids already closed -> their first line
-
-    def close() -> None:
-        nonlocal polygon
-        if polygon is None:
-            return
-        first, last = polygon["lines"][0], polygon["lines"][-1]
-        try:
-            out.append(Polygon(polygon["vertices"], f"polygon {polygon['id']}"))
-        except OptionsError as exc:
-            raise ObstacleFileError(
-                f"{path} lines {first}-{last}, polygon {polygon['id']!r}: expected {exc.expected}",
-                path,
-                first,
-                "vertices",
-            ) from None
-        lines.append(first)
-        finished[polygon["id"]] = first
-        polygon = None
-
+    """The obstacles of an obstacle CSV and the line each begins on (see :class:`_CsvReader`)."""
+    reader = _CsvReader(path)
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
-        if not line or line.startswith("#"):
-            continue
+        if line and not line.startswith("#"):
+            reader.line(number, line)
+    reader.close()
+    return reader.out, reader.lines
+
+
+class _CsvReader:
+    """One pass over an obstacle CSV: header lines switch the kind (``x,y,r`` circles, ``polygon,x,y``
+    vertices); a polygon is the run of consecutive lines with one identifier, closed when another begins."""
+
+    def __init__(self, path: pathlib.Path) -> None:
+        self.path = path
+        self.out: list[Obstacle] = []
+        self.lines: list[int] = []  # the line each obstacle begins on
+        self.kind: str | None = None
+        self.polygon: dict[str, Any] | None = None  # the polygon being read: id, vertices, lines
+        self.finished: dict[str, int] = {}  # polygon ids already closed -> their first line
+
+    def line(self, number: int, line: str) -> None:
         fields = [f.strip() for f in line.split(",")]
-        where = f"{path} line {number}"
+        where = f"{self.path} line {number}"
         names = [_HEADER_FIELD.match(f) for f in fields]
         if all(names) and not any(is_number_text(f) for f in fields):  # a header: names only
-            given = tuple(m.group(1).lower() for m in names if m is not None)
-            if given not in _HEADERS:
-                raise ObstacleFileError(
-                    f"{where}: header {line!r} does not name the columns: expected {_EXPECTED_HEADER}", path, number
-                )
-            close()
-            kind = _HEADERS[given]
-            continue
-        if kind is None:
+            self._header(where, number, line, tuple(m.group(1).lower() for m in names if m is not None))
+            return
+        if self.kind is None:
             raise ObstacleFileError(
-                f"{where}: expected a header line first, {_EXPECTED_HEADER}; got {line!r}", path, number
+                f"{where}: expected a header line first, {_EXPECTED_HEADER}; got {line!r}", self.path, number
             )
         if len(fields) != 3:
-            columns = "x,y,r" if kind == "circle" else "polygon,x,y"
+            columns = "x,y,r" if self.kind == "circle" else "polygon,x,y"
             raise ObstacleFileError(
-                f"{where}: expected 3 columns {columns} like the header, got {len(fields)} in {line!r}", path, number
+                f"{where}: expected 3 columns {columns} like the header, got {len(fields)} in {line!r}",
+                self.path,
+                number,
             )
-        numeric = (0, 1, 2) if kind == "circle" else (1, 2)
+        values = self._numbers(where, number, line, fields)
+        if self.kind == "circle":
+            self._circle(where, number, fields, values)
+        else:
+            self._vertex(where, number, line, fields[0], values)
+
+    def _header(self, where: str, number: int, line: str, given: tuple[str, ...]) -> None:
+        if given not in _HEADERS:
+            raise ObstacleFileError(
+                f"{where}: header {line!r} does not name the columns: expected {_EXPECTED_HEADER}", self.path, number
+            )
+        self.close()
+        self.kind = _HEADERS[given]
+
+    def _numbers(self, where: str, number: int, line: str, fields: list[str]) -> dict[int, float]:
+        """The numeric fields of a row (all three for a circle, x and y for a vertex), each finite."""
+        columns = ("x", "y", "r") if self.kind == "circle" else ("polygon", "x", "y")
         values = {}
-        for k in numeric:
+        for k in (0, 1, 2) if self.kind == "circle" else (1, 2):
             try:
                 value = float(fields[k])
             except ValueError:
                 value = None
             if value is None or not math.isfinite(value):
                 what = "is not a number" if value is None else "is not finite"
-                column = ("x", "y", "r")[k] if kind == "circle" else ("polygon", "x", "y")[k]
                 raise ObstacleFileError(
-                    f"{where}, field {k + 1} ({column}): {fields[k]!r} {what}; expected a finite number [m] in {line!r}",
-                    path,
+                    f"{where}, field {k + 1} ({columns[k]}): {fields[k]!r} {what}; expected a finite number [m] in {line!r}",
+                    self.path,
                     number,
                     k + 1,
                 )
             values[k] = value
-        if kind == "circle":
-            close()
-            try:
-                out.append(Circle((values[0], values[1]), values[2]))
-            except OptionsError as exc:
-                raise ObstacleFileError(
-                    f"{where}, field 3 (r): {fields[2]!r}: expected {exc.expected}", path, number, 3
-                ) from None
-            lines.append(number)
-            continue
-        ident = fields[0]
+        return values
+
+    def _circle(self, where: str, number: int, fields: list[str], values: dict[int, float]) -> None:
+        self.close()
+        try:
+            self.out.append(Circle((values[0], values[1]), values[2]))
+        except OptionsError as exc:
+            raise ObstacleFileError(
+                f"{where}, field 3 (r): {fields[2]!r}: expected {exc.expected}", self.path, number, 3
+            ) from None
+        self.lines.append(number)
+
+    def _vertex(self, where: str, number: int, line: str, ident: str, values: dict[int, float]) -> None:
         if not ident:
             raise ObstacleFileError(
-                f"{where}, field 1 (polygon): empty; expected the polygon's identifier in {line!r}", path, number, 1
+                f"{where}, field 1 (polygon): empty; expected the polygon's identifier in {line!r}",
+                self.path,
+                number,
+                1,
             )
-        if polygon is not None and polygon["id"] != ident:
-            close()
-        if polygon is None:
-            if ident in finished:
+        if self.polygon is not None and self.polygon["id"] != ident:
+            self.close()
+        if self.polygon is None:
+            if ident in self.finished:
                 raise ObstacleFileError(
-                    f"{where}, field 1 (polygon): polygon {ident!r} (begun on line {finished[ident]}) continues after "
-                    "another one; expected each polygon's vertices on consecutive lines",
-                    path,
+                    f"{where}, field 1 (polygon): polygon {ident!r} (begun on line {self.finished[ident]}) continues "
+                    "after another one; expected each polygon's vertices on consecutive lines",
+                    self.path,
                     number,
                     1,
                 )
-            polygon = {"id": ident, "vertices": [], "lines": []}
-        polygon["vertices"].append((values[1], values[2]))
-        polygon["lines"].append(number)
-    close()
-    return out, lines
+            self.polygon = {"id": ident, "vertices": [], "lines": []}
+        self.polygon["vertices"].append((values[1], values[2]))
+        self.polygon["lines"].append(number)
+
+    def close(self) -> None:
+        """Close the polygon being read (if any): it becomes an obstacle, named by its first and last lines in errors."""
+        polygon, self.polygon = self.polygon, None
+        if polygon is None:
+            return
+        first, last = polygon["lines"][0], polygon["lines"][-1]
+        try:
+            self.out.append(Polygon(polygon["vertices"], f"polygon {polygon['id']}"))
+        except OptionsError as exc:
+            raise ObstacleFileError(
+                f"{self.path} lines {first}-{last}, polygon {polygon['id']!r}: expected {exc.expected}",
+                self.path,
+                first,
+                "vertices",
+            ) from None
+        self.lines.append(first)
+        self.finished[polygon["id"]] = first
