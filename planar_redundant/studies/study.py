@@ -270,39 +270,16 @@ def study(
     robot_labels = _unique([r.name for r in robots])
     path_labels = _unique([p.name for p in path_list])
     varying = (("robot",) if len(robots) > 1 else ()) + (("weights",) if several_weights else ())
-    tasks: list[_Task] = []
-    for robot_obj, robot_label in zip(robots, robot_labels, strict=True):
-        spec = _RobotSpec.of(robot_obj)
-        paper_arm = _is_paper_arm(robot_obj)
-        for path, path_label in zip(path_list, path_labels, strict=True):
-            preset = _is_paper_path(path)
-            for method in method_list:
-                # Methods without a GA stage have neither a formulation nor a seed: one formulation for them.
-                for formulation in formulations if method in _GA_METHODS else [""]:
-                    for w in weight_list:
-                        options = dict(plan_options)
-                        if method in _GA_METHODS:
-                            options["formulation"] = formulation
-                        if w is not None:
-                            options["weights"] = w
-                        elif preset:
-                            options["weights"] = paper.weights_for(path)
-                        if preset:
-                            options.setdefault("deviation", None)  # the paper's 20 via points
-                            if paper_arm:
-                                options.setdefault("q_init", paper.Q_INIT)
-                        for seed in seed_list:
-                            labels: dict[str, Any] = {
-                                "path": path_label,
-                                "method": method,
-                                "formulation": formulation,
-                                "seed": seed,
-                            }
-                            if "robot" in varying:
-                                labels["robot"] = robot_label
-                            if "weights" in varying:
-                                labels["weights"] = w.as_tuple()  # type: ignore[union-attr]
-                            tasks.append(_Task(len(tasks), labels, spec, path, method, seed, options))
+    tasks = _tasks(
+        list(zip(robots, robot_labels, strict=True)),
+        list(zip(path_list, path_labels, strict=True)),
+        method_list,
+        formulations,
+        weight_list,
+        seed_list,
+        plan_options,
+        varying,
+    )
     meta: dict[str, Any] = {
         "robots": robot_labels,
         "paths": path_labels,
@@ -323,6 +300,62 @@ def study(
     counter.close()
     meta["wall_time"] = time.perf_counter() - start
     return Study(records, varying, len(tasks), False, meta)
+
+
+def _tasks(
+    robots: list[tuple[PlanarRobot, str]],
+    paths: list[tuple[Path, str]],
+    methods: list[str],
+    formulations: list[str],
+    weight_list: list[Weights | None],
+    seeds: list[int],
+    plan_options: dict[str, Any],
+    varying: tuple[str, ...],
+) -> list[_Task]:
+    """One task per robot x path x method x formulation x weights x seed, in that order, with its labels."""
+    tasks: list[_Task] = []
+    for robot_obj, robot_label in robots:
+        spec = _RobotSpec.of(robot_obj)
+        paper_arm = _is_paper_arm(robot_obj)
+        for path, path_label in paths:
+            for method in methods:
+                # Methods without a GA stage have neither a formulation nor a seed: one formulation for them.
+                for formulation in formulations if method in _GA_METHODS else [""]:
+                    for w in weight_list:
+                        options = _setting_options(plan_options, path, paper_arm, method, formulation, w)
+                        for seed in seeds:
+                            labels: dict[str, Any] = {
+                                "path": path_label,
+                                "method": method,
+                                "formulation": formulation,
+                                "seed": seed,
+                            }
+                            if "robot" in varying:
+                                labels["robot"] = robot_label
+                            if "weights" in varying:
+                                labels["weights"] = w.as_tuple()  # type: ignore[union-attr]
+                            tasks.append(_Task(len(tasks), labels, spec, path, method, seed, options))
+    return tasks
+
+
+def _setting_options(
+    plan_options: dict[str, Any], path: Path, paper_arm: bool, method: str, formulation: str, w: Weights | None
+) -> dict[str, Any]:
+    """``plan()``'s options for one setting: the study's, its formulation and weights, and for the paper's
+    paths the paper's weights, its 20 via points (no deviation bound) and, on the paper's arm, its q_init."""
+    options = dict(plan_options)
+    preset = _is_paper_path(path)
+    if method in _GA_METHODS:
+        options["formulation"] = formulation
+    if w is not None:
+        options["weights"] = w
+    elif preset:
+        options["weights"] = paper.weights_for(path)
+    if preset:
+        options.setdefault("deviation", None)  # the paper's 20 via points
+        if paper_arm:
+            options.setdefault("q_init", paper.Q_INIT)
+    return options
 
 
 class _Stopped(Exception):
