@@ -210,8 +210,19 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {pr.__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="{reproduce,plan,show,info,study,warm-up}", required=True)
+    sub = parser.add_subparsers(dest="command", metavar="{reproduce,plan,show,info,study,studio,warm-up}", required=True)
+    _reproduce_parser(sub)
+    _plan_parser(sub)
+    _show_parser(sub)
+    _info_parser(sub)
+    _warm_up_parser(sub)
+    _study_parser(sub)
+    _studio_parser(sub)
+    return parser
 
+
+def _reproduce_parser(sub: Any) -> None:
+    """``reproduce``: the paper's line and circle with every method."""
     rep = sub.add_parser(
         "reproduce",
         help="the paper's line and circle with every method: table, plans, figures, playback HTML",
@@ -236,6 +247,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _output_flags(rep)
 
+
+def _plan_parser(sub: Any) -> None:
+    """``plan``: one path for any planar URDF (its flags in groups: path, robot, method, motion, obstacles, outputs)."""
     pl = sub.add_parser(
         "plan",
         help="plan one path for any planar URDF: plan.json, figures, playback.html",
@@ -442,6 +456,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _output_flags(out)
 
+
+def _show_parser(sub: Any) -> None:
+    """``show``: live meshcat playback of a plan."""
     sh = sub.add_parser(
         "show",
         help="live meshcat playback of a plan (prints the URL, runs until Ctrl-C)",
@@ -459,6 +476,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_robot_flags(sh, source)
     sh.add_argument("--once", action="store_true", help="play once and exit instead of looping until Ctrl-C")
 
+
+def _info_parser(sub: Any) -> None:
+    """``info``: what a URDF offers the planner."""
     inf = sub.add_parser(
         "info",
         help="joints, limits, plane, tip candidates and reach of a URDF",
@@ -471,6 +491,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_robot_flags(inf, source, tip_help="analyse this tip only (default: every leaf link)")
     _obstacle_flags(inf.add_argument_group("collision geometry and obstacles (reported, as plan would use them)"))
 
+
+def _warm_up_parser(sub: Any) -> None:
+    """``warm-up``: compile the numba kernels now."""
     sub.add_parser(
         "warm-up",
         help="compile the numba kernels now (once per install; make setup runs it), so no plan waits for them",
@@ -478,6 +501,9 @@ def build_parser() -> argparse.ArgumentParser:
         "A plan's first use of an uncompiled kernel would otherwise pay this inside the plan.",
     )
 
+
+def _study_parser(sub: Any) -> None:
+    """``study``: the same plans over many seeds, methods, paths."""
     st = sub.add_parser(
         "study",
         help="the same plans over many seeds (and methods, paths): statistics, CSV, JSON, figure",
@@ -553,9 +579,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="output directory: study.csv, study.json, study.md, study.png",
     )
     st.add_argument("--quiet", action="store_true", help="no progress bar")
-    sub.metavar = sub.metavar.rstrip("}") + ",study}" if sub.metavar else None
-    _studio_parser(sub)
-    return parser
 
 
 def _studio_parser(sub: Any) -> None:
@@ -581,7 +604,6 @@ def _studio_parser(sub: Any) -> None:
     sd.add_argument(
         "--plan-timeout", type=_positive, default=30.0, metavar="S", help="longest one plan may take [s] (default 30)"
     )
-    sub.metavar = sub.metavar.rstrip("}") + ",studio}" if sub.metavar else None
 
 
 def _output_flags(group: argparse._ActionsContainer) -> None:
