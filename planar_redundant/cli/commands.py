@@ -248,7 +248,7 @@ def _reproduce_parser(sub: Any) -> None:
     _output_flags(rep)
 
 
-def _plan_parser(sub: Any) -> None:
+def _plan_parser(sub: Any) -> argparse.ArgumentParser:
     """``plan``: one path for any planar URDF (its flags in groups: path, robot, method, motion, obstacles, outputs)."""
     pl = sub.add_parser(
         "plan",
@@ -455,6 +455,7 @@ def _plan_parser(sub: Any) -> None:
         help="progress on stderr even when it is not a terminal (whole lines, at most one a second)",
     )
     _output_flags(out)
+    return pl
 
 
 def _show_parser(sub: Any) -> None:
@@ -1274,7 +1275,7 @@ def _scene_options(args: argparse.Namespace, robot: pr.PlanarRobot, flags: dict[
 
     scene = read_scene(args.scene)
     options = scene.plan_arguments(robot)
-    plan_parser = build_parser()._subparsers._group_actions[0].choices["plan"]  # type: ignore[union-attr]
+    plan_parser = _plan_parser(argparse.ArgumentParser(prog=PROG).add_subparsers())
     default = plan_parser.get_default
     given = {
         "method": args.method != default("method"),
