@@ -232,7 +232,7 @@ def test_save_writes_csv_json_and_markdown_that_read_back_bit_for_bit(serial: St
     assert comparable(loaded.records) == comparable(serial.records)
     assert [r["time"] for r in loaded.records] == [r["time"] for r in serial.records]
     doc = json.loads(files[1].read_text())
-    assert doc["format"] == "planar_redundant.studies.study/1" and doc["total"] == serial.total and len(doc["summary"]) == 6
+    assert doc["format"] == "planar_redundant.study/1" and doc["total"] == serial.total and len(doc["summary"]) == 6
     assert serial.to_markdown() in files[2].read_text()
 
 
@@ -251,7 +251,7 @@ def test_load_refuses_what_is_not_a_study_file(tmp_path: Path) -> None:
     """Study.load of another JSON raises PlanarRedundantError naming the file."""
     f = tmp_path / "other.json"
     f.write_text(json.dumps({"format": "planar_redundant.plan/2"}))
-    with pytest.raises(pr.PlanarRedundantError, match=r"other.json: format 'planar_redundant.plan/2', expected 'planar_redundant.studies.study/1'"):
+    with pytest.raises(pr.PlanarRedundantError, match=r"other.json: format 'planar_redundant.plan/2', expected 'planar_redundant.study/1'"):
         Study.load(f)
     f.write_text("{not json")
     with pytest.raises(pr.PlanarRedundantError, match=r"other.json: not a study file \(JSONDecodeError"):

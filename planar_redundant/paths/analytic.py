@@ -194,5 +194,5 @@ def solve(
         (n, n_joints) joint angles [rad].
     """
     if not isinstance(path, Path):
-        raise OptionsError("path", type(path).__name__, "a planar_redundant.paths.path.Path")
+        raise OptionsError("path", type(path).__name__, "a planar_redundant.paths.Path")
     return solve_points(robot, path.points, phi, elbow)

@@ -231,7 +231,7 @@ class PlanRequest:
             from planar_redundant.planning.roadmap import RoadmapOptions
 
             if not isinstance(roadmap, RoadmapOptions):
-                raise OptionsError("roadmap", type(roadmap).__name__, "a planar_redundant.planning.roadmap.RoadmapOptions or None")
+                raise OptionsError("roadmap", type(roadmap).__name__, "a planar_redundant.roadmap.RoadmapOptions or None")
         return cls(
             robot=robot,
             path=path,

@@ -65,7 +65,7 @@ from planar_redundant.studies import paper
 
 __all__ = ["DEFAULT_METHODS", "METRICS", "Study", "StudyInterrupted", "ignore_sigint", "parse_seeds", "study"]
 
-FORMAT = "planar_redundant.studies.study/1"
+FORMAT = "planar_redundant.study/1"
 #: The GA-based methods, whose results depend on the seed.
 DEFAULT_METHODS = ("ga", "gps", "gps+smooth")
 #: Numbers of a record summarised by :meth:`Study.summary`: eq. (9)-(12) terms [m, rad^2], F, the worst
