@@ -182,7 +182,7 @@ class Plan:
         return self.trajectory.duration
 
     def sample(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The motion the arm executes at times ``t`` in [0, duration] [s].
+        """The motion the arm executes at times ``t`` [s], in [0, duration].
 
         Returns:
             ``(q, qd, qdd)``, each (len(t), n_joints) [rad, rad/s, rad/s^2 or m, m/s, m/s^2].
