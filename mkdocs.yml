@@ -53,7 +53,7 @@ plugins:
             show_signature_annotations: true
             separate_signature: true
             members_order: source
-            filters: ["!^_"]
+            filters: public   # what __all__ lists (or, without __all__, names without a leading underscore)
             heading_level: 2
             merge_init_into_class: true
 
