@@ -264,18 +264,20 @@ def test_cli_errors_name_cli_options(tmp_path: Path) -> None:
     assert "deviation=" not in text and "--deviation" in text
 
 
-def test_the_readme_api_snippet_prints_its_table_row() -> None:
-    """The README's Python API snippet plans the paper's circle with the default deviation bound (via points
-    inserted) and prints E_e and D_j: they are the table's `circle | gps | sequential` row, which has none."""
+def test_the_docs_api_snippet_prints_its_table_row() -> None:
+    """The docs' Python API snippet (docs/python.md, moved from the README) plans the paper's circle with the
+    default deviation bound (via points inserted) and prints E_e and D_j: they are the results table's
+    `circle | gps | sequential` row (docs/results.md), which has none."""
     import re
 
-    readme = (ROOT / "README.md").read_text()
-    block = readme.split("## Python API", 1)[1].split("```python", 1)[1].split("```", 1)[0]
+    page = (ROOT / "docs" / "python.md").read_text()
+    table = (ROOT / "docs" / "results.md").read_text()
+    block = page.split("# Python API", 1)[1].split("```python", 1)[1].split("```", 1)[0]
     code = "\n".join([line for line in block.splitlines() if line.strip()][:4])  # import, robot, path, plan
     scope: dict = {}
     exec(code, scope)
     plan = scope["plan"]
-    row = next(line for line in readme.splitlines() if line.startswith("| circle | gps | sequential |"))
+    row = next(line for line in table.splitlines() if line.startswith("| circle | gps | sequential |"))
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert f"{plan.terms['E_e']:.2e}" == cells[3] and f"{plan.terms['D_j']:.4f}" == cells[5]
     assert plan.inserted is not None  # the bound inserted via points, which no longer move the numbers

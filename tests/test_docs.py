@@ -1,0 +1,116 @@
+"""The documentation site builds strictly, and the examples its pages mark runnable run.
+
+``mkdocs build --strict`` (mkdocs.yml: Material, mkdocstrings, mkdocs-jupyter) fails on any warning:
+a link to a missing page, anchor or figure, an API reference (``::: planar_redundant.X``) that names
+nothing, a docstring mkdocstrings cannot render, a page left out of the navigation. A Python block
+of a page preceded by the line ``<!-- runnable -->`` is executed, the page's runnable blocks in order
+in one namespace (later blocks use earlier names), in a temporary working directory (they write
+files); the other blocks are illustrations (a Dask scheduler, your own URDF file ...).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+DOCS = ROOT / "docs"
+RUNNABLE = re.compile(r"^<!-- runnable -->\n```python\n(.*?)^```", re.S | re.M)
+#: pages whose examples must stay runnable (a marker removed by mistake fails the test)
+MUST_RUN = {"python.md", "motion.md", "dynamics.md", "global-search.md"}
+
+pytest.importorskip("mkdocs")
+
+
+def _build(config: Path, site: Path) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, NO_MKDOCS_2_WARNING="1", PYTHONPATH=os.pathsep.join(
+        p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p))
+    return subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-f", str(config), "-d", str(site)],
+                          capture_output=True, text=True, timeout=600, env=env, cwd=config.parent)
+
+
+def test_the_site_builds_strictly(tmp_path: Path) -> None:
+    site = tmp_path / "site"
+    proc = _build(ROOT / "mkdocs.yml", site)
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
+    # The API reference is generated from the docstrings under the public names ...
+    planning = (site / "reference" / "planning" / "index.html").read_text()
+    for name in ("planar_redundant.plan", "planar_redundant.Plan", "planar_redundant.retime"):
+        assert f'id="{name}"' in planning, name
+    doc = pr_plan_docstring_line()
+    assert doc in planning, doc  # the docstring's text, not only the headings
+    obstacles = (site / "reference" / "obstacles" / "index.html").read_text()
+    assert 'id="planar_redundant.obstacles.Circle"' in obstacles
+    # ... every notebook is a page (rendered, not executed: stored without outputs) ...
+    for notebook in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        page = site / "notebooks" / notebook.stem / "index.html"
+        assert page.is_file(), page
+        cells = json.loads(notebook.read_text())["cells"]
+        code = next(c for c in cells if c["cell_type"] == "code" and "".join(c["source"]).strip())
+        identifiers = re.findall(r"[A-Za-z_]\w{5,}", "".join(code["source"]))  # highlighted: one span a token
+        html = page.read_text()
+        assert identifiers and all(name in html for name in identifiers), notebook.name
+        assert not any(c.get("outputs") for c in cells if c["cell_type"] == "code")  # rendered, not executed
+    # ... and the benchmarks' figures linked from the pages are in the site.
+    for figure in ("study_paper.png", "bench_dynamics_circle.png", "bench_global.png"):
+        assert (site / "results" / figure).is_file(), figure
+
+
+def test_a_broken_reference_or_link_fails_the_build(tmp_path: Path) -> None:
+    """The strict build is no formality: a copy of the docs with a link to a missing page and an API
+    reference to a name that does not exist fails, naming both."""
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    shutil.copy2(ROOT / "mkdocs.yml", copy / "mkdocs.yml")
+    shutil.copytree(DOCS, copy / "docs", symlinks=True)
+    for item in ("notebooks", "planar_redundant", "benchmarks"):
+        (copy / item).symlink_to(ROOT / item, target_is_directory=True)
+    limits = copy / "docs" / "limits.md"
+    limits.write_text(limits.read_text() + "\nSee [the missing page](no-such-page.md).\n")
+    proc = _build(copy / "mkdocs.yml", tmp_path / "site")
+    assert proc.returncode != 0 and "no-such-page.md" in proc.stdout + proc.stderr
+    errors = copy / "docs" / "reference" / "errors.md"
+    errors.write_text(errors.read_text() + "\n::: planar_redundant.NoSuchError\n")
+    limits.write_text(limits.read_text().replace("\nSee [the missing page](no-such-page.md).\n", ""))
+    proc = _build(copy / "mkdocs.yml", tmp_path / "site2")
+    assert proc.returncode != 0 and "planar_redundant.NoSuchError" in proc.stdout + proc.stderr
+
+
+def pr_plan_docstring_line() -> str:
+    import html
+
+    import planar_redundant as pr
+
+    return html.escape(pr.plan.__doc__.strip().splitlines()[0].split("``")[0].strip(), quote=False)
+
+
+def _runnable_pages() -> dict[str, list[str]]:
+    pages = {}
+    for page in sorted(DOCS.rglob("*.md")):
+        blocks = RUNNABLE.findall(page.read_text())
+        if blocks:
+            pages[str(page.relative_to(DOCS))] = blocks
+    return pages
+
+
+def test_the_pages_that_must_run_have_runnable_examples() -> None:
+    assert MUST_RUN <= set(_runnable_pages()), sorted(MUST_RUN - set(_runnable_pages()))
+
+
+@pytest.mark.parametrize("page", sorted(_runnable_pages()))
+def test_runnable_examples_run(page: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("MPLBACKEND", "agg")
+    monkeypatch.chdir(tmp_path)
+    scope: dict = {"__name__": f"docs_{page}"}
+    for i, code in enumerate(_runnable_pages()[page]):
+        exec(compile(code, f"docs/{page} (runnable block {i + 1})", "exec"), scope)
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
