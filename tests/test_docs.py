@@ -72,15 +72,15 @@ def test_a_broken_reference_or_link_fails_the_build(tmp_path: Path) -> None:
     shutil.copytree(DOCS, copy / "docs", symlinks=True)
     for item in ("notebooks", "planar_redundant", "benchmarks"):
         (copy / item).symlink_to(ROOT / item, target_is_directory=True)
+    # limits.md comes before reference/errors.md in the navigation: its warning is logged before the
+    # reference aborts the build, so one build shows both.
     limits = copy / "docs" / "limits.md"
     limits.write_text(limits.read_text() + "\nSee [the missing page](no-such-page.md).\n")
-    proc = _build(copy / "mkdocs.yml", tmp_path / "site")
-    assert proc.returncode != 0 and "no-such-page.md" in proc.stdout + proc.stderr
     errors = copy / "docs" / "reference" / "errors.md"
     errors.write_text(errors.read_text() + "\n::: planar_redundant.NoSuchError\n")
-    limits.write_text(limits.read_text().replace("\nSee [the missing page](no-such-page.md).\n", ""))
-    proc = _build(copy / "mkdocs.yml", tmp_path / "site2")
-    assert proc.returncode != 0 and "planar_redundant.NoSuchError" in proc.stdout + proc.stderr
+    proc = _build(copy / "mkdocs.yml", tmp_path / "site")
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "no-such-page.md" in out and "planar_redundant.NoSuchError" in out, out[-3000:]
 
 
 def pr_plan_docstring_line() -> str:
