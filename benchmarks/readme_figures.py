@@ -271,7 +271,7 @@ FIGURES: dict[str, Callable[[], str]] = {
 
 def _block(name: str) -> re.Pattern[str]:
     # A block on lines of its own (markers alone on their lines) or inline (markers within a paragraph).
-    return re.compile(rf"(<!-- figures:{re.escape(name)} -->\n?)(.*?)(\n? *<!-- /figures:{re.escape(name)} -->)", re.S)
+    return re.compile(rf"((?<!`)<!-- figures:{re.escape(name)} -->\n?)(.*?)(\n? *<!-- /figures:{re.escape(name)} -->)", re.S)
 
 
 def render(text: str, bodies: dict[str, str] | None = None) -> tuple[str, list[str]]:
@@ -280,7 +280,8 @@ def render(text: str, bodies: dict[str, str] | None = None) -> tuple[str, list[s
     ``bodies`` (name -> block text) saves regenerating a figure for every document; a block whose
     name has no generator is a ``KeyError``.
     """
-    unknown = sorted(set(re.findall(r"<!-- figures:([\w-]+) -->", text)) - set(FIGURES))
+    # A marker quoted in a code span (`<!-- figures:NAME -->`, as docs/architecture.md does) is no block.
+    unknown = sorted(set(re.findall(r"(?<!`)<!-- figures:([\w-]+) -->", text)) - set(FIGURES))
     if unknown:
         raise KeyError(f"figure block(s) {unknown} have no generator in benchmarks/readme_figures.py (known: {sorted(FIGURES)})")
     changed = []
