@@ -6,7 +6,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup reproduce test browser lint bench readme-figures clean
+.PHONY: setup reproduce test browser lint bench readme-figures docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -42,5 +42,9 @@ bench: setup
 readme-figures: setup
 	$(BIN)/python benchmarks/readme_figures.py
 
+# The documentation site into site/ (tests/test_docs.py builds it the same way); `mkdocs serve` to preview.
+docs: setup
+	$(BIN)/mkdocs build --strict
+
 clean:
-	rm -rf $(VENV) results build *.egg-info
+	rm -rf $(VENV) results build site *.egg-info

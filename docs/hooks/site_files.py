@@ -1,4 +1,4 @@
-"""MkDocs hook: files that live outside ``docs/`` but belong in the site.
+"""MkDocs hook: files that live outside ``docs/`` but belong in the site, and Sphinx roles in docstrings.
 
 (The notebooks reach the site through the symbolic link ``docs/notebooks -> ../notebooks``:
 mkdocs-jupyter renders them without executing them.)
@@ -31,3 +31,12 @@ def on_page_markdown(markdown: str, page, config, files: Files) -> str:
     # docs/x.md links ../benchmarks/results/F.png (right on GitHub); in the site F is results/F.png.
     up = posixpath.relpath("results", posixpath.dirname(page.file.src_uri) or ".")
     return RESULTS_LINK.sub(lambda m: f"]({up}/{m.group(1)})", markdown)
+
+
+# The docstrings cross-reference in Sphinx's roles (:func:`x`, :class:`~a.b.C`), which Markdown leaves
+# as ":func:" before the code span: show the code span alone, and for "~a.b.C" its last name, as Sphinx does.
+SPHINX_ROLE = re.compile(r":(?:py:)?(?:func|data|class|meth|mod|attr|exc|obj|const):<code>(~?)([^<]*)</code>")
+
+
+def on_page_content(html: str, page, config, files: Files) -> str:
+    return SPHINX_ROLE.sub(lambda m: f"<code>{m.group(2).rsplit('.', 1)[-1] if m.group(1) else m.group(2)}</code>", html)
