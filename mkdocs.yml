@@ -105,6 +105,7 @@ nav:
       - Studies: reference/studies.md
       - Optimizers: reference/optim.md
       - Figures and playback: reference/viz.md
+      - Studio: reference/studio.md
       - Errors: reference/errors.md
   - Contributing:
       - Architecture: architecture.md
