@@ -38,7 +38,7 @@ lint: setup
 bench: setup
 	$(BIN)/python benchmarks/bench_planner.py
 
-# README figures from benchmarks/results/ (tests/test_readme_figures.py checks they agree).
+# README and docs/ figures from benchmarks/results/ (tests/test_readme_figures.py checks they agree).
 readme-figures: setup
 	$(BIN)/python benchmarks/readme_figures.py
 
