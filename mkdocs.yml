@@ -33,6 +33,7 @@ plugins:
   - mkdocs-jupyter:
       include: ["*.ipynb"]
       execute: false          # stored without outputs; tests/test_notebooks.py executes them
+      cache: false            # converted at every build: no .cache/ in the checkout, never a stale page
       include_source: true
       ignore_h1_titles: true
   - mkdocstrings:
