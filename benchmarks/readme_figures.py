@@ -256,6 +256,15 @@ def study_probe() -> str:
     )
 
 
+def drift_table() -> str:
+    """The drift table of docs/beyond.md from ``paper_figures.md`` (``benchmarks/paper_figures.py``)."""
+    rows = read_table("paper_figures.md", "method")
+    head = list(rows[0])
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out += ["| " + " | ".join(r[h] for h in head) + " |" for r in rows]
+    return "\n".join(out)
+
+
 #: block name -> generator
 FIGURES: dict[str, Callable[[], str]] = {
     "scaling": scaling,
@@ -266,6 +275,7 @@ FIGURES: dict[str, Callable[[], str]] = {
     "d-j-formulations": d_j_formulations,
     "speed-table": speed_table,
     "obstacles-table": obstacles_table,
+    "drift-table": drift_table,
 }
 
 

@@ -153,3 +153,12 @@ def test_bench_global_quick_prints_its_tables(tmp_path: Path) -> None:
     for key in ("via points", "obstacles", "resolution"):
         assert f"Growth with {key}" in text
     assert out.read_text() == text and fig.stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_paper_figures_writes_its_pictures_and_numbers(tmp_path: Path) -> None:
+    text = _run("paper_figures.py", "--out", str(tmp_path))
+    assert "the same to its 3 digits" in text  # its run agrees with the committed reproduce_table.md
+    assert (tmp_path / "paper_figures.md").read_text() == text
+    for picture in ("line_tracking_error.png", "drift.png"):
+        assert (tmp_path / picture).stat().st_size > 10_000, picture

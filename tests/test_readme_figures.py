@@ -62,3 +62,24 @@ def test_blocks_are_found_wherever_they_live(rf, tmp_path: Path) -> None:
     typo.write_text("<!-- figures:scalling -->x<!-- /figures:scalling -->\n")
     with pytest.raises(KeyError, match="scalling"):
         rf.render_all([*rest, moved, typo])
+
+
+def test_the_pictures_run_is_the_tables_run() -> None:
+    """The README's picture comes from benchmarks/paper_figures.py's run: its per-via-point errors sum to the
+    E_e of the reproduction table (reproduce_table.md) for every line plan, recomputed here from its own table."""
+    text = (ROOT / "benchmarks" / "results" / "paper_figures.md").read_text()
+    lines = [line for line in text.splitlines() if line.startswith("| ")]
+    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    assert head[0] == "via point"
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in lines[1:] if line.split("|")[1].strip().isdigit()]
+    sums = {name: sum(float(r[j]) for r in rows) for j, name in enumerate(head) if j}
+    table = {}
+    for line in (ROOT / "benchmarks" / "results" / "reproduce_table.md").read_text().splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if line.startswith("| line |"):
+            table[cells[1] if cells[2] == "-" else f"{cells[1]} ({cells[2]})"] = float(cells[3])
+    assert len(rows) == 20 and set(sums) == set(table)
+    for name, total in sums.items():
+        # 3 digits in both files: each rounded error (2 digits) and the table's rounded E_e
+        assert abs(total - table[name]) <= 0.06 * table[name] + 1e-16, (name, total, table[name])
+    assert (ROOT / "benchmarks" / "results" / "line_tracking_error.png").stat().st_size > 10_000
