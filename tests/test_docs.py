@@ -16,6 +16,7 @@ import re
 import shutil
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import pytest
@@ -81,6 +82,40 @@ def test_a_broken_reference_or_link_fails_the_build(tmp_path: Path) -> None:
     proc = _build(copy / "mkdocs.yml", tmp_path / "site")
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0 and "no-such-page.md" in out and "planar_redundant.NoSuchError" in out, out[-3000:]
+
+
+def _resolves(dotted: str) -> bool:
+    """``planar_redundant.a.b.C.d``: the longest importable module prefix, then attributes."""
+    import importlib
+
+    parts = dotted.split(".")
+    for k in range(len(parts), 0, -1):
+        try:
+            with warnings.catch_warnings():  # the old module paths (planar_redundant._moved) warn, and resolve
+                warnings.simplefilter("ignore", DeprecationWarning)
+                obj = importlib.import_module(".".join(parts[:k]))
+        except ImportError:
+            continue
+        try:
+            for name in parts[k:]:
+                obj = getattr(obj, name)
+        except AttributeError:
+            return False
+        return True
+    return False
+
+
+def test_the_pages_name_files_and_modules_that_exist() -> None:
+    """Prose names files (`planning/smooth.py`) and dotted names (`planar_redundant.motion.physics`) that no
+    build checks: each must exist, in the checkout, the package, optim/ or tests/, or import."""
+    roots = [ROOT, ROOT / "planar_redundant", ROOT / "planar_redundant" / "optim", ROOT / "tests"]
+    stale = []
+    for page in sorted(DOCS.rglob("*.md")):
+        text = page.read_text()
+        stale += [(page.name, f) for f in re.findall(r"`([\w./-]+\.py)`", text)
+                  if not any((root / f).is_file() for root in roots)]
+        stale += [(page.name, d) for d in re.findall(r"`(planar_redundant(?:\.\w+)+)`", text) if not _resolves(d)]
+    assert not stale, stale
 
 
 def pr_plan_docstring_line() -> str:
