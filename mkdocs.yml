@@ -66,6 +66,10 @@ markdown_extensions:
   - toc:
       permalink: true
   - pymdownx.superfences
+  # docs/index.md includes the README's examples (one source; tests/test_readme.py runs them).
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
   - pymdownx.highlight
   - pymdownx.inlinehilite
   - pymdownx.details

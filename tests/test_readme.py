@@ -105,3 +105,13 @@ def test_study(tmp_path, monkeypatch, capsys) -> None:
     for name in ("study.csv", "study.json", "study.md"):
         assert (tmp_path / "study" / name).is_file()
     assert (tmp_path / "study.png").is_file()
+
+
+def test_the_docs_home_page_repeats_the_readme() -> None:
+    """docs/index.md carries the README's introduction and its two commands (links adjusted to the site),
+    and includes the five examples from README.md itself: the two front pages cannot drift apart."""
+    home = (ROOT / "docs" / "index.md").read_text()
+    intro = README.split("## The two commands")[0].split("\n", 2)[2].strip()
+    commands = README.split("## The two commands")[1].split("\n## ")[0].strip().replace("](docs/", "](")
+    assert intro in home and commands in home
+    assert '--8<-- "README.md:examples"' in home and "<!-- --8<-- [start:examples] -->" in README
