@@ -37,6 +37,7 @@ def _build(config: Path, site: Path) -> subprocess.CompletedProcess[str]:
                           capture_output=True, text=True, timeout=600, env=env, cwd=config.parent)
 
 
+@pytest.mark.slow  # a full mkdocs build (15-20 s)
 def test_the_site_builds_strictly(tmp_path: Path) -> None:
     site = tmp_path / "site"
     proc = _build(ROOT / "mkdocs.yml", site)
@@ -64,6 +65,7 @@ def test_the_site_builds_strictly(tmp_path: Path) -> None:
         assert (site / "results" / figure).is_file(), figure
 
 
+@pytest.mark.slow  # a full mkdocs build (15-20 s)
 def test_a_broken_reference_or_link_fails_the_build(tmp_path: Path) -> None:
     """The strict build is no formality: a copy of the docs with a link to a missing page and an API
     reference to a name that does not exist fails, naming both."""
