@@ -146,8 +146,11 @@ def test_runnable_examples_run(page: str, tmp_path: Path, monkeypatch: pytest.Mo
     monkeypatch.setenv("MPLBACKEND", "agg")
     monkeypatch.chdir(tmp_path)
     scope: dict = {"__name__": f"docs_{page}"}
-    for i, code in enumerate(_runnable_pages()[page]):
-        exec(compile(code, f"docs/{page} (runnable block {i + 1})", "exec"), scope)
+    with warnings.catch_warnings():
+        # An example on an old module path (planar_redundant._moved) would teach a path that goes next release.
+        warnings.filterwarnings("error", message=r"planar_redundant\.\S+ moved to", category=DeprecationWarning)
+        for i, code in enumerate(_runnable_pages()[page]):
+            exec(compile(code, f"docs/{page} (runnable block {i + 1})", "exec"), scope)
     import matplotlib.pyplot as plt
 
     plt.close("all")

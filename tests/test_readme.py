@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +29,10 @@ def _run(use: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pyte
     monkeypatch.setenv("MPLBACKEND", "agg")
     monkeypatch.chdir(tmp_path)
     scope: dict = {"__name__": "readme"}
-    exec(compile(_block(use), f"README.md ({use})", "exec"), scope)
+    with warnings.catch_warnings():
+        # The front page teaches public paths only, none of the old module paths (planar_redundant._moved).
+        warnings.filterwarnings("error", message=r"planar_redundant\.\S+ moved to", category=DeprecationWarning)
+        exec(compile(_block(use), f"README.md ({use})", "exec"), scope)
     return scope, capsys.readouterr().out
 
 
