@@ -122,7 +122,7 @@ pc = time.perf_counter
 import planar_redundant as pr
 n = int(sys.argv[1])
 robot = pr.PlanarRobot.default()
-path = pr.paper.line_path(n=n, duration=5.0 * n / 20)
+path = pr.paper.line_path(n=n)  # as benchmarks/bench_scaling.py: 5 s
 pr.plan(robot, pr.paper.line_path(n=4), method="pinv", q_init=pr.paper.Q_INIT)  # kernels loaded, not timed
 t = pc(); p = pr.plan(robot, path, method="pinv", q_init=pr.paper.Q_INIT); t_plan = pc() - t
 out = sys.argv[2]
@@ -282,7 +282,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--repeat", type=int, default=5, help="runs per row and tree (median)")
     parser.add_argument("--warm-plans", type=int, default=15, help="warm plans per process for the warm median")
-    parser.add_argument("--before", help="a git revision measured in the same run (e.g. main)")
+    parser.add_argument("--before", help="a git revision measured in the same run (e.g. main), or a directory holding one")
     parser.add_argument("--long", default="", help="comma-separated via-point counts for the pinv rows (e.g. 2000,20000,100000)")
     parser.add_argument("--long-before", default="", help="the via-point counts measured on --before (default: --long)")
     parser.add_argument("--cold", action="store_true", help="also the first plan and warm-up on an empty compilation cache")
@@ -295,7 +295,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="bench_cli-") as name:
         tmp = Path(name)
         trees = {"after (this tree)": ROOT}
-        if args.before:
+        if args.before and Path(args.before).is_dir():  # a tree exported earlier (git archive REV | tar -x)
+            trees = {f"before ({Path(args.before).name})": Path(args.before).resolve(), **trees}
+        elif args.before:
             rev = subprocess.run(["git", "rev-parse", "--short", args.before], cwd=ROOT, capture_output=True, text=True,
                                  check=True).stdout.strip()
             trees = {f"before ({rev})": export_tree(args.before, tmp), **trees}

@@ -817,6 +817,7 @@ def _warm_up(args: argparse.Namespace) -> int:
     pr.plan(robot, pr.paper.line_path(n=4), seed=0, q_init=pr.paper.Q_INIT, obstacles=[post], clearance=0.01)
     pr.plan(robot, pr.paper.line_path(n=4), seed=0, q_init=pr.paper.Q_INIT,
             ga_options=pr.optim.GAOptions(population_size=10, max_generations=3))
+    pr.plan(robot, pr.paper.line_path(n=4), "pinv", q_init=pr.paper.Q_INIT)  # the compiled resolved rates
     say(f"compiled kernels ready in {time.perf_counter() - start:.1f} s")
     return 0
 
@@ -897,6 +898,32 @@ def _plan_filename(
 
 # -- plan -------------------------------------------------------------------------------------
 def _plan(args: argparse.Namespace) -> int:
+    # The figures render in a background process started before the search, so that matplotlib's
+    # import runs on the other core while this one searches, and the figures render while this
+    # process writes the plan, the trajectories and the HTML (planar_redundant.viz.background).
+    # It is ended on any way out of this block (an error, Ctrl-C) and waited for when the files are wanted.
+    with contextlib.ExitStack() as outputs:
+        return _plan_with(args, outputs)
+
+
+def _start_outputs(args: argparse.Namespace, outputs: contextlib.ExitStack) -> dict[str, Any]:
+    if not args.figures:
+        return {}
+    from planar_redundant.viz.background import OutputProcess
+
+    return {"figures": outputs.enter_context(OutputProcess("figures"))}
+
+
+@contextlib.contextmanager
+def _ending(background: dict[str, Any]) -> Iterator[None]:
+    try:
+        yield
+    finally:
+        for process in background.values():
+            process.close()
+
+
+def _plan_with(args: argparse.Namespace, outputs: contextlib.ExitStack) -> int:
     _check_out(args.out)
     robot = _load_robot(
         args.urdf, args.tip, robot=args.robot, tip_offset=args.tip_offset, package_dirs=args.package_dir, warn=True
@@ -931,6 +958,7 @@ def _plan(args: argparse.Namespace) -> int:
     }
     if args.scene is not None:
         options = _scene_options(args, robot, options)
+    background = _start_outputs(args, outputs)  # after the input is checked: bad input starts no process
     say(
         f"planning {path.name} ({path.n} via points, {path.duration:g} s) for {robot.name} "
         f"({robot.n_joints} joints, tip {robot.tip}) with {options.get('method', 'gps+smooth')}, seed {options.get('seed')}"
@@ -962,7 +990,11 @@ def _plan(args: argparse.Namespace) -> int:
     try:
         # Results on disk before anything is printed about them; the plan first, so that
         # Ctrl-C during the figures or the HTML keeps it.
-        with _staged_output(args.out, keep_on_interrupt=PLAN_FILES, kept=kept) as tmp:
+        # (The background processes are ended before the staging directory is kept or removed.)
+        with _staged_output(args.out, keep_on_interrupt=PLAN_FILES, kept=kept) as tmp, _ending(background):
+            # PNG figures only (SVG doubles the rendering time; pr.plots.paper_figures(...).save(dir) writes both).
+            for process in background.values():
+                process.submit(robot, result, tmp / "figures")
             with deferred_signals():  # the plan, its run record and its trajectory are kept together or not at all
                 result.save(tmp / "plan.json")
                 _write_run(tmp / RUN_FILE, args, robot)
@@ -974,12 +1006,11 @@ def _plan(args: argparse.Namespace) -> int:
                     result.export_trajectory(
                         tmp / "trajectory.json", rate=args.rate, ros=args.ros, approach=args.approach, robot=arm
                     )
-            if args.figures:
-                # PNG only (SVG doubles the rendering time; pr.plots.paper_figures(...).save(dir) writes both).
-                pr.plots.paper_figures([result], robot, motion=True).save(tmp / "figures", formats=("png",))
             if args.html:
                 with deferred_signals():  # the export's meshcat server is always ended
                     pr.viz.export_html(robot, result, tmp / "playback.html")
+            for process in background.values():
+                process.wait()
     except KeyboardInterrupt:
         return _interrupted_after_search("plan", args.out, kept, "the finished plan")
     say(result.summary())

@@ -117,6 +117,8 @@ def track(
     lower, upper = robot.lower, robot.upper
     q = np.clip(q_start, lower, upper)
     x_prev = robot.fk(q)
+    if (scene is None or scene.empty) and _compiled_enabled():
+        return _track_compiled(robot, targets, q, x_prev, substeps, damping, tolerance, max_newton, start)
     out = np.empty((targets.shape[0], robot.n_joints))
     n_jac = 0
     for i, target in enumerate(targets):
@@ -154,4 +156,46 @@ def track(
             n_jac += 1
         out[i] = q
         x_prev = target
+    return out, {"nfev": n_jac, "nit": n_jac, "wall_time": time.perf_counter() - start}
+
+
+#: Via points per call of the compiled loop: Python handles a signal (Ctrl-C) between calls.
+POINTS_PER_CALL = 4096
+
+
+def _compiled_enabled() -> bool:
+    from planar_redundant import _compiled
+
+    return _compiled.enabled()
+
+
+def _track_compiled(
+    robot: PlanarRobot,
+    targets: np.ndarray,
+    q: np.ndarray,
+    x_prev: np.ndarray,
+    substeps: int,
+    damping: float,
+    tolerance: float,
+    max_newton: int,
+    start: float,
+) -> tuple[np.ndarray, dict[str, object]]:
+    """:func:`track` without obstacles, compiled (planar_redundant.kernels.pinv): the same iteration."""
+    from planar_redundant import _compiled
+    from planar_redundant.kernels import pinv as kernel
+
+    signs, a_cos, a_sin, w0, d, _ = _compiled.kinematics(robot)
+    lower, upper = np.ascontiguousarray(robot.lower, dtype=float), np.ascontiguousarray(robot.upper, dtype=float)
+    out = np.empty((targets.shape[0], robot.n_joints))
+    q, x_prev = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(x_prev, dtype=float)
+    n_jac = 0
+    for first in range(0, targets.shape[0], POINTS_PER_CALL):
+        piece = np.ascontiguousarray(targets[first : first + POINTS_PER_CALL], dtype=float)
+        joints, updates = kernel.track(
+            piece, q, x_prev, lower, upper, signs, a_cos, a_sin, w0, d,
+            substeps, damping, tolerance, max_newton, MAX_STEP,
+        )  # fmt: skip
+        out[first : first + piece.shape[0]] = joints
+        q, x_prev = joints[-1].copy(), piece[-1].copy()
+        n_jac += int(updates)
     return out, {"nfev": n_jac, "nit": n_jac, "wall_time": time.perf_counter() - start}

@@ -22,10 +22,27 @@ Modules: :mod:`~planar_redundant.viz.server` (the meshcat server process),
 
 from __future__ import annotations
 
-from planar_redundant.viz.export import export_html
-from planar_redundant.viz.scene import LINK_COLOURS, SceneStyle
-from planar_redundant.viz.server import MeshcatServer, ViewerError, live_servers
-from planar_redundant.viz.viewer import Playback, Viewer
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from planar_redundant.viz.export import export_html
+    from planar_redundant.viz.scene import LINK_COLOURS, SceneStyle
+    from planar_redundant.viz.server import MeshcatServer, ViewerError, live_servers
+    from planar_redundant.viz.viewer import Playback, Viewer
+
+#: Public names -> their module, imported on first use (PEP 562), so that importing a light
+#: sub-module (``planar_redundant.viz.background``) does not import meshcat.
+_NAMES = {
+    "export_html": "export",
+    "LINK_COLOURS": "scene",
+    "SceneStyle": "scene",
+    "MeshcatServer": "server",
+    "ViewerError": "server",
+    "live_servers": "server",
+    "Playback": "viewer",
+    "Viewer": "viewer",
+}
 
 __all__ = [
     "LINK_COLOURS",
@@ -37,3 +54,15 @@ __all__ = [
     "export_html",
     "live_servers",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _NAMES:
+        raise AttributeError(f"module 'planar_redundant.viz' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"planar_redundant.viz.{_NAMES[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_NAMES))

@@ -1,0 +1,96 @@
+"""The compiled resolved-rate tracking (planar_redundant.kernels.pinv) against Pinocchio and the Python loop."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import planar_redundant as pr
+from planar_redundant import _compiled, pinv
+from planar_redundant.urdf import planar_chain_urdf
+
+DATA = Path(__file__).parent / "data"
+
+pytestmark = pytest.mark.skipif(not _compiled.enabled(), reason="numba not available")
+
+
+def _robots() -> dict[str, pr.PlanarRobot]:
+    return {
+        "paper 3R": pr.PlanarRobot.default(),
+        "prismatic (tests/data)": pr.PlanarRobot.from_urdf(DATA / "prismatic.urdf"),
+        "flipped axes": pr.PlanarRobot.from_urdf(DATA / "flipped_axes.urdf"),
+        "tilted base, xz plane": pr.PlanarRobot.from_urdf(DATA / "tilted_base.urdf"),
+        "R-P-R-P with tip offset": pr.PlanarRobot.from_urdf(
+            planar_chain_urdf([0.3, 0.2, 0.25, 0.1], joint_types=["revolute", "prismatic", "revolute", "prismatic"]),
+            tip_offset=(0.05, 0.02, 0.0),
+        ),
+        "10R": pr.PlanarRobot.from_urdf(planar_chain_urdf([0.1] * 10)),
+    }
+
+
+ROBOTS = _robots()
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_the_kernels_tip_and_jacobian_are_pinocchios(name: str) -> None:
+    """Tip and Jacobian at random configurations (inside the limits and beyond them) against Pinocchio's."""
+    from planar_redundant.kernels import pinv as kernel
+
+    robot = ROBOTS[name]
+    signs, a_cos, a_sin, w0, d, _ = _compiled.kinematics(robot)
+    rng = np.random.default_rng(7)
+    lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
+    hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
+    for _ in range(50):
+        q = rng.uniform(lo - 0.3, hi + 0.3)
+        tip, J = kernel.jacobian(q, signs, a_cos, a_sin, w0, d)
+        # Pinocchio's frame placement (not the package's own FK) and its frame Jacobian.
+        np.testing.assert_allclose(tip, robot.fk(q), atol=1e-14)
+        np.testing.assert_allclose(J, robot.jacobian(q), atol=1e-13)
+        # and a finite difference of Pinocchio's placements, independent of both Jacobians
+        h = 1e-6
+        fd = np.stack([(robot.fk(q + h * e) - robot.fk(q - h * e)) / (2 * h) for e in np.eye(robot.n_joints)], axis=1)
+        np.testing.assert_allclose(J, fd, atol=1e-7)
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_compiled_tracking_gives_the_python_loops_joints(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The same updates (count) and the same joints within round-off, on a path inside each arm's reach."""
+    robot = ROBOTS[name]
+    rng = np.random.default_rng(3)
+    q0 = np.clip(rng.uniform(-0.6, 0.6, robot.n_joints), robot.lower, robot.upper)
+    # A path the arm can follow: tips of a smooth joint motion from q0.
+    s = np.linspace(0, 1, 40)[:, None]
+    q_path = np.clip(q0 + 0.4 * np.sin(3 * s) * rng.uniform(-1, 1, robot.n_joints), robot.lower, robot.upper)
+    targets = robot.fk(q_path)
+    q_c, info_c = pinv.track(robot, targets, q0)
+    monkeypatch.setattr(pinv, "_compiled_enabled", lambda: False)
+    q_p, info_p = pinv.track(robot, targets, q0)
+    assert info_c["nfev"] == info_p["nfev"]
+    np.testing.assert_allclose(q_c, q_p, atol=1e-9)
+    # Each via point reached as the tolerance asks, by Pinocchio's FK.
+    assert np.abs(robot.fk(q_c) - targets).max() < 1e-12
+
+
+def test_a_long_path_is_tracked_in_pieces_as_in_one(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Pieces of POINTS_PER_CALL via points continue where the last ended: the same joints as one call."""
+    robot = pr.PlanarRobot.default()
+    path = pr.paper.line_path(n=301)
+    whole, _ = pinv.track(robot, path.points, pr.paper.Q_INIT)
+    monkeypatch.setattr(pinv, "POINTS_PER_CALL", 7)
+    pieces, _ = pinv.track(robot, path.points, pr.paper.Q_INIT)
+    assert np.array_equal(whole, pieces)
+
+
+def test_limits_are_kept_by_projection_as_in_python(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A target the limits forbid: both loops stop on the same limit (the projection), the joints within them."""
+    urdf = planar_chain_urdf([0.4, 0.3, 0.3], limits=[(-0.2, 0.2), (-0.3, 0.3), (-0.3, 0.3)])
+    robot = pr.PlanarRobot.from_urdf(urdf)
+    targets = np.array([[0.2, 0.8], [-0.5, 0.5]])
+    q_c, _ = pinv.track(robot, targets, np.zeros(3))
+    monkeypatch.setattr(pinv, "_compiled_enabled", lambda: False)
+    q_p, _ = pinv.track(robot, targets, np.zeros(3))
+    assert np.all(q_c >= robot.lower) and np.all(q_c <= robot.upper)
+    np.testing.assert_allclose(q_c, q_p, atol=1e-9)
