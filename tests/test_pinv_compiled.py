@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 import planar_redundant as pr
-from planar_redundant import _compiled, pinv
-from planar_redundant.urdf import planar_chain_urdf
+from planar_redundant.model.urdf import planar_chain_urdf
+from planar_redundant.planning import compiled as _compiled
+from planar_redundant.planning import pinv
 
 DATA = Path(__file__).parent / "data"
 

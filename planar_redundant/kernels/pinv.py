@@ -1,9 +1,9 @@
-"""Compiled (numba) resolved-rate tracking: :func:`planar_redundant.pinv.track` without obstacles.
+"""Compiled (numba) resolved-rate tracking: :func:`planar_redundant.planning.pinv.track` without obstacles.
 
-The same iteration as the Python loop of :mod:`planar_redundant.pinv` (damped least squares
+The same iteration as the Python loop of :mod:`planar_redundant.planning.pinv` (damped least squares
 on the closed-loop rate equation, ``substeps`` increments per segment, Newton at the via points,
 joint limits by projection, each update capped at ``MAX_STEP``), on the forward kinematics of
-:mod:`planar_redundant._fk_kernels`' module docstring and its analytic Jacobian::
+:mod:`planar_redundant.kernels.fk`' module docstring and its analytic Jacobian::
 
     Phi_k = sum_{j<=k} s_j q_j
     p     = w_0 + sum_k (cos Phi_k a_cos_k + sin Phi_k a_sin_k) + sum_{k prismatic} q_k R(Phi_{k-1}) d_k

@@ -164,7 +164,7 @@ POINTS_PER_CALL = 4096
 
 
 def _compiled_enabled() -> bool:
-    from planar_redundant import _compiled
+    from planar_redundant.planning import compiled as _compiled
 
     return _compiled.enabled()
 
@@ -181,8 +181,8 @@ def _track_compiled(
     start: float,
 ) -> tuple[np.ndarray, dict[str, object]]:
     """:func:`track` without obstacles, compiled (planar_redundant.kernels.pinv): the same iteration."""
-    from planar_redundant import _compiled
     from planar_redundant.kernels import pinv as kernel
+    from planar_redundant.planning import compiled as _compiled
 
     signs, a_cos, a_sin, w0, d, _ = _compiled.kinematics(robot)
     lower, upper = np.ascontiguousarray(robot.lower, dtype=float), np.ascontiguousarray(robot.upper, dtype=float)

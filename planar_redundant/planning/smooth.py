@@ -161,6 +161,45 @@ def _tie_matrix(ties: list[tuple[int, int]], n: int, nj: int) -> sp.csr_matrix:
     )
 
 
+class _KKT:
+    """The KKT matrix ``[[H, C^T], [C, 0]]`` (CSC) of :func:`minimise_displacement` for each iteration's Jacobians.
+
+    ``C = [S blockdiag(J_1 .. J_n); T]``, ``S`` selecting the rows of the untied via points.
+    Built as ``scipy.sparse.bmat`` would build it, from the same (row, column, value) entries
+    (the Jacobians' nonzeros, ``H``'s and ``T``'s) in one conversion to CSC, whose canonical
+    form (sorted, no duplicates) is the same arrays whatever order the entries come in: the
+    same matrix bit for bit, so SuperLU gives the same steps. ``bmat`` and ``block_diag`` cost
+    about 4 ms per iteration in their checks on a 20-point path; this costs about 0.2 ms.
+    """
+
+    def __init__(self, H: sp.csr_matrix, T: sp.csr_matrix, free: np.ndarray, n: int, nj: int) -> None:
+        h, t = H.tocoo(), T.tocoo()
+        self.size = n * nj
+        self.rows = 2 * free.size + T.shape[0]
+        # Jacobian entry (i, r, j) of the untied via point number k sits in C's row 2k + r, column i nj + j.
+        self.free = free
+        k = np.arange(free.size)
+        self.j_rows = np.broadcast_to((2 * k[:, None, None] + np.arange(2)[None, :, None]), (free.size, 2, nj)).reshape(-1)
+        self.j_cols = np.broadcast_to(free[:, None, None] * nj + np.arange(nj)[None, None, :], (free.size, 2, nj)).reshape(-1)
+        self.h = (h.row, h.col, h.data)
+        self.t = (t.row + 2 * free.size, t.col, t.data)
+
+    def matrix(self, J: np.ndarray) -> sp.csc_matrix:
+        import scipy.sparse as sp
+
+        values = J[self.free].reshape(-1)
+        keep = values != 0.0  # block_diag stores only the nonzeros
+        c_rows = np.concatenate([self.j_rows[keep], self.t[0]])
+        c_cols = np.concatenate([self.j_cols[keep], self.t[1]])
+        c_data = np.concatenate([values[keep], self.t[2]])
+        hr, hc, hd = self.h
+        N = self.size
+        rows = np.concatenate([hr, c_cols, c_rows + N])  # H, C^T (top right), C (bottom left)
+        cols = np.concatenate([hc, c_rows + N, c_cols])
+        data = np.concatenate([hd, c_data, c_data])
+        return sp.coo_matrix((data, (rows, cols)), shape=(N + self.rows, N + self.rows)).tocsc()
+
+
 def _backtrack(merit: Callable[[np.ndarray], float], x: np.ndarray, dx: np.ndarray, slope: float) -> float:
     """Armijo backtracking on the l1 merit: the first of 1, 1/2, 1/4 ... (down to 1e-6) with sufficient decrease."""
     current = merit(x)
@@ -214,7 +253,6 @@ def minimise_displacement(
         OptionsError: ``q``, ``targets`` or ``q_init`` of the wrong shape, or not finite,
             or ties that are not pairs of via point indices.
     """
-    import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
     q, targets = _check_q_targets(robot, q, targets)
@@ -238,7 +276,6 @@ def minimise_displacement(
     # A tied point b is on target when q_b = q_a is: its position rows would make
     # the KKT matrix singular, so only untied points carry position constraints.
     free = np.setdiff1d(np.arange(n), [b for _, b in ties])
-    S = sp.kron(sp.identity(n, format="csr")[free], sp.identity(2), format="csr")  # selects their rows
 
     def all_violations(x: np.ndarray) -> np.ndarray:
         return np.concatenate([violation(x)[free].reshape(-1), T @ x])
@@ -246,12 +283,12 @@ def minimise_displacement(
     x = q.reshape(-1).copy()
     mu = 10.0
     nit = 0
+    kkt = _KKT(H, T, free, n, nj)
     for nit in range(1, max_iterations + 1):  # noqa: B007 - nit is reported after the loop
         c = all_violations(x)
         J = robot.jacobian_unchecked(x.reshape(n, nj))
-        C = sp.vstack([S @ sp.block_diag(list(J), format="csr"), T], format="csr")
         grad = H @ x + g
-        K = sp.bmat([[H, C.T], [C, None]], format="csc")
+        K = kkt.matrix(J)
         rhs = -np.concatenate([grad, c])
         with warnings.catch_warnings():
             # Singular KKT (a via point where the arm is stretched): spsolve warns and returns NaN.

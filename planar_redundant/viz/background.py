@@ -34,7 +34,7 @@ from typing import IO, Any
 __all__ = ["KINDS", "BackgroundOutputError", "OutputProcess", "render"]
 
 #: What a background process renders: ``figures`` (the paper's figures, PNG; see
-#: :func:`planar_redundant.plots.paper_figures`) or ``html`` (:func:`planar_redundant.viz.export_html`).
+#: :func:`planar_redundant.viz.plots.paper_figures`) or ``html`` (:func:`planar_redundant.viz.export_html`).
 KINDS = ("figures", "html")
 
 _HEADER = struct.Struct("<Q")  # the length of the pickled job that follows [bytes]
@@ -47,7 +47,7 @@ class BackgroundOutputError(RuntimeError):
 def render(kind: str, robot: Any, plan: Any, target: Path, options: dict[str, Any]) -> list[Path]:
     """Write ``kind`` of ``plan`` into ``target`` (a directory for figures, a file for HTML), in this process."""
     if kind == "figures":
-        from planar_redundant import plots
+        from planar_redundant.viz import plots
 
         figures = plots.paper_figures([plan], robot, motion=options.get("motion", True))
         return figures.save(target, formats=tuple(options.get("formats", ("png",))))
@@ -175,7 +175,7 @@ def _warm(kind: str) -> None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
-        from planar_redundant import plots  # noqa: F401
+        from planar_redundant.viz import plots  # noqa: F401
 
         # One small figure drawn to memory: loads the font, the Agg renderer and the text layout cache.
         fig = Figure(figsize=(1, 1))
