@@ -221,24 +221,25 @@ def warm(tree: Path, cwd: Path) -> None:
 
 # -- profile summary ---------------------------------------------------------------------------
 def importtime(tree: Path, cwd: Path, module: str) -> list[tuple[str, float]]:
-    """Seconds per top-level package that ``import module`` spends (``-X importtime``, cumulative, first level only)."""
+    """What ``import module`` spends (``python -X importtime``): the big dependencies (cumulative, at their
+    first import) and this package's slowest own modules (self time)."""
     proc = subprocess.run([sys.executable, "-X", "importtime", "-c", f"import {module}"], cwd=cwd, env=_env(tree),
                           capture_output=True, text=True, timeout=600)
-    totals: dict[str, float] = {}
+    cumulative: dict[str, float] = {}
     ours: dict[str, float] = {}
     for line in proc.stderr.splitlines():
-        m = re.match(r"import time:\s+(\d+) \|\s+(\d+) \|( *)(\S+)", line)
+        m = re.match(r"import time:\s+(\d+) \|\s+(\d+) \| *(\S+)", line)
         if m is None:
             continue
-        self_us, cum_us, indent, name = int(m.group(1)), int(m.group(2)), len(m.group(3)), m.group(4)
-        top = name.split(".")[0]
-        if top == "planar_redundant":
+        self_us, cum_us, name = int(m.group(1)), int(m.group(2)), m.group(3)
+        cumulative[name] = max(cumulative.get(name, 0.0), cum_us / 1e6)
+        if name.startswith("planar_redundant"):
             ours[name] = self_us / 1e6
-        if "." not in name and top != "planar_redundant":
-            totals[top] = max(totals.get(top, 0.0), cum_us / 1e6)  # a package's first import holds its cost
-        del indent
-    rows = sorted(totals.items(), key=lambda kv: -kv[1])[:10]
+    rows = [(f"{name} (cumulative)", cumulative[name]) for name in
+            ("numpy", "pinocchio", "coal", "numba", "scipy", "toppra", "matplotlib", "meshcat") if name in cumulative]
     rows.append(("planar_redundant's own modules (self time, summed)", sum(ours.values())))
+    rows += [(f"{name} (self)", t) for name, t in sorted(ours.items(), key=lambda kv: -kv[1])[:6]]
+    rows.append((f"total: import {module}", cumulative.get(module, float("nan"))))
     return rows
 
 
@@ -323,8 +324,8 @@ def main() -> None:
                 if label.startswith("before") and str(n) not in before_n:
                     continue
                 rows.setdefault(f"pinv {n}", {}).setdefault(label, []).append(script(PINV, tree, tmp, str(n), str(tmp / "long.json")))
-        if args.cold:
-            for label, tree in trees.items():
+        if args.cold:  # this tree only (minutes each; the kernels compiled are the same before and after)
+            for label, tree in list(trees.items())[-1:]:
                 cache = Path(tempfile.mkdtemp(dir=tmp))
                 rows.setdefault("cold plan", {}).setdefault(label, []).append(
                     command(["--no-figures", "--no-html"], tree, tmp, NUMBA_CACHE_DIR=str(cache)))

@@ -248,6 +248,29 @@ def study_probe() -> str:
     )
 
 
+def cli_speed() -> str:
+    """Every row of bench_cli's table (issue 27: the user's run, before and after in one run) and the floors."""
+    rows = read_table("bench_cli.md", "what the user runs")
+    floors = {r["import"]: r["time [s]"] for r in read_table("bench_cli.md", "import")}
+    load = read_line("bench_cli.md", r"load average before: ([\d.]+)/.*after: ([\d.]+)/.*speed probe: ([\d.]+ ms); median of (\d+)")
+    head = [c for c in rows[0] if c not in ("what the user runs", "target")]
+    out = [
+        f"`benchmarks/bench_cli.py` (results in `benchmarks/results/bench_cli.md` / `.json`; one run, load average "
+        f"{load.group(1)} at the start and {load.group(2)} at the end, speed probe {load.group(3)}; median of "
+        f"{load.group(4)} fresh processes per row, the trees interleaved):",
+        "",
+        "| what the user runs | " + " | ".join(head) + " | target |",
+        "|---|" + "---|" * len(head) + "---|",
+    ]
+    out += [f"| {r['what the user runs']} | " + " | ".join(r[h] for h in head) + f" | {r['target']} |" for r in rows]
+    out += [
+        "",
+        "Floors in the same run (each imported alone in a fresh process): "
+        + "; ".join(f"{name} {seconds} s" for name, seconds in floors.items() if not name.startswith("python -c")) + ".",
+    ]
+    return "\n".join(out)
+
+
 #: block name -> generator
 FIGURES: dict[str, Callable[[], str]] = {
     "scaling": scaling,
@@ -258,6 +281,7 @@ FIGURES: dict[str, Callable[[], str]] = {
     "d-j-formulations": d_j_formulations,
     "speed-table": speed_table,
     "obstacles-table": obstacles_table,
+    "cli-speed": cli_speed,
 }
 
 

@@ -41,6 +41,8 @@ def encode(value: Any) -> Any:
     if isinstance(value, str):
         return _ESCAPE + value if value in _NON_FINITE or value.startswith(_ESCAPE) else value
     if isinstance(value, np.ndarray):
+        if value.dtype.kind in "biu" or (value.dtype.kind == "f" and bool(np.isfinite(value).all())):
+            return value.tolist()  # already JSON-safe: the same lists as element by element, at C speed
         return encode(value.tolist())
     if isinstance(value, dict):
         return {str(k): encode(v) for k, v in value.items()}

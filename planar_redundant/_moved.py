@@ -85,7 +85,7 @@ def install() -> None:
     """Put the finder on ``sys.meta_path`` once (idempotent)."""
     if not any(isinstance(f, _MovedFinder) for f in sys.meta_path):
         sys.meta_path.append(_MovedFinder())
-    # ``pr.study`` is the function: importing the old module path through the finder would make the import
-    # system set the package's attribute ``study`` to the module. Registered directly, it is found in
-    # sys.modules and the attribute stays the function.
-    sys.modules.setdefault("planar_redundant.study", importlib.import_module("planar_redundant.studies.study"))
+    # ``pr.study`` is the function: importing the old module path through the finder makes the import
+    # system set the package's attribute ``study`` to the module; the package's module type keeps the
+    # function (a property, planar_redundant._Package), so that nothing is imported here: the study
+    # module (and numpy, Pinocchio with it) loads on first use.

@@ -42,7 +42,7 @@ def test_a_plan_does_not_load_the_figures_playback_or_retiming_libraries() -> No
     assert not loaded & {"toppra", "matplotlib", "meshcat", "scipy.optimize"}
 
 
-@pytest.mark.parametrize(("name", "module"), [("plots", "matplotlib"), ("viz", "meshcat")])
+@pytest.mark.parametrize(("name", "module"), [("plots", "matplotlib"), ("viz.export_html", "meshcat")])
 def test_lazy_modules_load_their_library_on_first_use(name: str, module: str) -> None:
     assert module in loaded_after(f"import planar_redundant as pr\npr.{name}")
 

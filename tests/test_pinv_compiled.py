@@ -48,11 +48,11 @@ def test_the_kernels_tip_and_jacobian_are_pinocchios(name: str) -> None:
         q = rng.uniform(lo - 0.3, hi + 0.3)
         tip, J = kernel.jacobian(q, signs, a_cos, a_sin, w0, d)
         # Pinocchio's frame placement (not the package's own FK) and its frame Jacobian.
-        np.testing.assert_allclose(tip, robot.fk(q), atol=1e-14)
+        np.testing.assert_allclose(tip, robot.fk_pinocchio(q), atol=1e-14)
         np.testing.assert_allclose(J, robot.jacobian(q), atol=1e-13)
         # and a finite difference of Pinocchio's placements, independent of both Jacobians
         h = 1e-6
-        fd = np.stack([(robot.fk(q + h * e) - robot.fk(q - h * e)) / (2 * h) for e in np.eye(robot.n_joints)], axis=1)
+        fd = np.stack([(robot.fk_pinocchio(q + h * e) - robot.fk_pinocchio(q - h * e)) / (2 * h) for e in np.eye(robot.n_joints)], axis=1)
         np.testing.assert_allclose(J, fd, atol=1e-7)
 
 
@@ -71,8 +71,12 @@ def test_compiled_tracking_gives_the_python_loops_joints(name: str, monkeypatch:
     q_p, info_p = pinv.track(robot, targets, q0)
     assert info_c["nfev"] == info_p["nfev"]
     np.testing.assert_allclose(q_c, q_p, atol=1e-9)
-    # Each via point reached as the tolerance asks, by Pinocchio's FK.
-    assert np.abs(robot.fk(q_c) - targets).max() < 1e-12
+    # The same errors at the via points by Pinocchio's FK (a slider may stop on its limit on the way);
+    # the revolute arms reach every via point.
+    e_c = np.linalg.norm(robot.fk_pinocchio(q_c) - targets, axis=1)
+    np.testing.assert_allclose(e_c, np.linalg.norm(robot.fk_pinocchio(q_p) - targets, axis=1), atol=1e-9)
+    if name in ("paper 3R", "10R", "flipped axes"):
+        assert e_c.max() < 1e-12
 
 
 def test_a_long_path_is_tracked_in_pieces_as_in_one(monkeypatch: pytest.MonkeyPatch) -> None:

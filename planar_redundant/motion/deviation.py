@@ -30,6 +30,9 @@ __all__ = ["DEFAULT_DEVIATION", "bound_deviation", "deviation_profile"]
 #: Default bound on the tip's distance from the desired path between via points [m] (MoveIt's default precision).
 DEFAULT_DEVIATION = 1e-3
 
+#: Samples evaluated at once when the worst deviation of every segment is measured.
+CHUNK = 1 << 16
+
 #: Halvings at most per original segment (a segment split 2^16 times is not a motion worth executing).
 MAX_ROUNDS = 16
 
@@ -139,9 +142,17 @@ def _worst_per_segment(
 ) -> tuple[Motion, np.ndarray]:
     """The motion through ``q`` and its largest deviation [m] on each of the (n - 1) segments of ``path``."""
     motion = Motion.through(path.times, q, periodic)
-    _, dev, segment = deviation_profile(robot, motion, path)
+    # deviation_profile's samples, evaluated in chunks of CHUNK: each sample's deviation is computed
+    # alone, so the worst per segment is the same, in memory bounded whatever the via points
+    # (100,000 via points make 6.5 million samples: 1.5 GB at once).
+    t = sample_times(motion)
+    arrival = motion.arrival_times
     worst = np.zeros(path.n - 1)
-    np.maximum.at(worst, segment, dev)
+    for a in range(0, t.size, CHUNK):
+        chunk = t[a : a + CHUNK]
+        tip = robot.fk_unchecked(motion.positions(chunk))
+        segment = np.clip(np.searchsorted(arrival, chunk, side="right") - 1, 0, path.n - 2)
+        np.maximum.at(worst, segment, path.distance_to_segment(segment, tip))
     return motion, worst
 
 

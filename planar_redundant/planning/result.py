@@ -37,6 +37,9 @@ MAX_EXPORT_SAMPLES = 1_000_000
 READABLE_FORMATS = ("planar_redundant.plan/1", FORMAT)
 
 
+#: Plans with more via points than this are saved as compact JSON (see :meth:`Plan.save`).
+COMPACT_ABOVE = 2000
+
 @dataclass
 class Stage:
     """One optimisation or solver stage of a plan.
@@ -396,14 +399,21 @@ class Plan:
         except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
             raise PlanarRedundantError(f"malformed plan file: {type(exc).__name__}: {exc}") from None
 
-    def to_json(self) -> str:
+    def to_json(self, *, compact: bool = False) -> str:
+        """The plan as JSON text: indented one space per level, or ``compact`` (no whitespace; the same values)."""
+        if compact:  # json's C encoder (it has no indentation): about 10x faster on long plans
+            return json.dumps(self.to_dict(), separators=(",", ":"), allow_nan=False)
         return json.dumps(self.to_dict(), indent=1, allow_nan=False)
 
     def save(self, filename: str | os.PathLike[str]) -> pathlib.Path:
-        """Write the plan as JSON, atomically (see :func:`planar_redundant._io.atomic_write_bytes`). Returns the path written."""
+        """Write the plan as JSON, atomically (see :func:`planar_redundant._io.atomic_write_bytes`). Returns the path written.
+
+        Plans of more than :data:`COMPACT_ABOVE` via points are written compact (``to_json(compact=True)``:
+        one line, a third of the size, written about 10x faster); shorter ones indented, to be read.
+        """
         if not isinstance(filename, (str, os.PathLike)):
             raise PlanarRedundantError(f"filename={filename!r}: expected a path (str or os.PathLike)")
-        return atomic_write_text(filename, self.to_json())
+        return atomic_write_text(filename, self.to_json(compact=self.q.shape[0] > COMPACT_ABOVE))
 
     @classmethod
     def load(cls, filename: str | os.PathLike[str]) -> Plan:

@@ -162,7 +162,8 @@ class OutputProcess:
         self.close()
 
     def __del__(self) -> None:  # a process nobody waits for is still ended
-        self.close()
+        if hasattr(self, "_proc"):  # (not when the constructor refused its arguments)
+            self.close()
 
 
 def _warm(kind: str) -> None:
