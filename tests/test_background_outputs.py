@@ -12,6 +12,7 @@ import pytest
 from test_cli_signals import KEPT, QUICK, descendants, finish, running, staging_dirs, start
 
 import planar_redundant as pr
+from planar_redundant.viz import background
 from planar_redundant.viz.background import BackgroundOutputError, OutputProcess, render
 
 
@@ -83,8 +84,9 @@ def test_a_bad_kind_is_refused() -> None:
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_a_signal_during_the_figures_ends_the_figures_process(tmp_path: Path, signum: int) -> None:
+def test_a_signal_during_the_figures_ends_the_figures_process(tmp_path: Path, signum: int, monkeypatch: pytest.MonkeyPatch) -> None:
     """plan with figures: its figures process runs during the search; a signal after the search ends it too."""
+    monkeypatch.setenv(background.ENV, "1")  # whatever the machine's load
     out = tmp_path / "out"
     proc = start(*QUICK, "--out", str(out), cwd=tmp_path)
     seen: set[int] = set()
@@ -106,7 +108,8 @@ def test_a_signal_during_the_figures_ends_the_figures_process(tmp_path: Path, si
     assert all(gone(pid) for pid in seen), [pid for pid in seen if not gone(pid)]
 
 
-def test_a_plan_with_figures_leaves_no_process_and_writes_them(tmp_path: Path) -> None:
+def test_a_plan_with_figures_leaves_no_process_and_writes_them(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(background.ENV, "1")
     out = tmp_path / "out"
     proc = start(*QUICK, "--no-html", "--out", str(out), cwd=tmp_path)
     seen: set[int] = set()
@@ -119,3 +122,31 @@ def test_a_plan_with_figures_leaves_no_process_and_writes_them(tmp_path: Path) -
     assert proc.returncode == 0, err
     assert seen and all(gone(pid) for pid in seen)
     assert sorted(p.suffix for p in (out / "figures").iterdir()) == [".png"] * 4
+
+
+def test_without_a_background_process_the_figures_render_at_wait(small_plan: tuple[pr.PlanarRobot, pr.Plan], tmp_path: Path) -> None:
+    robot, plan = small_plan
+    with OutputProcess("figures", background=False) as figures:
+        assert figures.pid is None
+        figures.submit(robot, plan, tmp_path / "inline")
+        assert not (tmp_path / "inline").exists()  # nothing before wait()
+        figures.wait()
+    render("figures", robot, plan, tmp_path / "here", {})
+    assert {p.name: p.read_bytes() for p in (tmp_path / "inline").iterdir()} == {
+        p.name: p.read_bytes() for p in (tmp_path / "here").iterdir()
+    }
+
+
+def test_the_environment_forces_or_forbids_the_background(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(background.ENV, "1")
+    assert background.worthwhile()
+    monkeypatch.setenv(background.ENV, "0")
+    assert not background.worthwhile()
+    monkeypatch.delenv(background.ENV)
+    monkeypatch.setattr(os, "getloadavg", lambda: (7.9, 7.0, 6.0))
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
+    assert not background.worthwhile()  # two cores, both busy
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.4, 0.5, 0.5))
+    assert background.worthwhile()  # one idle
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})
+    assert not background.worthwhile()  # one core: nothing to overlap on

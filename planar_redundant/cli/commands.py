@@ -899,8 +899,9 @@ def _plan_filename(
 # -- plan -------------------------------------------------------------------------------------
 def _plan(args: argparse.Namespace) -> int:
     # The figures render in a background process started before the search, so that matplotlib's
-    # import runs on the other core while this one searches, and the figures render while this
-    # process writes the plan, the trajectories and the HTML (planar_redundant.viz.background).
+    # import runs on an idle core while this one searches, and the figures render while this
+    # process writes the plan, the trajectories and the HTML (planar_redundant.viz.background;
+    # in this process when no core is idle, or PLANAR_REDUNDANT_BACKGROUND=0).
     # It is ended on any way out of this block (an error, Ctrl-C) and waited for when the files are wanted.
     with contextlib.ExitStack() as outputs:
         return _plan_with(args, outputs)
@@ -909,9 +910,10 @@ def _plan(args: argparse.Namespace) -> int:
 def _start_outputs(args: argparse.Namespace, outputs: contextlib.ExitStack) -> dict[str, Any]:
     if not args.figures:
         return {}
-    from planar_redundant.viz.background import OutputProcess
+    from planar_redundant.viz.background import OutputProcess, worthwhile
 
-    return {"figures": outputs.enter_context(OutputProcess("figures"))}
+    # In this process after the search when no core is idle (the overlap would only add a process's imports).
+    return {"figures": outputs.enter_context(OutputProcess("figures", background=worthwhile()))}
 
 
 @contextlib.contextmanager

@@ -31,7 +31,10 @@ import tempfile
 from pathlib import Path
 from typing import IO, Any
 
-__all__ = ["KINDS", "BackgroundOutputError", "OutputProcess", "render"]
+__all__ = ["ENV", "KINDS", "BackgroundOutputError", "OutputProcess", "render", "worthwhile"]
+
+#: ``PLANAR_REDUNDANT_BACKGROUND=1`` always renders in a background process, ``=0`` never; unset: :func:`worthwhile`.
+ENV = "PLANAR_REDUNDANT_BACKGROUND"
 
 #: What a background process renders: ``figures`` (the paper's figures, PNG; see
 #: :func:`planar_redundant.viz.plots.paper_figures`) or ``html`` (:func:`planar_redundant.viz.export_html`).
@@ -42,6 +45,28 @@ _HEADER = struct.Struct("<Q")  # the length of the pickled job that follows [byt
 
 class BackgroundOutputError(RuntimeError):
     """A background output process failed: a bug, not bad input (its exit status and stderr's end are in the message)."""
+
+
+def worthwhile() -> bool:
+    """Whether a background process would run beside this one: a core is idle (or :data:`ENV` says so).
+
+    The overlap pays only on a core that would otherwise idle: with every core busy (the 1-minute
+    load average above the cores this process may use, minus one) the second process only adds its
+    own imports to the work, and rendering in this process after the search is as fast or faster
+    (measured in benchmarks/results/bench_cli.md on a 2-core machine at load 5-8).
+    """
+    forced = os.environ.get(ENV, "").strip()
+    if forced in ("0", "1"):
+        return forced == "1"
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cores = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # Windows: no load average
+        return cores >= 2
+    return cores >= 2 and load <= cores - 1
 
 
 def render(kind: str, robot: Any, plan: Any, target: Path, options: dict[str, Any]) -> list[Path]:
@@ -69,18 +94,21 @@ class OutputProcess:
             ...                                      # other work in this process
             figures.wait()                           # the files are written, the process has exited
 
-    Leaving the block before :meth:`wait` returned ends the process. If the process cannot be
-    started (no ``sys.executable``, fork refused), :meth:`submit` renders in this process instead.
+    Leaving the block before :meth:`wait` returned ends the process. With ``background=False``
+    (see :func:`worthwhile`), or if the process cannot be started (fork refused), :meth:`wait`
+    renders in this process instead.
     """
 
-    def __init__(self, kind: str, **options: Any) -> None:
+    def __init__(self, kind: str, *, background: bool = True, **options: Any) -> None:
+        self._proc: subprocess.Popen[bytes] | None = None
+        self._stderr: IO[bytes] | None = None
+        self._inline: tuple[Any, ...] | None = None
         if kind not in KINDS:
             raise ValueError(f"kind={kind!r}: expected one of {KINDS}")
         self.kind = kind
         self.options = options
-        self._proc: subprocess.Popen[bytes] | None = None
-        self._stderr: IO[bytes] | None = None
-        self._inline: tuple[Any, ...] | None = None
+        if not background:  # rendered in this process by wait()
+            return
         try:
             self._stderr = tempfile.TemporaryFile()
             # The child imports this package from where this process did (also when it is not installed).
@@ -162,8 +190,7 @@ class OutputProcess:
         self.close()
 
     def __del__(self) -> None:  # a process nobody waits for is still ended
-        if hasattr(self, "_proc"):  # (not when the constructor refused its arguments)
-            self.close()
+        self.close()
 
 
 def _warm(kind: str) -> None:
