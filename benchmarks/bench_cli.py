@@ -267,6 +267,7 @@ def cprofile(tree: Path, cwd: Path, flags: list[str]) -> list[tuple[str, float, 
 ROWS: list[tuple[str, str, str]] = [
     # key, what the user runs, target
     ("cli default", "`planar-redundant plan --path line` (defaults: figures, HTML)", "<= 1.5 s"),
+    ("cli background", "the same, figures' background process forced on (`PLANAR_REDUNDANT_BACKGROUND=1`)", "<= 1.5 s"),
     ("cli quiet", "the same with `--no-figures --no-html`", "<= 0.8 s"),
     ("import", "`import planar_redundant`", "<= 0.3 s"),
     ("plan", "default plan (`gps+smooth`): first in a fresh process / warm", "first - warm <= 0.5 s / warm <= 80 ms"),
@@ -287,6 +288,8 @@ def main() -> None:
     parser.add_argument("--long", default="", help="comma-separated via-point counts for the pinv rows (e.g. 2000,20000,100000)")
     parser.add_argument("--long-before", default="", help="the via-point counts measured on --before (default: --long)")
     parser.add_argument("--cold", action="store_true", help="also the first plan and warm-up on an empty compilation cache")
+    parser.add_argument("--background-row", action="store_true",
+                        help="also the default command with the figures' background process forced on")
     parser.add_argument("--quick", action="store_true", help="one run of each row (smoke test)")
     parser.add_argument("--out", type=Path, help="write the report here (Markdown) and beside it the same as .json")
     args = parser.parse_args()
@@ -315,6 +318,8 @@ def main() -> None:
         measure("import", lambda t: script(IMPORT, t, tmp, heavy))
         measure("cli quiet", lambda t: command(["--no-figures", "--no-html"], t, tmp))
         measure("cli default", lambda t: command([], t, tmp))
+        if args.background_row:  # the figures' process forced on (it is used only when a core is idle)
+            measure("cli background", lambda t: command([], t, tmp, PLANAR_REDUNDANT_BACKGROUND="1"))
         measure("plan", lambda t: script(PLAN, t, tmp, str(args.warm_plans)))
         measure("post", lambda t: {**script(POST_API, t, tmp),
                                    **{f"command {k}": v for k, v in command([*POST, "--no-figures", "--no-html"], t, tmp).items()}})
@@ -386,8 +391,11 @@ def report(r: dict[str, Any]) -> str:
         return " / ".join(f"{row[f]:.{digits}f}" for f in fields) + " s"
 
     for key, what, target in ROWS:
+        if key not in rows and key != "retime":
+            continue
         fields = {
             "cli default": ("wall [s]",),
+            "cli background": ("wall [s]",),
             "cli quiet": ("wall [s]",),
             "import": ("import [s]",),
             "plan": ("first plan [s]", "warm plan [s]"),
@@ -412,8 +420,9 @@ def report(r: dict[str, Any]) -> str:
                      + " | ".join(cell("cold warm-up", t, "wall [s]", digits=1) for t in trees) + " | - |")
     lines += ["", "Planning inside the commands (the plan's stages' own time, median):", "",
               "| command | " + " | ".join(trees) + " |", "|---|" + "---|" * len(trees)]
-    for key in ("cli default", "cli quiet"):
-        lines.append(f"| {key} | " + " | ".join(cell(key, t, "planning [s]") for t in trees) + " |")
+    for key in ("cli default", "cli background", "cli quiet"):
+        if key in rows:
+            lines.append(f"| {key} | " + " | ".join(cell(key, t, "planning [s]") for t in trees) + " |")
     lines.append("| post command | " + " | ".join(cell("post", t, "command planning [s]") for t in trees) + " |")
     lines += ["", "The default plan's warm stages (median, seconds) and results:", "",
               "| | " + " | ".join(trees) + " |", "|---|" + "---|" * len(trees)]
