@@ -73,6 +73,7 @@ def bound_deviation(
     lower: np.ndarray,
     upper: np.ndarray,
     strict: bool = True,
+    smooth: bool = False,
 ) -> tuple[Path, np.ndarray, np.ndarray, float, list[int]]:
     """Insert via points until the tip stays within ``limit`` [m] of ``path`` at every sample.
 
@@ -99,7 +100,7 @@ def bound_deviation(
     original = np.arange(path.n - 1)  # the user's segment each current segment belongs to
     given_up: set[int] = set()
     for _ in range(MAX_ROUNDS + 1):
-        motion, worst = _worst_per_segment(robot, path, q, periodic)
+        motion, worst = _worst_per_segment(robot, path, q, periodic, smooth)
         bad = np.flatnonzero((worst > limit) & ~np.isin(original, list(given_up)))
         if bad.size == 0:
             missed = sorted({int(k) for k in original[worst > limit]})
@@ -124,7 +125,7 @@ def bound_deviation(
             )
         path, q, inserted, original = _insert_middles(path, q, inserted, original, bad, q_mid)
     if not strict:
-        _, worst = _worst_per_segment(robot, path, q, periodic)
+        _, worst = _worst_per_segment(robot, path, q, periodic, smooth)
         return path, q, inserted, float(worst.max()), sorted({int(k) for k in original[worst > limit]})
     k = int(original[bad[0]])
     raise UnreachableError(
@@ -135,10 +136,11 @@ def bound_deviation(
 
 
 def _worst_per_segment(
-    robot: PlanarRobot, path: Path, q: np.ndarray, periodic: np.ndarray
+    robot: PlanarRobot, path: Path, q: np.ndarray, periodic: np.ndarray, smooth: bool = False
 ) -> tuple[Motion, np.ndarray]:
-    """The motion through ``q`` and its largest deviation [m] on each of the (n - 1) segments of ``path``."""
-    motion = Motion.through(path.times, q, periodic)
+    """The motion through ``q`` (the C2 scheme when ``smooth``) and its largest deviation [m] on each of the
+    (n - 1) segments of ``path``."""
+    motion = Motion.through(path.times, q, periodic, smooth=smooth)
     _, dev, segment = deviation_profile(robot, motion, path)
     worst = np.zeros(path.n - 1)
     np.maximum.at(worst, segment, dev)

@@ -59,6 +59,7 @@ def slow_down(
         motion.grid_s,
         motion.grid_t,
         motion.grid_sd,
+        curvatures=np.concatenate([motion.curvatures, np.zeros((motion.knots.size - 1, 2, 1))], axis=2),
     )
     # toppra logs its numerical failures as warnings; the caller handles the exception they end in.
     logging.disable(logging.WARNING)
@@ -67,7 +68,9 @@ def slow_down(
     finally:
         logging.disable(logging.NOTSET)
     retimed = augmented.retimed(grid_s, grid_sd)
-    slowed = Motion(motion.knots, motion.q, motion.slopes, retimed.grid_s, retimed.grid_t, retimed.grid_sd)
+    slowed = Motion(
+        motion.knots, motion.q, motion.slopes, retimed.grid_s, retimed.grid_t, retimed.grid_sd, motion.curvatures
+    )
     return slowed, {
         "before": motion.duration,
         "duration": slowed.duration,

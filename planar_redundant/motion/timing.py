@@ -603,8 +603,14 @@ def retime_stage(
     torque: np.ndarray | None = None,
     robot: Any = None,
     samples: int = GRID_SAMPLES,
+    jerk: np.ndarray | None = None,
 ) -> tuple[Motion, Stage]:
-    """:func:`retime_motion` and its ``"retime"`` stage record (``before``: the duration it replaces [s])."""
+    """:func:`retime_motion` and its ``"retime"`` stage record (``before``: the duration it replaces [s]);
+    with ``jerk`` (n_joints,) limits, the acceleration-continuous motion of :mod:`planar_redundant.motion.jerk`."""
+    if jerk is not None:
+        from planar_redundant.motion.jerk import jerk_stage
+
+        return jerk_stage(motion, velocity, acceleration, joint_names, before, torque, robot, samples, jerk)
     start = time.perf_counter()
     retimed, info = retime_motion(
         motion, velocity, acceleration, joint_names, torque=torque, robot=robot, samples=samples
@@ -647,6 +653,7 @@ def retime(
     *,
     robot: Any = None,
     samples: int = GRID_SAMPLES,
+    jerk: np.ndarray | Sequence[float] | float | None = None,
 ) -> Plan:
     """The plan over the same geometric path, as fast as the joint limits allow (see the module docstring).
 
@@ -662,6 +669,12 @@ def retime(
         robot: The arm the plan was made for; needed for torque limits.
         samples: Grid intervals of the timing over the motion (toppra's cost is linear in them,
             the duration's excess over the optimum roughly inverse: 0.3 % at 4000 on the paper's paths).
+        jerk: Joint jerk limits [rad/s^3 or m/s^3], one value or one per joint: the motion becomes
+            acceleration-continuous (:mod:`planar_redundant.motion.jerk`): the C2 joint path through the same via
+            points, and TOPP-RA's timing smoothed and slowed until the jerk holds. The C2 path differs from
+            the C1 one between via points: with ``robot`` the deviation is measured again (``plan.deviation``,
+            a ``deviation`` violation beyond the plan's bound); plan with ``pr.plan(..., jerk=)`` for via
+            points inserted for the bound on the C2 path.
 
     Returns:
         A new plan: same ``q``, ``path``, ``inserted`` and ``deviation``; a new motion
@@ -681,18 +694,32 @@ def retime(
     v = _limit_array("velocity", velocity, n, names)
     a = _limit_array("acceleration", acceleration, n, names)
     tau = torque_limits(torque, robot, names)
+    jmax = None
+    if jerk is not None:
+        from planar_redundant.motion.jerk import jerk_limits
+
+        jmax = jerk_limits(jerk, names)
     # Retiming a retimed plan starts again from its joint path: only s(t) changes.
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
         raise InfeasibleLimitsError(f"samples={samples!r}: expected a number of grid intervals >= 1")
     motion, stage = retime_stage(
-        plan.trajectory, v, a, names, before=plan.duration, torque=tau, robot=robot, samples=int(samples)
+        plan.trajectory, v, a, names, before=plan.duration, torque=tau, robot=robot, samples=int(samples), jerk=jmax
     )
     limits = {**plan.limits, "retime_velocity": v.tolist(), "retime_acceleration": a.tolist()}
     if np.any(np.isfinite(tau)):
         limits["retime_torque"] = tau.tolist()
     else:
         limits.pop("retime_torque", None)
-    return replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)
+    if jmax is not None:
+        limits["retime_jerk"] = jmax.tolist()
+    else:
+        limits.pop("retime_jerk", None)
+    out = replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)
+    if jmax is not None and robot is not None:
+        from planar_redundant.motion.jerk import recheck
+
+        recheck(out, robot)
+    return out
 
 
 # -- kept for planar_redundant.motion.slow_down and finish._held_exactly (grid halving with toppra's own constraints) --

@@ -9,7 +9,9 @@ A plan is a success when, on the motion the arm executes (``Plan.sample``):
    ``<limit velocity>``, or the ones given) and acceleration limit (the ones given) at every
    instant;
 4. every link keeps the clearance from the obstacles and from its non-adjacent links;
-5. with torque limits (``torque=``), every joint's torque (``pin.rnea`` along the motion) within its limit.
+5. with torque limits (``torque=``), every joint's torque (``pin.rnea`` along the motion) within its limit;
+6. with jerk limits (``jerk=``), every joint's jerk ``d^3q/dt^3`` within its limit, sampled as the torques are,
+   and on both sides of every timing grid point and knot arrival (where it jumps).
 
 :func:`check` measures all four and returns the :class:`Violation` s; the planner
 (:func:`planar_redundant.planning.finish.finish`) repairs what its stages can and reports the rest in
@@ -22,7 +24,9 @@ Positions and velocities of a motion at its path's own times (the identity timin
 checked in closed form: on a knot interval the monotone cubic Hermite joint path has a
 quadratic velocity ``qd(u) = (a u^2 + b u + c) / h`` and a linear acceleration, so the largest
 |qd| is at an end or at the vertex ``u* = -b / 2a`` and the largest |qdd| at an end; a joint's
-position stays between its two knot values (monotone interpolation). A retimed motion
+position stays between its two knot values (monotone interpolation). On the quintic intervals
+(the rest-to-rest end intervals, every interval of a C2 path) the peaks are found on
+:data:`QUINTIC_SAMPLES` points per interval refined by the parabola through the best three. A retimed motion
 (``qd = q'(s) sd``, ``s(t)`` piecewise quadratic) is sampled on every timing grid interval at
 :data:`PER_GRID_INTERVAL` instants plus :data:`RATE_LIMITS` per second, offset by half a sample
 from the retimer's own 2 kHz verification. The deviation and the clearance are sampled at
@@ -69,6 +73,8 @@ CHUNK = 1 << 17
 MAX_SEGMENT_SAMPLES = 2_000_000
 #: Relative slack on the velocity and acceleration limits (rounding of the timing law).
 RATE_SLACK = 1e-9
+#: Samples per quintic knot interval of the closed-form peaks (refined by a parabola through the best three).
+QUINTIC_SAMPLES = 257
 #: Slack [m] on the position limits, the deviation bound and the clearance (rounding).
 LENGTH_SLACK = 1e-9
 
@@ -78,7 +84,8 @@ class Violation:
     """One broken promise of a plan.
 
     Attributes:
-        kind: ``"tracking"``, ``"deviation"``, ``"position"``, ``"velocity"``, ``"acceleration"`` or ``"clearance"``.
+        kind: ``"tracking"``, ``"deviation"``, ``"position"``, ``"velocity"``, ``"acceleration"``, ``"torque"``,
+            ``"jerk"`` or ``"clearance"``.
         amount: The measured value [m, rad, rad/s, rad/s^2 or m/s...] at its worst.
         limit: What it should not exceed (the clearance: what it should not go below).
         time: When [s] along the motion (None for a via point).
@@ -159,7 +166,33 @@ def interval_peaks(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     # qdd(u) h^2 = (12u - 6) d + (6u - 4) M0 + (6u - 2) M1: linear, extreme at u = 0 or 1 (one-sided at knots).
     acc = np.stack([np.abs(-6 * d - 4 * m0 - 2 * m1), np.abs(6 * d + 2 * m0 + 4 * m1)]) / h**2
     acc_which = np.argmax(acc, axis=0)
-    return qd_peak, qd_u, np.take_along_axis(acc, acc_which[None], 0)[0], acc_which.astype(float)
+    qdd_peak, qdd_u = np.take_along_axis(acc, acc_which[None], 0)[0], acc_which.astype(float)
+    quintic = np.flatnonzero(np.any(motion._excess != 0.0, axis=(1, 2)))
+    for a in range(0, quintic.size, 1024):
+        rows = quintic[a : a + 1024]
+        for order, peak, where in ((1, qd_peak, qd_u), (2, qdd_peak, qdd_u)):
+            peak[rows], where[rows] = _sampled_peaks(motion, rows, order)
+    return qd_peak, qd_u, qdd_peak, qdd_u
+
+
+def _sampled_peaks(motion: Motion, rows: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """(len(rows), n_joints) the largest |d^order q / ds^order| on knot intervals ``rows`` and where (``u``)."""
+    u = np.linspace(0.0, 1.0, QUINTIC_SAMPLES)
+    k0, h = motion.knots[rows], np.diff(motion.knots)[rows]
+    s = (k0[:, None] + u[None, :] * h[:, None]).ravel()
+    values = np.abs(motion.path(s, order, np.repeat(rows, u.size))).reshape(rows.size, u.size, -1)
+    i = np.argmax(values, axis=1)  # (rows, n)
+    best = np.take_along_axis(values, i[:, None, :], 1)[:, 0]
+    # The parabola through the best sample and its neighbours (inside the interval): its vertex value.
+    il, ir = np.clip(i - 1, 0, u.size - 1), np.clip(i + 1, 0, u.size - 1)
+    yl = np.take_along_axis(values, il[:, None, :], 1)[:, 0]
+    yr = np.take_along_axis(values, ir[:, None, :], 1)[:, 0]
+    curv = yl - 2 * best + yr
+    inner = (i > 0) & (i < u.size - 1) & (curv < 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shift = np.where(inner, 0.5 * (yl - yr) / curv, 0.0)
+        top = np.where(inner, best - 0.25 * (yl - yr) * shift, best)
+    return np.maximum(top, best), (i + shift) / (u.size - 1)
 
 
 def _peaks_in_closed_form(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -314,6 +347,9 @@ def check(
     torque = np.asarray(limits.get("torque", np.full(len(names), np.inf)), dtype=float)
     if np.any(np.isfinite(torque)):
         _torque_violation(robot, motion, torque, names, out)
+    jerk = np.asarray(limits.get("jerk", np.full(len(names), np.inf)), dtype=float)
+    if np.any(np.isfinite(jerk)):
+        _jerk_violation(robot, motion, jerk, names, out)
     if check_scene and clear_min[0] < scene.clearance - LENGTH_SLACK:
         distance, k, pair = clear_min
         link, other = scene.pair_names[pair]
@@ -331,6 +367,42 @@ def check(
             )
         )
     return out
+
+
+def jerk_times(motion: Motion) -> np.ndarray:
+    """Sample times [s] of the jerk check: :func:`rate_times` and both sides of every grid point and knot arrival."""
+    t = rate_times(motion)
+    eps = 1e-9 * max(motion.duration, 1e-300)
+    edges = np.concatenate([motion.grid_t, motion.arrival_times])
+    return np.unique(np.concatenate([t, np.clip(edges - eps, 0.0, motion.duration)]))
+
+
+def _jerk_violation(
+    robot: PlanarRobot, motion: Motion, jerk: np.ndarray, names: list[str], out: list[Violation]
+) -> None:
+    """The jerk ``d^3q/dt^3`` of ``motion`` against ``jerk`` (n_joints,) [rad/s^3 or m/s^3] at :func:`jerk_times`."""
+    t = jerk_times(motion)
+    worst, when, joint = 0.0, 0.0, 0
+    for a in range(0, t.size, CHUNK):
+        j = np.abs(motion.jerk(t[a : a + CHUNK]))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = np.where(np.isfinite(jerk), j / jerk, 0.0)
+        k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+        if ratio[k, i] > worst:
+            worst, when, joint = float(ratio[k, i]), float(t[a + k]), int(i)
+    if worst > 1.0 + RATE_SLACK:
+        base = "rad" if robot.joint_types[joint] != "prismatic" else "m"
+        out.append(
+            Violation(
+                "jerk",
+                worst * float(jerk[joint]),
+                float(jerk[joint]),
+                when,
+                names[joint],
+                f"joint {names[joint]} reaches a jerk of {worst * jerk[joint]:.4g} {base}/s^3 at t = {when:.4g} s, above "
+                f"its jerk limit {jerk[joint]:.4g} {base}/s^3",
+            )
+        )
 
 
 def _torque_violation(

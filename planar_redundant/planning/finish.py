@@ -102,6 +102,11 @@ def _hold_pauses(path: Path, q: np.ndarray) -> np.ndarray:
     return q
 
 
+def _smooth(req: PlanRequest) -> bool:
+    """The C2 joint path (``jerk=``: :mod:`planar_redundant.motion.jerk`) rather than the C1 one."""
+    return "retime_jerk" in req.limits
+
+
 def _bound(req: PlanRequest) -> float | None:
     """The deviation bound [m] that applies, or None (``deviation=None``)."""
     if req.deviation is None:
@@ -131,7 +136,7 @@ def _deviation_step(
     before = np.zeros(path.n, dtype=bool) if inserted is None else np.asarray(inserted, dtype=bool)
     try:
         path, q, new, _, missed = bound_deviation(
-            robot, path, q, bound, continuous, robot.lower, robot.upper, strict=strict
+            robot, path, q, bound, continuous, robot.lower, robot.upper, strict=strict, smooth=_smooth(req)
         )
     except UnreachableError as exc:
         # Its via points are numbered on the path it was given: renumber them on the user's.
@@ -178,7 +183,7 @@ def _deviation_among_obstacles(
     original = users[:-1].copy()
     added = 0
     for _ in range(MAX_ROUNDS):
-        motion = Motion.through(path.times, q, continuous)
+        motion = Motion.through(path.times, q, continuous, smooth=_smooth(req))
         _, dev, segment = deviation_profile(robot, motion, path)
         worst = np.zeros(path.n - 1)
         np.maximum.at(worst, segment, dev)
@@ -236,6 +241,7 @@ def _retime_step(
         before=path.duration,
         torque=np.array(limits.get("retime_torque", [np.inf] * len(joint_names))),
         robot=robot,
+        jerk=None if "retime_jerk" not in limits else np.array(limits["retime_jerk"]),
     )
     stages.append(stage)
     return retimed
@@ -307,7 +313,7 @@ def _clearance_step(
         q[colliding[ok]] = q_new[ok]
     added = 0
     for _ in range(CLEARANCE_ROUNDS):
-        motion = Motion.through(path.times, q, continuous)
+        motion = Motion.through(path.times, q, continuous, smooth=_smooth(req))
         _, d, segment = clearance_profile(scene, motion)
         worst = np.full(path.n - 1, np.inf)
         np.minimum.at(worst, segment, d.min(axis=1))
@@ -475,7 +481,7 @@ def _geometry(
         path, q, inserted = _clearance_step(req, path, q, inserted, continuous, stages)
         if bound is None:
             break
-        motion = Motion.through(path.times, q, continuous)
+        motion = Motion.through(path.times, q, continuous, smooth=_smooth(req))
         if float(deviation_profile(robot, motion, path)[1].max()) <= bound:
             break
     stages[first:] = _merged(stages[first:])
@@ -514,6 +520,7 @@ def _contract_limits(req: PlanRequest) -> dict[str, Any]:
         "velocity": limits.get("retime_velocity", limits["velocity"]),
         "acceleration": limits.get("retime_acceleration", [np.inf] * n),
         "torque": limits.get("retime_torque", [np.inf] * n),
+        "jerk": limits.get("retime_jerk", [np.inf] * n),
     }
 
 
@@ -643,8 +650,8 @@ def finish(
     path, inserted = req.path, None
     if exact and (_bound(req) is not None or scene is not None):
         path, q, inserted = _geometry(req, q, continuous, stages)
-    motion = _timing(req, Motion.through(path.times, q, continuous), path, inserted, stages)
-    if motion.grid_s.size > 2:  # retimed or slowed: held exactly on the final check's own sampling
+    motion = _timing(req, Motion.through(path.times, q, continuous, smooth=_smooth(req)), path, inserted, stages)
+    if motion.grid_s.size > 2 and motion.grid_sdd is None:  # retimed or slowed: held exactly on the final check's own sampling
         motion = _held_exactly(motion, _contract_limits(req), stages)
     fitness = Fitness(robot, req.path.points, req.q_init, req.weights, req.scene)
     result = make_plan(

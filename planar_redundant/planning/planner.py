@@ -149,6 +149,7 @@ def plan(
     velocity: float | Sequence[float] | None = None,
     acceleration: float | Sequence[float] | None = None,
     torque: float | Sequence[float] | str | None = None,
+    jerk: float | Sequence[float] | None = None,
     obstacles: Sequence[Any] | None = None,
     clearance: float | None = None,
     link_radius: float | None = None,
@@ -197,6 +198,10 @@ def plan(
         torque: Joint torque limits [N m; N for sliders] for retiming, one value, one per joint or
             ``"urdf"`` (the URDF's ``<limit effort>``); Pinocchio's inverse dynamics of the URDF's
             inertias with gravity along world -z (see :mod:`planar_redundant.model.dynamics`). None for none.
+        jerk: Joint jerk limits [rad/s^3 or m/s^3], one value or one per joint: an acceleration-continuous
+            motion (a C2 joint path, via points inserted for the deviation bound on it, and a smoothed timing
+            law; see :mod:`planar_redundant.motion.jerk`), retimed under the other limits (the URDF's velocity
+            limits when none is given). None: the C1 motion.
         obstacles: :class:`~planar_redundant.obstacles.Circle` / ``Polygon`` obstacles in plane
             coordinates (see :mod:`planar_redundant.obstacles`, also for URDF and coal geometry).
             Every link keeps ``clearance`` from every obstacle and from its non-adjacent links,
@@ -253,6 +258,7 @@ def plan(
         velocity=velocity,
         acceleration=acceleration,
         torque=torque,
+        jerk=jerk,
         progress=progress,
         obstacles=obstacles,
         clearance=clearance,

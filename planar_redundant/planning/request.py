@@ -176,6 +176,7 @@ class PlanRequest:
         roadmap: Any = None,
         keep_timing: Any = False,
         torque: Any = None,
+        jerk: Any = None,
     ) -> PlanRequest:
         """Check ``plan()``'s arguments (OptionsError, or UnreachableError for via points out of reach) and build the request."""
         if not isinstance(robot, PlanarRobot):
@@ -207,7 +208,7 @@ class PlanRequest:
                 finite=True,
                 expected="a positive finite distance [m], 'auto' (1 mm, best effort) or None",
             )
-        limits = _motion_limits(robot, velocity, acceleration, torque)
+        limits = _motion_limits(robot, velocity, acceleration, torque, jerk)
         check.boolean("keep_timing", keep_timing, error=lambda n, v, _: OptionsError(n, v, "True or False"))
         w = check_weights(weights)
         q0 = check_q_init(robot, q_init)
@@ -356,7 +357,9 @@ def _analytic_phi(robot: PlanarRobot, path: Path, phi: Any) -> np.ndarray | None
     return arr
 
 
-def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any, torque: Any = None) -> dict[str, Any]:
+def _motion_limits(
+    robot: PlanarRobot, velocity: Any, acceleration: Any, torque: Any = None, jerk: Any = None
+) -> dict[str, Any]:
     """The arm's limits recorded in the plan, and the retiming limits asked for (checked here, before any search)."""
     from planar_redundant.motion.timing import _limit_array, torque_limits
 
@@ -365,7 +368,7 @@ def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any, torque:
         "upper": robot.upper.tolist(),
         "velocity": urdf_velocity_limits(robot).tolist(),
     }
-    if velocity is not None or acceleration is not None or torque is not None:
+    if velocity is not None or acceleration is not None or torque is not None or jerk is not None:
         v = (
             urdf_velocity_limits(robot)
             if velocity is None
@@ -380,4 +383,8 @@ def _motion_limits(robot: PlanarRobot, velocity: Any, acceleration: Any, torque:
 
                 require_inertias(robot)
                 limits["retime_torque"] = tau.tolist()
+        if jerk is not None:
+            from planar_redundant.motion.jerk import jerk_limits
+
+            limits["retime_jerk"] = jerk_limits(jerk, list(robot.joint_names)).tolist()
     return limits
