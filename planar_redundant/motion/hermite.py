@@ -26,18 +26,26 @@ second knot is clamped to ``2.5 |delta|`` (which keeps the next cubic in Fritsch
 
 ``c2`` (asked for by ``jerk=``). One second derivative ``c_k`` per knot, shared by both of its
 intervals: ``q, q', q''`` are continuous, so the acceleration is continuous along any C2 timing law.
-- slopes: PCHIP, clamped to ``|m_k| <= (15/7) min(|delta_k-1|, |delta_k|)``. With zero second
-  derivatives the quintic's ``P'(u) = 30 u^2 (1-u)^2 + alpha A(u) + beta B(u)`` is linear in
-  ``(alpha, beta)``; the set where it is >= 0 on [0, 1] is convex, and contains the square
-  ``[0, 15/7]^2`` (its corners: ``(15/7, 15/7)`` binds at ``u = 1/2``: ``1.875 (1 - a) + a >= 0``).
-- second derivatives: the parabola through three neighbouring knots, ``c_k = 2 (delta_k -
-  delta_k-1) / (h_k-1 + h_k)``, a consistent estimate (so ``q'''`` stays bounded as via points get
-  denser, which the jerk needs), zero at both ends (rest) and next to a flat step (a pause holds
-  still). ``P'`` adds ``g0 f0'(u) + g1 f1'(u)`` (``g = c h / delta``), again linear: each interval's
-  largest scale ``lambda <= 1`` of its two ``g`` that keeps ``P' >= 0.1 x`` its zero-curvature value
-  (sampled on 64 points) scales the curvature at both of its knots (the smaller of two neighbours),
-  repeated until every interval passes a check on 257 points; an interval that still fails gets zero
-  curvature at its knots (always monotone: the square above).
+The ends are *open* (the spline's slopes there): a path at rest in ``s`` (``q' = 0`` at its ends)
+is a singular parametrisation that TOPP-RA crosses with a huge ``sd`` (jerks of 1e5 rad/s^3 on the
+paper's line); the motion starts and ends at rest through its timing law instead (``sd = sdd = 0``
+there, :mod:`planar_redundant.motion.jerk`).
+- slopes and second derivatives: the not-a-knot C2 cubic spline's at the knots (accurate to O(h^3)
+  and O(h^2) on smooth data, so that the third derivative stays that of the data as via points get
+  denser, which the jerk needs; a straight line through 2 knots), then limited:
+- slopes are zero where PCHIP's are (a local extremum or a flat step: the secants differ in sign)
+  and where the spline's sign disagrees with a neighbouring secant, and clamped to
+  ``|m_k| <= (15/7) min(|delta_k-1|, |delta_k|)``. With zero second derivatives the quintic's
+  ``P'(u) = 30 u^2 (1-u)^2 + alpha A(u) + beta B(u)`` is linear in ``(alpha, beta)``; the set where
+  it is >= 0 on [0, 1] is convex, and contains the square ``[0, 15/7]^2`` (its corners:
+  ``(15/7, 15/7)`` binds at ``u = 1/2``: ``1.875 (1 - a) + a >= 0``).
+- second derivatives are zero next to a flat step (a pause holds still) and where their sign would
+  leave a zero-slope knot the wrong way (> 0 at a maximum). ``P'`` adds ``g0 f0'(u) + g1 f1'(u)``
+  (``g = c h / delta``), again linear: each interval's largest scale ``lambda <= 1`` of its two ``g``
+  that keeps ``P' >= 0.1 x`` its zero-curvature value (sampled on 64 points) scales the curvature at
+  both of its knots (the smaller of two neighbours), repeated until every interval passes a check
+  on 257 points; an interval that still fails gets zero curvature at its knots (always monotone:
+  the square above).
 """
 
 from __future__ import annotations
@@ -124,19 +132,24 @@ def _scale_limits(h: np.ndarray, delta: np.ndarray, m: np.ndarray, c: np.ndarray
 
 
 def c2_scheme(knots: np.ndarray, q: np.ndarray, slopes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(slopes, curvatures)`` of the C2 scheme (module docstring) from the PCHIP ``slopes`` (m, n)."""
+    """``(slopes, curvatures)`` of the C2 scheme (module docstring); ``slopes`` (m, n) are PCHIP's, whose zeros
+    (local extrema, flat steps) are kept. The ends are open: the rest-to-rest ends come from the timing law."""
+    from scipy.interpolate import CubicSpline
+
     h = np.diff(knots)[:, None]
     delta = np.diff(q, axis=0) / h
-    slopes = np.array(slopes, dtype=float, copy=True)
-    c = np.zeros_like(q)
+    pchip = np.asarray(slopes, dtype=float)
+    spline = CubicSpline(knots, q, axis=0, bc_type="not-a-knot")
+    m, c = spline(knots, 1), spline(knots, 2)
+    left = np.vstack([delta[:1], delta])  # the secant on each side of each knot (the ends: their one secant)
+    right = np.vstack([delta, delta[-1:]])
+    agrees = (np.sign(m) == np.sign(left)) & (np.sign(m) == np.sign(right))
     if knots.size > 2:
-        slopes[1:-1] = _clamp(slopes[1:-1], C2_BOX * np.minimum(np.abs(delta[:-1]), np.abs(delta[1:])))
-        c[1:-1] = 2.0 * (delta[1:] - delta[:-1]) / (h[:-1] + h[1:])
-        # Sign at a knot with zero slope (a local extremum: PCHIP's slope is 0 where the secants differ in sign):
-        # the curvature must bend towards both neighbours (<= 0 at a maximum), else an interval leaves its range.
-        left, right = delta[:-1], delta[1:]
-        wrong = (slopes[1:-1] == 0) & ((left * c[1:-1] > 0) | (right * c[1:-1] < 0))
-        c[1:-1][wrong] = 0.0
+        agrees[1:-1] &= pchip[1:-1] != 0
+    slopes = _clamp(np.where(agrees, m, 0.0), C2_BOX * np.minimum(np.abs(left), np.abs(right)))
+    # At a knot with zero slope the curvature must bend towards both neighbours (<= 0 at a maximum).
+    wrong = (slopes == 0) & ((left * c > 0) | (right * c < 0))
+    c[wrong] = 0.0
     flat = delta == 0.0
     c[:-1][flat] = 0.0
     c[1:][flat] = 0.0
@@ -154,5 +167,4 @@ def c2_scheme(knots: np.ndarray, q: np.ndarray, slopes: np.ndarray) -> tuple[np.
         knot[:-1] = np.minimum(knot[:-1], lam)
         knot[1:] = np.minimum(knot[1:], lam)
         c = c * knot
-    c[0] = c[-1] = 0.0
     return slopes, np.stack([c[:-1], c[1:]], axis=1)

@@ -27,8 +27,10 @@ are exact, so the limits hold on the sampled motion to :data:`JERK_MARGIN`; the 
 that of a jerk-limited TOPP (the scaling is uniform, so a jerk peak at one via point slows the
 whole motion).
 
-Without velocity, acceleration or torque limits (``jerk=`` alone) the motion keeps its timing law
-(the path's own times: constant ``sd``, nothing to smooth) and is only scaled.
+The C2 joint path is open at its ends (``q' != 0``, :mod:`planar_redundant.motion.hermite`): the
+rest-to-rest ends come from the law (``sd = sdd = 0``). With ``jerk=`` alone (no velocity,
+acceleration or torque limit anywhere) the path's own peak joint velocities are the velocity limits
+of the TOPP-RA law that is smoothed.
 """
 
 from __future__ import annotations
@@ -185,6 +187,22 @@ def _scale_needed(motion: Motion, lim: Any, jerk: np.ndarray, joint_names: list[
                                         "torque_ratio": ratios[2], "jerk_ratio": rj}
 
 
+def _quick_scale(motion: Motion, lim: Any, jerk: np.ndarray) -> float:
+    """:func:`_scale_needed` on fewer samples (2 per grid interval) and without torques: the window search's cost."""
+    t = jerk_times(motion, 2)
+    s, sd, sdd, sddd = motion._law(t)
+    d1, d2, d3 = (motion.path(s, k) for k in (1, 2, 3))
+    qd = d1 * sd[:, None]
+    qdd = d2 * (sd**2)[:, None] + d1 * sdd[:, None]
+    qddd = d3 * (sd**3)[:, None] + 3.0 * d2 * (sd * sdd)[:, None] + d1 * sddd[:, None]
+    k = 1.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for values, limit, power in ((qd, lim.velocity, 1.0), (qdd, lim.acceleration, 2.0), (qddd, jerk, 3.0)):
+            r = np.nan_to_num(np.where(np.isfinite(limit), np.abs(values) / limit, 0.0), nan=0.0).max()
+            k = max(k, float(r) ** (1.0 / power))
+    return k
+
+
 def time_jerk_limited(
     motion: Motion, lim: Any, jerk: np.ndarray, joint_names: list[str]
 ) -> tuple[Motion, dict[str, Any]]:
@@ -196,9 +214,8 @@ def time_jerk_limited(
         ``(motion, info)``: ``window`` [s], ``scale`` ``k``, ``duration`` [s], ``peak_jerk`` (n_joints,),
         and the ratios of the result to its limits.
     """
-    identity = motion.grid_s.size == 2 and bool(np.all(motion.grid_sd == motion.grid_sd[0]))
-    if identity:
-        # Constant path velocity: nothing to smooth; the C2 path alone makes the acceleration continuous.
+    if motion.grid_sdd is not None:
+        # A C2 law already (a jerk-limited plan retimed under a new jerk limit alone): only scaled.
         candidates = {0.0: motion}
     else:
         T = motion.duration
@@ -208,9 +225,9 @@ def time_jerk_limited(
             if w not in candidates:
                 candidates[w] = smooth_law(motion, w)
             m = candidates[w]
-            return m.duration * _scale_needed(m, lim, jerk, joint_names, 4)[0]
+            return m.duration * _quick_scale(m, lim, jerk)
 
-        grid = [T * 2.0**-i for i in range(0, 11)]
+        grid = [T * 2.0**-i for i in range(-2, 11)]
         costs = [cost(w) for w in grid]
         i = int(np.argmin(costs))
         lo, hi = np.log(grid[min(i + 1, len(grid) - 1)]), np.log(grid[max(i - 1, 0)])
@@ -270,11 +287,18 @@ def jerk_stage(
     lim = _limits(velocity, acceleration, torque, robot, motion.n_joints, joint_names)
     moving = np.any(np.diff(motion.q, axis=0) != 0.0, axis=0)
     info: dict[str, Any] = {}
-    if any(np.any(np.isfinite(x[moving])) for x in (lim.velocity, lim.acceleration, lim.torque)):
-        motion, info = retime_motion(
+    if motion.grid_sdd is None:
+        if not any(np.any(np.isfinite(x[moving])) for x in (lim.velocity, lim.acceleration, lim.torque)):
+            # jerk= alone: the path's own peak joint velocities bound the timing (the C2 path is open at its
+            # ends, so the rest-to-rest ends come from a TOPP-RA law, sd = 0 there).
+            s = np.linspace(motion.knots[0], motion.knots[-1], 64 * motion.knots.size)
+            velocity = np.where(moving, np.abs(motion.path(s, 1)).max(axis=0), np.inf)
+            lim = _limits(velocity, acceleration, torque, robot, motion.n_joints, joint_names)
+            info["velocity_from_path"] = velocity.tolist()
+        motion, optimal = retime_motion(
             motion, velocity, acceleration, joint_names, torque=torque, robot=robot, samples=samples
         )
-        info = {"time_optimal_duration": info["duration"], "grid": info["grid"], "rounds": info["rounds"]}
+        info.update(time_optimal_duration=optimal["duration"], grid=optimal["grid"], rounds=optimal["rounds"])
     result, jinfo = time_jerk_limited(motion, lim, jmax, joint_names)
     from planar_redundant.motion.timing import _ratios
 
