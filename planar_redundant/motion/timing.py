@@ -705,6 +705,12 @@ def retime(
     motion, stage = retime_stage(
         plan.trajectory, v, a, names, before=plan.duration, torque=tau, robot=robot, samples=int(samples), jerk=jmax
     )
+    if motion.grid_sdd is None:
+        # Held on the final check's own sampling, as pr.plan(..., velocity=, acceleration=) holds it, so that
+        # planning with the limits and retiming a plan give the same motion.
+        from planar_redundant.planning.finish import _held_exactly
+
+        motion = _held_exactly(motion, {"velocity": v, "acceleration": a}, [stage])
     limits = {**plan.limits, "retime_velocity": v.tolist(), "retime_acceleration": a.tolist()}
     if np.any(np.isfinite(tau)):
         limits["retime_torque"] = tau.tolist()

@@ -26,7 +26,7 @@ quadratic velocity ``qd(u) = (a u^2 + b u + c) / h`` and a linear acceleration, 
 |qd| is at an end or at the vertex ``u* = -b / 2a`` and the largest |qdd| at an end; a joint's
 position stays between its two knot values (monotone interpolation). On the quintic intervals
 (the rest-to-rest end intervals, every interval of a C2 path) the peaks are found on
-:data:`QUINTIC_SAMPLES` points per interval refined by the parabola through the best three. A retimed motion
+:data:`QUINTIC_SAMPLES` points per interval refined by a golden-section search. A retimed motion
 (``qd = q'(s) sd``, ``s(t)`` piecewise quadratic) is sampled on every timing grid interval at
 :data:`PER_GRID_INTERVAL` instants plus :data:`RATE_LIMITS` per second, offset by half a sample
 from the retimer's own 2 kHz verification. The deviation and the clearance are sampled at
@@ -73,7 +73,7 @@ CHUNK = 1 << 17
 MAX_SEGMENT_SAMPLES = 2_000_000
 #: Relative slack on the velocity and acceleration limits (rounding of the timing law).
 RATE_SLACK = 1e-9
-#: Samples per quintic knot interval of the closed-form peaks (refined by a parabola through the best three).
+#: Samples per quintic knot interval of the closed-form peaks (then refined by a golden-section search).
 QUINTIC_SAMPLES = 257
 #: Slack [m] on the position limits, the deviation bound and the clearance (rounding).
 LENGTH_SLACK = 1e-9
@@ -183,16 +183,30 @@ def _sampled_peaks(motion: Motion, rows: np.ndarray, order: int) -> tuple[np.nda
     values = np.abs(motion.path(s, order, np.repeat(rows, u.size))).reshape(rows.size, u.size, -1)
     i = np.argmax(values, axis=1)  # (rows, n)
     best = np.take_along_axis(values, i[:, None, :], 1)[:, 0]
-    # The parabola through the best sample and its neighbours (inside the interval): its vertex value.
-    il, ir = np.clip(i - 1, 0, u.size - 1), np.clip(i + 1, 0, u.size - 1)
-    yl = np.take_along_axis(values, il[:, None, :], 1)[:, 0]
-    yr = np.take_along_axis(values, ir[:, None, :], 1)[:, 0]
-    curv = yl - 2 * best + yr
-    inner = (i > 0) & (i < u.size - 1) & (curv < 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        shift = np.where(inner, 0.5 * (yl - yr) / curv, 0.0)
-        top = np.where(inner, best - 0.25 * (yl - yr) * shift, best)
-    return np.maximum(top, best), (i + shift) / (u.size - 1)
+    # Refined by golden-section search between the best sample's neighbours (|q^(order)| is smooth and
+    # unimodal there at this density), each joint at its own u: the peak and where, to rounding.
+    n = values.shape[2]
+    lo, hi = u[np.clip(i - 1, 0, u.size - 1)], u[np.clip(i + 1, 0, u.size - 1)]
+    joint = np.tile(np.arange(n), rows.size)
+
+    def at(x: np.ndarray) -> np.ndarray:
+        s = (k0[:, None] + x * h[:, None]).ravel()
+        out = motion.path(s, order, np.repeat(rows, n))
+        return np.abs(out[np.arange(s.size), joint]).reshape(rows.size, n)
+
+    g = (np.sqrt(5.0) - 1.0) / 2.0
+    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+    f1, f2 = at(x1), at(x2)
+    for _ in range(48):
+        left = f1 > f2
+        hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
+        x2n, x1n = np.where(left, x1, lo + g * (hi - lo)), np.where(left, hi - g * (hi - lo), x2)
+        f2, f1 = np.where(left, f1, at(x2n)), np.where(left, at(x1n), f2)
+        x1, x2 = x1n, x2n
+    x = 0.5 * (lo + hi)
+    fx = at(x)
+    better = fx > best
+    return np.where(better, fx, best), np.where(better, x, u[i])
 
 
 def _peaks_in_closed_form(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
