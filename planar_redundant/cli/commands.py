@@ -97,6 +97,13 @@ def _nonnegative(text: str) -> float:
     return value
 
 
+def _positive_limit(text: str) -> float:
+    value = _real(text) if text.strip().lower() not in ("inf", "+inf") else math.inf
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a limit > 0 (inf for none), got {text!r}")
+    return value
+
+
 def _torque_limit(text: str) -> float | str:
     return "urdf" if text.strip().lower() == "urdf" else _nonnegative(text)
 
@@ -390,6 +397,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="T|urdf",
         help="joint torque limits for the retiming [N m; N for sliders], one value or one per joint, or urdf "
         "(the URDF's <limit effort>); needs the URDF's <inertial> elements, gravity along world -z",
+    )
+    mot.add_argument(
+        "--max-jerk",
+        nargs="+",
+        type=_positive_limit,
+        metavar="J",
+        help="joint jerk limits [rad/s^3; m/s^3 for sliders], one value or one per joint: an acceleration-continuous "
+        "motion (C2 joint path, smoothed timing law), retimed under the other limits (default: the URDF's "
+        "<limit velocity>)",
     )
     mot.add_argument(
         "--keep-timing",
@@ -901,6 +917,7 @@ def _plan(args: argparse.Namespace) -> int:
         "clearance": args.clearance,
         "link_radius": args.link_radius,
         "torque": _torque_limits(args.max_torque, robot),
+        "jerk": _limits(args.max_jerk, robot, "--max-jerk"),
         "roadmap": None
         if getattr(args, "roadmap_resolution", None) is None
         else pr.roadmap.RoadmapOptions(resolution=float(np.deg2rad(args.roadmap_resolution))),
@@ -1153,6 +1170,7 @@ FLAGS = {
     "velocity": "--max-velocity",
     "acceleration": "--max-acceleration",
     "torque": "--max-torque",
+    "jerk": "--max-jerk",
     "clearance": "--clearance",
     "link_radius": "--link-radius",
     "rate": "--rate",
@@ -1268,6 +1286,7 @@ def _scene_options(args: argparse.Namespace, robot: pr.PlanarRobot, flags: dict[
         "link_radius": args.link_radius is not None,
         "keep_timing": bool(args.keep_timing),
         "torque": args.max_torque is not None,
+        "jerk": args.max_jerk is not None,
         "roadmap": getattr(args, "roadmap_resolution", None) is not None,
     }
     for name, is_given in given.items():

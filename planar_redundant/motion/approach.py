@@ -6,8 +6,9 @@ smoothstep ``q(tau) = q0 + D (10 tau^3 - 15 tau^4 + 6 tau^5)``, ``tau = t / T``,
 acceleration at both ends (so it joins the plan's motion, which starts at rest, continuously up to
 the acceleration), with peaks ``|qd| <= 15/8 |D| / T`` (at tau = 1/2) and ``|qdd| <= (10 / sqrt 3)
 |D| / T^2`` (at tau = 1/2 -+ sqrt 3 / 6). ``T`` is the least duration that keeps every joint within
-its velocity and acceleration limits:
-``T = max_j max(15/8 |D_j| / v_j, sqrt(10 / sqrt 3 |D_j| / a_j))``. Continuous joints take the
+its velocity, acceleration (and jerk) limits:
+``T = max_j max(15/8 |D_j| / v_j, sqrt(10 / sqrt 3 |D_j| / a_j), cbrt(60 |D_j| / j_j))`` (the jerk
+``60 D (1 - 6 tau + 6 tau^2) / T^3`` peaks at both ends). Continuous joints take the
 shorter way round.
 """
 
@@ -19,9 +20,10 @@ from planar_redundant.errors import OptionsError
 
 __all__ = ["approach_duration", "approach_sample"]
 
-#: Peak |qd| T / |D| and |qdd| T^2 / |D| of the quintic smoothstep.
+#: Peak |qd| T / |D|, |qdd| T^2 / |D| and |qddd| T^3 / |D| of the quintic smoothstep.
 VELOCITY_PEAK = 15.0 / 8.0
 ACCELERATION_PEAK = 10.0 / np.sqrt(3.0)
+JERK_PEAK = 60.0
 
 
 def _step(q_from: np.ndarray, q_to: np.ndarray, continuous: np.ndarray) -> np.ndarray:
@@ -31,9 +33,14 @@ def _step(q_from: np.ndarray, q_to: np.ndarray, continuous: np.ndarray) -> np.nd
 
 
 def approach_duration(
-    q_from: np.ndarray, q_to: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray, continuous: np.ndarray
+    q_from: np.ndarray,
+    q_to: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    continuous: np.ndarray,
+    jerk: np.ndarray | None = None,
 ) -> float:
-    """The least duration [s] of the approach under ``velocity`` / ``acceleration`` (n_joints,) limits (inf: none).
+    """The least duration [s] of the approach under ``velocity`` / ``acceleration`` / ``jerk`` (n_joints,) limits (inf: none).
 
     Raises:
         OptionsError: No finite limit bounds a joint that has to move.
@@ -54,7 +61,9 @@ def approach_duration(
     with np.errstate(divide="ignore", invalid="ignore"):
         tv = np.where(np.isfinite(v) & moving, VELOCITY_PEAK * d / v, 0.0)
         ta = np.where(np.isfinite(a) & moving, np.sqrt(ACCELERATION_PEAK * d / a), 0.0)
-    return float(np.max(np.maximum(tv, ta)))
+        j = np.full(d.shape, np.inf) if jerk is None else np.asarray(jerk, dtype=float)
+        tj = np.where(np.isfinite(j) & moving, np.cbrt(JERK_PEAK * d / j), 0.0)
+    return float(np.max(np.maximum(np.maximum(tv, ta), tj)))
 
 
 def approach_sample(

@@ -270,7 +270,8 @@ class Plan:
             n = len(self.joint_names)
             v = np.asarray(self.limits.get("retime_velocity", self.limits.get("velocity", [np.inf] * n)), dtype=float)
             a = np.asarray(self.limits.get("retime_acceleration", [np.inf] * n), dtype=float)
-            lead = approach_duration(self.q_init, self.trajectory.q[0], v, a, np.zeros(n, dtype=bool))
+            j = np.asarray(self.limits.get("retime_jerk", [np.inf] * n), dtype=float)
+            lead = approach_duration(self.q_init, self.trajectory.q[0], v, a, np.zeros(n, dtype=bool), jerk=j)
         duration = self.duration + lead
         count = int(np.floor(duration * rate + 1e-9))
         if count + 2 > MAX_EXPORT_SAMPLES:
