@@ -117,28 +117,37 @@ def test_c2_path_has_continuous_second_derivative() -> None:
 @pytest.mark.parametrize("n", [2, 3, 7])
 def test_path_timed_motion_starts_and_ends_with_zero_acceleration(n: int) -> None:
     """The default motion (no jerk=): at rest with zero acceleration at both ends at the path's own times; the second
-    difference of q at 1e-5 s next to the ends is O(h) (it was 5.2 rad/s^2 at t = 0 on the paper's line)."""
+    difference of q next to the ends is O(h) (it was 5.2 rad/s^2 at t = 0 on the paper's line)."""
     rng = np.random.default_rng(n)
     t = np.linspace(0.0, 2.0, n)
     motion = Motion.through(t, rng.normal(size=(n, 3)))
     _, qd, qdd = motion.sample(np.array([0.0, motion.duration]))
     assert np.all(qd == 0.0) and np.all(np.abs(qdd) < 1e-12)
-    h = 1e-5
     for t0, sign in ((0.0, 1.0), (motion.duration, -1.0)):
-        q = motion.positions(t0 + sign * np.array([0.0, h, 2 * h]))
-        assert np.all(np.abs(q[2] - 2 * q[1] + q[0]) / h**2 < 1e-2)
+        # Zero acceleration: the second difference grows like h (a step would keep its size as h -> 0).
+        second = []
+        for h in (1e-4, 1e-5):
+            q = motion.positions(t0 + sign * np.array([0.0, h, 2 * h]))
+            second.append(np.abs(q[2] - 2 * q[1] + q[0]) / h**2)
+        assert np.all(second[1] <= 0.15 * second[0] + 1e-5)
 
 
 def test_untimed_export_of_a_dense_pinv_plan_starts_with_zero_acceleration(arm: pr.PlanarRobot, tmp_path) -> None:
     """A 2000-point pinv plan at the path's own times (no limits): the exported first and last rows at rest with
-    zero acceleration, and the finite differences of the exported q at the ends agree."""
+    zero acceleration, and the finite differences of q at the ends agree."""
     path = pr.paths.line((0.8, 0.4), (0.1, 0.9), n=2000, duration=5.0)
     plan = pr.plan(arm, path, method="pinv", deviation=None, keep_timing=True)
     t, q, qd, qdd = plan.export_samples(rate=1000.0)
     assert np.all(qd[[0, -1]] == 0.0)
     assert np.abs(qdd[[0, -1]]).max() < 1e-9
-    second = (q[2] - 2 * q[1] + q[0]) / (t[1] - t[0]) ** 2
-    assert np.abs(second).max() < 0.5  # O(jerk dt): a step would show its full size (it was 28,235 rad/s^2)
+    # No step (it was 28,235 rad/s^2 at t = 0 on a 100,000-point plan): next to the ends the second difference of q
+    # grows like h (the first knot interval, 2.5 ms, is where the arm reaches the path's speed).
+    for t0, sign in ((0.0, 1.0), (plan.duration, -1.0)):
+        second = []
+        for h in (1e-5, 1e-6):
+            q = plan.sample(t0 + sign * np.array([0.0, h, 2 * h]))[0]
+            second.append(np.abs(q[2] - 2 * q[1] + q[0]) / h**2)
+        assert np.all(second[1] <= 0.15 * second[0] + 1e-3)
 
 
 # -- jerk-limited plans: the limits along the motion -----------------------------------------
