@@ -12,6 +12,9 @@ and a 4-link arm in a vertical plane (tests/data/planar_xz_inertial.urdf, gravit
   collocation only holds the limits at its grid points, so it is slightly optimistic) and the
   limits they reach at 1 kHz;
 * jerk: the largest |qdd| change between consecutive 1 ms samples, divided by 1 ms;
+* ``jerk=`` (line and circle): planned with and without jerk limits (:data:`JERKS`): the duration, the
+  peak jerk at 1 kHz and by third differences of q at 20 kHz, the limits reached, the largest
+  acceleration step between 20 kHz samples, the deviation and the window / slow-down chosen;
 * MuJoCo (``planar_redundant.motion.physics.track``): the trajectory exported at 1 kHz, retimed at 95 %
   of the motors' torque limits, run under computed-torque control clipped to the motors' limits:
   the tip's largest distance from the desired path and from the planned tip, and the largest
@@ -33,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-from scipy.interpolate import CubicHermiteSpline
+from scipy.interpolate import PPoly
 
 import planar_redundant as pr
 from planar_redundant.motion import physics
@@ -118,14 +121,30 @@ def path_distance(case: dict, tip: np.ndarray) -> np.ndarray:
     return np.linalg.norm(tip - (a + u[:, None] * (b - a)), axis=1)
 
 
+def joint_ppoly(motion: pr.Motion) -> PPoly:
+    """The motion's joint path as SciPy's piecewise polynomial, from its values, slopes and one-sided second
+    derivatives at the knots (closed-form quintic Hermite coefficients; the cubic intervals come out cubic)."""
+    x, q, m = motion.knots, motion.q, motion.slopes
+    h = np.diff(x)[:, None]
+    q0, q1, m0, m1 = q[:-1], q[1:], m[:-1], m[1:]
+    c0, c1 = motion.curvatures[:, 0], motion.curvatures[:, 1]
+    a3 = (20 * (q1 - q0) - (8 * m1 + 12 * m0) * h - (3 * c0 - c1) * h**2) / (2 * h**3)
+    a4 = (30 * (q0 - q1) + (14 * m1 + 16 * m0) * h + (3 * c0 - 2 * c1) * h**2) / (2 * h**4)
+    a5 = (12 * (q1 - q0) - 6 * (m1 + m0) * h - (c0 - c1) * h**2) / (2 * h**5)
+    return PPoly(np.stack([a5, a4, a3, c0 / 2, m0, q0]), x)
+
+
 def toppra_direct(motion: pr.Motion, rnea: Rnea, v: float, a: float, tau: list[float] | None, n: int, scheme: str):
-    """toppra's own constraints on an n-point uniform grid of the same joint cubic: (motion, seconds)."""
+    """toppra's own constraints on an n-point uniform grid of the same joint path: (motion, seconds)."""
     import toppra
     import toppra.algorithm as algo
     import toppra.constraint as constraint
 
     toppra.setup_logging("ERROR")
-    spline = CubicHermiteSpline(motion.knots, motion.q, motion.slopes)
+    poly = joint_ppoly(motion)
+
+    def spline(s, order=0):
+        return poly(s, order)
 
     class Path:
         dof = motion.n_joints
@@ -180,6 +199,69 @@ def measured(motion: pr.Motion, rnea: Rnea, v: float, a: float, tau: list[float]
         lim = np.array(tau)
         out["tau"] = float(np.nanmax(np.abs(rnea(q, qd, qdd)) / lim))
     return out
+
+
+#: Jerk limits of the jerk section [rad/s^3].
+JERKS = (1000.0, 200.0)
+
+
+def third_difference_jerk(plan: pr.Plan, rate: float = 20_000.0, offset: float = 0.37) -> float:
+    """The largest |jerk| [rad/s^3] by centred third differences of q sampled at ``rate``, offset from the grid."""
+    h = 1.0 / rate
+    t = np.arange(2 * h + offset * h, plan.duration - 2 * h, h)
+    q = [plan.sample(t + k * h)[0] for k in (-1.5, -0.5, 0.5, 1.5)]
+    return float(np.abs((q[3] - 3 * q[2] + 3 * q[1] - q[0]) / h**3).max())
+
+
+def jerk_section(emit, results: dict) -> None:
+    """Peak jerk and duration with and without ``jerk=``, on the paper's line and circle (1.5 rad/s, 8 rad/s^2)."""
+    emit()
+    emit(
+        "Jerk (`jerk=`): planned with `pr.plan(..., velocity=1.5, acceleration=8, jerk=J)` (C2 joint path, via points "
+        "for the 1 mm bound on it, TOPP-RA's law box-filtered and slowed uniformly until the jerk holds). Peak jerk: "
+        "|qdd| change between 1 ms samples / 1 ms, and centred third differences of q at 20 kHz (offset); "
+        "acceleration at t = 0 and the largest |qdd| step between 20 kHz samples; deviation by the plan's own check; "
+        "retime: the retime stage's wall time."
+    )
+    emit()
+    emit(
+        "| case | jerk limit [rad/s^3] | duration [s] | peak jerk, 1 kHz [rad/s^3] | peak jerk, 20 kHz 3rd diff [rad/s^3] "
+        "| max qd / v_max | max qdd / a_max | qdd jump per 50 us [rad/s^2] | deviation [mm] | window [s] | slowed x | retime [ms] |"
+    )
+    emit("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    results["jerk"] = {}
+    for case in cases()[:2]:
+        robot = case["robot"]
+        rnea = Rnea(case["urdf"], list(robot.joint_names))
+        rows = {}
+        for jerk in (None, *JERKS):
+            plan = pr.plan(robot, case["path"], seed=0, **case["kw"], **case["limits"], jerk=jerk)
+            m = measured(plan.trajectory, rnea, 1.5, 8.0, None)
+            t = np.arange(0.31 / 20_000, plan.duration, 1 / 20_000)
+            step = float(np.abs(np.diff(plan.sample(t)[2], axis=0)).max())
+            stage = plan.stages[-1]
+            info = stage.info if jerk is not None else {}
+            row = {
+                "jerk": jerk,
+                "duration": plan.duration,
+                "peak_jerk_1khz": m["jerk"],
+                "peak_jerk_20khz": third_difference_jerk(plan),
+                "v": m["v"],
+                "a": m["a"],
+                "qdd_step_50us": step,
+                "deviation_mm": plan.deviation * 1e3,
+                "window": info.get("window", float("nan")),
+                "scale": info.get("scale", float("nan")),
+                "retime_ms": stage.wall_time * 1e3,
+                "success": plan.success,
+            }
+            rows["none" if jerk is None else f"{jerk:g}"] = row
+            emit(
+                f"| {case['name']} | {'none' if jerk is None else f'{jerk:g}'} | {plan.duration:.4f} | "
+                f"{row['peak_jerk_1khz']:.4g} | {row['peak_jerk_20khz']:.4g} | {m['v']:.4f} | {m['a']:.4f} | {step:.4g} | "
+                f"{row['deviation_mm']:.3f} | {row['window']:.4g} | {row['scale']:.4g} | {row['retime_ms']:.0f} |"
+            )
+        results["jerk"][case["name"]] = rows
 
 
 def figure(robot: pr.PlanarRobot, plan: pr.Plan, run: physics.Tracking, case: dict, out: Path) -> None:
@@ -263,6 +345,7 @@ def main() -> None:
                 "reached": ours,
                 "retime_ms": statistics.median(times) * 1e3,
             }
+    jerk_section(emit, results)
     emit()
     emit(
         f"MuJoCo: retimed under the limits above with {MARGIN:g} of the motors' torque limits, exported at 1 kHz "

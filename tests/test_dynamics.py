@@ -10,7 +10,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pinocchio as pin
 import pytest
-from scipy.interpolate import CubicHermiteSpline
+from _helpers import quintic_hermite
 
 import planar_redundant as pr
 from planar_redundant.optim import GAOptions
@@ -175,7 +175,7 @@ def _toppra_fine(plan: pr.Plan, robot_urdf: pathlib.Path, names: list[str], v: f
 
     toppra.setup_logging("WARNING")
     m = plan.motion
-    spline = CubicHermiteSpline(m.knots, m.q, m.slopes)
+    spline = quintic_hermite(m)
 
     class Path:
         dof = m.n_joints

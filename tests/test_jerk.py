@@ -17,6 +17,7 @@ import sys
 import numpy as np
 import pinocchio as pin
 import pytest
+from _helpers import quintic_hermite
 
 import planar_redundant as pr
 from planar_redundant.motion.jerk import InvalidJerkError
@@ -114,6 +115,20 @@ def test_c2_path_has_continuous_second_derivative() -> None:
     assert jump <= np.abs(motion.path(s, 3)).max() * (s[1] - s[0]) * 1.01
 
 
+@pytest.mark.parametrize("smooth", [False, True], ids=["c1-rest-ends", "c2"])
+def test_joint_path_equals_scipys_quintic_hermite(smooth: bool) -> None:
+    """Motion.path (cubic plus quintic corrections) against SciPy's PPoly of the closed-form quintic Hermite
+    coefficients of its knot values, slopes and one-sided second derivatives, orders 0-3."""
+    rng = np.random.default_rng(7)
+    t = np.cumsum(rng.uniform(0.05, 0.5, 9))
+    motion = Motion.through(t, np.cumsum(rng.normal(size=(9, 3)), axis=0), smooth=smooth)
+    poly = quintic_hermite(motion)
+    s = np.linspace(t[0], t[-1], 5001)[:-1] + 1e-7
+    for order in range(4):
+        scale = np.abs(poly(s, order)).max()
+        np.testing.assert_allclose(motion.path(s, order), poly(s, order), atol=1e-9 * scale)
+
+
 @pytest.mark.parametrize("n", [2, 3, 7])
 def test_path_timed_motion_starts_and_ends_with_zero_acceleration(n: int) -> None:
     """The default motion (no jerk=): at rest with zero acceleration at both ends at the path's own times; the second
@@ -137,7 +152,7 @@ def test_untimed_export_of_a_dense_pinv_plan_starts_with_zero_acceleration(arm: 
     zero acceleration, and the finite differences of q at the ends agree."""
     path = pr.paths.line((0.8, 0.4), (0.1, 0.9), n=2000, duration=5.0)
     plan = pr.plan(arm, path, method="pinv", deviation=None, keep_timing=True)
-    t, q, qd, qdd = plan.export_samples(rate=1000.0)
+    _, _, qd, qdd = plan.export_samples(rate=1000.0)
     assert np.all(qd[[0, -1]] == 0.0)
     assert np.abs(qdd[[0, -1]]).max() < 1e-9
     # No step (it was 28,235 rad/s^2 at t = 0 on a 100,000-point plan): next to the ends the second difference of q

@@ -277,8 +277,8 @@ def jerk_stage(
     """
     import time
 
-    from planar_redundant.planning.result import Stage
     from planar_redundant.motion.timing import _limits, retime_motion
+    from planar_redundant.planning.result import Stage
 
     start = time.perf_counter()
     jmax = jerk_limits(jerk, joint_names)
