@@ -249,6 +249,25 @@ def study_probe() -> str:
 
 
 #: block name -> generator
+def jerk() -> str:
+    """Durations and peak jerks with and without ``jerk=`` (``bench_dynamics.json``'s ``jerk`` section)."""
+    import json
+
+    data = json.loads((RESULTS / "bench_dynamics.json").read_text())["jerk"]
+    rows = [
+        "| case | jerk limit [rad/s^3] | duration [s] | peak jerk at 1 kHz [rad/s^3] | peak jerk, 20 kHz [rad/s^3] "
+        "| largest qdd step in 50 us [rad/s^2] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for case, by_limit in data.items():
+        for limit, r in by_limit.items():
+            rows.append(
+                f"| {case} | {limit} | {r['duration']:.3f} | {r['peak_jerk_1khz']:.3g} | {r['peak_jerk_20khz']:.3g} "
+                f"| {r['qdd_step_50us']:.3g} |"
+            )
+    return "\n".join(rows)
+
+
 FIGURES: dict[str, Callable[[], str]] = {
     "scaling": scaling,
     "planner-table": planner_table,
@@ -258,6 +277,7 @@ FIGURES: dict[str, Callable[[], str]] = {
     "d-j-formulations": d_j_formulations,
     "speed-table": speed_table,
     "obstacles-table": obstacles_table,
+    "jerk": jerk,
 }
 
 

@@ -74,6 +74,7 @@ def bound_deviation(
     upper: np.ndarray,
     strict: bool = True,
     smooth: bool = False,
+    rest_acceleration: bool = True,
 ) -> tuple[Path, np.ndarray, np.ndarray, float, list[int]]:
     """Insert via points until the tip stays within ``limit`` [m] of ``path`` at every sample.
 
@@ -100,7 +101,7 @@ def bound_deviation(
     original = np.arange(path.n - 1)  # the user's segment each current segment belongs to
     given_up: set[int] = set()
     for _ in range(MAX_ROUNDS + 1):
-        motion, worst = _worst_per_segment(robot, path, q, periodic, smooth)
+        motion, worst = _worst_per_segment(robot, path, q, periodic, smooth, rest_acceleration)
         bad = np.flatnonzero((worst > limit) & ~np.isin(original, list(given_up)))
         if bad.size == 0:
             missed = sorted({int(k) for k in original[worst > limit]})
@@ -125,7 +126,7 @@ def bound_deviation(
             )
         path, q, inserted, original = _insert_middles(path, q, inserted, original, bad, q_mid)
     if not strict:
-        _, worst = _worst_per_segment(robot, path, q, periodic, smooth)
+        _, worst = _worst_per_segment(robot, path, q, periodic, smooth, rest_acceleration)
         return path, q, inserted, float(worst.max()), sorted({int(k) for k in original[worst > limit]})
     k = int(original[bad[0]])
     raise UnreachableError(
@@ -136,11 +137,16 @@ def bound_deviation(
 
 
 def _worst_per_segment(
-    robot: PlanarRobot, path: Path, q: np.ndarray, periodic: np.ndarray, smooth: bool = False
+    robot: PlanarRobot,
+    path: Path,
+    q: np.ndarray,
+    periodic: np.ndarray,
+    smooth: bool = False,
+    rest_acceleration: bool = True,
 ) -> tuple[Motion, np.ndarray]:
     """The motion through ``q`` (the C2 scheme when ``smooth``) and its largest deviation [m] on each of the
     (n - 1) segments of ``path``."""
-    motion = Motion.through(path.times, q, periodic, smooth=smooth)
+    motion = Motion.through(path.times, q, periodic, smooth=smooth, rest_acceleration=rest_acceleration)
     _, dev, segment = deviation_profile(robot, motion, path)
     worst = np.zeros(path.n - 1)
     np.maximum.at(worst, segment, dev)

@@ -195,23 +195,40 @@ class Motion:
     # -- construction ------------------------------------------------------------------------
     @classmethod
     def through(
-        cls, times: np.ndarray, q: np.ndarray, periodic: np.ndarray | None = None, *, smooth: bool = False
+        cls,
+        times: np.ndarray,
+        q: np.ndarray,
+        periodic: np.ndarray | None = None,
+        *,
+        smooth: bool = False,
+        rest_acceleration: bool = True,
     ) -> Motion:
         """The monotone path through ``q`` (m, n_joints) at ``times`` (m,) [s], timed by the identity law.
 
         ``periodic`` (n_joints,) marks joints to unwrap first (continuous joints). ``smooth``: the C2
         scheme (continuous ``q''``) instead of the cubic with quintic end intervals (module docstring).
+        ``rest_acceleration=False``: cubic end intervals too (the path TOPP-RA retimes: a retimed motion
+        starts and ends with zero acceleration through its law, ``sd = 0``, and the quintic ends'
+        ``q' ~ (s - s_0)^2`` is a singular parametrisation that toppra's own solver cannot time).
         """
         t = np.asarray(times, dtype=float)
         q = np.array(q, dtype=float, copy=True)
         if periodic is not None and np.any(periodic):
             mask = np.asarray(periodic, dtype=bool)
             q[:, mask] = np.unwrap(q[:, mask], axis=0)
+        if not smooth and not rest_acceleration:
+            return cls(t, q, monotone_slopes(t, q), np.array([t[0], t[-1]]), np.array([0.0, t[-1] - t[0]]), np.ones(2))
         scheme = c2_scheme if smooth else rest_ends
         slopes, curvatures = scheme(t, q, monotone_slopes(t, q))
         return cls(
             t, q, slopes, np.array([t[0], t[-1]]), np.array([0.0, t[-1] - t[0]]), np.ones(2), curvatures=curvatures
         )
+
+    def cubic(self) -> Motion:
+        """The same knots, slopes and timing law with the cubic Hermite on every interval (``curvatures=None``)."""
+        if not np.any(self._excess):
+            return self
+        return Motion(self.knots, self.q, self.slopes, self.grid_s, self.grid_t, self.grid_sd)
 
     @property
     def smooth(self) -> bool:

@@ -107,6 +107,13 @@ def _smooth(req: PlanRequest) -> bool:
     return "retime_jerk" in req.limits
 
 
+def _through(req: PlanRequest, times: np.ndarray, q: np.ndarray, continuous: np.ndarray) -> Motion:
+    """The joint path the plan's motion will have: C2 for ``jerk=``; cubic when TOPP-RA retimes it; else cubic with
+    quintic end intervals (zero acceleration at rest at the path's own times)."""
+    retimed = "retime_velocity" in req.limits
+    return Motion.through(times, q, continuous, smooth=_smooth(req), rest_acceleration=not retimed)
+
+
 def _bound(req: PlanRequest) -> float | None:
     """The deviation bound [m] that applies, or None (``deviation=None``)."""
     if req.deviation is None:
@@ -136,7 +143,8 @@ def _deviation_step(
     before = np.zeros(path.n, dtype=bool) if inserted is None else np.asarray(inserted, dtype=bool)
     try:
         path, q, new, _, missed = bound_deviation(
-            robot, path, q, bound, continuous, robot.lower, robot.upper, strict=strict, smooth=_smooth(req)
+            robot, path, q, bound, continuous, robot.lower, robot.upper, strict=strict, smooth=_smooth(req),
+            rest_acceleration="retime_velocity" not in req.limits,
         )
     except UnreachableError as exc:
         # Its via points are numbered on the path it was given: renumber them on the user's.
@@ -183,7 +191,7 @@ def _deviation_among_obstacles(
     original = users[:-1].copy()
     added = 0
     for _ in range(MAX_ROUNDS):
-        motion = Motion.through(path.times, q, continuous, smooth=_smooth(req))
+        motion = _through(req, path.times, q, continuous)
         _, dev, segment = deviation_profile(robot, motion, path)
         worst = np.zeros(path.n - 1)
         np.maximum.at(worst, segment, dev)
@@ -313,7 +321,7 @@ def _clearance_step(
         q[colliding[ok]] = q_new[ok]
     added = 0
     for _ in range(CLEARANCE_ROUNDS):
-        motion = Motion.through(path.times, q, continuous, smooth=_smooth(req))
+        motion = _through(req, path.times, q, continuous)
         _, d, segment = clearance_profile(scene, motion)
         worst = np.full(path.n - 1, np.inf)
         np.minimum.at(worst, segment, d.min(axis=1))
@@ -481,7 +489,7 @@ def _geometry(
         path, q, inserted = _clearance_step(req, path, q, inserted, continuous, stages)
         if bound is None:
             break
-        motion = Motion.through(path.times, q, continuous, smooth=_smooth(req))
+        motion = _through(req, path.times, q, continuous)
         if float(deviation_profile(robot, motion, path)[1].max()) <= bound:
             break
     stages[first:] = _merged(stages[first:])
@@ -650,7 +658,7 @@ def finish(
     path, inserted = req.path, None
     if exact and (_bound(req) is not None or scene is not None):
         path, q, inserted = _geometry(req, q, continuous, stages)
-    motion = _timing(req, Motion.through(path.times, q, continuous, smooth=_smooth(req)), path, inserted, stages)
+    motion = _timing(req, _through(req, path.times, q, continuous), path, inserted, stages)
     if motion.grid_s.size > 2 and motion.grid_sdd is None:  # retimed or slowed: held exactly on the final check's own sampling
         motion = _held_exactly(motion, _contract_limits(req), stages)
     fitness = Fitness(robot, req.path.points, req.q_init, req.weights, req.scene)
