@@ -216,10 +216,11 @@ class Motion:
         if periodic is not None and np.any(periodic):
             mask = np.asarray(periodic, dtype=bool)
             q[:, mask] = np.unwrap(q[:, mask], axis=0)
-        if not smooth and not rest_acceleration:
-            return cls(t, q, monotone_slopes(t, q), np.array([t[0], t[-1]]), np.array([0.0, t[-1] - t[0]]), np.ones(2))
         scheme = c2_scheme if smooth else rest_ends
         slopes, curvatures = scheme(t, q, monotone_slopes(t, q))
+        if not smooth and not rest_acceleration:
+            # The same slopes (so Motion.cubic() of the default motion is this one), cubic end intervals.
+            curvatures = None
         return cls(
             t, q, slopes, np.array([t[0], t[-1]]), np.array([0.0, t[-1] - t[0]]), np.ones(2), curvatures=curvatures
         )
