@@ -296,7 +296,7 @@ def main() -> None:
     emit(f"- load average: {load()}; speed probe {speed_probe()}")
     emit()
     emit(
-        f"Retiming time: median of {args.repeat}. toppra direct: the same joint cubic (SciPy's Hermite spline), "
+        f"Retiming time: median of {args.repeat}. toppra direct: the same joint path (SciPy's PPoly of its Hermite coefficients), "
         f"{args.grid} uniform grid points, toppra's JointVelocity / JointAcceleration / JointTorque constraints "
         "(pin.rnea). Limits reached: largest ratio at 1 kHz (torque by pin.rnea). Jerk: largest |qdd| change "
         "between 1 ms samples / 1 ms."

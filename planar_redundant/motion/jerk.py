@@ -220,12 +220,13 @@ def time_jerk_limited(
     else:
         T = motion.duration
         candidates = {}
+        costs_of: dict[float, float] = {}
 
         def cost(w: float) -> float:
-            if w not in candidates:
+            if w not in costs_of:
                 candidates[w] = smooth_law(motion, w)
-            m = candidates[w]
-            return m.duration * _quick_scale(m, lim, jerk)
+                costs_of[w] = candidates[w].duration * _quick_scale(candidates[w], lim, jerk)
+            return costs_of[w]
 
         grid = [T * 2.0**-i for i in range(-2, 11)]
         costs = [cost(w) for w in grid]
@@ -243,8 +244,7 @@ def time_jerk_limited(
                 lo, a, fa = a, b, fb
                 b = lo + g * (hi - lo)
                 fb = cost(float(np.exp(b)))
-        evaluated = {w: cost(w) for w in candidates}
-        best = min(evaluated, key=lambda w: evaluated[w])
+        best = min(costs_of, key=lambda w: costs_of[w])
         candidates = {best: candidates[best]}
     window, smoothed = next(iter(candidates.items()))
     k, before = _scale_needed(smoothed, lim, jerk, joint_names, PER_INTERVAL)
