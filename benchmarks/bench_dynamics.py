@@ -28,6 +28,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import statistics
 import tempfile
@@ -312,6 +313,9 @@ def main() -> None:
     for case in cases():
         robot = case["robot"]
         base = pr.plan(robot, case["path"], seed=0, **case["kw"])
+        # Cubic end intervals (Motion.cubic: the same knots and slopes): toppra's own solver fails on the quintic
+        # rest-to-rest ends of a path-timed plan (q' ~ (s - s_0)^2), which ours times by capping sd.
+        base = dataclasses.replace(base, motion=base.trajectory.cubic())
         rnea = Rnea(case["urdf"], list(robot.joint_names))
         v, a = case["limits"]["velocity"], case["limits"]["acceleration"]
         results[case["name"]] = {}

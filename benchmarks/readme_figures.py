@@ -250,21 +250,19 @@ def study_probe() -> str:
 
 #: block name -> generator
 def jerk() -> str:
-    """Durations and peak jerks with and without ``jerk=`` (``bench_dynamics.json``'s ``jerk`` section)."""
-    import json
-
-    data = json.loads((RESULTS / "bench_dynamics.json").read_text())["jerk"]
+    """Durations and peak jerks with and without ``jerk=`` (``bench_dynamics.md``'s jerk table)."""
+    (table,) = [t for t in _tables("bench_dynamics.md") if t and "jerk limit [rad/s^3]" in t[0]]
     rows = [
         "| case | jerk limit [rad/s^3] | duration [s] | peak jerk at 1 kHz [rad/s^3] | peak jerk, 20 kHz [rad/s^3] "
         "| largest qdd step in 50 us [rad/s^2] |",
         "|---|---|---|---|---|---|",
     ]
-    for case, by_limit in data.items():
-        for limit, r in by_limit.items():
-            rows.append(
-                f"| {case} | {limit} | {r['duration']:.3f} | {r['peak_jerk_1khz']:.3g} | {r['peak_jerk_20khz']:.3g} "
-                f"| {r['qdd_step_50us']:.3g} |"
-            )
+    for r in table:
+        rows.append(
+            f"| {r['case']} | {r['jerk limit [rad/s^3]']} | {float(r['duration [s]']):.3f} "
+            f"| {float(r['peak jerk, 1 kHz [rad/s^3]']):.3g} | {float(r['peak jerk, 20 kHz 3rd diff [rad/s^3]']):.3g} "
+            f"| {float(r['qdd jump per 50 us [rad/s^2]']):.3g} |"
+        )
     return "\n".join(rows)
 
 

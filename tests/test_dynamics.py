@@ -3,6 +3,7 @@ against toppra on a fine grid (run here, on its own path object), gravity in a v
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import pathlib
 import xml.etree.ElementTree as ET
@@ -214,7 +215,11 @@ def _toppra_fine(plan: pr.Plan, robot_urdf: pathlib.Path, names: list[str], v: f
 
 @pytest.mark.parametrize("kind", ["line", "circle"])
 def test_retime_is_within_1_percent_of_fine_grid_toppra(arm: pr.PlanarRobot, kind: str) -> None:
-    base = _paper_plan(arm, kind)
+    # The plan's joint path with cubic end intervals (Motion.cubic: the same knots and slopes): toppra's own solver
+    # fails on the quintic rest-to-rest ends of a path-timed plan (q' ~ (s - s_0)^2: no controllable set), which
+    # ours times by capping sd (timing.X_BOUND).
+    plan = _paper_plan(arm, kind)
+    base = dataclasses.replace(plan, motion=plan.trajectory.cubic())
     tau = [0.35, 0.12, 0.03]
     plan = pr.retime(base, velocity=1.5, acceleration=8.0, torque=tau, robot=arm)
     fine = _toppra_fine(plan, pr.model.robot.default_urdf_path(), list(arm.joint_names), 1.5, 8.0, tau, 12_000)

@@ -207,9 +207,9 @@ class Motion:
 
         ``periodic`` (n_joints,) marks joints to unwrap first (continuous joints). ``smooth``: the C2
         scheme (continuous ``q''``) instead of the cubic with quintic end intervals (module docstring).
-        ``rest_acceleration=False``: cubic end intervals too (the path TOPP-RA retimes: a retimed motion
-        starts and ends with zero acceleration through its law, ``sd = 0``, and the quintic ends'
-        ``q' ~ (s - s_0)^2`` is a singular parametrisation that toppra's own solver cannot time).
+        ``rest_acceleration=False``: cubic end intervals too (a retimed motion starts and ends with zero
+        acceleration through its law anyway, ``sd = 0``; the quintic ends' ``q' ~ (s - s_0)^2`` is a
+        singular parametrisation that toppra's own solver fails on, ours caps ``sd``: timing.X_BOUND).
         """
         t = np.asarray(times, dtype=float)
         q = np.array(q, dtype=float, copy=True)

@@ -611,10 +611,6 @@ def retime_stage(
         from planar_redundant.motion.jerk import jerk_stage
 
         return jerk_stage(motion, velocity, acceleration, joint_names, before, torque, robot, samples, jerk)
-    # TOPP-RA times the cubic: the quintic end intervals of a path-timed motion (zero acceleration at rest at the
-    # path's own times) are a singular parametrisation (q' ~ (s - s_0)^2); the retimed motion is at rest with zero
-    # acceleration at its ends through its law (sd = 0). The same knots and slopes: monotone, the same via points.
-    motion = motion.cubic()
     start = time.perf_counter()
     retimed, info = retime_motion(
         motion, velocity, acceleration, joint_names, torque=torque, robot=robot, samples=samples
@@ -726,7 +722,7 @@ def retime(
         limits.pop("retime_jerk", None)
     out = replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)
     if robot is not None and not np.array_equal(plan.trajectory.curvatures, motion.curvatures):
-        # The joint path changed (the C2 path of jerk=, or the cubic end intervals): the deviation measured again.
+        # The joint path changed (the C2 path of jerk=): the deviation measured again.
         from planar_redundant.motion.jerk import recheck
 
         recheck(out, robot)

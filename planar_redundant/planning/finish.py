@@ -108,10 +108,9 @@ def _smooth(req: PlanRequest) -> bool:
 
 
 def _through(req: PlanRequest, times: np.ndarray, q: np.ndarray, continuous: np.ndarray) -> Motion:
-    """The joint path the plan's motion will have: C2 for ``jerk=``; cubic when TOPP-RA retimes it; else cubic with
-    quintic end intervals (zero acceleration at rest at the path's own times)."""
-    retimed = "retime_velocity" in req.limits
-    return Motion.through(times, q, continuous, smooth=_smooth(req), rest_acceleration=not retimed)
+    """The joint path the plan's motion will have: C2 for ``jerk=``, else cubic with quintic end intervals (zero
+    acceleration at rest at the path's own times; a retimed motion keeps the same path)."""
+    return Motion.through(times, q, continuous, smooth=_smooth(req))
 
 
 def _bound(req: PlanRequest) -> float | None:
@@ -143,8 +142,7 @@ def _deviation_step(
     before = np.zeros(path.n, dtype=bool) if inserted is None else np.asarray(inserted, dtype=bool)
     try:
         path, q, new, _, missed = bound_deviation(
-            robot, path, q, bound, continuous, robot.lower, robot.upper, strict=strict, smooth=_smooth(req),
-            rest_acceleration="retime_velocity" not in req.limits,
+            robot, path, q, bound, continuous, robot.lower, robot.upper, strict=strict, smooth=_smooth(req)
         )
     except UnreachableError as exc:
         # Its via points are numbered on the path it was given: renumber them on the user's.
