@@ -13,8 +13,8 @@ so ``sd_w(t) = (s(t) - s(t-w)) / w``, ``sdd_w(t) = (sd(t) - sd(t-w)) / w`` and t
 ``sddd_w(t) = (sdd(t) - sdd(t-w)) / w``: the box filter turns the piecewise constant ``sdd`` into a
 continuous piecewise linear one (breakpoints at the grid times and ``w`` after them), ``sd_w >= 0``
 (an average of ``sd >= 0``), and the motion lasts ``T + w``. Because TOPP-RA's law starts and ends
-at ``sd = 0``, ``sdd_w`` starts and ends at 0; with ``q' = 0`` and ``q'' = 0`` at the rest-to-rest ends
-(the C2 scheme) the joint acceleration is 0 there too. The joint jerk::
+at ``sd = 0``, ``sdd_w`` starts and ends at 0, so the joint acceleration ``q'' sd^2 + q' sdd`` is 0 at
+both ends (the C2 path is open there, ``q' != 0``: the rest comes from the law). The joint jerk::
 
     qddd = q'''(s) sd^3 + 3 q''(s) sd sdd + q'(s) sddd
 
