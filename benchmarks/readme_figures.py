@@ -288,6 +288,23 @@ def cli_speed() -> str:
     return "\n".join(out)
 
 
+def jerk() -> str:
+    """Durations and peak jerks with and without ``jerk=`` (``bench_dynamics.md``'s jerk table)."""
+    (table,) = [t for t in _tables("bench_dynamics.md") if t and "jerk limit [rad/s^3]" in t[0]]
+    rows = [
+        "| case | jerk limit [rad/s^3] | duration [s] | peak jerk at 1 kHz [rad/s^3] | peak jerk, 20 kHz [rad/s^3] "
+        "| largest qdd step in 50 us [rad/s^2] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in table:
+        rows.append(
+            f"| {r['case']} | {r['jerk limit [rad/s^3]']} | {float(r['duration [s]']):.3f} "
+            f"| {float(r['peak jerk, 1 kHz [rad/s^3]']):.3g} | {float(r['peak jerk, 20 kHz 3rd diff [rad/s^3]']):.3g} "
+            f"| {float(r['qdd jump per 50 us [rad/s^2]']):.3g} |"
+        )
+    return "\n".join(rows)
+
+
 #: block name -> generator
 FIGURES: dict[str, Callable[[], str]] = {
     "scaling": scaling,
@@ -299,10 +316,8 @@ FIGURES: dict[str, Callable[[], str]] = {
     "speed-table": speed_table,
     "obstacles-table": obstacles_table,
     "drift-table": drift_table,
-    return "\n".join(out)
-
-
     "cli-speed": cli_speed,
+    "jerk": jerk,
 }
 
 

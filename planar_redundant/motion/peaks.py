@@ -11,7 +11,10 @@ import numpy as np
 
 from planar_redundant.motion.motion import Motion
 
-__all__ = ["interval_peaks"]
+__all__ = ["QUINTIC_SAMPLES", "interval_peaks"]
+
+#: Samples per quintic knot interval of the closed-form peaks (then refined by a golden-section search).
+QUINTIC_SAMPLES = 257
 
 
 def interval_peaks(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -37,4 +40,44 @@ def interval_peaks(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     # qdd(u) h^2 = (12u - 6) d + (6u - 4) M0 + (6u - 2) M1: linear, extreme at u = 0 or 1 (one-sided at knots).
     acc = np.stack([np.abs(-6 * d - 4 * m0 - 2 * m1), np.abs(6 * d + 2 * m0 + 4 * m1)]) / h**2
     acc_which = np.argmax(acc, axis=0)
-    return qd_peak, qd_u, np.take_along_axis(acc, acc_which[None], 0)[0], acc_which.astype(float)
+    qdd_peak, qdd_u = np.take_along_axis(acc, acc_which[None], 0)[0], acc_which.astype(float)
+    quintic = np.flatnonzero(np.any(motion._excess != 0.0, axis=(1, 2)))
+    for a in range(0, quintic.size, 1024):
+        rows = quintic[a : a + 1024]
+        for order, peak, where in ((1, qd_peak, qd_u), (2, qdd_peak, qdd_u)):
+            peak[rows], where[rows] = _sampled_peaks(motion, rows, order)
+    return qd_peak, qd_u, qdd_peak, qdd_u
+
+
+def _sampled_peaks(motion: Motion, rows: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """(len(rows), n_joints) the largest |d^order q / ds^order| on knot intervals ``rows`` and where (``u``)."""
+    u = np.linspace(0.0, 1.0, QUINTIC_SAMPLES)
+    k0, h = motion.knots[rows], np.diff(motion.knots)[rows]
+    s = (k0[:, None] + u[None, :] * h[:, None]).ravel()
+    values = np.abs(motion.path(s, order, np.repeat(rows, u.size))).reshape(rows.size, u.size, -1)
+    i = np.argmax(values, axis=1)  # (rows, n)
+    best = np.take_along_axis(values, i[:, None, :], 1)[:, 0]
+    # Refined by golden-section search between the best sample's neighbours (|q^(order)| is smooth and
+    # unimodal there at this density), each joint at its own u: the peak and where, to rounding.
+    n = values.shape[2]
+    lo, hi = u[np.clip(i - 1, 0, u.size - 1)], u[np.clip(i + 1, 0, u.size - 1)]
+    joint = np.tile(np.arange(n), rows.size)
+
+    def at(x: np.ndarray) -> np.ndarray:
+        s = (k0[:, None] + x * h[:, None]).ravel()
+        out = motion.path(s, order, np.repeat(rows, n))
+        return np.abs(out[np.arange(s.size), joint]).reshape(rows.size, n)
+
+    g = (np.sqrt(5.0) - 1.0) / 2.0
+    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+    f1, f2 = at(x1), at(x2)
+    for _ in range(48):
+        left = f1 > f2
+        hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
+        x2n, x1n = np.where(left, x1, lo + g * (hi - lo)), np.where(left, hi - g * (hi - lo), x2)
+        f2, f1 = np.where(left, f1, at(x2n)), np.where(left, at(x1n), f2)
+        x1, x2 = x1n, x2n
+    x = 0.5 * (lo + hi)
+    fx = at(x)
+    better = fx > best
+    return np.where(better, fx, best), np.where(better, x, u[i])

@@ -611,7 +611,7 @@ def torque_limits(torque: Any, robot: Any, joint_names: list[str]) -> np.ndarray
     return _limit_array("torque", torque, n, joint_names)
 
 
-# -- kept for planar_redundant.motion.slow_down and finish._held_exactly (grid halving with toppra's own constraints) --
+# -- kept for planar_redundant.motion.slow_down and retime.held_exactly (grid halving with toppra's own constraints) --
 #: Rounds of halving the grid intervals where the limits are exceeded between grid points (slow_down's loop).
 REFINEMENTS = 4
 

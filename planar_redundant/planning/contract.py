@@ -9,7 +9,9 @@ A plan is a success when, on the motion the arm executes (``Plan.sample``):
    ``<limit velocity>``, or the ones given) and acceleration limit (the ones given) at every
    instant;
 4. every link keeps the clearance from the obstacles and from its non-adjacent links;
-5. with torque limits (``torque=``), every joint's torque (``pin.rnea`` along the motion) within its limit.
+5. with torque limits (``torque=``), every joint's torque (``pin.rnea`` along the motion) within its limit;
+6. with jerk limits (``jerk=``), every joint's jerk ``d^3q/dt^3`` within its limit, sampled as the torques are,
+   and on both sides of every timing grid point and knot arrival (where it jumps).
 
 :func:`check` measures all four and returns the :class:`Violation` s; the planner
 (:func:`planar_redundant.planning.finish.finish`) repairs what its stages can and reports the rest in
@@ -22,7 +24,9 @@ Positions and velocities of a motion at its path's own times (the identity timin
 checked in closed form: on a knot interval the monotone cubic Hermite joint path has a
 quadratic velocity ``qd(u) = (a u^2 + b u + c) / h`` and a linear acceleration, so the largest
 |qd| is at an end or at the vertex ``u* = -b / 2a`` and the largest |qdd| at an end; a joint's
-position stays between its two knot values (monotone interpolation). A retimed motion
+position stays between its two knot values (monotone interpolation). On the quintic intervals
+(the rest-to-rest end intervals, every interval of a C2 path) the peaks are found on
+:data:`planar_redundant.motion.peaks.QUINTIC_SAMPLES` points per interval refined by a golden-section search. A retimed motion
 (``qd = q'(s) sd``, ``s(t)`` piecewise quadratic) is sampled on every timing grid interval at
 :data:`PER_GRID_INTERVAL` instants plus :data:`RATE_LIMITS` per second, offset by half a sample
 from the retimer's own 2 kHz verification. The deviation and the clearance are sampled at
@@ -78,7 +82,8 @@ class Violation:
     """One broken promise of a plan.
 
     Attributes:
-        kind: ``"tracking"``, ``"deviation"``, ``"position"``, ``"velocity"``, ``"acceleration"`` or ``"clearance"``.
+        kind: ``"tracking"``, ``"deviation"``, ``"position"``, ``"velocity"``, ``"acceleration"``, ``"torque"``,
+            ``"jerk"`` or ``"clearance"``.
         amount: The measured value [m, rad, rad/s, rad/s^2 or m/s...] at its worst.
         limit: What it should not exceed (the clearance: what it should not go below).
         time: When [s] along the motion (None for a via point).
@@ -288,6 +293,9 @@ def check(
     torque = np.asarray(limits.get("torque", np.full(len(names), np.inf)), dtype=float)
     if np.any(np.isfinite(torque)):
         _torque_violation(robot, motion, torque, names, out)
+    jerk = np.asarray(limits.get("jerk", np.full(len(names), np.inf)), dtype=float)
+    if np.any(np.isfinite(jerk)):
+        _jerk_violation(robot, motion, jerk, names, out)
     if check_scene and clear_min[0] < scene.clearance - LENGTH_SLACK:
         distance, k, pair = clear_min
         link, other = scene.pair_names[pair]
@@ -305,6 +313,42 @@ def check(
             )
         )
     return out
+
+
+def jerk_times(motion: Motion) -> np.ndarray:
+    """Sample times [s] of the jerk check: :func:`rate_times` and both sides of every grid point and knot arrival."""
+    t = rate_times(motion)
+    eps = 1e-9 * max(motion.duration, 1e-300)
+    edges = np.concatenate([motion.grid_t, motion.arrival_times])
+    return np.unique(np.concatenate([t, np.clip(edges - eps, 0.0, motion.duration)]))
+
+
+def _jerk_violation(
+    robot: PlanarRobot, motion: Motion, jerk: np.ndarray, names: list[str], out: list[Violation]
+) -> None:
+    """The jerk ``d^3q/dt^3`` of ``motion`` against ``jerk`` (n_joints,) [rad/s^3 or m/s^3] at :func:`jerk_times`."""
+    t = jerk_times(motion)
+    worst, when, joint = 0.0, 0.0, 0
+    for a in range(0, t.size, CHUNK):
+        j = np.abs(motion.jerk(t[a : a + CHUNK]))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = np.where(np.isfinite(jerk), j / jerk, 0.0)
+        k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+        if ratio[k, i] > worst:
+            worst, when, joint = float(ratio[k, i]), float(t[a + k]), int(i)
+    if worst > 1.0 + RATE_SLACK:
+        base = "rad" if robot.joint_types[joint] != "prismatic" else "m"
+        out.append(
+            Violation(
+                "jerk",
+                worst * float(jerk[joint]),
+                float(jerk[joint]),
+                when,
+                names[joint],
+                f"joint {names[joint]} reaches a jerk of {worst * jerk[joint]:.4g} {base}/s^3 at t = {when:.4g} s, above "
+                f"its jerk limit {jerk[joint]:.4g} {base}/s^3",
+            )
+        )
 
 
 def _torque_violation(

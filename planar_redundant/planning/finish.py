@@ -36,7 +36,7 @@ from planar_redundant.planning.contract import user_numbering
 from planar_redundant.planning.fitness import Fitness
 from planar_redundant.planning.request import PlanRequest
 from planar_redundant.planning.result import Plan, Stage
-from planar_redundant.planning.retime import retime_stage
+from planar_redundant.planning.retime import held_exactly, retime_stage
 
 __all__ = ["finish", "make_plan"]
 
@@ -104,6 +104,17 @@ def _hold_pauses(path: Path, q: np.ndarray) -> np.ndarray:
     return q
 
 
+def _smooth(req: PlanRequest) -> bool:
+    """The C2 joint path (``jerk=``: :mod:`planar_redundant.motion.jerk`) rather than the C1 one."""
+    return "retime_jerk" in req.limits
+
+
+def _through(req: PlanRequest, times: np.ndarray, q: np.ndarray, continuous: np.ndarray) -> Motion:
+    """The joint path the plan's motion will have: C2 for ``jerk=``, else cubic with quintic end intervals (zero
+    acceleration at rest at the path's own times; a retimed motion keeps the same path)."""
+    return Motion.through(times, q, continuous, smooth=_smooth(req))
+
+
 def _bound(req: PlanRequest) -> float | None:
     """The deviation bound [m] that applies, or None (``deviation=None``)."""
     if req.deviation is None:
@@ -133,7 +144,7 @@ def _deviation_step(
     before = np.zeros(path.n, dtype=bool) if inserted is None else np.asarray(inserted, dtype=bool)
     try:
         path, q, new, _, missed = bound_deviation(
-            robot, path, q, bound, continuous, robot.lower, robot.upper, strict=strict
+            robot, path, q, bound, continuous, robot.lower, robot.upper, strict=strict, smooth=_smooth(req)
         )
     except UnreachableError as exc:
         # Its via points are numbered on the path it was given: renumber them on the user's.
@@ -180,7 +191,7 @@ def _deviation_among_obstacles(
     original = users[:-1].copy()
     added = 0
     for _ in range(MAX_ROUNDS):
-        motion = Motion.through(path.times, q, continuous)
+        motion = _through(req, path.times, q, continuous)
         _, dev, segment = deviation_profile(robot, motion, path)
         worst = np.zeros(path.n - 1)
         np.maximum.at(worst, segment, dev)
@@ -238,6 +249,7 @@ def _retime_step(
         before=path.duration,
         torque=np.array(limits.get("retime_torque", [np.inf] * len(joint_names))),
         robot=robot,
+        jerk=None if "retime_jerk" not in limits else np.array(limits["retime_jerk"]),
     )
     stages.append(stage)
     return retimed
@@ -309,7 +321,7 @@ def _clearance_step(
         q[colliding[ok]] = q_new[ok]
     added = 0
     for _ in range(CLEARANCE_ROUNDS):
-        motion = Motion.through(path.times, q, continuous)
+        motion = _through(req, path.times, q, continuous)
         _, d, segment = clearance_profile(scene, motion)
         worst = np.full(path.n - 1, np.inf)
         np.minimum.at(worst, segment, d.min(axis=1))
@@ -477,7 +489,7 @@ def _geometry(
         path, q, inserted = _clearance_step(req, path, q, inserted, continuous, stages)
         if bound is None:
             break
-        motion = Motion.through(path.times, q, continuous)
+        motion = _through(req, path.times, q, continuous)
         if float(deviation_profile(robot, motion, path)[1].max()) <= bound:
             break
     stages[first:] = _merged(stages[first:])
@@ -516,6 +528,7 @@ def _contract_limits(req: PlanRequest) -> dict[str, Any]:
         "velocity": limits.get("retime_velocity", limits["velocity"]),
         "acceleration": limits.get("retime_acceleration", [np.inf] * n),
         "torque": limits.get("retime_torque", [np.inf] * n),
+        "jerk": limits.get("retime_jerk", [np.inf] * n),
     }
 
 
@@ -587,43 +600,6 @@ def _timing(
     return slowed
 
 
-def _held_exactly(motion: Motion, limits: dict[str, Any], stages: list[Stage]) -> Motion:
-    """``motion`` slowed by the last rounding TOPP-RA's grid leaves, measured by the final check's sampling
-    (:func:`planar_redundant.planning.contract.peak_rates`), not the retimer's.
-
-    With acceleration limits: uniformly (``t -> k t`` divides velocities by ``k`` and accelerations by ``k^2``
-    exactly). With velocity limits only: on the grid intervals over them only, by scaling ``sd`` at their two
-    grid points (``sd`` on an interval is ``sqrt`` of the linear interpolation of ``sd^2``, so the interval's
-    velocities are divided by ``k`` exactly and its neighbours' can only decrease), so that the rest keeps its
-    timing.
-    """
-    from planar_redundant.motion.timing import _interval_ratios
-
-    v = np.asarray(limits["velocity"], dtype=float)
-    a = np.asarray(limits["acceleration"], dtype=float)
-    local = not np.any(np.isfinite(a))
-    for _ in range(6):
-        qd, _, qdd, _ = contract.peak_rates(motion)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            rv = float(np.max(np.where(np.isfinite(v), qd / v, 0.0), initial=0.0))
-            ra = float(np.max(np.where(np.isfinite(a), qdd / a, 0.0), initial=0.0))
-        k = max(rv, np.sqrt(ra))
-        if k <= 1.0 or k > 1.1:  # held, or a real violation (reported by the check), not a rounding
-            return motion
-        if local:
-            sd = motion.grid_sd.copy()
-            over = _interval_ratios(motion, motion.grid_s, sd, v, a, 2 * contract.PER_GRID_INTERVAL)
-            for j in np.flatnonzero(over > 1.0 - 1e-6):
-                factor = max(float(over[j]), k if over[j] > 1.0 else 1.0) * (1.0 + 1e-6)
-                sd[j : j + 2] = np.minimum(sd[j : j + 2], motion.grid_sd[j : j + 2] / factor)
-            motion = motion.retimed(motion.grid_s, sd)
-        else:
-            motion = motion.retimed(motion.grid_s, motion.grid_sd / (k * (1.0 + 1e-9)))
-        if stages:
-            stages[-1].info["final_scale"] = stages[-1].info.get("final_scale", 1.0) * k
-    return motion
-
-
 def finish(
     req: PlanRequest, formulation: str, q: np.ndarray, stages: list[Stage], seed: int | None, note: str = ""
 ) -> Plan:
@@ -645,9 +621,9 @@ def finish(
     path, inserted = req.path, None
     if exact and (_bound(req) is not None or scene is not None):
         path, q, inserted = _geometry(req, q, continuous, stages)
-    motion = _timing(req, Motion.through(path.times, q, continuous), path, inserted, stages)
-    if motion.grid_s.size > 2:  # retimed or slowed: held exactly on the final check's own sampling
-        motion = _held_exactly(motion, _contract_limits(req), stages)
+    motion = _timing(req, _through(req, path.times, q, continuous), path, inserted, stages)
+    if motion.grid_s.size > 2 and motion.grid_sdd is None:  # retimed or slowed: held exactly on the final check's own sampling
+        motion = held_exactly(motion, _contract_limits(req), stages)
     fitness = Fitness(robot, req.path.points, req.q_init, req.weights, req.scene)
     result = make_plan(
         robot, path, req.method, formulation, q, fitness, stages, seed, req.tolerance, note=note, inserted=inserted

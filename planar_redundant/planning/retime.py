@@ -22,9 +22,10 @@ from planar_redundant.motion.timing import (
     retime_motion,
     torque_limits,
 )
+from planar_redundant.planning import contract
 from planar_redundant.planning.result import Plan, Stage
 
-__all__ = ["retime", "retime_stage"]
+__all__ = ["held_exactly", "retime", "retime_stage"]
 
 
 def retime_stage(
@@ -36,9 +37,25 @@ def retime_stage(
     torque: np.ndarray | None = None,
     robot: Any = None,
     samples: int = GRID_SAMPLES,
+    jerk: np.ndarray | None = None,
 ) -> tuple[Motion, Stage]:
-    """:func:`retime_motion` and its ``"retime"`` stage record (``before``: the duration it replaces [s])."""
+    """:func:`retime_motion` and its ``"retime"`` stage record (``before``: the duration it replaces [s]);
+    with ``jerk`` (n_joints,) limits, the acceleration-continuous motion of :mod:`planar_redundant.motion.jerk`."""
     start = time.perf_counter()
+    if jerk is not None:
+        from planar_redundant.motion.jerk import retime_jerk_limited
+
+        result, info = retime_jerk_limited(motion, velocity, acceleration, joint_names, torque, robot, samples, jerk)
+        stage = Stage(
+            "retime",
+            nfev=0,
+            nit=1,
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"acceleration-continuous under the limits and jerk {info['jerk']}: {before:g} s -> "
+            f"{result.duration:.6g} s (timing law smoothed over {info['window']:.4g} s, slowed x{info['scale']:.4g})",
+            info=info,
+        )
+        return result, stage
     retimed, info = retime_motion(
         motion, velocity, acceleration, joint_names, torque=torque, robot=robot, samples=samples
     )
@@ -61,6 +78,7 @@ def retime(
     *,
     robot: Any = None,
     samples: int = GRID_SAMPLES,
+    jerk: np.ndarray | Sequence[float] | float | None = None,
 ) -> Plan:
     """The plan over the same geometric path, as fast as the joint limits allow (see the module docstring).
 
@@ -76,6 +94,12 @@ def retime(
         robot: The arm the plan was made for; needed for torque limits.
         samples: Grid intervals of the timing over the motion (toppra's cost is linear in them,
             the duration's excess over the optimum roughly inverse: 0.3 % at 4000 on the paper's paths).
+        jerk: Joint jerk limits [rad/s^3 or m/s^3], one value or one per joint: the motion becomes
+            acceleration-continuous (:mod:`planar_redundant.motion.jerk`): the C2 joint path through the same via
+            points, and TOPP-RA's timing smoothed and slowed until the jerk holds. The C2 path differs from
+            the C1 one between via points: with ``robot`` the deviation is measured again (``plan.deviation``,
+            a ``deviation`` violation beyond the plan's bound); plan with ``pr.plan(..., jerk=)`` for via
+            points inserted for the bound on the C2 path.
 
     Returns:
         A new plan: same ``q``, ``path``, ``inserted`` and ``deviation``; a new motion
@@ -95,15 +119,88 @@ def retime(
     v = _limit_array("velocity", velocity, n, names)
     a = _limit_array("acceleration", acceleration, n, names)
     tau = torque_limits(torque, robot, names)
+    jmax = None
+    if jerk is not None:
+        from planar_redundant.motion.jerk import jerk_limits
+
+        jmax = jerk_limits(jerk, names)
     # Retiming a retimed plan starts again from its joint path: only s(t) changes.
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
         raise InfeasibleLimitsError(f"samples={samples!r}: expected a number of grid intervals >= 1")
     motion, stage = retime_stage(
-        plan.trajectory, v, a, names, before=plan.duration, torque=tau, robot=robot, samples=int(samples)
+        plan.trajectory, v, a, names, before=plan.duration, torque=tau, robot=robot, samples=int(samples), jerk=jmax
     )
+    if motion.grid_sdd is None:
+        # Held on the final check's own sampling, as pr.plan(..., velocity=, acceleration=) holds it, so that
+        # planning with the limits and retiming a plan give the same motion.
+        motion = held_exactly(motion, {"velocity": v, "acceleration": a}, [stage])
     limits = {**plan.limits, "retime_velocity": v.tolist(), "retime_acceleration": a.tolist()}
     if np.any(np.isfinite(tau)):
         limits["retime_torque"] = tau.tolist()
     else:
         limits.pop("retime_torque", None)
-    return replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)
+    if jmax is not None:
+        limits["retime_jerk"] = jmax.tolist()
+    else:
+        limits.pop("retime_jerk", None)
+    out = replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)
+    if robot is not None and not np.array_equal(plan.trajectory.curvatures, motion.curvatures):
+        # The joint path changed (the C2 path of jerk=): the deviation measured again.
+        _recheck_deviation(out, robot)
+    return out
+
+
+def held_exactly(motion: Motion, limits: dict[str, Any], stages: list[Stage]) -> Motion:
+    """``motion`` slowed by the last rounding TOPP-RA's grid leaves, measured by the final check's sampling
+    (:func:`planar_redundant.planning.contract.peak_rates`), not the retimer's.
+
+    With acceleration limits: uniformly (``t -> k t`` divides velocities by ``k`` and accelerations by ``k^2``
+    exactly). With velocity limits only: on the grid intervals over them only, by scaling ``sd`` at their two
+    grid points (``sd`` on an interval is ``sqrt`` of the linear interpolation of ``sd^2``, so the interval's
+    velocities are divided by ``k`` exactly and its neighbours' can only decrease), so that the rest keeps its
+    timing.
+    """
+    from planar_redundant.motion.timing import _interval_ratios
+
+    v = np.asarray(limits["velocity"], dtype=float)
+    a = np.asarray(limits["acceleration"], dtype=float)
+    local = not np.any(np.isfinite(a))
+    for _ in range(6):
+        qd, _, qdd, _ = contract.peak_rates(motion)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rv = float(np.max(np.where(np.isfinite(v), qd / v, 0.0), initial=0.0))
+            ra = float(np.max(np.where(np.isfinite(a), qdd / a, 0.0), initial=0.0))
+        k = max(rv, np.sqrt(ra))
+        if k <= 1.0 or k > 1.1:  # held, or a real violation (reported by the check), not a rounding
+            return motion
+        if local:
+            sd = motion.grid_sd.copy()
+            over = _interval_ratios(motion, motion.grid_s, sd, v, a, 2 * contract.PER_GRID_INTERVAL)
+            for j in np.flatnonzero(over > 1.0 - 1e-6):
+                factor = max(float(over[j]), k if over[j] > 1.0 else 1.0) * (1.0 + 1e-6)
+                sd[j : j + 2] = np.minimum(sd[j : j + 2], motion.grid_sd[j : j + 2] / factor)
+            motion = motion.retimed(motion.grid_s, sd)
+        else:
+            motion = motion.retimed(motion.grid_s, motion.grid_sd / (k * (1.0 + 1e-9)))
+        if stages:
+            stages[-1].info["final_scale"] = stages[-1].info.get("final_scale", 1.0) * k
+    return motion
+
+
+def _recheck_deviation(plan: Plan, robot: Any) -> None:
+    """Measure ``plan``'s deviation again on its (new, C2) joint path, in place: ``plan.deviation`` and, beyond the
+    bound it was planned for (its ``deviation`` stage), a ``deviation`` violation (``success`` False)."""
+    from planar_redundant.motion.deviation import deviation_profile
+
+    dev = float(deviation_profile(robot, plan.trajectory, plan.path)[1].max()) if plan.path.n > 1 else 0.0
+    plan.deviation = dev
+    bound = next((s.info.get("bound") for s in plan.stages if s.method == "deviation"), None)
+    if bound is not None and dev > float(bound) + 1e-9:
+        message = (
+            f"the tip leaves the desired path by {dev:.3e} m > deviation bound {float(bound):g} m on the C2 joint path "
+            "of jerk=: plan with pr.plan(..., jerk=) to insert via points for it"
+        )
+        plan.success = False
+        plan.message = "; ".join(x for x in (plan.message, message) if x)
+        plan.violations = [*(plan.violations or []), {"kind": "deviation", "amount": dev, "limit": float(bound),
+                                                      "time": None, "where": None, "message": message}]
