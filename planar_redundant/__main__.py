@@ -1,5 +1,5 @@
 """``python -m planar_redundant``: the ``planar-redundant`` command line."""
 
-from planar_redundant.cli.commands import main
+from planar_redundant.cli import run
 
-raise SystemExit(main())
+run()

@@ -924,11 +924,14 @@ def _plan(args: argparse.Namespace) -> int:
 
 
 def _start_outputs(args: argparse.Namespace, outputs: contextlib.ExitStack) -> dict[str, Any]:
+    """The figures' and the HTML's output processes (as asked), started before the search."""
     if not args.figures:
         return {}
     from planar_redundant.viz.background import OutputProcess, worthwhile
 
     # In this process after the search when no core is idle (the overlap would only add a process's imports).
+    # The HTML renders in this process while the figures render in theirs: a third process on two cores
+    # was slower (3.2 s against 2.5 s for the line's default outputs), the HTML costing 0.2-0.4 s.
     return {"figures": outputs.enter_context(OutputProcess("figures", background=worthwhile()))}
 
 
@@ -1012,8 +1015,9 @@ def _plan_with(args: argparse.Namespace, outputs: contextlib.ExitStack) -> int:
         # (The background processes are ended before the staging directory is kept or removed.)
         with _staged_output(args.out, keep_on_interrupt=PLAN_FILES, kept=kept) as tmp, _ending(background):
             # PNG figures only (SVG doubles the rendering time; pr.plots.paper_figures(...).save(dir) writes both).
-            for process in background.values():
-                process.submit(robot, result, tmp / "figures")
+            targets = {"figures": tmp / "figures", "html": tmp / "playback.html"}
+            for kind, process in background.items():
+                process.submit(robot, result, targets[kind])
             with deferred_signals():  # the plan, its run record and its trajectory are kept together or not at all
                 result.save(tmp / "plan.json")
                 _write_run(tmp / RUN_FILE, args, robot)
@@ -1026,8 +1030,7 @@ def _plan_with(args: argparse.Namespace, outputs: contextlib.ExitStack) -> int:
                         tmp / "trajectory.json", rate=args.rate, ros=args.ros, approach=args.approach, robot=arm
                     )
             if args.html:
-                with deferred_signals():  # the export's meshcat server is always ended
-                    pr.viz.export_html(robot, result, tmp / "playback.html")
+                pr.viz.export_html(robot, result, tmp / "playback.html")
             for process in background.values():
                 process.wait()
     except KeyboardInterrupt:

@@ -51,7 +51,7 @@ def worthwhile() -> bool:
     """Whether a background process would run beside this one: a core is idle (or :data:`ENV` says so).
 
     The overlap pays only on a core that would otherwise idle: with every core busy (the 1-minute
-    load average above the cores this process may use, minus one) the second process only adds its
+    load average at or above the cores this process may use, minus one half) the second process only adds its
     own imports to the work, and rendering in this process after the search is as fast or faster
     (measured in benchmarks/results/bench_cli.md on a 2-core machine at load 5-8).
     """
@@ -66,7 +66,8 @@ def worthwhile() -> bool:
         load = os.getloadavg()[0]
     except (AttributeError, OSError):  # Windows: no load average
         return cores >= 2
-    return cores >= 2 and load <= cores - 1
+    # Below cores - 1/2: a user's own back-to-back commands keep the 1-minute average near 1 on their own.
+    return cores >= 2 and load < cores - 0.5
 
 
 def render(kind: str, robot: Any, plan: Any, target: Path, options: dict[str, Any]) -> list[Path]:
@@ -214,6 +215,9 @@ def _warm(kind: str) -> None:
         fig.savefig(io.BytesIO(), format="png", dpi=20)
     else:
         from planar_redundant.viz import export  # noqa: F401
+        from planar_redundant.viz._meshcat import pinocchio_meshcat_visualizer
+
+        pinocchio_meshcat_visualizer()  # Pinocchio's visualizer, which loads the meshes
 
 
 def _read_job(stream: IO[bytes]) -> tuple[Any, ...] | None:
@@ -243,4 +247,8 @@ def _main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(_main(sys.argv[1:]))
+    status = _main(sys.argv[1:])
+    sys.stderr.flush()
+    # No interpreter teardown (0.1-0.3 s of freeing matplotlib's and Pinocchio's modules, while the parent
+    # waits): every file is written and closed by now (atomically, planar_redundant._io).
+    os._exit(status)

@@ -52,7 +52,7 @@ from planar_redundant.model.robot import PlanarRobot
 from planar_redundant.motion.interpolate import SampledMotion, sample_plan
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon
 from planar_redundant.planning.result import Plan
-from planar_redundant.viz._meshcat import meshcat, mg
+from planar_redundant.viz._meshcat import meshcat, mg, pinocchio_meshcat_visualizer
 
 __all__ = [
     "CAMERA_FOV",
@@ -218,9 +218,7 @@ class RobotDrawing:
     def load(self, root: meshcat.Visualizer) -> None:
         """Create the robot's nodes under the meshcat node ``root``."""
         if self.visual_model is not None:
-            from pinocchio.visualize import MeshcatVisualizer
-
-            viz = MeshcatVisualizer(self.robot.model, None, self.visual_model)
+            viz = pinocchio_meshcat_visualizer()(self.robot.model, None, self.visual_model)
             viz.initViewer(viewer=root)
             viz.loadViewerModel(rootNodeName="robot")
             self._names = [
