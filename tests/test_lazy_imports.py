@@ -59,3 +59,22 @@ def test_pr_study_stays_the_function_whatever_imports_its_module_first() -> None
         "assert pr.study is sys.modules['planar_redundant.studies.study'].study\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=300)
+
+
+def test_a_retime_loads_toppra_but_not_matplotlib_and_toppra_can_still_plot() -> None:
+    """toppra's top-level ``import matplotlib.pyplot`` is deferred (planar_redundant.motion._toppra): a retime
+    loads no matplotlib, a later ``import matplotlib.pyplot`` is the real module, and toppra's ``plt`` reaches it."""
+    code = (
+        "import sys\nimport planar_redundant as pr\n"
+        "robot = pr.PlanarRobot.default()\n"
+        "plan = pr.plan(robot, pr.paper.line_path(n=4), q_init=pr.paper.Q_INIT, seed=0,"
+        " ga_options=pr.optim.GAOptions(population_size=10, max_generations=3))\n"
+        "pr.retime(plan, velocity=1.0, acceleration=5.0)\n"
+        "assert 'toppra' in sys.modules and 'matplotlib' not in sys.modules, sorted(sys.modules)\n"
+        "import matplotlib\nmatplotlib.use('Agg')\nimport matplotlib.pyplot as plt\n"
+        "import toppra.algorithm.algorithm as algorithm, toppra.parametrizer as parametrizer\n"
+        "assert type(plt).__name__ == 'module' and plt.__file__.endswith('pyplot.py')\n"
+        "assert algorithm.plt.figure is plt.figure and parametrizer.plt.subplots is plt.subplots\n"
+        "assert sys.modules['matplotlib.pyplot'] is plt and matplotlib.pyplot is plt\n"
+    )
+    assert "toppra" in loaded_after(code)

@@ -85,6 +85,9 @@ def _toppra_capped(
     """TOPP-RA's ``(grid_s, sd)`` for the augmented joint path, starting and ending at the path's own speed
     (``sd = 1``: the joints are at rest there anyway, ``q'(s) = 0`` at both ends), the grid halved where the
     limits are exceeded between grid points (as :func:`planar_redundant.motion.timing.retime_motion` does)."""
+    from planar_redundant.motion._toppra import import_toppra
+
+    import_toppra()
     import toppra.algorithm as algo
     import toppra.constraint as constraint
 

@@ -247,6 +247,9 @@ class _PathConstraint:
     """
 
     def __init__(self, rows: _GridRows, weights: np.ndarray) -> None:
+        from planar_redundant.motion._toppra import import_toppra
+
+        import_toppra()
         from toppra.constraint import ConstraintType, DiscretizationType
 
         self.constraint_type = ConstraintType.CanonicalLinear
@@ -400,9 +403,9 @@ def _timing_grid(
     Pauses (knots with the same joints) are held for their own duration; the
     stretches in between are timed by toppra (:func:`_moving_stretch`).
     """
-    import toppra
+    from planar_redundant.motion._toppra import import_toppra
 
-    toppra.setup_logging("WARNING")
+    import_toppra().setup_logging("WARNING")
     knots = motion.knots
     flat = np.all(np.diff(motion.q, axis=0) == 0.0, axis=1)  # pauses: the arm holds still
     per_knot = max(MIN_PER_KNOT, int(np.ceil(samples / max(1, knots.size - 1))))
@@ -495,6 +498,9 @@ def _grid_points(knots: np.ndarray, per_knot: int) -> np.ndarray:
 
 def _toppra(constraint: Any, path: _JointPath, gridpoints: np.ndarray, i: int, j: int) -> np.ndarray:
     """toppra's path velocities (K,) at ``gridpoints``, rest to rest, or InfeasibleLimitsError."""
+    from planar_redundant.motion._toppra import import_toppra
+
+    import_toppra()
     import toppra.algorithm as algo
 
     instance = algo.TOPPRA(

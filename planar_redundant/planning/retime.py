@@ -184,6 +184,10 @@ def held_exactly(motion: Motion, limits: dict[str, Any], stages: list[Stage]) ->
             motion = motion.retimed(motion.grid_s, motion.grid_sd / (k * (1.0 + 1e-9)))
         if stages:
             stages[-1].info["final_scale"] = stages[-1].info.get("final_scale", 1.0) * k
+        if not local:
+            # t -> k t divides every sampled velocity by k and acceleration by k^2 exactly: held, no
+            # need to measure again (the check measures the plan independently anyway).
+            return motion
     return motion
 
 
