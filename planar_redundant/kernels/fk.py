@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 from typing import Any
 
 import numba
@@ -962,6 +963,10 @@ def no_scene() -> tuple[tuple[Any, ...], np.ndarray, np.ndarray]:
 
 # -- first use -----------------------------------------------------------------------------------
 _WARM = False
+#: Seconds the kernels below take to compile on an empty cache, measured on a quiet 2-core machine
+#: (ga_run 20 s with the scoring, breeding and obstacle functions it shares with ga_points, ga_points
+#: 9 s, gps_run 5 s, fk_rows 2 s): what the notice announces.
+COMPILE_SECONDS = 35
 
 
 def warm_up() -> None:
@@ -978,8 +983,15 @@ def warm_up() -> None:
         return
     kernels = (fk_rows, ga_run, ga_points, gps_run)
     if any(not kernel.stats.cache_hits and not kernel.signatures and not _cached(kernel) for kernel in kernels):
-        print("planar_redundant: compiling the numba kernels (once per install) ...", file=sys.stderr, flush=True)
+        print(
+            f"planar_redundant: compiling the numba kernels (once per install; about {COMPILE_SECONDS} s on a quiet "
+            "2-core machine, `planar-redundant warm-up` does it ahead) ...",
+            file=sys.stderr,
+            flush=True,
+        )
+        start = time.perf_counter()
         _exercise()
+        print(f"planar_redundant: compiled in {time.perf_counter() - start:.1f} s", file=sys.stderr, flush=True)
     _WARM = True
 
 

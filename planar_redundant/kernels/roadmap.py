@@ -381,7 +381,8 @@ def announce_compilation() -> None:
     kernels = (project_rows, edge_clearance, candidate_edges, chain_dp)
     if any(not kernel.signatures and not _cached(kernel) for kernel in kernels):
         print(
-            "planar_redundant: compiling the global search's kernels (once per install) ...",
+            "planar_redundant: compiling the global search's kernels (once per install; about 15 s on a quiet "
+            "2-core machine) ...",
             file=sys.stderr,
             flush=True,
         )
