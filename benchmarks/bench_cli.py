@@ -78,6 +78,19 @@ for name in sys.argv[1].split(","):
 print(json.dumps({"import [s]": time.perf_counter() - t}))
 """
 
+#: numba's import and its first call of a cached kernel (the typing and lowering registries numba
+#: builds once per process, then the kernel's machine code loaded): paid by any process that plans.
+FLOOR_NUMBA = r"""
+import json, time
+t = time.perf_counter()
+import numpy as np
+from planar_redundant.kernels import fk
+n = 2
+z, a, w0 = np.zeros(n), np.zeros((n, 2)), np.zeros(2)
+fk.fk_rows(np.zeros((1, n)), 0, z, a, a, w0, a, False, np.zeros((1, 2)))
+print(json.dumps({"import [s]": time.perf_counter() - t}))
+"""
+
 PLAN = r"""
 import json, sys, time
 pc = time.perf_counter
@@ -349,13 +362,16 @@ def main() -> None:
             "meshcat": "meshcat",
             "scipy.optimize": "scipy.optimize",
         }.items():
-            code = FLOOR if modules else "import json; print(json.dumps({'import [s]': 0.0}))"
             runs = []
             for _ in range(args.repeat):
-                t0 = time.perf_counter()
-                r = script(code, ROOT, tmp, modules) if modules else {}
-                runs.append(r.get("import [s]", time.perf_counter() - t0))
+                if modules:
+                    runs.append(script(FLOOR, ROOT, tmp, modules)["import [s]"])
+                else:  # the interpreter's own start and exit, wall
+                    runs.append(run([sys.executable, "-c", "pass"], ROOT, tmp)[0])
             floors[label] = statistics.median(runs)
+        floors["numba + its first cached kernel call (numba's registries)"] = statistics.median(
+            script(FLOOR_NUMBA, ROOT, tmp)["import [s]"] for _ in range(args.repeat)
+        )
         results["floors"] = floors
         phases_dir = Path(tempfile.mkdtemp(dir=tmp))
         results["phases"] = script(PHASES, ROOT, tmp, str(phases_dir))
@@ -436,6 +452,12 @@ def report(r: dict[str, Any]) -> str:
     lines += ["", "## Floors (this tree's interpreter, each imported alone in a fresh process, median)", "",
               "| import | time [s] |", "|---|---|"]
     lines += [f"| {k} | {v:.3f} |" for k, v in r["floors"].items()]
+    f, after = r["floors"], rows["plan"].get(trees[-1], {})
+    if "warm plan [s]" in after:
+        floor = (f["python -c pass (interpreter)"] + f["pinocchio (+ numpy, coal)"]
+                 + f["numba + its first cached kernel call (numba's registries)"] + after["warm plan [s]"])
+        lines += ["", f"Floor of `plan --no-figures --no-html` in one process: the interpreter, Pinocchio, numba with its "
+                  f"first kernel and the warm plan = {floor:.3f} s (before any URDF, path, file or message)."]
     lines += ["", "## Where the time goes (this tree)", "",
               "One default command's work, phase by phase in one interpreter (figures and HTML sequential here; "
               "the command overlaps them):", "", "| phase | time [s] |", "|---|---|"]

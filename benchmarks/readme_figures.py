@@ -283,8 +283,9 @@ def cli_speed() -> str:
     out += [
         "",
         "Floors in the same run (each imported alone in a fresh process): "
-        + "; ".join(f"{name} {seconds} s" for name, seconds in floors.items() if not name.startswith("python -c")) + ".",
+        + "; ".join(f"{name} {seconds} s" for name, seconds in floors.items()) + ".",
     ]
+    out += ["", read_line("bench_cli.md", r"(Floor of .*)").group(1)]
     return "\n".join(out)
 
 
