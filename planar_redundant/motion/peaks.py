@@ -51,33 +51,48 @@ def interval_peaks(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
 
 def _sampled_peaks(motion: Motion, rows: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray]:
     """(len(rows), n_joints) the largest |d^order q / ds^order| on knot intervals ``rows`` and where (``u``)."""
-    u = np.linspace(0.0, 1.0, QUINTIC_SAMPLES)
+    # On a quintic interval the joint path is a polynomial of degree 5 in u = (s - s_k) / h (the cubic
+    # Hermite plus h^2 (e0 f0(u) + e1 f1(u)), planar_redundant.motion.hermite), so its order-th derivative
+    # is one of degree 5 - order: its coefficients are solved from the path's own values at 6 - order
+    # Chebyshev nodes (a well-conditioned Vandermonde system), and the search below runs on that
+    # polynomial (Horner: a few array operations per step, not a path evaluation). The peak returned is
+    # the path's own value where the search ends.
+    degree = 5 - order
+    nodes = 0.5 - 0.5 * np.cos(np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1))
     k0, h = motion.knots[rows], np.diff(motion.knots)[rows]
-    s = (k0[:, None] + u[None, :] * h[:, None]).ravel()
-    values = np.abs(motion.path(s, order, np.repeat(rows, u.size))).reshape(rows.size, u.size, -1)
-    i = np.argmax(values, axis=1)  # (rows, n)
-    best = np.take_along_axis(values, i[:, None, :], 1)[:, 0]
+    at_nodes = motion.path((k0[:, None] + nodes[None, :] * h[:, None]).ravel(), order, np.repeat(rows, nodes.size))
+    n = at_nodes.shape[1]
+    vander = np.vander(nodes, degree + 1, increasing=True)  # (nodes, powers)
+    coef = np.linalg.solve(vander, at_nodes.reshape(rows.size, nodes.size, n).transpose(1, 0, 2).reshape(nodes.size, -1))
+    coef = coef.reshape(degree + 1, rows.size, n)  # coef[p]: the coefficient of u^p
+
+    def poly(x: np.ndarray) -> np.ndarray:  # |p(x)|, x (rows, n) or (S,) -> (rows, S, n)
+        x = x[None, :, None] if x.ndim == 1 else x
+        c = coef if x.ndim == 2 else coef[:, :, None, :]
+        out = c[degree]
+        for p in range(degree - 1, -1, -1):
+            out = out * x + c[p]
+        return np.abs(out)
+
+    u = np.linspace(0.0, 1.0, QUINTIC_SAMPLES)
+    i = np.argmax(poly(u), axis=1)  # (rows, n)
     # Refined by golden-section search between the best sample's neighbours (|q^(order)| is smooth and
     # unimodal there at this density), each joint at its own u: the peak and where, to rounding.
-    n = values.shape[2]
     lo, hi = u[np.clip(i - 1, 0, u.size - 1)], u[np.clip(i + 1, 0, u.size - 1)]
-    joint = np.tile(np.arange(n), rows.size)
-
-    def at(x: np.ndarray) -> np.ndarray:
-        s = (k0[:, None] + x * h[:, None]).ravel()
-        out = motion.path(s, order, np.repeat(rows, n))
-        return np.abs(out[np.arange(s.size), joint]).reshape(rows.size, n)
-
     g = (np.sqrt(5.0) - 1.0) / 2.0
     x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
-    f1, f2 = at(x1), at(x2)
+    f1, f2 = poly(x1), poly(x2)
     for _ in range(48):
         left = f1 > f2
         hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
         x2n, x1n = np.where(left, x1, lo + g * (hi - lo)), np.where(left, hi - g * (hi - lo), x2)
-        f2, f1 = np.where(left, f1, at(x2n)), np.where(left, at(x1n), f2)
+        f2, f1 = np.where(left, f1, poly(x2n)), np.where(left, poly(x1n), f2)
         x1, x2 = x1n, x2n
-    x = 0.5 * (lo + hi)
-    fx = at(x)
-    better = fx > best
-    return np.where(better, fx, best), np.where(better, x, u[i])
+    # The path's own values at the search's end and at the best sample (one evaluation), the larger kept.
+    x = np.stack([0.5 * (lo + hi), u[i]])  # (2, rows, n)
+    s = (k0[None, :, None] + x * h[None, :, None]).ravel()
+    joint = np.broadcast_to(np.arange(n), x.shape).ravel()
+    exact = np.abs(motion.path(s, order, np.broadcast_to(rows[None, :, None], x.shape).ravel())[np.arange(s.size), joint])
+    exact = exact.reshape(x.shape)
+    better = exact[0] > exact[1]
+    return np.where(better, exact[0], exact[1]), np.where(better, x[0], x[1])
