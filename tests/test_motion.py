@@ -319,3 +319,23 @@ def test_monotone_slopes_equal_scipys_pchip_inside() -> None:
     reference = PchipInterpolator(s, q, axis=0).derivative()(s)
     np.testing.assert_allclose(ours[1:-1], reference[1:-1], rtol=1e-12, atol=1e-12)
     assert np.all(ours[[0, -1]] == 0.0)
+
+
+def test_a_three_point_plan_with_long_rest_ends_is_retimed_within_its_limits() -> None:
+    """Two long quintic rest-end intervals (2.5 s each, large joint moves): toppra's seidel solver loses the
+    controllable set at the default bound on sd, and the retiming tries a tighter one (was: an
+    InfeasibleLimitsError for a plan whose limits are easily met). Checked on our own dense sampling, and
+    against the same joint path with cubic ends (Motion.cubic()), which the timing must not be much slower than."""
+    from dataclasses import replace
+
+    robot = pr.PlanarRobot.default()
+    ga = GAOptions(population_size=12, max_generations=4)
+    plan = pr.plan(robot, pr.paths.line((0.6, 0.2), (0.2, 0.6), 3), "gps", q_init=pr.paper.Q_INIT, seed=0,
+                   ga_options=ga, deviation=None)  # fmt: skip
+    fast = pr.retime(plan, velocity=1.0, acceleration=5.0)
+    t = np.linspace(0.0, fast.duration, 200_001)
+    q, qd, qdd = fast.sample(t)
+    assert np.abs(qd).max() <= 1.0 * (1 + 1e-6) and np.abs(qdd).max() <= 5.0 * (1 + 1e-6)
+    np.testing.assert_allclose(q[[0, -1]], plan.q[[0, -1]], atol=1e-12)
+    cubic = pr.retime(replace(plan, motion=plan.trajectory.cubic()), velocity=1.0, acceleration=5.0)
+    assert fast.duration <= 1.01 * cubic.duration

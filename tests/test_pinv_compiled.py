@@ -99,3 +99,66 @@ def test_limits_are_kept_by_projection_as_in_python(monkeypatch: pytest.MonkeyPa
     q_p, _ = pinv.track(robot, targets, np.zeros(3))
     assert np.all(q_c >= robot.lower) and np.all(q_c <= robot.upper)
     np.testing.assert_allclose(q_c, q_p, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_compiled_inverse_kinematics_reaches_the_targets_as_the_numpy_loop_does(name: str) -> None:
+    """ik.solve / ik.follow compiled against their numpy references (the same iteration): reachable targets
+    are reached to 1e-12 m by both, the joints agree where the arm is not redundant enough to drift along its
+    self-motion by rounding (to 1e-6 rad everywhere), and the limits hold; the tip is checked with Pinocchio."""
+    from planar_redundant.paths import ik
+
+    robot = ROBOTS[name]
+    rng = np.random.default_rng(3)
+    lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
+    hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
+    goal = rng.uniform(lo, hi, (40, robot.n_joints))
+    # Starts near the goals (as the planner's uses are: a via point's neighbour, a branch followed).
+    start = np.clip(goal + rng.normal(0.0, 0.05, goal.shape), robot.lower, robot.upper)
+    targets = robot.fk_unchecked(goal)
+    q, err = ik.solve(robot, start, targets, robot.lower, robot.upper)
+    q_ref, err_ref = ik.solve_reference(robot, start, targets, robot.lower, robot.upper)
+    reached = err_ref < 1e-12
+    assert reached.mean() > 0.8
+    assert np.all(err[reached] < 1e-12)
+    assert np.all((q >= robot.lower - 1e-12) & (q <= robot.upper + 1e-12))
+    np.testing.assert_allclose(q[reached], q_ref[reached], atol=1e-6)
+    # The tips reached, by Pinocchio's frame placement (not the kinematics either loop iterates on).
+    for k in np.flatnonzero(reached):
+        np.testing.assert_allclose(robot.fk_pinocchio(q[k]), targets[k], atol=1e-11)
+    # follow: through waypoints along a short tip segment from the first goals' tips
+    w = targets[0] + np.linspace(0.0, 1.0, 6)[:, None] * (targets[1] - targets[0]) * 0.05
+    qf, ef = ik.follow(robot, start[:8], w, robot.lower, robot.upper)
+    qf_ref, ef_ref = ik.follow_reference(robot, start[:8], w, robot.lower, robot.upper)
+    np.testing.assert_allclose(ef, ef_ref, atol=1e-12)
+    same = ef_ref < 1e-12
+    np.testing.assert_allclose(qf[same], qf_ref[same], atol=1e-6)
+
+
+def test_compiled_inverse_kinematics_freezes_a_joint_on_its_limit_as_the_numpy_loop_does() -> None:
+    """Tight limits that the Newton step pushes against: the active set (a blocked joint's column removed)."""
+    from planar_redundant.paths import ik
+
+    robot = ROBOTS["paper 3R"]
+    lower, upper = np.array([-0.2, -0.2, -0.2]), np.array([0.2, 1.5, 0.2])
+    rng = np.random.default_rng(5)
+    start = rng.uniform(-0.2, 0.2, (60, 3))
+    targets = robot.fk_unchecked(rng.uniform(-0.2, 0.2, (60, 3))) + 0.05  # partly out of the limited workspace
+    q, err = ik.solve(robot, start, targets, lower, upper)
+    q_ref, err_ref = ik.solve_reference(robot, start, targets, lower, upper)
+    assert np.any(np.isclose(q, lower) | np.isclose(q, upper))  # the limits bind
+    assert np.all((q >= lower) & (q <= upper))
+    np.testing.assert_allclose(err, err_ref, atol=1e-12)
+    np.testing.assert_allclose(q, q_ref, atol=1e-9)
+
+
+def test_inverse_kinematics_falls_back_to_numpy_when_compiled_is_off(monkeypatch: pytest.MonkeyPatch) -> None:
+    from planar_redundant.paths import ik
+
+    robot = ROBOTS["paper 3R"]
+    monkeypatch.setenv("PLANAR_REDUNDANT_COMPILED", "0")
+    start = np.array([[0.1, 0.5, 0.3]])
+    target = robot.fk_unchecked(np.array([[0.15, 0.45, 0.35]]))
+    q, err = ik.solve(robot, start, target, robot.lower, robot.upper)
+    q_ref, err_ref = ik.solve_reference(robot, start, target, robot.lower, robot.upper)
+    assert np.array_equal(q, q_ref) and np.array_equal(err, err_ref)

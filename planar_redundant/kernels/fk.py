@@ -981,7 +981,9 @@ def warm_up() -> None:
     global _WARM
     if _WARM:
         return
-    kernels = (fk_rows, ga_run, ga_points, gps_run)
+    from planar_redundant.kernels import pinv
+
+    kernels = (fk_rows, ga_run, ga_points, gps_run, pinv.follow, pinv.solve)
     if any(not kernel.stats.cache_hits and not kernel.signatures and not _cached(kernel) for kernel in kernels):
         print(
             f"planar_redundant: compiling the numba kernels (once per install; about {COMPILE_SECONDS} s on a quiet "
@@ -1108,3 +1110,9 @@ def _exercise() -> None:
         False,
         *no_scene(),
     )
+    # The compiled inverse kinematics (planar_redundant.paths.ik: the branch choice, the deviation bound).
+    from planar_redundant.kernels import pinv
+
+    rows, ones = np.zeros((1, n)), np.ones(n)
+    pinv.solve(rows, np.zeros((1, 2)), -ones, ones, z, a, a, w0, a, 1, 1e-14, 1e-4, 0.25)
+    pinv.follow(rows, np.zeros((2, 2)), -ones, ones, z, a, a, w0, a, 1e-14, 1e-4, 0.25)

@@ -199,3 +199,126 @@ def track(
             out[i, k] = q[k]
         px, py = tx, ty
     return out, updates
+
+
+# -- inverse kinematics near a configuration (planar_redundant.paths.ik, compiled) ----------------
+@_jit
+def _solve_row(
+    q: np.ndarray,
+    tx: float,
+    ty: float,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    w0: np.ndarray,
+    d: np.ndarray,
+    iterations: int,
+    tol: float,
+    damping: float,
+    max_step: float,
+    work: np.ndarray,
+) -> float:
+    """Damped Newton of one configuration ``q (n,)`` (clipped into the limits, updated in place) to the tip
+    target ``(tx, ty)`` [m]: :func:`planar_redundant.paths.ik.solve_reference`'s iteration for one row.
+    Returns the remaining position error [m]. ``work (5, n)`` is scratch."""
+    n = q.shape[0]
+    J, Jt, phi, dq, trial = work[0:2], work[2:4], work[4], np.empty(n), np.empty(n)
+    _clip_add(q, np.zeros(n), lower, upper)
+    x, y = _tip_and_jacobian(q, signs, a_cos, a_sin, w0, d, J, phi)
+    ex, ey = tx - x, ty - y
+    err = math.hypot(ex, ey)
+    for _ in range(iterations):
+        if err <= tol:
+            break
+        # Damping fades near the solution (quadratic convergence), stays where far.
+        lam = damping * min(1.0, err * 1e3)
+        _dls_update(J, ex, ey, lam, max_step, dq)
+        # Active set: a joint on a limit that the step pushes further out is frozen (its Jacobian
+        # column removed) and the step recomputed with the others.
+        blocked = False
+        for k in range(n):
+            if (q[k] <= lower[k] + 1e-12 and dq[k] < 0.0) or (q[k] >= upper[k] - 1e-12 and dq[k] > 0.0):
+                blocked = True
+        if blocked:
+            for k in range(n):
+                out = (q[k] <= lower[k] + 1e-12 and dq[k] < 0.0) or (q[k] >= upper[k] - 1e-12 and dq[k] > 0.0)
+                Jt[0, k] = 0.0 if out else J[0, k]
+                Jt[1, k] = 0.0 if out else J[1, k]
+                trial[k] = 1.0 if out else 0.0
+            _dls_update(Jt, ex, ey, lam, max_step, dq)
+            for k in range(n):
+                if trial[k] == 1.0:
+                    dq[k] = 0.0
+        for k in range(n):
+            trial[k] = min(max(q[k] + dq[k], lower[k]), upper[k])
+        x, y = _tip_and_jacobian(trial, signs, a_cos, a_sin, w0, d, Jt, phi)
+        tex, tey = tx - x, ty - y
+        terr = math.hypot(tex, tey)
+        if not terr < err:  # no progress: this row stays (the numpy loop would retry the same step)
+            break
+        for k in range(n):
+            q[k] = trial[k]
+            J[0, k], J[1, k] = Jt[0, k], Jt[1, k]
+        ex, ey, err = tex, tey, terr
+    return err
+
+
+@_jit
+def solve(
+    q0: np.ndarray,
+    targets: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    w0: np.ndarray,
+    d: np.ndarray,
+    iterations: int,
+    tol: float,
+    damping: float,
+    max_step: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(q (b, n), error (b,))``: each row of ``q0 (b, n)`` driven to its target of ``targets (b, 2)`` [m]."""
+    b, n = q0.shape
+    q = q0.copy()
+    err = np.empty(b)
+    work = np.zeros((5, n))
+    for r in range(b):
+        err[r] = _solve_row(q[r], targets[r, 0], targets[r, 1], lower, upper, signs, a_cos, a_sin, w0, d,
+                            iterations, tol, damping, max_step, work)  # fmt: skip
+    return q, err
+
+
+@_jit
+def follow(
+    q0: np.ndarray,
+    waypoints: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    signs: np.ndarray,
+    a_cos: np.ndarray,
+    a_sin: np.ndarray,
+    w0: np.ndarray,
+    d: np.ndarray,
+    tol: float,
+    damping: float,
+    max_step: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(q (b, n), error (b,))``: each row of ``q0 (b, n)`` driven through ``waypoints (k, 2)`` [m] in order, two
+    Newton updates per intermediate waypoint (to 1e-9 m) and the last solved to ``tol`` (60 updates at most)."""
+    b, n = q0.shape
+    q = q0.copy()
+    err = np.empty(b)
+    work = np.zeros((5, n))
+    last = waypoints.shape[0] - 1
+    for r in range(b):
+        row = q[r]
+        for w in range(last):
+            _solve_row(row, waypoints[w, 0], waypoints[w, 1], lower, upper, signs, a_cos, a_sin, w0, d,
+                       2, 1e-9, damping, max_step, work)  # fmt: skip
+        err[r] = _solve_row(row, waypoints[last, 0], waypoints[last, 1], lower, upper, signs, a_cos, a_sin, w0, d,
+                            60, tol, damping, max_step, work)  # fmt: skip
+    return q, err

@@ -387,6 +387,15 @@ class PlanarRobot:
         return np.all((q >= self.lower - tol) & (q <= self.upper + tol), axis=-1)
 
     # -- kinematics ---------------------------------------------------------------------
+    def kernel_constants(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+        """The compiled kinematics' constants ``(signs (n,), a_cos (n, 2), a_sin (n, 2), w0 (2,), d (n, 2),
+        prismatic)`` (:mod:`planar_redundant.kernels.fk`'s module docstring), C-contiguous float arrays."""
+        from planar_redundant.optim.ga_compiled import c_array
+
+        d = np.stack([self._d.real, self._d.imag], axis=1)
+        return (c_array(self.axis_signs), c_array(self._A_cos), c_array(self._A_sin), c_array(self._w0), c_array(d),
+                bool(self._has_prismatic))
+
     def _poe(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """E_{k-1}, E_k (..., n) and tip (...,) as complex numbers (see module docstring)."""
         theta = q * self.axis_signs  # prismatic joints contribute no rotation

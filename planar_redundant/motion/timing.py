@@ -120,6 +120,8 @@ GRID_SAMPLES = 4000
 #: acceleration [1/s] when no limit bounds them: at most 1000 times faster than the path's own timing
 #: (toppra's seidel solver returns NaN controllable sets for 1e8 and above).
 X_BOUND = 1e6
+#: The tighter bounds on ``x`` tried in turn when toppra loses the controllable set at :data:`X_BOUND` (sd <= 100, 10).
+X_BOUND_RETRIES = (1e4, 1e2)
 #: Fewest grid intervals per knot interval.
 MIN_PER_KNOT = 4
 #: Rounds of halving the grid intervals where the limits are exceeded between grid points,
@@ -246,7 +248,7 @@ class _PathConstraint:
     solver wrappers (``LinearConstraint``).
     """
 
-    def __init__(self, rows: _GridRows, weights: np.ndarray) -> None:
+    def __init__(self, rows: _GridRows, weights: np.ndarray, x_bound: float = 0.0) -> None:
         from planar_redundant.motion._toppra import import_toppra
 
         import_toppra()
@@ -257,6 +259,7 @@ class _PathConstraint:
         self.n_extra_vars = 0
         self.identical = True
         self.rows, self.weights = rows, weights
+        self.x_bound = x_bound or X_BOUND
 
     def get_constraint_type(self) -> Any:
         return self.constraint_type
@@ -286,8 +289,8 @@ class _PathConstraint:
         # Bounds on x = sd^2 at the grid points: the velocity limits (q' is continuous), and a large
         # finite one everywhere (toppra's seidel solver returns NaN controllable sets when x is unbounded);
         # likewise for u = sdd.
-        xbound = np.stack([np.zeros(s.size), np.minimum(self.rows.xmax, X_BOUND)], axis=1)
-        ubound = np.tile([-X_BOUND, X_BOUND], (s.size, 1))
+        xbound = np.stack([np.zeros(s.size), np.minimum(self.rows.xmax, self.x_bound)], axis=1)
+        ubound = np.tile([-self.x_bound, self.x_bound], (s.size, 1))
         return a, b, c, np.vstack([eye, -eye]), np.ones(4 * d), ubound, xbound
 
 
@@ -456,12 +459,20 @@ def _moving_stretch(
     path = _JointPath(motion, float(sub[0]), float(sub[-1]))
     best = None
     rows = _GridRows(motion, lim, gridpoints, verify_per_interval)
+    x_bound = X_BOUND
     for round_ in range(HALVINGS + TIGHTENINGS + 1):
         if rows.s is not gridpoints:
             rows = _GridRows(motion, lim, gridpoints, verify_per_interval)
         try:
-            sd_vec = _toppra(_PathConstraint(rows, weights), path, gridpoints, i, j)
+            sd_vec = _toppra(_PathConstraint(rows, weights, x_bound), path, gridpoints, i, j)
         except InfeasibleLimitsError:
+            if x_bound > X_BOUND_RETRIES[-1]:
+                # Where the path's own speed is unbounded (the quintic rest ends: q' and q'' vanish at the
+                # end, so no limit bounds sd there) toppra's seidel solver can lose the controllable set
+                # numerically at X_BOUND: the same grid again under a tighter bound on sd (on long paths
+                # like the paper's, 1e6 never fails and the results stay those of 1e6).
+                x_bound = next(b for b in X_BOUND_RETRIES if b < x_bound)
+                continue
             if best is None:
                 raise
             break  # a tightening made the stretch infeasible (gravity near a limit): keep the last timing

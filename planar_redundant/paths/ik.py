@@ -10,15 +10,23 @@ path need. Each update is the damped least-squares step of :mod:`pinv`::
 capped at ``MAX_STEP`` per joint and clipped into the joint limits, for a
 batch of configurations at once (Jacobians from the batched kinematics, tested
 against Pinocchio's).
+
+:func:`solve` and :func:`follow` run compiled (:mod:`planar_redundant.kernels.pinv`: the same iteration row
+by row, on the analytic Jacobian of the compiled kinematics) unless ``PLANAR_REDUNDANT_COMPILED=0`` or numba
+is missing; :func:`solve_reference` and :func:`follow_reference` are the numpy loops, the reference the
+compiled ones are tested against (tests/test_pinv_compiled.py). Rows are independent in both: a row that
+makes no progress stays where it is (the numpy loop would retry the identical step).
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 
 from planar_redundant.model.robot import PlanarRobot
 
-__all__ = ["follow", "solve"]
+__all__ = ["follow", "follow_reference", "solve", "solve_reference"]
 
 #: Largest change of any joint in one update [rad or m], as in pinv.
 MAX_STEP = 0.25
@@ -49,7 +57,50 @@ def _dls(J: np.ndarray, e: np.ndarray, damping: np.ndarray) -> np.ndarray:
     return dq * np.minimum(1.0, MAX_STEP / np.maximum(largest, 1e-300))
 
 
+def _kernel() -> Any:
+    """:mod:`planar_redundant.kernels.pinv`, or None when the compiled path is off (or numba missing)."""
+    from planar_redundant.optim import ga_compiled
+
+    if not ga_compiled.enabled():
+        return None
+    from planar_redundant.kernels import fk, pinv
+
+    fk.warm_up()  # after installing: compiled with the others, announced (planar_redundant.kernels.fk)
+    return pinv
+
+
+def _rows(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Writeable C-ordered float copies: the one array type the kernels are compiled (and cached) for."""
+    from planar_redundant.optim.ga_compiled import c_array
+
+    return c_array(np.atleast_2d(q)), c_array(lower), c_array(upper)
+
+
 def solve(
+    robot: PlanarRobot,
+    q0: np.ndarray,
+    targets: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    iterations: int = 60,
+    tol: float = 1e-14,
+    damping: float = 1e-4,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Damped Newton from ``q0`` (b, n_joints) to ``targets`` (b, 2) [m], inside ``[lower, upper]``.
+
+    Returns:
+        ``(q, error)``: (b, n_joints) joints and (b,) remaining position errors [m].
+    """
+    kernel = _kernel()
+    if kernel is None:
+        return solve_reference(robot, q0, targets, lower, upper, iterations, tol, damping)
+    q, lo, hi = _rows(q0, lower, upper)
+    signs, a_cos, a_sin, w0, d, _ = robot.kernel_constants()
+    t = np.array(np.broadcast_to(targets, (q.shape[0], 2)), dtype=float, order="C")
+    return kernel.solve(q, t, lo, hi, signs, a_cos, a_sin, w0, d, int(iterations), float(tol), float(damping), MAX_STEP)
+
+
+def solve_reference(
     robot: PlanarRobot,
     q0: np.ndarray,
     targets: np.ndarray,
@@ -93,6 +144,29 @@ def follow(
     upper: np.ndarray,
     tol: float = 1e-14,
 ) -> tuple[np.ndarray, np.ndarray]:
+    """Drive each configuration of ``q0`` (b, n_joints) through the tip positions ``waypoints`` (k, 2) [m] in order
+    (:func:`follow_reference`, compiled).
+
+    Returns:
+        ``(q, error)`` at the last waypoint: (b, n_joints) and (b,) [m].
+    """
+    kernel = _kernel()
+    if kernel is None:
+        return follow_reference(robot, q0, waypoints, lower, upper, tol)
+    q, lo, hi = _rows(q0, lower, upper)
+    signs, a_cos, a_sin, w0, d, _ = robot.kernel_constants()
+    w = np.array(np.reshape(waypoints, (-1, 2)), dtype=float, order="C")
+    return kernel.follow(q, w, lo, hi, signs, a_cos, a_sin, w0, d, float(tol), 1e-4, MAX_STEP)
+
+
+def follow_reference(
+    robot: PlanarRobot,
+    q0: np.ndarray,
+    waypoints: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    tol: float = 1e-14,
+) -> tuple[np.ndarray, np.ndarray]:
     """Drive each configuration of ``q0`` (b, n_joints) through the tip positions ``waypoints`` (k, 2) [m] in order.
 
     Two Newton updates per intermediate waypoint keep the arm on its branch
@@ -104,5 +178,5 @@ def follow(
     q = np.clip(np.array(q0, dtype=float, copy=True), lower, upper)
     b = q.shape[0]
     for w in waypoints[:-1]:
-        q, _ = solve(robot, q, np.broadcast_to(w, (b, 2)), lower, upper, iterations=2, tol=1e-9)
-    return solve(robot, q, np.broadcast_to(waypoints[-1], (b, 2)), lower, upper, tol=tol)
+        q, _ = solve_reference(robot, q, np.broadcast_to(w, (b, 2)), lower, upper, iterations=2, tol=1e-9)
+    return solve_reference(robot, q, np.broadcast_to(waypoints[-1], (b, 2)), lower, upper, tol=tol)

@@ -135,14 +135,7 @@ def gps_supported(run: Run) -> bool:
 
 def kinematics(robot: PlanarRobot) -> tuple[Any, ...]:
     """The FK kernels' constants ``(signs, a_cos, a_sin, w0, d, prismatic)`` of ``robot`` (see ``_fk_kernels``)."""
-    return (
-        _c_array(robot.axis_signs),
-        _c_array(robot._A_cos),
-        _c_array(robot._A_sin),
-        _c_array(robot._w0),
-        _c_array(np.stack([robot._d.real, robot._d.imag], axis=1)),
-        bool(robot._has_prismatic),
-    )
+    return robot.kernel_constants()
 
 
 # -- GA --------------------------------------------------------------------------------------------
