@@ -88,27 +88,7 @@ def run(args: argparse.Namespace) -> int:
                 print(f"tip {tip}: not usable: {_one_line(exc)}")
             continue
         usable += 1
-        inner, outer = robot.reach()
-        print(f"tip {robot.tip}: planar chain of {robot.n_joints} joints ({', '.join(robot.joint_names)})")
-        if np.any(robot.tip_offset != 0):
-            print(f"  point   {_vec(robot.tip_offset)} m in {robot.tip}'s frame is the tracked tip")
-        print(
-            f"  plane   normal {_vec(robot.normal)}, e1 {_vec(robot.e1)}, e2 {_vec(robot.e2)} (world), offset {robot.offset:.4g} m along the normal"
-        )
-        print(
-            "          a world point p has plane coordinates (p.e1, p.e2) [m], those of paths and --start/--end/--center;"
-        )
-        print(
-            f"          their origin is the world origin projected onto the tip's plane ({robot.offset:.4g} m along the normal)"
-        )
-        print(f"  base    {_vec(robot.base)} m (plane coordinates)")
-        print(f"  reach   {inner:.4g} m <= r <= {outer:.4g} m around the base (joint limits ignored)")
-        if robot.idle_joints:
-            print(f"  warning {_idle_warning(robot)}")
-        # Obstacles of a URDF are sliced by this tip's plane: read for each tip (the last one is listed).
-        obstacles = _obstacles(args, robot)
-        for line in _collision_lines(robot, obstacles, args.clearance, args.link_radius):
-            print("  " + line)
+        obstacles = _print_tip(args, robot)
     if obstacles:
         print(f"obstacles {len(obstacles)} (plane coordinates), clearance {args.clearance or 0:g} m")
         for o in obstacles:
@@ -116,6 +96,32 @@ def run(args: argparse.Namespace) -> int:
     if not usable:
         raise CommandLineError(failures[0] if failures else f"{source}: no leaf link to use as a tip")
     return 0
+
+
+def _print_tip(args: argparse.Namespace, robot: pr.PlanarRobot) -> tuple[pr.obstacles.Obstacle, ...] | None:
+    """info on one usable tip: its chain, plane, base, reach and collision geometry; returns the obstacles in its plane."""
+    inner, outer = robot.reach()
+    print(f"tip {robot.tip}: planar chain of {robot.n_joints} joints ({', '.join(robot.joint_names)})")
+    if np.any(robot.tip_offset != 0):
+        print(f"  point   {_vec(robot.tip_offset)} m in {robot.tip}'s frame is the tracked tip")
+    print(
+        f"  plane   normal {_vec(robot.normal)}, e1 {_vec(robot.e1)}, e2 {_vec(robot.e2)} (world), offset {robot.offset:.4g} m along the normal"
+    )
+    print(
+        "          a world point p has plane coordinates (p.e1, p.e2) [m], those of paths and --start/--end/--center;"
+    )
+    print(
+        f"          their origin is the world origin projected onto the tip's plane ({robot.offset:.4g} m along the normal)"
+    )
+    print(f"  base    {_vec(robot.base)} m (plane coordinates)")
+    print(f"  reach   {inner:.4g} m <= r <= {outer:.4g} m around the base (joint limits ignored)")
+    if robot.idle_joints:
+        print(f"  warning {_idle_warning(robot)}")
+    # Obstacles of a URDF are sliced by this tip's plane: read for each tip (the last one is listed).
+    obstacles = _obstacles(args, robot)
+    for line in _collision_lines(robot, obstacles, args.clearance, args.link_radius):
+        print("  " + line)
+    return obstacles
 
 
 def _collision_lines(

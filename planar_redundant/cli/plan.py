@@ -77,6 +77,39 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    _robot_and_path_flags(pl)
+    _method_flags(pl)
+    _search_flags(pl)
+    _motion_flags(pl)
+    among = pl.add_argument_group("obstacles (plane coordinates [m], like the path)")
+    _obstacle_flags(among)
+    among.add_argument(
+        "--roadmap-resolution",
+        type=_grid_step,
+        metavar="DEG",
+        help="grid step [deg] of the global search among obstacles (3R arms: the last link's angle; others: the "
+        "cell within which samples merge); default 2.5, finer finds narrower passages",
+    )
+    out = pl.add_argument_group("output")
+    out.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        metavar="DIR",
+        help="output directory: plan.json, run.json, trajectory.csv, trajectory.json, figures/, playback.html",
+    )
+    out.add_argument("--quiet", action="store_true", help="no progress bar")
+    out.add_argument(
+        "--progress",
+        action="store_true",
+        help="progress on stderr even when it is not a terminal (whole lines, at most one a second)",
+    )
+    _output_flags(out)
+    return pl
+
+
+def _robot_and_path_flags(pl: argparse.ArgumentParser) -> None:
+    """plan's robot and path groups: --urdf / --robot ..., --path / --scene and the numbers of a line or circle."""
     robot = pl.add_argument_group("robot")
     source = robot.add_mutually_exclusive_group()
     source.add_argument(
@@ -106,6 +139,10 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     path.add_argument(
         "--duration", type=_positive, default=5.0, metavar="S", help="time along the path [s] (default 5)"
     )
+
+
+def _method_flags(pl: argparse.ArgumentParser) -> None:
+    """plan's method group: --method, --formulation, --seed, --weights, --q-init, --tolerance."""
     method = pl.add_argument_group("method")
     method.add_argument(
         "--method",
@@ -145,6 +182,10 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         metavar="M",
         help="largest per-via-point error [m] for success (default 1e-9)",
     )
+
+
+def _search_flags(pl: argparse.ArgumentParser) -> None:
+    """plan's genetic algorithm and pattern search groups (defaults: Table 1, the planner's)."""
     gao = pl.add_argument_group("genetic algorithm (defaults: Table 1 of the paper)")
     gao.add_argument("--population", type=_at_least(1), metavar="N", help=f"population size ({GA.population_size})")
     gao.add_argument("--generations", type=_at_least(1), metavar="N", help=f"generations ({GA.max_generations})")
@@ -192,6 +233,10 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         metavar="N",
         help="pattern search iteration limit per via point (default: max(2000, 1000 x joints))",
     )
+
+
+def _motion_flags(pl: argparse.ArgumentParser) -> None:
+    """plan's motion group: --deviation, the joint limits, --keep-timing; the trajectory files' --rate, --ros, --approach."""
     mot = pl.add_argument_group("motion (between via points, limits, timing)")
     mot.add_argument(
         "--deviation",
@@ -259,31 +304,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         help="trajectory files start with the move from --q-init (where the robot stands) to the first via point, "
         "rest to rest within the limits",
     )
-    among = pl.add_argument_group("obstacles (plane coordinates [m], like the path)")
-    _obstacle_flags(among)
-    among.add_argument(
-        "--roadmap-resolution",
-        type=_grid_step,
-        metavar="DEG",
-        help="grid step [deg] of the global search among obstacles (3R arms: the last link's angle; others: the "
-        "cell within which samples merge); default 2.5, finer finds narrower passages",
-    )
-    out = pl.add_argument_group("output")
-    out.add_argument(
-        "--out",
-        required=True,
-        type=Path,
-        metavar="DIR",
-        help="output directory: plan.json, run.json, trajectory.csv, trajectory.json, figures/, playback.html",
-    )
-    out.add_argument("--quiet", action="store_true", help="no progress bar")
-    out.add_argument(
-        "--progress",
-        action="store_true",
-        help="progress on stderr even when it is not a terminal (whole lines, at most one a second)",
-    )
-    _output_flags(out)
-    return pl
+
 
 
 def run(args: argparse.Namespace) -> int:
@@ -323,34 +344,8 @@ def _plan_with(args: argparse.Namespace, outputs: contextlib.ExitStack) -> int:
         args.urdf, args.tip, robot=args.robot, tip_offset=args.tip_offset, package_dirs=args.package_dir, warn=True
     )
     path, default_weights = _build_path(args, robot)
-    weights = args.weights if args.weights is not None else default_weights
-    shipped = args.urdf is None and args.robot is None and args.tip_offset is None
-    q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if shipped else None)
-    ga_options, ps_options = _options(args)
-    obstacles = _obstacles(args, robot)
-    _check_rate(args.rate, path.duration)
-    options = {
-        "method": args.method,
-        "formulation": args.formulation,
-        "weights": weights,
-        "q_init": q_init,
-        "seed": args.seed,
-        "ga_options": ga_options,
-        "ps_options": ps_options,
-        "tolerance": args.tolerance,
-        "deviation": args.deviation,
-        "velocity": _limits(args.max_velocity, robot, "--max-velocity"),
-        "acceleration": _limits(args.max_acceleration, robot, "--max-acceleration"),
-        "obstacles": obstacles,
-        "clearance": args.clearance,
-        "link_radius": args.link_radius,
-        "torque": _torque_limits(args.max_torque, robot),
-        "jerk": _limits(args.max_jerk, robot, "--max-jerk"),
-        "roadmap": None
-        if getattr(args, "roadmap_resolution", None) is None
-        else pr.roadmap.RoadmapOptions(resolution=float(np.deg2rad(args.roadmap_resolution))),
-        "keep_timing": args.keep_timing,
-    }
+    options = _plan_options(args, robot, path, default_weights)
+    ga_options = options["ga_options"]  # the progress bar counts the flags' generations, also with --scene
     if args.scene is not None:
         options = _scene_options(args, robot, options)
     background = _start_outputs(args, outputs)  # after the input is checked: bad input starts no process
@@ -408,6 +403,45 @@ def _plan_with(args: argparse.Namespace, outputs: contextlib.ExitStack) -> int:
                 process.wait()
     except KeyboardInterrupt:
         return _interrupted_after_search("plan", args.out, kept, "the finished plan")
+    return _report(args, result, written, collision)
+
+
+def _plan_options(
+    args: argparse.Namespace, robot: pr.PlanarRobot, path: pr.Path, default_weights: pr.Weights
+) -> dict[str, Any]:
+    """:func:`planar_redundant.plan`'s keyword arguments from plan's flags (checked in this order), before --scene's."""
+    weights = args.weights if args.weights is not None else default_weights
+    shipped = args.urdf is None and args.robot is None and args.tip_offset is None
+    q_init = _q_init(robot, args.q_init) if args.q_init is not None else (pr.paper.Q_INIT if shipped else None)
+    ga_options, ps_options = _options(args)
+    obstacles = _obstacles(args, robot)
+    _check_rate(args.rate, path.duration)
+    return {
+        "method": args.method,
+        "formulation": args.formulation,
+        "weights": weights,
+        "q_init": q_init,
+        "seed": args.seed,
+        "ga_options": ga_options,
+        "ps_options": ps_options,
+        "tolerance": args.tolerance,
+        "deviation": args.deviation,
+        "velocity": _limits(args.max_velocity, robot, "--max-velocity"),
+        "acceleration": _limits(args.max_acceleration, robot, "--max-acceleration"),
+        "obstacles": obstacles,
+        "clearance": args.clearance,
+        "link_radius": args.link_radius,
+        "torque": _torque_limits(args.max_torque, robot),
+        "jerk": _limits(args.max_jerk, robot, "--max-jerk"),
+        "roadmap": None
+        if getattr(args, "roadmap_resolution", None) is None
+        else pr.roadmap.RoadmapOptions(resolution=float(np.deg2rad(args.roadmap_resolution))),
+        "keep_timing": args.keep_timing,
+    }
+
+
+def _report(args: argparse.Namespace, result: pr.Plan, written: list[str], collision: pr.CollisionError | None) -> int:
+    """What plan prints once its files are written (the plan, its stages, clearance, contract), and its exit status."""
     say(result.summary())
     for stage in result.stages:
         say(_stage_line(stage))
