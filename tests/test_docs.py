@@ -75,6 +75,7 @@ def test_a_broken_reference_or_link_fails_the_build(tmp_path: Path) -> None:
     shutil.copytree(DOCS, copy / "docs", symlinks=True)
     for item in ("notebooks", "planar_redundant", "benchmarks"):
         (copy / item).symlink_to(ROOT / item, target_is_directory=True)
+    (copy / "README.md").symlink_to(ROOT / "README.md")  # the home page's snippets (the README's examples)
     # limits.md comes before reference/errors.md in the navigation: its warning is logged before the
     # reference aborts the build, so one build shows both.
     limits = copy / "docs" / "limits.md"
