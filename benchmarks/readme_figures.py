@@ -289,6 +289,40 @@ def cli_speed() -> str:
     return "\n".join(out)
 
 
+#: The limits of each case of benchmarks/bench_dynamics.py (its cases()), as the table names them.
+DYNAMICS_LIMITS = {
+    ("paper line", "v, a"): "1.5 rad/s, 8 rad/s^2",
+    ("paper line", "v, a, tau"): "+ 0.35 / 0.12 / 0.03 N m",
+    ("paper circle", "v, a"): "1.5 rad/s, 8 rad/s^2",
+    ("paper circle", "v, a, tau"): "+ 0.35 / 0.12 / 0.03 N m",
+    ("vertical 4-link line", "v, a"): "3 rad/s, 20 rad/s^2",
+    ("vertical 4-link line", "v, a, tau"): "+ 8 / 4 / 2 N m",
+}
+
+
+def dynamics() -> str:
+    """Durations under velocity / acceleration / torque limits against toppra, the MuJoCo tip error and the
+    peak jerk, per case (``bench_dynamics.md``'s first and MuJoCo tables)."""
+    tables = _tables("bench_dynamics.md")
+    (timing,) = [t for t in tables if t and "ours / collocated" in t[0]]
+    (mujoco,) = [t for t in tables if t and "tip from desired path, max [mm]" in t[0]]
+    tip = {r["case"]: r["tip from desired path, max [mm]"] for r in mujoco}
+    grid = read_line("bench_dynamics.md", r"(\d+) uniform grid points").group(1)
+    rows = [
+        f"| case | limits | ours [s] | toppra collocated, {int(grid):,} points [s] | ours / collocated "
+        "| toppra interpolated [s] | MuJoCo tip from path, max [mm] | peak jerk [rad/s^3] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in timing:
+        limits = DYNAMICS_LIMITS.get((r["case"], r["limits"]), r["limits"])
+        mj = tip.get(r["case"], "") if "tau" in r["limits"] else ""
+        rows.append(
+            f"| {r['case']} | {limits} | {r['ours [s]']} | {r['toppra collocated [s]']} | {r['ours / collocated']} "
+            f"| {r['toppra interpolated [s]']} | {mj} | {float(r['peak jerk [rad/s^3]']):.2g} |"
+        )
+    return "\n".join(rows)
+
+
 def jerk() -> str:
     """Durations and peak jerks with and without ``jerk=`` (``bench_dynamics.md``'s jerk table)."""
     (table,) = [t for t in _tables("bench_dynamics.md") if t and "jerk limit [rad/s^3]" in t[0]]
@@ -319,6 +353,7 @@ FIGURES: dict[str, Callable[[], str]] = {
     "drift-table": drift_table,
     "cli-speed": cli_speed,
     "jerk": jerk,
+    "dynamics": dynamics,
 }
 
 
