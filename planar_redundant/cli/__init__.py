@@ -17,7 +17,8 @@ def run() -> None:
     The process ends without the interpreter's teardown (0.1-0.2 s of freeing Pinocchio's, numba's and
     matplotlib's modules after the last line is printed): by then every file is written and closed
     (atomically), every process and server the command started is ended (by the code that started it),
-    and the streams are flushed here. ``main`` itself returns, for callers in a Python process.
+    and the streams are flushed here. Under a profiler or a tracer (``python -m cProfile``, coverage) it
+    exits normally, so that they write their data. ``main`` itself returns, for callers in a Python process.
     """
     code = main()
     for stream in (sys.stdout, sys.stderr):
@@ -25,5 +26,8 @@ def run() -> None:
             stream.flush()
         except (OSError, ValueError):  # a closed pipe: main already said what it could
             pass
+    if sys.gettrace() is not None or sys.getprofile() is not None:
+        # A profiler or coverage tool writes its data at the interpreter's exit: a normal exit.
+        sys.exit(code)
     logging.shutdown()
     os._exit(code)
