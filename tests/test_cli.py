@@ -453,3 +453,18 @@ def test_csv_with_a_time_column_allows_a_pause(tmp_path: Path) -> None:
     mixed.write_text("0.8,0.4,0\n0.5,0.6\n")
     with pytest.raises(pr.InvalidPathError, match=r"mixed\.csv line 2: expected 3 columns"):
         cli.read_points_csv(mixed)
+
+
+def test_the_command_ends_without_teardown_but_exits_normally_under_a_profiler(tmp_path: Path) -> None:
+    """planar_redundant.cli.run ends the process at once after its work (os._exit): the exit status is main's,
+    stdout is flushed; under cProfile (a profiler writes its data at exit) the exit is a normal one."""
+    urdf = str(ROOT / "urdf" / "planar_3r.urdf")
+    ok = run("info", urdf, cwd=tmp_path)
+    assert ok.returncode == 0 and "planar_3r" in ok.stdout, ok.stderr
+    bad = run("info", urdf, "--tip", "no_such_link", cwd=tmp_path)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    prof = tmp_path / "cli.prof"
+    proc = subprocess.run([sys.executable, "-m", "cProfile", "-o", str(prof), "-m", "planar_redundant", "info", urdf],
+                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert proc.returncode == 0 and prof.stat().st_size > 0

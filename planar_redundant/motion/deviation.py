@@ -17,6 +17,8 @@ segments are halved until every one is within ``d`` at every sample of a
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from planar_redundant.errors import UnreachableError
@@ -43,6 +45,21 @@ def sample_times(motion: Motion, rate: float = 1000.0, per_segment: int = 64) ->
     u = np.linspace(0.0, 1.0, per_segment + 1)
     local = (arrival[:-1, None] + u[None, :] * np.diff(arrival)[:, None]).ravel()
     return np.unique(np.concatenate([motion.dense_times(rate), local]))
+
+
+def _sample_blocks(motion: Motion, rate: float = 1000.0, per_segment: int = 64) -> Iterator[np.ndarray]:
+    """:func:`sample_times` a block of knot intervals at a time (about :data:`CHUNK` samples each): together the
+    same times, those on a block's last arrival in both blocks."""
+    arrival = motion.arrival_times
+    dense = motion.dense_times(rate)
+    u = np.linspace(0.0, 1.0, per_segment + 1)
+    m = arrival.size - 1
+    step = max(1, CHUNK // (per_segment + 1))
+    for a in range(0, m, step):
+        b = min(a + step, m)
+        local = (arrival[a:b, None] + u[None, :] * np.diff(arrival[a : b + 1])[:, None]).ravel()
+        lo, hi = np.searchsorted(dense, arrival[a], side="left"), np.searchsorted(dense, arrival[b], side="right")
+        yield np.unique(np.concatenate([dense[lo:hi], local]))
 
 
 def deviation_profile(
@@ -150,14 +167,13 @@ def _worst_per_segment(
     """The motion through ``q`` (the C2 scheme when ``smooth``) and its largest deviation [m] on each of the
     (n - 1) segments of ``path``."""
     motion = Motion.through(path.times, q, periodic, smooth=smooth, rest_acceleration=rest_acceleration)
-    # deviation_profile's samples, evaluated in chunks of CHUNK: each sample's deviation is computed
-    # alone, so the worst per segment is the same, in memory bounded whatever the via points
-    # (100,000 via points make 6.5 million samples: 1.5 GB at once).
-    t = sample_times(motion)
+    # deviation_profile's samples (sample_times), made and evaluated a block of knot intervals at a time:
+    # each sample's deviation is computed alone, so the worst per segment is the same, in memory bounded
+    # whatever the via points (100,000 via points make 6.5 million samples: 1.5 GB at once, and the
+    # sorted union of their times alone 200 MB).
     arrival = motion.arrival_times
     worst = np.zeros(path.n - 1)
-    for a in range(0, t.size, CHUNK):
-        chunk = t[a : a + CHUNK]
+    for chunk in _sample_blocks(motion):
         tip = robot.fk_unchecked(motion.positions(chunk))
         segment = np.clip(np.searchsorted(arrival, chunk, side="right") - 1, 0, path.n - 2)
         np.maximum.at(worst, segment, path.distance_to_segment(segment, tip))
