@@ -24,12 +24,21 @@ import math
 import os
 import pathlib
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "decode", "encode", "joint_trajectory_json", "trajectory_csv"]
+__all__ = [
+    "atomic_write_bytes",
+    "atomic_write_chunks",
+    "atomic_write_text",
+    "compact_json_chunks",
+    "decode",
+    "encode",
+    "joint_trajectory_json",
+    "trajectory_csv",
+]
 
 #: Strings that stand for non-finite floats in the JSON.
 _NON_FINITE = ("nan", "inf", "-inf")
@@ -147,12 +156,37 @@ def atomic_write_text(filename: str | os.PathLike[str], text: str) -> pathlib.Pa
 
 
 def atomic_write_bytes(filename: str | os.PathLike[str], data: bytes) -> pathlib.Path:
-    """Write ``data`` to ``filename`` via a temporary file in the same directory and ``os.replace``.
+    """Write ``data`` to ``filename`` atomically: :func:`atomic_write_chunks` with one chunk."""
+    return atomic_write_chunks(filename, (data,))
+
+
+def compact_json_chunks(value: dict[str, Any]) -> Iterator[bytes]:
+    """``json.dumps(value, separators=(",", ":"), allow_nan=False)`` as UTF-8, a top-level (and a nested dict's)
+    value at a time, each released from ``value`` (which is emptied) once encoded; a callable value is called
+    when its turn comes. The same bytes, without the whole text, its bytes and all of ``value`` in memory at
+    once (a 100,000-point plan: 43 MB of text, 115 MB of Python lists)."""
+    yield b"{"
+    for k, key in enumerate(list(value)):
+        item = value.pop(key)
+        if callable(item):  # made when written (the large entries of a plan: Plan._json_items)
+            item = item()
+        head = ("," if k else "") + json.dumps(key) + ":"
+        if isinstance(item, dict) and item:
+            yield head.encode("utf-8")
+            yield from compact_json_chunks(item)
+        else:
+            yield (head + json.dumps(item, separators=(",", ":"), allow_nan=False)).encode("utf-8")
+        del item
+    yield b"}"
+
+
+def atomic_write_chunks(filename: str | os.PathLike[str], chunks: Iterable[bytes]) -> pathlib.Path:
+    """Write ``chunks`` (in order) to ``filename`` via a temporary file in the same directory and ``os.replace``.
 
     The temporary file is flushed to disk before the rename and the directory
     after it, so ``filename`` holds either its previous content or all of
     ``data``, even across a crash; on any error (Ctrl-C included) the temporary
-    file is removed and ``filename`` is left untouched. The file gets the mode
+    file is removed and ``filename`` is left untouched (also when making a chunk fails). The file gets the mode
     of the file it replaces, or the usual ``0o666 & ~umask`` for a new file
     (not ``mkstemp``'s private 0o600). Returns the path written.
     """
@@ -161,7 +195,8 @@ def atomic_write_bytes(filename: str | os.PathLike[str], data: bytes) -> pathlib
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
+            for chunk in chunks:
+                handle.write(chunk)
             handle.flush()
             os.fsync(handle.fileno())
             with contextlib.suppress(OSError):

@@ -57,3 +57,31 @@ def test_pinv_on_ten_thousand_via_points_tracks_each_to_pinocchios_fk() -> None:
     assert plan.success
     errors = np.linalg.norm(robot.fk_pinocchio(plan.q[::97]) - path.points[::97], axis=1)
     assert errors.max() < 1e-12
+
+
+def test_a_long_plan_is_saved_value_by_value_as_the_same_compact_bytes(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Plan.save above COMPACT_ABOVE writes the compact JSON value by value (planar_redundant._io.compact_json_chunks):
+    the file is byte for byte json.dumps of to_dict (compact), it loads back equal, and a chunk that fails to encode
+    leaves no file behind (atomic)."""
+    import json
+
+    import planar_redundant.planning.result as result
+    from planar_redundant import _io
+
+    robot = pr.PlanarRobot.default()
+    post = pr.obstacles.Circle((-0.042, 0.603), 0.04)
+    plan = pr.plan(robot, pr.paper.line_path(), obstacles=[post], clearance=0.01, velocity=1.0, acceleration=5.0, seed=0)
+    monkeypatch.setattr(result, "COMPACT_ABOVE", 0)
+    out = plan.save(tmp_path / "plan.json")
+    assert out.read_bytes() == json.dumps(plan.to_dict(), separators=(",", ":"), allow_nan=False).encode("utf-8")
+    assert out.read_bytes() == plan.to_json(compact=True).encode("utf-8")
+    assert pr.Plan.load(out) == plan
+    # Nested dicts, empty dicts, callables, non-ASCII: json.dumps's bytes.
+    value = {"a": {"b": [1.5, 2], "c": {}}, "d": lambda: {"e": "é"}, "f": None}
+    assert b"".join(_io.compact_json_chunks(dict(value))) == json.dumps(
+        {"a": {"b": [1.5, 2], "c": {}}, "d": {"e": "é"}, "f": None}, separators=(",", ":")
+    ).encode("utf-8")
+    bad = {"ok": 1, "later": lambda: float("nan")}  # allow_nan=False: fails mid-file
+    with pytest.raises(ValueError):
+        _io.atomic_write_chunks(tmp_path / "bad.json", _io.compact_json_chunks(bad))
+    assert not list(tmp_path.glob("*bad.json*"))

@@ -18,7 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from planar_redundant._io import atomic_write_text, joint_trajectory_json, trajectory_csv
+from planar_redundant._io import (
+    atomic_write_chunks,
+    atomic_write_text,
+    compact_json_chunks,
+    joint_trajectory_json,
+    trajectory_csv,
+)
 from planar_redundant._io import decode as _decode
 from planar_redundant._io import encode as _encode
 from planar_redundant._validate import real
@@ -331,17 +337,22 @@ class Plan:
 
     # -- JSON -----------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
+        return {key: value() if callable(value) else value for key, value in self._json_items().items()}
+
+    def _json_items(self) -> dict[str, Any]:
+        """:meth:`to_dict`, the entries that grow with the via points as functions that make them (for
+        :meth:`save`, which makes and writes them one at a time)."""
         return {
             "format": FORMAT,
             "robot_name": self.robot_name,
             "joint_names": list(self.joint_names),
             "method": self.method,
             "formulation": self.formulation,
-            "path": _encode(self.path.to_dict()),
+            "path": lambda: _encode(self.path.to_dict()),
             # Numbers as floats whatever type they were given in, so that loading
             # (which reads floats) gives back the same JSON.
-            "q": _encode(np.asarray(self.q, dtype=float)),
-            "positions": _encode(np.asarray(self.positions, dtype=float)),
+            "q": lambda: _encode(np.asarray(self.q, dtype=float)),
+            "positions": lambda: _encode(np.asarray(self.positions, dtype=float)),
             "q_init": _encode(np.asarray(self.q_init, dtype=float)),
             "terms": {str(k): _encode(float(v)) for k, v in self.terms.items()},
             "weights": [_encode(float(w)) for w in self.weights],
@@ -351,8 +362,8 @@ class Plan:
             "seed": None if self.seed is None else int(self.seed),
             "interrupted": bool(self.interrupted),
             "tolerance": _encode(float(self.tolerance)),
-            "motion": None if self.motion is None else _encode(self.motion.to_dict()),
-            "inserted": None if self.inserted is None else [bool(v) for v in np.asarray(self.inserted)],
+            "motion": lambda: None if self.motion is None else _encode(self.motion.to_dict()),
+            "inserted": lambda: None if self.inserted is None else [bool(v) for v in np.asarray(self.inserted)],
             "deviation": None if self.deviation is None else _encode(float(self.deviation)),
             "limits": _encode(self.limits),
             "obstacles": [_encode(o.to_dict()) for o in self.obstacles],
@@ -414,7 +425,10 @@ class Plan:
         """
         if not isinstance(filename, (str, os.PathLike)):
             raise PlanarRedundantError(f"filename={filename!r}: expected a path (str or os.PathLike)")
-        return atomic_write_text(filename, self.to_json(compact=self.q.shape[0] > COMPACT_ABOVE))
+        if self.q.shape[0] > COMPACT_ABOVE:
+            # The same bytes as to_json(compact=True), written value by value (memory: planar_redundant._io).
+            return atomic_write_chunks(filename, compact_json_chunks(self._json_items()))
+        return atomic_write_text(filename, self.to_json())
 
     @classmethod
     def load(cls, filename: str | os.PathLike[str]) -> Plan:

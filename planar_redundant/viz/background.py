@@ -51,7 +51,7 @@ def worthwhile() -> bool:
     """Whether a background process would run beside this one: a core is idle (or :data:`ENV` says so).
 
     The overlap pays only on a core that would otherwise idle: with every core busy (the 1-minute
-    load average at or above the cores this process may use, minus one half) the second process only adds its
+    load average at or above the cores this process may use) the second process only adds its
     own imports to the work, and rendering in this process after the search is as fast or faster
     (measured in benchmarks/results/bench_cli.md on a 2-core machine at load 5-8).
     """
@@ -66,8 +66,9 @@ def worthwhile() -> bool:
         load = os.getloadavg()[0]
     except (AttributeError, OSError):  # Windows: no load average
         return cores >= 2
-    # Below cores - 1/2: a user's own back-to-back commands keep the 1-minute average near 1 on their own.
-    return cores >= 2 and load < cores - 0.5
+    # Below the cores: a user's own back-to-back commands keep the 1-minute average between 1 and 2 on their
+    # own, where the overlap still pays (benchmarks/results/bench_cli.md: 2.4 s against 2.8 s at load 1.3-1.9).
+    return cores >= 2 and load < cores
 
 
 def render(kind: str, robot: Any, plan: Any, target: Path, options: dict[str, Any]) -> list[Path]:
