@@ -62,9 +62,13 @@ def test_bench_motion_quick_prints_its_tables(tmp_path: Path) -> None:
 def test_bench_cli_quick_prints_its_tables(tmp_path: Path) -> None:
     out = tmp_path / "bench_cli.md"
     text = _run("bench_cli.py", "--out", str(out))
-    assert "| flags | wall [s] | planning [s] | overhead [s] |" in text
-    for flags in ("figures + HTML (default)", "--no-html", "--no-figures", "--no-figures --no-html"):
-        assert any(line.startswith(f"| {flags} |") for line in text.splitlines()), flags
+    """Every row of issue 27's table for this tree, the floors, and the phases of one default command."""
+    assert "| what the user runs | after (this tree) | target |" in text
+    for what in ("`planar-redundant plan --path line` (defaults: figures, HTML)", "the same with `--no-figures --no-html`",
+                 "`import planar_redundant`", "default plan (`gps+smooth`): first in a fresh process / warm",
+                 "first `pr.retime` in a process / the second"):  # fmt: skip
+        assert any(line.startswith(f"| {what} | ") and line.count(" s") >= 1 for line in text.splitlines()), what
+    assert "| numba + its first cached kernel call (numba's registries) |" in text and "Floor of `plan --no-figures" in text
     assert "| robot loading |" in text and "| HTML export |" in text
     assert out.read_text() == text
 
