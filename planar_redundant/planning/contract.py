@@ -198,7 +198,45 @@ def check(
     out: list[Violation] = []
     names = list(robot.joint_names)
     user = np.ones(q.shape[0], dtype=bool) if inserted is None else ~np.asarray(inserted, dtype=bool)
-    errors = np.linalg.norm(robot.fk_unchecked(q[user]) - user_path.points, axis=1)
+    _tracking_violation(robot, user_path, q[user], tolerance, out)
+    t = check_times(motion)
+    arrival_user = motion.arrival_times[user]
+    lower, upper = np.asarray(limits["lower"], dtype=float), np.asarray(limits["upper"], dtype=float)
+    segment = np.clip(np.searchsorted(arrival_user, t, side="right") - 1, 0, max(user_path.n - 2, 0))
+    check_scene = bool(scene is not None and not scene.empty and scene.n_pairs)
+    dev, position_hits, clear_min = _sampled(robot, user_path, motion, t, segment, lower, upper, scene if check_scene else None)
+    measured["deviation"] = float(dev.max()) if dev.size else 0.0
+    if bound is not None and user_path.n > 1:
+        _deviation_violation(dev, t, segment, bound, out)
+    for when, j, side, value in position_hits:
+        limit = float((lower if side == "lower" else upper)[j])
+        out.append(
+            Violation(
+                "position",
+                value,
+                limit,
+                when,
+                names[j],
+                f"joint {names[j]} reaches {value:.6g} at t = {when:.4g} s, beyond its {side} limit {limit:.6g}",
+            )
+        )
+    _rate_violations(robot, motion, limits, names, out)
+    torque = np.asarray(limits.get("torque", np.full(len(names), np.inf)), dtype=float)
+    if np.any(np.isfinite(torque)):
+        _torque_violation(robot, motion, torque, names, out)
+    jerk = np.asarray(limits.get("jerk", np.full(len(names), np.inf)), dtype=float)
+    if np.any(np.isfinite(jerk)):
+        _jerk_violation(robot, motion, jerk, names, out)
+    if check_scene and clear_min[0] < scene.clearance - LENGTH_SLACK:
+        _clearance_violation(scene, clear_min, t, segment, out)
+    return out
+
+
+def _tracking_violation(
+    robot: PlanarRobot, user_path: Path, q_user: np.ndarray, tolerance: float, out: list[Violation]
+) -> None:
+    """The worst of the user's via points off target by more than ``tolerance`` [m], appended to ``out``."""
+    errors = np.linalg.norm(robot.fk_unchecked(q_user) - user_path.points, axis=1)
     off = np.flatnonzero(~(errors <= tolerance))
     if off.size:
         k = int(off[np.argmax(np.nan_to_num(errors[off], nan=np.inf))])
@@ -213,15 +251,25 @@ def check(
                 f"{off.size} of {user_path.n} via points off target",
             )
         )
-    t = check_times(motion)
-    arrival_user = motion.arrival_times[user]
-    lower, upper = np.asarray(limits["lower"], dtype=float), np.asarray(limits["upper"], dtype=float)
-    segment = np.clip(np.searchsorted(arrival_user, t, side="right") - 1, 0, max(user_path.n - 2, 0))
-    # In chunks, so that a path of 100,000 via points checks in bounded memory.
+
+
+def _sampled(
+    robot: PlanarRobot,
+    user_path: Path,
+    motion: Motion,
+    t: np.ndarray,
+    segment: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    scene: Any,
+) -> tuple[np.ndarray, list[tuple[float, int, str, float]], tuple[float, int, int]]:
+    """What the samples ``t`` (m,) [s] of the motion show, in chunks (a path of 100,000 via points checks in
+    bounded memory): ``(deviation (m,) [m], position hits, closest approach)``. A position hit is
+    ``(time, joint, side, value)``, the first sample beyond each side's limit; the closest approach
+    ``(distance [m], sample, pair)`` over ``scene``'s pairs (``(inf, -1, -1)`` without a scene)."""
     dev = np.zeros(t.size)
     position_hits: list[tuple[float, int, str, float]] = []
     clear_min = (np.inf, -1, -1)
-    check_scene = scene is not None and not scene.empty and scene.n_pairs
     for a in range(0, t.size, CHUNK):
         b = min(a + CHUNK, t.size)
         qs = motion.positions(t[a:b])
@@ -231,48 +279,47 @@ def check(
             if bad.any() and not any(hit[2] == side for hit in position_hits):
                 k, j = np.argwhere(bad)[0]
                 position_hits.append((float(t[a + k]), int(j), side, float(qs[k, j])))
-        if check_scene:
+        if scene is not None:
             d = scene.distances(qs)
             flat = int(np.argmin(d))
             k, pair = divmod(flat, d.shape[1])
             if d[k, pair] < clear_min[0]:
                 clear_min = (float(d[k, pair]), a + k, pair)
-    measured["deviation"] = float(dev.max()) if dev.size else 0.0
-    if bound is not None and user_path.n > 1:
-        k = int(np.argmax(dev))
-        if dev[k] > bound + LENGTH_SLACK:
-            seg = int(segment[k])
-            count = np.unique(segment[dev > bound + LENGTH_SLACK]).size
-            out.append(
-                Violation(
-                    "deviation",
-                    float(dev[k]),
-                    bound,
-                    float(t[k]),
-                    seg,
-                    f"the tip leaves the desired path by {dev[k]:.3e} m > deviation bound {bound:g} m between via "
-                    f"points {seg} and {seg + 1} (t = {t[k]:.4g} s)"
-                    + (f", and on {count - 1} more segment(s)" if count > 1 else ""),
-                )
-            )
-    for when, j, side, value in position_hits:
-        limit = float((lower if side == "lower" else upper)[j])
+    return dev, position_hits, clear_min
+
+
+def _deviation_violation(
+    dev: np.ndarray, t: np.ndarray, segment: np.ndarray, bound: float, out: list[Violation]
+) -> None:
+    """The largest sampled deviation ``dev`` [m] beyond ``bound`` [m], with how many segments exceed it."""
+    k = int(np.argmax(dev))
+    if dev[k] > bound + LENGTH_SLACK:
+        seg = int(segment[k])
+        count = np.unique(segment[dev > bound + LENGTH_SLACK]).size
         out.append(
             Violation(
-                "position",
-                value,
-                limit,
-                when,
-                names[j],
-                f"joint {names[j]} reaches {value:.6g} at t = {when:.4g} s, beyond its {side} limit {limit:.6g}",
+                "deviation",
+                float(dev[k]),
+                bound,
+                float(t[k]),
+                seg,
+                f"the tip leaves the desired path by {dev[k]:.3e} m > deviation bound {bound:g} m between via "
+                f"points {seg} and {seg + 1} (t = {t[k]:.4g} s)"
+                + (f", and on {count - 1} more segment(s)" if count > 1 else ""),
             )
         )
+
+
+def _rate_violations(
+    robot: PlanarRobot, motion: Motion, limits: dict[str, Any], names: list[str], out: list[Violation]
+) -> None:
+    """The joint furthest over its velocity limit and over its acceleration limit (:func:`peak_rates`)."""
     qd_peak, qd_time, qdd_peak, qdd_time = peak_rates(motion)
-    for kind, peak, when, key, unit in (
-        ("velocity", qd_peak, qd_time, "velocity", "/s"),
-        ("acceleration", qdd_peak, qdd_time, "acceleration", "/s^2"),
+    for kind, peak, when, unit in (
+        ("velocity", qd_peak, qd_time, "/s"),
+        ("acceleration", qdd_peak, qdd_time, "/s^2"),
     ):
-        lim = np.asarray(limits.get(key, np.full(len(names), np.inf)), dtype=float)
+        lim = np.asarray(limits.get(kind, np.full(len(names), np.inf)), dtype=float)
         with np.errstate(invalid="ignore", divide="ignore"):
             ratio = np.where(np.isfinite(lim), peak / lim, 0.0)
         j = int(np.argmax(ratio))
@@ -290,29 +337,27 @@ def check(
                     f"limit {lim[j]:.4g} {base}{unit}" + (f" ({over.size} joints over their limits)" if over.size > 1 else ""),
                 )
             )
-    torque = np.asarray(limits.get("torque", np.full(len(names), np.inf)), dtype=float)
-    if np.any(np.isfinite(torque)):
-        _torque_violation(robot, motion, torque, names, out)
-    jerk = np.asarray(limits.get("jerk", np.full(len(names), np.inf)), dtype=float)
-    if np.any(np.isfinite(jerk)):
-        _jerk_violation(robot, motion, jerk, names, out)
-    if check_scene and clear_min[0] < scene.clearance - LENGTH_SLACK:
-        distance, k, pair = clear_min
-        link, other = scene.pair_names[pair]
-        seg = int(segment[k])
-        out.append(
-            Violation(
-                "clearance",
-                distance,
-                float(scene.clearance),
-                float(t[k]),
-                (link, other),
-                f"collides: {link} "
-                + (f"penetrates {other} by {-distance:.4g} m" if distance < 0 else f"comes within {distance:.4g} m of {other}")
-                + f" at t = {t[k]:.4g} s (between via points {seg} and {seg + 1}), below the clearance {scene.clearance:g} m",
-            )
+
+
+def _clearance_violation(
+    scene: Any, clear_min: tuple[float, int, int], t: np.ndarray, segment: np.ndarray, out: list[Violation]
+) -> None:
+    """The closest approach ``clear_min`` (distance [m], sample, pair) below the scene's clearance."""
+    distance, k, pair = clear_min
+    link, other = scene.pair_names[pair]
+    seg = int(segment[k])
+    out.append(
+        Violation(
+            "clearance",
+            distance,
+            float(scene.clearance),
+            float(t[k]),
+            (link, other),
+            f"collides: {link} "
+            + (f"penetrates {other} by {-distance:.4g} m" if distance < 0 else f"comes within {distance:.4g} m of {other}")
+            + f" at t = {t[k]:.4g} s (between via points {seg} and {seg + 1}), below the clearance {scene.clearance:g} m",
         )
-    return out
+    )
 
 
 def jerk_times(motion: Motion) -> np.ndarray:

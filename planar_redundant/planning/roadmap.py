@@ -396,6 +396,64 @@ def search(
     raise failure
 
 
+class _EdgeChecks:
+    """The lazy fine checks of the roadmap's edges: the arrays of :func:`_chain`, updated in place.
+
+    ``value`` / ``blocking`` (E,): the least clearance [m] found on each edge and what blocks it; ``ok``: the
+    edges still usable; ``fine``: those checked finely; ``layer_done`` (n - 1,): the layer pairs whose usable
+    edges were all checked finely (after one of them failed).
+    """
+
+    def __init__(
+        self,
+        graph: _Graph,
+        edge_offsets: np.ndarray,
+        value: np.ndarray,
+        blocking: np.ndarray,
+        ok: np.ndarray,
+        fine: np.ndarray,
+        layer_done: np.ndarray,
+        c: float,
+    ) -> None:
+        self.graph, self.edge_offsets, self.c = graph, edge_offsets, c
+        self.value, self.blocking, self.ok, self.fine, self.layer_done = value, blocking, ok, fine, layer_done
+
+    def refute(self, chain: list[int], offsets: np.ndarray) -> bool:
+        """Check the edges of ``chain`` (global node indices, one per layer) finely; True if one fails (the
+        chain is refuted, and the failed edges are no longer usable)."""
+        graph, c = self.graph, self.c
+        value, blocking, ok, fine = self.value, self.blocking, self.ok, self.fine
+        failed = False
+        for i in range(len(chain) - 1):
+            lo, hi = self.edge_offsets[i], self.edge_offsets[i + 1]
+            a, b = chain[i] - offsets[i], chain[i + 1] - offsets[i + 1]
+            pairs = graph.pair_of[i]
+            e = int(np.flatnonzero((pairs[:, 0] == a) & (pairs[:, 1] == b))[0])
+            if fine[lo + e]:
+                continue
+            G = graph.fine_G(i)
+            v, w = graph.check(i, np.array([e]), G, c)
+            fine[lo + e] = True
+            value[lo + e], blocking[lo + e] = (
+                min(value[lo + e], v[0]),
+                w[0] if v[0] < value[lo + e] else blocking[lo + e],
+            )
+            if v[0] < c:
+                ok[lo + e] = False
+                failed = True
+                if not self.layer_done[i]:
+                    # One edge of this layer pair failed its fine check: check them all, once.
+                    idx = np.flatnonzero(ok[lo:hi] & ~fine[lo:hi])
+                    v_all, w_all = graph.check(i, idx, G, c)
+                    better = v_all < value[lo + idx]
+                    value[lo + idx] = np.minimum(value[lo + idx], v_all)
+                    blocking[lo + idx[better]] = w_all[better]
+                    ok[lo + idx] = v_all >= c
+                    fine[lo + idx] = True
+                    self.layer_done[i] = True
+        return failed
+
+
 def _chain(
     robot: PlanarRobot,
     path: Path,
@@ -436,6 +494,7 @@ def _chain(
         if velocity is None
         else graph.step_time(np.broadcast_to(q_init, nodes[0].shape), nodes[0])
     )
+    edges = _EdgeChecks(graph, edge_offsets, value, blocking, ok, fine, layer_done, c)
     rounds = 0
     while True:
         rounds += 1
@@ -458,39 +517,12 @@ def _chain(
                 sampled,
                 dist,
             )
+        # The cheapest chain, back-tracked from the last layer's cheapest node.
         chain = [int(offsets[n - 1] + np.argmin(cost[offsets[n - 1] : offsets[n]]))]
         for _ in range(n - 1):
             chain.append(int(parent[chain[-1]]))
         chain = chain[::-1]
-        failed = False
-        for i in range(n - 1):
-            lo, hi = edge_offsets[i], edge_offsets[i + 1]
-            a, b = chain[i] - offsets[i], chain[i + 1] - offsets[i + 1]
-            pairs = graph.pair_of[i]
-            e = int(np.flatnonzero((pairs[:, 0] == a) & (pairs[:, 1] == b))[0])
-            if fine[lo + e]:
-                continue
-            G = graph.fine_G(i)
-            v, w = graph.check(i, np.array([e]), G, c)
-            fine[lo + e] = True
-            value[lo + e], blocking[lo + e] = (
-                min(value[lo + e], v[0]),
-                w[0] if v[0] < value[lo + e] else blocking[lo + e],
-            )
-            if v[0] < c:
-                ok[lo + e] = False
-                failed = True
-                if not layer_done[i]:
-                    # One edge of this layer pair failed its fine check: check them all, once.
-                    idx = np.flatnonzero(ok[lo:hi] & ~fine[lo:hi])
-                    v_all, w_all = graph.check(i, idx, G, c)
-                    better = v_all < value[lo + idx]
-                    value[lo + idx] = np.minimum(value[lo + idx], v_all)
-                    blocking[lo + idx[better]] = w_all[better]
-                    ok[lo + idx] = v_all >= c
-                    fine[lo + idx] = True
-                    layer_done[i] = True
-        if not failed:
+        if not edges.refute(chain, offsets):
             break
     q = np.stack([nodes[i][chain[i] - offsets[i]] for i in range(n)])
     if graph.continuous.any():
