@@ -222,10 +222,11 @@ def _solve_row(
 ) -> float:
     """Damped Newton of one configuration ``q (n,)`` (clipped into the limits, updated in place) to the tip
     target ``(tx, ty)`` [m]: :func:`planar_redundant.paths.ik.solve_reference`'s iteration for one row.
-    Returns the remaining position error [m]. ``work (5, n)`` is scratch."""
+    Returns the remaining position error [m]. ``work (7, n)`` is scratch."""
     n = q.shape[0]
-    J, Jt, phi, dq, trial = work[0:2], work[2:4], work[4], np.empty(n), np.empty(n)
-    _clip_add(q, np.zeros(n), lower, upper)
+    J, Jt, phi, dq, trial = work[0:2], work[2:4], work[4], work[5], work[6]
+    for k in range(n):
+        q[k] = min(max(q[k], lower[k]), upper[k])
     x, y = _tip_and_jacobian(q, signs, a_cos, a_sin, w0, d, J, phi)
     ex, ey = tx - x, ty - y
     err = math.hypot(ex, ey)
@@ -236,21 +237,15 @@ def _solve_row(
         lam = damping * min(1.0, err * 1e3)
         _dls_update(J, ex, ey, lam, max_step, dq)
         # Active set: a joint on a limit that the step pushes further out is frozen (its Jacobian
-        # column removed) and the step recomputed with the others.
+        # column removed, so its step is 0) and the step recomputed with the others.
         blocked = False
         for k in range(n):
-            if (q[k] <= lower[k] + 1e-12 and dq[k] < 0.0) or (q[k] >= upper[k] - 1e-12 and dq[k] > 0.0):
-                blocked = True
+            frozen = (q[k] <= lower[k] + 1e-12 and dq[k] < 0.0) or (q[k] >= upper[k] - 1e-12 and dq[k] > 0.0)
+            Jt[0, k] = 0.0 if frozen else J[0, k]
+            Jt[1, k] = 0.0 if frozen else J[1, k]
+            blocked = blocked or frozen
         if blocked:
-            for k in range(n):
-                out = (q[k] <= lower[k] + 1e-12 and dq[k] < 0.0) or (q[k] >= upper[k] - 1e-12 and dq[k] > 0.0)
-                Jt[0, k] = 0.0 if out else J[0, k]
-                Jt[1, k] = 0.0 if out else J[1, k]
-                trial[k] = 1.0 if out else 0.0
             _dls_update(Jt, ex, ey, lam, max_step, dq)
-            for k in range(n):
-                if trial[k] == 1.0:
-                    dq[k] = 0.0
         for k in range(n):
             trial[k] = min(max(q[k] + dq[k], lower[k]), upper[k])
         x, y = _tip_and_jacobian(trial, signs, a_cos, a_sin, w0, d, Jt, phi)
@@ -285,7 +280,7 @@ def solve(
     b, n = q0.shape
     q = q0.copy()
     err = np.empty(b)
-    work = np.zeros((5, n))
+    work = np.zeros((7, n))
     for r in range(b):
         err[r] = _solve_row(q[r], targets[r, 0], targets[r, 1], lower, upper, signs, a_cos, a_sin, w0, d,
                             iterations, tol, damping, max_step, work)  # fmt: skip
@@ -312,7 +307,7 @@ def follow(
     b, n = q0.shape
     q = q0.copy()
     err = np.empty(b)
-    work = np.zeros((5, n))
+    work = np.zeros((7, n))
     last = waypoints.shape[0] - 1
     for r in range(b):
         row = q[r]

@@ -248,18 +248,15 @@ class _PathConstraint:
     solver wrappers (``LinearConstraint``).
     """
 
-    def __init__(self, rows: _GridRows, weights: np.ndarray, x_bound: float = 0.0) -> None:
-        from planar_redundant.motion._toppra import import_toppra
-
-        import_toppra()
-        from toppra.constraint import ConstraintType, DiscretizationType
+    def __init__(self, rows: _GridRows, weights: np.ndarray, x_bound: float = X_BOUND) -> None:
+        from toppra.constraint import ConstraintType, DiscretizationType  # imported by _timing_grid
 
         self.constraint_type = ConstraintType.CanonicalLinear
         self.discretization_type = DiscretizationType.Interpolation
         self.n_extra_vars = 0
         self.identical = True
         self.rows, self.weights = rows, weights
-        self.x_bound = x_bound or X_BOUND
+        self.x_bound = x_bound
 
     def get_constraint_type(self) -> Any:
         return self.constraint_type
@@ -408,6 +405,7 @@ def _timing_grid(
     """
     from planar_redundant.motion._toppra import import_toppra
 
+    # toppra's one import (without matplotlib) for everything below: _PathConstraint, _toppra.
     import_toppra().setup_logging("WARNING")
     knots = motion.knots
     flat = np.all(np.diff(motion.q, axis=0) == 0.0, axis=1)  # pauses: the arm holds still
@@ -509,10 +507,7 @@ def _grid_points(knots: np.ndarray, per_knot: int) -> np.ndarray:
 
 def _toppra(constraint: Any, path: _JointPath, gridpoints: np.ndarray, i: int, j: int) -> np.ndarray:
     """toppra's path velocities (K,) at ``gridpoints``, rest to rest, or InfeasibleLimitsError."""
-    from planar_redundant.motion._toppra import import_toppra
-
-    import_toppra()
-    import toppra.algorithm as algo
+    import toppra.algorithm as algo  # imported by _timing_grid
 
     instance = algo.TOPPRA(
         [constraint], path, gridpoints=gridpoints, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel"

@@ -110,11 +110,7 @@ def solve_reference(
     tol: float = 1e-14,
     damping: float = 1e-4,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Damped Newton from ``q0`` (b, n_joints) to ``targets`` (b, 2) [m], inside ``[lower, upper]``.
-
-    Returns:
-        ``(q, error)``: (b, n_joints) joints and (b,) remaining position errors [m].
-    """
+    """:func:`solve` as a numpy loop over the whole batch: the reference the compiled kernel is tested against."""
     q = np.clip(np.array(q0, dtype=float, copy=True), lower, upper)
     targets = np.asarray(targets, dtype=float)
     e = targets - robot.fk_unchecked(q)
@@ -144,8 +140,10 @@ def follow(
     upper: np.ndarray,
     tol: float = 1e-14,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Drive each configuration of ``q0`` (b, n_joints) through the tip positions ``waypoints`` (k, 2) [m] in order
-    (:func:`follow_reference`, compiled).
+    """Drive each configuration of ``q0`` (b, n_joints) through the tip positions ``waypoints`` (k, 2) [m] in order.
+
+    Two Newton updates per intermediate waypoint keep the arm on its branch
+    (resolved-rate tracking); the last waypoint is solved to ``tol``.
 
     Returns:
         ``(q, error)`` at the last waypoint: (b, n_joints) and (b,) [m].
@@ -167,14 +165,7 @@ def follow_reference(
     upper: np.ndarray,
     tol: float = 1e-14,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Drive each configuration of ``q0`` (b, n_joints) through the tip positions ``waypoints`` (k, 2) [m] in order.
-
-    Two Newton updates per intermediate waypoint keep the arm on its branch
-    (resolved-rate tracking); the last waypoint is solved to ``tol``.
-
-    Returns:
-        ``(q, error)`` at the last waypoint: (b, n_joints) and (b,) [m].
-    """
+    """:func:`follow` on the numpy :func:`solve_reference`: the reference the compiled kernel is tested against."""
     q = np.clip(np.array(q0, dtype=float, copy=True), lower, upper)
     b = q.shape[0]
     for w in waypoints[:-1]:

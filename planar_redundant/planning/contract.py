@@ -36,6 +36,7 @@ on paths so long that these would exceed :data:`MAX_SEGMENT_SAMPLES`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -372,15 +373,7 @@ def _jerk_violation(
     robot: PlanarRobot, motion: Motion, jerk: np.ndarray, names: list[str], out: list[Violation]
 ) -> None:
     """The jerk ``d^3q/dt^3`` of ``motion`` against ``jerk`` (n_joints,) [rad/s^3 or m/s^3] at :func:`jerk_times`."""
-    t = jerk_times(motion)
-    worst, when, joint = 0.0, 0.0, 0
-    for a in range(0, t.size, CHUNK):
-        j = np.abs(motion.jerk(t[a : a + CHUNK]))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ratio = np.where(np.isfinite(jerk), j / jerk, 0.0)
-        k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-        if ratio[k, i] > worst:
-            worst, when, joint = float(ratio[k, i]), float(t[a + k]), int(i)
+    worst, when, joint = _worst_ratio(jerk_times(motion), lambda t: np.abs(motion.jerk(t)), jerk)
     if worst > 1.0 + RATE_SLACK:
         base = "rad" if robot.joint_types[joint] != "prismatic" else "m"
         out.append(
@@ -396,6 +389,21 @@ def _jerk_violation(
         )
 
 
+def _worst_ratio(
+    t: np.ndarray, magnitude: Callable[[np.ndarray], np.ndarray], limit: np.ndarray
+) -> tuple[float, float, int]:
+    """``(ratio, time [s], joint)``: the largest ``magnitude(t) / limit`` over the samples ``t`` (m,), evaluated in
+    chunks (``magnitude``: (k,) times -> (k, n_joints) values; joints without a finite limit count 0)."""
+    worst, when, joint = 0.0, 0.0, 0
+    for a in range(0, t.size, CHUNK):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = np.where(np.isfinite(limit), magnitude(t[a : a + CHUNK]) / limit, 0.0)
+        k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+        if ratio[k, j] > worst:
+            worst, when, joint = float(ratio[k, j]), float(t[a + k]), int(j)
+    return worst, when, joint
+
+
 def _torque_violation(
     robot: PlanarRobot, motion: Motion, torque: np.ndarray, names: list[str], out: list[Violation]
 ) -> None:
@@ -403,15 +411,7 @@ def _torque_violation(
     (n_joints,) [N m or N], sampled as the velocities of a retimed motion are (:func:`peak_rates`)."""
     from planar_redundant.model.dynamics import motion_torques
 
-    t = rate_times(motion)
-    worst, when, joint = 0.0, 0.0, 0
-    for a in range(0, t.size, CHUNK):
-        tau = np.abs(motion_torques(robot, motion, t[a : a + CHUNK]))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ratio = np.where(np.isfinite(torque), tau / torque, 0.0)
-        k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-        if ratio[k, j] > worst:
-            worst, when, joint = float(ratio[k, j]), float(t[a + k]), int(j)
+    worst, when, joint = _worst_ratio(rate_times(motion), lambda t: np.abs(motion_torques(robot, motion, t)), torque)
     if worst > 1.0 + RATE_SLACK:
         out.append(
             Violation(
