@@ -120,8 +120,9 @@ def test_dragging_an_obstacle_onto_the_path_reroutes_the_plan_with_the_clearance
     np.testing.assert_allclose(np.array(view["arm"])[:, -1], paper_robot.fk_pinocchio(q), atol=2e-6)
 
 
-def test_dragging_the_line_end_outside_the_reach_shows_the_error_and_keeps_the_last_plan(page) -> None:
-    good = page_plan(page)
+def test_dragging_the_line_end_outside_the_reach_shows_the_error_and_keeps_the_last_plan(
+    page, paper_robot: pr.PlanarRobot
+) -> None:
     end = bench.line_end(page)
     bench.drag(page, end, [0.75, 0.8])  # r = 1.10 m > 1 m, still on the editor
     assert page.is_visible("#error")
@@ -132,7 +133,14 @@ def test_dragging_the_line_end_outside_the_reach_shows_the_error_and_keeps_the_l
     assert page.evaluate("() => window.studio.stale") is True
     assert "STALE" in page.inner_text("#headline")
     assert page.locator("#editor .stale #arm").count() == 1  # the last good plan is still drawn, marked stale
-    np.testing.assert_array_equal(page_plan(page).q, good.q)
+    # The plan kept is the last good one: the page re-plans while the pointer moves (debounced), so
+    # on a loaded machine that may be a point of the drag still inside the reach rather than the
+    # plan before it. Whichever it was, it is what pr.plan gives for the scene it answered, whose
+    # line ends inside the reach, not where the pointer was released.
+    kept = page.evaluate("() => window.studio.planScene")
+    kept_end = kept["path"]["shape"]["end"]
+    assert math.hypot(*kept_end) <= 1.0 and kept_end != bench.line_end(page)
+    np.testing.assert_array_equal(page_plan(page).q, Scene.from_dict(kept).plan(paper_robot).q)
     # Back inside: the error goes, a fresh plan is drawn.
     bench.drag(page, [0.75, 0.8], end)
     assert page.is_hidden("#error")

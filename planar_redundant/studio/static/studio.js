@@ -10,6 +10,7 @@ const studio = {
   robot: null,
   scene: null,          // {path: {shape, points, times}, obstacles: [...], options: {...}}
   plan: null,           // the last good answer of /api/plan?view=1: {plan, view, plan_id}
+  planScene: null,      // the scene document that plan answers (while stale, not the scene edited)
   stale: false,
   error: null,          // the last error answer (its body)
   selected: null,       // {kind: "obstacle"|"via", index}
@@ -162,11 +163,12 @@ async function requestPlan() {
   studio.timing = { sent: started, released: studio.releasedAt };
   setStatus("planning ...");
   let response, body;
+  const scene = JSON.stringify(sceneDocument()); // what this request plans (a copy: a drag edits the scene in place)
   try {
     response = await fetch("/api/plan?view=1", {
       method: "POST",
       headers: { "Content-Type": "application/json", "X-Studio-Client": studio.client },
-      body: JSON.stringify(sceneDocument()),
+      body: scene,
       signal: controller.signal,
     });
     studio.timing.answered = performance.now();
@@ -183,6 +185,7 @@ async function requestPlan() {
   if (response.status === 503) { setStatus("warming up the planner ..."); schedulePlan(500); return; }
   if (response.ok) {
     studio.plan = body;
+    studio.planScene = JSON.parse(scene);
     studio.stale = false;
     studio.error = null;
     studio.plans += 1;
