@@ -22,7 +22,7 @@ import pytest
 import planar_redundant as pr
 from planar_redundant.cli import commands as cli
 from planar_redundant.obstacles import Circle, Polygon
-from planar_redundant.planning.finish import clearance_profile
+from planar_redundant.planning.contract import clearance_profile
 from planar_redundant.planning.planner import DEFAULT_GA_OPTIONS
 from planar_redundant.viz.static import scene_commands
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import pathlib
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
@@ -303,6 +304,54 @@ def test_retime_with_jerk_remeasures_the_deviation(arm: pr.PlanarRobot, line_pla
     d = segment_distance(tip(out.sample(np.arange(0.0, out.duration, 1e-3))[0]), np.array([0.8, 0.4]), np.array([0.1, 0.9]))
     assert out.deviation == pytest.approx(d.max(), abs=2e-6)
     np.testing.assert_array_equal(out.q, plain.q)
+
+
+def _capsule_clearance(robot: pr.PlanarRobot, plan: pr.Plan, centre: np.ndarray, radius: float, rate: float) -> float:
+    """Least distance [m] between the links' 0.02 m capsules (the shipped arm's) and a circle, sampled at ``rate``."""
+    t = np.arange(0.0, plan.duration, 1.0 / rate)
+    joints = robot.joint_positions(plan.sample(t)[0])  # (m, n + 1, 2)
+    a, b = joints[:, :-1], joints[:, 1:]
+    u = np.clip(np.sum((centre - a) * (b - a), axis=-1) / np.sum((b - a) ** 2, axis=-1), 0.0, 1.0)
+    return float((np.linalg.norm(a + u[..., None] * (b - a) - centre, axis=-1) - 0.02 - radius).min())
+
+
+def test_retime_with_jerk_remeasures_the_clearance(arm: pr.PlanarRobot, line_plans: tuple[pr.Plan, pr.Plan]) -> None:
+    """The C2 path passes an obstacle closer than the C1 one: a clearance between the two is kept by the plan and
+    broken by its jerk= retiming, which says so (measured here on both motions at 20 kHz)."""
+    plain, _ = line_plans
+    smooth = pr.retime(plain, V, A, jerk=J, robot=arm)
+    # A small circle just outside the tip's C2 path where it strays most from the line, on the side away from the arm.
+    a, b = np.array([0.8, 0.4]), np.array([0.1, 0.9])
+    normal = np.array([b[1] - a[1], a[0] - b[0]]) / np.linalg.norm(b - a)  # away from the base
+    t = np.arange(0.0, smooth.duration, 5e-5)
+    tip = arm.fk(smooth.sample(t)[0])
+    far = tip[np.argmax((tip - a) @ normal)]
+    radius = 0.01
+    centre = far + normal * (0.02 + 0.005 + radius)
+    d_c1 = _capsule_clearance(arm, plain, centre, radius, 20_000.0)
+    d_c2 = _capsule_clearance(arm, smooth, centre, radius, 20_000.0)
+    assert d_c1 - d_c2 > 1e-5  # the scene tells the two paths apart
+    clearance = 0.5 * (d_c1 + d_c2)
+    among = replace(plain, obstacles=(pr.obstacles.Circle(tuple(centre), radius),), clearance=clearance)
+    out = pr.retime(among, V, A, jerk=J, robot=arm)
+    assert not out.success and "clearance" in out.message
+    assert [v["kind"] for v in out.violations] == ["clearance"]
+    assert out.min_clearance.distance == pytest.approx(d_c2, abs=2e-6)
+    # Kept when the clearance asked is below the C2 path's.
+    kept = pr.retime(replace(among, clearance=d_c2 - 1e-5), V, A, jerk=J, robot=arm)
+    assert kept.success and kept.min_clearance.distance == pytest.approx(d_c2, abs=2e-6)
+
+
+def test_retime_with_jerk_needs_the_plans_arm(line_plans: tuple[pr.Plan, pr.Plan]) -> None:
+    plain, _ = line_plans
+    with pytest.raises(pr.OptionsError, match="robot=None: expected the plan's arm with jerk="):
+        pr.retime(plain, V, A, jerk=J)
+    other = pr.PlanarRobot.from_urdf(DATA / "planar_xz.urdf")  # joints named as the shipped arm's, other links
+    assert other.joint_names == plain.joint_names
+    with pytest.raises(pr.OptionsError, match=r"expected the arm of the plan, joints .*its tip is"):
+        pr.retime(plain, V, A, robot=other)
+    with pytest.raises(pr.OptionsError, match=r"expected the arm of the plan, joints \['joint_1'"):
+        pr.retime(plain, V, A, robot=pr.PlanarRobot.from_urdf(DATA / "prismatic.urdf"))
 
 
 def test_jerk_plan_round_trips_through_json(line_plans: tuple[pr.Plan, pr.Plan], tmp_path: pathlib.Path) -> None:

@@ -48,12 +48,15 @@ from planar_redundant.motion.peaks import interval_peaks
 from planar_redundant.paths.path import Path
 
 __all__ = [
+    "CLEARANCE_TOL",
     "PER_GRID_INTERVAL",
     "PER_SEGMENT",
     "RATE",
     "Violation",
     "check",
     "check_times",
+    "clearance_profile",
+    "min_clearance",
     "peak_rates",
     "rate_times",
     "user_numbering",
@@ -424,3 +427,36 @@ def _torque_violation(
                 f"limit {torque[joint]:.4g} N m",
             )
         )
+
+
+#: Slack [m] below the clearance that still counts as keeping it (rounding of the distances).
+CLEARANCE_TOL = 1e-9
+
+
+def clearance_profile(
+    scene: Any, motion: Motion, times: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(times, distances, segment)``: (m,) sample times [s] (:func:`~planar_redundant.planning.contract.check_times`,
+    the final check's, by default), (m, n_pairs) signed distances [m] of every checked pair, (m,) the segment
+    each sample is in."""
+    t = check_times(motion) if times is None else np.asarray(times, dtype=float)
+    d = scene.distances(motion.positions(t))
+    arrival = motion.arrival_times
+    segment = np.clip(np.searchsorted(arrival, t, side="right") - 1, 0, max(arrival.size - 2, 0))
+    return t, d, segment
+
+
+def min_clearance(scene: Any, motion: Motion, inserted: np.ndarray | None = None) -> Any:
+    """The closest approach along ``motion``: a :class:`~planar_redundant.obstacles.Contact` with its time and
+    segment (numbered on the user's via points when ``inserted`` (m,) marks the planner's)."""
+    from planar_redundant.obstacles import Contact
+
+    t, d, segment = clearance_profile(scene, motion)
+    if inserted is not None:
+        segment = user_numbering(inserted, motion.knots.size)[segment]
+    if d.shape[1] == 0:
+        return Contact(float("inf"), "", "", False, None, None)
+    flat = int(np.argmin(d))
+    k, pair = divmod(flat, d.shape[1])
+    link, other = scene.pair_names[pair]
+    return Contact(float(d[k, pair]), link, other, pair >= scene.n_obstacle_pairs, float(t[k]), int(segment[k]))

@@ -32,7 +32,7 @@ from planar_redundant.motion.timing import InfeasibleLimitsError
 from planar_redundant.paths import ik
 from planar_redundant.paths.path import Path
 from planar_redundant.planning import avoid, contract
-from planar_redundant.planning.contract import user_numbering
+from planar_redundant.planning.contract import CLEARANCE_TOL, clearance_profile, min_clearance, user_numbering
 from planar_redundant.planning.fitness import Fitness
 from planar_redundant.planning.request import PlanRequest
 from planar_redundant.planning.result import Plan, Stage
@@ -257,39 +257,6 @@ def _retime_step(
 
 #: Rounds of via point insertion at most for the clearance between via points.
 CLEARANCE_ROUNDS = 8
-#: Slack [m] below the clearance that still counts as keeping it (rounding of the distances).
-CLEARANCE_TOL = 1e-9
-
-
-def clearance_profile(
-    scene: Any, motion: Motion, times: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(times, distances, segment)``: (m,) sample times [s] (:func:`~planar_redundant.planning.contract.check_times`,
-    the final check's, by default), (m, n_pairs) signed distances [m] of every checked pair, (m,) the segment
-    each sample is in."""
-    t = contract.check_times(motion) if times is None else np.asarray(times, dtype=float)
-    d = scene.distances(motion.positions(t))
-    arrival = motion.arrival_times
-    segment = np.clip(np.searchsorted(arrival, t, side="right") - 1, 0, max(arrival.size - 2, 0))
-    return t, d, segment
-
-
-def min_clearance(scene: Any, motion: Motion, inserted: np.ndarray | None = None) -> Any:
-    """The closest approach along ``motion``: a :class:`~planar_redundant.obstacles.Contact` with its time and
-    segment (numbered on the user's via points when ``inserted`` (m,) marks the planner's)."""
-    from planar_redundant.obstacles import Contact
-
-    t, d, segment = clearance_profile(scene, motion)
-    if inserted is not None:
-        segment = user_numbering(inserted, motion.knots.size)[segment]
-    if d.shape[1] == 0:
-        return Contact(float("inf"), "", "", False, None, None)
-    flat = int(np.argmin(d))
-    k, pair = divmod(flat, d.shape[1])
-    link, other = scene.pair_names[pair]
-    return Contact(float(d[k, pair]), link, other, pair >= scene.n_obstacle_pairs, float(t[k]), int(segment[k]))
-
-
 def _clearance_step(
     req: PlanRequest,
     path: Path,

@@ -211,6 +211,24 @@ class Plan:
             raise OptionsError("t", t, f"finite times [s] in [0, {duration:g}] (the plan's duration)")
         return self.trajectory.sample(arr)
 
+    def check_arm(self, robot: Any) -> None:
+        """Raise :class:`~planar_redundant.errors.OptionsError` unless ``robot`` is the arm this plan was made for.
+
+        The same joints by name, and the same kinematics: its forward kinematics of the plan's ``q`` gives the
+        tip positions the plan recorded (within 1e-6 m), which tells apart two arms whose joints share names.
+        """
+        names = list(getattr(robot, "joint_names", []))
+        expected = f"the arm of the plan, joints {self.joint_names}"
+        if names != list(self.joint_names):
+            raise OptionsError("robot", getattr(robot, "name", robot), expected)
+        if self.q.size and self.positions.shape == (self.q.shape[0], 2):
+            off = float(np.max(np.linalg.norm(robot.fk(self.q) - self.positions, axis=1)))
+            if not off <= 1e-6:
+                raise OptionsError(
+                    "robot", getattr(robot, "name", robot),
+                    f"{expected} (its tip is {off:.3g} m from where the plan's joints put the plan's arm's)",
+                )
+
     def export_trajectory(
         self,
         filename: str | os.PathLike[str],
@@ -256,10 +274,7 @@ class Plan:
         if robot is not None:
             from planar_redundant.model.dynamics import inverse_dynamics
 
-            if list(getattr(robot, "joint_names", [])) != list(self.joint_names):
-                raise OptionsError(
-                    "robot", getattr(robot, "name", robot), f"the arm of the plan, joints {self.joint_names}"
-                )
+            self.check_arm(robot)
             tau = inverse_dynamics(robot, q, qd, qdd)
         if target.suffix.lower() == ".csv":
             text = trajectory_csv(self.joint_names, t, q, qd, qdd, tau)

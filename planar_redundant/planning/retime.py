@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from planar_redundant.errors import OptionsError
 from planar_redundant.motion.motion import Motion
 from planar_redundant.motion.timing import (
     GRID_SAMPLES,
@@ -91,15 +92,17 @@ def retime(
             or ``"urdf"`` for the URDF's ``<limit effort>``; None for none. The torques are
             Pinocchio's inverse dynamics of ``robot`` with gravity along world -z (an arm in a
             vertical plane carries its weight; see :mod:`planar_redundant.model.dynamics`).
-        robot: The arm the plan was made for; needed for torque limits.
+        robot: The arm the plan was made for (its joints are checked against the plan's); needed for torque
+            limits and for ``jerk``.
         samples: Grid intervals of the timing over the motion (toppra's cost is linear in them,
             the duration's excess over the optimum roughly inverse: 0.3 % at 4000 on the paper's paths).
         jerk: Joint jerk limits [rad/s^3 or m/s^3], one value or one per joint: the motion becomes
             acceleration-continuous (:mod:`planar_redundant.motion.jerk`): the C2 joint path through the same via
             points, and TOPP-RA's timing smoothed and slowed until the jerk holds. The C2 path differs from
-            the C1 one between via points: with ``robot`` the deviation is measured again (``plan.deviation``,
-            a ``deviation`` violation beyond the plan's bound); plan with ``pr.plan(..., jerk=)`` for via
-            points inserted for the bound on the C2 path.
+            the C1 one between via points, so ``robot`` is needed: the deviation and, among obstacles, the
+            clearance are measured again on the new path (``plan.deviation``, ``plan.min_clearance``; a
+            ``deviation`` or ``clearance`` violation, ``success`` False, beyond the plan's bound or below its
+            clearance); plan with ``pr.plan(..., jerk=)`` for via points inserted for them on the C2 path.
 
     Returns:
         A new plan: same ``q``, ``path``, ``inserted`` and ``deviation``; a new motion
@@ -109,10 +112,13 @@ def retime(
     Raises:
         InfeasibleLimitsError: A limit that cannot be met, named by joint.
         MissingInertiaError: Torque limits for an arm whose URDF has no ``<inertial>``.
+        OptionsError: ``robot`` is not the plan's arm, or is missing where ``jerk`` needs it.
     """
     if not isinstance(plan, Plan):
         raise InfeasibleLimitsError(f"plan of type {type(plan).__name__}: expected a planar_redundant.Plan")
     names = list(plan.joint_names)
+    if robot is not None:
+        plan.check_arm(robot)
     n = len(names)
     if velocity is None:
         velocity = np.asarray(plan.limits.get("velocity", [np.inf] * n), dtype=float)
@@ -124,6 +130,13 @@ def retime(
         from planar_redundant.motion.jerk import jerk_limits
 
         jmax = jerk_limits(jerk, names)
+        if robot is None:
+            # The C2 path of jerk= leaves the C1 one between via points: what the plan promised of the path (its
+            # deviation bound, its clearance) can only be measured again on the arm.
+            raise OptionsError(
+                "robot", None, "the plan's arm with jerk=: the acceleration-continuous joint path differs from the "
+                "plan's between via points, and its deviation and clearance are measured again on the arm"
+            )
     # Retiming a retimed plan starts again from its joint path: only s(t) changes.
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
         raise InfeasibleLimitsError(f"samples={samples!r}: expected a number of grid intervals >= 1")
@@ -145,8 +158,9 @@ def retime(
         limits.pop("retime_jerk", None)
     out = replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)
     if robot is not None and not np.array_equal(plan.trajectory.curvatures, motion.curvatures):
-        # The joint path changed (the C2 path of jerk=): the deviation measured again.
+        # The joint path changed (the C2 path of jerk=): the deviation and the clearance measured again.
         _recheck_deviation(out, robot)
+        _recheck_clearance(out, robot)
     return out
 
 
@@ -189,6 +203,29 @@ def held_exactly(motion: Motion, limits: dict[str, Any], stages: list[Stage]) ->
             # need to measure again (the check measures the plan independently anyway).
             return motion
     return motion
+
+
+def _recheck_clearance(plan: Plan, robot: Any) -> None:
+    """Measure ``plan``'s closest approach again on its (new, C2) joint path, in place, when it was planned with a
+    clearance: ``plan.min_clearance`` and, below the clearance, a ``clearance`` violation (``success`` False)."""
+    if plan.clearance is None:
+        return
+    from planar_redundant.obstacles import Scene
+
+    scene = Scene(robot, list(plan.obstacles), plan.clearance, plan.link_radius)
+    plan.min_clearance = contact = contract.min_clearance(scene, plan.motion, plan.inserted)
+    if contact.distance >= plan.clearance - contract.CLEARANCE_TOL:
+        return
+    message = (
+        f"{contact.link} comes within {contact.distance:.4g} m of {contact.other} at t = {contact.time:.4g} s "
+        f"(clearance {plan.clearance:g} m) on the C2 joint path of jerk=: plan with pr.plan(..., jerk=) to "
+        "insert via points for it"
+    )
+    plan.success = False
+    plan.message = "; ".join(x for x in (plan.message, message) if x)
+    plan.violations = [*(plan.violations or []), {"kind": "clearance", "amount": contact.distance,
+                                                  "limit": float(plan.clearance), "time": contact.time,
+                                                  "where": [contact.link, contact.other], "message": message}]
 
 
 def _recheck_deviation(plan: Plan, robot: Any) -> None:

@@ -125,7 +125,7 @@ def smooth_stage(run: Run) -> None:
     from planar_redundant.motion.motion import Motion
     from planar_redundant.obstacles import Scene
     from planar_redundant.planning import stages
-    from planar_redundant.planning.finish import CLEARANCE_TOL, clearance_profile
+    from planar_redundant.planning.contract import CLEARANCE_TOL, clearance_profile
 
     req = run.request
     scene = req.scene

@@ -635,10 +635,10 @@ def _clearance_panel(ax: Any, robot: PlanarRobot, plan: Plan, t: np.ndarray) -> 
     """The least distance [mm] over every checked pair (links to obstacles, non-adjacent links) against time.
 
     The scene is rebuilt from the plan (its obstacles, clearance and link radius) and measured
-    on ``t`` with :func:`planar_redundant.planning.finish.clearance_profile`; the clearance asked for is dashed.
+    on ``t`` with :func:`planar_redundant.planning.contract.clearance_profile`; the clearance asked for is dashed.
     """
     from planar_redundant.obstacles import Scene
-    from planar_redundant.planning.finish import clearance_profile
+    from planar_redundant.planning.contract import clearance_profile
 
     clearance = plan.clearance or 0.0
     scene = Scene(robot, plan.obstacles, clearance, plan.link_radius)
