@@ -75,11 +75,16 @@ def _joint(attrs: str = 'type="revolute"', inner: str = '<axis xyz="0 0 1"/><lim
             '<robot name="r"><link name="a"><visual><origin xyz="inf 0 0"/><geometry><box size="1 1 1"/></geometry></visual></link></robot>',
             r"link 'a' <visual><origin>: xyz='inf 0 0' must be finite",
         ),
+        (
+            _joint(inner='<axis xyz="0 0 1"/><limit lower="-1" upper="1"/><mimic joint="other" multiplier="0.5"/>'),
+            r"joint 'j' mimics joint 'other' \(<mimic>\): coupled joints are not supported",
+        ),
     ],
     ids=[
         "empty", "unclosed-tag", "not-robot", "no-link", "nameless-link", "duplicate-link", "unknown-type", "no-child",
         "unknown-child", "self-joint", "nan-origin", "short-origin", "text-rpy", "zero-axis", "revolute-no-limit",
         "lower-above-upper", "text-effort", "forest", "cycle", "two-parents", "duplicate-joint", "inf-visual",
+        "mimic",
     ],
 )
 def test_validate_urdf_names_the_defect(xml, match):
