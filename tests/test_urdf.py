@@ -75,16 +75,11 @@ def _joint(attrs: str = 'type="revolute"', inner: str = '<axis xyz="0 0 1"/><lim
             '<robot name="r"><link name="a"><visual><origin xyz="inf 0 0"/><geometry><box size="1 1 1"/></geometry></visual></link></robot>',
             r"link 'a' <visual><origin>: xyz='inf 0 0' must be finite",
         ),
-        (
-            _joint(inner='<axis xyz="0 0 1"/><limit lower="-1" upper="1"/><mimic joint="other" multiplier="0.5"/>'),
-            r"joint 'j' mimics joint 'other' \(<mimic>\): coupled joints are not supported",
-        ),
     ],
     ids=[
         "empty", "unclosed-tag", "not-robot", "no-link", "nameless-link", "duplicate-link", "unknown-type", "no-child",
         "unknown-child", "self-joint", "nan-origin", "short-origin", "text-rpy", "zero-axis", "revolute-no-limit",
         "lower-above-upper", "text-effort", "forest", "cycle", "two-parents", "duplicate-joint", "inf-visual",
-        "mimic",
     ],
 )
 def test_validate_urdf_names_the_defect(xml, match):
@@ -209,3 +204,14 @@ def test_shipped_arm_passes_yourdfpy_and_loads_without_importing_it():
             "pr.PlanarRobot.from_urdf(planar_chain_urdf([0.3, 0.2])); print('yourdfpy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert out == "True"
+
+
+def test_a_mimic_joint_of_the_arm_is_refused_naming_it():
+    """A joint coupled by <mimic> would be planned as an independent one: refused, naming both joints."""
+    xml = planar_chain_urdf([0.4, 0.3, 0.3])
+    coupled = xml.replace('<joint name="joint_3" type="revolute">',
+                          '<joint name="joint_3" type="revolute"><mimic joint="joint_2" multiplier="0.5"/>')
+    assert coupled != xml
+    PlanarRobot.from_urdf(xml)
+    with pytest.raises(URDFError, match=r"joint 'joint_3' mimics joint 'joint_2' \(<mimic>\): coupled joints"):
+        PlanarRobot.from_urdf(coupled)

@@ -252,7 +252,7 @@ class PlanarRobot:
                 model = pin.buildModelFromXML(xml)
         except Exception as exc:  # urdfdom / Pinocchio report defects as assorted C++ exceptions
             raise URDFError(f"Pinocchio cannot build a model from it: {type(exc).__name__}: {exc}", path) from None
-        return cls(
+        robot = cls(
             model,
             tip,
             urdf_xml=xml,
@@ -261,6 +261,18 @@ class PlanarRobot:
             leaves=leaf_links(root),
             tip_offset=tip_offset,
         )
+        for joint in root.findall("joint"):
+            mimic = joint.find("mimic")
+            if mimic is not None and joint.get("name") in robot.joint_names:
+                # A mimic joint moves with another (q = multiplier q_other + offset): planned as a free joint it
+                # would give motions the arm cannot execute; the planner's joints are all independent.
+                raise URDFError(
+                    f"joint {joint.get('name')!r} mimics joint {mimic.get('joint')!r} (<mimic>): coupled joints are "
+                    "not supported; expected independent joints (make it fixed, or remove the <mimic> if it is "
+                    "driven on its own)",
+                    path,
+                )
+        return robot
 
     @classmethod
     def from_model(
@@ -378,6 +390,19 @@ class PlanarRobot:
         for k in np.flatnonzero((q < self.lower) | (q > self.upper)):
             lo, hi = self.lower[k], self.upper[k]
             q[k] = 0.5 * (lo + hi) if np.isfinite(lo) and np.isfinite(hi) else (lo if np.isfinite(lo) else hi)
+        return q
+
+    def unwrap(self, q: np.ndarray) -> np.ndarray:
+        """(m, n_joints) joints along a path with every continuous joint unwrapped [rad]: each step between rows
+        taken the short way (|step| <= pi), from the first row's value; other joints as given (a copy).
+
+        A continuous joint's values that differ by whole turns are the same pose; the motion between via points
+        (:meth:`planar_redundant.Motion.through`) turns the short way, and these are the values it passes.
+        """
+        q = np.array(q, dtype=float)
+        continuous = np.array([t == "continuous" for t in self.joint_types])
+        if q.ndim == 2 and q.shape[0] > 1 and continuous.any():
+            q[:, continuous] = np.unwrap(q[:, continuous], axis=0)
         return q
 
     def within_limits(self, q: np.ndarray, tol: float = 1e-12) -> np.ndarray:

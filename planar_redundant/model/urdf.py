@@ -265,14 +265,6 @@ def _check_tree(root: ET.Element) -> None:
         if c in parent_of:
             raise URDFError(f"{where}: link {c!r} already has a parent joint; a URDF must be a tree")
         parent_of[c] = p
-        mimic = joint.find("mimic")
-        if mimic is not None and jtype != "fixed":
-            # A mimic joint moves with another (q = multiplier q_other + offset): planning it as a free joint
-            # would give motions the arm cannot execute, and the planner's joints are all independent.
-            raise URDFError(
-                f"{where} mimics joint {mimic.get('joint')!r} (<mimic>): coupled joints are not supported; "
-                "expected independent joints (make it fixed, or remove the <mimic> if it is driven on its own)"
-            )
         origin = joint.find("origin")
         if origin is not None:
             _floats(origin, "xyz", 3, f"{where} <origin>", "0 0 0")

@@ -581,7 +581,9 @@ def finish(
     if req.progress is not None:
         req.progress({"stage": "motion"})  # insertions, timing and the final check
     continuous = np.array([t == "continuous" for t in robot.joint_types])
-    q = _hold_pauses(req.path, q)
+    # Continuous joints stored as the motion executes them (Motion.through unwraps them the same way): plan.q,
+    # its D_j and an exported trajectory agree, with no whole-turn jumps between via points.
+    q = robot.unwrap(_hold_pauses(req.path, q))
     errors = np.linalg.norm(robot.fk_unchecked(q) - req.path.points, axis=1)
     exact = bool(np.all(np.isfinite(errors)) and errors.max() <= req.tolerance)
     scene = req.scene if req.scene is not None and not req.scene.empty else None

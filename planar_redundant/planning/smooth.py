@@ -238,6 +238,7 @@ def minimise_displacement(
     max_iterations: int = 100,
     tol: float = 1e-13,
     ties: list[tuple[int, int]] | tuple = (),
+    turns: np.ndarray | None = None,
 ) -> tuple[np.ndarray, dict[str, float]]:
     """SQP on the self-motion manifold (see module docstring), ignoring joint limits.
 
@@ -245,6 +246,9 @@ def minimise_displacement(
         ties: Via point pairs ``(a, b)`` whose joints must be equal (``q_a = q_b``):
             the ends of each loop of a cyclic path, so that the arm comes back to
             the same configuration after every loop (no drift).
+        turns: (n_joints,) what each tie adds to the joints [rad]: ``q_b = q_a + turns``, whole turns
+            (multiples of 2 pi) on continuous joints (a base joint that turns once per loop around the
+            base comes back to the same pose one turn further), zeros elsewhere; None: zeros.
 
     Returns:
         ``(q, info)`` with ``nit`` and the final constraint violation.
@@ -262,6 +266,9 @@ def minimise_displacement(
     max_iterations, tol = _check_count("max_iterations", max_iterations), _check_tol(tol)
     H = _laplacian(n, nj)
     T = _tie_matrix(ties, n, nj)
+    shift = np.zeros(nj) if turns is None else np.asarray(turns, dtype=float).reshape(nj)
+    # T x = q_a - q_b per tie and joint: held at -turns.
+    tied = np.tile(-shift, len(ties))
     g = np.zeros(n * nj)
     g[:nj] = -2.0 * q_init  # the first step is measured from q_init
 
@@ -278,7 +285,7 @@ def minimise_displacement(
     free = np.setdiff1d(np.arange(n), [b for _, b in ties])
 
     def all_violations(x: np.ndarray) -> np.ndarray:
-        return np.concatenate([violation(x)[free].reshape(-1), T @ x])
+        return np.concatenate([violation(x)[free].reshape(-1), T @ x - tied])
 
     x = q.reshape(-1).copy()
     mu = 10.0
@@ -305,8 +312,8 @@ def minimise_displacement(
         if np.max(np.abs(step * dx)) < tol and np.max(np.abs(c)) < 1e-14:
             break
     Q = project_onto_targets(robot, x.reshape(n, nj), targets)
-    for a, b in ties:  # the projection moves tied points identically; remove rounding
-        Q[b] = Q[a]
+    for a, b in ties:  # the projection moves tied points identically (a whole turn is the same pose); remove rounding
+        Q[b] = Q[a] + shift
     return Q, {"nit": nit, "violation": float(np.max(np.abs(violation(Q.reshape(-1)))))}
 
 

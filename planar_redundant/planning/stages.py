@@ -285,25 +285,30 @@ def smooth_stage(run: Run) -> None:
     robot, fitness, cyclic, q = run.request.robot, run.fitness, run.request.cyclic, run.q
     start = time.perf_counter()
     targets, q_init = fitness.targets, fitness.q_init
-    before = fitness.terms(q)
     ties = loop_ties(targets) if cyclic is None or cyclic else []
     if cyclic and not ties:
         raise OptionsError(
             "cyclic", cyclic, "a path whose via points repeat with a period (e.g. paths.circle(..., loops=3))"
         )
-    q_start = q
+    # Continuous joints as the motion executes them (shortest steps between via points, as Motion.through
+    # unwraps them), so that D_j counts the steps the arm makes, and a loop may end whole turns further.
+    q = robot.unwrap(q)
+    before = fitness.terms(q)
+    q_start, turns = q, np.zeros(robot.n_joints)
     if ties:
         period = ties[0][1]
+        continuous = np.array([t == "continuous" for t in robot.joint_types])
+        turns[continuous] = 2 * np.pi * np.round((q[period, continuous] - q[0, continuous]) / (2 * np.pi))
         q_start = q.copy()
         for a, _ in ties:
-            q_start[a : a + period + 1] = q[: period + 1]
+            q_start[a : a + period + 1] = q[: period + 1] + (a // period) * turns
     scene = run.request.scene
     if scene is not None and not scene.empty:
         Q, info = minimise_displacement_clear(robot, q, targets, q_init, robot.lower, robot.upper, scene)
         used = info["solver"]
         inside = True
     else:
-        Q, info = minimise_displacement(robot, q_start, targets, q_init, ties=ties)
+        Q, info = minimise_displacement(robot, q_start, targets, q_init, ties=ties, turns=turns)
         used = "sqp"
         inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12))
     if not inside:
