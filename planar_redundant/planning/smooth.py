@@ -267,8 +267,9 @@ def minimise_displacement(
     H = _laplacian(n, nj)
     T = _tie_matrix(ties, n, nj)
     shift = np.zeros(nj) if turns is None else np.asarray(turns, dtype=float).reshape(nj)
-    # T x = q_a - q_b per tie and joint: held at -turns.
-    tied = np.tile(-shift, len(ties))
+    # T x = q_a - q_b per tie and joint: held at -turns (no arithmetic at all without turns: the same bits).
+    turned = bool(np.any(shift))
+    tied = np.tile(shift, len(ties))
     g = np.zeros(n * nj)
     g[:nj] = -2.0 * q_init  # the first step is measured from q_init
 
@@ -285,7 +286,7 @@ def minimise_displacement(
     free = np.setdiff1d(np.arange(n), [b for _, b in ties])
 
     def all_violations(x: np.ndarray) -> np.ndarray:
-        return np.concatenate([violation(x)[free].reshape(-1), T @ x - tied])
+        return np.concatenate([violation(x)[free].reshape(-1), T @ x + tied if turned else T @ x])
 
     x = q.reshape(-1).copy()
     mu = 10.0
@@ -313,7 +314,7 @@ def minimise_displacement(
             break
     Q = project_onto_targets(robot, x.reshape(n, nj), targets)
     for a, b in ties:  # the projection moves tied points identically (a whole turn is the same pose); remove rounding
-        Q[b] = Q[a] + shift
+        Q[b] = Q[a] + shift if turned else Q[a]
     return Q, {"nit": nit, "violation": float(np.max(np.abs(violation(Q.reshape(-1)))))}
 
 

@@ -301,7 +301,7 @@ def smooth_stage(run: Run) -> None:
         turns[continuous] = 2 * np.pi * np.round((q[period, continuous] - q[0, continuous]) / (2 * np.pi))
         q_start = q.copy()
         for a, _ in ties:
-            q_start[a : a + period + 1] = q[: period + 1] + (a // period) * turns
+            q_start[a : a + period + 1] = q[: period + 1] + (a // period) * turns if turns.any() else q[: period + 1]
     scene = run.request.scene
     if scene is not None and not scene.empty:
         Q, info = minimise_displacement_clear(robot, q, targets, q_init, robot.lower, robot.upper, scene)
