@@ -10,7 +10,9 @@ tells the two apart.
 Writing (:func:`atomic_write_bytes` / :func:`atomic_write_text`): the data goes
 to a temporary file beside its destination, is flushed to disk and renamed over
 it, so a reader never sees half a file and an interrupted write leaves the
-previous file as it was.
+previous file as it was. A write that fails (no such directory, disk full, file
+too large) raises :class:`planar_redundant.errors.OutputError` naming the file
+asked for, with no temporary file left behind.
 
 Trajectory files for controllers (:func:`trajectory_csv`, :func:`joint_trajectory_json`):
 the text of a sampled motion, written by :meth:`planar_redundant.planning.result.Plan.export_trajectory`.
@@ -19,6 +21,7 @@ the text of a sampled motion, written by :meth:`planar_redundant.planning.result
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import math
 import os
@@ -28,6 +31,8 @@ from collections.abc import Iterable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
+
+from planar_redundant.errors import OutputError
 
 __all__ = [
     "atomic_write_bytes",
@@ -189,25 +194,55 @@ def atomic_write_chunks(filename: str | os.PathLike[str], chunks: Iterable[bytes
     file is removed and ``filename`` is left untouched (also when making a chunk fails). The file gets the mode
     of the file it replaces, or the usual ``0o666 & ~umask`` for a new file
     (not ``mkstemp``'s private 0o600). Returns the path written.
+
+    Raises:
+        OutputError: The file cannot be written (no such or no writable directory, disk full, file too
+            large...): its message names ``filename`` and the operating system's reason (an ``OSError`` too).
     """
     path = pathlib.Path(filename)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    with _writing(path):
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        except (FileExistsError, NotADirectoryError):  # a file where a directory should be: say which
+            blocking = next((p for p in (path.parent, *path.parent.parents) if p.exists() and not p.is_dir()), None)
+            if blocking is None:
+                raise
+            raise NotADirectoryError(errno.ENOTDIR, f"{str(blocking)!r} is not a directory") from None
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    handle = os.fdopen(fd, "wb")
     try:
-        with os.fdopen(fd, "wb") as handle:
-            for chunk in chunks:
+        for chunk in chunks:  # made outside _writing: an error making a chunk is not a write error
+            with _writing(path):
                 handle.write(chunk)
+        with _writing(path):
             handle.flush()
             os.fsync(handle.fileno())
-            with contextlib.suppress(OSError):
-                os.fchmod(handle.fileno(), _mode_for(path))
-        os.replace(tmp, path)
+        with contextlib.suppress(OSError):
+            os.fchmod(handle.fileno(), _mode_for(path))
+        with _writing(path):
+            handle.close()  # a network file system may report a failed write only here
+            os.replace(tmp, path)
     except BaseException:
+        # After a failed write, close's flush of the rest of the buffer fails again: the first error is the
+        # one to report (close still releases the descriptor).
+        with contextlib.suppress(OSError):
+            handle.close()
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
     _fsync_directory(path.parent)
     return path
+
+
+@contextlib.contextmanager
+def _writing(path: pathlib.Path) -> Iterator[None]:
+    """An ``OSError`` in the block becomes an :class:`OutputError` naming ``path`` (not the temporary file)."""
+    try:
+        yield
+    except OutputError:
+        raise
+    except OSError as exc:
+        raise OutputError.from_os_error(path, exc) from exc
 
 
 def _mode_for(path: pathlib.Path) -> int:

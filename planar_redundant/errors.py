@@ -14,6 +14,7 @@ __all__ = [
     "InvalidPathError",
     "NotPlanarError",
     "OptionsError",
+    "OutputError",
     "PlanarRedundantError",
     "URDFError",
     "UnreachableError",
@@ -93,6 +94,35 @@ class CollisionError(PlanarRedundantError, ValueError):
 
 class InvalidPathError(PlanarRedundantError, ValueError):
     """A path is malformed: NaN or inf, wrong shape, too few points, bad duration."""
+
+
+class OutputError(PlanarRedundantError, OSError):
+    """A file could not be written (disk full, file too large, no such or no writable directory...).
+
+    Also an :class:`OSError` (with the operating system's ``errno`` and ``strerror``), so that code catching
+    ``OSError`` keeps working; its message names the file the caller asked for, never the temporary file an
+    atomic write goes through: ``cannot write '/x/plan.json': No space left on device``.
+
+    Attributes:
+        filename: The file (or directory) that could not be written, as the caller named it.
+        errno: The operating system's error number, or None.
+        strerror: The operating system's reason (``"No space left on device"``).
+    """
+
+    def __init__(self, filename: Any, strerror: str, errno: int | None = None) -> None:
+        super().__init__(errno, strerror)  # OSError(errno, strerror): sets .errno and .strerror
+        self.filename = str(filename)
+
+    @classmethod
+    def from_os_error(cls, filename: Any, exc: OSError) -> OutputError:
+        """The error of writing ``filename`` that failed with ``exc`` (its reason, not its file name)."""
+        return cls(filename, exc.strerror or str(exc), exc.errno)
+
+    def __str__(self) -> str:
+        return f"cannot write {self.filename!r}: {self.strerror}"
+
+    def __reduce__(self) -> tuple[Any, ...]:  # pickled across processes (a study's workers) by its own arguments
+        return (type(self), (self.filename, self.strerror, self.errno))
 
 
 def _short(value: Any) -> str:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import glob
 import os
+import re
 import signal
 import time
 from pathlib import Path
@@ -150,3 +151,16 @@ def test_the_environment_forces_or_forbids_the_background(monkeypatch: pytest.Mo
     assert background.worthwhile()  # one idle
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})
     assert not background.worthwhile()  # one core: nothing to overlap on
+
+
+def test_a_write_error_in_the_background_is_the_parents_output_error(small_plan: tuple[pr.PlanarRobot, pr.Plan], tmp_path: Path) -> None:
+    """The background process cannot write (a file where its directory should be): the parent raises the
+    same pr.OutputError (exit 2 in the CLI), not a BackgroundOutputError (a bug, exit 1); nothing is written."""
+    robot, plan = small_plan
+    (tmp_path / "file").write_text("in the way")
+    with OutputProcess("figures") as figures, pytest.raises(pr.OutputError) as info:
+        figures.submit(robot, plan, tmp_path / "file" / "figures")
+        figures.wait(timeout=300)
+    blocked = str(tmp_path / "file")
+    assert re.fullmatch(rf"cannot write '{re.escape(blocked)}/figures/\w+\.png': '{re.escape(blocked)}' is not a directory", str(info.value))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]

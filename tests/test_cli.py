@@ -11,6 +11,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -282,6 +283,32 @@ def test_a_failure_while_writing_leaves_out_untouched(existing_out: Path, monkey
     err = capsys.readouterr().err
     assert code == 1
     assert "Traceback" in err and "export exploded" in err and "bug" in err
+    assert snapshot(existing_out) == before
+    assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX resource limits")
+def test_a_write_error_exits_2_with_one_line_naming_the_file_in_out(existing_out: Path) -> None:
+    """A file too large for the process's limit (EFBIG: the disk-full case, reproducible): exit 2, one line on
+    stderr naming the file in --out (not the staging directory) and the OS's reason, no traceback; --out as it
+    was, no staging directory left."""
+    import resource
+
+    def limit_file_size() -> None:  # in the child: as `trap '' XFSZ; ulimit -f 100`
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (100 * 1024, 100 * 1024))
+
+    before = snapshot(existing_out)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    result = subprocess.run(
+        [sys.executable, "-m", "planar_redundant", "plan", "--path", "line", "--points", "4", *FAST, "--rate", "2000",
+         "--no-figures", "--no-html", "--out", "out"],
+        cwd=existing_out.parent, env=env, capture_output=True, text=True, timeout=300, preexec_fn=limit_file_size,
+    )
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert re.fullmatch(r"planar-redundant plan: error: cannot write 'out/trajectory\.(csv|json)': File too large", lines[0])
     assert snapshot(existing_out) == before
     assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
 

@@ -116,7 +116,8 @@ def _fraction(text: str) -> float:
 
 EPILOG = """exit status:
   0    done: every file promised is in --out (and, for plan, the plan met --tolerance)
-  2    bad input: one line on stderr naming the option; nothing written
+  2    bad input: one line on stderr naming the option; or a file that cannot be written
+       (disk full, file too large): one line naming it; nothing written
   3    plan: files written, but the plan is not a success (a via point is farther than
        --tolerance from its target, e.g. --method ga alone); the reason is on stdout; or no
        collision-free motion found: the best plan (colliding) is written, the collision on stderr

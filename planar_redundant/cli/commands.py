@@ -14,7 +14,9 @@ Exit status (also in ``--help``)::
 
     0    done: every file promised is in --out, and a plan met its tolerance
     2    bad input: one line on stderr naming the option (a missing URDF, an
-         unreachable path, a bad number, a via point inside an obstacle), nothing written
+         unreachable path, a bad number, a via point inside an obstacle), or an
+         output that cannot be written (a full disk, a file too large: one line
+         naming the file in --out, pr.OutputError); nothing written
     3    plan: the files are written but the plan is not a success (a via point
          is farther than --tolerance from its target, e.g. --method ga alone; or
          no collision-free motion was found among --obstacle(s): the best plan

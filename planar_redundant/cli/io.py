@@ -43,6 +43,8 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from planar_redundant.errors import OutputError
+
 __all__ = [
     "OWNER_FILE",
     "SignalGuard",
@@ -318,7 +320,10 @@ def staged_output(
             )
     try:
         try:
-            yield tmp
+            try:
+                yield tmp
+            except OutputError as exc:  # a full disk, a file too large: name the file in --out, not the staging one
+                raise _in_out(exc, tmp, out) from None
         except KeyboardInterrupt:
             with deferred_signals():
                 moved = _move_in(tmp, out, lambda rel: _keep(rel, keep_on_interrupt), error)
@@ -330,6 +335,15 @@ def staged_output(
     finally:
         with deferred_signals():
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _in_out(exc: OutputError, tmp: Path, out: Path) -> OutputError:
+    """``exc`` with its file named where it was going in ``out`` (the staging directory is never seen)."""
+    try:
+        relative = Path(exc.filename).relative_to(tmp)
+    except ValueError:
+        return exc
+    return OutputError(out / relative, exc.strerror, exc.errno)
 
 
 def _move_in(tmp: Path, out: Path, wanted: Any, error: type[Exception]) -> list[str]:

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import io as io_bytes
 from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import planar_redundant as pr
+from planar_redundant._io import atomic_write_bytes
 from planar_redundant.cli import io
 from planar_redundant.cli.arguments import _add_robot_flags, _integer, _positive
 from planar_redundant.cli.common import (
@@ -211,7 +213,9 @@ def run(args: argparse.Namespace) -> int:
         with _staged_output(args.out, keep_on_interrupt=records, kept=kept) as tmp:
             with deferred_signals():
                 result.save(tmp)
-            result.figure().savefig(tmp / "study.png", dpi=110)
+            png = io_bytes.BytesIO()
+            result.figure().savefig(png, format="png", dpi=110)
+            atomic_write_bytes(tmp / "study.png", png.getvalue())  # a write error names the file (OutputError)
     except KeyboardInterrupt:
         return _interrupted_after_search("study", args.out, kept, "the records")
     raised = sum(bool(r["error"]) for r in result.records)

@@ -21,6 +21,7 @@ Run as ``python -m planar_redundant.viz.background figures|html`` by :class:`Out
 
 from __future__ import annotations
 
+import json
 import os
 import pickle
 import signal
@@ -30,6 +31,8 @@ import sys
 import tempfile
 from pathlib import Path
 from typing import IO, Any
+
+from planar_redundant.errors import OutputError
 
 __all__ = ["ENV", "KINDS", "BackgroundOutputError", "OutputProcess", "render", "worthwhile"]
 
@@ -41,6 +44,10 @@ ENV = "PLANAR_REDUNDANT_BACKGROUND"
 KINDS = ("figures", "html")
 
 _HEADER = struct.Struct("<Q")  # the length of the pickled job that follows [bytes]
+
+#: The exit status of a background process that could not write its files (a full disk...): bad luck with the
+#: environment, not a bug; its stderr's last line is the :class:`OutputError` as JSON, raised again by the parent.
+_CANNOT_WRITE = 3
 
 
 class BackgroundOutputError(RuntimeError):
@@ -145,7 +152,8 @@ class OutputProcess:
             pass
 
     def wait(self, timeout: float | None = None) -> None:
-        """Wait for the files; raise :class:`BackgroundOutputError` if the process failed."""
+        """Wait for the files; raise :class:`BackgroundOutputError` if the process failed, or the
+        :class:`~planar_redundant.errors.OutputError` of a file it could not write (a full disk...)."""
         if self._inline is not None:
             robot, plan, target = self._inline
             self._inline = None
@@ -154,6 +162,11 @@ class OutputProcess:
         if self._proc is None:
             return
         code = self._proc.wait(timeout)
+        if code == _CANNOT_WRITE:
+            error = _output_error(self._error_text())
+            if error is not None:
+                self.close()
+                raise error
         if code != 0:
             raise BackgroundOutputError(f"the {self.kind} process exited with status {code}: {self._error_text()}")
         self.close()
@@ -221,6 +234,15 @@ def _warm(kind: str) -> None:
         pinocchio_meshcat_visualizer()  # Pinocchio's visualizer, which loads the meshes
 
 
+def _output_error(text: str) -> OutputError | None:
+    """The :class:`OutputError` a background process reported on the last line of its stderr, if it did."""
+    try:
+        fields = json.loads(text.splitlines()[-1])
+        return OutputError(fields["filename"], fields["strerror"], fields["errno"])
+    except (IndexError, ValueError, KeyError, TypeError):
+        return None
+
+
 def _read_job(stream: IO[bytes]) -> tuple[Any, ...] | None:
     head = stream.read(_HEADER.size)
     if len(head) < _HEADER.size:
@@ -243,7 +265,11 @@ def _main(argv: list[str]) -> int:
     if job is None:
         return 0
     robot, plan, target, options = job
-    render(kind, robot, plan, Path(target), options)
+    try:
+        render(kind, robot, plan, Path(target), options)
+    except OutputError as exc:  # handed to the parent, which reports it as its own (one line, exit 2)
+        print(json.dumps({"filename": exc.filename, "strerror": exc.strerror, "errno": exc.errno}), file=sys.stderr)
+        return _CANNOT_WRITE
     return 0
 
 
