@@ -27,6 +27,7 @@ import pytest
 
 import planar_redundant as pr
 from planar_redundant.cli import commands as cli
+from planar_redundant.cli import study as study_command
 from planar_redundant.model.robot import default_urdf_path
 from planar_redundant.model.urdf import planar_chain_urdf
 from planar_redundant.optim import GAOptions
@@ -380,6 +381,26 @@ def test_cli_study_prints_the_table_and_writes_its_files(tmp_path: Path) -> None
     loaded = Study.load(tmp_path / "out" / "study.json")
     assert [(r["path"], r["method"], r["seed"]) for r in loaded.records] == [
         (p, m, s) for p in ("line", "arc") for m in ("ga", "gps") for s in (0, 1)]
+
+
+def test_cli_study_reads_a_csv_headed_by_the_arms_plane_axes_as_plan_does(tmp_path: Path) -> None:
+    """An arm in the world XZ plane: `study --path xz.csv` with the header `x,z` (which `plan` accepts) plans
+    the file's via points, the same path as `plan` reads."""
+    urdf = tmp_path / "arm_xz.urdf"
+    urdf.write_text(planar_chain_urdf([0.3, 0.25, 0.2, 0.15], axis=(0, 1, 0), name="arm_xz"))
+    points = tmp_path / "xz.csv"
+    points.write_text("x,z\n0.6,0.1\n0.5,0.4\n0.3,0.6\n0.2,0.8\n")
+    proc = run_cli("--urdf", str(urdf), "--path", str(points), "--seeds", "0", "--methods", "ga", *TINY_FLAGS,
+                   "--out", "out", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    (record,) = Study.load(tmp_path / "out" / "study.json").records
+    assert record["path"] == "xz" and not record["error"]
+    # The same reader as plan's, with the plane's axes: the file's points, in order, at arc-length times.
+    arm = pr.PlanarRobot.from_urdf(urdf)
+    path = study_command._study_path(str(points), 2.0, arm)
+    expected = pr.paths.from_points([[0.6, 0.1], [0.5, 0.4], [0.3, 0.6], [0.2, 0.8]], 2.0, name="xz")
+    np.testing.assert_array_equal(path.points, expected.points)
+    np.testing.assert_array_equal(path.times, expected.times)
 
 
 @pytest.mark.parametrize(("args", "match"), [

@@ -145,7 +145,7 @@ _MOVED: dict[str, tuple[str, str]] = {
     "_flag_names": ("plan", "_flag_names"),
     "_scene_options": ("plan", "_scene_options"),
     "_build_path": ("plan", "_build_path"),
-    "_axis_names": ("plan", "_axis_names"),
+    "_axis_names": ("common", "_axis_names"),
     "_q_init": ("plan", "_q_init"),
     "_options": ("plan", "_options"),
     "_write_run": ("plan", "_write_run"),

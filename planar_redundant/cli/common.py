@@ -79,6 +79,42 @@ def read_points_csv(
     return pr.paths.read_csv(path, axes=axes, line_numbers=line_numbers)
 
 
+def path_from_csv(
+    filename: str | os.PathLike[str],
+    robot: pr.PlanarRobot | None,
+    duration: float,
+    *,
+    line_numbers: list[int] | None = None,
+) -> pr.Path:
+    """``--path FILE.csv`` of ``plan`` and ``study``: the via points [m] in the arm's plane coordinates, the header
+    naming the plane's axes (``x,z`` for an arm in the XZ plane, see :func:`_axis_names`) or ``x,y``; with a
+    third column ``t`` [s] the times are the file's, else they follow arc length over ``duration`` [s].
+
+    ``line_numbers``, if given, receives the file's line number of each via point (for messages).
+    """
+    numbers: list[int] = []
+    axes = _axis_names(robot) if robot is not None else ("x", "y")
+    points = read_points_csv(filename, axes=axes, line_numbers=numbers)
+    if line_numbers is not None:
+        line_numbers.extend(numbers)
+    name = Path(filename).stem or "points"
+    if points.shape[1] == 3:  # x, y, t: explicit times (a pause repeats a point)
+        return pr.paths.from_points(points[:, :2], times=points[:, 2], name=name)
+    return pr.paths.from_points(points, duration, name=name)
+
+
+def _axis_names(robot: pr.PlanarRobot) -> tuple[str, str]:
+    """Names of the world axes along the plane's e1, e2 (``("x", "z")`` for an arm in the XZ plane); x, y otherwise."""
+    names = []
+    for e in (robot.e1, robot.e2):
+        k = int(np.argmax(np.abs(e)))
+        if abs(abs(float(e[k])) - 1.0) > 1e-9:
+            return ("x", "y")
+        names.append("xyz"[k])
+    return (names[0], names[1])
+
+
+
 #: ``(file name, line number of each via point)`` of the ``--path FILE.csv`` being planned, for messages.
 _CSV_LINES: list[tuple[str, list[int]]] = []
 

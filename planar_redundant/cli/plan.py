@@ -55,7 +55,7 @@ from planar_redundant.cli.common import (
     _save_interrupted,
     _staged_output,
     cli_words,
-    read_points_csv,
+    path_from_csv,
 )
 from planar_redundant.cli.io import deferred_signals, say
 from planar_redundant.errors import OptionsError
@@ -726,23 +726,9 @@ def _build_path(args: argparse.Namespace, robot: pr.PlanarRobot | None = None) -
         )
         return path, pr.paper.CIRCLE_WEIGHTS
     numbers: list[int] = []
-    points = read_points_csv(args.path, axes=_axis_names(robot) if robot is not None else ("x", "y"), line_numbers=numbers)
+    path = path_from_csv(args.path, robot, args.duration, line_numbers=numbers)
     _CSV_LINES.append((Path(args.path).name, numbers))
-    name = Path(args.path).stem or "points"
-    if points.shape[1] == 3:  # x, y, t: explicit times (a pause repeats a point)
-        return pr.paths.from_points(points[:, :2], times=points[:, 2], name=name), pr.paper.LINE_WEIGHTS
-    return pr.paths.from_points(points, args.duration, name=name), pr.paper.LINE_WEIGHTS
-
-
-def _axis_names(robot: pr.PlanarRobot) -> tuple[str, str]:
-    """Names of the world axes along the plane's e1, e2 (``("x", "z")`` for an arm in the XZ plane); x, y otherwise."""
-    names = []
-    for e in (robot.e1, robot.e2):
-        k = int(np.argmax(np.abs(e)))
-        if abs(abs(float(e[k])) - 1.0) > 1e-9:
-            return ("x", "y")
-        names.append("xyz"[k])
-    return (names[0], names[1])
+    return path, pr.paper.LINE_WEIGHTS
 
 
 def _q_init(robot: pr.PlanarRobot, values: list[float]) -> np.ndarray:

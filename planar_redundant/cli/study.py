@@ -25,7 +25,7 @@ from planar_redundant.cli.common import (
     _one_line,
     _staged_output,
     _status_interrupted,
-    read_points_csv,
+    path_from_csv,
 )
 from planar_redundant.cli.io import deferred_signals, say
 from planar_redundant.planning.planner import DEFAULT_GA_OPTIONS as GA
@@ -139,17 +139,14 @@ def _formulation_list(text: str) -> list[str]:
     return items
 
 
-def _study_path(spec: str, duration: float) -> pr.Path:
-    """--path of study: the paper's line or circle as they are, or a CSV of via points."""
+def _study_path(spec: str, duration: float, robot: pr.PlanarRobot | None = None) -> pr.Path:
+    """--path of study: the paper's line or circle as they are, or a CSV of via points read as ``plan`` reads
+    it (:func:`planar_redundant.cli.common.path_from_csv`: a header may name the arm's plane axes)."""
     if spec == "line":
         return pr.paper.line_path()
     if spec == "circle":
         return pr.paper.circle_path()
-    points = read_points_csv(spec)
-    name = Path(spec).stem or "points"
-    if points.shape[1] == 3:
-        return pr.paths.from_points(points[:, :2], times=points[:, 2], name=name)
-    return pr.paths.from_points(points, duration, name=name)
+    return path_from_csv(spec, robot, duration)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -163,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
     robot = _load_robot(
         args.urdf, args.tip, robot=args.robot, tip_offset=args.tip_offset, package_dirs=args.package_dir, warn=True
     )
-    paths = [_study_path(p, args.duration) for p in (args.path or ["line", "circle"])]
+    paths = [_study_path(p, args.duration, robot) for p in (args.path or ["line", "circle"])]
     ga = {
         k: v for k, v in (("population_size", args.population), ("max_generations", args.generations)) if v is not None
     }
