@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import logging
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +14,7 @@ from planar_redundant.model.urdf import planar_chain_urdf
 from planar_redundant.motion.motion import Motion, monotone_slopes
 from planar_redundant.optim import GAOptions
 
+DATA = Path(__file__).parent / "data"
 QUICK_GA = GAOptions(population_size=40, max_generations=60, elite_count=2)
 RATE = 1000.0
 
@@ -219,6 +222,36 @@ def test_retime_respects_limits_at_1khz_and_is_near_time_optimal(paper_arm: pr.P
     assert np.mean(usage >= 0.9) >= 0.6
     assert plan.duration == pytest.approx(plan.times[-1])
     assert plan.stages[-1].method == "retime"
+
+
+def test_a_velocity_only_retiming_logs_nothing_and_holds_its_limits(caplog: pytest.LogCaptureFixture, capfd: pytest.CaptureFixture[str]) -> None:
+    """Velocity limits alone (the quintic rest ends leave sd unbounded there): toppra loses its controllable set
+    on the first try and used to log two WARNINGs on stderr per retiming, though the retiming succeeds. Nothing is
+    logged or printed now, toppra's logger level is given back, and the limits hold (central finite differences
+    of plan.sample at 10 kHz: the oracle does not use the sampled velocities)."""
+    arm = pr.PlanarRobot.from_urdf(DATA / "noinertia_3r.urdf")  # <limit velocity="2"> on every joint
+    path = pr.paths.line((0.8, -0.2), (0.3, 0.6), n=6, duration=3)
+    toppra_logger = logging.getLogger("toppra")
+    toppra_logger.setLevel(logging.INFO)  # the user's own level, which must survive our calls
+    try:
+        with caplog.at_level(logging.DEBUG):
+            capfd.readouterr()
+            planned = pr.plan(arm, path, seed=0, velocity=2.0)
+            retimed = pr.retime(pr.plan(arm, path, seed=0, velocity=None), velocity=None)  # the URDF's 2 rad/s
+            captured = capfd.readouterr()
+        assert [r for r in caplog.records if r.name.startswith("toppra") and r.levelno >= logging.INFO] == []
+        assert "controllable" not in captured.err and captured.err == ""
+        assert toppra_logger.level == logging.INFO
+    finally:
+        toppra_logger.setLevel(logging.NOTSET)
+    for plan in (planned, retimed):
+        assert plan.success and plan.stages[-1].method == "retime"
+        dt = 1e-4
+        t = np.arange(dt, plan.duration - dt, dt)
+        q = plan.sample(np.concatenate([t - dt, t + dt]))[0]
+        qd = (q[t.size:] - q[: t.size]) / (2 * dt)
+        assert np.abs(qd).max() <= 2.0 * (1 + 1e-3)
+        assert np.abs(qd).max() >= 2.0 * 0.99  # time-optimal: the limit is reached
 
 
 def test_plan_with_limits_equals_plan_then_retime(paper_arm: pr.PlanarRobot) -> None:

@@ -7,16 +7,29 @@ never calls. :func:`import_toppra` imports toppra with a stand-in for ``matplotl
 stand-in ``plt`` that imports the real ``matplotlib.pyplot`` on its first attribute (a toppra plot
 then works as before), and the stand-ins leave ``sys.modules`` at once, so that any other
 ``import matplotlib`` gets the real package. When matplotlib is already imported, nothing is stood in.
+
+:func:`quiet_toppra` silences toppra's logger (``toppra`` and its children) while we call it: toppra
+logs a WARNING each time its solver loses the controllable set ("A numerical error occurs ...",
+"The path is not controllable, or is badly conditioned"), which the retiming expects (it retries
+under a tighter bound, see :data:`planar_redundant.motion.timing.X_BOUND_RETRIES`) and which, when
+it matters, ends in our own :class:`~planar_redundant.motion.timing.InfeasibleLimitsError`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib
+import logging
 import sys
+import threading
 import types
+from collections.abc import Iterator
 from typing import Any
 
-__all__ = ["import_toppra"]
+__all__ = ["import_toppra", "quiet_toppra"]
+
+#: The logger every toppra module logs under (``logging.getLogger(__name__)`` in toppra's modules).
+LOGGER = "toppra"
 
 _NAMES = ("matplotlib", "matplotlib.pyplot")
 
@@ -47,3 +60,31 @@ def import_toppra() -> types.ModuleType:
         for name, stand_in in zip(_NAMES, (parent, pyplot), strict=True):
             if sys.modules.get(name) is stand_in:
                 del sys.modules[name]
+
+
+_quiet_lock = threading.Lock()
+_quiet_depth = 0
+_saved_level = logging.NOTSET
+
+
+@contextlib.contextmanager
+def quiet_toppra() -> Iterator[None]:
+    """During the block, toppra's logger drops everything below CRITICAL; its level is restored afterwards.
+
+    Nested and concurrent blocks (threads of a study, the studio) share one silencing: the first to enter
+    saves the level, the last to leave restores it, so the user's own level for ``toppra`` is kept.
+    """
+    global _quiet_depth, _saved_level
+    logger = logging.getLogger(LOGGER)
+    with _quiet_lock:
+        if _quiet_depth == 0:
+            _saved_level = logger.level
+            logger.setLevel(logging.CRITICAL)
+        _quiet_depth += 1
+    try:
+        yield
+    finally:
+        with _quiet_lock:
+            _quiet_depth -= 1
+            if _quiet_depth == 0:
+                logger.setLevel(_saved_level)

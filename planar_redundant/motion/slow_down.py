@@ -85,7 +85,7 @@ def _toppra_capped(
     """TOPP-RA's ``(grid_s, sd)`` for the augmented joint path, starting and ending at the path's own speed
     (``sd = 1``: the joints are at rest there anyway, ``q'(s) = 0`` at both ends), the grid halved where the
     limits are exceeded between grid points (as :func:`planar_redundant.motion.timing.retime_motion` does)."""
-    from planar_redundant.motion._toppra import import_toppra
+    from planar_redundant.motion._toppra import import_toppra, quiet_toppra
 
     import_toppra()
     import toppra.algorithm as algo
@@ -109,7 +109,8 @@ def _toppra_capped(
             constraints, path, gridpoints=gridpoints, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel"
         )
         try:
-            instance.compute_parameterization(1.0, 1.0)
+            with quiet_toppra():  # its warnings of a lost controllable set: a failure is our own error below
+                instance.compute_parameterization(1.0, 1.0)
             data = instance.problem_data
             ok = data.return_code == algo.ParameterizationReturnCode.Ok
         except Exception as exc:  # toppra raises bare exceptions on degenerate input

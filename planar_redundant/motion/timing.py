@@ -405,8 +405,9 @@ def _timing_grid(
     """
     from planar_redundant.motion._toppra import import_toppra
 
-    # toppra's one import (without matplotlib) for everything below: _PathConstraint, _toppra.
-    import_toppra().setup_logging("WARNING")
+    # toppra's one import (without matplotlib) for everything below: _PathConstraint, _toppra. (No
+    # toppra.setup_logging: it added a stderr handler per call; _toppra runs toppra with its logger quiet.)
+    import_toppra()
     knots = motion.knots
     flat = np.all(np.diff(motion.q, axis=0) == 0.0, axis=1)  # pauses: the arm holds still
     per_knot = max(MIN_PER_KNOT, int(np.ceil(samples / max(1, knots.size - 1))))
@@ -509,12 +510,17 @@ def _toppra(constraint: Any, path: _JointPath, gridpoints: np.ndarray, i: int, j
     """toppra's path velocities (K,) at ``gridpoints``, rest to rest, or InfeasibleLimitsError."""
     import toppra.algorithm as algo  # imported by _timing_grid
 
+    from planar_redundant.motion._toppra import quiet_toppra
+
     instance = algo.TOPPRA(
         [constraint], path, gridpoints=gridpoints, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel"
     )
     sd_vec = None
     try:
-        instance.compute_parameterization(0.0, 0.0)
+        # toppra's warnings of a lost controllable set are expected (the caller retries under a tighter bound);
+        # a failure that matters is our InfeasibleLimitsError below.
+        with quiet_toppra():
+            instance.compute_parameterization(0.0, 0.0)
         data = instance.problem_data
         if data.return_code == algo.ParameterizationReturnCode.Ok:
             sd_vec = np.asarray(data.sd_vec, dtype=float).reshape(-1)
