@@ -23,6 +23,7 @@ import pytest
 
 import planar_redundant as pr
 from planar_redundant.cli import commands as cli
+from planar_redundant.cli import io as cli_io
 
 ROOT = Path(__file__).resolve().parent.parent
 #: A plan run that takes about a second: small GA, pattern search to the end.
@@ -313,13 +314,65 @@ def test_a_write_error_exits_2_with_one_line_naming_the_file_in_out(existing_out
     assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
 
 
-def test_successful_run_replaces_its_own_files_and_keeps_the_others(existing_out: Path) -> None:
-    """On success, plan.json and playback.html are replaced; files the run does not write stay."""
+def test_successful_run_replaces_its_own_outputs_as_a_whole_and_keeps_the_users_files(existing_out: Path) -> None:
+    """On success, plan.json and playback.html are replaced and figures/ is the new run's only (the earlier
+    run's figure is gone); the user's own file stays."""
     result = run("plan", "--path", "line", "--points", "4", *FAST, "--out", str(existing_out), cwd=existing_out.parent)
     assert result.returncode == 0, result.stderr
     assert len(user_points(pr.Plan.load(existing_out / "plan.json"))) == 4
     assert (existing_out / "notes.txt").read_text() == "the user's own file\n"
-    assert (existing_out / "figures" / "earlier.png").read_bytes() == b"\x89PNG earlier"
+    figures = sorted(p.name for p in (existing_out / "figures").iterdir())
+    assert figures and "earlier.png" not in figures and all(name.startswith("line_") for name in figures), figures
+    assert "earlier" not in (existing_out / "playback.html").read_text()
+    assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
+
+
+def test_a_run_without_figures_or_html_removes_the_earlier_ones(existing_out: Path) -> None:
+    """--no-figures --no-html into an --out of an earlier run: its figures/ and playback.html (another plan's)
+    are removed, the user's file stays, a user's directory named like an output file is not touched."""
+    (existing_out / "trajectory.csv").mkdir()  # not the kind of entry plan writes there: the user's
+    (existing_out / "trajectory.csv" / "mine.txt").write_text("mine")
+    result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", "out",
+                 cwd=existing_out.parent)
+    assert result.returncode == 2 and "in the way" in result.stderr  # plan refuses to write over it, as before
+    (existing_out / "trajectory.csv" / "mine.txt").unlink()
+    (existing_out / "trajectory.csv").rmdir()
+    result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", "out",
+                 cwd=existing_out.parent)
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in existing_out.iterdir()) == [
+        "notes.txt", "plan.json", "run.json", "trajectory.csv", "trajectory.json"]
+    assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
+
+
+def test_staged_output_replaces_owned_outputs_only_when_files_are_moved_in(tmp_path: Path) -> None:
+    """cli.io.staged_output(owned=...): an interrupted block that kept files replaces the owned outputs (the
+    unfinished figures/ is removed); one that kept nothing leaves --out as it was; a symbolic link is kept."""
+    out = tmp_path / "out"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "old.png").write_bytes(b"old")
+    (out / "playback.html").write_text("old")
+    (tmp_path / "elsewhere").mkdir()
+    (out / "linked").symlink_to(tmp_path / "elsewhere")
+    owned = ("plan.json", "figures/", "playback.html", "linked/")
+    before = snapshot(out)
+    with pytest.raises(KeyboardInterrupt), cli_io.staged_output(out, keep_on_interrupt=("plan.json",), owned=owned) as tmp:
+        (tmp / "figures").mkdir()
+        (tmp / "figures" / "half.png").write_bytes(b"unfinished")
+        raise KeyboardInterrupt
+    assert snapshot(out) == before  # nothing kept: nothing replaced
+    kept: list[str] = []
+    with pytest.raises(KeyboardInterrupt), cli_io.staged_output(out, keep_on_interrupt=("plan.json",), kept=kept, owned=owned) as tmp:
+        (tmp / "plan.json").write_text("new")
+        (tmp / "figures").mkdir()
+        (tmp / "figures" / "half.png").write_bytes(b"unfinished")
+        raise KeyboardInterrupt
+    assert kept == ["plan.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["linked", "plan.json"]
+    assert (out / "linked").is_symlink() and (tmp_path / "elsewhere").is_dir()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["elsewhere", "out"]  # no staging directory left
+
+
 
 
 # -- Ctrl-C ------------------------------------------------------------------------------------

@@ -310,10 +310,13 @@ def _check_out(out: Path) -> None:
         raise CommandLineError(f"--out {str(out)!r} exists and is not a directory")
 
 
-def _staged_output(out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None) -> Any:
-    """A temporary directory beside ``out`` whose files are moved in when the block succeeds; see :func:`_cli_io.staged_output`."""
+def _staged_output(
+    out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None, owned: Sequence[str] = ()
+) -> Any:
+    """A temporary directory beside ``out`` whose files are moved in when the block succeeds, replacing the
+    command's previous outputs ``owned`` as a whole; see :func:`planar_redundant.cli.io.staged_output`."""
     _check_out(out)
-    return io.staged_output(out, keep_on_interrupt=keep_on_interrupt, kept=kept, error=CommandLineError)
+    return io.staged_output(out, keep_on_interrupt=keep_on_interrupt, kept=kept, error=CommandLineError, owned=owned)
 
 
 def _measured_on() -> dict[str, str]:

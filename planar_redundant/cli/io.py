@@ -52,6 +52,7 @@ __all__ = [
     "deferred_signals",
     "guarded_streams",
     "lost_streams",
+    "remove_outputs",
     "remove_stale_staging",
     "say",
     "staged_output",
@@ -290,7 +291,12 @@ def _keep(relative: Path, keep: Sequence[str]) -> bool:
 
 @contextlib.contextmanager
 def staged_output(
-    out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None, error: type[Exception] = OSError
+    out: Path,
+    *,
+    keep_on_interrupt: Sequence[str] = (),
+    kept: list[str] | None = None,
+    error: type[Exception] = OSError,
+    owned: Sequence[str] = (),
 ) -> Iterator[Path]:
     """A temporary directory beside ``out``; its files are moved into ``out`` when the block succeeds.
 
@@ -300,11 +306,18 @@ def staged_output(
     for everything below ``dir``) are moved in first, and their names appended to
     ``kept``; the rest is discarded.
 
+    ``owned`` names the command's own outputs (``"name"`` a file, ``"dir/"`` a directory): when files are
+    moved in, they replace those of the previous run as a whole, so that ``out`` never mixes two runs: an
+    owned directory the block wrote replaces the old one entirely (old files the new run did not write
+    go), and an owned output the block did not write (``--no-html``, or an interrupted block's unfinished
+    figures) is removed. Anything else in ``out`` (the user's own files) is kept.
+
     Args:
         out: The output directory (created when needed).
         keep_on_interrupt: Files worth keeping when the block is interrupted.
         kept: Receives the relative paths moved in by an interrupted block.
         error: Exception class (taking a message) raised when ``out`` cannot be written.
+        owned: The outputs of the command, replaced as a whole.
     """
     parent = out.resolve().parent
     with deferred_signals():  # the directory exists with its owner file, or not at all
@@ -326,15 +339,31 @@ def staged_output(
                 raise _in_out(exc, tmp, out) from None
         except KeyboardInterrupt:
             with deferred_signals():
-                moved = _move_in(tmp, out, lambda rel: _keep(rel, keep_on_interrupt), error)
+                moved = _move_in(tmp, out, lambda rel: _keep(rel, keep_on_interrupt), error, owned)
             if kept is not None:
                 kept.extend(moved)
             raise
         with deferred_signals():  # a signal must not leave half of the files moved
-            _move_in(tmp, out, lambda rel: True, error)
+            _move_in(tmp, out, lambda rel: True, error, owned)
     finally:
         with deferred_signals():
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+def remove_outputs(out: Path, owned: Sequence[str]) -> list[str]:
+    """Remove the command's previous outputs ``owned`` (as :func:`staged_output`'s) from ``out``, for a run that
+    writes into ``out`` without staging (the best plan of an interrupted search); returns what was removed.
+    Symbolic links and entries of another kind than the command writes are kept."""
+    removed = []
+    for name in owned:
+        is_dir = name.endswith("/")
+        old = out / name.rstrip("/")
+        if old.is_symlink() or not (old.is_dir() if is_dir else old.is_file()):
+            continue
+        with contextlib.suppress(OSError):
+            shutil.rmtree(old) if is_dir else old.unlink()
+            removed.append(name)
+    return removed
 
 
 def _in_out(exc: OutputError, tmp: Path, out: Path) -> OutputError:
@@ -346,7 +375,7 @@ def _in_out(exc: OutputError, tmp: Path, out: Path) -> OutputError:
     return OutputError(out / relative, exc.strerror, exc.errno)
 
 
-def _move_in(tmp: Path, out: Path, wanted: Any, error: type[Exception]) -> list[str]:
+def _move_in(tmp: Path, out: Path, wanted: Any, error: type[Exception], owned: Sequence[str] = ()) -> list[str]:
     files = sorted(f for f in tmp.rglob("*") if f.is_file() and f.relative_to(tmp).as_posix() != OWNER_FILE)
     # Finished files only: atomic writes leave ".NAME.XXXX.tmp" while in progress.
     files = [
@@ -359,9 +388,32 @@ def _move_in(tmp: Path, out: Path, wanted: Any, error: type[Exception]) -> list[
         if blocking:
             raise error(f"cannot write {str(target)!r}: {str(blocking[0])!r} is in the way")
     try:
+        if files:  # nothing moved in (an interrupted block with nothing finished): out stays as it was
+            _set_aside(tmp, out, owned)
         for f, target in zip(files, targets, strict=True):
             target.parent.mkdir(parents=True, exist_ok=True)
             os.replace(f, target)
     except OSError as exc:
         raise error(f"cannot move the results into {str(out)!r}: {exc}") from None
     return [f.relative_to(tmp).as_posix() for f in files]
+
+
+#: Where :func:`_set_aside` puts the previous run's outputs, inside the staging directory (removed with it).
+_SET_ASIDE = ".previous"
+
+
+def _set_aside(tmp: Path, out: Path, owned: Sequence[str]) -> None:
+    """Move the previous run's outputs named in ``owned`` out of ``out`` into the staging directory, which is
+    removed at the end: by renames (the staging directory is beside ``out``), so nothing is copied."""
+    aside = tmp / _SET_ASIDE
+    for name in owned:
+        is_dir = name.endswith("/")
+        old = out / name.rstrip("/")
+        if old.is_symlink():
+            # The user's link (figures/ -> elsewhere): kept, and written through as before; removing the
+            # files of the directory it points to is not ours to do.
+            continue
+        if not (old.is_dir() if is_dir else old.is_file()):
+            continue  # absent, or not of the kind this command writes (a user's directory named like a file): kept
+        aside.mkdir(exist_ok=True)
+        os.replace(old, aside / old.name)

@@ -57,7 +57,7 @@ from planar_redundant.cli.common import (
     cli_words,
     path_from_csv,
 )
-from planar_redundant.cli.io import deferred_signals, say
+from planar_redundant.cli.io import deferred_signals, remove_outputs, say
 from planar_redundant.errors import OptionsError
 from planar_redundant.planning.planner import DEFAULT_GA_OPTIONS as GA
 from planar_redundant.planning.planner import DEFAULT_PS_OPTIONS as PS
@@ -65,6 +65,10 @@ from planar_redundant.progress import ProgressBar
 
 #: What ``plan`` writes first and keeps together, also when interrupted during the figures or the HTML.
 PLAN_FILES = ("plan.json", RUN_FILE, "trajectory.csv", "trajectory.json")
+
+#: Everything ``plan`` writes into --out: a run replaces these as a whole (those it does not write, e.g. with
+#: --no-figures, are removed), so that --out never shows the figures or the playback of another plan.
+PLAN_OUTPUTS = (*PLAN_FILES, "figures/", "playback.html")
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
@@ -361,6 +365,8 @@ def _plan_with(args: argparse.Namespace, outputs: contextlib.ExitStack) -> int:
             bar.close()
             code = _save_interrupted(stop.plan, args.out / "plan.json", "plan")
             _write_run(args.out / RUN_FILE, args, robot)
+            with deferred_signals():  # the previous run's trajectories and figures are another plan's
+                remove_outputs(args.out, [o for o in PLAN_OUTPUTS if o not in ("plan.json", RUN_FILE)])
             return code
         except pr.CollisionError as exc:
             if exc.plan is None:  # refused before any search (a via point inside an obstacle...): exit 2
@@ -381,7 +387,10 @@ def _plan_with(args: argparse.Namespace, outputs: contextlib.ExitStack) -> int:
         # Results on disk before anything is printed about them; the plan first, so that
         # Ctrl-C during the figures or the HTML keeps it.
         # (The background processes are ended before the staging directory is kept or removed.)
-        with _staged_output(args.out, keep_on_interrupt=PLAN_FILES, kept=kept) as tmp, _ending(background):
+        with (
+            _staged_output(args.out, keep_on_interrupt=PLAN_FILES, kept=kept, owned=PLAN_OUTPUTS) as tmp,
+            _ending(background),
+        ):
             # PNG figures only (SVG doubles the rendering time; pr.plots.paper_figures(...).save(dir) writes both).
             targets = {"figures": tmp / "figures", "html": tmp / "playback.html"}
             for kind, process in background.items():

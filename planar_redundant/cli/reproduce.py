@@ -26,6 +26,9 @@ from planar_redundant.progress import ProgressBar
 #: The paper's method (GA + GPS, sequential GA) whose plans the HTML playback shows.
 PLAYBACK_RUN = ("gps", "sequential")
 
+#: Everything ``reproduce`` writes into --out, replaced as a whole by a run (see plan's PLAN_OUTPUTS).
+REPRODUCE_OUTPUTS = ("table.md", "table.json", "plans/", "figures/", "line.html", "circle.html")
+
 
 def add_parser(sub: Any) -> None:
     """``reproduce``: the paper's line and circle with every method."""
@@ -74,7 +77,9 @@ def run(args: argparse.Namespace) -> int:
     kept: list[str] = []
     try:
         # The table and the plans first: they are kept if the figures or the HTML are interrupted.
-        with _staged_output(args.out, keep_on_interrupt=("table.md", "table.json", "plans/"), kept=kept) as tmp:
+        with _staged_output(
+            args.out, keep_on_interrupt=("table.md", "table.json", "plans/"), kept=kept, owned=REPRODUCE_OUTPUTS
+        ) as tmp:
             with deferred_signals():  # the table and its plans are kept together or not at all
                 atomic_write_text(
                     tmp / "table.md",

@@ -30,6 +30,9 @@ from planar_redundant.cli.common import (
 from planar_redundant.cli.io import deferred_signals, say
 from planar_redundant.planning.planner import DEFAULT_GA_OPTIONS as GA
 
+#: Everything ``study`` writes into --out, replaced as a whole by a run.
+STUDY_OUTPUTS = ("study.csv", "study.json", "study.md", "study.png")
+
 
 def add_parser(sub: Any) -> None:
     """``study``: the same plans over many seeds, methods, paths."""
@@ -195,7 +198,8 @@ def run(args: argparse.Namespace) -> int:
                 **options,
             )
         except StudyInterrupted as stop:
-            with _staged_output(args.out) as tmp, deferred_signals():  # the finished records are written whole
+            # The finished records are written whole; an earlier study's figure goes (it is another study's).
+            with _staged_output(args.out, owned=STUDY_OUTPUTS) as tmp, deferred_signals():
                 stop.study.save(tmp)
             by = _by_signal(io.SignalGuard._current) if io.SignalGuard._current is not None else ""
             say(
@@ -207,7 +211,7 @@ def run(args: argparse.Namespace) -> int:
     kept: list[str] = []
     try:
         # The records first: they are kept if the figure is interrupted.
-        with _staged_output(args.out, keep_on_interrupt=records, kept=kept) as tmp:
+        with _staged_output(args.out, keep_on_interrupt=records, kept=kept, owned=STUDY_OUTPUTS) as tmp:
             with deferred_signals():
                 result.save(tmp)
             png = io_bytes.BytesIO()
