@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import pathlib
+import re
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -257,6 +258,46 @@ def test_vertical_arm_retimed_under_torque_limits_by_rnea(xz_arm: pr.PlanarRobot
     # Below the weight's own torque no timing exists: refused, naming the joint.
     with pytest.raises(pr.InfeasibleLimitsError, match=r"joint 'joint_1' needs .* N m to hold the arm against gravity"):
         pr.retime(base, velocity=3.0, torque=[1.0, 4.0, 2.0, 1.0], robot=xz_arm)
+
+
+def test_a_torque_limit_below_gravity_names_the_largest_static_torque_per_joint(xz_arm: pr.PlanarRobot) -> None:
+    """The error names, per joint over its limit, the largest static torque along the whole joint path (the
+    oracle: pin.rnea at rest on the plan's own sampling at 1 kHz), not the first via point over the limit; a
+    limit just above the reported value is then enough: one correction."""
+    base = pr.plan(xz_arm, _xz_line(), seed=0, ga_options=QUICK_GA)
+    q = base.sample(_times(base))[0]
+    static = np.abs(_Rnea(XZ, xz_arm.joint_names)(q, np.zeros_like(q), np.zeros_like(q))).max(axis=0)
+    limits = [static[0] * 0.9, static[1] * 0.5, 50.0, 50.0]  # joints 1 and 2 below their weight, somewhere
+    with pytest.raises(pr.InfeasibleLimitsError) as info:
+        pr.retime(base, velocity=3.0, acceleration=20.0, torque=limits, robot=xz_arm)
+    message = str(info.value)
+    reported = {}
+    for name, value in re.findall(r"joint '(\w+)' needs up to ([0-9.e+-]+) N m to hold the arm against gravity", message):
+        reported[name] = float(value)
+    assert sorted(reported) == ["joint_1", "joint_2"], message
+    for k, name in enumerate(("joint_1", "joint_2")):
+        assert reported[name] == pytest.approx(static[k], rel=2e-3), message  # printed to 4 digits
+    assert info.value.joint == "joint_2"  # the joint the most over its limit
+    assert re.search(r"joint_2' needs up to .* \((at via point \d+|between via points \d+ and \d+)\)", message)
+    fixed = [static[0] * 1.01, static[1] * 1.01, 50.0, 50.0]
+    plan = pr.retime(base, velocity=3.0, acceleration=20.0, torque=fixed, robot=xz_arm)
+    tau = _Rnea(XZ, xz_arm.joint_names)(*plan.sample(_times(plan)))
+    assert np.all(np.abs(tau[:, :2]) <= np.array(fixed[:2]) * (1 + 1e-6))
+
+
+def test_torque_urdf_without_effort_limits_says_so_without_a_doubled_quote() -> None:
+    urdf = planar_chain_urdf_without_effort()
+    robot = pr.PlanarRobot.from_urdf(urdf)
+    plan = pr.plan(robot, pr.paths.line((0.5, 0.2), (0.4, 0.4), n=4, duration=2.0), method="pinv")
+    with pytest.raises(pr.InfeasibleLimitsError) as info:
+        pr.retime(plan, torque="urdf", robot=robot)
+    assert str(info.value) == "torque='urdf': the URDF of robot 'no_effort' gives no <limit effort> (or 0)"
+
+
+def planar_chain_urdf_without_effort() -> str:
+    """A 3R arm with inertias whose <limit> elements give effort 0 (URDF's way of saying none)."""
+    text = pr.urdf.planar_chain_urdf([0.3, 0.25, 0.2], name="no_effort")
+    return re.sub(r'effort="[^"]*"', 'effort="0"', text)
 
 
 # -- exports ----------------------------------------------------------------------------------

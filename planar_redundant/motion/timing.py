@@ -383,16 +383,49 @@ def _check_can_move(motion: Motion, lim: Limits, joint_names: list[str]) -> None
             "no finite velocity, acceleration or torque limit for any joint that moves: nothing bounds the timing"
         )
     if lim.dynamics is not None:
-        # The arm must at least hold itself at every via point (gravity, at rest).
-        g = lim.dynamics.rnea(motion.q, np.zeros_like(motion.q), np.zeros_like(motion.q))
-        over = np.abs(g) > lim.torque
-        if over.any():
-            i, k = (int(x) for x in np.argwhere(over)[0])
-            raise InfeasibleLimitsError(
-                f"joint {joint_names[k]!r} needs {abs(g[i, k]):.4g} N m to hold the arm against gravity at via point "
-                f"{i}, above its torque limit {lim.torque[k]:g}",
-                joint_names[k],
-            )
+        _check_holds_against_gravity(motion, lim, joint_names)
+
+
+#: Samples of the joint path for the static torques, over all its knot intervals (and at least 2 per interval):
+#: a few thousand inverse dynamics, a few milliseconds.
+GRAVITY_SAMPLES = 4000
+
+
+def _check_holds_against_gravity(motion: Motion, lim: Limits, joint_names: list[str]) -> None:
+    """InfeasibleLimitsError when a torque limit cannot even hold the arm still somewhere on its joint path.
+
+    Gravity alone (the arm at rest: the static torque, independent of the timing) is the least a joint needs at
+    each configuration of the path, however slowly it is run. Every joint over its limit is named with the
+    largest static torque it needs along the whole path (the via points and between them) and where, so that
+    one correction of the limits is enough (naming the first via point over the limit made the user raise it
+    one via point at a time).
+    """
+    knots = motion.knots
+    per = max(2, GRAVITY_SAMPLES // max(1, knots.size - 1))
+    u = np.arange(per) / per
+    s = np.concatenate([(knots[:-1, None] + u * np.diff(knots)[:, None]).ravel(), knots[-1:]])
+    q = motion.path(s)
+    g = np.abs(lim.dynamics.rnea(q, np.zeros_like(q), np.zeros_like(q)))
+    worst = g.argmax(axis=0)  # per joint: the sample of the largest static torque
+    peak = g[worst, np.arange(g.shape[1])]
+    over = np.flatnonzero(peak > lim.torque)
+    if over.size == 0:
+        return
+    parts = []
+    for k in over:
+        m = int(worst[k])
+        i, at_knot = divmod(m, per)
+        where = f"at via point {i}" if at_knot == 0 else f"between via points {i} and {i + 1}"
+        parts.append(
+            f"joint {joint_names[k]!r} needs up to {peak[k]:.4g} N m to hold the arm against gravity ({where}), "
+            f"above its torque limit {lim.torque[k]:g}"
+        )
+    first = int(over[np.argmax(peak[over] / lim.torque[over])])  # the joint the most over its limit
+    raise InfeasibleLimitsError(
+        "; ".join(parts) + ": a torque limit must exceed the largest static torque along the path "
+        "(plus what the motion needs to accelerate)",
+        joint_names[first],
+    )
 
 
 def _timing_grid(
@@ -581,10 +614,13 @@ def _correction(motion: Motion, lim: Limits, joint_names: list[str]) -> tuple[fl
             g = lim.dynamics.rnea(q[over], np.zeros_like(q[over]), np.zeros_like(q[over]))
             room_up, room_down = T - g, T + g
             if np.any(room_up <= 0) or np.any(room_down <= 0):
-                i, jk = (int(x) for x in np.argwhere((room_up <= 0) | (room_down <= 0))[0])
+                # Rare: _check_holds_against_gravity sampled the path already; here between its samples.
+                # The joint the most over its limit, with its largest static torque among these samples.
+                ratio = np.where((room_up <= 0) | (room_down <= 0), np.abs(g) / T, 0.0)
+                jk = int(np.argmax(ratio)) % ratio.shape[1]
                 raise InfeasibleLimitsError(
-                    f"joint {joint_names[jk]!r} needs {abs(g[i, jk]):.4g} N m to hold the arm against gravity along "
-                    f"the path, above its torque limit {lim.torque[jk]:g}",
+                    f"joint {joint_names[jk]!r} needs up to {np.abs(g[:, jk]).max():.4g} N m to hold the arm against "
+                    f"gravity along the path, above its torque limit {lim.torque[jk]:g}",
                     joint_names[jk],
                 )
             dyn = tau - g
@@ -624,7 +660,7 @@ def torque_limits(torque: Any, robot: Any, joint_names: list[str]) -> np.ndarray
 
         limits = urdf_effort_limits(robot)
         if not np.any(np.isfinite(limits)):
-            raise InfeasibleLimitsError(f"torque='urdf': robot {robot.name!r}'s URDF gives no <limit effort> (or 0)")
+            raise InfeasibleLimitsError(f"torque='urdf': the URDF of robot {robot.name!r} gives no <limit effort> (or 0)")
         return limits
     return _limit_array("torque", torque, n, joint_names)
 
