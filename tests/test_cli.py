@@ -17,6 +17,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any, ClassVar
 
 import numpy as np
 import pytest
@@ -483,6 +484,48 @@ def test_show_prints_the_url_and_closes_the_server_on_ctrl_c(tmp_path: Path) -> 
     address = urllib.parse.urlparse(url)
     with pytest.raises(OSError), socket.create_connection((address.hostname, address.port), timeout=2):
         pass
+
+
+class _FakeViewer:
+    """Stands in for pr.viz.Viewer (no meshcat server): records what show plays."""
+
+    played: ClassVar[list[tuple[float, bool]]] = []
+
+    def __init__(self, robot: pr.PlanarRobot, quiet: bool = False) -> None:
+        self.url = "http://127.0.0.1:7000/static/"
+
+    def show(self, plan: pr.Plan) -> None:
+        pass
+
+    def play(self, plan: pr.Plan, loop: bool = False) -> Any:
+        _FakeViewer.played.append((plan.duration, loop))
+        return type("Playback", (), {"wait": lambda self, timeout=None: True, "error": None})()
+
+    def close(self) -> None:
+        pass
+
+
+def test_show_says_the_plans_duration_not_the_paths(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A retimed plan lasts its own duration, not the path's: show --once and the loop message say so."""
+    robot = pr.PlanarRobot.default()
+    plan = pr.retime(pr.plan(robot, pr.paper.line_path(n=4), method="analytic"), velocity=0.3)
+    assert abs(plan.duration - plan.path.duration) > 0.1
+    plan.save(tmp_path / "plan.json")
+    monkeypatch.setattr(pr.viz, "Viewer", _FakeViewer)
+    assert cli.main(["show", str(tmp_path / "plan.json"), "--once"]) == 0
+    assert cli.main(["show", str(tmp_path / "plan.json")]) == 0
+    out = capsys.readouterr().out
+    assert f"playing once ({plan.duration:g} s)" in out
+    assert f"playing in a loop ({plan.duration:g} s per pass)" in out
+    assert _FakeViewer.played[-2:] == [(plan.duration, False), (plan.duration, True)]
+
+
+def test_studio_help_points_to_the_page_that_describes_the_api(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        cli.main(["studio", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "described in docs/studio.md" in text and "README" not in text
+    assert "POST /api/plan" in (ROOT / "docs" / "studio.md").read_text()
 
 
 # -- CSV reader ----------------------------------------------------------------------------------

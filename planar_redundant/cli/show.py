@@ -53,10 +53,10 @@ def run(args: argparse.Namespace) -> int:
         say(f"meshcat viewer at {viewer.url}")
         viewer.show(p)
         if args.once:
-            say(f"playing once ({p.path.duration:g} s)")
+            say(f"playing once ({p.duration:g} s)")  # the plan's own timing (retimed: not the path's)
             viewer.play(p, loop=False)
             return EXIT_OK
-        say(f"playing in a loop ({p.path.duration:g} s per pass); Ctrl-C to stop")
+        say(f"playing in a loop ({p.duration:g} s per pass); Ctrl-C to stop")
         try:
             playback = viewer.play(p, loop=True)  # runs in a background thread
             while not playback.wait(0.5):

@@ -19,7 +19,7 @@ def add_parser(sub: Any) -> None:
         help="plan interactively in the browser: drag the path and obstacles in the arm's plane, replanned as you drag",
         description="Serve the studio page on a local address and print it: the arm's plane as an editor (path, "
         "obstacles), the plan drawn in the plane and in meshcat, replanned after every edit. Stops on Ctrl-C, "
-        "SIGTERM or SIGHUP. The JSON API (POST /api/plan, GET /api/robot) is described in the README.",
+        "SIGTERM or SIGHUP. The JSON API (POST /api/plan, GET /api/robot) is described in docs/studio.md.",
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
