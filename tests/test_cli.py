@@ -578,6 +578,26 @@ def test_csv_with_a_time_column_allows_a_pause(tmp_path: Path) -> None:
         cli.read_points_csv(mixed)
 
 
+@pytest.mark.parametrize(("text", "message"), [
+    ("x,y,t\n0.8,0.4,1\n0.5,0.6,2\n", r"late\.csv line 2: t=1\.0 s at the first via point: expected 0"),
+    ("x,y,t\n0.8,0.4,0\n0.5,0.6,2\n\n# back in time\n0.1,0.9,1\n",
+     r"late\.csv line 6: t=1\.0 s is not after t=2\.0 s of line 3: expected strictly increasing times"),
+    ("0.8,0.4,0\n0.5,0.6,2\n0.1,0.9,2\n", r"late\.csv line 3: t=2\.0 s is not after t=2\.0 s of line 2"),
+])
+def test_csv_times_that_do_not_start_at_0_or_increase_name_the_file_and_line(
+    tmp_path: Path, text: str, message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The t column's errors name the file and the line, as the other CSV errors (they said times[0]=1.0)."""
+    f = tmp_path / "late.csv"
+    f.write_text(text)
+    with pytest.raises(pr.InvalidPathError, match=message):
+        pr.paths.read_csv(f)
+    assert cli.main(["plan", "--path", str(f), "--quiet", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and re.search(message, err[0]), err
+    assert not (tmp_path / "out").exists()
+
+
 def test_the_command_ends_without_teardown_but_exits_normally_under_a_profiler(tmp_path: Path) -> None:
     """planar_redundant.cli.run ends the process at once after its work (os._exit): the exit status is main's,
     stdout is flushed; under cProfile (a profiler writes its data at exit) the exit is a normal one."""

@@ -434,8 +434,9 @@ def read_csv(
         (n, 2) plane coordinates [m], or (n, 3) with the times [s] last; n >= 2.
 
     Raises:
-        InvalidPathError: Missing or unreadable file, or a line that is neither the
-            header nor two (three) finite numbers, named by its number and field.
+        InvalidPathError: Missing or unreadable file, a line that is neither the
+            header nor two (three) finite numbers, named by its number and field, or
+            times that do not start at 0 or do not increase, named by their line.
     """
     path = pathlib.Path(filename)
     if path.is_dir():
@@ -450,6 +451,7 @@ def read_csv(
     headers = {("x", "y"), ("x", "y", "t"), (*plane,), (*plane, "t")}
     expected_header = " or ".join(sorted({",".join(h) for h in headers}, key=lambda h: (len(h), h)))
     points: list[list[float]] = []
+    numbers: list[int] = []  # the line of each via point
     columns: int | None = None
     first = True
     for number, raw in enumerate(lines, start=1):
@@ -491,8 +493,26 @@ def read_csv(
                 f"{where}, field {bad[0]}: {fields[bad[0] - 1]!r}: expected finite numbers, got {line!r}"
             )
         points.append(values)
-        if line_numbers is not None:
-            line_numbers.append(number)
+        numbers.append(number)
     if len(points) < 2:
         raise InvalidPathError(f"{path}: {len(points)} via point(s), a path needs at least 2 lines of x,y")
+    if columns == 3:
+        _check_csv_times(path, [p[2] for p in points], numbers)
+    if line_numbers is not None:
+        line_numbers.extend(numbers)
     return np.array(points, dtype=float)
+
+
+def _check_csv_times(path: pathlib.Path, times: list[float], numbers: list[int]) -> None:
+    """The t column (s) starts at 0 and strictly increases: else an error naming the file and the line (what
+    :class:`Path` would say with indices only)."""
+    if times[0] != 0.0:
+        raise InvalidPathError(
+            f"{path} line {numbers[0]}: t={times[0]!r} s at the first via point: expected 0 (the times start at 0)"
+        )
+    for k in range(1, len(times)):
+        if times[k] <= times[k - 1]:
+            raise InvalidPathError(
+                f"{path} line {numbers[k]}: t={times[k]!r} s is not after t={times[k - 1]!r} s of line "
+                f"{numbers[k - 1]}: expected strictly increasing times (a pause repeats a point at a later time)"
+            )
