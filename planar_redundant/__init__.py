@@ -36,6 +36,7 @@ from planar_redundant.errors import (
     OptionsError,
     OutputError,
     PlanarRedundantError,
+    PlanarRedundantWarning,
     UnreachableError,
     URDFError,
 )
@@ -43,7 +44,7 @@ from planar_redundant.errors import (
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time these load on first use (see __getattr__)
     from planar_redundant import obstacles, optim, paths, studio, viz
     from planar_redundant.model import dynamics, urdf
-    from planar_redundant.model.dynamics import MissingInertiaError
+    from planar_redundant.model.dynamics import MissingInertiaError, MissingInertiaWarning
     from planar_redundant.model.robot import PlanarRobot
     from planar_redundant.motion import physics
     from planar_redundant.motion.motion import Motion
@@ -100,6 +101,7 @@ _NAMES = {
     "InfeasibleLimitsError": "motion.timing",
     "retime": "planning.retime",
     "MissingInertiaError": "model.dynamics",
+    "MissingInertiaWarning": "model.dynamics",
     "Motion": "motion.motion",
     "Path": "paths.path",
     "Plan": "planning.result",
@@ -119,6 +121,7 @@ __all__ = [
     "InfeasibleLimitsError",
     "InvalidPathError",
     "MissingInertiaError",
+    "MissingInertiaWarning",
     "Motion",
     "NotPlanarError",
     "OptionsError",
@@ -127,6 +130,7 @@ __all__ = [
     "Plan",
     "PlanInterrupted",
     "PlanarRedundantError",
+    "PlanarRedundantWarning",
     "PlanarRobot",
     "Stage",
     "Study",

@@ -16,6 +16,7 @@ __all__ = [
     "OptionsError",
     "OutputError",
     "PlanarRedundantError",
+    "PlanarRedundantWarning",
     "URDFError",
     "UnreachableError",
 ]
@@ -23,6 +24,12 @@ __all__ = [
 
 class PlanarRedundantError(Exception):
     """Root of every error raised by planar_redundant on bad input."""
+
+
+class PlanarRedundantWarning(UserWarning):
+    """Root of the warnings of planar_redundant: the input is used, but part of it is probably not what was
+    meant (a link without ``<inertial>`` among links with mass, obstacle geometry the arm's plane does not cut).
+    The command line prints each on one line of stderr."""
 
 
 class OptionsError(PlanarRedundantError, ValueError):

@@ -5,8 +5,12 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import pathlib
 import re
+import subprocess
+import sys
+import warnings
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -298,6 +302,54 @@ def planar_chain_urdf_without_effort() -> str:
     """A 3R arm with inertias whose <limit> elements give effort 0 (URDF's way of saying none)."""
     text = pr.urdf.planar_chain_urdf([0.3, 0.25, 0.2], name="no_effort")
     return re.sub(r'effort="[^"]*"', 'effort="0"', text)
+
+
+def _without_inertial(link: str) -> str:
+    """The XZ arm's URDF text with ``link``'s <inertial> removed (the others keep their mass)."""
+    text = XZ.read_text()
+    partial = re.sub(rf'(<link name="{link}">)\s*<inertial>.*?</inertial>', r"\1", text, count=1, flags=re.S)
+    assert partial != text
+    return partial
+
+
+def test_links_without_inertial_among_links_with_mass_are_named_once(xz_arm: pr.PlanarRobot, tmp_path: pathlib.Path) -> None:
+    """A URDF that gives link_2 no <inertial> while the others have mass: the torques take it as massless
+    (pin.rnea of the model without it), and a MissingInertiaWarning names it, once per robot, when torque limits
+    or feed-forward torques are computed; a fully inertial arm warns nothing."""
+    robot = pr.PlanarRobot.from_urdf(_without_inertial("link_2"))
+    base = pr.plan(robot, _xz_line(), seed=0, ga_options=QUICK_GA)
+    with pytest.warns(pr.MissingInertiaWarning, match=r"the links link_2 \(moved by joint_2\) have no <inertial>") as caught:
+        plan = pr.retime(base, velocity=3.0, acceleration=20.0, torque=50.0, robot=robot)
+        tau = pr.dynamics.inverse_dynamics(robot, *plan.sample(plan.times))
+    assert len([w for w in caught if issubclass(w.category, pr.PlanarRedundantWarning)]) == 1
+    assert caught[0].message.links == ["link_2"] and issubclass(pr.MissingInertiaWarning, UserWarning)
+    # The torques are those of the arm without link_2's mass (the oracle: pin.rnea on the model read here).
+    oracle = tmp_path / "partial.urdf"
+    oracle.write_text(_without_inertial("link_2"))
+    np.testing.assert_allclose(tau, _Rnea(oracle, robot.joint_names)(*plan.sample(plan.times)), atol=1e-9)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pr.PlanarRedundantWarning)
+        pr.dynamics.inverse_dynamics(robot, *plan.sample(plan.times))  # once per robot
+        pr.dynamics.inverse_dynamics(xz_arm, *plan.sample(plan.times))  # every link has mass
+
+
+def test_cli_names_links_without_inertial_on_one_line(tmp_path: pathlib.Path) -> None:
+    """`plan` on such a URDF (feed-forward torques in the trajectory files): one warning line on stderr, once."""
+    urdf = tmp_path / "partial.urdf"
+    urdf.write_text(_without_inertial("link_3"))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE.parent), os.environ.get("PYTHONPATH", "")]))
+    result = subprocess.run(
+        [sys.executable, "-m", "planar_redundant", "plan", "--urdf", str(urdf), "--path", "line", "--start", "0.75", "0.95",
+         "--end", "0.3", "1.35", "--points", "6", "--population", "20", "--generations", "5", "--quiet",
+         "--no-figures", "--no-html", "--out", "out"],
+        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    lines = [line for line in result.stderr.splitlines() if "inertial" in line]
+    assert lines == [
+        "planar-redundant plan: warning: robot 'planar_xz_inertial': the links link_3 (moved by joint_3) have no "
+        "<inertial> while other links have mass: they are taken as massless in the torques"
+    ], result.stderr
 
 
 # -- exports ----------------------------------------------------------------------------------

@@ -46,9 +46,11 @@ module imports those two, never another sub-command's.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import traceback
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import planar_redundant as pr
@@ -65,7 +67,7 @@ from planar_redundant.cli.common import (
     read_points_csv,
 )
 from planar_redundant.cli.io import say
-from planar_redundant.errors import PlanarRedundantError
+from planar_redundant.errors import PlanarRedundantError, PlanarRedundantWarning
 
 __all__ = ["CommandLineError", "main", "read_points_csv"]
 
@@ -203,7 +205,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     with io.guarded_streams():  # --help | head -1: quiet
         args = parser.parse_args(argv)
     command = COMMANDS[args.command].run
-    with io.guarded_streams(), io.SignalGuard() as guard:
+    with io.guarded_streams(), io.SignalGuard() as guard, _warnings_on_one_line(args.command):
         try:
             code = command(args)
         except PlanarRedundantError as exc:
@@ -223,6 +225,24 @@ def main(argv: Sequence[str] | None = None) -> int:
                 err=True,
             )
     return code
+
+
+@contextlib.contextmanager
+def _warnings_on_one_line(command: str) -> Iterator[None]:
+    """The library's warnings (:class:`planar_redundant.errors.PlanarRedundantWarning`) as one line on stderr,
+    ``planar-redundant plan: warning: ...``, each once, like the command's own; other warnings as Python shows them."""
+    with warnings.catch_warnings():
+        shown = warnings.showwarning
+        warnings.simplefilter("default", PlanarRedundantWarning)
+
+        def show(message: Any, category: type[Warning], *rest: Any, **kwargs: Any) -> None:
+            if issubclass(category, PlanarRedundantWarning):
+                say(f"{PROG} {command}: warning: {_one_line(cli_words(str(message)))}", err=True)
+            else:
+                shown(message, category, *rest, **kwargs)
+
+        warnings.showwarning = show
+        yield
 
 
 def _internal_error(command: str) -> int:

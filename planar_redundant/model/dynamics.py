@@ -35,13 +35,15 @@ aluminium tubes (:func:`tube_inertial`; see ``urdf/planar_3r.urdf``).
 
 from __future__ import annotations
 
+import warnings
+import weakref
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
-from planar_redundant.errors import OptionsError, PlanarRedundantError
+from planar_redundant.errors import OptionsError, PlanarRedundantError, PlanarRedundantWarning
 from planar_redundant.model.urdf import ALUMINIUM_DENSITY, tube_inertial  # the inertia of a generated link
 
 if TYPE_CHECKING:
@@ -51,6 +53,7 @@ if TYPE_CHECKING:
 __all__ = [
     "ALUMINIUM_DENSITY",
     "MissingInertiaError",
+    "MissingInertiaWarning",
     "inverse_dynamics",
     "motion_torques",
     "path_coefficients",
@@ -72,7 +75,12 @@ class MissingInertiaError(PlanarRedundantError, ValueError):
 
 
 def require_inertias(robot: PlanarRobot) -> None:
-    """MissingInertiaError when no moving link of ``robot`` has mass (a URDF without ``<inertial>``)."""
+    """MissingInertiaError when no moving link of ``robot`` has mass (a URDF without ``<inertial>``).
+
+    When some moving links have mass and others none, those are taken as massless (Pinocchio's reading of a
+    link without ``<inertial>``), which is rarely what a URDF meant: a :class:`MissingInertiaWarning` names
+    them, once per robot object.
+    """
     model = robot.model
     massless = [model.names[j] for j in range(1, model.njoints) if model.inertias[j].mass <= 0.0]
     total = sum(model.inertias[j].mass for j in range(1, model.njoints))
@@ -82,6 +90,39 @@ def require_inertias(robot: PlanarRobot) -> None:
             f"{', '.join(massless)}): torque limits and torques need <inertial> elements with mass and inertia",
             massless,
         )
+    if massless and robot not in _WARNED_MASSLESS:
+        _WARNED_MASSLESS.add(robot)
+        links = [
+            f.name
+            for j in range(1, model.njoints)
+            if model.inertias[j].mass <= 0.0
+            for f in model.frames
+            if f.type == pin.FrameType.BODY and f.parentJoint == j
+        ]
+        warnings.warn(
+            MissingInertiaWarning(
+                f"robot {robot.name!r}: the links {', '.join(links)} (moved by {', '.join(massless)}) have no "
+                "<inertial> while other links have mass: they are taken as massless in the torques",
+                links,
+            ),
+            stacklevel=3,
+        )
+
+
+class MissingInertiaWarning(PlanarRedundantWarning):
+    """Torques of an arm some of whose moving links have no ``<inertial>`` (taken as massless).
+
+    Attributes:
+        links: The links without mass.
+    """
+
+    def __init__(self, message: str, links: Sequence[str] = ()) -> None:
+        self.links = list(links)
+        super().__init__(message)
+
+
+#: The robots whose massless links were named already (:func:`require_inertias`): a warning once per robot.
+_WARNED_MASSLESS: weakref.WeakSet[PlanarRobot] = weakref.WeakSet()
 
 
 def urdf_effort_limits(robot: PlanarRobot) -> np.ndarray:
