@@ -7,6 +7,7 @@ file to the same joints.
 
 from __future__ import annotations
 
+import inspect
 import json
 import os
 import subprocess
@@ -18,7 +19,7 @@ import pytest
 
 import planar_redundant as pr
 from planar_redundant.studio import Scene, SceneError, SceneLimits, read_scene, write_scene
-from planar_redundant.studio.scene import default_scene
+from planar_redundant.studio.scene import OPTIONS, default_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 FAST = {"population_size": 20, "max_generations": 5}
@@ -52,6 +53,22 @@ def test_a_scene_plans_what_pr_plan_plans_with_the_same_arguments(paper_robot: p
     np.testing.assert_array_equal(got.q, want.q)
     assert got.min_clearance is not None and got.min_clearance.distance >= 0.01 - 1e-12
     assert got.obstacles == want.obstacles
+
+
+def test_a_scene_takes_every_keyword_of_pr_plan_that_json_can_say(paper_robot: pr.PlanarRobot) -> None:
+    """Scene options are pr.plan's keywords (jerk included), and a jerk-limited scene plans what pr.plan plans."""
+    own = {"robot", "path", "obstacles", "progress"}  # the scene's own members, or not options
+    objects = {"roadmap"}  # a RoadmapOptions object: not a scene option yet
+    assert set(inspect.signature(pr.plan).parameters) - own - objects == set(OPTIONS)
+    scene = Scene.from_dict(line_scene(velocity=2.0, acceleration=10.0, jerk=[200, 200, 400]))
+    got = scene.plan(paper_robot)
+    ga = pr.DEFAULT_GA_OPTIONS.__class__(**{**pr.DEFAULT_GA_OPTIONS.__dict__, **FAST})
+    want = pr.plan(paper_robot, pr.paper.line_path(), "gps", seed=3, ga_options=ga, q_init=pr.paper.Q_INIT,
+                   velocity=2.0, acceleration=10.0, jerk=[200.0, 200.0, 400.0])
+    np.testing.assert_array_equal(got.times, want.times)
+    assert got.limits["retime_jerk"] == [200.0, 200.0, 400.0]
+    with pytest.raises(pr.PlanarRedundantError, match=r"jerk limit of joint 'joint_1' is -1\.0: expected a number > 0"):
+        Scene.from_dict(line_scene(jerk=-1.0)).plan(paper_robot)  # checked by pr.plan, as every option
 
 
 def test_scene_round_trips_through_a_file(tmp_path: Path) -> None:

@@ -70,6 +70,7 @@ OPTIONS = (
     "link_radius",
     "keep_timing",
     "torque",
+    "jerk",
 )
 
 
@@ -375,7 +376,7 @@ def _options(data: Any, limits: SceneLimits) -> dict[str, Any]:
             "(the studio's limit)",
             "options.ga_options",
         )
-    for name in ("weights", "q_init", "velocity", "acceleration", "torque"):
+    for name in ("weights", "q_init", "velocity", "acceleration", "torque", "jerk"):
         if isinstance(out.get(name), list):
             out[name] = [float(v) if _is_real(v) or isinstance(v, float) else v for v in out[name]]
     return out
