@@ -152,6 +152,9 @@ def test_a_urdf_of_fixed_objects_gives_the_obstacles_its_collision_geometry_make
     code, _, err = main(["plan", "--path", "line", "--points", "5", "--method", "pinv", "--obstacles", str(tmp_path / "scene.urdf"),
                          "--clearance", "0.01", "--no-figures", "--no-html", "--quiet", "--out", str(out)], capsys)  # fmt: skip
     assert code == 0, err
+    assert err.splitlines() == [
+        f"planar-redundant plan: warning: {tmp_path / 'scene.urdf'}: the slab within 0.03 m of the arm's plane does "
+        "not cut the collision geometry 'lamp_0': left out of the obstacles"]
     box, ball = pr.Plan.load(out / "plan.json").obstacles
     assert (box.name, ball.name) == ("box_0", "ball_0")
     np.testing.assert_allclose(box.bounds(), [[0.45, -0.25], [0.55, -0.15]], atol=1e-12)
@@ -159,6 +162,8 @@ def test_a_urdf_of_fixed_objects_gives_the_obstacles_its_collision_geometry_make
     code, stdout, err = main(["info", str(pr.model.robot.default_urdf_path()), "--obstacles", str(tmp_path / "scene.urdf")], capsys)
     assert code == 0, err
     assert "obstacles 2 (plane coordinates)" in stdout and "  box_0: convex polygon of 4 vertices" in stdout
+    assert "  left out: lamp_0 (collision geometry of --obstacles that the arm's plane" in stdout
+    assert len([line for line in err.splitlines() if "lamp_0" in line]) == 1, err
 
 
 def test_link_radius_and_clearance_alone_reach_the_plan(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import coal
 import numpy as np
 import pinocchio as pin
 import pytest
 
+import planar_redundant as pr
 from planar_redundant.errors import OptionsError, URDFError
 from planar_redundant.model.robot import PlanarRobot
 from planar_redundant.model.urdf import planar_chain_urdf
@@ -360,7 +362,11 @@ def test_from_urdf_slices_every_collision_element_at_its_fixed_placement(paper_r
     and the lamp, 0.8 m up, nothing; names are Pinocchio's geometry names."""
     path = tmp_path / "cell.urdf"
     path.write_text(OBSTACLES_URDF)
-    obstacles = from_urdf(paper_robot, path)
+    with pytest.warns(pr.obstacles.MissedGeometryWarning, match=r"cell\.urdf: the arm's plane does not cut the collision "
+                      r"geometry 'lamp_0': left out of the obstacles") as caught:
+        obstacles = from_urdf(paper_robot, path)
+    assert [w.message.geometry for w in caught] == [["lamp_0"]]
+    assert issubclass(pr.obstacles.MissedGeometryWarning, pr.PlanarRedundantWarning)
     assert [o.name for o in obstacles] == ["table_0", "post_0", "ball_0"]
     table, post, ball = obstacles
     np.testing.assert_allclose(table.bounds(), [[0.4, 0.25], [0.6, 0.35]], atol=1e-15)
@@ -368,8 +374,12 @@ def test_from_urdf_slices_every_collision_element_at_its_fixed_placement(paper_r
     c, s = math.cos(0.7), math.sin(0.7)
     assert ball.center == pytest.approx((-0.4 + 0.3 * c, 0.2 + 0.3 * s), abs=1e-15)
     assert ball.radius == pytest.approx(0.08, abs=1e-12)
-    # The XML text gives the same.
-    assert [o.to_dict() for o in from_urdf(paper_robot, OBSTACLES_URDF)] == [o.to_dict() for o in obstacles]
+    # The XML text gives the same (and the same warning); a slab reaching the lamp (0.8 m up, radius 0.1) warns nothing.
+    with pytest.warns(pr.obstacles.MissedGeometryWarning, match=r"'lamp_0'"):
+        assert [o.to_dict() for o in from_urdf(paper_robot, OBSTACLES_URDF)] == [o.to_dict() for o in obstacles]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pr.PlanarRedundantWarning)
+        assert [o.name for o in from_urdf(paper_robot, path, half_thickness=0.75)][-1] == "lamp_0"
 
 
 def test_from_urdf_refuses_a_urdf_without_collision_geometry_or_with_a_missing_mesh(paper_robot, tmp_path):

@@ -15,6 +15,7 @@ import platform
 import re
 import signal
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -208,12 +209,15 @@ def _vec(v: Any) -> str:
     return "(" + ", ".join(f"{x:.4g}" for x in np.asarray(v, dtype=float) + 0.0) + ")"
 
 
-def _obstacles(args: argparse.Namespace, robot: pr.PlanarRobot) -> tuple[pr.obstacles.Obstacle, ...] | None:
+def _obstacles(
+    args: argparse.Namespace, robot: pr.PlanarRobot, left_out: list[str] | None = None
+) -> tuple[pr.obstacles.Obstacle, ...] | None:
     """The obstacles of --obstacles FILE (in order) then --obstacle X Y R; None when neither is given.
 
     A ``.urdf`` file holds fixed objects in 3D (:func:`pr.obstacles.from_urdf`): their collision
     geometry within ``d`` of the arm's plane counts, ``d`` the links' half-thickness (--link-radius,
-    else the reach of the arm's URDF collision geometry off the plane) plus --clearance.
+    else the reach of the arm's URDF collision geometry off the plane) plus --clearance. Geometry outside
+    that slab is left out with a warning (one line on stderr); ``left_out``, if given, receives its names.
     """
     if not args.obstacles and not args.obstacle:
         return None
@@ -225,14 +229,20 @@ def _obstacles(args: argparse.Namespace, robot: pr.PlanarRobot) -> tuple[pr.obst
             )
         if Path(filename).suffix.lower() == ".urdf":
             reach = args.link_radius if args.link_radius is not None else pr.obstacles.arm_half_thickness(robot)
-            found.extend(
-                pr.obstacles.from_urdf(
-                    robot,
-                    filename,
-                    package_dirs=[str(d) for d in args.package_dir or ()],
-                    half_thickness=reach + (args.clearance or 0.0),
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", pr.obstacles.MissedGeometryWarning)
+                found.extend(
+                    pr.obstacles.from_urdf(
+                        robot,
+                        filename,
+                        package_dirs=[str(d) for d in args.package_dir or ()],
+                        half_thickness=reach + (args.clearance or 0.0),
+                    )
                 )
-            )
+            for w in caught:  # said again outside, where the command shows warnings (each once)
+                if isinstance(w.message, pr.obstacles.MissedGeometryWarning) and left_out is not None:
+                    left_out.extend(w.message.geometry)
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         else:
             found.extend(pr.obstacles.read(filename))
     for x, y, r in args.obstacle or ():

@@ -88,18 +88,27 @@ def run(args: argparse.Namespace) -> int:
                 print(f"tip {tip}: not usable: {_one_line(exc)}")
             continue
         usable += 1
-        obstacles = _print_tip(args, robot)
-    if obstacles:
-        print(f"obstacles {len(obstacles)} (plane coordinates), clearance {args.clearance or 0:g} m")
-        for o in obstacles:
+        left_out: list[str] = []
+        obstacles = _print_tip(args, robot, left_out)
+    if obstacles or left_out:
+        print(f"obstacles {len(obstacles or ())} (plane coordinates), clearance {args.clearance or 0:g} m")
+        for o in obstacles or ():
             print(f"  {o.name}: {o.describe()}")
+        if left_out:
+            print(
+                f"  left out: {', '.join(left_out)} (collision geometry of --obstacles that the arm's plane, "
+                "within the links' reach off it, does not cut)"
+            )
     if not usable:
         raise CommandLineError(failures[0] if failures else f"{source}: no leaf link to use as a tip")
     return 0
 
 
-def _print_tip(args: argparse.Namespace, robot: pr.PlanarRobot) -> tuple[pr.obstacles.Obstacle, ...] | None:
-    """info on one usable tip: its chain, plane, base, reach and collision geometry; returns the obstacles in its plane."""
+def _print_tip(
+    args: argparse.Namespace, robot: pr.PlanarRobot, left_out: list[str] | None = None
+) -> tuple[pr.obstacles.Obstacle, ...] | None:
+    """info on one usable tip: its chain, plane, base, reach and collision geometry; returns the obstacles in its
+    plane (``left_out`` receives the obstacle geometry it does not cut)."""
     inner, outer = robot.reach()
     print(f"tip {robot.tip}: planar chain of {robot.n_joints} joints ({', '.join(robot.joint_names)})")
     if np.any(robot.tip_offset != 0):
@@ -118,7 +127,7 @@ def _print_tip(args: argparse.Namespace, robot: pr.PlanarRobot) -> tuple[pr.obst
     if robot.idle_joints:
         print(f"  warning {_idle_warning(robot)}")
     # Obstacles of a URDF are sliced by this tip's plane: read for each tip (the last one is listed).
-    obstacles = _obstacles(args, robot)
+    obstacles = _obstacles(args, robot, left_out)
     for line in _collision_lines(robot, obstacles, args.clearance, args.link_radius):
         print("  " + line)
     return obstacles

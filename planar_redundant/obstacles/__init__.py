@@ -27,7 +27,7 @@ from planar_redundant.obstacles.arm import (
     urdf_link_capsules,
 )
 from planar_redundant.obstacles.files import read, write
-from planar_redundant.obstacles.geometry3d import from_geometry, from_urdf
+from planar_redundant.obstacles.geometry3d import MissedGeometryWarning, from_geometry, from_urdf
 from planar_redundant.obstacles.scene import Contact, Scene
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon, as_obstacles, obstacle_from_dict
 
@@ -36,6 +36,7 @@ __all__ = [
     "Capsule",
     "Circle",
     "Contact",
+    "MissedGeometryWarning",
     "Obstacle",
     "Polygon",
     "Scene",

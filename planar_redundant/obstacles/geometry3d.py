@@ -25,6 +25,7 @@ the 3D one):
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -32,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from planar_redundant import _validate as check
-from planar_redundant.errors import OptionsError, URDFError
+from planar_redundant.errors import OptionsError, PlanarRedundantWarning, URDFError
 from planar_redundant.model.robot import PlanarRobot, _quiet_stderr
 from planar_redundant.obstacles.shapes import Circle, Obstacle, Polygon
 from planar_redundant.obstacles.shapes3d import (
@@ -46,7 +47,19 @@ from planar_redundant.obstacles.shapes3d import (
     coal,
 )
 
-__all__ = ["from_geometry", "from_urdf"]
+__all__ = ["MissedGeometryWarning", "from_geometry", "from_urdf"]
+
+
+class MissedGeometryWarning(PlanarRedundantWarning):
+    """Collision geometry of an obstacle URDF that the arm's plane (its slab) does not cut: left out.
+
+    Attributes:
+        geometry: The names of the geometry objects left out (``<link>_<i>``).
+    """
+
+    def __init__(self, message: str, geometry: Sequence[str] = ()) -> None:
+        self.geometry = list(geometry)
+        super().__init__(message)
 
 #: How far [m] the polygon circumscribed about a curved slice may stick out beyond it
 #: (measured along the bisecting support directions, see ``_slice_support``).
@@ -451,8 +464,10 @@ def from_urdf(
     configuration (a URDF of fixed joints only, e.g. a table and a few boxes, is the
     intended use; its root link is the world frame, the same world as the arm's).
     Each element is sliced as in :func:`from_geometry` and named after Pinocchio's
-    geometry object (``<link>_<i>``); elements the plane misses are left out. The
-    obstacles come in the URDF's order of links.
+    geometry object (``<link>_<i>``); elements the plane misses are left out, and a
+    :class:`MissedGeometryWarning` names them (a sphere meant for the arm's plane but
+    placed above it would otherwise vanish without a word). The obstacles come in the
+    URDF's order of links.
 
     Args:
         robot: The arm.
@@ -491,13 +506,27 @@ def from_urdf(
         key=lambda item: order.get(model.frames[item[0].parentFrame].name, len(order)),
     )
     out: list[Obstacle] = []
+    missed: list[str] = []
     for obj, M in placed:
         try:
-            out += from_geometry(robot, obj.geometry, M, obj.name, tolerance=tolerance, half_thickness=half_thickness)
+            sliced = from_geometry(robot, obj.geometry, M, obj.name, tolerance=tolerance, half_thickness=half_thickness)
         except OptionsError as exc:
             if exc.name != "shape":
                 raise
             raise URDFError(
                 f"collision geometry {obj.name!r} is a {type(obj.geometry).__name__}: expected {exc.expected}", path
             ) from None
+        out += sliced
+        if not sliced:
+            missed.append(obj.name)
+    if missed:
+        where = "the arm's plane" if half_thickness == 0 else f"the slab within {float(half_thickness):g} m of the arm's plane"
+        warnings.warn(
+            MissedGeometryWarning(
+                f"{path or 'obstacle URDF'}: {where} does not cut the collision geometry "
+                f"{', '.join(repr(n) for n in missed)}: left out of the obstacles",
+                missed,
+            ),
+            stacklevel=2,
+        )
     return out
