@@ -53,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
             )
         given.append(str(Path(d).resolve()))
     obstacles = None
+    left_out: list[str] = []
     description = pr.urdf.describe_urdf(source)
     print(f"URDF    {source}" + (f" (example-robot-data's {args.robot})" if args.robot else ""))
     print(f"robot   {description['name']}")
@@ -88,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
                 print(f"tip {tip}: not usable: {_one_line(exc)}")
             continue
         usable += 1
-        left_out: list[str] = []
+        left_out = []  # the last usable tip's, as its obstacles
         obstacles = _print_tip(args, robot, left_out)
     if obstacles or left_out:
         print(f"obstacles {len(obstacles or ())} (plane coordinates), clearance {args.clearance or 0:g} m")
