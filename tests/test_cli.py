@@ -11,17 +11,20 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any, ClassVar
 
 import numpy as np
 import pytest
 
 import planar_redundant as pr
 from planar_redundant.cli import commands as cli
+from planar_redundant.cli import io as cli_io
 
 ROOT = Path(__file__).resolve().parent.parent
 #: A plan run that takes about a second: small GA, pattern search to the end.
@@ -286,13 +289,91 @@ def test_a_failure_while_writing_leaves_out_untouched(existing_out: Path, monkey
     assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
 
 
-def test_successful_run_replaces_its_own_files_and_keeps_the_others(existing_out: Path) -> None:
-    """On success, plan.json and playback.html are replaced; files the run does not write stay."""
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX resource limits")
+def test_a_write_error_exits_2_with_one_line_naming_the_file_in_out(existing_out: Path) -> None:
+    """A file too large for the process's limit (EFBIG: the disk-full case, reproducible): exit 2, one line on
+    stderr naming the file in --out (not the staging directory) and the OS's reason, no traceback; --out as it
+    was, no staging directory left."""
+    import resource
+
+    def limit_file_size() -> None:  # in the child: as `trap '' XFSZ; ulimit -f 100`
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (100 * 1024, 100 * 1024))
+
+    before = snapshot(existing_out)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    result = subprocess.run(
+        [sys.executable, "-m", "planar_redundant", "plan", "--path", "line", "--points", "4", *FAST, "--rate", "2000",
+         "--no-figures", "--no-html", "--out", "out"],
+        cwd=existing_out.parent, env=env, capture_output=True, text=True, timeout=300, preexec_fn=limit_file_size,
+    )
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert re.fullmatch(r"planar-redundant plan: error: cannot write 'out/trajectory\.(csv|json)': File too large", lines[0])
+    assert snapshot(existing_out) == before
+    assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
+
+
+def test_successful_run_replaces_its_own_outputs_as_a_whole_and_keeps_the_users_files(existing_out: Path) -> None:
+    """On success, plan.json and playback.html are replaced and figures/ is the new run's only (the earlier
+    run's figure is gone); the user's own file stays."""
     result = run("plan", "--path", "line", "--points", "4", *FAST, "--out", str(existing_out), cwd=existing_out.parent)
     assert result.returncode == 0, result.stderr
     assert len(user_points(pr.Plan.load(existing_out / "plan.json"))) == 4
     assert (existing_out / "notes.txt").read_text() == "the user's own file\n"
-    assert (existing_out / "figures" / "earlier.png").read_bytes() == b"\x89PNG earlier"
+    figures = sorted(p.name for p in (existing_out / "figures").iterdir())
+    assert figures and "earlier.png" not in figures and all(name.startswith("line_") for name in figures), figures
+    assert "earlier" not in (existing_out / "playback.html").read_text()
+    assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
+
+
+def test_a_run_without_figures_or_html_removes_the_earlier_ones(existing_out: Path) -> None:
+    """--no-figures --no-html into an --out of an earlier run: its figures/ and playback.html (another plan's)
+    are removed, the user's file stays, a user's directory named like an output file is not touched."""
+    (existing_out / "trajectory.csv").mkdir()  # not the kind of entry plan writes there: the user's
+    (existing_out / "trajectory.csv" / "mine.txt").write_text("mine")
+    result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", "out",
+                 cwd=existing_out.parent)
+    assert result.returncode == 2 and "in the way" in result.stderr  # plan refuses to write over it, as before
+    (existing_out / "trajectory.csv" / "mine.txt").unlink()
+    (existing_out / "trajectory.csv").rmdir()
+    result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", "out",
+                 cwd=existing_out.parent)
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in existing_out.iterdir()) == [
+        "notes.txt", "plan.json", "run.json", "trajectory.csv", "trajectory.json"]
+    assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
+
+
+def test_staged_output_replaces_owned_outputs_only_when_files_are_moved_in(tmp_path: Path) -> None:
+    """cli.io.staged_output(owned=...): an interrupted block that kept files replaces the owned outputs (the
+    unfinished figures/ is removed); one that kept nothing leaves --out as it was; a symbolic link is kept."""
+    out = tmp_path / "out"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "old.png").write_bytes(b"old")
+    (out / "playback.html").write_text("old")
+    (tmp_path / "elsewhere").mkdir()
+    (out / "linked").symlink_to(tmp_path / "elsewhere")
+    owned = ("plan.json", "figures/", "playback.html", "linked/")
+    before = snapshot(out)
+    with pytest.raises(KeyboardInterrupt), cli_io.staged_output(out, keep_on_interrupt=("plan.json",), owned=owned) as tmp:
+        (tmp / "figures").mkdir()
+        (tmp / "figures" / "half.png").write_bytes(b"unfinished")
+        raise KeyboardInterrupt
+    assert snapshot(out) == before  # nothing kept: nothing replaced
+    kept: list[str] = []
+    with pytest.raises(KeyboardInterrupt), cli_io.staged_output(out, keep_on_interrupt=("plan.json",), kept=kept, owned=owned) as tmp:
+        (tmp / "plan.json").write_text("new")
+        (tmp / "figures").mkdir()
+        (tmp / "figures" / "half.png").write_bytes(b"unfinished")
+        raise KeyboardInterrupt
+    assert kept == ["plan.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["linked", "plan.json"]
+    assert (out / "linked").is_symlink() and (tmp_path / "elsewhere").is_dir()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["elsewhere", "out"]  # no staging directory left
+
+
 
 
 # -- Ctrl-C ------------------------------------------------------------------------------------
@@ -405,6 +486,48 @@ def test_show_prints_the_url_and_closes_the_server_on_ctrl_c(tmp_path: Path) -> 
         pass
 
 
+class _FakeViewer:
+    """Stands in for pr.viz.Viewer (no meshcat server): records what show plays."""
+
+    played: ClassVar[list[tuple[float, bool]]] = []
+
+    def __init__(self, robot: pr.PlanarRobot, quiet: bool = False) -> None:
+        self.url = "http://127.0.0.1:7000/static/"
+
+    def show(self, plan: pr.Plan) -> None:
+        pass
+
+    def play(self, plan: pr.Plan, loop: bool = False) -> Any:
+        _FakeViewer.played.append((plan.duration, loop))
+        return type("Playback", (), {"wait": lambda self, timeout=None: True, "error": None})()
+
+    def close(self) -> None:
+        pass
+
+
+def test_show_says_the_plans_duration_not_the_paths(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A retimed plan lasts its own duration, not the path's: show --once and the loop message say so."""
+    robot = pr.PlanarRobot.default()
+    plan = pr.retime(pr.plan(robot, pr.paper.line_path(n=4), method="analytic"), velocity=0.3)
+    assert abs(plan.duration - plan.path.duration) > 0.1
+    plan.save(tmp_path / "plan.json")
+    monkeypatch.setattr(pr.viz, "Viewer", _FakeViewer)
+    assert cli.main(["show", str(tmp_path / "plan.json"), "--once"]) == 0
+    assert cli.main(["show", str(tmp_path / "plan.json")]) == 0
+    out = capsys.readouterr().out
+    assert f"playing once ({plan.duration:g} s)" in out
+    assert f"playing in a loop ({plan.duration:g} s per pass)" in out
+    assert _FakeViewer.played[-2:] == [(plan.duration, False), (plan.duration, True)]
+
+
+def test_studio_help_points_to_the_page_that_describes_the_api(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        cli.main(["studio", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "described in docs/studio.md" in text and "README" not in text
+    assert "POST /api/plan" in (ROOT / "docs" / "studio.md").read_text()
+
+
 # -- CSV reader ----------------------------------------------------------------------------------
 def test_csv_reader_accepts_header_comments_blank_lines_and_spaces(tmp_path: Path) -> None:
     """Header, # comments, blank lines and spaces around values are fine."""
@@ -453,6 +576,26 @@ def test_csv_with_a_time_column_allows_a_pause(tmp_path: Path) -> None:
     mixed.write_text("0.8,0.4,0\n0.5,0.6\n")
     with pytest.raises(pr.InvalidPathError, match=r"mixed\.csv line 2: expected 3 columns"):
         cli.read_points_csv(mixed)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("x,y,t\n0.8,0.4,1\n0.5,0.6,2\n", r"late\.csv line 2: t=1\.0 s at the first via point: expected 0"),
+    ("x,y,t\n0.8,0.4,0\n0.5,0.6,2\n\n# back in time\n0.1,0.9,1\n",
+     r"late\.csv line 6: t=1\.0 s is not after t=2\.0 s of line 3: expected strictly increasing times"),
+    ("0.8,0.4,0\n0.5,0.6,2\n0.1,0.9,2\n", r"late\.csv line 3: t=2\.0 s is not after t=2\.0 s of line 2"),
+])
+def test_csv_times_that_do_not_start_at_0_or_increase_name_the_file_and_line(
+    tmp_path: Path, text: str, message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The t column's errors name the file and the line, as the other CSV errors (they said times[0]=1.0)."""
+    f = tmp_path / "late.csv"
+    f.write_text(text)
+    with pytest.raises(pr.InvalidPathError, match=message):
+        pr.paths.read_csv(f)
+    assert cli.main(["plan", "--path", str(f), "--quiet", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and re.search(message, err[0]), err
+    assert not (tmp_path / "out").exists()
 
 
 def test_the_command_ends_without_teardown_but_exits_normally_under_a_profiler(tmp_path: Path) -> None:

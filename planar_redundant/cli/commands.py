@@ -14,7 +14,9 @@ Exit status (also in ``--help``)::
 
     0    done: every file promised is in --out, and a plan met its tolerance
     2    bad input: one line on stderr naming the option (a missing URDF, an
-         unreachable path, a bad number, a via point inside an obstacle), nothing written
+         unreachable path, a bad number, a via point inside an obstacle), or an
+         output that cannot be written (a full disk, a file too large: one line
+         naming the file in --out, pr.OutputError); nothing written
     3    plan: the files are written but the plan is not a success (a via point
          is farther than --tolerance from its target, e.g. --method ga alone; or
          no collision-free motion was found among --obstacle(s): the best plan
@@ -44,9 +46,11 @@ module imports those two, never another sub-command's.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import traceback
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import planar_redundant as pr
@@ -63,7 +67,7 @@ from planar_redundant.cli.common import (
     read_points_csv,
 )
 from planar_redundant.cli.io import say
-from planar_redundant.errors import PlanarRedundantError
+from planar_redundant.errors import PlanarRedundantError, PlanarRedundantWarning
 
 __all__ = ["CommandLineError", "main", "read_points_csv"]
 
@@ -143,7 +147,7 @@ _MOVED: dict[str, tuple[str, str]] = {
     "_flag_names": ("plan", "_flag_names"),
     "_scene_options": ("plan", "_scene_options"),
     "_build_path": ("plan", "_build_path"),
-    "_axis_names": ("plan", "_axis_names"),
+    "_axis_names": ("common", "_axis_names"),
     "_q_init": ("plan", "_q_init"),
     "_options": ("plan", "_options"),
     "_write_run": ("plan", "_write_run"),
@@ -201,7 +205,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     with io.guarded_streams():  # --help | head -1: quiet
         args = parser.parse_args(argv)
     command = COMMANDS[args.command].run
-    with io.guarded_streams(), io.SignalGuard() as guard:
+    with io.guarded_streams(), io.SignalGuard() as guard, _warnings_on_one_line(args.command):
         try:
             code = command(args)
         except PlanarRedundantError as exc:
@@ -221,6 +225,24 @@ def main(argv: Sequence[str] | None = None) -> int:
                 err=True,
             )
     return code
+
+
+@contextlib.contextmanager
+def _warnings_on_one_line(command: str) -> Iterator[None]:
+    """The library's warnings (:class:`planar_redundant.errors.PlanarRedundantWarning`) as one line on stderr,
+    ``planar-redundant plan: warning: ...``, each once, like the command's own; other warnings as Python shows them."""
+    with warnings.catch_warnings():
+        shown = warnings.showwarning
+        warnings.simplefilter("default", PlanarRedundantWarning)
+
+        def show(message: Any, category: type[Warning], *rest: Any, **kwargs: Any) -> None:
+            if issubclass(category, PlanarRedundantWarning):
+                say(f"{PROG} {command}: warning: {_one_line(cli_words(str(message)))}", err=True)
+            else:
+                shown(message, category, *rest, **kwargs)
+
+        warnings.showwarning = show
+        yield
 
 
 def _internal_error(command: str) -> int:

@@ -15,6 +15,7 @@ import platform
 import re
 import signal
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -77,6 +78,42 @@ def read_points_csv(
             f"--path {str(path)!r}: expected 'line', 'circle' or an existing CSV file of x,y via points"
         )
     return pr.paths.read_csv(path, axes=axes, line_numbers=line_numbers)
+
+
+def path_from_csv(
+    filename: str | os.PathLike[str],
+    robot: pr.PlanarRobot | None,
+    duration: float,
+    *,
+    line_numbers: list[int] | None = None,
+) -> pr.Path:
+    """``--path FILE.csv`` of ``plan`` and ``study``: the via points [m] in the arm's plane coordinates, the header
+    naming the plane's axes (``x,z`` for an arm in the XZ plane, see :func:`_axis_names`) or ``x,y``; with a
+    third column ``t`` [s] the times are the file's, else they follow arc length over ``duration`` [s].
+
+    ``line_numbers``, if given, receives the file's line number of each via point (for messages).
+    """
+    numbers: list[int] = []
+    axes = _axis_names(robot) if robot is not None else ("x", "y")
+    points = read_points_csv(filename, axes=axes, line_numbers=numbers)
+    if line_numbers is not None:
+        line_numbers.extend(numbers)
+    name = Path(filename).stem or "points"
+    if points.shape[1] == 3:  # x, y, t: explicit times (a pause repeats a point)
+        return pr.paths.from_points(points[:, :2], times=points[:, 2], name=name)
+    return pr.paths.from_points(points, duration, name=name)
+
+
+def _axis_names(robot: pr.PlanarRobot) -> tuple[str, str]:
+    """Names of the world axes along the plane's e1, e2 (``("x", "z")`` for an arm in the XZ plane); x, y otherwise."""
+    names = []
+    for e in (robot.e1, robot.e2):
+        k = int(np.argmax(np.abs(e)))
+        if abs(abs(float(e[k])) - 1.0) > 1e-9:
+            return ("x", "y")
+        names.append("xyz"[k])
+    return (names[0], names[1])
+
 
 
 #: ``(file name, line number of each via point)`` of the ``--path FILE.csv`` being planned, for messages.
@@ -172,12 +209,15 @@ def _vec(v: Any) -> str:
     return "(" + ", ".join(f"{x:.4g}" for x in np.asarray(v, dtype=float) + 0.0) + ")"
 
 
-def _obstacles(args: argparse.Namespace, robot: pr.PlanarRobot) -> tuple[pr.obstacles.Obstacle, ...] | None:
+def _obstacles(
+    args: argparse.Namespace, robot: pr.PlanarRobot, left_out: list[str] | None = None
+) -> tuple[pr.obstacles.Obstacle, ...] | None:
     """The obstacles of --obstacles FILE (in order) then --obstacle X Y R; None when neither is given.
 
     A ``.urdf`` file holds fixed objects in 3D (:func:`pr.obstacles.from_urdf`): their collision
     geometry within ``d`` of the arm's plane counts, ``d`` the links' half-thickness (--link-radius,
-    else the reach of the arm's URDF collision geometry off the plane) plus --clearance.
+    else the reach of the arm's URDF collision geometry off the plane) plus --clearance. Geometry outside
+    that slab is left out with a warning (one line on stderr); ``left_out``, if given, receives its names.
     """
     if not args.obstacles and not args.obstacle:
         return None
@@ -189,14 +229,20 @@ def _obstacles(args: argparse.Namespace, robot: pr.PlanarRobot) -> tuple[pr.obst
             )
         if Path(filename).suffix.lower() == ".urdf":
             reach = args.link_radius if args.link_radius is not None else pr.obstacles.arm_half_thickness(robot)
-            found.extend(
-                pr.obstacles.from_urdf(
-                    robot,
-                    filename,
-                    package_dirs=[str(d) for d in args.package_dir or ()],
-                    half_thickness=reach + (args.clearance or 0.0),
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", pr.obstacles.MissedGeometryWarning)
+                found.extend(
+                    pr.obstacles.from_urdf(
+                        robot,
+                        filename,
+                        package_dirs=[str(d) for d in args.package_dir or ()],
+                        half_thickness=reach + (args.clearance or 0.0),
+                    )
                 )
-            )
+            for w in caught:  # said again outside, where the command shows warnings (each once)
+                if isinstance(w.message, pr.obstacles.MissedGeometryWarning) and left_out is not None:
+                    left_out.extend(w.message.geometry)
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         else:
             found.extend(pr.obstacles.read(filename))
     for x, y, r in args.obstacle or ():
@@ -274,10 +320,13 @@ def _check_out(out: Path) -> None:
         raise CommandLineError(f"--out {str(out)!r} exists and is not a directory")
 
 
-def _staged_output(out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None) -> Any:
-    """A temporary directory beside ``out`` whose files are moved in when the block succeeds; see :func:`_cli_io.staged_output`."""
+def _staged_output(
+    out: Path, *, keep_on_interrupt: Sequence[str] = (), kept: list[str] | None = None, owned: Sequence[str] = ()
+) -> Any:
+    """A temporary directory beside ``out`` whose files are moved in when the block succeeds, replacing the
+    command's previous outputs ``owned`` as a whole; see :func:`planar_redundant.cli.io.staged_output`."""
     _check_out(out)
-    return io.staged_output(out, keep_on_interrupt=keep_on_interrupt, kept=kept, error=CommandLineError)
+    return io.staged_output(out, keep_on_interrupt=keep_on_interrupt, kept=kept, error=CommandLineError, owned=owned)
 
 
 def _measured_on() -> dict[str, str]:

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import io as io_bytes
 from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import planar_redundant as pr
+from planar_redundant._io import atomic_write_bytes
 from planar_redundant.cli import io
 from planar_redundant.cli.arguments import _add_robot_flags, _integer, _positive
 from planar_redundant.cli.common import (
@@ -23,10 +25,13 @@ from planar_redundant.cli.common import (
     _one_line,
     _staged_output,
     _status_interrupted,
-    read_points_csv,
+    path_from_csv,
 )
 from planar_redundant.cli.io import deferred_signals, say
 from planar_redundant.planning.planner import DEFAULT_GA_OPTIONS as GA
+
+#: Everything ``study`` writes into --out, replaced as a whole by a run.
+STUDY_OUTPUTS = ("study.csv", "study.json", "study.md", "study.png")
 
 
 def add_parser(sub: Any) -> None:
@@ -137,17 +142,14 @@ def _formulation_list(text: str) -> list[str]:
     return items
 
 
-def _study_path(spec: str, duration: float) -> pr.Path:
-    """--path of study: the paper's line or circle as they are, or a CSV of via points."""
+def _study_path(spec: str, duration: float, robot: pr.PlanarRobot | None = None) -> pr.Path:
+    """--path of study: the paper's line or circle as they are, or a CSV of via points read as ``plan`` reads
+    it (:func:`planar_redundant.cli.common.path_from_csv`: a header may name the arm's plane axes)."""
     if spec == "line":
         return pr.paper.line_path()
     if spec == "circle":
         return pr.paper.circle_path()
-    points = read_points_csv(spec)
-    name = Path(spec).stem or "points"
-    if points.shape[1] == 3:
-        return pr.paths.from_points(points[:, :2], times=points[:, 2], name=name)
-    return pr.paths.from_points(points, duration, name=name)
+    return path_from_csv(spec, robot, duration)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -161,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
     robot = _load_robot(
         args.urdf, args.tip, robot=args.robot, tip_offset=args.tip_offset, package_dirs=args.package_dir, warn=True
     )
-    paths = [_study_path(p, args.duration) for p in (args.path or ["line", "circle"])]
+    paths = [_study_path(p, args.duration, robot) for p in (args.path or ["line", "circle"])]
     ga = {
         k: v for k, v in (("population_size", args.population), ("max_generations", args.generations)) if v is not None
     }
@@ -196,7 +198,8 @@ def run(args: argparse.Namespace) -> int:
                 **options,
             )
         except StudyInterrupted as stop:
-            with _staged_output(args.out) as tmp, deferred_signals():  # the finished records are written whole
+            # The finished records are written whole; an earlier study's figure goes (it is another study's).
+            with _staged_output(args.out, owned=STUDY_OUTPUTS) as tmp, deferred_signals():
                 stop.study.save(tmp)
             by = _by_signal(io.SignalGuard._current) if io.SignalGuard._current is not None else ""
             say(
@@ -208,10 +211,12 @@ def run(args: argparse.Namespace) -> int:
     kept: list[str] = []
     try:
         # The records first: they are kept if the figure is interrupted.
-        with _staged_output(args.out, keep_on_interrupt=records, kept=kept) as tmp:
+        with _staged_output(args.out, keep_on_interrupt=records, kept=kept, owned=STUDY_OUTPUTS) as tmp:
             with deferred_signals():
                 result.save(tmp)
-            result.figure().savefig(tmp / "study.png", dpi=110)
+            png = io_bytes.BytesIO()
+            result.figure().savefig(png, format="png", dpi=110)
+            atomic_write_bytes(tmp / "study.png", png.getvalue())  # a write error names the file (OutputError)
     except KeyboardInterrupt:
         return _interrupted_after_search("study", args.out, kept, "the records")
     raised = sum(bool(r["error"]) for r in result.records)
