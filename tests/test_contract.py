@@ -314,3 +314,27 @@ def test_cli_names_a_csv_path_s_via_points_by_their_file_lines(tmp_path: Path) -
     assert result.returncode == 2 and not (tmp_path / "o").exists()
     (line,) = result.stderr.splitlines()
     assert "#1 (line 5 of pts.csv)" in line
+
+
+def test_velocity_above_the_urdf_limit_is_used_with_a_warning_naming_the_joints() -> None:
+    """velocity= replaces the URDF's <limit velocity> (documented): above it, a warning names each joint and both."""
+    import warnings
+
+    from planar_redundant.model.urdf import planar_chain_urdf
+    from planar_redundant.planning.request import VelocityAboveURDFWarning
+
+    xml = planar_chain_urdf([0.4, 0.3, 0.3]).replace('velocity="10.0"', 'velocity="0.4"')
+    arm = pr.PlanarRobot.from_urdf(xml)
+    path = pr.paths.line((0.8, 0.3), (0.4, 0.7), n=6, duration=2.0)
+    with pytest.warns(VelocityAboveURDFWarning, match=r"joint_1 2 > 0\.4, joint_2 2 > 0\.4, joint_3 2 > 0\.4"):
+        plan = pr.plan(arm, path, seed=0, velocity=2.0, acceleration=10.0)
+    assert issubclass(VelocityAboveURDFWarning, pr.PlanarRedundantWarning)
+    # The limits given are the ones held (finite differences at 10 kHz), beyond the URDF's.
+    t = np.arange(0.0, plan.duration, 1e-4)
+    qd = np.abs(np.diff(plan.sample(t)[0], axis=0)) / 1e-4
+    assert 0.4 < qd.max() <= 2.0 * (1 + 1e-3)
+    with pytest.warns(VelocityAboveURDFWarning, match=r"joint_2 1 > 0\.4"):
+        pr.retime(plan, velocity=[0.4, 1.0, 0.4])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        pr.retime(plan, velocity=0.3)  # below the URDF's: no warning

@@ -14,6 +14,7 @@ the stage that reads it.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
@@ -21,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from planar_redundant import _validate as check
-from planar_redundant.errors import CollisionError, OptionsError
+from planar_redundant.errors import CollisionError, OptionsError, PlanarRedundantWarning
 from planar_redundant.model.robot import PlanarRobot, urdf_joint_limits
 from planar_redundant.obstacles import Scene
 from planar_redundant.optim import GAOptions, PatternSearchOptions
@@ -35,8 +36,10 @@ __all__ = [
     "FORMULATIONS",
     "METHODS",
     "PlanRequest",
+    "VelocityAboveURDFWarning",
     "ps_limits",
     "urdf_velocity_limits",
+    "warn_above_urdf",
 ]
 
 METHODS = ("analytic", "ga", "gps", "pinv", "gps+smooth")
@@ -363,6 +366,24 @@ def _analytic_phi(robot: PlanarRobot, path: Path, phi: Any) -> np.ndarray | None
     return arr
 
 
+class VelocityAboveURDFWarning(PlanarRedundantWarning):
+    """``velocity=`` allows a joint more than its URDF's ``<limit velocity>``: the limits given replace the URDF's
+    (as documented), so the motion may be faster than the hardware allows."""
+
+
+def warn_above_urdf(names: list[str], urdf: np.ndarray, velocity: np.ndarray, stacklevel: int = 4) -> None:
+    """Warn once per call, naming each joint whose ``velocity`` limit (n_joints,) exceeds the URDF's ``urdf``."""
+    urdf = np.asarray(urdf, dtype=float)
+    over = [k for k in range(len(names)) if np.isfinite(urdf[k]) and velocity[k] > urdf[k]]
+    if over:
+        said = ", ".join(f"{names[k]} {velocity[k]:g} > {urdf[k]:g}" for k in over)
+        warnings.warn(
+            f"velocity= is above the URDF's <limit velocity> ({said}); the limits given replace the URDF's",
+            VelocityAboveURDFWarning,
+            stacklevel=stacklevel,
+        )
+
+
 def _motion_limits(
     robot: PlanarRobot, velocity: Any, acceleration: Any, torque: Any = None, jerk: Any = None
 ) -> dict[str, Any]:
@@ -381,6 +402,8 @@ def _motion_limits(
             else _limit_array("velocity", velocity, robot.n_joints, list(robot.joint_names))
         )
         a = _limit_array("acceleration", acceleration, robot.n_joints, list(robot.joint_names))
+        if velocity is not None:
+            warn_above_urdf(list(robot.joint_names), urdf_velocity_limits(robot), v, stacklevel=5)
         limits.update(retime_velocity=v.tolist(), retime_acceleration=a.tolist())
         if torque is not None:
             tau = torque_limits(torque, robot, list(robot.joint_names))

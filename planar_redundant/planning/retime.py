@@ -120,9 +120,12 @@ def retime(
     if robot is not None:
         plan.check_arm(robot)
     n = len(names)
-    if velocity is None:
-        velocity = np.asarray(plan.limits.get("velocity", [np.inf] * n), dtype=float)
-    v = _limit_array("velocity", velocity, n, names)
+    urdf = np.asarray(plan.limits.get("velocity", [np.inf] * n), dtype=float)
+    v = _limit_array("velocity", urdf if velocity is None else velocity, n, names)
+    if velocity is not None:
+        from planar_redundant.planning.request import warn_above_urdf
+
+        warn_above_urdf(names, urdf, v, stacklevel=3)
     a = _limit_array("acceleration", acceleration, n, names)
     tau = torque_limits(torque, robot, names)
     jmax = None
