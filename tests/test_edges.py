@@ -553,6 +553,9 @@ def test_a_failed_save_leaves_the_previous_file_and_no_temporary(tmp_path, monke
             def __exit__(self, *exc: object) -> None:
                 self.handle.close()
 
+            def close(self) -> None:
+                self.handle.close()
+
             def write(self, text: str) -> None:
                 self.handle.write(text[: len(text) // 2])  # half written, then the disk fills up
                 raise OSError(28, "No space left on device")
