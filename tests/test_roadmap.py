@@ -312,7 +312,7 @@ def test_a_narrow_passage_is_planned_and_a_narrower_one_named(
             plan = pr.plan(robot, path, obstacles=posts, clearance=mid, q_init=q_init, seed=0)
         except pr.CollisionError as err:
             # Never a motion the roadmap found and the finish refused; at large clearances the path itself is refused.
-            assert "in the roadmap" in str(err) or "the tracked point cannot" in str(err)
+            assert "in the roadmap" in str(err) or "the tracked point (in its link's" in str(err)
             hi = mid
             continue
         assert plan.success, plan.message
@@ -356,17 +356,25 @@ def test_a_gap_too_narrow_for_the_last_link_at_a_via_point_is_named(
     which: str, paper_robot: pr.PlanarRobot, arm5: pr.PlanarRobot
 ) -> None:
     """Certificate (geometry, not the search): the last link's capsule ends at the tip with radius 2 cm, and
-    via point 10 lies 1.5 cm from both posts' surfaces: every configuration there intrudes, whatever the others."""
+    via point 10 lies 1.5 cm from both posts' surfaces: every configuration there intrudes, whatever the others.
+    Refused before any search, naming the via point and the capsule (no roadmap can help)."""
     robot, path, q_init = _robot_path(which, paper_robot, arm5)
     posts = gap(path, 10, 0.0, 0.015)
     assert _tip_capsule_radius(robot) > 0.015 + 0.002
-    with pytest.raises(pr.CollisionError, match="via point 10 on its self-motion manifold is clear") as info:
+    with pytest.raises(pr.CollisionError, match=r"via point\(s\) #10 lie within the clearance of post_") as info:
         pr.plan(robot, path, obstacles=posts, clearance=0.002, q_init=q_init, seed=0)
     err = info.value
-    assert err.obstacle.startswith("post_") and err.indices == (10,)
+    assert err.obstacle.startswith("post_") and list(err.indices) == [10]
+    assert f"in its link's {_tip_capsule_radius(robot):g} m capsule" in str(err)
+    assert "the tip's capsule intrudes by 0.005 m" in str(err)  # 1.5 cm from the surface, less the 2 cm capsule
+    assert err.plan is None  # nothing searched
+    # The roadmap itself, asked directly, names the via point and its resolution.
+    with pytest.raises(NoChain, match="via point 10 on its self-motion manifold is clear") as info:
+        search(robot, path, robot.neutral() if q_init is None else q_init, Scene(robot, posts, 0.002), RoadmapOptions(),
+               np.random.default_rng(0))
     resolution = "grid of 2.5 deg" if which == "paper" else "random restarts per via point"
-    assert resolution in str(err) and "RoadmapOptions(resolution=" in str(err)
-    assert err.plan is not None and not err.plan.success and err.plan.min_clearance.distance < 0.002
+    assert resolution in str(info.value) and "RoadmapOptions(resolution=" in str(info.value)
+    assert list(info.value.indices) == [10]
 
 
 @pytest.mark.parametrize("which", ["paper", "arm5"])
@@ -375,16 +383,21 @@ def test_a_gap_too_narrow_between_via_points_is_named(
 ) -> None:
     """Certificate: the posts' surfaces are 1.5 cm from the middle of segment 9-10; any motion keeping the
     deviation bound (1 mm) takes the tip within 1.6 cm of them, inside the last link's 2 cm capsule. Via
-    points 9 and 10 themselves (2.1 cm along the path) may be clear: the error names the pair."""
+    points 9 and 10 themselves (2.1 cm along the path) come within the clearance of the posts in their capsule's
+    ball: refused before any search, naming the pair."""
     robot, path, q_init = _robot_path(which, paper_robot, arm5)
     posts = gap(path, 9, 0.5, 0.015)
     assert _tip_capsule_radius(robot) > 0.016 + 0.0005
-    with pytest.raises(pr.CollisionError, match="no collision-free motion in the roadmap") as info:
+    with pytest.raises(pr.CollisionError, match=r"via point\(s\) #9, #10 lie within|desired path between via points 9 and 10") as info:
         pr.plan(robot, path, obstacles=posts, clearance=0.0005, q_init=q_init, seed=0)
     err = info.value
-    assert err.obstacle.startswith("post_")
-    assert 9 in err.indices or 10 in err.indices
-    assert err.plan is not None and not err.plan.success
+    assert err.obstacle.startswith("post_") and list(err.indices) == [9, 10]
+    assert err.plan is None  # refused before any search: the tip's capsule cannot pass
+    # The roadmap itself, asked directly, names the pair.
+    with pytest.raises(NoChain, match="no collision-free motion in the roadmap") as info:
+        search(robot, path, robot.neutral() if q_init is None else q_init, Scene(robot, posts, 0.0005),
+               RoadmapOptions(), np.random.default_rng(0))
+    assert 9 in info.value.indices or 10 in info.value.indices
 
 
 def test_bad_roadmap_options_are_refused(paper_robot: pr.PlanarRobot) -> None:
@@ -555,3 +568,55 @@ def test_on_random_scenes_the_plan_is_clear_exactly_when_the_roadmap_holds_a_cha
         assert plan.success, plan.message
         check_motion(plan, robot, Scene(robot, obstacles, clearance))
     assert outcomes["chain"] >= 5 and outcomes["none"] >= 1
+
+
+# -- the finer roadmap, and what a best-effort chain breaks ------------------------------------------------
+#: A scene of the obstacle review (5R arm, 1.5 cm capsules): the default roadmap holds no chain for these seeds,
+#: the finer one does for seed 1 and not for seed 5.
+REVIEW_LINE = ((-0.47281989623209136, 0.5682418889228676), (-0.02446632219675382, 0.7529646699222915))
+REVIEW_OBSTACLES = [
+    Polygon([[-0.47767, 0.74128], [-0.38744, 0.72198], [-0.38068, 0.75355], [-0.43933, 0.76610], [-0.42678, 0.82475],
+             [-0.45836, 0.83151]], name="ob0"),
+    Polygon([[-0.31846, 0.84470], [-0.31789, 0.80397], [-0.29371, 0.80431], [-0.29428, 0.84504]], name="ob1"),
+    Circle((-0.20885614302038913, 0.44785472197202403), 0.027139081572042294, name="ob2"),
+    Circle((0.0036381539069918756, 0.5525590499757508), 0.039822316636483834, name="ob3"),
+]
+
+
+def _review_plan(arm5: pr.PlanarRobot, seed: int) -> pr.Plan:
+    path = pr.paths.line(*REVIEW_LINE, n=21, duration=4.181120219646893)
+    return pr.plan(arm5, path, obstacles=REVIEW_OBSTACLES, clearance=0.0491, link_radius=0.015, seed=seed)
+
+
+def test_a_scene_the_default_roadmap_misses_is_planned_on_the_finer_one(arm5: pr.PlanarRobot) -> None:
+    plan = _review_plan(arm5, seed=1)
+    assert plan.success, plan.message
+    (stage,) = [s for s in plan.stages if s.method == "global"]
+    assert stage.info["roadmaps"] == 2 and stage.info["resolution"] == pytest.approx(np.deg2rad(1.0))
+    check_motion(plan, arm5, Scene(arm5, REVIEW_OBSTACLES, 0.0491, 0.015))
+    # Options given are used as given: the default roadmap alone holds no chain here.
+    with pytest.raises(pr.CollisionError, match="400 random restarts"):
+        pr.plan(arm5, plan.path, obstacles=REVIEW_OBSTACLES, clearance=0.0491, link_radius=0.015, seed=1,
+                roadmap=RoadmapOptions())
+
+
+def test_a_best_effort_chain_says_what_it_breaks(arm5: pr.PlanarRobot) -> None:
+    """The CollisionError's plan: its violations are the contract's, measured here again (10 kHz, own deviation)."""
+    with pytest.raises(pr.CollisionError, match="1200 random restarts") as info:
+        _review_plan(arm5, seed=5)
+    plan = info.value.plan
+    assert plan is not None and not plan.success and plan.violations
+    t = np.append(np.arange(0.0, plan.duration, 1.0 / RATE), plan.duration)
+    q = plan.sample(t)[0]
+    closest = float(Scene(arm5, REVIEW_OBSTACLES, 0.0491, 0.015).distances_reference(q).min())
+    kinds = {v["kind"] for v in plan.violations}
+    collides = closest < 0.0491 - 1e-6
+    assert ("the best-effort chain collides" in plan.message) == collides and ("clearance" in kinds) == collides
+    a, b = np.asarray(REVIEW_LINE[0]), np.asarray(REVIEW_LINE[1])
+    tip = arm5.fk_unchecked(q)
+    u = np.clip((tip - a) @ (b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+    deviation = float(np.linalg.norm(tip - (a + u[:, None] * (b - a)), axis=1).max())
+    assert ("deviation" in kinds) == (deviation > 1e-3 + 1e-6)
+    assert plan.deviation == pytest.approx(deviation, abs=1e-4)
+    for v in [v for v in plan.violations if v["kind"] != "clearance"][:3]:  # the message names the first three
+        assert v["message"] in plan.message

@@ -246,9 +246,34 @@ class Scene:
                     out.append((cap.name if cap is not None else "the base (first joint)", o.name, float(d)))
         return out
 
+    @property
+    def tip_radius(self) -> float:
+        """Radius [m] of the capsule whose axis carries the tracked point (0 if none does): wherever the arm is,
+        the capsule covers the ball of that radius around the tracked point.
+
+        A capsule carried by the tip's link alone (both ends on the last link) whose axis passes through the
+        tracked point at ``q = 0`` passes through it in every configuration (rigid in that link).
+        """
+        n = self.robot.n_joints
+        tip = self.robot.fk_unchecked(np.zeros((1, n)))[0]
+        radius = 0.0
+        for c in self.arm.capsules:
+            if c.a_link == c.b_link == n:
+                a, b = np.asarray(c.a, dtype=float), np.asarray(c.b, dtype=float)
+                ab = b - a
+                u = float(np.clip(np.dot(tip - a, ab) / max(float(np.dot(ab, ab)), 1e-300), 0.0, 1.0))
+                if np.linalg.norm(a + u * ab - tip) <= 1e-9:
+                    radius = max(radius, float(c.radius))
+        return radius
+
     def point_contacts(self, points: np.ndarray) -> list[tuple[int, str, float]]:
-        """Via points closer than the clearance to an obstacle (the tracked point must get there): (index, obstacle, distance)."""
+        """Via points the tracked point cannot reach clear of an obstacle: (index, obstacle, distance [m]).
+
+        The distance is the point's from the obstacle less :attr:`tip_radius` (the tip's capsule covers that
+        ball around it in every configuration): closer than the clearance, no motion of the arm clears it.
+        """
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        ball = self.tip_radius
         out = []
         for o in self._order:
             if isinstance(o, Circle):
@@ -256,6 +281,7 @@ class Scene:
             else:  # every point at once (degenerate segments): the path checks pass ~2000 points
                 V, valid = pack_polygons(list(o.parts))
                 d = segment_polygon(pts, pts, V, valid).min(axis=1)
+            d = d - ball
             for i in np.flatnonzero(d < self.clearance):
                 out.append((int(i), o.name, float(d[i])))
         return out

@@ -295,6 +295,26 @@ def check_q_init(robot: PlanarRobot, q_init: Any) -> np.ndarray:
     return q
 
 
+def _ball(scene: Scene) -> str:
+    """`` (in its link's 0.02 m capsule)`` when the tip's capsule covers a ball around the tracked point, else ``""``."""
+    r = scene.tip_radius
+    return f" (in its link's {r:g} m capsule)" if r > 0 else ""
+
+
+def _where(scene: Scene, d: float) -> str:
+    """``inside`` for a point inside the obstacle, else ``within the clearance of`` (``d`` from the tip's capsule)."""
+    return "inside" if d + scene.tip_radius < 0 else "within the clearance of"
+
+
+def _how(scene: Scene, d: float) -> str:
+    """How close ``d`` [m] (the tracked point's distance less the tip capsule's radius) is, in words."""
+    if d + scene.tip_radius < 0:
+        return f"depth {abs(d + scene.tip_radius):.4g} m"
+    if d < 0:
+        return f"the tip's capsule intrudes by {-d:.4g} m"
+    return f"distance {d:.4g} m"
+
+
 def _scene(robot: PlanarRobot, path: Path, obstacles: Any, clearance: Any, link_radius: Any) -> Scene | None:
     """The collision scene (None when neither obstacles nor a clearance are given), after the checks that need no search.
 
@@ -321,9 +341,8 @@ def _scene(robot: PlanarRobot, path: Path, obstacles: Any, clearance: Any, link_
         shown = ", ".join(f"#{i}" for i in idx[:10]) + (" ..." if len(idx) > 10 else "")
         worst = min(d for _, o, d in hits if o == name)
         raise CollisionError(
-            f"via point(s) {shown} lie {'inside' if worst < 0 else 'within the clearance of'} {name} "
-            f"({'depth' if worst < 0 else 'distance'} {abs(worst):.4g} m, clearance {scene.clearance:g} m): "
-            "the tracked point cannot get there without colliding; move the via points or the obstacle",
+            f"via point(s) {shown} lie {_where(scene, worst)} {name} ({_how(scene, worst)}, clearance {scene.clearance:g} m): "
+            f"the tracked point{_ball(scene)} cannot get there without colliding; move the via points or the obstacle",
             idx,
             name,
         )
@@ -337,9 +356,10 @@ def _scene(robot: PlanarRobot, path: Path, obstacles: Any, clearance: Any, link_
             k, name, d = hits[0]
             i = int(seg[k])
             raise CollisionError(
-                f"the desired path between via points {i} and {i + 1} passes {'through' if d < 0 else 'within the clearance of'} "
-                f"{name} at {np.round(points[k], 4).tolist()} m ({'depth' if d < 0 else 'distance'} {abs(d):.4g} m, "
-                f"clearance {scene.clearance:g} m): the tracked point cannot follow it; move the path or the obstacle",
+                f"the desired path between via points {i} and {i + 1} passes "
+                f"{'through' if d + scene.tip_radius < 0 else 'within the clearance of'} "
+                f"{name} at {np.round(points[k], 4).tolist()} m ({_how(scene, d)}, "
+                f"clearance {scene.clearance:g} m): the tracked point{_ball(scene)} cannot follow it; move the path or the obstacle",
                 [i, i + 1],
                 name,
             )

@@ -10,6 +10,7 @@ with the best-effort plan (colliding) as ``.plan``.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
@@ -25,34 +26,55 @@ def global_stage(run: Run) -> None:
     """The least-D_j chain of exact, clear configurations over the roadmap (:func:`planar_redundant.planning.roadmap.search`)."""
     req = run.request
     scene = req.scene
-    options = getattr(req, "roadmap", None) or RoadmapOptions()
+    given = getattr(req, "roadmap", None)
+    # With the default options, a scene without a chain is searched once more on a finer roadmap before it is
+    # declared impassable (the search is complete at its resolution only; a random restart may miss a narrow
+    # passage of an arm with more than 3 joints). Options the user gave are used as given.
+    attempts = [given] if given is not None else [RoadmapOptions(), FINER]
     start = time.perf_counter()
-    try:
-        # Least time when the plan is retimed under velocity limits (cost "auto"), else least D_j.
-        velocity = req.limits.get("retime_velocity")
-        found = search(
-            req.robot,
-            req.path,
-            req.q_init,
-            scene,
-            options,
-            run.rng,
-            box=(run.lower, run.upper),
-            seeds=run.q,
-            velocity=None if velocity is None else np.asarray(velocity, dtype=float),
-        )
-    except NoChain as exc:
-        run.stages.append(
-            Stage(
-                "global",
-                nfev=0,
-                nit=0,
-                wall_time=time.perf_counter() - start,
-                exit_reason=f"no chain: {exc.kind} {exc.indices}",
-                info={"kind": exc.kind, "indices": exc.indices, "obstacle": exc.other},
+    # Least time when the plan is retimed under velocity limits (cost "auto"), else least D_j.
+    velocity = req.limits.get("retime_velocity")
+    for k, options in enumerate(attempts):
+        try:
+            found = search(
+                req.robot,
+                req.path,
+                req.q_init,
+                scene,
+                options,
+                run.rng,
+                box=(run.lower, run.upper),
+                seeds=run.q,
+                velocity=None if velocity is None else np.asarray(velocity, dtype=float),
             )
+            break
+        except NoChain as exc:
+            if k + 1 < len(attempts):
+                continue
+            _no_chain(run, exc, start, len(attempts))
+    _found(run, found, options, start, len(attempts) if options is FINER else 1)
+
+
+#: The finer roadmap tried when the default one holds no chain: 1 degree cells, three times the random restarts,
+#: and longer steps between via points (edges are still checked at ``sample_step``).
+FINER = RoadmapOptions(resolution=float(np.deg2rad(1.0)), samples=1200, max_step=1.0)
+
+
+def _no_chain(run: Run, exc: NoChain, start: float, attempts: int) -> None:
+    run.stages.append(
+        Stage(
+            "global",
+            nfev=0,
+            nit=0,
+            wall_time=time.perf_counter() - start,
+            exit_reason=f"no chain: {exc.kind} {exc.indices}" + (f" (roadmaps tried: {attempts})" if attempts > 1 else ""),
+            info={"kind": exc.kind, "indices": exc.indices, "obstacle": exc.other, "roadmaps": attempts},
         )
-        raise _collision(run, exc) from None
+    )
+    raise _collision(run, exc) from None
+
+
+def _found(run: Run, found: Any, options: RoadmapOptions, start: float, attempts: int) -> None:
     run.q = found.q
     run.stages.append(
         Stage(
@@ -76,6 +98,7 @@ def global_stage(run: Run) -> None:
                 "cost": found.info.get("cost", "D_j"),
                 "resolution": options.resolution,
                 "max_step": options.max_step,
+                "roadmaps": attempts,
                 **found.info,
             },
         )
@@ -86,9 +109,9 @@ def _collision(run: Run, exc: NoChain) -> CollisionError:
     """The roadmap's statement as a CollisionError, with the best-effort chain's plan as ``.plan``: its motion
     through the user's via points (no via points inserted: the chain collides), ``success`` False and the
     closest approach along it in ``min_clearance``."""
-    from planar_redundant.motion.deviation import deviation_profile
     from planar_redundant.motion.motion import Motion
-    from planar_redundant.planning.finish import make_plan, min_clearance
+    from planar_redundant.planning import contract
+    from planar_redundant.planning.finish import _bound, _contract_limits, make_plan, min_clearance
 
     req = run.request
     robot, path, scene = req.robot, req.path, req.scene
@@ -98,12 +121,24 @@ def _collision(run: Run, exc: NoChain) -> CollisionError:
         robot, path, req.method, req.formulation, q, run.fitness, list(run.stages), req.seed_value, req.tolerance
     )
     plan.motion = Motion.through(path.times, q, continuous)
-    plan.deviation = float(deviation_profile(robot, plan.motion, path)[1].max())
     plan.limits = req.limits
     plan.obstacles, plan.clearance, plan.link_radius = scene.obstacles, scene.clearance, req.link_radius
     plan.min_clearance = contact = min_clearance(scene, plan.motion)
+    # What the best-effort chain breaks, measured as any plan's promises are (its violations, worst first): it may
+    # keep the clearance by leaving the path (a jump between via points the roadmap could not connect).
+    measured: dict[str, float] = {}
+    violations = contract.check(
+        robot, path, q, None, plan.motion, req.tolerance, _bound(req), _contract_limits(req), scene, measured
+    )
+    plan.deviation = measured["deviation"]
+    plan.violations = [v.to_dict() for v in violations]
     plan.success = False
-    plan.message = exc.message + (f"; the best-effort chain collides: {contact.describe()}")
+    if contact.distance < scene.clearance - contract.CLEARANCE_TOL:
+        said = f"the best-effort chain collides: {contact.describe()}"
+    else:
+        said = f"the best-effort chain keeps the clearance ({contact.describe()})"
+    broken = [v.message for v in violations if v.kind != "clearance"]
+    plan.message = "; ".join([exc.message, said, *broken[:3]])
     return CollisionError(exc.message, exc.indices, exc.other, plan)
 
 
