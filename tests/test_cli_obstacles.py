@@ -54,18 +54,18 @@ def snapshot(directory: Path) -> dict[str, str]:
 
 
 def wall(points: int = 5) -> Polygon:
-    """A thin wall 3 cm behind the middle via point of the paper's line (seen from the base), 0.6 m wide.
+    """A thin wall 5 cm behind the middle via point of the paper's line (seen from the base), 0.6 m wide.
 
     The last link (0.3 m) must end at that via point, 0.79 m from the base, so the wrist is
     within 0.7 m of the base, behind the wall: every link reaching the via point crosses it.
-    The via points themselves stay 2 cm clear of it.
+    The via points themselves stay 4 cm clear of it (2 cm from the last link's 2 cm capsule around them).
     """
     meta = pr.paper.line_path().meta
     p = 0.5 * (np.asarray(meta["start"]) + np.asarray(meta["end"]))
     assert points % 2 == 1  # the middle via point is p
     u = p / np.linalg.norm(p)
     v = np.array([-u[1], u[0]])
-    c = p - 0.03 * u
+    c = p - 0.05 * u
     return Polygon(np.array([c - 0.3 * v - 0.01 * u, c + 0.3 * v - 0.01 * u, c + 0.3 * v + 0.01 * u, c - 0.3 * v + 0.01 * u]), "wall")
 
 

@@ -105,15 +105,19 @@ def test_a_via_point_inside_an_obstacle_is_refused_before_any_search(
     paper_robot: pr.PlanarRobot, line: pr.Path
 ) -> None:
     inside = Circle(tuple(line.points[3] + [0.01, 0.0]), 0.02, "crate")
-    with pytest.raises(pr.CollisionError, match=r"via point\(s\) #3 lie inside crate") as info:
+    with pytest.raises(pr.CollisionError, match=r"via point\(s\) (#2, )?#3 lie inside crate") as info:
         pr.plan(paper_robot, line, seed=0, q_init=Q0, obstacles=[inside])
-    assert info.value.indices == (3,) and info.value.obstacle == "crate" and info.value.plan is None
+    # Every via point whose distance to the crate is below the last link's 2 cm capsule (around the tracked point
+    # in every configuration): #3 inside, #2 close by.
+    near = np.linalg.norm(line.points - np.asarray(inside.center), axis=1) - inside.radius
+    assert tuple(info.value.indices) == tuple(int(i) for i in np.flatnonzero(near < 0.02)) and 3 in info.value.indices
+    assert info.value.obstacle == "crate" and info.value.plan is None
 
 
 def test_a_path_through_an_obstacle_between_via_points_is_refused(paper_robot: pr.PlanarRobot) -> None:
     path = pr.paper.line_path(n=4)
     middle = path.point_on_segment(np.array([1]), 0.5)[0]
-    with pytest.raises(pr.CollisionError, match="the desired path between via points 1 and 2 passes through") as info:
+    with pytest.raises(pr.CollisionError, match="the desired path between via points 1 and 2 passes (through|within the clearance of)") as info:
         pr.plan(paper_robot, path, seed=0, q_init=Q0, obstacles=[Circle(tuple(middle), 0.01)])
     assert info.value.indices == (1, 2)
 

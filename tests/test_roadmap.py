@@ -536,7 +536,7 @@ def test_on_random_scenes_the_plan_is_clear_exactly_when_the_roadmap_holds_a_cha
     obstacle, is skipped)."""
     rng = np.random.default_rng(11)
     paths = [pr.paper.line_path(), pr.paper.circle_path(), pr.paths.line((0.6, -0.3), (-0.4, 0.6), n=15, duration=4.0)]
-    outcomes = {"chain": 0, "none": 0}
+    outcomes = {"chain": 0, "none": 0, "refused": 0}
     for trial in range(16):
         robot = paper_robot if trial % 2 == 0 else arm5
         path = paths[trial % 3]
@@ -557,6 +557,7 @@ def test_on_random_scenes_the_plan_is_clear_exactly_when_the_roadmap_holds_a_cha
         except pr.CollisionError as err:
             if "in the roadmap" not in str(err):
                 assert "tracked point" in str(err) or "desired path" in str(err) or "base" in str(err), str(err)
+                outcomes["refused"] += 1
                 continue
             outcomes["none"] += 1
             assert err.plan is not None and not err.plan.success
@@ -567,7 +568,9 @@ def test_on_random_scenes_the_plan_is_clear_exactly_when_the_roadmap_holds_a_cha
         outcomes["chain"] += 1
         assert plan.success, plan.message
         check_motion(plan, robot, Scene(robot, obstacles, clearance))
-    assert outcomes["chain"] >= 5 and outcomes["none"] >= 1
+    # The impassable scenes here are refused before any search since the check counts the tip's capsule, or
+    # solved on the finer roadmap; the named error after a search is tested on certified scenes above.
+    assert outcomes["chain"] >= 5 and outcomes["none"] + outcomes["refused"] >= 1
 
 
 # -- the finer roadmap, and what a best-effort chain breaks ------------------------------------------------

@@ -56,7 +56,13 @@ __all__ = [
 ]
 
 
+#: Sub-modules reachable as attributes (``pr.viz.export.static_html``) whether or not they were imported yet.
+_MODULES = ("background", "export", "plots", "scene", "server", "static", "viewer")
+
+
 def __getattr__(name: str) -> Any:
+    if name in _MODULES:
+        return importlib.import_module(f"planar_redundant.viz.{name}")  # sets the attribute on this package
     if name not in _NAMES:
         raise AttributeError(f"module 'planar_redundant.viz' has no attribute {name!r}")
     value = getattr(importlib.import_module(f"planar_redundant.viz.{_NAMES[name]}"), name)
@@ -65,4 +71,4 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_NAMES))
+    return sorted(set(globals()) | set(_NAMES) | set(_MODULES))
