@@ -117,7 +117,7 @@ def test_a_via_point_inside_an_obstacle_is_refused_before_any_search(
 def test_a_path_through_an_obstacle_between_via_points_is_refused(paper_robot: pr.PlanarRobot) -> None:
     path = pr.paper.line_path(n=4)
     middle = path.point_on_segment(np.array([1]), 0.5)[0]
-    with pytest.raises(pr.CollisionError, match="the desired path between via points 1 and 2 passes (through|within the clearance of)") as info:
+    with pytest.raises(pr.CollisionError, match=r"the desired path between via points 1 and 2 passes (through|within the clearance of)") as info:
         pr.plan(paper_robot, path, seed=0, q_init=Q0, obstacles=[Circle(tuple(middle), 0.01)])
     assert info.value.indices == (1, 2)
 
