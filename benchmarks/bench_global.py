@@ -410,6 +410,8 @@ def main() -> None:
                 result = "no path" if error else "collides"
             elif "in the roadmap" in error:
                 result = "named error"
+            elif "cannot get there" in error or "cannot follow it" in error:
+                result = "refused before search"  # the up-front check (the tip's capsule cannot be clear there)
             else:
                 result = "CollisionError" if error else "success False"
             cells = [
@@ -436,7 +438,7 @@ def main() -> None:
         solvable = [r for r in rows if "(impassable)" not in r["scene"]]
         impassable = [r for r in rows if "(impassable)" in r["scene"]]
         solved = sum(r["result"] == "success" for r in solvable)
-        named = sum(r["result"] in ("named error", "no path") for r in impassable)
+        named = sum(r["result"] in ("named error", "refused before search", "no path") for r in impassable)
         emit(
             f"- {solver}: {solved} of {len(solvable)} solvable scenes solved (exact at the via points, clear along the "
             f"motion at 10 kHz{', deviation <= 1 mm' if solver.startswith('ours') else ''}); {named} of {len(impassable)} "
