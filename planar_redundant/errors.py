@@ -140,7 +140,8 @@ def _short(value: Any) -> str:
         if isinstance(value, np.ndarray) or (
             isinstance(value, (list, tuple)) and value and all(isinstance(v, (int, float)) for v in value)
         ):
-            text = np.array2string(np.asarray(value, dtype=float), precision=4, separator=", ")
+            # One line whatever the shape (array2string breaks rows of a 2-D array): a message is one line.
+            text = " ".join(np.array2string(np.asarray(value, dtype=float), precision=4, separator=", ").split())
         else:
             text = repr(value)
     except Exception:  # pragma: no cover - repr of exotic objects

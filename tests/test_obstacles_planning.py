@@ -255,3 +255,18 @@ def test_bad_obstacle_arguments_are_refused(paper_robot: pr.PlanarRobot, kwargs:
 def test_bad_obstacles_are_refused(make, match: str) -> None:
     with pytest.raises(pr.OptionsError, match=match):
         make()
+
+
+def test_a_clearance_larger_than_the_scene_is_said_as_such_not_as_an_obstacle_over_the_base(
+    paper_robot: pr.PlanarRobot,
+) -> None:
+    far = Circle((0.5, -0.6), 0.05)  # 0.73 m from the base's first joint
+    with pytest.raises(pr.CollisionError, match=r"obstacle #0 is within the clearance of the base \(first joint\): "
+                       r"distance 0\.731 m \(clearance 5 m\)"):
+        pr.plan(paper_robot, pr.paper.line_path(), obstacles=[far], clearance=5.0)
+
+
+def test_a_bad_polygon_is_refused_on_one_line() -> None:
+    with pytest.raises(pr.OptionsError) as info:
+        pr.obstacles.Polygon([[0.0, 0.0], [1.0, np.nan], [1.0, 1.0]])
+    assert "\n" not in str(info.value) and "nan" in str(info.value)

@@ -329,7 +329,7 @@ def _scene(robot: PlanarRobot, path: Path, obstacles: Any, clearance: Any, link_
     if fixed:
         link, name, d = fixed[0]
         raise CollisionError(
-            f"{name} is over {link}: {'penetration' if d < 0 else 'distance'} {abs(d):.4g} m "
+            f"{name} is {'over' if d < 0 else 'within the clearance of'} {link}: {'penetration' if d < 0 else 'distance'} {abs(d):.4g} m "
             f"(clearance {scene.clearance:g} m); no motion of the arm can clear it",
             (),
             name,
