@@ -346,6 +346,21 @@ def test_a_run_without_figures_or_html_removes_the_earlier_ones(existing_out: Pa
     assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
 
 
+def test_a_users_own_figures_directory_is_kept_where_no_run_wrote_before(tmp_path: Path) -> None:
+    """--out into a directory this command never wrote (no plan.json, run.json ...): the user's figures/ and
+    playback.html there are theirs, and stay, files and all."""
+    out = tmp_path / "mine"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "sketch.png").write_bytes(b"not ours")
+    (out / "playback.html").write_text("my page")
+    result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", str(out),
+                 cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert (out / "figures" / "sketch.png").read_bytes() == b"not ours"
+    assert (out / "playback.html").read_text() == "my page"
+    assert (out / "plan.json").is_file()
+
+
 def test_staged_output_replaces_owned_outputs_only_when_files_are_moved_in(tmp_path: Path) -> None:
     """cli.io.staged_output(owned=...): an interrupted block that kept files replaces the owned outputs (the
     unfinished figures/ is removed); one that kept nothing leaves --out as it was; a symbolic link is kept."""
@@ -353,6 +368,7 @@ def test_staged_output_replaces_owned_outputs_only_when_files_are_moved_in(tmp_p
     (out / "figures").mkdir(parents=True)
     (out / "figures" / "old.png").write_bytes(b"old")
     (out / "playback.html").write_text("old")
+    (out / "plan.json").write_text("old")  # the record of an earlier run: its figures/ and page are its own
     (tmp_path / "elsewhere").mkdir()
     (out / "linked").symlink_to(tmp_path / "elsewhere")
     owned = ("plan.json", "figures/", "playback.html", "linked/")

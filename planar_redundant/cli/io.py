@@ -354,7 +354,9 @@ def remove_outputs(out: Path, owned: Sequence[str]) -> list[str]:
     """Remove the command's previous outputs ``owned`` (as :func:`staged_output`'s) from ``out``, for a run that
     writes into ``out`` without staging (the best plan of an interrupted search); returns what was removed.
     Symbolic links and entries of another kind than the command writes are kept."""
-    removed = []
+    removed: list[str] = []
+    if not _ran_here(out, owned):
+        return removed
     for name in owned:
         is_dir = name.endswith("/")
         old = out / name.rstrip("/")
@@ -398,6 +400,14 @@ def _move_in(tmp: Path, out: Path, wanted: Any, error: type[Exception], owned: S
     return [f.relative_to(tmp).as_posix() for f in files]
 
 
+def _ran_here(out: Path, owned: Sequence[str]) -> bool:
+    """Whether ``out`` holds a previous run's record, the first of the ``owned`` outputs (``plan.json``,
+    ``table.md``, ``study.csv``): only then are a ``figures/`` or ``playback.html`` there taken for that run's.
+    A directory the user keeps their own ``figures/`` or page in, never written by this command, keeps them."""
+    record = out / owned[0] if owned else None
+    return record is not None and record.is_file() and not record.is_symlink()
+
+
 #: Where :func:`_set_aside` puts the previous run's outputs, inside the staging directory (removed with it).
 _SET_ASIDE = ".previous"
 
@@ -405,6 +415,8 @@ _SET_ASIDE = ".previous"
 def _set_aside(tmp: Path, out: Path, owned: Sequence[str]) -> None:
     """Move the previous run's outputs named in ``owned`` out of ``out`` into the staging directory, which is
     removed at the end: by renames (the staging directory is beside ``out``), so nothing is copied."""
+    if not _ran_here(out, owned):
+        return
     aside = tmp / _SET_ASIDE
     for name in owned:
         is_dir = name.endswith("/")
