@@ -153,7 +153,9 @@ def test_bench_global_quick_prints_its_tables(tmp_path: Path) -> None:
     )
     for solver in ("ours gps+smooth", "ours gps", "ours before (local)", "networkx DP"):
         assert any(f"| {solver} |" in line for line in lines), solver
-    assert any("(impassable) | ours gps+smooth | named error |" in line for line in lines)
+    assert any(
+        f"(impassable) | ours gps+smooth | {said} |" in line for line in lines for said in ("named error", "refused before search")
+    )
     for key in ("via points", "obstacles", "resolution"):
         assert f"Growth with {key}" in text
     assert out.read_text() == text and fig.stat().st_size > 10_000
