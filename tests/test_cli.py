@@ -87,8 +87,8 @@ def existing_out(tmp_path: Path) -> Path:
     out = tmp_path / "out"
     (out / "figures").mkdir(parents=True)
     (out / "plan.json").write_text('{"earlier": "run"}\n')
-    (out / "playback.html").write_text("<html>earlier</html>\n")
-    (out / "figures" / "earlier.png").write_bytes(b"\x89PNG earlier")
+    (out / "playback.html").write_text('<html><div id="meshcat-pane">earlier</div></html>\n')
+    (out / "figures" / "line_gps_smooth_motion.png").write_bytes(b"\x89PNG earlier")  # named as ours are
     (out / "notes.txt").write_text("the user's own file\n")
     return out
 
@@ -323,7 +323,8 @@ def test_successful_run_replaces_its_own_outputs_as_a_whole_and_keeps_the_users_
     assert len(user_points(pr.Plan.load(existing_out / "plan.json"))) == 4
     assert (existing_out / "notes.txt").read_text() == "the user's own file\n"
     figures = sorted(p.name for p in (existing_out / "figures").iterdir())
-    assert figures and "earlier.png" not in figures and all(name.startswith("line_") for name in figures), figures
+    assert figures and all(name.startswith("line_") for name in figures), figures
+    assert (existing_out / "figures" / "line_gps_smooth_motion.png").read_bytes() != b"\x89PNG earlier"
     assert "earlier" not in (existing_out / "playback.html").read_text()
     assert sorted(p.name for p in existing_out.parent.iterdir()) == ["out"]
 
@@ -359,6 +360,18 @@ def test_a_users_own_figures_directory_is_kept_where_no_run_wrote_before(tmp_pat
     assert (out / "figures" / "sketch.png").read_bytes() == b"not ours"
     assert (out / "playback.html").read_text() == "my page"
     assert (out / "plan.json").is_file()
+    # Runs with figures merge theirs into the user's figures/; a later one without removes its own only.
+    for _ in range(2):
+        result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-html", "--out", str(out), cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+        names = sorted(p.name for p in (out / "figures").iterdir())
+        assert "sketch.png" in names and any(n.startswith("line_") for n in names), names
+    (out / "figures" / "notes.txt").write_text("mine")
+    result = run("plan", "--path", "line", "--points", "4", *FAST, "--no-figures", "--no-html", "--out", str(out),
+                 cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in (out / "figures").iterdir()) == ["notes.txt", "sketch.png"]  # ours gone
+    assert (out / "playback.html").read_text() == "my page"  # not a playback page: the user's
 
 
 def test_staged_output_replaces_owned_outputs_only_when_files_are_moved_in(tmp_path: Path) -> None:
@@ -366,8 +379,8 @@ def test_staged_output_replaces_owned_outputs_only_when_files_are_moved_in(tmp_p
     unfinished figures/ is removed); one that kept nothing leaves --out as it was; a symbolic link is kept."""
     out = tmp_path / "out"
     (out / "figures").mkdir(parents=True)
-    (out / "figures" / "old.png").write_bytes(b"old")
-    (out / "playback.html").write_text("old")
+    (out / "figures" / "line_ga_configuration.png").write_bytes(b"old")
+    (out / "playback.html").write_text('<div id="meshcat-pane"></div>')
     (out / "plan.json").write_text("old")  # the record of an earlier run: its figures/ and page are its own
     (tmp_path / "elsewhere").mkdir()
     (out / "linked").symlink_to(tmp_path / "elsewhere")

@@ -50,3 +50,19 @@ def test_a_loop_around_the_base_turns_the_base_joint_once(arm: pr.PlanarRobot, c
         pin.framesForwardKinematics(model, data, config)
         tip.append(data.oMf[frame].translation[:2].copy())
     assert np.abs(np.linalg.norm(np.array(tip), axis=1) - 0.8).max() <= 1e-3 + 1e-9
+
+
+@pytest.mark.parametrize("cyclic", [True, None], ids=["asked", "detected"])
+def test_loops_are_tied_also_when_the_joint_limits_are_active(cyclic: bool | None) -> None:
+    """The shipped arm on two loops of a circle whose smoothing meets the joint limits (the SLSQP fallback): the
+    arm is back where it started after every loop, measured on the executed motion at the loops' ends."""
+    robot = pr.PlanarRobot.default()
+    path = pr.paths.circle((0.3, 0.3), 0.4, n=20, duration=8.0, loops=2)
+    plan = pr.plan(robot, path, seed=0, cyclic=cyclic)
+    (smooth,) = [s for s in plan.stages if s.method == "smooth"]
+    assert "limits active" in smooth.exit_reason  # the case of the fallback
+    assert plan.success, plan.message
+    user = np.ones(len(plan.q), bool) if plan.inserted is None else ~plan.inserted
+    ends = plan.sample(plan.times[user][[0, 19, 38]])[0]
+    np.testing.assert_allclose(ends[1], ends[0], atol=1e-9)
+    np.testing.assert_allclose(ends[2], ends[0], atol=1e-9)

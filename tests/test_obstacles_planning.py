@@ -270,3 +270,17 @@ def test_a_bad_polygon_is_refused_on_one_line() -> None:
     with pytest.raises(pr.OptionsError) as info:
         pr.obstacles.Polygon([[0.0, 0.0], [1.0, np.nan], [1.0, 1.0]])
     assert "\n" not in str(info.value) and "nan" in str(info.value)
+
+
+@pytest.mark.parametrize("link_radius", [None, 0.02], ids=["urdf-cylinders", "link-radius"])
+def test_a_via_point_the_tips_capsule_cannot_clear_is_refused_before_any_search(
+    paper_robot: pr.PlanarRobot, line: pr.Path, link_radius: float | None
+) -> None:
+    """A post 2.5 cm from via point 7, clearance 1 cm: the capsule ending at the tracked point (2 cm, the URDF's
+    cylinders or link_radius=0.02) is 0.5 cm from it in every configuration, so no search can help."""
+    d = line.points[8] - line.points[7]
+    normal = np.array([-d[1], d[0]]) / np.linalg.norm(d)
+    post = Circle(tuple(line.points[7] - 0.03 * normal), 0.005, "post")
+    with pytest.raises(pr.CollisionError, match=r"via point\(s\) #7 lie within the clearance of post") as info:
+        pr.plan(paper_robot, line, seed=0, q_init=Q0, obstacles=[post], clearance=0.01, link_radius=link_radius)
+    assert info.value.plan is None and "(distance 0.005 m, clearance 0.01 m)" in str(info.value)

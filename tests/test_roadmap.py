@@ -613,8 +613,9 @@ def test_a_best_effort_chain_says_what_it_breaks(arm5: pr.PlanarRobot) -> None:
     q = plan.sample(t)[0]
     closest = float(Scene(arm5, REVIEW_OBSTACLES, 0.0491, 0.015).distances_reference(q).min())
     kinds = {v["kind"] for v in plan.violations}
-    collides = closest < 0.0491 - 1e-6
-    assert ("the best-effort chain collides" in plan.message) == collides and ("clearance" in kinds) == collides
+    within = closest < 0.0491 - 1e-6
+    said = ("the best-effort chain collides" if closest < 0 else "the best-effort chain comes within the clearance")
+    assert (said in plan.message) == within and ("clearance" in kinds) == within
     a, b = np.asarray(REVIEW_LINE[0]), np.asarray(REVIEW_LINE[1])
     tip = arm5.fk_unchecked(q)
     u = np.clip((tip - a) @ (b - a) / np.dot(b - a, b - a), 0.0, 1.0)

@@ -353,18 +353,16 @@ def staged_output(
 def remove_outputs(out: Path, owned: Sequence[str]) -> list[str]:
     """Remove the command's previous outputs ``owned`` (as :func:`staged_output`'s) from ``out``, for a run that
     writes into ``out`` without staging (the best plan of an interrupted search); returns what was removed.
-    Symbolic links and entries of another kind than the command writes are kept."""
+    Symbolic links, entries of another kind than the command writes and a user's files in its directories
+    are kept."""
     removed: list[str] = []
     if not _ran_here(out, owned):
         return removed
-    for name in owned:
-        is_dir = name.endswith("/")
-        old = out / name.rstrip("/")
-        if old.is_symlink() or not (old.is_dir() if is_dir else old.is_file()):
-            continue
+    for rel in _previous_outputs(out, owned):
         with contextlib.suppress(OSError):
-            shutil.rmtree(old) if is_dir else old.unlink()
-            removed.append(name)
+            (out / rel).unlink()
+            removed.append(rel)
+    _prune(out, owned)
     return removed
 
 
@@ -414,18 +412,63 @@ _SET_ASIDE = ".previous"
 
 def _set_aside(tmp: Path, out: Path, owned: Sequence[str]) -> None:
     """Move the previous run's outputs named in ``owned`` out of ``out`` into the staging directory, which is
-    removed at the end: by renames (the staging directory is beside ``out``), so nothing is copied."""
+    removed at the end: by renames (the staging directory is beside ``out``), so nothing is copied. Of an owned
+    directory, only the files this toolkit names so (:data:`OWN_FILES`) go: a user's file in it stays."""
     if not _ran_here(out, owned):
         return
     aside = tmp / _SET_ASIDE
+    for rel in _previous_outputs(out, owned):
+        target = aside / rel
+        target.parent.mkdir(parents=True, exist_ok=True)
+        os.replace(out / rel, target)
+    _prune(out, owned)
+
+
+#: What this toolkit writes inside an owned directory (their names): ``figures/`` the paper figures of
+#: :func:`planar_redundant.viz.plots.paper_figures` (``<path>_<method>_configuration.png`` ...), ``plans/``
+#: the plan files of ``reproduce``. Other files there are the user's.
+OWN_FILES = {
+    "figures/": re.compile(r"[\w.+-]+_(configuration|joint_angles|motion|tracking_error)\.(png|svg|pdf)"),
+    "plans/": re.compile(r"[\w.+-]+\.json"),
+}
+
+
+def _previous_outputs(out: Path, owned: Sequence[str]) -> list[str]:
+    """The relative paths in ``out`` of an earlier run's outputs: the owned files, and in the owned directories
+    the files named as this toolkit names them; none reached through a symbolic link."""
+    found = []
     for name in owned:
-        is_dir = name.endswith("/")
         old = out / name.rstrip("/")
         if old.is_symlink():
             # The user's link (figures/ -> elsewhere): kept, and written through as before; removing the
             # files of the directory it points to is not ours to do.
             continue
-        if not (old.is_dir() if is_dir else old.is_file()):
-            continue  # absent, or not of the kind this command writes (a user's directory named like a file): kept
-        aside.mkdir(exist_ok=True)
-        os.replace(old, aside / old.name)
+        if not name.endswith("/"):
+            # Absent, or a user's directory named like the file: kept; a page is ours when it is a meshcat page.
+            if old.is_file() and (not name.endswith(".html") or _is_playback(old)):
+                found.append(name)
+            continue
+        if old.is_dir():
+            pattern = OWN_FILES.get(name)
+            for f in sorted(old.iterdir()):
+                if f.is_file() and not f.is_symlink() and (pattern is None or pattern.fullmatch(f.name)):
+                    found.append(f"{name}{f.name}")
+    return found
+
+
+def _is_playback(page: Path) -> bool:
+    """Whether ``page`` is a playback page of this toolkit (meshcat's pane near its start), not a page of the user's."""
+    try:
+        with page.open("rb") as handle:
+            return b'id="meshcat-pane"' in handle.read(4096)
+    except OSError:
+        return False
+
+
+def _prune(out: Path, owned: Sequence[str]) -> None:
+    """Remove owned directories left empty (an earlier run's figures, set aside, and none of the user's)."""
+    for name in owned:
+        folder = out / name.rstrip("/")
+        if name.endswith("/") and folder.is_dir() and not folder.is_symlink():
+            with contextlib.suppress(OSError):
+                folder.rmdir()  # only when empty

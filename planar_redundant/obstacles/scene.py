@@ -258,12 +258,19 @@ class Scene:
         tip = self.robot.fk_unchecked(np.zeros((1, n)))[0]
         radius = 0.0
         for c in self.arm.capsules:
+            a, b = np.asarray(c.a, dtype=float), np.asarray(c.b, dtype=float)
+            # An end carried by the tip's link at the tracked point stays there (both rigid in that link), whatever
+            # carries the other end (the last joint's origin, on the previous link, for link_radius capsules).
+            at_end = (c.b_link == n and np.linalg.norm(b - tip) <= 1e-9) or (
+                c.a_link == n and np.linalg.norm(a - tip) <= 1e-9
+            )
+            on_axis = False
             if c.a_link == c.b_link == n:
-                a, b = np.asarray(c.a, dtype=float), np.asarray(c.b, dtype=float)
                 ab = b - a
                 u = float(np.clip(np.dot(tip - a, ab) / max(float(np.dot(ab, ab)), 1e-300), 0.0, 1.0))
-                if np.linalg.norm(a + u * ab - tip) <= 1e-9:
-                    radius = max(radius, float(c.radius))
+                on_axis = bool(np.linalg.norm(a + u * ab - tip) <= 1e-9)
+            if at_end or on_axis:
+                radius = max(radius, float(c.radius))
         return radius
 
     def point_contacts(self, points: np.ndarray) -> list[tuple[int, str, float]]:

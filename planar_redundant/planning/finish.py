@@ -598,6 +598,11 @@ def finish(
         robot, path, req.method, formulation, q, fitness, stages, seed, req.tolerance, note=note, inserted=inserted
     )
     result.motion, result.inserted, result.limits = motion, inserted, req.limits
+    if req.cyclic and any(s.info.get("loop_ties_held") is False for s in stages):
+        # cyclic=True asks for no drift: a smoothing that could not tie the loops' ends breaks that promise.
+        drift = "cyclic=True: the loops' ends are not tied (the smoothing could not hold the ties)"
+        result.success = False
+        result.message = "; ".join(x for x in (result.message, drift) if x)
     measured: dict[str, float] = {}
     violations = contract.check(
         robot, req.path, q, inserted, motion, req.tolerance, _bound(req), _contract_limits(req), scene, measured

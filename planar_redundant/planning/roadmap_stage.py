@@ -115,7 +115,7 @@ def _collision(run: Run, exc: NoChain) -> CollisionError:
 
     req = run.request
     robot, path, scene = req.robot, req.path, req.scene
-    q = np.asarray(exc.best_effort, dtype=float)
+    q = robot.unwrap(np.asarray(exc.best_effort, dtype=float))  # as the motion executes it (continuous joints)
     continuous = np.array([t == "continuous" for t in robot.joint_types])
     plan = make_plan(
         robot, path, req.method, req.formulation, q, run.fitness, list(run.stages), req.seed_value, req.tolerance
@@ -133,8 +133,10 @@ def _collision(run: Run, exc: NoChain) -> CollisionError:
     plan.deviation = measured["deviation"]
     plan.violations = [v.to_dict() for v in violations]
     plan.success = False
-    if contact.distance < scene.clearance - contract.CLEARANCE_TOL:
+    if contact.distance < 0:
         said = f"the best-effort chain collides: {contact.describe()}"
+    elif contact.distance < scene.clearance - contract.CLEARANCE_TOL:
+        said = f"the best-effort chain comes within the clearance: {contact.describe()}"
     else:
         said = f"the best-effort chain keeps the clearance ({contact.describe()})"
     broken = [v.message for v in violations if v.kind != "clearance"]

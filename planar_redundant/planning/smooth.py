@@ -353,12 +353,17 @@ def minimise_displacement_within_limits(
     q_init: np.ndarray,
     lower: np.ndarray,
     upper: np.ndarray,
+    ties: list[tuple[int, int]] | tuple = (),
+    turns: np.ndarray | None = None,
 ) -> np.ndarray:
     """The same problem as :func:`minimise_displacement` with ``lower <= q_i <= upper``, by SciPy's SLSQP (exact gradients).
 
     Args:
         q: (n, n_joints) start [rad or m] (clipped into the limits); targets: (n, 2) [m];
         q_init: (n_joints,); lower, upper: (n_joints,) joint limits.
+        ties, turns: As :func:`minimise_displacement`'s: ``q_b = q_a + turns`` for each tie ``(a, b)``
+            (linear equalities; the tied point ``b`` carries no position equality of its own, which would
+            repeat ``a``'s).
 
     Returns:
         (n, n_joints) inside the limits; the via points are on target to SLSQP's
@@ -367,9 +372,25 @@ def minimise_displacement_within_limits(
     n, nj = q.shape
     fun = _displacement(q_init, n, nj)
     cons, cons_jac = _on_target(robot, targets, n, nj)
+    constraints = [{"type": "eq", "fun": cons, "jac": cons_jac}]
+    if ties:
+        ties = _check_ties(ties, n)
+        shift = np.zeros(nj) if turns is None else np.asarray(turns, dtype=float).reshape(nj)
+        tied_rows = np.ones(2 * n, dtype=bool)
+        for _, b in ties:
+            tied_rows[2 * b : 2 * b + 2] = False
+        T = _tie_matrix(ties, n, nj).toarray()
+        offset = np.tile(shift, len(ties))
+        constraints = [
+            {"type": "eq", "fun": lambda x: cons(x)[tied_rows], "jac": lambda x: cons_jac(x)[tied_rows]},
+            {"type": "eq", "fun": lambda x: T @ x + offset, "jac": lambda x: T},
+        ]
     bounds = list(zip(np.tile(lower, n), np.tile(upper, n), strict=True))
-    res = _slsqp(fun, np.clip(q, lower, upper), bounds, [{"type": "eq", "fun": cons, "jac": cons_jac}], 300)
-    return np.clip(res.x.reshape(n, nj), lower, upper)
+    res = _slsqp(fun, np.clip(q, lower, upper), bounds, constraints, 300)
+    out = np.clip(res.x.reshape(n, nj), lower, upper)
+    for a, b in ties:  # exact (SLSQP holds linear equalities to rounding)
+        out[b] = out[a] + shift
+    return out
 
 
 def _slsqp(fun: Any, q0: np.ndarray, bounds: list[Any], constraints: list[dict[str, Any]], maxiter: int) -> Any:

@@ -312,10 +312,12 @@ def smooth_stage(run: Run) -> None:
         used = "sqp"
         inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12))
     if not inside:
-        Q = project_onto_targets(
-            robot, minimise_displacement_within_limits(robot, q, targets, q_init, run.lower, run.upper), targets
+        limited = minimise_displacement_within_limits(
+            robot, q_start, targets, q_init, run.lower, run.upper, ties=ties, turns=turns
         )
-        Q = np.clip(Q, robot.lower, robot.upper)
+        Q = np.clip(project_onto_targets(robot, limited, targets), robot.lower, robot.upper)
+        for a, b in ties:  # the projection moves tied points identically (a whole turn is the same pose)
+            Q[b] = Q[a] + turns
         used = "slsqp (limits active)"
     after = fitness.terms(Q)
     # A cyclic solution may cost more D_j than a drifting one: zero drift is what was asked.
@@ -325,6 +327,9 @@ def smooth_stage(run: Run) -> None:
     if not kept:
         Q = q
         after = before
+    # Whether every loop ends where it started (whole turns apart on continuous joints): the input, or a
+    # solver without the ties (among obstacles), may drift; said in the stage and, with cyclic=True, in the plan.
+    held = bool(all(np.abs(Q[b] - Q[a] - turns).max() <= 1e-9 for a, b in ties))
     run.q = Q
     run.stages.append(
         Stage(
@@ -333,12 +338,14 @@ def smooth_stage(run: Run) -> None:
             nit=int(info["nit"]),
             wall_time=time.perf_counter() - start,
             exit_reason=f"{used}: D_j {before['D_j']:.6g} -> {after['D_j']:.6g}"
-            + ("" if kept else " (kept the input)"),
+            + ("" if kept else " (kept the input)")
+            + ("" if held else "; the loops' ends are not tied"),
             info={
                 "solver": used,
                 "violation": info["violation"],
                 "D_j_before": float(before["D_j"]),
                 "loop_ties": [list(t) for t in ties],
+                "loop_ties_held": held,
             },
         )
     )
