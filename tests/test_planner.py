@@ -266,3 +266,13 @@ def test_an_interrupted_plan_keeps_the_record_of_the_stage_that_was_running() ->
     assert stage.wall_time > 0 and plan.wall_time == stage.wall_time
     assert stage.info["interrupted"] is True
     np.testing.assert_array_equal(plan.q[2:], np.tile(plan.q[1], (path.n - 2, 1)))  # the solved via points, then the last one held
+
+
+def test_pinv_from_a_singular_start_says_which_via_points_it_left_off_target() -> None:
+    """The stretched default q_init cannot move the tip inward at first: the stage says so, as the plan does."""
+    robot = pr.PlanarRobot.default()
+    plan = pr.plan(robot, pr.paths.circle((0.0, 0.0), 0.5, n=20, duration=5.0), "pinv")
+    errors = np.linalg.norm(robot.fk_pinocchio(plan.q) - plan.path.points, axis=1)  # Pinocchio, not the stage's FK
+    assert not plan.success and errors[0] > 0.1
+    off = int(np.sum(errors > plan.tolerance))
+    assert plan.stages[0].exit_reason.startswith(f"{off} via point(s) off target, #{int(np.argmax(errors))} by ")

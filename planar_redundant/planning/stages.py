@@ -75,13 +75,22 @@ def pinv_stage(run: Run) -> None:
     """Damped pseudo-inverse resolved rates from ``q_init`` (:func:`planar_redundant.planning.pinv.track`)."""
     req = run.request
     run.q, info = track(req.robot, req.path.points, req.q_init, scene=req.scene)
+    # What the rates reached (the finish's check says the same against the tolerance): a singular start (a
+    # stretched arm asked to move inward) can leave via points off target.
+    errors = np.linalg.norm(req.robot.fk_unchecked(run.q) - req.path.points, axis=1)
+    worst = int(np.argmax(errors)) if errors.size else 0
+    reached = (
+        "tracked every via point"
+        if errors.size == 0 or errors[worst] <= req.tolerance
+        else f"{int(np.sum(errors > req.tolerance))} via point(s) off target, #{worst} by {errors[worst]:.3g} m"
+    )
     run.stages.append(
         Stage(
             "pinv",
             nfev=int(info["nfev"]),
             nit=int(info["nit"]),
             wall_time=float(info["wall_time"]),
-            exit_reason="tracked every via point" + (" with null-space obstacle avoidance" if req.scene else ""),
+            exit_reason=reached + (" with null-space obstacle avoidance" if req.scene else ""),
             info={"substeps": 10, "damping": 1e-4, "avoidance": req.scene is not None},
         )
     )
