@@ -389,3 +389,23 @@ def test_cli_bad_jerk_is_one_line_and_exit_2(args: list[str], tmp_path: pathlib.
     assert out.returncode == 2
     assert len(out.stderr.strip().splitlines()) == 1 and "--max-jerk" in out.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_retime_with_jerk_among_obstacles_needs_the_plans_collision_geometry(
+    arm: pr.PlanarRobot, tmp_path: pathlib.Path
+) -> None:
+    """The shipped arm without its <collision> cylinders has the plan's joints and kinematics but thinner links:
+    the clearance re-measured with it would be wrong (3.3 against 1.3 cm), so it is refused; the plan's own arm,
+    also for a plan loaded from its file, is not."""
+    import re
+
+    post = pr.obstacles.Circle((-0.042, 0.603), 0.04)
+    plan = pr.plan(arm, pr.paper.line_path(), seed=0, q_init=pr.paper.Q_INIT, ga_options=QUICK_GA, velocity=V,
+                   acceleration=A, obstacles=[post], clearance=0.01)
+    xml = pr.model.robot.default_urdf_path().read_text()
+    bare = pr.PlanarRobot.from_urdf(re.sub(r"<collision name=.*?</collision>", "", xml, flags=re.S))
+    assert bare.joint_names == arm.joint_names and xml.count("<collision name=") == 3
+    with pytest.raises(pr.OptionsError, match="the collision geometry it was planned with"):
+        pr.retime(plan, V, A, jerk=J, robot=bare)
+    back = pr.Plan.load(plan.save(tmp_path / "plan.json"))
+    assert pr.retime(back, V, A, jerk=J, robot=arm).min_clearance.distance >= 0.01 - 1e-9

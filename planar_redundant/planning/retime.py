@@ -162,8 +162,8 @@ def retime(
     out = replace(plan, motion=motion, stages=[*plan.stages, stage], limits=limits)
     if robot is not None and not np.array_equal(plan.trajectory.curvatures, motion.curvatures):
         # The joint path changed (the C2 path of jerk=): the deviation and the clearance measured again.
+        _recheck_clearance(out, robot, plan)
         _recheck_deviation(out, robot)
-        _recheck_clearance(out, robot)
     return out
 
 
@@ -208,7 +208,7 @@ def held_exactly(motion: Motion, limits: dict[str, Any], stages: list[Stage]) ->
     return motion
 
 
-def _recheck_clearance(plan: Plan, robot: Any) -> None:
+def _recheck_clearance(plan: Plan, robot: Any, planned: Plan | None = None) -> None:
     """Measure ``plan``'s closest approach again on its (new, C2) joint path, in place, when it was planned with a
     clearance: ``plan.min_clearance`` and, below the clearance, a ``clearance`` violation (``success`` False)."""
     if plan.clearance is None:
@@ -216,6 +216,16 @@ def _recheck_clearance(plan: Plan, robot: Any) -> None:
     from planar_redundant.obstacles import Scene
 
     scene = Scene(robot, list(plan.obstacles), plan.clearance, plan.link_radius)
+    if planned is not None and planned.min_clearance is not None and planned.motion is not None:
+        # The arm's collision geometry is the plan's when it measures the plan's own motion as the planner did (the
+        # same samples, the same distances): an arm loaded without its <collision> elements would not.
+        again = contract.min_clearance(scene, planned.motion, planned.inserted).distance
+        if abs(again - planned.min_clearance.distance) > 1e-9:
+            raise OptionsError(
+                "robot", getattr(robot, "name", robot),
+                f"the arm of the plan with the collision geometry it was planned with (its closest approach "
+                f"measures {again:.6g} m with this arm's capsules, {planned.min_clearance.distance:.6g} m when planned)",
+            )
     plan.min_clearance = contact = contract.min_clearance(scene, plan.motion, plan.inserted)
     if contact.distance >= plan.clearance - contract.CLEARANCE_TOL:
         return
