@@ -409,3 +409,5 @@ def test_retime_with_jerk_among_obstacles_needs_the_plans_collision_geometry(
         pr.retime(plan, V, A, jerk=J, robot=bare)
     back = pr.Plan.load(plan.save(tmp_path / "plan.json"))
     assert pr.retime(back, V, A, jerk=J, robot=arm).min_clearance.distance >= 0.01 - 1e-9
+    slower = pr.retime(plan, 1.0, 4.0)  # the same joint path on another timing, sampled elsewhere
+    assert pr.retime(slower, V, A, jerk=J, robot=arm).min_clearance.distance >= 0.01 - 1e-9

@@ -208,6 +208,10 @@ def held_exactly(motion: Motion, limits: dict[str, Any], stages: list[Stage]) ->
     return motion
 
 
+#: How far [m] the arm given to retime may measure the plan's closest approach from the recorded one.
+GEOMETRY_TOL = 1e-4
+
+
 def _recheck_clearance(plan: Plan, robot: Any, planned: Plan | None = None) -> None:
     """Measure ``plan``'s closest approach again on its (new, C2) joint path, in place, when it was planned with a
     clearance: ``plan.min_clearance`` and, below the clearance, a ``clearance`` violation (``success`` False)."""
@@ -217,10 +221,11 @@ def _recheck_clearance(plan: Plan, robot: Any, planned: Plan | None = None) -> N
 
     scene = Scene(robot, list(plan.obstacles), plan.clearance, plan.link_radius)
     if planned is not None and planned.min_clearance is not None and planned.motion is not None:
-        # The arm's collision geometry is the plan's when it measures the plan's own motion as the planner did (the
-        # same samples, the same distances): an arm loaded without its <collision> elements would not.
+        # The arm's collision geometry is the plan's when it measures the plan's own motion as the planner did: the
+        # same distances to sampling (a plan retimed since is sampled at other path points, the joint path the same;
+        # 0.1 mm), where other capsules (an arm loaded without its <collision> elements) differ by their radii.
         again = contract.min_clearance(scene, planned.motion, planned.inserted).distance
-        if abs(again - planned.min_clearance.distance) > 1e-9:
+        if abs(again - planned.min_clearance.distance) > GEOMETRY_TOL:
             raise OptionsError(
                 "robot", getattr(robot, "name", robot),
                 f"the arm of the plan with the collision geometry it was planned with (its closest approach "
