@@ -147,7 +147,7 @@ class _Dynamics:
         joints = [self.model.joints[self.model.getJointId(name)] for name in robot.joint_names]
         self.idx_q = np.array([j.idx_q for j in joints])
         self.idx_v = np.array([j.idx_v for j in joints])
-        self.continuous = np.array([kind == "continuous" for kind in robot.joint_types])
+        self.continuous = robot.continuous
         self.q0 = pin.neutral(self.model)
 
     def configurations(self, q: np.ndarray) -> np.ndarray:

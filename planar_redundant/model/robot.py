@@ -392,6 +392,11 @@ class PlanarRobot:
             q[k] = 0.5 * (lo + hi) if np.isfinite(lo) and np.isfinite(hi) else (lo if np.isfinite(lo) else hi)
         return q
 
+    @property
+    def continuous(self) -> np.ndarray:
+        """(n_joints,) True at the continuous joints (no limits; angles a whole turn apart are the same pose)."""
+        return np.array([t == "continuous" for t in self.joint_types], dtype=bool)
+
     def unwrap(self, q: np.ndarray) -> np.ndarray:
         """(m, n_joints) joints along a path with every continuous joint unwrapped [rad]: each step between rows
         taken the short way (|step| <= pi), from the first row's value; other joints as given (a copy).
@@ -400,7 +405,7 @@ class PlanarRobot:
         (:meth:`planar_redundant.Motion.through`) turns the short way, and these are the values it passes.
         """
         q = np.array(q, dtype=float)
-        continuous = np.array([t == "continuous" for t in self.joint_types])
+        continuous = self.continuous
         if q.ndim == 2 and q.shape[0] > 1 and continuous.any():
             q[:, continuous] = np.unwrap(q[:, continuous], axis=0)
         return q

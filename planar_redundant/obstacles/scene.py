@@ -11,6 +11,7 @@ is the summed intrusion ``sum max(0, c - d)`` [m]; its constraint is ``d >= c``.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -246,7 +247,7 @@ class Scene:
                     out.append((cap.name if cap is not None else "the base (first joint)", o.name, float(d)))
         return out
 
-    @property
+    @functools.cached_property
     def tip_radius(self) -> float:
         """Radius [m] of the capsule whose axis carries the tracked point (0 if none does): wherever the arm is,
         the capsule covers the ball of that radius around the tracked point.

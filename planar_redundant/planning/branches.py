@@ -79,7 +79,7 @@ def least_motion_chain(
         ``q_init``) and counts (``candidates``: evaluated, ``switched``: via
         points whose configuration differs from ``q_points``).
     """
-    continuous = np.array([t == "continuous" for t in robot.joint_types])
+    continuous = robot.continuous
     n = path.n
     # Intermediate tip positions per segment: up to ``substeps``, one per 2 % of the arm's
     # reach covered (dense via points need none in between: 2000 points on the paper's line

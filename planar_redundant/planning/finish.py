@@ -580,7 +580,7 @@ def finish(
     robot = req.robot
     if req.progress is not None:
         req.progress({"stage": "motion"})  # insertions, timing and the final check
-    continuous = np.array([t == "continuous" for t in robot.joint_types])
+    continuous = robot.continuous
     # Continuous joints stored as the motion executes them (Motion.through unwraps them the same way): plan.q,
     # its D_j and an exported trajectory agree, with no whole-turn jumps between via points.
     q = robot.unwrap(_hold_pauses(req.path, q))

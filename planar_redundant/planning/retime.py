@@ -239,11 +239,8 @@ def _recheck_clearance(plan: Plan, robot: Any, planned: Plan | None = None) -> N
         f"(clearance {plan.clearance:g} m) on the C2 joint path of jerk=: plan with pr.plan(..., jerk=) to "
         "insert via points for it"
     )
-    plan.success = False
-    plan.message = "; ".join(x for x in (plan.message, message) if x)
-    plan.violations = [*(plan.violations or []), {"kind": "clearance", "amount": contact.distance,
-                                                  "limit": float(plan.clearance), "time": contact.time,
-                                                  "where": [contact.link, contact.other], "message": message}]
+    _broken(plan, contract.Violation("clearance", contact.distance, float(plan.clearance), contact.time,
+                                     (contact.link, contact.other), message))
 
 
 def _recheck_deviation(plan: Plan, robot: Any) -> None:
@@ -259,7 +256,11 @@ def _recheck_deviation(plan: Plan, robot: Any) -> None:
             f"the tip leaves the desired path by {dev:.3e} m > deviation bound {float(bound):g} m on the C2 joint path "
             "of jerk=: plan with pr.plan(..., jerk=) to insert via points for it"
         )
-        plan.success = False
-        plan.message = "; ".join(x for x in (plan.message, message) if x)
-        plan.violations = [*(plan.violations or []), {"kind": "deviation", "amount": dev, "limit": float(bound),
-                                                      "time": None, "where": None, "message": message}]
+        _broken(plan, contract.Violation("deviation", dev, float(bound), None, None, message))
+
+
+def _broken(plan: Plan, violation: contract.Violation) -> None:
+    """``plan`` (in place) no longer a success: ``violation`` added to its violations and its message."""
+    plan.success = False
+    plan.message = "; ".join(x for x in (plan.message, violation.message) if x)
+    plan.violations = [*(plan.violations or []), violation.to_dict()]

@@ -265,7 +265,7 @@ class _Graph:
     ) -> None:
         self.robot, self.path, self.scene, self.options = robot, path, scene, options
         self.velocity = velocity
-        self.continuous = np.array([t == "continuous" for t in robot.joint_types])
+        self.continuous = robot.continuous
         self.nodes = nodes
         self.q_init = q_init
         self.kin = _fk_args(robot)

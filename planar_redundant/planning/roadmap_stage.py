@@ -116,7 +116,7 @@ def _collision(run: Run, exc: NoChain) -> CollisionError:
     req = run.request
     robot, path, scene = req.robot, req.path, req.scene
     q = robot.unwrap(np.asarray(exc.best_effort, dtype=float))  # as the motion executes it (continuous joints)
-    continuous = np.array([t == "continuous" for t in robot.joint_types])
+    continuous = robot.continuous
     plan = make_plan(
         robot, path, req.method, req.formulation, q, run.fitness, list(run.stages), req.seed_value, req.tolerance
     )
@@ -182,7 +182,7 @@ def smooth_stage(run: Run) -> None:
             run.request = req
     else:
         _smooth_windows(run, inflated)
-    continuous = np.array([t == "continuous" for t in req.robot.joint_types])
+    continuous = req.robot.continuous
 
     def least(q: np.ndarray) -> float:
         _, d, _ = clearance_profile(scene, Motion.through(req.path.times, q, continuous))

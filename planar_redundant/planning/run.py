@@ -25,7 +25,7 @@ def ga_bounds(robot: PlanarRobot, q_init: np.ndarray, targets: np.ndarray) -> tu
     """Finite search box per joint: URDF limits; one turn around q_init for continuous
     joints; for unlimited sliders, q_init +- (arm length + distance to the farthest target)."""
     lower, upper = robot.lower.copy(), robot.upper.copy()
-    continuous = np.array([t == "continuous" for t in robot.joint_types])
+    continuous = robot.continuous
     lower[continuous] = q_init[continuous] - np.pi
     upper[continuous] = q_init[continuous] + np.pi
     span = float(robot.link_lengths().sum() + np.linalg.norm(targets - robot.base, axis=1).max())

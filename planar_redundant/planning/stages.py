@@ -306,7 +306,7 @@ def smooth_stage(run: Run) -> None:
     q_start, turns = q, np.zeros(robot.n_joints)
     if ties:
         period = ties[0][1]
-        continuous = np.array([t == "continuous" for t in robot.joint_types])
+        continuous = robot.continuous
         turns[continuous] = 2 * np.pi * np.round((q[period, continuous] - q[0, continuous]) / (2 * np.pi))
         q_start = q.copy()
         for a, _ in ties:
